@@ -1,0 +1,16 @@
+"""mjxgait: gait and motor-skill optimisation with whole swarms evaluated at once in MuJoCo MJX.
+
+The pipeline (see the README)::
+
+    ParamSpace -> Optimizer.ask -> x[n, D] -> Problem.evaluate(key, x) -> fitness[n] -> Optimizer.tell
+                 (all inside one jitted lax.scan over iterations; run_seeds vmaps it over seeds)
+"""
+
+from mjxgait import optim, problems
+from mjxgait.loop import History, Result, run, run_seeds
+from mjxgait.problem import Problem
+from mjxgait.space import ParamSpace
+
+__version__ = "0.1.0"
+
+__all__ = ["History", "ParamSpace", "Problem", "Result", "optim", "problems", "run", "run_seeds"]

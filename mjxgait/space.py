@@ -1,0 +1,259 @@
+"""Parameter spaces: names, bounds, initial ranges, constants, tied groups and integers.
+
+A :class:`ParamSpace` describes the *full* parameter vector a gait generator reads (every row of a
+paper's parameter table, in table order) and the smaller *search* vector an optimizer moves:
+
+* a **constant** is fixed to one value and not searched (niehaus2007 Table I has eight);
+* a **tied group** is a set of parameters forced equal; the group is one search coordinate
+  (kawai's freeze-and-release starts with all timings tied);
+* an **integer** parameter is rounded to the nearest integer whenever a search vector is clipped
+  or expanded (kawai's timings are integers in [-5, 2]).
+
+Optimizers see only the search vector ``z`` of length :attr:`ParamSpace.dim`;
+:meth:`ParamSpace.expand` maps it to the full vector. Without constants or ties the two coincide.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping, Sequence
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class ParamSpace:
+    """A box-bounded parameter space.
+
+    Args:
+      names: names of all parameters (the full vector, in the order the evaluator reads them).
+      lower, upper: bounds of each parameter, same length as ``names``; finite, ``lower < upper``
+        (for a constant they may be equal).
+      init_lower, init_upper: the range initial candidates are drawn from (default: the bounds).
+        It may be narrower than the bounds (hornby2005's *initial* ranges) but must lie inside them.
+      constants: ``{name: value}`` parameters fixed to ``value`` and not searched.
+      tied: groups of names forced equal; each group is one search coordinate whose bounds are the
+        intersection of its members' bounds.
+      integer: names of integer-valued parameters.
+
+    Raises:
+      ValueError: naming the offending parameter, for unequal lengths, duplicate or unknown names,
+        non-finite bounds, ``lower >= upper``, or an initial range outside the bounds.
+    """
+
+    names: tuple[str, ...]
+    full_lower: np.ndarray
+    full_upper: np.ndarray
+    full_init_lower: np.ndarray
+    full_init_upper: np.ndarray
+    constants: Mapping[str, float]
+    tied: tuple[tuple[str, ...], ...]
+    integer: tuple[str, ...]
+    # derived
+    search_index: np.ndarray  # (n_full,) search coordinate feeding each full entry, -1 = constant
+    search_names: tuple[str, ...]
+
+    def __init__(
+        self,
+        names: Sequence[str],
+        lower: Sequence[float],
+        upper: Sequence[float],
+        init_lower: Sequence[float] | None = None,
+        init_upper: Sequence[float] | None = None,
+        *,
+        constants: Mapping[str, float] | None = None,
+        tied: Sequence[Sequence[str]] = (),
+        integer: Sequence[str] = (),
+    ):
+        names = tuple(str(n) for n in names)
+        arrays = {}
+        for label, value in [("lower", lower), ("upper", upper), ("init_lower", init_lower), ("init_upper", init_upper)]:
+            if value is None:
+                continue
+            a = np.asarray(value, dtype=np.float64).reshape(-1)
+            if a.shape[0] != len(names):
+                raise ValueError(f"ParamSpace: {label} has {a.shape[0]} entries but there are {len(names)} names")
+            arrays[label] = a
+        lo, hi = arrays["lower"], arrays["upper"]
+        ilo, ihi = arrays.get("init_lower", lo), arrays.get("init_upper", hi)
+        seen = set()
+        for n in names:
+            if n in seen:
+                raise ValueError(f"ParamSpace: parameter {n!r} appears twice")
+            seen.add(n)
+        constants = dict(constants or {})
+        for n in constants:
+            if n not in seen:
+                raise ValueError(f"ParamSpace: constant {n!r} is not one of the names")
+        for i, n in enumerate(names):
+            for label, a in [("lower", lo), ("upper", hi), ("init_lower", ilo), ("init_upper", ihi)]:
+                if not np.isfinite(a[i]):
+                    raise ValueError(f"ParamSpace: parameter {n!r} has a non-finite {label} ({a[i]})")
+            if n in constants:
+                if not np.isfinite(constants[n]):
+                    raise ValueError(f"ParamSpace: constant {n!r} is not finite")
+                continue
+            if not lo[i] < hi[i]:
+                raise ValueError(f"ParamSpace: parameter {n!r} needs lower < upper, got {lo[i]} >= {hi[i]}")
+            if not (lo[i] <= ilo[i] < ihi[i] <= hi[i]):
+                raise ValueError(
+                    f"ParamSpace: parameter {n!r} needs lower <= init_lower < init_upper <= upper, "
+                    f"got {lo[i]}, {ilo[i]}, {ihi[i]}, {hi[i]}"
+                )
+        tied = tuple(tuple(g) for g in tied)
+        in_group: dict[str, int] = {}
+        for gi, g in enumerate(tied):
+            if len(g) < 2:
+                raise ValueError(f"ParamSpace: tied group {g!r} needs at least two names")
+            for n in g:
+                if n not in seen:
+                    raise ValueError(f"ParamSpace: tied parameter {n!r} is not one of the names")
+                if n in constants:
+                    raise ValueError(f"ParamSpace: parameter {n!r} is both constant and tied")
+                if n in in_group:
+                    raise ValueError(f"ParamSpace: parameter {n!r} is in two tied groups")
+                in_group[n] = gi
+        integer = tuple(integer)
+        for n in integer:
+            if n not in seen:
+                raise ValueError(f"ParamSpace: integer parameter {n!r} is not one of the names")
+        for g in tied:
+            kinds = {n in integer for n in g}
+            if len(kinds) > 1:
+                raise ValueError(f"ParamSpace: tied group {g!r} mixes integer and real parameters")
+
+        # Search coordinates: one per free parameter, one per tied group (at its first member).
+        index = np.full(len(names), -1, dtype=np.int32)
+        search_names: list[str] = []
+        group_coord: dict[int, int] = {}
+        for i, n in enumerate(names):
+            if n in constants:
+                continue
+            if n in in_group:
+                gi = in_group[n]
+                if gi not in group_coord:
+                    group_coord[gi] = len(search_names)
+                    search_names.append("=".join(tied[gi]))
+                index[i] = group_coord[gi]
+            else:
+                index[i] = len(search_names)
+                search_names.append(n)
+        if not search_names:
+            raise ValueError("ParamSpace: every parameter is constant; nothing to search")
+        for gi, coord in group_coord.items():
+            members = [names.index(n) for n in tied[gi]]
+            if max(lo[members]) >= min(hi[members]):
+                raise ValueError(f"ParamSpace: tied group {tied[gi]!r} has bounds that do not overlap")
+
+        set_ = object.__setattr__
+        set_(self, "names", names)
+        set_(self, "full_lower", np.where([n in constants for n in names], [constants.get(n, 0.0) for n in names], lo))
+        set_(self, "full_upper", np.where([n in constants for n in names], [constants.get(n, 0.0) for n in names], hi))
+        set_(self, "full_init_lower", ilo)
+        set_(self, "full_init_upper", ihi)
+        set_(self, "constants", constants)
+        set_(self, "tied", tied)
+        set_(self, "integer", integer)
+        set_(self, "search_index", index)
+        set_(self, "search_names", tuple(search_names))
+
+    # --- search-space views -------------------------------------------------------------------
+    @property
+    def dim(self) -> int:
+        """Number of search coordinates D (free parameters, one per tied group)."""
+        return len(self.search_names)
+
+    @property
+    def full_dim(self) -> int:
+        return len(self.names)
+
+    def _reduce_bounds(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        slo = np.full(self.dim, -np.inf)
+        shi = np.full(self.dim, np.inf)
+        for i, c in enumerate(self.search_index):
+            if c >= 0:
+                slo[c] = max(slo[c], lo[i])
+                shi[c] = min(shi[c], hi[i])
+        return slo, shi
+
+    @property
+    def lower(self) -> np.ndarray:
+        """(D,) lower bounds of the search coordinates."""
+        return self._reduce_bounds(self.full_lower, self.full_upper)[0]
+
+    @property
+    def upper(self) -> np.ndarray:
+        """(D,) upper bounds of the search coordinates."""
+        return self._reduce_bounds(self.full_lower, self.full_upper)[1]
+
+    @property
+    def init_lower(self) -> np.ndarray:
+        lo, hi = self._reduce_bounds(self.full_init_lower, self.full_init_upper)
+        return np.clip(lo, self.lower, self.upper)
+
+    @property
+    def init_upper(self) -> np.ndarray:
+        lo, hi = self._reduce_bounds(self.full_init_lower, self.full_init_upper)
+        return np.clip(hi, self.lower, self.upper)
+
+    @property
+    def integer_mask(self) -> np.ndarray:
+        """(D,) True for integer-valued search coordinates."""
+        mask = np.zeros(self.dim, dtype=bool)
+        for i, n in enumerate(self.names):
+            if n in self.integer and self.search_index[i] >= 0:
+                mask[self.search_index[i]] = True
+        return mask
+
+    # --- operations ---------------------------------------------------------------------------
+    def clip(self, z: jax.Array) -> jax.Array:
+        """Clip search vectors (..., D) into the bounds and round integer coordinates."""
+        z = jnp.clip(z, jnp.asarray(self.lower, z.dtype), jnp.asarray(self.upper, z.dtype))
+        if self.integer:
+            z = jnp.where(jnp.asarray(self.integer_mask), jnp.round(z), z)
+        return z
+
+    def sample(self, key: jax.Array, n: int) -> jax.Array:
+        """(n, D) search vectors uniform in the initial range (integers rounded)."""
+        lo = jnp.asarray(self.init_lower, jnp.float32)
+        hi = jnp.asarray(self.init_upper, jnp.float32)
+        z = jax.random.uniform(key, (n, self.dim), minval=lo, maxval=hi)
+        return self.clip(z)
+
+    def expand(self, z: jax.Array) -> jax.Array:
+        """Search vectors (..., D) -> full parameter vectors (..., n_full): constants filled in,
+        tied members copied, integers rounded."""
+        z = jnp.asarray(z)
+        if z.shape[-1] != self.dim:
+            raise ValueError(f"expected search vectors with last axis {self.dim}, got shape {z.shape}")
+        if self.integer:
+            z = jnp.where(jnp.asarray(self.integer_mask), jnp.round(z), z)
+        idx = jnp.asarray(np.maximum(self.search_index, 0))
+        full = jnp.take(z, idx, axis=-1)
+        const = jnp.asarray(self.full_lower, full.dtype)
+        return jnp.where(jnp.asarray(self.search_index < 0), const, full)
+
+    def reduce(self, x_full: jax.Array) -> jax.Array:
+        """Full vectors (..., n_full) -> search vectors (..., D) (a tied group takes its first member)."""
+        x_full = np.asarray(x_full) if not isinstance(x_full, jax.Array) else x_full
+        first = [list(self.search_index).index(c) for c in range(self.dim)]
+        return jnp.asarray(x_full)[..., jnp.asarray(first)]
+
+    def to_dict(self, z) -> dict[str, float]:
+        """One search vector (D,) -> ``{name: value}`` over all parameters (constants included)."""
+        full = np.asarray(self.expand(jnp.asarray(z, jnp.float32)))
+        if full.ndim != 1:
+            raise ValueError(f"to_dict takes one vector, got shape {full.shape}")
+        return {n: float(v) for n, v in zip(self.names, full)}
+
+    def with_tied(self, tied: Sequence[Sequence[str]]) -> "ParamSpace":
+        """The same space with other tied groups (used by freeze-and-release stages)."""
+        return ParamSpace(
+            self.names, self.full_lower, self.full_upper, self.full_init_lower, self.full_init_upper,
+            constants=self.constants, tied=tied, integer=self.integer,
+        )
+
+    def __repr__(self) -> str:
+        return f"ParamSpace(dim={self.dim}, names={self.search_names})"
