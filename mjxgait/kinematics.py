@@ -1,0 +1,228 @@
+"""Leg kinematics of a three-joint (rotator, abductor, knee) quadruped leg, Aibo-style.
+
+Implements the forward kinematics eq. 5 and the inverse kinematics eq. 6 of
+
+    Rong, X. et al. (2009), "Quadruped gait optimisation with adaptive PSO"
+    (``papers/rong2009-quadruped-apso.txt``, section 3.1, Fig. 1).
+
+Leg convention (shared with the robot models in ``models/``)
+-----------------------------------------------------------
+Legs are ordered ``LEGS = ("rf", "lf", "rh", "lh")`` (right fore, left fore, right hind,
+left hind; the same order as hornby2005's tables). Each leg has a *canonical leg frame*:
+
+* origin at the rotator joint (shoulder for fore legs, hip for hind legs);
+* ``x_c = sign_x * x_body`` with ``sign_x = +1`` for fore, ``-1`` for hind legs
+  (so ``x_c`` points forward for fore legs and backward for hind legs);
+* ``y_c = sign_y * y_body`` with ``sign_y = +1`` for left, ``-1`` for right legs
+  (so ``y_c`` always points *outward*);
+* ``z_c = z_body`` (up).
+
+Joint angles ``theta = (t1, t2, t3)`` are (rotator, abductor, knee), all in radians. With all
+angles zero the leg points straight down: ``p = (0, 0, -(l1 + l2))``. The forward kinematics is
+``p = R_pitch(t1) R_roll(t2) (u + R_pitch(t3) w)`` with upper limb ``u = (0, 0, -l1)`` and lower
+limb ``w = (0, 0, -l2)``; written out this is exactly rong2009 eq. 5. A positive abductor angle
+moves the paw outward (+y_c); a positive knee angle moves the paw towards +x_c.
+
+All lengths are in the caller's unit (the robots use metres). All functions are pure ``jnp``,
+jittable, vmappable and differentiable.
+"""
+
+from __future__ import annotations
+
+import jax.numpy as jnp
+import numpy as np
+
+__all__ = [
+    "LEGS",
+    "LEG_SIGN_X",
+    "LEG_SIGN_Y",
+    "aibo_leg_fk",
+    "aibo_leg_ik",
+    "body_to_leg_frame",
+    "leg_to_body_frame",
+    "quadruped_body_to_leg_frames",
+    "quadruped_leg_to_body_frames",
+    "quadruped_joint_targets",
+]
+
+LEGS: tuple[str, ...] = ("rf", "lf", "rh", "lh")
+"""Leg order used everywhere in mjxgait: right fore, left fore, right hind, left hind."""
+
+LEG_SIGN_X = np.array([1.0, 1.0, -1.0, -1.0], dtype=np.float32)
+"""(4,) ``x_c = sign_x * x_body``: +1 fore, -1 hind (legs in ``LEGS`` order)."""
+
+LEG_SIGN_Y = np.array([-1.0, 1.0, -1.0, 1.0], dtype=np.float32)
+"""(4,) ``y_c = sign_y * y_body``: +1 left, -1 right, so ``y_c`` points outward."""
+
+# Relative margin that keeps targets strictly inside the workspace shell: the knee never
+# reaches exactly 0 or pi (where d acos / dx is infinite) and the asin argument never 1.
+_REL_EPS = 1e-5
+_TINY = 1e-12
+
+
+def aibo_leg_fk(theta, l1, l2):
+    """Forward kinematics of one leg, rong2009 eq. 5.
+
+    Args:
+      theta: ``(..., 3)`` joint angles ``(t1 rotator, t2 abductor, t3 knee)`` in radians.
+      l1: upper-limb length, scalar or broadcastable to ``theta.shape[:-1]``.
+      l2: lower-limb length, scalar or broadcastable to ``theta.shape[:-1]``.
+
+    Returns:
+      ``(..., 3)`` paw position ``(x, y, z)`` in the canonical leg frame (module docstring),
+      in the unit of ``l1`` and ``l2``::
+
+        x = l2 cos t1 sin t3 + l2 sin t1 cos t2 cos t3 + l1 sin t1 cos t2
+        y = l1 sin t2 + l2 sin t2 cos t3
+        z = l2 sin t1 sin t3 - l2 cos t1 cos t2 cos t3 - l1 cos t1 cos t2
+    """
+    theta = jnp.asarray(theta)
+    t1, t2, t3 = theta[..., 0], theta[..., 1], theta[..., 2]
+    l1 = jnp.asarray(l1, theta.dtype)
+    l2 = jnp.asarray(l2, theta.dtype)
+    s1, c1 = jnp.sin(t1), jnp.cos(t1)
+    s2, c2 = jnp.sin(t2), jnp.cos(t2)
+    s3, c3 = jnp.sin(t3), jnp.cos(t3)
+    x = l2 * c1 * s3 + l2 * s1 * c2 * c3 + l1 * s1 * c2
+    y = l1 * s2 + l2 * s2 * c3
+    z = l2 * s1 * s3 - l2 * c1 * c2 * c3 - l1 * c1 * c2
+    return jnp.stack(jnp.broadcast_arrays(x, y, z), axis=-1)
+
+
+def _safe_atan2(y, x):
+    """``atan2`` whose gradient is finite (zero) at the origin."""
+    at_origin = (jnp.abs(x) < _TINY) & (jnp.abs(y) < _TINY)
+    return jnp.where(at_origin, 0.0, jnp.arctan2(y, jnp.where(at_origin, 1.0, x)))
+
+
+def aibo_leg_ik(p, l1, l2):
+    """Inverse kinematics of one leg, rong2009 eq. 6, with workspace projection.
+
+    The solution follows eq. 6:
+
+    * ``t3 = acos((r^2 - l1^2 - l2^2) / (2 l1 l2))`` with ``r = |p|``. Of the two knee
+      directions the branch ``t3 >= 0`` is taken: the paper notes that only one solution is
+      feasible for the Aibo joint structure, and this is the one whose knee bends the lower
+      limb towards +x_c (the ERS-7 knee range is about -30 deg ... +127 deg).
+    * ``t2 = asin(y / (l2 cos t3 + l1))``.
+    * ``t1`` from ``(x, z) = R(t1) (a, b)``, ``a = l2 sin t3``, ``b = -(l2 cos t3 + l1) cos t2``
+      (eq. 6's ``a``, ``b``). The paper writes ``t1 = -atan(a/b) +- acos(...)`` and leaves the
+      sign to the reader; we use ``t1 = atan2(z, x) - atan2(b, a)`` wrapped to ``(-pi, pi]``,
+      which is the unique angle that rotates ``(a, b)`` onto ``(x, z)`` and so resolves the
+      paper's +- ambiguity.
+
+    Unreachable targets are projected onto the reachable workspace instead of producing NaN:
+    the radius is clipped into ``[|l1 - l2| + eps, l1 + l2 - eps]`` (``eps = 1e-5 (l1 + l2)``,
+    keeping the direction of ``p``; ``p = 0`` is treated as pointing straight down) and the
+    ``asin`` argument is clipped into ``[-1, 1]`` (targets too far sideways for the current
+    knee angle). Such targets come back with ``reachable = False``; ``aibo_leg_fk`` of the
+    returned angles is then the nearest-radius point on the workspace boundary.
+
+    Args:
+      p: ``(..., 3)`` paw target in the canonical leg frame.
+      l1: upper-limb length, scalar or broadcastable to ``p.shape[:-1]``.
+      l2: lower-limb length, scalar or broadcastable to ``p.shape[:-1]``.
+
+    Returns:
+      ``(theta, reachable)``: ``theta`` ``(..., 3)`` joint angles in radians (never NaN) and
+      ``reachable`` ``(...)`` bool, False where the target had to be projected.
+    """
+    p = jnp.asarray(p)
+    dtype = p.dtype if jnp.issubdtype(p.dtype, jnp.floating) else jnp.float32
+    p = p.astype(dtype)
+    l1 = jnp.asarray(l1, dtype)
+    l2 = jnp.asarray(l2, dtype)
+    x, y, z = p[..., 0], p[..., 1], p[..., 2]
+
+    r2 = x * x + y * y + z * z
+    degenerate = r2 < _TINY
+    r = jnp.sqrt(jnp.where(degenerate, 1.0, r2))
+    # Unit direction; p = 0 is taken to point straight down.
+    ux = jnp.where(degenerate, 0.0, x / r)
+    uy = jnp.where(degenerate, 0.0, y / r)
+    uz = jnp.where(degenerate, -1.0, z / r)
+    r = jnp.where(degenerate, 0.0, r)
+
+    eps = _REL_EPS * (l1 + l2)
+    r_min = jnp.abs(l1 - l2) + eps
+    r_max = l1 + l2 - eps
+    r_in_range = (r >= jnp.abs(l1 - l2)) & (r <= l1 + l2)
+    rc = jnp.clip(r, r_min, r_max)
+    x, y, z = ux * rc, uy * rc, uz * rc
+
+    cos_t3 = (rc * rc - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
+    cos_t3 = jnp.clip(cos_t3, -1.0, 1.0)  # only rounding can leave [-1, 1] here
+    t3 = jnp.arccos(cos_t3)
+
+    c = l2 * jnp.cos(t3) + l1  # radial length of the leg in its abduction plane
+    # c = 0 happens only for l2 > l1 at r^2 = l2^2 - l1^2; keep the division finite.
+    c_safe = jnp.where(jnp.abs(c) < eps, jnp.where(c < 0, -eps, eps), c)
+    s2 = y / c_safe
+    sideways_ok = jnp.abs(s2) <= 1.0 + 1e-6
+    t2 = jnp.arcsin(jnp.clip(s2, -1.0 + 1e-7, 1.0 - 1e-7))
+
+    a = l2 * jnp.sin(t3)
+    b = -c * jnp.cos(t2)
+    t1 = _safe_atan2(z, x) - _safe_atan2(b, a)
+    t1 = jnp.where(t1 > jnp.pi, t1 - 2 * jnp.pi, t1)
+    t1 = jnp.where(t1 <= -jnp.pi, t1 + 2 * jnp.pi, t1)
+
+    theta = jnp.stack(jnp.broadcast_arrays(t1, t2, t3), axis=-1)
+    reachable = r_in_range & sideways_ok
+    return theta, reachable
+
+
+def body_to_leg_frame(p_body_rel_hip, sign_x, sign_y):
+    """Torso-frame vector (relative to the leg's rotator joint) -> canonical leg frame.
+
+    Args:
+      p_body_rel_hip: ``(..., 3)`` position relative to the shoulder/hip, torso axes.
+      sign_x: +1 fore, -1 hind (scalar or broadcastable to ``(...)``).
+      sign_y: +1 left, -1 right (scalar or broadcastable to ``(...)``).
+
+    Returns:
+      ``(..., 3)`` ``(sign_x * x, sign_y * y, z)``.
+    """
+    p = jnp.asarray(p_body_rel_hip)
+    sx = jnp.asarray(sign_x, p.dtype)
+    sy = jnp.asarray(sign_y, p.dtype)
+    return jnp.stack(
+        jnp.broadcast_arrays(sx * p[..., 0], sy * p[..., 1], p[..., 2]), axis=-1
+    )
+
+
+def leg_to_body_frame(p_c, sign_x, sign_y):
+    """Inverse of :func:`body_to_leg_frame` (the sign flips are their own inverse)."""
+    return body_to_leg_frame(p_c, sign_x, sign_y)
+
+
+def quadruped_body_to_leg_frames(p_body_rel_hip):
+    """``(..., 4, 3)`` torso-frame paw positions (relative to each rotator) -> canonical frames.
+
+    Legs in ``LEGS`` order.
+    """
+    return body_to_leg_frame(p_body_rel_hip, LEG_SIGN_X, LEG_SIGN_Y)
+
+
+def quadruped_leg_to_body_frames(p_c):
+    """``(..., 4, 3)`` canonical paw positions -> torso axes (relative to each rotator)."""
+    return leg_to_body_frame(p_c, LEG_SIGN_X, LEG_SIGN_Y)
+
+
+def quadruped_joint_targets(paw_c, l1, l2):
+    """Joint targets of a four-legged robot from canonical paw positions (rong2009 eq. 6).
+
+    Args:
+      paw_c: ``(4, 3)`` paw positions in each leg's canonical frame, legs in ``LEGS`` order
+        (any extra leading axes are kept: ``(..., 4, 3)``).
+      l1: ``(4,)`` upper-limb lengths (or a scalar).
+      l2: ``(4,)`` lower-limb lengths (or a scalar).
+
+    Returns:
+      ``(targets, reachable)``: ``targets`` ``(12,)`` joint angles in radians ordered
+      ``[rf_rotator, rf_abductor, rf_knee, lf_..., rh_..., lh_...]`` (``(..., 12)`` with
+      leading axes) and ``reachable`` ``(4,)`` bool per leg.
+    """
+    paw_c = jnp.asarray(paw_c)
+    theta, reachable = aibo_leg_ik(paw_c, l1, l2)  # (..., 4, 3), (..., 4)
+    return theta.reshape(theta.shape[:-2] + (12,)), reachable

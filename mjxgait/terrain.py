@@ -1,0 +1,146 @@
+"""Surfaces, obstacles and robot variants.
+
+* **Surfaces** (hornby2005 Table VI: office carpet, RoboCup carpet, tatami, wood) differ in
+  sliding friction and softness. The floor geom has contact priority 2 in every model, so the
+  floor's friction and ``solref`` are those of a paw contact. A surface can be compiled into a
+  robot (:func:`on_surface`) or, batched, given per rollout as model-field variants
+  (:func:`surface_variants`) without recompiling.
+* **The obstructed carpet** of hornby2005 §V: six plastic rods laid across the path, spaced so
+  that front and rear legs cross at least two in a 7 s trial (:func:`obstructed`).
+* **Robot variants** (:func:`sample_variants`): per-rollout body masses, lower-limb lengths, servo
+  gains and calibration offsets, as arrays of MJX model fields that :class:`mjxgait.sim.Simulator`
+  vmaps over ("switching robots is a form of changing the environment", hornby2005 §V).
+
+The friction and softness numbers are our estimates (the papers give none): rubber paws on a
+pile carpet grip most, on polished wood least; tatami and RoboCup carpet sit in between.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+import mujoco
+import numpy as np
+
+from mjxgait import robots as robots_lib
+from mjxgait.robots import Robot
+
+
+@dataclasses.dataclass(frozen=True)
+class Surface:
+    name: str
+    friction: float  # sliding friction coefficient of a paw contact
+    timeconst: float  # solref[0], s: larger = softer
+    dampratio: float = 1.0
+
+
+SURFACES: dict[str, Surface] = {
+    s.name: s
+    for s in [
+        Surface("office_carpet", friction=1.0, timeconst=0.02),
+        Surface("robocup_carpet", friction=0.9, timeconst=0.025),
+        Surface("tatami", friction=0.7, timeconst=0.015),
+        Surface("wood", friction=0.45, timeconst=0.01),
+    ]
+}
+
+
+def _surface(name: str) -> Surface:
+    if name not in SURFACES:
+        raise ValueError(f"unknown surface {name!r}; choose from {sorted(SURFACES)}")
+    return SURFACES[name]
+
+
+def _floor_id(model: mujoco.MjModel) -> int:
+    gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    if gid < 0:
+        raise ValueError("the model has no geom named 'floor'")
+    return gid
+
+
+def _rebuild(robot: Robot, spec: mujoco.MjSpec, suffix: str) -> Robot:
+    model = spec.compile()
+    return dataclasses.replace(robots_lib._from_model(f"{robot.name}+{suffix}", model, robot.path), path=robot.path)
+
+
+def on_surface(robot: Robot, surface: str) -> Robot:
+    """The robot on one of :data:`SURFACES` (a new compiled model; the cached one is untouched)."""
+    s = _surface(surface)
+    spec = mujoco.MjSpec.from_file(str(robot.path))
+    floor = spec.geom("floor")
+    floor.friction = [s.friction, floor.friction[1], floor.friction[2]]
+    floor.solref = [s.timeconst, s.dampratio]
+    return _rebuild(robot, spec, surface)
+
+
+def surface_variants(robot: Robot, surfaces: list[str]) -> dict[str, jax.Array]:
+    """Model-field variants, one row per entry of ``surfaces``: ``geom_friction`` and
+    ``geom_solref`` with the floor set to that surface."""
+    m = robot.model
+    fid = _floor_id(m)
+    friction = np.repeat(m.geom_friction[None], len(surfaces), axis=0).astype(np.float32)
+    solref = np.repeat(m.geom_solref[None], len(surfaces), axis=0).astype(np.float32)
+    for i, name in enumerate(surfaces):
+        s = _surface(name)
+        friction[i, fid, 0] = s.friction
+        solref[i, fid] = (s.timeconst, s.dampratio)
+    return {"geom_friction": jnp.asarray(friction), "geom_solref": jnp.asarray(solref)}
+
+
+def obstructed(robot: Robot, n_rods: int = 6, first: float = 0.15, spacing: float = 0.12,
+               radius: float = 0.006, length: float = 1.2, surface: str = "office_carpet") -> Robot:
+    """hornby2005's obstructed carpet: ``n_rods`` rods of ``radius`` (m) laid across the walking
+    direction (+x) at ``first, first + spacing, ...`` m ahead of the start. With the defaults a
+    robot walking 40-70 cm in a 7 s trial (hornby2005 Table VI speeds) crosses two to five rods."""
+    if n_rods < 1 or spacing <= 0 or radius <= 0:
+        raise ValueError("obstructed needs n_rods >= 1, spacing > 0 and radius > 0")
+    s = _surface(surface)
+    spec = mujoco.MjSpec.from_file(str(robot.path))
+    floor = spec.geom("floor")
+    floor.friction = [s.friction, floor.friction[1], floor.friction[2]]
+    floor.solref = [s.timeconst, s.dampratio]
+    half = np.sqrt(0.5)
+    for i in range(n_rods):
+        spec.worldbody.add_geom(
+            name=f"rod{i}", type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[radius, length / 2, 0],
+            pos=[first + i * spacing, 0.0, radius], quat=[half, half, 0.0, 0.0],
+            contype=0, conaffinity=1, priority=2, friction=[s.friction, 0.005, 0.0001],
+            rgba=[0.9, 0.9, 0.95, 1.0],
+        )
+    return _rebuild(robot, spec, f"rods{n_rods}")
+
+
+def sample_variants(key: jax.Array, robot: Robot, n: int, *, mass_scale: float = 0.1,
+                    limb_scale: float = 0.03, gain_scale: float = 0.15,
+                    calibration_deg: float = 2.0) -> dict[str, jax.Array]:
+    """``n`` random robot variants as model-field arrays for ``Simulator.rollout(variants=...)``.
+
+    Each body mass is scaled by ``U(1 - mass_scale, 1 + mass_scale)``; each lower limb (the paw's
+    position below the knee) by ``U(1 - limb_scale, 1 + limb_scale)``; each servo's gain kp (with the
+    matching position bias) by ``U(1 - gain_scale, 1 + gain_scale)``; each servo gets a
+    calibration offset ``U(-calibration_deg, calibration_deg)`` added to its targets.
+    """
+    m = robot.model
+    k_m, k_l, k_g, k_c = jax.random.split(key, 4)
+    body_mass = jnp.asarray(m.body_mass, jnp.float32) * jax.random.uniform(
+        k_m, (n, m.nbody), minval=1 - mass_scale, maxval=1 + mass_scale)
+    out = {"body_mass": body_mass}
+    if robot.legs is not None:
+        scale = jax.random.uniform(k_l, (n, len(robots_lib.LEGS)), minval=1 - limb_scale, maxval=1 + limb_scale)
+        geom_pos = jnp.broadcast_to(jnp.asarray(m.geom_pos, jnp.float32), (n,) + m.geom_pos.shape)
+        site_pos = jnp.broadcast_to(jnp.asarray(m.site_pos, jnp.float32), (n,) + m.site_pos.shape)
+        for i, leg in enumerate(robots_lib.LEGS):
+            g = m.geom(f"{leg}_paw").id
+            s = m.site(f"{leg}_paw").id
+            geom_pos = geom_pos.at[:, g].multiply(scale[:, i, None])
+            site_pos = site_pos.at[:, s].multiply(scale[:, i, None])
+        out["geom_pos"], out["site_pos"] = geom_pos, site_pos
+    kp = jax.random.uniform(k_g, (n, m.nu), minval=1 - gain_scale, maxval=1 + gain_scale)
+    gain = jnp.asarray(m.actuator_gainprm, jnp.float32)
+    bias = jnp.asarray(m.actuator_biasprm, jnp.float32)
+    out["actuator_gainprm"] = jnp.broadcast_to(gain, (n,) + gain.shape).at[:, :, 0].multiply(kp)
+    out["actuator_biasprm"] = jnp.broadcast_to(bias, (n,) + bias.shape).at[:, :, 1].multiply(kp)
+    out["ctrl_offset"] = jnp.deg2rad(calibration_deg) * jax.random.uniform(k_c, (n, m.nu), minval=-1.0, maxval=1.0)
+    return out

@@ -1,0 +1,128 @@
+<mujoco model="sony_openr">
+  <!-- Sony OPEN-R prototype quadruped (hornby2005). Approximated: mass ~1.4 kg, body ~25 cm long -->
+  <!-- (1020 cm/min = 40 body lengths/min), standing body height ~90 mm (hornby2005 Table I 'body center' 85-95 mm). -->
+  <!-- l1 = 50 mm, l2 = 55 mm, hips at x = +-55 mm, y = +-48 mm. Same joint structure and names as aibo_ers7. -->
+  <!-- Leg joints follow the canonical leg frame of mjxgait.kinematics (rong2009 eq. 5); see mjxgait/robots.py. -->
+  <compiler angle="degree" autolimits="true"/>
+  <option timestep="0.004" integrator="implicitfast" solver="Newton" iterations="4" ls_iterations="8" cone="pyramidal">
+    <flag eulerdamp="disable"/>
+  </option>
+  <size memory="1M"/>
+  <custom>
+    <!-- control period of the servo targets, s (rong2009 and hornby2005: 8 ms); physics timestep 0.004 s -> 2 substeps -->
+    <numeric name="control_period" data="0.008"/>
+  </custom>
+  <visual>
+    <headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5" specular="0.1 0.1 0.1"/>
+    <global offwidth="1280" offheight="720"/>
+  </visual>
+  <asset>
+    <texture name="grid" type="2d" builtin="checker" rgb1="0.42 0.36 0.30" rgb2="0.36 0.31 0.26" width="256" height="256"/>
+    <material name="carpet" texture="grid" texrepeat="8 8" reflectance="0"/>
+    <material name="shell" rgba="0.55 0.55 0.58 1"/>
+    <material name="limb" rgba="0.25 0.25 0.27 1"/>
+    <material name="paw" rgba="0.1 0.1 0.1 1"/>
+  </asset>
+  <default>
+    <joint armature="0.001" damping="0.2" frictionloss="0"/>
+    <position kp="8.0" kv="0.12" forcerange="-0.8 0.8" inheritrange="1"/>
+    <geom contype="0" conaffinity="0" condim="3"/>
+    <default class="limb">
+      <geom type="capsule" material="limb"/>
+    </default>
+    <default class="paw">
+      <geom type="sphere" size="0.009" contype="1" conaffinity="0" condim="3" friction="1.0 0.005 0.0001" material="paw"/>
+    </default>
+  </default>
+  <worldbody>
+    <light name="sun" pos="0 0 3" dir="0 0.3 -1" directional="true" diffuse="0.7 0.7 0.7" castshadow="true"/>
+    <!-- carpet: sliding friction 1.0 (rubber paw on carpet); only the floor has conaffinity=1; priority 2 makes
+         the floor's friction and softness those of the contact (mjxgait.terrain surfaces set them) -->
+    <geom name="floor" type="plane" priority="2" size="0 0 0.05" material="carpet" contype="0" conaffinity="1" condim="3" friction="1.0 0.005 0.0001"/>
+    <body name="torso" pos="0 0 0.093">
+      <freejoint name="root"/>
+      <camera name="track" mode="trackcom" pos="0.22 -0.45 0.2" xyaxes="0.91 0.41 0 -0.15 0.34 0.93"/>
+      <!-- torso box collides with the floor only (a fallen robot lies on its belly) -->
+      <geom name="torso" type="box" size="0.08 0.04 0.03" pos="0 0 0" mass="0.85" contype="1" conaffinity="0" material="shell"/>
+      <geom name="head" type="sphere" size="0.035" pos="0.1 0 0.045" mass="0.15" contype="0" conaffinity="0" material="shell"/>
+      <site name="rf_hip" pos="0.055 -0.048 0" size="0.006" rgba="1 0 0 0.6"/>
+      <site name="lf_hip" pos="0.055 0.048 0" size="0.006" rgba="1 0 0 0.6"/>
+      <site name="rh_hip" pos="-0.055 -0.048 0" size="0.006" rgba="1 0 0 0.6"/>
+      <site name="lh_hip" pos="-0.055 0.048 0" size="0.006" rgba="1 0 0 0.6"/>
+      <!-- right fore leg: canonical frame x_c = +1 x, y_c = -1 y; l1 = 50 mm, l2 = 55 mm -->
+      <body name="rf_upper" pos="0.055 -0.048 0">
+        <joint name="rf_rotator" axis="0 -1 0" range="-120 135"/>
+        <joint name="rf_abductor" axis="-1 0 0" range="-15 93"/>
+        <geom name="rf_upper" class="limb" fromto="0 0 0 0 0 -0.05" size="0.012" mass="0.06"/>
+        <body name="rf_lower" pos="0 0 -0.05">
+          <joint name="rf_knee" axis="0 -1 0" range="-30 127"/>
+          <geom name="rf_lower" class="limb" fromto="0 0 0 0 0 -0.046" size="0.0102" mass="0.03"/>
+          <geom name="rf_paw" class="paw" pos="0 0 -0.055" mass="0.01"/>
+          <site name="rf_paw" pos="0 0 -0.055" size="0.004" rgba="0 1 0 0.6"/>
+        </body>
+      </body>
+      <!-- left fore leg: canonical frame x_c = +1 x, y_c = +1 y; l1 = 50 mm, l2 = 55 mm -->
+      <body name="lf_upper" pos="0.055 0.048 0">
+        <joint name="lf_rotator" axis="0 -1 0" range="-120 135"/>
+        <joint name="lf_abductor" axis="1 0 0" range="-15 93"/>
+        <geom name="lf_upper" class="limb" fromto="0 0 0 0 0 -0.05" size="0.012" mass="0.06"/>
+        <body name="lf_lower" pos="0 0 -0.05">
+          <joint name="lf_knee" axis="0 -1 0" range="-30 127"/>
+          <geom name="lf_lower" class="limb" fromto="0 0 0 0 0 -0.046" size="0.0102" mass="0.03"/>
+          <geom name="lf_paw" class="paw" pos="0 0 -0.055" mass="0.01"/>
+          <site name="lf_paw" pos="0 0 -0.055" size="0.004" rgba="0 1 0 0.6"/>
+        </body>
+      </body>
+      <!-- right hind leg: canonical frame x_c = -1 x, y_c = -1 y; l1 = 50 mm, l2 = 55 mm -->
+      <body name="rh_upper" pos="-0.055 -0.048 0">
+        <joint name="rh_rotator" axis="0 1 0" range="-120 135"/>
+        <joint name="rh_abductor" axis="-1 0 0" range="-15 93"/>
+        <geom name="rh_upper" class="limb" fromto="0 0 0 0 0 -0.05" size="0.012" mass="0.06"/>
+        <body name="rh_lower" pos="0 0 -0.05">
+          <joint name="rh_knee" axis="0 1 0" range="-30 127"/>
+          <geom name="rh_lower" class="limb" fromto="0 0 0 0 0 -0.046" size="0.0102" mass="0.03"/>
+          <geom name="rh_paw" class="paw" pos="0 0 -0.055" mass="0.01"/>
+          <site name="rh_paw" pos="0 0 -0.055" size="0.004" rgba="0 1 0 0.6"/>
+        </body>
+      </body>
+      <!-- left hind leg: canonical frame x_c = -1 x, y_c = +1 y; l1 = 50 mm, l2 = 55 mm -->
+      <body name="lh_upper" pos="-0.055 0.048 0">
+        <joint name="lh_rotator" axis="0 1 0" range="-120 135"/>
+        <joint name="lh_abductor" axis="1 0 0" range="-15 93"/>
+        <geom name="lh_upper" class="limb" fromto="0 0 0 0 0 -0.05" size="0.012" mass="0.06"/>
+        <body name="lh_lower" pos="0 0 -0.05">
+          <joint name="lh_knee" axis="0 1 0" range="-30 127"/>
+          <geom name="lh_lower" class="limb" fromto="0 0 0 0 0 -0.046" size="0.0102" mass="0.03"/>
+          <geom name="lh_paw" class="paw" pos="0 0 -0.055" mass="0.01"/>
+          <site name="lh_paw" pos="0 0 -0.055" size="0.004" rgba="0 1 0 0.6"/>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>
+    <!-- position servos: kp 8.0 Nm/rad, kv 0.12 Nm s/rad, torque limit +-1.2 Nm; ctrlrange = joint range -->
+    <position name="rf_rotator" joint="rf_rotator"/>
+    <position name="rf_abductor" joint="rf_abductor"/>
+    <position name="rf_knee" joint="rf_knee"/>
+    <position name="lf_rotator" joint="lf_rotator"/>
+    <position name="lf_abductor" joint="lf_abductor"/>
+    <position name="lf_knee" joint="lf_knee"/>
+    <position name="rh_rotator" joint="rh_rotator"/>
+    <position name="rh_abductor" joint="rh_abductor"/>
+    <position name="rh_knee" joint="rh_knee"/>
+    <position name="lh_rotator" joint="lh_rotator"/>
+    <position name="lh_abductor" joint="lh_abductor"/>
+    <position name="lh_knee" joint="lh_knee"/>
+  </actuator>
+  <keyframe>
+    <!-- standing: every paw centre 84 mm straight below its hip, paws touching the floor -->
+    <key name="home" qpos="0 0 0.093 1 0 0 0 -0.680116 0 1.288706 -0.680116 0 1.288706 -0.680116 0 1.288706 -0.680116 0 1.288706" ctrl="-0.680116 0 1.288706 -0.680116 0 1.288706 -0.680116 0 1.288706 -0.680116 0 1.288706"/>
+  </keyframe>
+  <sensor>
+    <!-- paw-centre positions in the world frame: foot heights for contact fractions (both backends) -->
+    <framepos name="rf_paw_pos" objtype="site" objname="rf_paw"/>
+    <framepos name="lf_paw_pos" objtype="site" objname="lf_paw"/>
+    <framepos name="rh_paw_pos" objtype="site" objname="rh_paw"/>
+    <framepos name="lh_paw_pos" objtype="site" objname="lh_paw"/>
+  </sensor>
+</mujoco>
