@@ -7,10 +7,14 @@ The pipeline (see the README)::
 """
 
 from mjxgait import optim, problems
+from mjxgait import experiments, fitness, gaits, kinematics, robots, sim, terrain, viz
 from mjxgait.loop import History, Result, run, run_seeds
 from mjxgait.problem import Problem
 from mjxgait.space import ParamSpace
 
 __version__ = "0.1.0"
 
-__all__ = ["History", "ParamSpace", "Problem", "Result", "optim", "problems", "run", "run_seeds"]
+__all__ = [
+    "History", "ParamSpace", "Problem", "Result", "experiments", "fitness", "gaits", "kinematics", "optim",
+    "problems", "robots", "run", "run_seeds", "sim", "terrain", "viz",
+]

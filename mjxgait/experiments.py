@@ -52,6 +52,7 @@ class Experiment:
     iterations: int
     simulator: sim.Simulator | None = None
     config: dict = dataclasses.field(default_factory=dict)
+    fitness_label: str = "fitness"
 
     def run(self, seeds: int | jax.Array = 1, *, key: jax.Array | None = None, progress: bool = False) -> loop.Result:
         """Run the experiment; ``seeds`` independent runs at once (a leading seed axis)."""
@@ -90,7 +91,7 @@ def rong2009(schedule: str = "eq7", *, swarm_size: int = 10, iterations: int = 3
     config = dict(schedule=schedule, swarm_size=swarm_size, iterations=iterations, duration=duration,
                   robot=robot, backend=simulator.resolved_backend, surface=surface)
     return Experiment("rong2009", problem, PSO.rong2009(schedule, swarm_size=swarm_size), iterations,
-                      simulator, config)
+                      simulator, config, fitness_label="forward speed (cm/s)")
 
 
 REGISTRY: dict[str, Callable[..., Experiment]] = {"rong2009": rong2009}

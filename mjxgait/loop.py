@@ -2,8 +2,10 @@
 
 :func:`run` optimises once; :func:`run_seeds` runs many independent optimisations (one per PRNG
 key) at once. Both compile one function: the scan over iterations whose body evaluates the whole
-population (of every seed) in one batched call. ``run(problem, opt, key=k)`` gives the same numbers
-as row ``i`` of ``run_seeds`` whose ``i``-th key is ``k``.
+population (of every seed) in one batched call. ``run(problem, opt, key=k)`` follows the same
+random numbers as row ``i`` of ``run_seeds`` whose ``i``-th key is ``k``; the fitness values agree
+up to floating-point rounding (XLA may order a reduction differently for another batch shape), and
+over hundreds of iterations a swarm can amplify that rounding into a different trajectory.
 
 An optimizer that reports ``done`` stops: its state, best and evaluation count stay frozen for the
 remaining (static) iterations of the scan and its history repeats the last record.

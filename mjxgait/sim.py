@@ -22,9 +22,11 @@ calibration offsets to the targets.
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import dataclasses
 import functools
+import io
 import os
 from collections.abc import Callable, Mapping
 
@@ -33,7 +35,9 @@ import jax
 import jax.numpy as jnp
 import mujoco
 import numpy as np
-from mujoco import mjx
+
+with contextlib.redirect_stdout(io.StringIO()):  # MJX prints a notice when its optional warp backend is absent
+    from mujoco import mjx
 
 from mjxgait.robots import Robot
 

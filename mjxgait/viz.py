@@ -1,0 +1,175 @@
+"""Plots and tables for optimisation results (matplotlib; safe under the Agg backend).
+
+matplotlib is imported inside the functions, and :mod:`matplotlib.pyplot` only where a new figure
+is needed (``ax=None``), so importing this module has no plotting side effects.
+
+* :func:`plot_schedules` -- rong2009 Fig. 2: inertia weight ``w(k)`` of eq. 7 and eq. 8.
+* :func:`plot_learning_curves` -- rong2009 Fig. 3: best so far (green), swarm mean (red) and
+  best-half mean (blue) per iteration; with a leading seed axis the median over seeds and an
+  interquartile band.
+* :func:`plot_single_run` -- the same curves for one seed.
+* :func:`param_table` / :func:`param_table_markdown` -- one parameter vector as an aligned table.
+* :func:`save_learning_curve` -- :func:`plot_learning_curves` written to a PNG file.
+
+x is the iteration index as in :mod:`mjxgait.loop`: iteration 0 evaluates the initial swarm.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "COLORS",
+    "FIELD_LABELS",
+    "curve_stats",
+    "param_table",
+    "param_table_markdown",
+    "plot_learning_curves",
+    "plot_schedules",
+    "plot_single_run",
+    "save_learning_curve",
+]
+
+COLORS = {"best": "tab:green", "mean": "tab:red", "best_half_mean": "tab:blue", "iteration_best": "tab:purple"}
+"""Line colours per History field (rong2009 Fig. 3: best green, swarm mean red, best half blue)."""
+
+FIELD_LABELS = {
+    "best": "best so far",
+    "iteration_best": "best of iteration",
+    "mean": "swarm mean",
+    "best_half_mean": "best-half mean",
+    "evaluations": "evaluations",
+}
+
+
+def _axes(ax, figsize=(6.0, 4.0)):
+    if ax is not None:
+        return ax
+    import matplotlib.pyplot as plt
+
+    _, ax = plt.subplots(figsize=figsize)
+    return ax
+
+
+def _field(history, name) -> np.ndarray:
+    value = history[name] if isinstance(history, dict) else getattr(history, name)
+    return np.asarray(value, dtype=np.float64)
+
+
+def curve_stats(values, band=(25, 75)):
+    """Median and percentile band over the leading (seed) axis of ``values`` (seeds, iterations).
+
+    A 1-D ``values`` (one run) is returned as its own median with no band: ``(values, None, None)``.
+    Returns ``(median, low, high)``, each (iterations,).
+    """
+    v = np.asarray(values, dtype=np.float64)
+    if v.ndim == 1:
+        return v, None, None
+    if v.ndim != 2:
+        raise ValueError(f"expected (iterations,) or (seeds, iterations), got shape {v.shape}")
+    lo, hi = np.percentile(v, band, axis=0)
+    return np.median(v, axis=0), lo, hi
+
+
+def plot_schedules(ax=None, k_max: int = 30):
+    """rong2009 Fig. 2: the inertia weight w(k) of eq. 7 and eq. 8 for k = 0 ... k_max."""
+    from mjxgait.optim import schedules
+
+    ax = _axes(ax)
+    k = np.arange(int(k_max) + 1)
+    ax.plot(k, np.asarray(schedules.rong2009_eq7(k)), "o-", ms=3, color="tab:green", label="eq. 7")
+    ax.plot(k, np.asarray(schedules.rong2009_eq8(k)), "s-", ms=3, color="tab:blue", label="eq. 8")
+    ax.set_xlabel("iteration k")
+    ax.set_ylabel("inertia weight w")
+    ax.set_xlim(0, k_max)
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    return ax
+
+
+def plot_learning_curves(history, ax=None, fields=("best", "mean", "best_half_mean"), label=None,
+                         band=(25, 75), colors=None, linestyle="-"):
+    """Learning curves of a :class:`mjxgait.History` (or a dict of arrays).
+
+    Fields with a leading seed axis (seeds, iterations) are drawn as the median over seeds with a
+    shaded ``band`` (percentiles, default the interquartile range; ``band=None`` for none); fields
+    of shape (iterations,) as a single curve. ``label`` prefixes the legend entries (e.g. "eq. 7");
+    ``colors`` overrides :data:`COLORS` per field. Returns the axes; the line data are the medians.
+    """
+    ax = _axes(ax)
+    colors = {**COLORS, **(colors or {})}
+    for name in fields:
+        med, lo, hi = curve_stats(_field(history, name), band if band is not None else (50, 50))
+        x = np.arange(med.shape[0])
+        text = FIELD_LABELS.get(name, name)
+        if label:
+            text = f"{label}: {text}"
+        color = colors.get(name)
+        ax.plot(x, med, linestyle, color=color, label=text)
+        if lo is not None and band is not None:
+            ax.fill_between(x, lo, hi, color=color, alpha=0.2, linewidth=0)
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("fitness")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
+    return ax
+
+
+def plot_single_run(history, seed: int = 0, ax=None, fields=("best", "mean", "best_half_mean"), label=None):
+    """The learning curves of one seed (row ``seed`` of a seed-batched history)."""
+    one = {name: _field(history, name) for name in fields}
+    one = {name: (v[seed] if v.ndim == 2 else v) for name, v in one.items()}
+    return plot_learning_curves(one, ax=ax, fields=fields, label=label, band=None)
+
+
+def _rows(space, x, digits):
+    d = space.to_dict(np.asarray(x))
+    lo = dict(zip(space.names, np.asarray(space.full_lower)))
+    hi = dict(zip(space.names, np.asarray(space.full_upper)))
+    fmt = f"{{:.{int(digits)}f}}"
+    return [(n, fmt.format(v), f"{fmt.format(lo[n])} - {fmt.format(hi[n])}") for n, v in d.items()]
+
+
+def param_table(space, x, digits: int = 3, markdown: bool = False) -> str:
+    """One search vector ``x`` (D,) of ``space`` as a table: name, value, range.
+
+    Every parameter of ``space.to_dict(x)`` (constants included) gets a row; values and bounds are
+    formatted with ``digits`` decimals (``f"{v:.{digits}f}"``). Plain text columns are aligned
+    (value and range right-aligned); ``markdown=True`` gives a Markdown (GFM) table.
+    """
+    rows = _rows(space, x, digits)
+    head = ("parameter", "value", "range")
+    if markdown:
+        lines = ["| " + " | ".join(head) + " |", "|:--|--:|--:|"]
+        lines += ["| " + " | ".join(r) + " |" for r in rows]
+        return "\n".join(lines)
+    w = [max(len(r[i]) for r in [head, *rows]) for i in range(3)]
+    fmt = lambda r: f"{r[0]:<{w[0]}}  {r[1]:>{w[1]}}  {r[2]:>{w[2]}}"  # noqa: E731
+    return "\n".join([fmt(head), "  ".join("-" * n for n in w), *[fmt(r) for r in rows]])
+
+
+def param_table_markdown(space, x, digits: int = 3) -> str:
+    """:func:`param_table` as Markdown."""
+    return param_table(space, x, digits=digits, markdown=True)
+
+
+def save_learning_curve(history, path, title: str | None = None, ylabel: str = "fitness",
+                        fields=("best", "mean", "best_half_mean"), dpi: int = 100):
+    """Write :func:`plot_learning_curves` of ``history`` to a PNG at ``path``; returns the path.
+
+    Uses a figure not registered with pyplot (no GUI backend needed, nothing left open).
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(6.0, 4.0))
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    plot_learning_curves(history, ax=ax, fields=fields)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi, format="png")
+    return path

@@ -1,0 +1,143 @@
+"""Batched rollouts on the CPU: real physics (stand, fall, slide), sanitising, backends, variants."""
+
+import copy
+import dataclasses
+import json
+import os
+import subprocess
+import sys
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from mjxgait import experiments, fitness, robots, sim, terrain
+from mjxgait.gaits import rong2009 as rong
+
+
+@pytest.fixture(scope="module")
+def aibo():
+    return robots.load("aibo_ers7")
+
+
+def _stand(robot):
+    pose = jnp.asarray(robot.default_pose, jnp.float32)
+    return lambda p, t: pose + 0.0 * p[0]
+
+
+def _random_gaits(n, seed=0):
+    return jax.random.uniform(jax.random.PRNGKey(seed), (n, 17), minval=jnp.asarray(rong.RONG2009_LOWER),
+                              maxval=jnp.asarray(rong.RONG2009_UPPER))
+
+
+def test_standing_robot_stays_put(aibo):
+    s = sim.Simulator(aibo, _stand(aibo), duration=2.0, backend="native").rollout(jnp.zeros((1, 1)))
+    assert not bool(s.fallen[0]) and not bool(s.unstable[0])
+    np.testing.assert_allclose(s.foot_contact[0], 1.0)  # all four paws on the ground throughout
+    assert abs(float(fitness.forward_speed(s)[0])) < 0.1  # cm/s
+    assert float(s.min_height[0]) > 0.9 * aibo.stand_height
+
+
+def test_bad_pose_falls_and_scores_zero(aibo):
+    q = np.array(aibo.qpos0)
+    q[2] = 0.25
+    q[3:7] = [np.cos(np.deg2rad(40)), np.sin(np.deg2rad(40)), 0, 0]  # rolled 80 degrees, dropped
+    tipped = dataclasses.replace(aibo, qpos0=q)
+    s = sim.Simulator(tipped, _stand(aibo), duration=1.5, backend="native").rollout(jnp.zeros((1, 1)))
+    assert bool(s.fallen[0]) and float(s.fall_time[0]) < 0.1
+    assert float(fitness.forward_speed(s)[0]) == fitness.FALL_SCORE
+
+
+def test_nan_control_is_flagged_not_propagated(aibo):
+    pose = jnp.asarray(aibo.default_pose, jnp.float32)
+    ctrl = lambda p, t: jnp.where(t > 0.2, jnp.nan, 1.0) * pose
+    s = sim.Simulator(aibo, ctrl, duration=0.5, backend="native").rollout(jnp.zeros((2, 1)))
+    assert bool(s.unstable.all())
+    for leaf in jax.tree.leaves(s):
+        assert np.isfinite(np.asarray(leaf)).all()
+    assert (np.asarray(fitness.forward_speed(s)) == fitness.FALL_SCORE).all()
+
+
+def test_friction_presets_order_sliding_distance(aibo):
+    """On an 'incline' (gravity tilted so that tan(slope) = 0.8) the robot, legs splayed and belly
+    down, slides further the lower the surface's friction: office carpet (mu 1.0) < RoboCup carpet
+    (0.9) < tatami (0.7) < wood (0.45)."""
+    m = copy.copy(aibo.model)
+    m.opt.gravity[:] = [0.8 * 9.81 / np.sqrt(1.64), 0.0, -9.81 / np.sqrt(1.64)]
+    slope = dataclasses.replace(aibo, model=m)
+    pose = np.array(aibo.default_pose)
+    pose[0::3], pose[1::3], pose[2::3] = 0.0, 1.3, 0.3
+    pose = jnp.asarray(pose, jnp.float32)
+    names = ["office_carpet", "robocup_carpet", "tatami", "wood"]
+    s = sim.Simulator(slope, lambda p, t: pose, duration=1.5, fall_height=0.0, backend="native").rollout(
+        jnp.zeros((4, 1)), variants=terrain.surface_variants(slope, names))
+    slide = np.asarray(s.final_xyz[:, 0] - s.torso_xyz[:, 0, 0])
+    assert (np.diff(slide) > 0.1).all(), dict(zip(names, slide))
+
+
+def test_native_rollout_is_deterministic_and_batch_independent(aibo):
+    S = sim.Simulator(aibo, experiments.rong2009_controller(aibo), duration=1.0, backend="native")
+    x = _random_gaits(6)
+    a = S.rollout(x)
+    b = S.rollout(x[::-1])
+    np.testing.assert_array_equal(np.asarray(a.final_xyz), np.asarray(b.final_xyz)[::-1])
+
+
+def test_variants_change_the_physics(aibo):
+    S = sim.Simulator(aibo, _stand(aibo), duration=1.0, backend="native")
+    mass = np.repeat(aibo.model.body_mass[None], 2, axis=0)
+    mass[1, aibo.model.body("torso").id] *= 3.0
+    s = S.rollout(jnp.zeros((2, 1)), variants={"body_mass": jnp.asarray(mass)})
+    assert float(s.min_height[1]) < float(s.min_height[0]) - 5e-4  # the heavier robot sags more
+    v = terrain.sample_variants(jax.random.PRNGKey(0), aibo, 3)
+    s = S.rollout(jnp.zeros((3, 1)), variants=v)
+    assert not bool(s.fallen.any())
+    assert len(set(np.asarray(s.final_xyz[:, 2]).round(6))) == 3  # three different robots
+
+
+def test_backends_agree(aibo):
+    """MJX and native MuJoCo on the same candidates: same physics to within solver tolerance."""
+    S = sim.Simulator(aibo, experiments.rong2009_controller(aibo), duration=0.6, backend="native")
+    x = _random_gaits(3, seed=3)
+    native = S.rollout(x, backend="native")
+    mjx_ = jax.jit(lambda p: S.rollout(p, backend="mjx"))(x)
+    np.testing.assert_allclose(mjx_.final_xyz, native.final_xyz, atol=0.01)
+    np.testing.assert_allclose(mjx_.max_tilt, native.max_tilt, atol=0.05)
+    np.testing.assert_array_equal(mjx_.fallen, native.fallen)
+
+
+def test_obstructed_carpet_has_rods_the_paws_touch(aibo):
+    rods = terrain.obstructed(aibo)
+    names = [rods.model.geom(i).name for i in range(rods.model.ngeom)]
+    assert sum(n.startswith("rod") for n in names) == 6
+    with pytest.raises(ValueError, match="surface"):
+        terrain.on_surface(aibo, "ice")
+
+
+_SHARDED = r"""
+import json, jax, jax.numpy as jnp, numpy as np
+import mjxgait as mg
+from mjxgait import cache, experiments, robots, sim
+cache.enable()
+r = mg.run_seeds(mg.problems.rastrigin(4), mg.optim.PSO.spso2006(), seeds=8, iterations=20)
+aibo = robots.load("aibo_ers7")
+S = sim.Simulator(aibo, experiments.rong2009_controller(aibo), duration=0.1, backend="mjx")
+x = jax.random.uniform(jax.random.PRNGKey(0), (4, 17), minval=jnp.asarray(experiments.rong2009_gait.RONG2009_LOWER),
+                       maxval=jnp.asarray(experiments.rong2009_gait.RONG2009_UPPER))
+s = jax.jit(S.rollout)(x)
+print(json.dumps({"devices": jax.local_device_count(), "best": np.asarray(r.best_f).tolist(),
+                  "xyz": np.asarray(s.final_xyz).tolist()}))
+"""
+
+
+def test_sharding_over_host_devices_gives_the_same_results():
+    outs = []
+    for n in (1, 4):
+        env = dict(os.environ, XLA_FLAGS=f"--xla_force_host_platform_device_count={n}", JAX_PLATFORMS="cpu")
+        p = subprocess.run([sys.executable, "-c", _SHARDED], env=env, capture_output=True, text=True, timeout=600)
+        assert p.returncode == 0, p.stderr[-3000:]
+        outs.append(json.loads(p.stdout.strip().splitlines()[-1]))
+    assert [o["devices"] for o in outs] == [1, 4]
+    np.testing.assert_allclose(outs[0]["best"], outs[1]["best"], rtol=1e-5)
+    np.testing.assert_allclose(outs[0]["xyz"], outs[1]["xyz"], atol=1e-5)

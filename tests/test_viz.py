@@ -1,0 +1,88 @@
+"""mjxgait.viz on fake histories (fast, no simulation)."""
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from mjxgait import ParamSpace, viz  # noqa: E402
+from mjxgait.optim import schedules  # noqa: E402
+
+
+def _fake_history(seeds=7, iterations=12, seed=0):
+    rng = np.random.default_rng(seed)
+    mean = rng.normal(size=(seeds, iterations)).cumsum(axis=1)
+    best = np.maximum.accumulate(mean + rng.uniform(0, 2, size=mean.shape), axis=1)
+    half = (mean + best) / 2
+    return dict(best=best, iteration_best=best, mean=mean, best_half_mean=half)
+
+
+def test_median_line_and_band_match_numpy():
+    import matplotlib.pyplot as plt
+
+    h = _fake_history()
+    fig, ax = plt.subplots()
+    viz.plot_learning_curves(h, ax=ax)
+    lines = ax.get_lines()
+    assert len(lines) == 3
+    for line, name in zip(lines, ("best", "mean", "best_half_mean")):
+        x, y = line.get_data()
+        np.testing.assert_array_equal(x, np.arange(12))
+        np.testing.assert_allclose(y, np.median(h[name], axis=0))
+        assert matplotlib.colors.same_color(line.get_color(), viz.COLORS[name])
+    assert len(ax.collections) == 3  # one IQR band per field
+    med, lo, hi = viz.curve_stats(h["mean"])
+    np.testing.assert_allclose(lo, np.percentile(h["mean"], 25, axis=0))
+    np.testing.assert_allclose(hi, np.percentile(h["mean"], 75, axis=0))
+    assert np.all(lo <= med) and np.all(med <= hi)
+    plt.close(fig)
+
+
+def test_single_run_and_1d_history():
+    import matplotlib.pyplot as plt
+
+    h = _fake_history()
+    fig, (a, b) = plt.subplots(1, 2)
+    viz.plot_single_run(h, seed=3, ax=a)
+    np.testing.assert_allclose(a.get_lines()[0].get_ydata(), h["best"][3])
+    assert len(a.collections) == 0  # no band for one seed
+    viz.plot_learning_curves({k: v[2] for k, v in h.items()}, ax=b, fields=("mean",))
+    np.testing.assert_allclose(b.get_lines()[0].get_ydata(), h["mean"][2])
+    plt.close(fig)
+    with pytest.raises(ValueError):
+        viz.curve_stats(np.zeros((2, 3, 4)))
+
+
+def test_schedules_plot_matches_eq7_eq8():
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots()
+    viz.plot_schedules(ax=ax, k_max=30)
+    (l7, l8) = ax.get_lines()
+    np.testing.assert_allclose(l7.get_ydata(), np.asarray(schedules.rong2009_eq7(np.arange(31))))
+    np.testing.assert_allclose(l8.get_ydata()[[0, 10, 20, 25, 30]], [1.2, 1.0, 0.15, 0.0, 0.0], atol=1e-6)
+    plt.close(fig)
+
+
+def test_save_learning_curve_writes_png(tmp_path):
+    path = tmp_path / "curve.png"
+    viz.save_learning_curve(_fake_history(), path, title="fake")
+    data = path.read_bytes()
+    assert len(data) > 1000 and data[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_param_table_has_every_name_and_rounded_value():
+    space = ParamSpace(["alpha", "beta_long_name", "c"], [0, -1, 5], [1, 1, 5], constants={"c": 5.0})
+    x = np.array([0.123456, -0.98765])
+    text = viz.param_table(space, x, digits=3)
+    lines = text.splitlines()
+    assert len(lines) == 2 + 3
+    for name, value in [("alpha", "0.123"), ("beta_long_name", "-0.988"), ("c", "5.000")]:
+        row = next(line for line in lines if line.startswith(name + " "))
+        assert value in row.split()
+    assert len({len(line) for line in lines}) == 1  # aligned columns
+    md = viz.param_table_markdown(space, x, digits=2)
+    assert md.splitlines()[0].startswith("| parameter")
+    assert "| beta_long_name | -0.99 | -1.00 - 1.00 |" in md
