@@ -1,7 +1,9 @@
 """Batched rollouts: n candidates (x trials x variants) simulated in one jitted ``vmap(lax.scan)``.
 
 A *controller* is a pure function ``controller(params, t) -> ctrl`` (params: one candidate's full
-parameter vector, t: time in s, ctrl: (nu,) joint-angle targets for the position servos). It is
+parameter vector, t: time in s, ctrl: (nu,) joint-angle targets for the position servos), or, for
+a closed-loop controller, ``controller(params, t, obs)`` with ``obs = observe(mjx_data)`` (MJX
+backend only). It is
 applied once per control period and held over ``robot.substeps`` physics steps (MJX practice,
 DESIGN.md §3). A rollout returns a compact :class:`Summary`, never per-step MJX ``Data``.
 
@@ -85,7 +87,8 @@ class Simulator:
 
     Args:
       robot: from :func:`mjxgait.robots.load` (or a terrain variant of it, :mod:`mjxgait.terrain`).
-      controller: ``controller(params, t) -> (nu,)`` joint targets, pure JAX.
+      controller: ``controller(params, t) -> (nu,)`` joint targets, pure JAX; with ``observe``
+        set, ``controller(params, t, observe(data))`` (closed loop, MJX backend only).
       duration: simulated time per rollout, s.
       record_every: keep the torso trajectory every this many control steps.
       fall_height: fallen when the torso is lower than this fraction of ``robot.stand_height``.
@@ -93,6 +96,7 @@ class Simulator:
       contact_margin: a foot is in contact when its centre is within its radius + this of the floor, m.
       backend: ``"auto"``, ``"mjx"`` or ``"native"``.
       native_threads: threads for the native backend (default: all cores).
+      observe: ``observe(data: mjx.Data) -> obs`` for closed-loop controllers, or None.
     """
 
     robot: Robot
@@ -104,6 +108,7 @@ class Simulator:
     contact_margin: float = 0.003
     backend: str = "auto"
     native_threads: int | None = None
+    observe: Callable | None = None
 
     def __post_init__(self):
         if self.backend not in BACKENDS:
@@ -133,7 +138,7 @@ class Simulator:
     def resolved_backend(self) -> str:
         if self.backend != "auto":
             return self.backend
-        return "native" if jax.default_backend() == "cpu" else "mjx"
+        return "native" if jax.default_backend() == "cpu" and self.observe is None else "mjx"
 
     @functools.cached_property
     def mjx_model(self) -> mjx.Model:
@@ -194,7 +199,8 @@ class Simulator:
             d0 = self._initial_data(mx)
 
             def control_step(d, t):
-                ctrl, ok = self._safe_ctrl(self.controller(p, t) + off)
+                target = self.controller(p, t) if self.observe is None else self.controller(p, t, self.observe(d))
+                ctrl, ok = self._safe_ctrl(target + off)
                 d = d.replace(ctrl=ctrl)
                 d = jax.lax.fori_loop(0, substeps, lambda _, dd: mjx.step(mx, dd), d)
                 return d, self._frame(d.qpos, d.sensordata, ok)
@@ -236,6 +242,8 @@ class Simulator:
             if v.shape[0] != params.shape[0]:
                 raise ValueError(f"variant {k!r} has {v.shape[0]} rows for {params.shape[0]} candidates")
         backend = backend or self.resolved_backend
+        if backend == "native" and self.observe is not None:
+            raise ValueError("the native backend runs open-loop controllers only; use backend='mjx' with observe")
         if backend == "mjx":
             frames = self._mjx_frames(params, ctrl_offset, variants)
         elif backend == "native":

@@ -97,14 +97,20 @@ def test_variants_change_the_physics(aibo):
 
 
 def test_backends_agree(aibo):
-    """MJX and native MuJoCo on the same candidates: same physics to within solver tolerance."""
-    S = sim.Simulator(aibo, experiments.rong2009_controller(aibo), duration=0.6, backend="native")
+    """MJX and native MuJoCo on the same candidates: same physics to within solver tolerance.
+    The MJX side goes through the closed-loop path (an observation the controller ignores)."""
+    gait = experiments.rong2009_controller(aibo)
+    native_sim = sim.Simulator(aibo, gait, duration=0.6, backend="native")
+    closed_loop = sim.Simulator(aibo, lambda p, t, obs: gait(p, t) + 0.0 * jnp.sum(obs), duration=0.6,
+                                backend="mjx", observe=lambda d: d.qpos[:7])
     x = _random_gaits(3, seed=3)
-    native = S.rollout(x, backend="native")
-    mjx_ = jax.jit(lambda p: S.rollout(p, backend="mjx"))(x)
+    native = native_sim.rollout(x)
+    mjx_ = jax.jit(closed_loop.rollout)(x)
     np.testing.assert_allclose(mjx_.final_xyz, native.final_xyz, atol=0.01)
     np.testing.assert_allclose(mjx_.max_tilt, native.max_tilt, atol=0.05)
     np.testing.assert_array_equal(mjx_.fallen, native.fallen)
+    with pytest.raises(ValueError, match="open-loop"):
+        closed_loop.rollout(x, backend="native")
 
 
 def test_obstructed_carpet_has_rods_the_paws_touch(aibo):
