@@ -6,6 +6,11 @@ The pipeline (see the README)::
                  (all inside one jitted lax.scan over iterations; run_seeds vmaps it over seeds)
 """
 
+import os as _os
+
+if "MUJOCO_GL" not in _os.environ and not _os.environ.get("DISPLAY"):
+    _os.environ["MUJOCO_GL"] = "egl"  # headless rendering (viz.render_frames) unless the user chose
+
 from mjxgait import optim, problems
 from mjxgait import experiments, fitness, gaits, kinematics, robots, sim, terrain, viz
 from mjxgait.loop import History, Result, run, run_seeds

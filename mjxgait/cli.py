@@ -3,7 +3,8 @@
 
 Every run writes a results folder: ``config.json`` (experiment, overrides, device, versions),
 ``history.csv`` (per seed and iteration), ``best_params.md`` (the best parameter set as a table),
-``summary.json`` (best fitness per seed, wall time) and ``learning_curve.png``.
+``summary.json`` (best fitness per seed, wall time), ``learning_curve.png`` and, where OpenGL is
+available, ``best_gait.gif`` (the best gait, rendered in real time).
 """
 
 from __future__ import annotations
@@ -33,7 +34,8 @@ def _parse_overrides(pairs: list[str]) -> dict:
     return out
 
 
-def write_results(exp, result, out: pathlib.Path, *, wall_s: float, overrides: dict, seeds: int) -> dict:
+def write_results(exp, result, out: pathlib.Path, *, wall_s: float, overrides: dict, seeds: int,
+                  video: bool = True) -> dict:
     """Write the results folder of one experiment run; returns the summary dict."""
     from mjxgait import viz
 
@@ -75,6 +77,13 @@ def write_results(exp, result, out: pathlib.Path, *, wall_s: float, overrides: d
             "heading_change_deg": float(np.rad2deg(s.torso_rpy[0, -1, 2] - s.start_yaw[0])),
             "foot_contact": np.asarray(s.foot_contact[0]).round(3).tolist(),
         }
+        if video:
+            try:
+                viz.render_gait_gif(exp.simulator, np.asarray(space.expand(best_x)), out / "best_gait.gif")
+                summary["video"] = "best_gait.gif"
+            except Exception as e:  # no OpenGL here: say so, keep every other result
+                summary["video"] = f"skipped: {type(e).__name__}: {e}"
+                print(f"video of the best gait skipped ({type(e).__name__}: {e}); set MUJOCO_GL=egl or osmesa")
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     viz.save_learning_curve(result.history, out / "learning_curve.png", ylabel=exp.fitness_label,
                             title=f"{exp.name} {exp.config.get('schedule', '')}: median and IQR of {seeds} seeds")

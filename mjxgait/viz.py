@@ -10,6 +10,7 @@ is needed (``ax=None``), so importing this module has no plotting side effects.
 * :func:`plot_single_run` -- the same curves for one seed.
 * :func:`param_table` / :func:`param_table_markdown` -- one parameter vector as an aligned table.
 * :func:`save_learning_curve` -- :func:`plot_learning_curves` written to a PNG file.
+* :func:`render_frames`, :func:`save_gif`, :func:`render_gait_gif` -- a video of one gait.
 
 x is the iteration index as in :mod:`mjxgait.loop`: iteration 0 evaluates the initial swarm.
 """
@@ -27,6 +28,9 @@ __all__ = [
     "plot_learning_curves",
     "plot_schedules",
     "plot_single_run",
+    "render_frames",
+    "render_gait_gif",
+    "save_gif",
     "save_learning_curve",
 ]
 
@@ -173,3 +177,42 @@ def save_learning_curve(history, path, title: str | None = None, ylabel: str = "
     fig.tight_layout()
     fig.savefig(path, dpi=dpi, format="png")
     return path
+
+
+def render_frames(robot, qpos, *, width: int = 480, height: int = 320, camera: str = "track", every: int = 1):
+    """RGB frames (T, height, width, 3) uint8 of a recorded trajectory ``qpos`` (T, nq), e.g. from
+    :meth:`mjxgait.sim.Simulator.record_qpos`. Needs an OpenGL context: set ``MUJOCO_GL=egl``
+    (GPU or Mesa) or ``osmesa`` before importing mujoco on a machine without a display."""
+    import mujoco
+
+    model = robot.model
+    data = mujoco.MjData(model)
+    renderer = mujoco.Renderer(model, height, width)
+    try:
+        frames = []
+        for q in np.asarray(qpos)[::every]:
+            data.qpos[:] = q
+            mujoco.mj_forward(model, data)
+            renderer.update_scene(data, camera=camera)
+            frames.append(renderer.render().copy())
+    finally:
+        renderer.close()
+    return np.stack(frames)
+
+
+def save_gif(frames, path, fps: float = 25.0):
+    """Write RGB frames (T, H, W, 3) to an animated GIF (Pillow, a matplotlib dependency)."""
+    from PIL import Image
+
+    images = [Image.fromarray(f) for f in np.asarray(frames, np.uint8)]
+    images[0].save(path, save_all=True, append_images=images[1:], duration=int(round(1000 / fps)), loop=0)
+    return path
+
+
+def render_gait_gif(simulator, params, path, *, fps: float = 20.0, width: int = 360, height: int = 240):
+    """Simulate one candidate (full parameter vector) with native MuJoCo and write a GIF of it at
+    ``fps`` frames per simulated second (real time)."""
+    qpos = simulator.record_qpos(params)
+    every = max(1, int(round(1.0 / (fps * simulator.robot.control_period))))
+    frames = render_frames(simulator.robot, qpos, width=width, height=height, every=every)
+    return save_gif(frames, path, fps=1.0 / (every * simulator.robot.control_period))

@@ -44,7 +44,7 @@ def test_rong2009_optimises_and_its_best_is_reproducible(short_rong2009):
 
 def test_results_folder(short_rong2009, tmp_path):
     exp, r = short_rong2009
-    summary = cli.write_results(exp, r, tmp_path, wall_s=1.0, overrides={"duration": 1.0}, seeds=2)
+    summary = cli.write_results(exp, r, tmp_path, wall_s=1.0, overrides={"duration": 1.0}, seeds=2, video=False)
     for name in ["config.json", "history.csv", "best_params.md", "summary.json", "learning_curve.png"]:
         assert (tmp_path / name).stat().st_size > 0, name
     assert summary["best_fitness"] == pytest.approx(float(np.max(r.best_f)))

@@ -86,3 +86,22 @@ def test_param_table_has_every_name_and_rounded_value():
     md = viz.param_table_markdown(space, x, digits=2)
     assert md.splitlines()[0].startswith("| parameter")
     assert "| beta_long_name | -0.99 | -1.00 - 1.00 |" in md
+
+
+def test_render_frames_of_a_gait(tmp_path):
+    """Two frames of the standing Aibo, off-screen (EGL: Mesa on a CPU). The robot is in view: the
+    frame is not a uniform image, and the GIF is written."""
+    import mujoco
+
+    from mjxgait import robots
+
+    robot = robots.load("aibo_ers7")
+    qpos = np.stack([robot.qpos0, robot.qpos0])
+    try:
+        frames = viz.render_frames(robot, qpos, width=64, height=48)
+    except mujoco.FatalError as e:  # pragma: no cover - machines without any OpenGL
+        pytest.skip(f"no OpenGL context: {e}")
+    assert frames.shape == (2, 48, 64, 3) and frames.dtype == np.uint8
+    assert frames[0].std() > 5.0
+    path = viz.save_gif(frames, tmp_path / "g.gif", fps=10)
+    assert path.read_bytes()[:6] in (b"GIF89a", b"GIF87a")
