@@ -166,7 +166,7 @@ class Simulator:
             ctrl = ctrl + ctrl_offset[:, None, :]
         return ctrl
 
-    # --- the two backends: frames (n, steps + 1, 7 + n_feet) ------------------------------------
+    # --- the two backends: frames (n, steps + 1, 7 + n_feet + 1): torso qpos, foot z, ctrl finite --
     def _frame(self, qpos, sensordata, ctrl_ok):
         feet_z = sensordata[..., self._foot_sensor_adr + 2]
         return jnp.concatenate([qpos[..., :7], feet_z, ctrl_ok[..., None].astype(qpos.dtype)], axis=-1)

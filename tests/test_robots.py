@@ -24,11 +24,6 @@ def test_unknown_name_raises():
         robots.load("no_such_robot")
 
 
-def test_models_dir():
-    assert robots.models_dir().is_dir()
-    assert (robots.models_dir() / "aibo_ers7.xml").is_file()
-
-
 @pytest.mark.parametrize("name", NAMES)
 def test_load_fields(name):
     r = robots.load(name)

@@ -70,7 +70,7 @@ below the table.
 parameter                   range       reason
 ==========================  ==========  =================================================
 fore_height (mm)            75 - 100    leaves the lifted paw clear of the body; lower stances
-                                        (the brief's 65) fold the knee of the lifted paw past ~127 deg
+                                        (65 mm) fold the knee of the lifted paw past ~127 deg
 hind_height (mm)            100 - 125   >= fore_height max: the hip is never lower than the
                                         shoulder (forward lean enforced by the ranges, lean
                                         0-23 deg); <= 125 leaves horizontal reach for the
@@ -82,8 +82,9 @@ fore_length (mm)            -10 - 50    locus centre from just behind to ahead o
                                         shoulder (most projected corners: length 50 + half
                                         stride 45 at height 100 is ~ the 141 mm reach)
 hind_length (mm)            -50 - 10    mirror image of the fore range behind the hip
-step_length (0.008 s)       25 - 75     period 0.2 - 0.6 s (brief's range; not verified)
-fore/hind_step_height (mm)  5 - 30      paw clearance; 35 (brief) doubles the knee-limit
+step_length (0.008 s)       25 - 75     period 0.2 - 0.6 s; the best gaits found sit at
+                                        the 0.2 s bound (see the notebook)
+fore/hind_step_height (mm)  5 - 30      paw clearance; 35 mm doubles the knee-limit
                                         violations at the top of the locus
 fore/hind_step_width (mm)   10 - 90     stride along torso x; with length and height at their
                                         extremes the corners reach the workspace edge
@@ -95,9 +96,8 @@ fore/hind_lowering_time     0.05 - 0.25
 Reachability over these ranges (ERS-7 lengths, ``rong2009_reachability(PRNGKey(0), n=20000,
 phases=64)``): 0.23 % of all paw targets are projected (fore 0.33 %, hind 0.13 %), 95.6 % of
 random gaits are reachable over the whole cycle, and 1.1 % of the reachable targets ask the
-knee for more than 127 deg (a joint limit in the robot model would clip them). With the
-brief's first suggestion (fore 65-95, hind 95-125, step heights 5-35) the figures were 1.3 %,
-83.6 % and 3.7 %. Corners of a large locus at the lowest stance may lie
+knee for more than 127 deg (a joint limit in the robot model would clip them). With wider
+ranges (fore 65-95, hind 95-125, step heights 5-35) the figures were 1.3 %, 83.6 % and 3.7 %. Corners of a large locus at the lowest stance may lie
 outside the workspace; :func:`mjxgait.kinematics.aibo_leg_ik` then projects them onto the
 workspace boundary (no NaN) and flags them, so such gaits are simply slower / worse.
 """
