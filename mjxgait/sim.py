@@ -177,12 +177,13 @@ class Simulator:
         ok = jnp.all(jnp.isfinite(ctrl), axis=-1)
         return jnp.where(ok[..., None], ctrl, jnp.asarray(self.robot.default_pose, ctrl.dtype)), ok
 
-    def _initial_data(self, mx: mjx.Model) -> mjx.Data:
+    def _initial_data(self, mx: mjx.Model, qvel0: jax.Array) -> mjx.Data:
         d = mjx.make_data(mx)
-        d = d.replace(qpos=jnp.asarray(self.robot.qpos0, d.qpos.dtype), ctrl=jnp.asarray(self.robot.default_pose, d.ctrl.dtype))
+        d = d.replace(qpos=jnp.asarray(self.robot.qpos0, d.qpos.dtype), qvel=qvel0.astype(d.qvel.dtype),
+                      ctrl=jnp.asarray(self.robot.default_pose, d.ctrl.dtype))
         return mjx.forward(mx, d)
 
-    def _mjx_frames(self, params, ctrl_offset, variants):
+    def _mjx_frames(self, params, ctrl_offset, variants, qvel0):
         base = self.mjx_model
         n = params.shape[0]
         if variants:
@@ -192,11 +193,11 @@ class Simulator:
         else:
             in_axes, models = None, base
         offset = jnp.zeros((n, self.robot.nu)) if ctrl_offset is None else ctrl_offset
-        params, offset = _shard_batch(params), _shard_batch(offset)
+        params, offset, qvel0 = _shard_batch(params), _shard_batch(offset), _shard_batch(qvel0)
         substeps, times = self.robot.substeps, self.times()
 
-        def one(mx, p, off):
-            d0 = self._initial_data(mx)
+        def one(mx, p, off, v0):
+            d0 = self._initial_data(mx, v0)
 
             def control_step(d, t):
                 target = self.controller(p, t) if self.observe is None else self.controller(p, t, self.observe(d))
@@ -209,15 +210,16 @@ class Simulator:
             first = self._frame(d0.qpos, d0.sensordata, jnp.ones((), bool))
             return jnp.concatenate([first[None], frames], axis=0)
 
-        return jax.vmap(one, in_axes=(in_axes, 0, 0))(models, params, offset)
+        return jax.vmap(one, in_axes=(in_axes, 0, 0, 0))(models, params, offset, qvel0)
 
-    def _native_frames(self, params, ctrl_offset, variants):
+    def _native_frames(self, params, ctrl_offset, variants, qvel0):
         ctrl, ok = self._safe_ctrl(self.controls(params, ctrl_offset))  # (n, steps, nu) in JAX
         n = params.shape[0]
         out = jax.ShapeDtypeStruct((n, self.steps + 1, 7 + len(self.robot.foot_geoms)), jnp.float32)
         variants = dict(variants or {})
         frames = jax.pure_callback(
-            functools.partial(_native_rollout, self, sorted(variants)), out, ctrl, *[variants[k] for k in sorted(variants)],
+            functools.partial(_native_rollout, self, sorted(variants)), out, ctrl, qvel0,
+            *[variants[k] for k in sorted(variants)],
             vmap_method="expand_dims",
         )
         ok = jnp.concatenate([jnp.ones(ok.shape[:-1] + (1,), bool), ok], axis=-1)
@@ -225,15 +227,22 @@ class Simulator:
 
     # --- public ---------------------------------------------------------------------------------
     def rollout(self, params: jax.Array, *, variants: Mapping[str, jax.Array] | None = None,
-                backend: str | None = None) -> Summary:
+                qvel0: jax.Array | None = None, backend: str | None = None) -> Summary:
         """Simulate n candidates. ``params``: (n, P) full parameter vectors.
 
         ``variants``: optional per-candidate model fields (n, ...) (e.g. ``geom_friction``,
-        ``body_mass``, ``actuator_gainprm``) and ``"ctrl_offset"`` (n, nu). Jittable.
+        ``body_mass``, ``actuator_gainprm``) and ``"ctrl_offset"`` (n, nu). ``qvel0``: optional
+        (n, nv) initial velocities (a push; default: at rest). Jittable.
         """
         params = jnp.asarray(params, jnp.float32)
         if params.ndim != 2:
             raise ValueError(f"rollout takes params of shape (n, P), got {params.shape}")
+        nv = self.robot.model.nv
+        if qvel0 is None:
+            qvel0 = jnp.zeros((params.shape[0], nv), jnp.float32)
+        qvel0 = jnp.asarray(qvel0, jnp.float32)
+        if qvel0.shape != (params.shape[0], nv):
+            raise ValueError(f"qvel0 must have shape ({params.shape[0]}, {nv}), got {qvel0.shape}")
         variants = dict(variants or {})
         ctrl_offset = variants.pop("ctrl_offset", None)
         for k, v in variants.items():
@@ -245,9 +254,9 @@ class Simulator:
         if backend == "native" and self.observe is not None:
             raise ValueError("the native backend runs open-loop controllers only; use backend='mjx' with observe")
         if backend == "mjx":
-            frames = self._mjx_frames(params, ctrl_offset, variants)
+            frames = self._mjx_frames(params, ctrl_offset, variants, qvel0)
         elif backend == "native":
-            frames = self._native_frames(params, ctrl_offset, variants)
+            frames = self._native_frames(params, ctrl_offset, variants, qvel0)
         else:
             raise ValueError(f"unknown backend {backend!r}")
         return jax.vmap(self.summarize)(frames)
@@ -310,8 +319,8 @@ def _shard_batch(x: jax.Array) -> jax.Array:
 _NATIVE_DATA: dict[int, list] = {}
 
 
-def _native_rollout(sim: Simulator, variant_names, ctrl, *variant_values):
-    """Host side of the native backend: ctrl (..., steps, nu) -> frames (..., steps + 1, F)."""
+def _native_rollout(sim: Simulator, variant_names, ctrl, qvel0, *variant_values):
+    """Host side of the native backend: ctrl (..., steps, nu), qvel0 (..., nv) -> frames (..., steps + 1, F)."""
     from mujoco import rollout as mj_rollout
 
     ctrl = np.asarray(ctrl, np.float64)
@@ -343,9 +352,11 @@ def _native_rollout(sim: Simulator, variant_names, ctrl, *variant_values):
             for name, vals in zip(variant_names, values):
                 getattr(mi, name)[...] = vals[i]
             models.append(mi)
+    initial = np.repeat(state0[None], n, axis=0)
+    initial[:, 1 + m.nq : 1 + m.nq + m.nv] = np.asarray(qvel0, np.float64).reshape(n, m.nv)  # time, qpos, qvel, ...
     controls = np.repeat(ctrl, robot.substeps, axis=1)
     # the warm start is given explicitly: otherwise each thread's last rollout would leak into the next
-    state, sensordata = mj_rollout.rollout(models, datas, state0[None], controls, persistent_pool=True,
+    state, sensordata = mj_rollout.rollout(models, datas, initial, controls, persistent_pool=True,
                                            initial_warmstart=d.qacc_warmstart.copy()[None])
     idx = np.arange(robot.substeps - 1, state.shape[1], robot.substeps)
     qpos = state[:, idx, 1 : 1 + m.nq]

@@ -237,8 +237,7 @@ class ParamSpace:
 
     def reduce(self, x_full: jax.Array) -> jax.Array:
         """Full vectors (..., n_full) -> search vectors (..., D) (a tied group takes its first member)."""
-        x_full = np.asarray(x_full) if not isinstance(x_full, jax.Array) else x_full
-        first = [list(self.search_index).index(c) for c in range(self.dim)]
+        first = [int(np.flatnonzero(self.search_index == c)[0]) for c in range(self.dim)]
         return jnp.asarray(x_full)[..., jnp.asarray(first)]
 
     def to_dict(self, z) -> dict[str, float]:

@@ -49,6 +49,19 @@ def test_bad_pose_falls_and_scores_zero(aibo):
     assert float(fitness.forward_speed(s)[0]) == fitness.FALL_SCORE
 
 
+def test_push_small_recovers_big_falls(aibo):
+    """Initial velocities as pushes: 0.3 m/s sideways is absorbed; 1.5 m/s sideways with a 10 rad/s
+    roll throws the standing robot over (flagged, with the time it went over)."""
+    q = np.zeros((2, aibo.model.nv), np.float32)
+    q[0, 1] = 0.3
+    q[1, 1], q[1, 3] = 1.5, 10.0
+    s = sim.Simulator(aibo, _stand(aibo), duration=1.5, backend="native").rollout(jnp.zeros((2, 1)), qvel0=jnp.asarray(q))
+    assert not bool(s.fallen[0]) and float(np.rad2deg(s.max_tilt[0])) < 10
+    assert bool(s.fallen[1]) and 0.05 < float(s.fall_time[1]) < 1.0
+    with pytest.raises(ValueError, match="qvel0"):
+        sim.Simulator(aibo, _stand(aibo), duration=0.1).rollout(jnp.zeros((2, 1)), qvel0=jnp.zeros((2, 3)))
+
+
 def test_nan_control_is_flagged_not_propagated(aibo):
     pose = jnp.asarray(aibo.default_pose, jnp.float32)
     ctrl = lambda p, t: jnp.where(t > 0.2, jnp.nan, 1.0) * pose

@@ -42,6 +42,7 @@ def test_constants_ties_and_integers():
     full = s.expand(jnp.array([[-1.4], [1.6]]))
     np.testing.assert_allclose(full, [[-1, -1, -1, 3], [2, 2, 2, 3]])
     assert s.to_dict(jnp.array([-2.2])) == {"ts": -2.0, "tw": -2.0, "tk": -2.0, "gain": 3.0}
+    np.testing.assert_allclose(s.reduce(jnp.array([-2.0, -2.0, -2.0, 3.0])), [-2.0])
     released = s.with_tied([("tw", "tk")])
     assert released.dim == 2 and released.search_names == ("ts", "tw=tk")
     np.testing.assert_allclose(released.expand(jnp.array([-3.0, 1.0])), [-3, 1, 1, 3])
