@@ -323,12 +323,22 @@ def _native_rollout(sim: Simulator, variant_names, ctrl, qvel0, *variant_values)
     """Host side of the native backend: ctrl (..., steps, nu), qvel0 (..., nv) -> frames (..., steps + 1, F)."""
     from mujoco import rollout as mj_rollout
 
-    ctrl = np.asarray(ctrl, np.float64)
-    lead = ctrl.shape[:-2]
-    ctrl = ctrl.reshape((-1,) + ctrl.shape[-2:])
+    m = sim.robot.model
+    # Under vmap (expand_dims) an unbatched argument arrives with size-1 leading axes: broadcast all
+    # to the common leading shape (..., n) and flatten it.
+    field_ndim = [np.ndim(getattr(m, name)) for name in variant_names]
+    values = [np.asarray(v) for v in variant_values]
+    ctrl, qvel0 = np.asarray(ctrl, np.float64), np.asarray(qvel0, np.float64)
+    lead = np.broadcast_shapes(ctrl.shape[:-2], qvel0.shape[:-1], *[v.shape[: v.ndim - k] for v, k in zip(values, field_ndim)])
+
+    def rows(v, ndim):
+        tail = v.shape[v.ndim - ndim:] if ndim else ()
+        return np.broadcast_to(v, lead + tail).reshape((-1,) + tail)
+
+    ctrl, qvel0 = rows(ctrl, 2), rows(qvel0, 1)
+    values = [rows(v, k) for v, k in zip(values, field_ndim)]
     n = ctrl.shape[0]
     robot = sim.robot
-    m = robot.model
     nthread = sim.native_threads or os.cpu_count() or 1
     key = id(m)
     if key not in _NATIVE_DATA or len(_NATIVE_DATA[key]) != nthread:
@@ -345,7 +355,6 @@ def _native_rollout(sim: Simulator, variant_names, ctrl, qvel0, *variant_values)
     qpos0, sens0 = d.qpos.copy(), d.sensordata.copy()  # the rollout reuses d as thread data
     models = m
     if variant_names:
-        values = [np.asarray(v).reshape((n,) + np.asarray(v).shape[len(lead):]) for v in variant_values]
         models = []
         for i in range(n):
             mi = copy.copy(m)
@@ -353,7 +362,7 @@ def _native_rollout(sim: Simulator, variant_names, ctrl, qvel0, *variant_values)
                 getattr(mi, name)[...] = vals[i]
             models.append(mi)
     initial = np.repeat(state0[None], n, axis=0)
-    initial[:, 1 + m.nq : 1 + m.nq + m.nv] = np.asarray(qvel0, np.float64).reshape(n, m.nv)  # time, qpos, qvel, ...
+    initial[:, 1 + m.nq : 1 + m.nq + m.nv] = qvel0  # state = time, qpos, qvel, ...
     controls = np.repeat(ctrl, robot.substeps, axis=1)
     # the warm start is given explicitly: otherwise each thread's last rollout would leak into the next
     state, sensordata = mj_rollout.rollout(models, datas, initial, controls, persistent_pool=True,

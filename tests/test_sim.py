@@ -97,6 +97,18 @@ def test_native_rollout_is_deterministic_and_batch_independent(aibo):
     np.testing.assert_array_equal(np.asarray(a.final_xyz), np.asarray(b.final_xyz)[::-1])
 
 
+def test_native_backend_under_vmap_with_unbatched_arguments(aibo):
+    """run_seeds vmaps the rollout over seeds: variants (and the default pushes) shared by every
+    seed arrive unbatched in the host callback and must be broadcast, not mis-reshaped."""
+    S = sim.Simulator(aibo, experiments.rong2009_controller(aibo), duration=0.3, backend="native")
+    x = _random_gaits(6).reshape(2, 3, 17)
+    v = terrain.surface_variants(aibo, ["wood", "tatami", "office_carpet"])
+    batched = jax.vmap(lambda p: S.rollout(p, variants=v))(x)
+    for i in range(2):
+        one = S.rollout(x[i], variants=v)
+        np.testing.assert_array_equal(np.asarray(batched.final_xyz[i]), np.asarray(one.final_xyz))
+
+
 def test_variants_change_the_physics(aibo):
     S = sim.Simulator(aibo, _stand(aibo), duration=1.0, backend="native")
     mass = np.repeat(aibo.model.body_mass[None], 2, axis=0)
