@@ -40,7 +40,7 @@ import pathlib
 import mujoco
 import numpy as np
 
-__all__ = ["LEGS", "JOINTS_PER_LEG", "LegGeometry", "Robot", "available", "load", "models_dir"]
+__all__ = ["LEGS", "JOINTS_PER_LEG", "LegGeometry", "Robot", "available", "from_model", "load", "models_dir"]
 
 #: Leg order used everywhere: right fore, left fore, right hind, left hind.
 LEGS: tuple[str, ...] = ("rf", "lf", "rh", "lh")
@@ -258,7 +258,9 @@ def _leg_geometry(model: mujoco.MjModel, torso_id: int) -> LegGeometry | None:
     )
 
 
-def _from_model(name: str, model: mujoco.MjModel, path: pathlib.Path) -> Robot:
+def from_model(name: str, model: mujoco.MjModel, path: pathlib.Path) -> Robot:
+    """A :class:`Robot` from a compiled model that follows the conventions above (used by
+    :func:`load` and by :mod:`mjxgait.terrain` for models compiled with extra geometry)."""
     torso_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "torso")
     if torso_id < 0:
         raise ValueError(f"{path}: no body named 'torso'")
@@ -344,4 +346,4 @@ def load(name: str) -> Robot:
         raise ValueError(f"unknown robot {name!r}; available: {', '.join(names) or '(none)'}")
     path = models_dir() / f"{name}.xml"
     model = mujoco.MjModel.from_xml_path(str(path))
-    return _from_model(name, model, path)
+    return from_model(name, model, path)

@@ -61,8 +61,9 @@ def _floor_id(model: mujoco.MjModel) -> int:
 
 
 def _rebuild(robot: Robot, spec: mujoco.MjSpec, suffix: str) -> Robot:
-    model = spec.compile()
-    return dataclasses.replace(robots_lib._from_model(f"{robot.name}+{suffix}", model, robot.path), path=robot.path)
+    """Compile an edited copy of the robot's MJCF file (edits made to ``robot.model`` in memory are
+    not carried over: terrain is built from the file)."""
+    return robots_lib.from_model(f"{robot.name}+{suffix}", spec.compile(), robot.path)
 
 
 def on_surface(robot: Robot, surface: str) -> Robot:
