@@ -83,18 +83,17 @@ def _batched_run(problem, opt, iterations, progress, keys):
         states, last = carry
         i, k = inp
         states, rec = vstep(states, k)
-        # a converged run repeats its last record
-        rec = jax.tree.map(lambda a, b: jnp.where(rec.done, a, b), last, rec).replace(done=rec.done)
+        # a converged run repeats its last record (iteration 0 has none to repeat)
+        keep = rec.done & (i > 0)
+        rec = jax.tree.map(lambda a, b: jnp.where(keep, a, b), last, rec).replace(done=rec.done)
         if progress:
             jax.debug.callback(_progress_update, i, jnp.max(rec.best), ordered=True)
         return (states, rec), rec
 
-    # first iteration outside the scan so that `last` has a value for the carry
-    states, rec0 = vstep(states, step_keys[0])
-    if progress:
-        jax.debug.callback(_progress_update, 0, jnp.max(rec0.best), ordered=True)
-    (states, _), recs = jax.lax.scan(body, (states, rec0), (jnp.arange(1, iterations), step_keys[1:]))
-    history = jax.tree.map(lambda a, r: jnp.concatenate([a[None], r], axis=0), rec0, recs)
+    # the step is traced once inside the scan (compiled once); `last` starts as zeros of its shape
+    rec_shape = jax.eval_shape(vstep, states, step_keys[0])[1]
+    last0 = jax.tree.map(lambda a: jnp.zeros(a.shape, a.dtype), rec_shape)
+    (states, _), history = jax.lax.scan(body, (states, last0), (jnp.arange(iterations), step_keys))
     history = jax.tree.map(lambda a: jnp.swapaxes(a, 0, 1), history)  # (seeds, iterations)
     best_x, best_f = jax.vmap(opt.best)(states)
     return Result(history=history, best_x=best_x, best_f=best_f, evaluations=states.evaluations, state=states)

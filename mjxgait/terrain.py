@@ -66,14 +66,18 @@ def _rebuild(robot: Robot, spec: mujoco.MjSpec, suffix: str) -> Robot:
     return robots_lib.from_model(f"{robot.name}+{suffix}", spec.compile(), robot.path)
 
 
-def on_surface(robot: Robot, surface: str) -> Robot:
-    """The robot on one of :data:`SURFACES` (a new compiled model; the cached one is untouched)."""
-    s = _surface(surface)
+def _spec_on_surface(robot: Robot, s: Surface) -> mujoco.MjSpec:
+    """The robot's MJCF as an editable spec, its floor set to surface ``s``."""
     spec = mujoco.MjSpec.from_file(str(robot.path))
     floor = spec.geom("floor")
     floor.friction = [s.friction, floor.friction[1], floor.friction[2]]
     floor.solref = [s.timeconst, s.dampratio]
-    return _rebuild(robot, spec, surface)
+    return spec
+
+
+def on_surface(robot: Robot, surface: str) -> Robot:
+    """The robot on one of :data:`SURFACES` (a new compiled model; the cached one is untouched)."""
+    return _rebuild(robot, _spec_on_surface(robot, _surface(surface)), surface)
 
 
 def surface_variants(robot: Robot, surfaces: list[str]) -> dict[str, jax.Array]:
@@ -98,10 +102,7 @@ def obstructed(robot: Robot, n_rods: int = 6, first: float = 0.15, spacing: floa
     if n_rods < 1 or spacing <= 0 or radius <= 0:
         raise ValueError("obstructed needs n_rods >= 1, spacing > 0 and radius > 0")
     s = _surface(surface)
-    spec = mujoco.MjSpec.from_file(str(robot.path))
-    floor = spec.geom("floor")
-    floor.friction = [s.friction, floor.friction[1], floor.friction[2]]
-    floor.solref = [s.timeconst, s.dampratio]
+    spec = _spec_on_surface(robot, s)
     half = np.sqrt(0.5)
     for i in range(n_rods):
         spec.worldbody.add_geom(
