@@ -1,38 +1,38 @@
-"""Why small batches leave a GPU idle, and what the fixed-iteration solver loop changes.
+"""Why small batches leave a GPU idle: per-step latency, kernels per step, and the rong2009 study.
 
-    python scripts/profile_small_batch.py latency [--batches 1,1024,16384] [--duration 1.0] [--out DIR]
-    python scripts/profile_small_batch.py study [--seeds 100] [--iterations 30] [--duration 5.0]
+    python scripts/profile_small_batch.py latency [--batches 1,1024,16384] [--loops while,fixed]
+                                                  [--flags default,...] [--duration 1.0] [--out DIR]
+    python scripts/profile_small_batch.py study [--modes before,after,second,big] [--flags NAME]
+                                                [--seeds 100] [--iterations 30] [--duration 5.0]
                                                 [--big-seeds 1000] [--big-iterations 3] [--out DIR]
 
 ``latency``: bare ``mjx.step`` scans of the 12-joint ``aibo_ers7`` (as ``bench.py``'s ``mjx_raw``)
-at each batch, with MJX's early-exit solver ``while_loop`` and with the fixed-length scan
-(``solver_loop="fixed"``, :func:`mjxgait.sim.mjx_backend.fixed_iteration_solver`), and at 1 024
-under two XLA flags (``--xla_gpu_enable_while_loop_double_buffering``, command buffers with
-while loops). Per row: time per physics step, and the kernels one physics step launches, counted
-in XLA's optimised HLO of ``vmap(mjx.step)`` (every kernel-launching instruction of the entry and
-of loop bodies, a loop body counted ``trip count`` times; MJX's while loop has no known trip
-count and is counted at ``opt.iterations``). Time per step at batch 1 over that count is the
-floor one kernel launch sets.
+at each batch, under each XLA flag set (:data:`FLAGS`), with MJX's early-exit solver
+``while_loop`` (``while``) and with that loop traced as a fixed-length scan (``fixed``,
+:func:`fixed_iteration_solver`: the same iterates, no loop predicate copied to the host per
+iteration). Per row: time per physics step, and the kernels one physics step launches, counted
+in XLA's optimised HLO of ``vmap(mjx.step)`` (:func:`kernels_per_call`). Time per step at batch 1
+over that count is what one kernel costs when nothing else limits the speed.
 
 ``study``: the rong2009 study of both inertia schedules (eq. 7 and eq. 8), ``seeds`` seeds each,
-``iterations`` iterations of 10 particles, ``duration`` s walks:
+``iterations`` iterations of 10 particles, ``duration`` s walks; modes:
 
-* ``before`` — the way it ran before: MJX's solver while loop, one ``run_seeds`` call per
-  schedule, one after the other;
-* ``after`` — the fixed solver loop and both schedules fused into one ``run_sweep`` call (one
-  batch of 2 x seeds x 10 walks);
-* ``after, second process`` — the same in a new process with the persistent compile cache that
-  the first one filled (what a user's second run costs);
-* ``big`` — ``big_seeds`` seeds of both schedules (after), ``big_iterations`` iterations timed
-  warm and extrapolated to ``iterations`` (labelled so).
+* ``before`` — one ``run_seeds`` call per schedule, one after the other (default XLA flags);
+* ``after`` — both schedules fused into one ``run_sweep`` call (one batch of 2 x seeds x 10
+  walks), under the first ``--flags`` set;
+* ``second`` — ``after`` again in a new process with the persistent compile cache that ``after``
+  filled (what a user's second run costs);
+* ``big`` — ``after`` with ``big_seeds`` seeds, ``big_iterations`` iterations timed warm and
+  extrapolated to ``iterations`` (labelled so).
 
-Every measurement runs in its own process with its own, initially empty compile cache, so cold
-means cold. Writes DIR/profile_small_batch.json (default results/bench) with the device named.
+Every measurement runs in its own process with a fresh compile cache (``second`` excepted), so
+cold means cold. Writes DIR/profile_small_batch.json (default results/bench), the device named.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import pathlib
@@ -42,10 +42,44 @@ import sys
 import tempfile
 import time
 
+class _Namespace:
+    """``base`` (a module) with some attributes replaced."""
+
+    def __init__(self, base, **replaced):
+        self._base, self._replaced = base, replaced
+
+    def __getattr__(self, name):
+        return self._replaced[name] if name in self._replaced else getattr(self._base, name)
+
+
+@contextlib.contextmanager
+def fixed_iteration_solver(iterations: int):
+    """While tracing inside this context, MJX's solver iterates a fixed ``iterations`` times.
+
+    MJX's ``solver.solve`` is the one ``lax.while_loop`` of ``mjx.step`` (its early exit: the
+    improvement or gradient below ``opt.tolerance``). Inside the context its module sees a ``jax``
+    whose ``lax.while_loop(cond, body, init)`` is MJX's own scan-based ``_while_loop_scan(cond,
+    body, init, iterations)`` (the form MJX uses for the line search): a loop with a known trip
+    count, whose converged entries stop changing, so the iterates are the same."""
+    from mujoco.mjx._src import solver
+
+    def while_loop(cond, body, init):
+        return solver._while_loop_scan(cond, body, init, iterations)
+
+    original = solver.jax
+    solver.jax = _Namespace(original, lax=_Namespace(original.lax, while_loop=while_loop))
+    try:
+        yield
+    finally:
+        solver.jax = original
+
+
 FLAGS = {
     "default": "",
     "while_double_buffering": "--xla_gpu_enable_while_loop_double_buffering=true",
     "command_buffers": "--xla_gpu_enable_command_buffer=+FUSION,+CUBLAS,+CUSTOM_CALL,+WHILE,+CONDITIONAL",
+    "triton_gemm_any": "--xla_gpu_triton_gemm_any=true",
+    "double_buffering+triton": "--xla_gpu_enable_while_loop_double_buffering=true --xla_gpu_triton_gemm_any=true",
 }
 # HLO instructions that launch no kernel of their own
 _FREE = {"parameter", "constant", "get-tuple-element", "tuple", "bitcast", "after-all", "partition-id",
@@ -113,7 +147,6 @@ def latency_row(batch: int, solver_loop: str, flags: str, duration: float) -> di
     from mujoco import mjx
 
     from mjxgait import robots
-    from mjxgait.sim import mjx_backend
 
     robot = robots.load("aibo_ers7")
     steps = int(round(duration / robot.model.opt.timestep))
@@ -125,7 +158,7 @@ def latency_row(batch: int, solver_loop: str, flags: str, duration: float) -> di
 
     def traced(fn):
         if solver_loop == "fixed":
-            with mjx_backend.fixed_iteration_solver(iterations):
+            with fixed_iteration_solver(iterations):
                 return jax.jit(fn).lower(batched).compile()
         return jax.jit(fn).lower(batched).compile()
 
@@ -146,22 +179,18 @@ def latency_row(batch: int, solver_loop: str, flags: str, duration: float) -> di
             "compile_s": compile_s, "device": _device()}
 
 
-def study_row(mode: str, seeds: int, iterations: int, duration: float, repeat_warm: bool) -> dict:
-    import dataclasses
-
+def study_row(mode: str, seeds: int, iterations: int, duration: float, repeat_warm: bool, flags: str = "default") -> dict:
     import jax
     import jax.numpy as jnp
 
     import mjxgait as mg
-    from mjxgait import experiments, fitness
+    from mjxgait import experiments
     from mjxgait.optim import schedules
     from mjxgait.papers import rong2009
 
     t_start = time.perf_counter()
-    loop = "while" if mode == "before" else "fixed"
     exp = experiments.get("rong2009", schedule="eq7", iterations=iterations, duration=duration, backend="mjx")
-    simulator = dataclasses.replace(exp.simulator, solver_loop=loop)
-    problem = mg.experiments.gait_problem(rong2009.space(), simulator, fitness.forward_speed, name="rong2009")
+    problem, simulator = exp.problem, exp.simulator
     key = jax.random.PRNGKey(0)
     eq7 = tuple(schedules.RONG2009_EQ7_KNOTS) + ((max(60.0, iterations), 0.0),)  # 4 knots, same polyline
     arms = {"eq7": rong2009.apso("eq7"), "eq8": rong2009.apso("eq8")}
@@ -190,7 +219,7 @@ def study_row(mode: str, seeds: int, iterations: int, duration: float, repeat_wa
     walks = 2 * seeds * 10 * iterations
     steps = walks * simulator.physics_steps
     best = jnp.stack(out) if isinstance(out, list) else out
-    return {"mode": mode, "seeds": seeds, "iterations": iterations, "duration": duration, "solver_loop": loop,
+    return {"mode": mode, "seeds": seeds, "iterations": iterations, "duration": duration, "flags": flags,
             "first_call_s": first, "warm_s": warm, "process_s": time.perf_counter() - t_start,
             "steps_per_s_warm": steps / warm if warm else None, "physics_steps": steps,
             "median_best": [float(jnp.median(b)) for b in best], "device": _device()}
@@ -232,38 +261,34 @@ def _save(out: pathlib.Path, key: str, rows: list[dict]) -> None:
 
 def latency(a) -> list[dict]:
     rows = []
-    plan = [(b, loop, "default") for b in a.batches for loop in ("while", "fixed")]
-    plan += [(1024, "fixed", f) for f in FLAGS if f != "default"] if 1024 in a.batches else []
-    for batch, loop, flag in plan:
-        row = _in_child("latency", {"batch": batch, "solver_loop": loop, "flags": flag, "duration": a.duration},
-                        flags=FLAGS[flag])
-        rows.append(row)
-        _save(a.out, "latency", rows)
-        print(json.dumps(row), flush=True)
+    for batch in a.batches:
+        for loop in a.loops:
+            for flag in a.flags:
+                spec = {"batch": batch, "solver_loop": loop, "flags": flag, "duration": a.duration}
+                rows.append(_in_child("latency", spec, flags=FLAGS[flag]))
+                _save(a.out, "latency", rows)
+                print(json.dumps(rows[-1]), flush=True)
     return rows
 
 
 def study(a) -> list[dict]:
     rows = []
     base = {"seeds": a.seeds, "iterations": a.iterations, "duration": a.duration}
-    rows.append(_in_child("study", {"mode": "before", **base, "repeat_warm": True}))
-    _save(a.out, "study", rows)
-    print(json.dumps(rows[-1]), flush=True)
-    shared = tempfile.mkdtemp(prefix="jaxcache-")
-    rows.append(_in_child("study", {"mode": "after", **base, "repeat_warm": True}, cache=shared))
-    rows.append({**_in_child("study", {"mode": "after", **base, "repeat_warm": False}, cache=shared),
-                 "mode": "after, second process"})
-    _save(a.out, "study", rows)
-    print(*map(json.dumps, rows[-2:]), sep="\n", flush=True)
-    if a.big_seeds:
-        big = _in_child("study", {"mode": "after", "seeds": a.big_seeds, "iterations": a.big_iterations,
-                                  "duration": a.duration, "repeat_warm": True})
-        if big.get("warm_s"):
-            big["warm_s_extrapolated_to"] = {"iterations": a.iterations,
-                                             "s": big["warm_s"] * a.iterations / a.big_iterations}
-        rows.append({**big, "mode": "big"})
-        _save(a.out, "study", rows)
-        print(json.dumps(rows[-1]), flush=True)
+    shared = tempfile.mkdtemp(prefix="jaxcache-")  # "after" fills it, "after, second process" reads it
+    for mode in a.modes:
+        flag = "default" if mode == "before" else a.flags[0]
+        spec = {"mode": "before" if mode == "before" else "after", **base, "repeat_warm": mode != "second",
+                "flags": flag}
+        if mode == "big":
+            spec.update(seeds=a.big_seeds, iterations=a.big_iterations)
+        row = _in_child("study", spec, flags=FLAGS[flag], cache=shared if mode in ("after", "second") else None)
+        row["mode"] = {"second": "after, second process"}.get(mode, mode)
+        if mode == "big" and row.get("warm_s"):
+            row["warm_s_extrapolated_to"] = {"iterations": a.iterations,
+                                             "s": row["warm_s"] * a.iterations / a.big_iterations}
+        rows.append(row)
+        _save(a.out, "study" if a.tag is None else f"study:{a.tag}", rows)
+        print(json.dumps(row), flush=True)
     return rows
 
 
@@ -272,6 +297,7 @@ def main(argv=None) -> None:
     if argv[:1] == ["_child"]:
         return _child(argv[1], argv[2])
     ints = lambda s: [int(v) for v in s.split(",") if v]  # noqa: E731
+    strs = lambda s: [v for v in s.split(",") if v]  # noqa: E731
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("what", choices=("latency", "study"))
     p.add_argument("--batches", type=ints, default=[1, 1024, 16384])
@@ -280,8 +306,17 @@ def main(argv=None) -> None:
     p.add_argument("--iterations", type=int, default=30)
     p.add_argument("--big-seeds", type=int, default=1000)
     p.add_argument("--big-iterations", type=int, default=3)
+    p.add_argument("--loops", type=strs, default=["while", "fixed"], help="latency: solver loops (while, fixed)")
+    p.add_argument("--flags", type=strs, default=["default"], help=f"XLA flag sets: {', '.join(FLAGS)} "
+                   "(latency: every one; study: the first, for the 'after' modes)")
+    p.add_argument("--modes", type=strs, default=["before", "after", "second", "big"],
+                   help="study: before, after, second (after, in a new process with after's cache), big")
+    p.add_argument("--tag", default=None, help="study: the key of this run's rows in the JSON file")
     p.add_argument("--out", type=pathlib.Path, default=pathlib.Path("results/bench"))
     a = p.parse_args(argv)
+    bad = [f for f in a.flags if f not in FLAGS]
+    if bad:
+        p.error(f"unknown flag set(s) {bad}; choose from {list(FLAGS)}")
     if a.duration is None:
         a.duration = 1.0 if a.what == "latency" else 5.0
     (latency if a.what == "latency" else study)(a)

@@ -35,9 +35,9 @@ def test_gait_run_seeds_on_two_devices_has_no_collectives_and_pads_odd_seed_coun
     p = subprocess.run([sys.executable, "-c", SCRIPT], env=env, capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr[-3000:]
     out = json.loads(p.stdout.strip().splitlines()[-1])
-    # no cross-device op at all: MJX's solver runs a fixed iteration count (solver_loop="fixed"), so
-    # the devices need not agree when to stop iterating (MJX's while loop needs a one-byte all-reduce)
-    assert out["counts"] == {"all-gather": 0, "all-to-all": 0, "all-reduce": 0, "collective-permute": 0}, out
+    # the only cross-device op left: the one-byte "any still iterating" flag of MJX's batched solver
+    # while loop (all devices must agree when to stop iterating)
+    assert out["counts"] == {"all-gather": 0, "all-to-all": 0, "all-reduce": 1, "collective-permute": 0}, out
     one = mg.run_seeds(mg.benchmarks.sphere(3), mg.optim.PSO(swarm_size=4), seeds=3, iterations=5,
                        key=jnp.asarray(np.array([0, 1], np.uint32)))
     np.testing.assert_allclose(out["odd_best"], np.asarray(one.best_f), rtol=1e-5)

@@ -428,20 +428,3 @@ def test_max_batch_splits_a_rollout_into_chunks_with_the_same_result(tiny):
     assert z[2] == pytest.approx(0.6, abs=1e-3) and z[4] < z[0] < 0.599  # released early drops further; held stays
     with pytest.raises(ValueError, match="max_batch"):
         sim.Simulator(tiny, _release_at, max_batch=0)
-
-
-def test_fixed_iteration_solver_gives_the_while_loops_iterates_without_a_host_predicate(tiny):
-    """solver_loop="fixed" (the default) traces MJX's early-exit solver while-loop as a scan of
-    opt.iterations: every loop of the compiled rollout has a known trip count (no predicate
-    copied to the host per iteration on a GPU), and the frames equal those of MJX's while loop."""
-    release = jnp.array([[0.02], [0.04], [10.0]])
-    out = {}
-    for loop in sim.mjx_backend.SOLVER_LOOPS:
-        s = sim.Simulator(tiny, _release_at, duration=0.08, backend="mjx", solver_loop=loop)
-        compiled = jax.jit(s.record).lower(release).compile()
-        whiles = [line for line in compiled.as_text().splitlines() if " while(" in line]
-        out[loop] = np.asarray(compiled(release)), sum("known_trip_count" not in w for w in whiles)
-    assert out["fixed"][1] == 0 and out["while"][1] >= 1
-    np.testing.assert_array_equal(out["fixed"][0], out["while"][0])
-    with pytest.raises(ValueError, match="solver_loop"):
-        sim.Simulator(tiny, _release_at, solver_loop="unrolled")

@@ -121,10 +121,6 @@ class Simulator:
       n_params: P, the full parameter-vector length the controller takes (optional): a rollout of
         vectors of another length is refused (a search vector passed without ``space.expand``
         would otherwise be read at clamped indices); also used to probe the controller's output.
-      solver_loop: how the MJX backend runs MuJoCo's constraint-solver iterations: ``"fixed"``
-        (default) a fixed-length scan of ``opt.iterations`` (no host round trip per iteration on a
-        GPU; the same iterates), or ``"while"``, MJX's own early-exit ``while_loop``
-        (:func:`mjxgait.sim.mjx_backend.fixed_iteration_solver`).
     """
 
     robot: Robot
@@ -139,7 +135,6 @@ class Simulator:
     measures: Sequence[Measure] = ()
     n_params: int | None = None
     max_batch: int | None = None
-    solver_loop: str = "fixed"
 
     def __post_init__(self):
         if isinstance(self.robot, str):  # a robot name: load it
@@ -161,8 +156,6 @@ class Simulator:
         if self.max_batch is not None and (isinstance(self.max_batch, bool) or int(self.max_batch) != self.max_batch
                                            or self.max_batch < 1):
             raise ValueError(f"max_batch must be a positive integer or None, got {self.max_batch!r}")
-        if self.solver_loop not in mjx_backend.SOLVER_LOOPS:
-            raise ValueError(f"unknown solver_loop {self.solver_loop!r}; choose from {mjx_backend.SOLVER_LOOPS}")
         if int(self.record_every) < 1:
             raise ValueError(f"record_every must be >= 1, got {self.record_every}")
         m = self.robot.model
