@@ -1,34 +1,71 @@
-"""Simulation throughput of mjxgait: physics steps per second, compile time and peak memory.
+"""Simulation throughput of mjxgait on every robot the papers use: physics steps per second,
+simulated seconds per second, compile time and peak memory.
 
     python scripts/bench.py [--quick] [--out DIR] [--robots aibo_ers7,...] [--batches 1024,...]
-                            [--duration S] [--backends mjx_raw,...] [--cache]
+                            [--native-batches 64,...] [--duration S] [--iterations N]
+                            [--backends mjx_raw,...] [--fidelity F] [--cache] [--markdown]
 
 Writes DIR/bench.json (default results/bench), one row per (robot, batch, backend)::
 
-    {"robot", "batch", "backend", "steps_per_s", "compile_s", "peak_bytes", "device", ...}
+    {"robot", "experiment", "batch", "backend", "steps_per_s", "sim_s_per_s", "compile_s",
+     "peak_bytes", "device", "host", "physics_steps", ...}
 
-Backends (all roll out `batch` copies of the robot from its home keyframe):
+and, with ``--markdown``, DIR/bench.md: the per-robot table for the README (also printed). The
+default runs every robot; ``--quick`` (``make bench``) only ``aibo_ers7``, at batch 64, 0.4 s rollouts.
 
-* ``mjx_raw``       bare ``mjx.step`` in a ``lax.scan`` over physics steps, ctrl held at the default
-                    pose, ``jit(vmap(scan))`` — the ceiling for MJX on this device;
-* ``mjx_rollout``   ``sim.Simulator(..., backend="mjx").rollout`` of random rong2009 parameter
-                    vectors (controller + leg IK every control period + trajectory summary), jitted;
-* ``loop``          the whole optimisation loop: ``run_seeds`` of rong2009's APSO (swarm 10) with
-                    ``batch // 10`` seeds and the MJX rollout (``loop_native``: same, native backend);
-* ``mujoco_native`` the same Simulator with ``backend="native"`` (multithreaded ``mujoco.rollout``);
-* ``naive``         a Python loop over candidates calling ``mujoco.mj_step`` (controls precomputed,
-                    so this is optimistic for it); timed on min(batch, 32) candidates, extrapolated.
+Every robot is benchmarked inside the paper experiment that uses it (:data:`ROBOT_EXPERIMENT`):
+``aibo_ers7`` rong2009, ``sony_openr`` hornby2005-openr-trot, ``sony_ers110`` hornby2005-ers110,
+``kondo_khr1`` niehaus2007, ``simtwo_humanoid10`` and ``simtwo_humanoid10_mipsd`` lima,
+``vision4g_throw`` kawai. The experiment is rebuilt with ``backend="mjx"`` (the MJX rows) or
+``"native"`` (the native rows) and config overrides that make one rollout last ``--duration``
+simulated seconds (hornby2005 simulates ``switch_s + duration``: the 1 s gait switch is kept, or
+half the rollout when that is shorter; kawai's throw needs at least 0.8 s for the ball to land, so
+its rollouts last ``max(--duration, 0.8)`` s). Each row records the rollout length it ran.
 
-steps_per_s = physics steps (candidates x control steps x robot.substeps, x iterations for the
-loop) / wall seconds of a warm (already compiled) call, ended by ``jax.block_until_ready``.
-(The fastest of several warm calls when they are short: at least ``--repeats``, more while they
-add up to under 1 s.) compile_s = wall of the first call minus the warm wall (trace + compile;
-the persistent compile cache is off unless ``--cache``). peak_bytes = the accelerator's ``peak_bytes_in_use``
+Backends (every rollout starts from the robot's home keyframe):
+
+* ``mjx_raw``       bare ``mjx.step`` in a ``lax.scan`` over physics steps on the experiment's model,
+                    ctrl held at the default pose, ``jit(vmap(scan))`` — the ceiling for MJX here;
+* ``mjx_rollout``   ``exp.simulator.rollout`` (MJX) of ``batch`` random candidates: ``space.sample``
+                    (uniform in the initial range of ``exp.problem.space``, integers rounded) expanded
+                    with ``space.expand``; the paper's controller every control period, contact
+                    sensors, the trajectory summary; jitted;
+* ``loop``          the whole optimisation loop, ``run_seeds(exp.problem, exp.optimizer, seeds, iterations)``
+                    with the paper's optimizer, trials, trial noise and fitness (``loop_native``: the
+                    same experiment on the native backend);
+* ``mujoco_native`` the rollout row with ``backend="native"`` (multithreaded ``mujoco.rollout`` on all
+                    the host's cores);
+* ``naive``         a Python loop over candidates calling ``mujoco.mj_step``, applying each control
+                    period what the simulator applies (joint targets, equality switches such as
+                    kawai's ball release, per-step servo gains such as hornby2005's OPEN-R gait), the
+                    commands precomputed by ``exp.simulator.commands`` (so this is optimistic for it);
+                    timed on min(batch, 32) candidates, extrapolated.
+
+Counting. steps_per_s = physics steps / wall seconds of a warm (already compiled) call, ended by
+``jax.block_until_ready`` (the fastest of several warm calls when they are short: at least
+``--repeats``, more while they add up to under 1 s); sim_s_per_s = steps_per_s x the robot's physics
+timestep (timesteps differ across robots). Physics steps of a rollout row = batch x
+``simulator.physics_steps``. A loop row simulates, every iteration, every candidate the optimizer
+asks for (``population_size``: masked ones and those of a converged run too, the loop's shapes are
+static) ``trials`` times: physics steps = seeds x population_size x trials x iterations x
+``simulator.physics_steps``, where ``trials`` (rollouts per candidate: hornby2005 3, kawai 2, else 1)
+is read by tracing one evaluation of ``exp.problem`` (``jax.eval_shape``) and counting the batch it
+hands the simulator. seeds = max(batch // (population_size x trials), 1), so that the loop has about
+``batch`` rollouts in flight, as the other rows at that batch.
+
+compile_s = wall of the first call minus the warm wall (trace + compile; the persistent compile
+cache is off unless ``--cache``). peak_bytes = the accelerator's ``peak_bytes_in_use``
 (``peak_source: "device"``) or, on a CPU, the process's max RSS (``peak_source: "rss"``).
 
-Every row runs in its own subprocess, so peaks and compile times are per row and an
-out-of-memory (or any crash / timeout) becomes a row with ``"skipped": <error>`` instead of
-ending the benchmark.
+Fidelity. ``--fidelity`` (:func:`mjxgait.robots.with_fidelity`) reaches the physics through the
+experiment's own ``fidelity`` setting, which only rong2009 (``aibo_ers7``) has; the other robots run
+their shipped model and record ``"fidelity": "shipped"``.
+
+Skipped rows. Every row runs in its own subprocess, so peaks and compile times are per row and an
+out-of-memory (or any crash / timeout) becomes a row with ``"skipped": <error>`` instead of ending
+the benchmark. By design: the native backend cannot change servo gains during a rollout, so
+``sony_openr`` (hornby2005's OPEN-R gait commands a gain every control period) has no
+``mujoco_native`` and no ``loop_native`` row (skipped, with that reason).
 """
 
 from __future__ import annotations
@@ -41,10 +78,95 @@ import resource
 import subprocess
 import sys
 import time
+from collections.abc import Callable
+from typing import NamedTuple
 
 ALL_BACKENDS = ("mjx_raw", "mjx_rollout", "loop", "loop_native", "mujoco_native", "naive")
 MJX_BACKENDS = ("mjx_raw", "mjx_rollout", "loop", "loop_native")  # rows at --batches
+NATIVE_BACKENDS = ("loop_native", "mujoco_native", "naive")  # rows on the native experiment
 NAIVE_MEASURED = 32
+KAWAI_MIN_DURATION = 0.8  # s: KawaiConfig.check (the ball must land)
+HORNBY_SWITCH_S = 1.0  # s: Hornby2005Config.switch_s (§III: one second)
+
+
+def _duration(d: float) -> dict:
+    return {"duration": d}
+
+
+def _hornby_duration(d: float) -> dict:
+    """hornby2005 simulates ``switch_s + duration``: keep the 1 s switch (half the rollout if shorter)."""
+    switch = min(HORNBY_SWITCH_S, d / 2)
+    return {"switch_s": switch, "duration": d - switch}
+
+
+def _kawai_duration(d: float) -> dict:
+    return {"duration": max(d, KAWAI_MIN_DURATION)}
+
+
+class BenchExperiment(NamedTuple):
+    """How a robot is benchmarked: the registered experiment, its fixed overrides, and
+    ``duration(s) -> overrides`` that make one rollout last ``s`` simulated seconds."""
+
+    name: str
+    overrides: dict
+    duration: Callable[[float], dict]
+
+
+#: Every shipped robot (``mjxgait.robots.available()``) -> the paper experiment that uses it.
+ROBOT_EXPERIMENT: dict[str, BenchExperiment] = {
+    "aibo_ers7": BenchExperiment("rong2009", {}, _duration),
+    "sony_openr": BenchExperiment("hornby2005-openr-trot", {}, _hornby_duration),
+    "sony_ers110": BenchExperiment("hornby2005-ers110", {}, _hornby_duration),
+    "kondo_khr1": BenchExperiment("niehaus2007", {}, _duration),
+    "simtwo_humanoid10": BenchExperiment("lima", {}, _duration),
+    "simtwo_humanoid10_mipsd": BenchExperiment("lima", {"robot": "simtwo_humanoid10_mipsd"}, _duration),
+    "vision4g_throw": BenchExperiment("kawai", {}, _kawai_duration),
+}
+
+
+class Unsupported(Exception):
+    """A (robot, backend) pair the library cannot run as the experiment runs it (a skipped row)."""
+
+
+def build(robot_name: str, backend: str, duration: float, fidelity: str = "shipped"):
+    """``(experiment, fidelity applied)``: the experiment of ``robot_name`` on ``backend`` with rollouts
+    of ``duration`` s; ``fidelity`` only where the experiment's config has a fidelity field."""
+    import dataclasses
+
+    from mjxgait import experiments
+
+    entry = ROBOT_EXPERIMENT[robot_name]
+    overrides = {**entry.overrides, **entry.duration(duration), "backend": backend}
+    fields = {f.name for f in dataclasses.fields(experiments.REGISTRY[entry.name].config)}
+    applied = fidelity if "fidelity" in fields else "shipped"
+    if "fidelity" in fields:
+        overrides["fidelity"] = fidelity
+    return experiments.get(entry.name, **overrides), applied
+
+
+def rollouts_per_candidate(exp) -> int:
+    """Rollouts one candidate costs in ``exp.problem`` (its trials): one evaluation of a population
+    traced with ``jax.eval_shape``, the batches it hands ``exp.simulator.rollout`` counted."""
+    import jax
+    import jax.numpy as jnp
+
+    simulator, seen = exp.simulator, []
+    rollout = simulator.rollout
+
+    def counted(params, **kw):
+        seen.append(params.shape[0])
+        return rollout(params, **kw)
+
+    n = exp.optimizer.population_size
+    object.__setattr__(simulator, "rollout", counted)  # this instance only, undone below
+    try:
+        jax.eval_shape(exp.problem.evaluate, jax.random.PRNGKey(0),
+                       jax.ShapeDtypeStruct((n, exp.problem.space.dim), jnp.float32))
+    finally:
+        object.__delattr__(simulator, "rollout")
+    if not seen or sum(seen) % n:
+        raise RuntimeError(f"{exp.name}: one evaluation of {n} candidates simulated {seen} rollouts")
+    return sum(seen) // n
 
 
 # --- one row (runs in a child process) ----------------------------------------------------------
@@ -66,34 +188,84 @@ def _timed(fn, *args, repeats=1, min_total_s=1.0, max_repeats=20):
     return first, min(walls), out
 
 
-def _random_params(batch, seed=0):
+def _candidates(space, n: int, seed: int = 0):
+    """(n, P) full parameter vectors of n random candidates of ``space``."""
     import jax
-    from mjxgait.gaits.rong2009 import RONG2009_LOWER, RONG2009_UPPER
 
-    return jax.random.uniform(jax.random.PRNGKey(seed), (batch, len(RONG2009_LOWER)),
-                              minval=RONG2009_LOWER, maxval=RONG2009_UPPER)
+    return space.expand(space.sample(jax.random.PRNGKey(seed), n))
+
+
+def _naive(simulator, params):
+    """A Python loop over candidates and control steps calling ``mujoco.mj_step``: returns the
+    function to time (which returns the candidates' final qpos (n, nq)). Each control period applies
+    what the simulator's backends apply: the targets, the equality switches (``eq_active``) and the servo gains (``gain``: gainprm[0] = kp,
+    biasprm[1] = -kp) of ``simulator.commands``, sanitised as they are."""
+    import copy
+
+    import jax
+    import mujoco
+    import numpy as np
+
+    from mjxgait.sim import commands
+    from mjxgait.sim.state import initial_state
+
+    robot = simulator.robot
+    kp0 = np.asarray(robot.model.actuator_gainprm[:, 0])
+
+    def cmds(p):
+        return commands.sanitize(simulator.commands(p), robot.default_pose, kp0)[0]
+
+    cmd = jax.jit(cmds)(params)
+    ctrl = np.asarray(cmd.ctrl, np.float64)  # (n, steps, nu)
+    eq = None if cmd.eq_active is None else np.asarray(cmd.eq_active, np.uint8)  # (n, steps, neq)
+    gain = None if cmd.gain is None else np.asarray(cmd.gain, np.float64)  # (n, steps, nu)
+    m = robot.model if gain is None else copy.deepcopy(robot.model)  # per-step gains: on a copy
+    d, zeros, substeps = mujoco.MjData(m), np.zeros(m.nv), robot.substeps
+
+    def naive():
+        final = np.empty((ctrl.shape[0], m.nq))  # (n, nq) each candidate's last qpos
+        for i in range(ctrl.shape[0]):
+            if gain is not None:
+                m.actuator_gainprm[:, 0], m.actuator_biasprm[:, 1] = kp0, -kp0
+            initial_state(robot, m, zeros, d)
+            for k in range(ctrl.shape[1]):
+                d.ctrl[:] = ctrl[i, k]
+                if eq is not None:
+                    d.eq_active[:] = eq[i, k]
+                if gain is not None:
+                    m.actuator_gainprm[:, 0], m.actuator_biasprm[:, 1] = gain[i, k], -gain[i, k]
+                mujoco.mj_step(m, d, nstep=substeps)
+            final[i] = d.qpos
+        return final
+
+    return naive
 
 
 def measure(robot_name: str, batch: int, backend: str, duration: float, iterations: int, repeats: int,
             fidelity: str = "shipped") -> dict:
+    """One row: ``backend`` on ``batch`` candidates of ``robot_name``'s experiment (module docstring)."""
     import jax
     import jax.numpy as jnp
-    import mujoco
-    import numpy as np
-    from mujoco import mjx
 
     import mjxgait as mg
-    from mjxgait import experiments, robots, sim
+    from mjxgait.sim.state import mjx
 
-    robot = robots.with_fidelity(robots.load(robot_name), fidelity)
+    if backend not in ALL_BACKENDS:
+        raise ValueError(f"unknown backend {backend!r}; choose from {ALL_BACKENDS}")
+    native = backend in NATIVE_BACKENDS
+    exp, applied = build(robot_name, "native" if native else "mjx", duration, fidelity)
+    simulator = exp.simulator
+    robot, space = simulator.robot, exp.problem.space
     cpu = f"cpu ({os.cpu_count()} cores)"
     dev = jax.devices()[0]
     device = cpu if dev.platform == "cpu" else dev.device_kind
-    row = {"robot": robot_name, "batch": batch, "backend": backend, "duration": duration, "fidelity": fidelity}
-    controller = experiments.rong2009_controller(robot)
-    native = backend in ("mujoco_native", "naive", "loop_native")
-    simulator = sim.Simulator(robot, controller, duration=duration, backend="native" if native else "mjx")
     steps = simulator.physics_steps  # physics steps of one candidate's rollout
+    row = {"robot": robot_name, "experiment": exp.name, "batch": batch, "backend": backend,
+           "duration": round(simulator.steps * robot.control_period, 9), "timestep": robot.timestep,
+           "physics_steps_per_rollout": steps, "fidelity": applied}
+    if backend in ("mujoco_native", "loop_native") and simulator.command_shape(space.full_dim).gain is not None:
+        raise Unsupported(f"{exp.name} commands servo gains every control period (Command.gain), which the "
+                          "native backend (mujoco.rollout) cannot change during a rollout")
     compile_s = None
 
     if backend == "mjx_raw":
@@ -110,37 +282,24 @@ def measure(robot_name: str, batch: int, backend: str, duration: float, iteratio
         total = batch * steps
     elif backend in ("mjx_rollout", "mujoco_native"):
         fn = jax.jit(simulator.rollout)
-        first, warm, _ = _timed(fn, _random_params(batch), repeats=repeats)
+        first, warm, _ = _timed(fn, _candidates(space, batch), repeats=repeats)
         total = batch * steps
     elif backend in ("loop", "loop_native"):
-        exp = experiments.get("rong2009", duration=duration, robot=robot_name,
-                              backend="native" if native else "mjx", fidelity=fidelity)
-        seeds = max(batch // exp.optimizer.swarm_size, 1)
-        fn = lambda: mg.run_seeds(exp.problem, exp.optimizer, seeds=seeds, iterations=iterations)  # noqa: E731
+        pop = exp.optimizer.population_size
+        trials = rollouts_per_candidate(exp)
+        seeds = max(batch // (pop * trials), 1)
+        fn = lambda: mg.run_seeds(exp.problem, exp.optimizer, seeds=seeds, iterations=iterations, x0=exp.x0)  # noqa: E731
         first, warm, _ = _timed(fn, repeats=repeats)
-        row.update(seeds=seeds, iterations=iterations)
-        total = seeds * exp.optimizer.swarm_size * iterations * steps
-    elif backend == "naive":
+        row.update(seeds=seeds, population_size=pop, trials=trials, iterations=iterations,
+                   rollouts_per_iteration=seeds * pop * trials)
+        total = seeds * pop * trials * iterations * steps
+    else:  # naive
         n = min(batch, NAIVE_MEASURED)
-        ctrl = np.asarray(jax.jit(simulator.controls)(_random_params(n)), np.float64)  # (n, steps, nu)
-        m, d = robot.model, mujoco.MjData(robot.model)
-
-        def naive():
-            for i in range(n):
-                mujoco.mj_resetData(m, d)
-                d.qpos[:] = robot.qpos0
-                d.ctrl[:] = robot.default_pose
-                for u in ctrl[i]:
-                    d.ctrl[:] = u
-                    mujoco.mj_step(m, d, nstep=robot.substeps)
-
-        _, warm, _ = _timed(naive, repeats=repeats)
+        _, warm, _ = _timed(_naive(simulator, _candidates(space, n)), repeats=repeats)
         warm *= batch / n  # extrapolated to the whole batch
         total = batch * steps
         row["measured_candidates"] = n
         device = cpu
-    else:
-        raise ValueError(f"unknown backend {backend!r}; choose from {ALL_BACKENDS}")
 
     if backend != "naive":
         compile_s = max(first - warm, 0.0)
@@ -151,8 +310,9 @@ def measure(robot_name: str, batch: int, backend: str, duration: float, iteratio
         peak, source = int(stats["peak_bytes_in_use"]), "device"
     else:
         peak, source = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, "rss"
-    row.update(steps_per_s=total / warm, compile_s=compile_s, peak_bytes=peak, peak_source=source,
-               device=device, n_devices=jax.device_count(), wall_s=warm, physics_steps=total)
+    row.update(steps_per_s=total / warm, sim_s_per_s=total / warm * robot.timestep, compile_s=compile_s,
+               peak_bytes=peak, peak_source=source, device=device, host=cpu, n_devices=jax.device_count(),
+               wall_s=warm, physics_steps=total)
     return row
 
 
@@ -164,15 +324,17 @@ def _child(args) -> None:
     robot, batch, backend = args._row.split(",")
     try:
         row = measure(robot, int(batch), backend, args.duration, args.iterations, args.repeats, args.fidelity)
-    except Exception as e:  # noqa: BLE001 — OOM (RESOURCE_EXHAUSTED) and anything else: a skipped row
+    except Exception as e:  # noqa: BLE001 — OOM (RESOURCE_EXHAUSTED), Unsupported, anything else: a skipped row
         msg = f"{type(e).__name__}: {e}".strip().splitlines()
         row = _skipped(robot, int(batch), backend, " ".join(msg)[:500])
     print("BENCHROW " + json.dumps(row), flush=True)
 
 
 def _skipped(robot, batch, backend, error) -> dict:
-    return {"robot": robot, "batch": batch, "backend": backend, "steps_per_s": None, "compile_s": None,
-            "peak_bytes": None, "device": None, "skipped": error}
+    entry = ROBOT_EXPERIMENT.get(robot)
+    return {"robot": robot, "experiment": entry.name if entry else None, "batch": batch, "backend": backend,
+            "steps_per_s": None, "sim_s_per_s": None, "compile_s": None, "peak_bytes": None, "device": None,
+            "skipped": error}
 
 
 # --- the driver ---------------------------------------------------------------------------------
@@ -210,17 +372,20 @@ def _fmt(x, spec):
 
 
 def print_table(rows: list[dict]) -> None:
-    print(f"\n{'robot':<12} {'batch':>6} {'backend':<14} {'steps/s':>12} {'compile s':>9} {'peak MB':>9}  device")
+    w = max([len(r["robot"]) for r in rows] + [5])
+    print(f"\n{'robot':<{w}} {'batch':>6} {'backend':<14} {'steps/s':>12} {'sim s/s':>9} {'compile s':>9} "
+          f"{'peak MB':>9}  device")
     for r in rows:
         peak = None if r.get("peak_bytes") is None else r["peak_bytes"] / 2**20
         src = {"device": "", "rss": " rss"}.get(r.get("peak_source"), "")
-        print(f"{r['robot']:<12} {r['batch']:>6} {r['backend']:<14} {_fmt(r['steps_per_s'], '12,.0f')} "
-              f"{_fmt(r['compile_s'], '9.1f')} {_fmt(peak, '9.0f')}{src:<4} {r.get('device') or ''}"
-              + (f"  SKIPPED: {r['skipped'][:120]}" if r.get("skipped") else ""))
-    print("peak MB: accelerator peak_bytes_in_use, or the process's max RSS where marked 'rss'.")
+        print(f"{r['robot']:<{w}} {r['batch']:>6} {r['backend']:<14} {_fmt(r['steps_per_s'], '12,.0f')} "
+              f"{_fmt(r.get('sim_s_per_s'), '9,.1f')} {_fmt(r['compile_s'], '9.1f')} {_fmt(peak, '9.0f')}{src:<4} "
+              f"{r.get('device') or ''}" + (f"  SKIPPED: {r['skipped'][:120]}" if r.get("skipped") else ""))
+    print("sim s/s: simulated seconds per wall second (steps/s x the robot's timestep). "
+          "peak MB: accelerator peak_bytes_in_use, or the process's max RSS where marked 'rss'.")
     speed = {(r["robot"], r["batch"], r["backend"]): r["steps_per_s"] for r in rows if r.get("steps_per_s")}
     dev = {(r["robot"], r["batch"], r["backend"]): r.get("device") or "" for r in rows}
-    ratios = [("mjx_rollout", "mjx_raw", False), ("loop", "mjx_rollout", False),
+    ratios = [("mjx_rollout", "mjx_raw", False), ("loop", "mjx_raw", False), ("loop", "mjx_rollout", False),
               ("mujoco_native", "mjx_rollout", True), ("loop_native", "loop", True),
               ("mujoco_native", "naive", False)]
     lines = []
@@ -229,29 +394,95 @@ def print_table(rows: list[dict]) -> None:
             if (robot, batch, a) in speed and (robot, batch, b) in speed:
                 if cpu_only and not dev[(robot, batch, b)].startswith("cpu"):
                     continue
-                lines.append(f"  {robot:<12} {batch:>6}  {a} / {b} = {speed[(robot, batch, a)] / speed[(robot, batch, b)]:.3g}")
+                r = speed[(robot, batch, a)] / speed[(robot, batch, b)]
+                lines.append(f"  {robot:<{w}} {batch:>6}  {a} / {b} = {r:.3g}")
     if lines:
-        print("\nratios of steps/s (same run, same batch):")
+        print("\nratios of steps/s (same run, same robot, same batch):")
         print("\n".join(lines))
+
+
+def _si(x) -> str:
+    """Steps per second in the README's style: 3.47 M, 146 k, 950."""
+    for scale, unit in ((1e6, " M"), (1e3, " k")):
+        if x >= scale:
+            v = x / scale
+            return f"{v:.3g}{unit}" if v < 100 else f"{v:.0f}{unit}"
+    return f"{x:.0f}"
+
+
+def markdown_table(rows: list[dict], command: str = "") -> str:
+    """The per-robot table for the README: one line per (robot, batch), physics steps/s of every
+    backend, the ratios loop / raw MJX and rollout / native, a caption naming the devices."""
+    order = {r: i for i, r in enumerate(ROBOT_EXPERIMENT)}
+    by = {(r["robot"], r["batch"], r["backend"]): r for r in rows}
+    keys = sorted({(r["robot"], r["batch"]) for r in rows}, key=lambda k: (order.get(k[0], len(order)), k[0], k[1]))
+    cols = [("raw MJX", "mjx_raw"), ("rollout", "mjx_rollout"), ("loop", "loop")]
+    if any(r["backend"] == "loop_native" for r in rows):
+        cols.append(("loop, native", "loop_native"))
+    cols += [("native (host cores)", "mujoco_native"), ("naive", "naive")]
+
+    def speed(robot, batch, backend):
+        r = by.get((robot, batch, backend))
+        return r["steps_per_s"] if r and r.get("steps_per_s") else None
+
+    def cell(robot, batch, backend):
+        r = by.get((robot, batch, backend))
+        if r is None:
+            return "–"
+        return "skipped" if r.get("skipped") else _si(r["steps_per_s"])
+
+    def ratio(a, b):
+        return "–" if a is None or b is None else f"{a / b:.2f}"
+
+    meta = {}
+    for r in rows:
+        if r.get("timestep") is not None:
+            meta.setdefault(r["robot"], (r["experiment"], r["timestep"], r["duration"], r.get("fidelity")))
+    lines = ["| robot | batch | " + " | ".join(c for c, _ in cols) + " | loop / raw | rollout / native |",
+             "|---|---:|" + "---:|" * (len(cols) + 2)]
+    for robot, batch in keys:
+        if robot in meta:
+            name, dt, dur, fid = meta[robot]
+            label = f"`{robot}` ({name}, {dt * 1e3:g} ms steps, {dur:g} s{'' if fid == 'shipped' else ', ' + fid})"
+        else:
+            label = f"`{robot}` ({(ROBOT_EXPERIMENT[robot].name if robot in ROBOT_EXPERIMENT else '?')})"
+        cells = [cell(robot, batch, b) for _, b in cols]
+        lines.append(f"| {label} | {batch:,} | " + " | ".join(cells) + f" | "
+                     f"{ratio(speed(robot, batch, 'loop'), speed(robot, batch, 'mjx_raw'))} | "
+                     f"{ratio(speed(robot, batch, 'mjx_rollout'), speed(robot, batch, 'mujoco_native'))} |")
+    mjx_dev = sorted({r["device"] for r in rows if r["backend"] in ("mjx_raw", "mjx_rollout", "loop")
+                      and r.get("device")})
+    host = sorted({r["host"] for r in rows if r.get("host")})
+    caption = (f"Physics steps per second, one run{f' (`{command}`)' if command else ''}: MJX on "
+               f"{', '.join(mjx_dev) or '–'}; native MuJoCo (`mujoco.rollout`, all cores) and the naive "
+               f"`mj_step` loop on the host, {', '.join(host) or '–'}. Rollouts of the robot's paper "
+               f"experiment (robot column: experiment, physics timestep, simulated seconds per rollout).")
+    notes = [f"- skipped: `{r['robot']}` {r['backend']} at {r['batch']:,}: {r['skipped']}"
+             for r in rows if r.get("skipped")]
+    return "\n".join([caption, ""] + lines + ([""] + notes if notes else []))
 
 
 def main(argv=None) -> None:
     ints = lambda s: [int(v) for v in s.split(",") if v]  # noqa: E731
     strs = lambda s: [v for v in s.split(",") if v]  # noqa: E731
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--quick", action="store_true", help="aibo_ers7, batch 64 (native 64, 256; naive 64), 0.4 s, 2 iterations")
+    p.add_argument("--quick", action="store_true",
+                   help="aibo_ers7, batch 64 (native 64, 256; naive 64), 0.4 s, 2 iterations")
     p.add_argument("--out", default="results/bench")
-    p.add_argument("--robots", type=strs, default=None)
+    p.add_argument("--robots", type=strs, default=None, help=f"any of {','.join(ROBOT_EXPERIMENT)} (default: all)")
     p.add_argument("--batches", type=ints, default=None, help="batches of the MJX backends")
     p.add_argument("--native-batches", type=ints, default=None, help="batches of the native backends")
     p.add_argument("--naive-max", type=int, default=None, help="largest batch with a naive row (1024; quick 64)")
     p.add_argument("--backends", type=strs, default=None, help=f"any of {','.join(ALL_BACKENDS)}")
-    p.add_argument("--duration", type=float, default=None, help="simulated seconds per rollout")
+    p.add_argument("--duration", type=float, default=None, help="simulated seconds per rollout (kawai: >= 0.8)")
     p.add_argument("--iterations", type=int, default=None, help="loop iterations")
-    p.add_argument("--fidelity", default="shipped", help="physics setting: shipped | fast | reference")
+    p.add_argument("--fidelity", default="shipped",
+                   help="physics setting: shipped | fast | reference (rong2009's aibo_ers7 only; others shipped)")
     p.add_argument("--repeats", type=int, default=1, help="warm calls per row (the fastest counts)")
     p.add_argument("--row-timeout", type=float, default=1800)
     p.add_argument("--cache", action="store_true", help="use the persistent compile cache (mjxgait.cache)")
+    p.add_argument("--markdown", action="store_true",
+                   help="also print (and write DIR/bench.md) the per-robot README table")
     p.add_argument("--_row", help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     q = args.quick
@@ -260,7 +491,10 @@ def main(argv=None) -> None:
     if args._row:
         return _child(args)
 
-    args.robots = args.robots or ["aibo_ers7"]
+    args.robots = args.robots or (["aibo_ers7"] if q else list(ROBOT_EXPERIMENT))
+    unknown = [r for r in args.robots if r not in ROBOT_EXPERIMENT]
+    if unknown:
+        p.error(f"unknown robots {unknown}; choose from {','.join(ROBOT_EXPERIMENT)}")
     args.batches = args.batches or ([64] if q else [1024, 4096, 16384, 65536])
     args.naive_max = args.naive_max or (64 if q else 1024)
     args.native_batches = args.native_batches or ([64, 256] if q else [b for b in args.batches if b <= 16384])
@@ -285,6 +519,15 @@ def main(argv=None) -> None:
               f"({time.perf_counter() - t0:.1f} s)", flush=True)
         (out / "bench.json").write_text(json.dumps(rows, indent=1))  # partial results survive a kill
     print_table(rows)
+    shipped_only = sorted({r["robot"] for r in rows if r.get("fidelity") == "shipped"})
+    if args.fidelity != "shipped" and shipped_only:
+        print(f"\nfidelity {args.fidelity!r} reaches only experiments with a fidelity setting (rong2009); "
+              f"shipped physics for: {', '.join(shipped_only)}")
+    if args.markdown:
+        given = sys.argv[1:] if argv is None else list(argv)
+        md = markdown_table(rows, command=" ".join(["python scripts/bench.py"] + given))
+        (out / "bench.md").write_text(md + "\n")
+        print("\n" + md)
     load = os.getloadavg()[0]
     print(f"\nduration {args.duration} s per rollout, loop {args.iterations} iterations, 1-min load average "
           f"{load_start:.1f} before / {load:.1f} after (> ~0 before: other processes shared the cores); "
