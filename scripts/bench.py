@@ -529,7 +529,8 @@ def main(argv=None) -> None:
         (out / "bench.md").write_text(md + "\n")
         print("\n" + md)
     load = os.getloadavg()[0]
-    print(f"\nduration {args.duration} s per rollout, loop {args.iterations} iterations, 1-min load average "
+    print(f"\nduration {args.duration} s per rollout (kawai: at least {KAWAI_MIN_DURATION} s), loop {args.iterations} "
+          f"iterations, 1-min load average "
           f"{load_start:.1f} before / {load:.1f} after (> ~0 before: other processes shared the cores); "
           f"wrote {out / 'bench.json'}")
 
