@@ -136,10 +136,30 @@ def _cell_name(cell: dict) -> str:
     return ",".join(f"{k}={v}" for k, v in cell.items()) or "base"
 
 
-def sweep(path: pathlib.Path, *, video: bool = False, progress: bool = True) -> pathlib.Path:
-    """Run every cell of a sweep file (see the README); a finished cell is skipped, an interrupted
-    one resumed. Returns the sweep folder (one result folder per cell, and ``sweep.csv``)."""
-    from mjxgait import experiments, results
+@dataclasses.dataclass(frozen=True)
+class SweepPlan:
+    """What a sweep file asks for, checked: the experiment, its fixed overrides, the grid's cells,
+    seeds, key, checkpoint interval and the sweep folder (one result folder per cell below it)."""
+
+    experiment: str
+    base: dict  # the [set] overrides every cell shares
+    cells: tuple  # one dict of [grid] values per cell, in itertools.product order
+    seeds: int
+    key: int
+    checkpoint_every: int | None
+    root: pathlib.Path
+
+    def overrides(self, cell: dict) -> dict:
+        return {**self.base, **cell}
+
+    def folder(self, cell: dict) -> pathlib.Path:
+        return self.root / _cell_name(cell)
+
+
+def plan_sweep(path: pathlib.Path) -> SweepPlan:
+    """Read and check a sweep file (see the README): unknown keys, a missing experiment, an empty
+    grid axis and every cell's config are refused (:class:`ConfigError`) before anything runs."""
+    from mjxgait import experiments
 
     try:
         spec = tomllib.loads(pathlib.Path(path).read_text())
@@ -152,28 +172,51 @@ def sweep(path: pathlib.Path, *, video: bool = False, progress: bool = True) -> 
         raise ConfigError(f"{path}: unknown sweep key(s) {', '.join(sorted(unknown))}")
     if "experiment" not in spec:
         raise ConfigError(f"{path}: missing 'experiment'")
-    name, base, cells = spec["experiment"], dict(spec.get("set", {})), _cells(dict(spec.get("grid", {})))
-    seeds, key = int(spec.get("seeds", 1)), int(spec.get("key", 0))
-    for cell in cells:  # every cell's config is checked before anything runs
-        experiments.get(name, **{**base, **cell})
-    root = pathlib.Path(spec.get("out", f"results/sweep-{pathlib.Path(path).stem}"))
-    root.mkdir(parents=True, exist_ok=True)
-    for i, cell in enumerate(cells):
-        folder = root / _cell_name(cell)
-        print(f"[{i + 1}/{len(cells)}] {folder.name}", flush=True)
-        if results.is_complete(folder):
-            print("  complete: skipped")
-            continue
-        started = (folder / "config.toml").exists()
-        run_experiment(name, seeds=seeds, overrides={**base, **cell}, out=folder, key=key,
-                       checkpoint_every=spec.get("checkpoint_every", 10), resume=started, video=video,
-                       progress=progress)
+    plan = SweepPlan(experiment=spec["experiment"], base=dict(spec.get("set", {})),
+                     cells=tuple(_cells(dict(spec.get("grid", {})))), seeds=int(spec.get("seeds", 1)),
+                     key=int(spec.get("key", 0)), checkpoint_every=spec.get("checkpoint_every", 10),
+                     root=pathlib.Path(spec.get("out", f"results/sweep-{pathlib.Path(path).stem}")))
+    for cell in plan.cells:  # every cell's config is checked before anything runs
+        experiments.get(plan.experiment, **plan.overrides(cell))
+    return plan
+
+
+def run_cell(plan: SweepPlan, cell: dict, *, video: bool = False, progress: bool = True) -> dict | None:
+    """Run one cell of a sweep into its folder: skipped if complete (returns None), resumed if
+    started, else run from the start. Returns the summary dict of the run."""
+    from mjxgait import results
+
+    folder = plan.folder(cell)
+    if results.is_complete(folder):
+        print("  complete: skipped")
+        return None
+    started = (folder / "config.toml").exists()
+    return run_experiment(plan.experiment, seeds=plan.seeds, overrides=plan.overrides(cell), out=folder,
+                          key=plan.key, checkpoint_every=plan.checkpoint_every, resume=started, video=video,
+                          progress=progress)
+
+
+def write_sweep_table(root: pathlib.Path) -> pathlib.Path:
+    """``sweep.csv`` of a sweep folder: one row per finished cell (:func:`mjxgait.studies.write_table`)."""
     from mjxgait import studies
 
     table = studies.load(sorted(root.glob("*/summary.json")), as_frame=False)
     studies.write_table(table, root / "sweep.csv")
     print(f"sweep table written to {(root / 'sweep.csv').resolve()}")
-    return root
+    return root / "sweep.csv"
+
+
+def sweep(path: pathlib.Path, *, video: bool = False, progress: bool = True) -> pathlib.Path:
+    """Run every cell of a sweep file (see the README) one after another in this process; a
+    finished cell is skipped, an interrupted one resumed. Returns the sweep folder (one result
+    folder per cell, and ``sweep.csv``)."""
+    plan = plan_sweep(path)
+    plan.root.mkdir(parents=True, exist_ok=True)
+    for i, cell in enumerate(plan.cells):
+        print(f"[{i + 1}/{len(plan.cells)}] {plan.folder(cell).name}", flush=True)
+        run_cell(plan, cell, video=video, progress=progress)
+    write_sweep_table(plan.root)
+    return plan.root
 
 
 # --- compare -------------------------------------------------------------------------------------
