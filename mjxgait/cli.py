@@ -6,6 +6,7 @@
   mjxgait run --from FOLDER/config.toml      the same run again (same numbers on the same device)
   mjxgait run --resume FOLDER                finish an interrupted run from its checkpoint
   mjxgait sweep SWEEP.toml                   a grid of config values x seeds, one result folder per cell
+  mjxgait sweep SWEEP.toml --ray [ADDRESS]   the same, one Ray task per cell (mjxgait[cluster])
   mjxgait compare [--problems a,b] [--budget N] every optimizer on every problem at equal budgets
   mjxgait report FOLDER                      plots and tables again from a result folder
   mjxgait render FOLDER                      a video of the best candidate of a result folder
@@ -209,7 +210,7 @@ def write_sweep_table(root: pathlib.Path) -> pathlib.Path:
 def sweep(path: pathlib.Path, *, video: bool = False, progress: bool = True) -> pathlib.Path:
     """Run every cell of a sweep file (see the README) one after another in this process; a
     finished cell is skipped, an interrupted one resumed. Returns the sweep folder (one result
-    folder per cell, and ``sweep.csv``)."""
+    folder per cell, and ``sweep.csv``). :func:`mjxgait.cluster.ray_sweep` runs the cells as Ray tasks."""
     plan = plan_sweep(path)
     plan.root.mkdir(parents=True, exist_ok=True)
     for i, cell in enumerate(plan.cells):
@@ -355,6 +356,14 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("file", type=pathlib.Path, help="the sweep file")
     s.add_argument("--video", action="store_true", help="render each cell's best candidate")
     s.add_argument("--quiet", action="store_true", help="no progress bars")
+    s.add_argument("--ray", nargs="?", const="", default=None, metavar="ADDRESS",
+                   help="run the cells as Ray tasks, one per cell (pip install 'mjxgait[cluster]'): on the "
+                        "cluster at ADDRESS ('auto': the one this node belongs to; alone: $RAY_ADDRESS, else a "
+                        "local Ray instance). The sweep's 'out' must be a folder every worker sees")
+    s.add_argument("--gpus-per-cell", type=float, default=0, metavar="N", help="with --ray: GPUs a cell's task "
+                   "reserves (default 0)")
+    s.add_argument("--cpus-per-cell", type=float, default=1, metavar="N", help="with --ray: CPUs a cell's task "
+                   "reserves (default 1)")
     c = sub.add_parser("compare", help="every optimizer on every problem at an equal evaluation budget")
     c.add_argument("--problems", default="sphere10,rastrigin10,rosenbrock10,ackley10",
                    help="comma-separated: benchmarks with their dimension (rastrigin10) or experiment names")
@@ -403,6 +412,26 @@ def _run_command(args) -> None:
                    progress=not args.quiet)
 
 
+def _sweep_command(args) -> None:
+    if args.ray is None:
+        if (args.gpus_per_cell, args.cpus_per_cell) != (0, 1):
+            raise ConfigError("--gpus-per-cell and --cpus-per-cell go with --ray")
+        sweep(args.file, video=args.video, progress=not args.quiet)
+        return
+    if args.gpus_per_cell < 0 or args.cpus_per_cell < 0:
+        raise ConfigError(f"--gpus-per-cell and --cpus-per-cell must be >= 0, got {args.gpus_per_cell} and "
+                          f"{args.cpus_per_cell}")
+    from mjxgait import cluster
+
+    plan = plan_sweep(args.file)  # a bad file is refused before Ray is imported or started
+    try:
+        cluster.require_ray()
+    except ImportError as e:
+        raise ConfigError(str(e)) from None
+    cluster.ray_sweep(plan, address=args.ray or None, num_gpus_per_cell=args.gpus_per_cell,
+                      num_cpus_per_cell=args.cpus_per_cell, video=args.video)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
@@ -421,7 +450,7 @@ def main(argv: list[str] | None = None) -> int:
         elif args.cmd == "run":
             _run_command(args)
         elif args.cmd == "sweep":
-            sweep(args.file, video=args.video, progress=not args.quiet)
+            _sweep_command(args)
         elif args.cmd == "compare":
             if args.budget < 1 or args.seeds < 1:
                 raise ConfigError(f"--budget and --seeds must be >= 1, got {args.budget} and {args.seeds}")
