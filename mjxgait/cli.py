@@ -6,6 +6,7 @@
   mjxgait run --from FOLDER/config.toml      the same run again (same numbers on the same device)
   mjxgait run --resume FOLDER                finish an interrupted run from its checkpoint
   mjxgait sweep SWEEP.toml                   a grid of config values x seeds, one result folder per cell
+  mjxgait sweep SWEEP.toml --ray [ADDRESS]   the same, one Ray task per cell (mjxgait[cluster])
   mjxgait compare [--problems a,b] [--budget N] every optimizer on every problem at equal budgets
   mjxgait report FOLDER                      plots and tables again from a result folder
   mjxgait render FOLDER                      a video of the best candidate of a result folder
@@ -136,10 +137,30 @@ def _cell_name(cell: dict) -> str:
     return ",".join(f"{k}={v}" for k, v in cell.items()) or "base"
 
 
-def sweep(path: pathlib.Path, *, video: bool = False, progress: bool = True) -> pathlib.Path:
-    """Run every cell of a sweep file (see the README); a finished cell is skipped, an interrupted
-    one resumed. Returns the sweep folder (one result folder per cell, and ``sweep.csv``)."""
-    from mjxgait import experiments, results
+@dataclasses.dataclass(frozen=True)
+class SweepPlan:
+    """What a sweep file asks for, checked: the experiment, its fixed overrides, the grid's cells,
+    seeds, key, checkpoint interval and the sweep folder (one result folder per cell below it)."""
+
+    experiment: str
+    base: dict  # the [set] overrides every cell shares
+    cells: tuple  # one dict of [grid] values per cell, in itertools.product order
+    seeds: int
+    key: int
+    checkpoint_every: int | None
+    root: pathlib.Path
+
+    def overrides(self, cell: dict) -> dict:
+        return {**self.base, **cell}
+
+    def folder(self, cell: dict) -> pathlib.Path:
+        return self.root / _cell_name(cell)
+
+
+def plan_sweep(path: pathlib.Path) -> SweepPlan:
+    """Read and check a sweep file (see the README): unknown keys, a missing experiment, an empty
+    grid axis and every cell's config are refused (:class:`ConfigError`) before anything runs."""
+    from mjxgait import experiments
 
     try:
         spec = tomllib.loads(pathlib.Path(path).read_text())
@@ -152,28 +173,51 @@ def sweep(path: pathlib.Path, *, video: bool = False, progress: bool = True) -> 
         raise ConfigError(f"{path}: unknown sweep key(s) {', '.join(sorted(unknown))}")
     if "experiment" not in spec:
         raise ConfigError(f"{path}: missing 'experiment'")
-    name, base, cells = spec["experiment"], dict(spec.get("set", {})), _cells(dict(spec.get("grid", {})))
-    seeds, key = int(spec.get("seeds", 1)), int(spec.get("key", 0))
-    for cell in cells:  # every cell's config is checked before anything runs
-        experiments.get(name, **{**base, **cell})
-    root = pathlib.Path(spec.get("out", f"results/sweep-{pathlib.Path(path).stem}"))
-    root.mkdir(parents=True, exist_ok=True)
-    for i, cell in enumerate(cells):
-        folder = root / _cell_name(cell)
-        print(f"[{i + 1}/{len(cells)}] {folder.name}", flush=True)
-        if results.is_complete(folder):
-            print("  complete: skipped")
-            continue
-        started = (folder / "config.toml").exists()
-        run_experiment(name, seeds=seeds, overrides={**base, **cell}, out=folder, key=key,
-                       checkpoint_every=spec.get("checkpoint_every", 10), resume=started, video=video,
-                       progress=progress)
+    plan = SweepPlan(experiment=spec["experiment"], base=dict(spec.get("set", {})),
+                     cells=tuple(_cells(dict(spec.get("grid", {})))), seeds=int(spec.get("seeds", 1)),
+                     key=int(spec.get("key", 0)), checkpoint_every=spec.get("checkpoint_every", 10),
+                     root=pathlib.Path(spec.get("out", f"results/sweep-{pathlib.Path(path).stem}")))
+    for cell in plan.cells:  # every cell's config is checked before anything runs
+        experiments.get(plan.experiment, **plan.overrides(cell))
+    return plan
+
+
+def run_cell(plan: SweepPlan, cell: dict, *, video: bool = False, progress: bool = True) -> dict | None:
+    """Run one cell of a sweep into its folder: skipped if complete (returns None), resumed if
+    started, else run from the start. Returns the summary dict of the run."""
+    from mjxgait import results
+
+    folder = plan.folder(cell)
+    if results.is_complete(folder):
+        print("  complete: skipped")
+        return None
+    started = (folder / "config.toml").exists()
+    return run_experiment(plan.experiment, seeds=plan.seeds, overrides=plan.overrides(cell), out=folder,
+                          key=plan.key, checkpoint_every=plan.checkpoint_every, resume=started, video=video,
+                          progress=progress)
+
+
+def write_sweep_table(root: pathlib.Path) -> pathlib.Path:
+    """``sweep.csv`` of a sweep folder: one row per finished cell (:func:`mjxgait.studies.write_table`)."""
     from mjxgait import studies
 
     table = studies.load(sorted(root.glob("*/summary.json")), as_frame=False)
     studies.write_table(table, root / "sweep.csv")
     print(f"sweep table written to {(root / 'sweep.csv').resolve()}")
-    return root
+    return root / "sweep.csv"
+
+
+def sweep(path: pathlib.Path, *, video: bool = False, progress: bool = True) -> pathlib.Path:
+    """Run every cell of a sweep file (see the README) one after another in this process; a
+    finished cell is skipped, an interrupted one resumed. Returns the sweep folder (one result
+    folder per cell, and ``sweep.csv``). :func:`mjxgait.cluster.ray_sweep` runs the cells as Ray tasks."""
+    plan = plan_sweep(path)
+    plan.root.mkdir(parents=True, exist_ok=True)
+    for i, cell in enumerate(plan.cells):
+        print(f"[{i + 1}/{len(plan.cells)}] {plan.folder(cell).name}", flush=True)
+        run_cell(plan, cell, video=video, progress=progress)
+    write_sweep_table(plan.root)
+    return plan.root
 
 
 # --- compare -------------------------------------------------------------------------------------
@@ -312,6 +356,14 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("file", type=pathlib.Path, help="the sweep file")
     s.add_argument("--video", action="store_true", help="render each cell's best candidate")
     s.add_argument("--quiet", action="store_true", help="no progress bars")
+    s.add_argument("--ray", nargs="?", const="", default=None, metavar="ADDRESS",
+                   help="run the cells as Ray tasks, one per cell (pip install 'mjxgait[cluster]'): on the "
+                        "cluster at ADDRESS ('auto': the one this node belongs to; alone: $RAY_ADDRESS, else a "
+                        "local Ray instance). The sweep's 'out' must be a folder every worker sees")
+    s.add_argument("--gpus-per-cell", type=float, default=0, metavar="N", help="with --ray: GPUs a cell's task "
+                   "reserves (default 0)")
+    s.add_argument("--cpus-per-cell", type=float, default=1, metavar="N", help="with --ray: CPUs a cell's task "
+                   "reserves (default 1)")
     c = sub.add_parser("compare", help="every optimizer on every problem at an equal evaluation budget")
     c.add_argument("--problems", default="sphere10,rastrigin10,rosenbrock10,ackley10",
                    help="comma-separated: benchmarks with their dimension (rastrigin10) or experiment names")
@@ -360,6 +412,26 @@ def _run_command(args) -> None:
                    progress=not args.quiet)
 
 
+def _sweep_command(args) -> None:
+    if args.ray is None:
+        if (args.gpus_per_cell, args.cpus_per_cell) != (0, 1):
+            raise ConfigError("--gpus-per-cell and --cpus-per-cell go with --ray")
+        sweep(args.file, video=args.video, progress=not args.quiet)
+        return
+    if args.gpus_per_cell < 0 or args.cpus_per_cell < 0:
+        raise ConfigError(f"--gpus-per-cell and --cpus-per-cell must be >= 0, got {args.gpus_per_cell} and "
+                          f"{args.cpus_per_cell}")
+    from mjxgait import cluster
+
+    plan = plan_sweep(args.file)  # a bad file is refused before Ray is imported or started
+    try:
+        cluster.require_ray()
+    except ImportError as e:
+        raise ConfigError(str(e)) from None
+    cluster.ray_sweep(plan, address=args.ray or None, num_gpus_per_cell=args.gpus_per_cell,
+                      num_cpus_per_cell=args.cpus_per_cell, video=args.video)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
@@ -378,7 +450,7 @@ def main(argv: list[str] | None = None) -> int:
         elif args.cmd == "run":
             _run_command(args)
         elif args.cmd == "sweep":
-            sweep(args.file, video=args.video, progress=not args.quiet)
+            _sweep_command(args)
         elif args.cmd == "compare":
             if args.budget < 1 or args.seeds < 1:
                 raise ConfigError(f"--budget and --seeds must be >= 1, got {args.budget} and {args.seeds}")
