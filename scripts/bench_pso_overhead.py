@@ -10,6 +10,11 @@ seed (ms) and per iteration (us):
                                the swarm mean and best-half mean (a sort) every iteration;
 * ``mg.run_seeds, no sort``  — the same with the best-half mean dropped (metrics = mean only);
 * ``ask/tell only``          — our PSO's ``ask`` and ``tell`` in a bare scan (no loop records);
+* ``ask/tell, r per particle`` — the same with evosax's rule for the random coefficients: one
+                               r1 and one r2 per particle, shared by its D dimensions (ours, as
+                               standard PSO and SPSO, draws them per dimension: 2 N D uniforms
+                               per iteration instead of 2 N), i.e. at evosax's semantics;
+* ``mg.run_seeds, r per particle`` — the whole loop at evosax's rule for the coefficients;
 * ``evosax PSO``             — evosax's PSO (``evosax.algorithms.PSO``) in the same bare scan,
                                told ``-fitness`` (it minimises); it neither clips to the bounds
                                nor limits velocities, which ours does every iteration.
@@ -20,6 +25,7 @@ Writes DIR/bench_pso.json (default results/bench) with the device named.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import pathlib
 import time
@@ -73,22 +79,37 @@ def main(argv=None):
     b = problem.space.bounds()
     params = opt.default_params
 
-    @jax.jit
-    def ours(keys):
-        def one(key):
-            state = opt.init(key, b, params)
+    def make_ours():  # a new function object per row: jit's trace cache is keyed on it
+        def ours(keys):
+            def one(key):
+                state = opt.init(key, b, params)
 
-            def step(state, k):
-                k1, k2, k3 = jax.random.split(k, 3)
-                ask, s = opt.ask(k1, state, params)
-                s, _ = opt.tell(k3, s, ask, f(k2, ask.x), params)
-                return s, None
+                def step(state, k):
+                    k1, k2, k3 = jax.random.split(k, 3)
+                    ask, s = opt.ask(k1, state, params)
+                    s, _ = opt.tell(k3, s, ask, f(k2, ask.x), params)
+                    return s, None
 
-            state, _ = jax.lax.scan(step, state, jax.random.split(key, a.iterations))
-            return jnp.max(state.pbest_f)
-        return jax.vmap(one)(keys)
+                state, _ = jax.lax.scan(step, state, jax.random.split(key, a.iterations))
+                return jnp.max(state.pbest_f)
+            return jax.vmap(one)(keys)
+        return ours
 
-    rows["ask/tell only"] = _time(ours, keys)
+    rows["ask/tell only"] = _time(jax.jit(make_ours()), keys)
+    uniform = jax.random.uniform
+
+    def per_particle(key, shape=(), dtype=jnp.float32, *args, **kw):  # (2, n, d) -> (2, n, 1), broadcast
+        if len(shape) == 3:
+            return jnp.broadcast_to(uniform(key, shape[:2] + (1,), dtype, *args, **kw), shape)
+        return uniform(key, shape, dtype, *args, **kw)
+
+    with mock.patch.object(jax.random, "uniform", per_particle):  # only while this row is traced
+        shared_r = jax.jit(make_ours()).lower(keys).compile()
+    rows["ask/tell, r per particle"] = _time(shared_r, keys)
+    opt3 = dataclasses.replace(opt, vmax_fraction=0.9999998)  # another optimizer object: compiled afresh
+    with mock.patch.object(jax.random, "uniform", per_particle):
+        rows["mg.run_seeds, r per particle"] = _time(lambda: mg.run_seeds(problem, opt3, seeds=keys,
+                                                                            iterations=a.iterations).best_f)
     try:
         from evosax.algorithms import PSO as EPSO
 

@@ -200,3 +200,19 @@ def test_restarts_start_the_inner_optimizer_afresh_until_the_budget_is_used():
     np.testing.assert_array_equal(r.history.done, [False] * 9 + [True] * 3)
     assert int(r.state.restart) == 2 and int(r.evaluations) == 36
     assert int(r.state.inner.inner.iteration) == 3  # the last inner run started from scratch
+
+
+@pytest.mark.parametrize("n", [8, 80])  # the pairwise ranking (n <= 64) and the sort
+def test_population_metrics_better_half_of_the_counted_finite_entries(n):
+    """mean and better-half mean count only masked-in finite entries; ties, NaN and -inf handled."""
+    base = np.array([3.0, 1.0, 3.0, np.nan, 5.0, -np.inf, 2.0, 7.0], np.float32)
+    mask = np.array([1, 1, 1, 1, 1, 1, 1, 0], bool)  # 7.0 is not counted
+    f = np.concatenate([base, np.full(n - 8, np.nan, np.float32)])
+    m = np.concatenate([mask, np.ones(n - 8, bool)])
+    out = mg.optim.population_metrics(jnp.asarray(f), jnp.asarray(m))
+    # counted finite: 3, 1, 3, 5, 2 -> mean 14/5; better half: the 2 largest, 5 and 3
+    assert float(out.mean) == pytest.approx(14 / 5) and float(out.best_half_mean) == pytest.approx(4.0)
+    one = mg.optim.population_metrics(jnp.asarray(f[:8]), jnp.asarray(np.eye(8, dtype=bool)[1]))
+    assert float(one.best_half_mean) == 1.0  # one counted entry: the half is at least 1
+    none = mg.optim.population_metrics(jnp.full((n,), jnp.nan))
+    assert np.isnan(float(none.mean)) and np.isnan(float(none.best_half_mean))
