@@ -79,26 +79,14 @@ def check_optimizer(opt: Any) -> None:
 
 
 def population_metrics(fitness: jax.Array, mask: jax.Array | None = None) -> PopulationMetrics:
-    """Mean and better-half mean of the counted, finite entries of ``fitness`` (n,).
-
-    The better half is the ``max(count // 2, 1)`` largest of them. For n <= 64 they are found by
-    ranking every entry against every other (an n x n comparison, ties broken by index), which
-    fuses into one reduction where a sort is a kernel (or a CPU loop) of its own."""
+    """Mean and better-half mean of the counted, finite entries of ``fitness`` (n,)."""
     ok = jnp.isfinite(fitness) if mask is None else mask & jnp.isfinite(fitness)
     count = jnp.sum(ok)
     mean = jnp.sum(jnp.where(ok, fitness, 0.0)) / jnp.maximum(count, 1)
+    ranked = jnp.sort(jnp.where(ok, fitness, -jnp.inf))[::-1]
     half = jnp.maximum(count // 2, 1)
-    n = fitness.shape[0]
-    if n <= 64:
-        v = jnp.where(ok, fitness, -jnp.inf)
-        idx = jnp.arange(n)
-        ahead = (v[None, :] > v[:, None]) | ((v[None, :] == v[:, None]) & (idx[None, :] < idx[:, None]))
-        top = ok & (jnp.sum(ahead, axis=1) < half)  # entry i is among the `half` largest counted ones
-        best_half = jnp.sum(jnp.where(top, fitness, 0.0)) / half
-    else:
-        ranked = jnp.sort(jnp.where(ok, fitness, -jnp.inf))[::-1]
-        top = jnp.arange(n) < half
-        best_half = jnp.sum(jnp.where(top & jnp.isfinite(ranked), ranked, 0.0)) / half
+    top = jnp.arange(fitness.shape[0]) < half
+    best_half = jnp.sum(jnp.where(top & jnp.isfinite(ranked), ranked, 0.0)) / half
     nan = jnp.asarray(jnp.nan, fitness.dtype)
     return PopulationMetrics(mean=jnp.where(count > 0, mean, nan), best_half_mean=jnp.where(count > 0, best_half, nan))
 
