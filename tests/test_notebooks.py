@@ -38,6 +38,17 @@ def _execute_copy(path, folder, monkeypatch, env: dict, timeout: int = 600):
     return nb
 
 
+def _mtime(path):
+    """The file's modification time (ns), or None if it does not exist: a notebook test checks
+    that the committed runs file is left as it was."""
+    return path.stat().st_mtime_ns if path.exists() else None
+
+
+def _markdown(nb) -> str:
+    """Every Markdown output of the executed notebook, joined."""
+    return "".join(o.get("data", {}).get("text/markdown", "") for c in nb.cells for o in c.get("outputs", []))
+
+
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_notebook_was_executed_without_errors(path):
     nb = nbformat.read(path, as_version=4)
@@ -52,7 +63,7 @@ def test_notebook_was_executed_without_errors(path):
 @pytest.mark.slow
 def test_rong2009_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
     stored = ROOT / "notebooks" / "rong2009_runs.npz"
-    before = stored.stat().st_mtime_ns if stored.exists() else None
+    before = _mtime(stored)
     runs = tmp_path / "runs.npz"
     work = tmp_path / "notebooks"  # a temporary copy: the committed notebook is not touched
     nb = _execute_copy(RONG2009, work, monkeypatch, {"MJXGAIT_SEEDS": "2", "MJXGAIT_ITERATIONS": "3",
@@ -64,10 +75,10 @@ def test_rong2009_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
         assert z["best"].shape == z["mean"].shape == z["evaluations"].shape == (3, 2, 3)
         assert z["best_x"].shape[:2] == z["best_f"].shape == (3, 2)
         assert int(z["iterations"]) == 3 and float(z["duration"]) == 0.5
-    after = stored.stat().st_mtime_ns if stored.exists() else None
+    after = _mtime(stored)
     assert after == before, "the notebook overwrote notebooks/rong2009_runs.npz"
     assert not list(work.glob("*.npz")) and not list(tmp_path.glob("*.tmp")), "stray runs files"
-    text = "".join(o.get("data", {}).get("text/markdown", "") for c in nb.cells for o in c.get("outputs", []))
+    text = _markdown(nb)
     assert "### Summary" in text and "eq. 8 ends better than eq. 7" in text
 
 
@@ -87,7 +98,7 @@ LIMA = ROOT / "notebooks" / "lima.ipynb"
 @pytest.mark.slow
 def test_lima_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
     stored = ROOT / "notebooks" / "lima_runs.npz"
-    before = stored.stat().st_mtime_ns if stored.exists() else None
+    before = _mtime(stored)
     runs = tmp_path / "runs.npz"
     work = tmp_path / "notebooks"
     nb = _execute_copy(LIMA, work, monkeypatch, {"MJXGAIT_SEEDS": "2", "MJXGAIT_CHAINS": "4", "MJXGAIT_ITERATIONS": "3", "MJXGAIT_STEPS": "2",
@@ -99,9 +110,9 @@ def test_lima_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
         assert z["ssa_best_x"].shape == (2, 100) and z["ssa_solutions_x"].shape[0] == 2
         assert int(z["iterations"]) == 3 and float(z["duration"]) == 0.5
         assert (z["ssa_best_f"] >= float(z["f_x0"]) - 1e-7).all()  # x0 is evaluated first: never worse
-    after = stored.stat().st_mtime_ns if stored.exists() else None
+    after = _mtime(stored)
     assert after == before, "the notebook overwrote notebooks/lima_runs.npz"
-    text = "".join(o.get("data", {}).get("text/markdown", "") for c in nb.cells for o in c.get("outputs", []))
+    text = _markdown(nb)
     assert "### Summary" in text and "Claim 1" in text and "Claim 2" in text
 
 
@@ -109,7 +120,7 @@ def test_lima_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
 def test_niehaus2007_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
     path = ROOT / "notebooks" / "niehaus2007.ipynb"
     stored = ROOT / "notebooks" / "niehaus2007_runs.npz"
-    before = stored.stat().st_mtime_ns if stored.exists() else None
+    before = _mtime(stored)
     runs = tmp_path / "runs.npz"
     work = tmp_path / "notebooks"
     nb = _execute_copy(path, work, monkeypatch, {"MJXGAIT_SEEDS": "1", "MJXGAIT_ITERATIONS": "2", "MJXGAIT_DURATION": "3", "MJXGAIT_DIRECTIONS": "0",
@@ -122,10 +133,10 @@ def test_niehaus2007_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
         assert z["dir0_best_x"].shape == (1, 22) and z["dir0_rerun"].shape == (2,)
         assert float(z["dir0_duration"]) == 3.0 and "study_cells" not in z.files  # the study's 4 compilations: too slow here
         assert z["robust0_rerun"].shape == (2,) and int(z["robust0_trials"]) == 2
-    after = stored.stat().st_mtime_ns if stored.exists() else None
+    after = _mtime(stored)
     assert after == before, "the notebook overwrote notebooks/niehaus2007_runs.npz"
     assert not list(work.glob("*.npz")) and not list(tmp_path.glob("*.tmp")), "stray runs files"
-    text = "".join(o.get("data", {}).get("text/markdown", "") for c in nb.cells for o in c.get("outputs", []))
+    text = _markdown(nb)
     assert "### Summary" in text and "Claim 2" in text and "Claim 3" in text and "Control for claim 3" in text
 
 
@@ -136,7 +147,7 @@ KAWAI = ROOT / "notebooks" / "kawai.ipynb"
 def test_kawai_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
     """The kawai notebook top to bottom: one-trial landscape, three Fig. 6 bars, no live runs (~50 s)."""
     stored = ROOT / "notebooks" / "kawai_runs.npz"
-    before = stored.stat().st_mtime_ns if stored.exists() else None
+    before = _mtime(stored)
     runs = tmp_path / "runs.npz"
     work = tmp_path / "notebooks"
     nb = _execute_copy(KAWAI, work, monkeypatch, {"MJXGAIT_PSO_RUNS": "1", "MJXGAIT_RANDOM_STARTS": "4", "MJXGAIT_ITERATIONS": "12",
@@ -149,9 +160,9 @@ def test_kawai_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
         assert z["fig6/HC/evaluations"].shape == (8,) and z["fig6/PSO N=8/best_f"].shape == (4,)
         assert z["fig6/FR-HC knee/best_x"].shape == (8, 3)
         assert float(z["landscape"].max()) > 30.0  # tens of centimetres
-    after = stored.stat().st_mtime_ns if stored.exists() else None
+    after = _mtime(stored)
     assert after == before, "the notebook overwrote notebooks/kawai_runs.npz"
-    text = "".join(o.get("data", {}).get("text/markdown", "") for c in nb.cells for o in c.get("outputs", []))
+    text = _markdown(nb)
     assert "### Summary" in text and "Freeze and release needs fewer trials" in text
 
 
@@ -177,5 +188,5 @@ def test_hornby2005_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
         np.testing.assert_array_equal(z["openr-pace/best"], old["openr-pace/best"])  # kept from the stored runs
         assert z["table6/speed"].shape == old["table6/speed"].shape
     assert stored.stat().st_mtime_ns == before, "the notebook overwrote notebooks/hornby2005_runs.npz"
-    text = "".join(o.get("data", {}).get("text/markdown", "") for c in nb.cells for o in c.get("outputs", []))
+    text = _markdown(nb)
     assert "### Summary" in text and "pace faster than trot" in text
