@@ -42,7 +42,7 @@ def _ackley(x):
     )
 
 
-_TABLE = {
+BENCHMARKS = {
     "sphere": (_sphere, 100.0),
     "rastrigin": (_rastrigin, 5.12),
     "rosenbrock": (_rosenbrock, 30.0),
@@ -53,11 +53,11 @@ _TABLE = {
 
 def benchmark(name: str, dim: int) -> Problem:
     """The negated benchmark ``name`` in ``dim`` dimensions (maximum 0 at the optimum)."""
-    if name not in _TABLE:
-        raise ValueError(f"unknown benchmark {name!r}; choose from {sorted(_TABLE)}")
+    if name not in BENCHMARKS:
+        raise ValueError(f"unknown benchmark {name!r}; choose from {sorted(BENCHMARKS)}")
     if int(dim) < 1 or (name == "rosenbrock" and int(dim) < 2):
         raise ValueError(f"{name} needs dim >= {2 if name == 'rosenbrock' else 1}, got {dim}")
-    fn, r = _TABLE[name]
+    fn, r = BENCHMARKS[name]
     space = ParamSpace([f"x{i}" for i in range(dim)], [-r] * dim, [r] * dim)
 
     def evaluate(key: jax.Array, x: jax.Array) -> jax.Array:

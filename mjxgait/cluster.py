@@ -8,9 +8,9 @@ machines (Ray).
   and the per-seed :class:`~mjxgait.loop.Result` is gathered onto every process at the end
   (``jax.experimental.multihost_utils.process_allgather``). Seed ``i`` gets the same key as in a
   one-process ``run_seeds(..., seeds=n, key=key)``, so the gathered result is that run's.
-* :func:`ray_sweep`: a sweep file (:func:`mjxgait.cli.plan_sweep`, as ``mjxgait sweep`` reads it)
+* :func:`ray_sweep`: a sweep file (:func:`mjxgait.runs.plan_sweep`, as ``mjxgait sweep`` reads it)
   with one Ray task per unfinished cell (``ray.remote``; Ray schedules them on the cluster's
-  CPUs/GPUs), each writing its usual result folder (:func:`mjxgait.cli.run_cell`), then
+  CPUs/GPUs), each writing its usual result folder (:func:`mjxgait.runs.run_cell`), then
   ``sweep.csv`` as ``mjxgait sweep`` writes it. The sweep folder must be on a file system that
   every Ray worker sees at the same path (NFS, a cluster file system, a shared volume).
 
@@ -28,8 +28,8 @@ from typing import Any
 import jax
 import jax.numpy as jnp
 
-from mjxgait import cli, loop
-from mjxgait.papers.common import ConfigError
+from mjxgait import loop, runs
+from mjxgait.config import ConfigError
 from mjxgait.problem import Problem
 
 _RAY_MISSING = "Ray is not installed: pip install 'mjxgait[cluster]' (or pip install 'ray[default]>=2.9')"
@@ -107,13 +107,13 @@ def run_seeds_distributed(problem: Problem, optimizer, *, seeds: int | jax.Array
     Returns the whole :class:`~mjxgait.loop.Result` (every field with its leading axis of all
     ``seeds``) on every process, as arrays on the local default device.
     """
-    iterations = loop._check(problem, optimizer, iterations)
-    keys = loop._as_keys(seeds, key)
+    iterations = loop.check_run(problem, optimizer, iterations)
+    keys = loop.as_keys(seeds, key)
     n = keys.shape[0]
-    params, size = loop._check_params(optimizer, params, n)
+    params, size = loop.check_params(optimizer, params, n)
     if size is not None and size != n:
         raise ValueError(f"params have a leading axis of {size} for {n} seeds")
-    x0 = loop._check_x0(problem, x0, n)
+    x0 = loop.check_x0(problem, x0, n)
     processes, index = jax.process_count(), jax.process_index()
     keys, params, x0 = local_rows((keys, params, x0), n, processes, index)
     result = loop.run_seeds(problem, optimizer, seeds=keys, iterations=iterations, params=params, x0=x0,
@@ -126,15 +126,15 @@ def gather_rows(tree):
     """Every process's ``tree`` (leaves with a leading axis of k rows, the same shapes on every
     process) concatenated in process order on every process: leaves of ``processes * k`` rows.
 
-    The leaves travel packed into one array per dtype (``loop._pack``), so the gather is two or
+    The leaves travel packed into one array per dtype (``loop.pack_tree``), so the gather is two or
     three ``process_allgather`` collectives (one compilation each), not one per leaf."""
     from jax.experimental import multihost_utils
 
-    packed = multihost_utils.process_allgather(loop._pack(tree), tiled=True)  # {dtype: (processes * k, size)}
+    packed = multihost_utils.process_allgather(loop.pack_tree(tree), tiled=True)  # {dtype: (processes * k, size)}
     rows = next(iter(packed.values())).shape[0]
     template = jax.tree.map(lambda a: jax.ShapeDtypeStruct((rows,) + a.shape[1:], a.dtype), tree)
-    # loop._unpack reads records stacked over chunks, (c, rows, size): here one chunk
-    return jax.tree.map(lambda a: a[0], loop._unpack({k: v[None] for k, v in packed.items()}, template))
+    # loop.unpack_tree reads records stacked over chunks, (c, rows, size): here one chunk
+    return jax.tree.map(lambda a: a[0], loop.unpack_tree({k: v[None] for k, v in packed.items()}, template))
 
 
 # --- Ray: one task per sweep cell ----------------------------------------------------------------
@@ -156,9 +156,9 @@ def require_ray():
     return ray
 
 
-def _cell_task(plan: cli.SweepPlan, cell: dict, video: bool) -> dict | None:
-    """What one Ray task runs: one sweep cell into its result folder (:func:`mjxgait.cli.run_cell`)."""
-    return cli.run_cell(plan, cell, video=video, progress=False)
+def _cell_task(plan: runs.SweepPlan, cell: dict, video: bool) -> dict | None:
+    """What one Ray task runs: one sweep cell into its result folder (:func:`mjxgait.runs.run_cell`)."""
+    return runs.run_cell(plan, cell, video=video, progress=False)
 
 
 def _error_line(e: BaseException) -> str:
@@ -174,23 +174,23 @@ def _failure_message(failed: dict[str, BaseException], total: int, root: pathlib
             "are kept; run the sweep again to run only the unfinished cells")
 
 
-def _resolved(plan: cli.SweepPlan) -> cli.SweepPlan:
+def _resolved(plan: runs.SweepPlan) -> runs.SweepPlan:
     """The plan with an absolute sweep folder (a worker's working directory may differ)."""
     return dataclasses.replace(plan, root=plan.root.resolve())
 
 
-def ray_sweep(path: str | os.PathLike | cli.SweepPlan, *, address: str | None = None, num_gpus_per_cell: float = 0,
+def ray_sweep(path: str | os.PathLike | runs.SweepPlan, *, address: str | None = None, num_gpus_per_cell: float = 0,
               num_cpus_per_cell: float = 1, video: bool = False) -> pathlib.Path:
     """Run a sweep file (the one ``mjxgait sweep`` reads) with one Ray task per unfinished cell.
 
-    The file and every cell's config are checked first (:func:`mjxgait.cli.plan_sweep`); a complete
+    The file and every cell's config are checked first (:func:`mjxgait.runs.plan_sweep`); a complete
     cell is skipped, a started one resumed, as ``mjxgait sweep`` does. Every task runs
-    :func:`mjxgait.cli.run_experiment` into its cell's folder under the sweep folder, which must be
+    :func:`mjxgait.runs.run_experiment` into its cell's folder under the sweep folder, which must be
     on a file system that every Ray worker sees at the same (absolute) path. When every task has
     ended, ``sweep.csv`` is written as ``mjxgait sweep`` writes it.
 
     Args:
-      path: the sweep file (or its :class:`mjxgait.cli.SweepPlan`).
+      path: the sweep file (or its :class:`mjxgait.runs.SweepPlan`).
       address: the Ray cluster (``ray.init(address=...)``): ``"auto"`` for the cluster of this
         node, ``"ray://host:10001"`` for a remote one; None: ``$RAY_ADDRESS`` if set, else a new local
         instance. A Ray already initialised in this process is used as it is (and left running).
@@ -206,7 +206,7 @@ def ray_sweep(path: str | os.PathLike | cli.SweepPlan, *, address: str | None = 
         the first failure). No ``sweep.csv`` is written then.
     """
     ray = require_ray()
-    plan = _resolved(path if isinstance(path, cli.SweepPlan) else cli.plan_sweep(pathlib.Path(path)))
+    plan = _resolved(path if isinstance(path, runs.SweepPlan) else runs.plan_sweep(pathlib.Path(path)))
     started_here = not ray.is_initialized()
     if started_here:
         try:
@@ -223,11 +223,11 @@ def ray_sweep(path: str | os.PathLike | cli.SweepPlan, *, address: str | None = 
     if failed:
         raise SweepCellsFailed(_failure_message(failed, len(plan.cells), plan.root), failed) \
             from next(iter(failed.values()))
-    cli.write_sweep_table(plan.root)
+    runs.write_sweep_table(plan.root)
     return plan.root
 
 
-def _run_cells(ray, plan: cli.SweepPlan, task, video: bool) -> dict[str, BaseException]:
+def _run_cells(ray, plan: runs.SweepPlan, task, video: bool) -> dict[str, BaseException]:
     """Submit one task per unfinished cell, wait for every one; returns the failures by cell name."""
     from mjxgait import results
 

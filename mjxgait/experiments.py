@@ -1,13 +1,237 @@
-"""Paper reproductions by name: ``mg.experiments.get(name, **overrides)`` (the registry of
-:mod:`mjxgait.papers`).
+"""Experiments by name: ``mg.experiments.get(name, **overrides)``.
 
-An :class:`Experiment` bundles what a paper fixes: the problem (robot, gait, fitness, trials), the
-optimizer, the iteration count and its config dataclass. ``exp.run(seeds=...)`` runs it, over many
-seeds at once.
+An :class:`Experiment` bundles what a paper (or a user) fixes: the problem (robot, gait, fitness,
+trials), the optimizer, the iteration count, the config dataclass, the fitness's unit and a
+report of the best candidate. ``exp.run(seeds=...)`` runs it over many seeds at once.
+
+The registry is open. Experiments are :class:`Entry` records found in two places, the first
+time a name is asked for:
+
+* every subpackage of :mod:`mjxgait.papers` whose ``__init__`` defines ``ENTRIES`` (a sixth
+  paper is one new folder there plus its MJCF);
+* every ``mjxgait.experiments`` entry point of an installed distribution, each naming a module
+  with ``ENTRIES`` (or an ``Entry``, or a sequence of them)::
+
+      [project.entry-points."mjxgait.experiments"]
+      my_trot = "my_package.my_trot"
+
+:func:`register` adds entries at run time (``mjxgait run --module pkg.mod`` imports a module that
+defines ``ENTRIES``).
 """
 
-from mjxgait.papers import REGISTRY, ConfigError, Experiment, available, gait_problem, gait_report, get
-from mjxgait.papers.rong2009 import controller as rong2009_controller
+from __future__ import annotations
 
-__all__ = ["REGISTRY", "ConfigError", "Experiment", "available", "gait_problem", "gait_report", "get",
-           "rong2009_controller"]
+import dataclasses
+import importlib
+import importlib.metadata
+import numbers
+import pkgutil
+from collections.abc import Callable, Iterable
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from mjxgait import fitness as fitness_lib
+from mjxgait import loop, robots, sim, terrain
+from mjxgait.config import ConfigError, make_config
+from mjxgait.problem import Problem
+from mjxgait.space import ParamSpace
+
+__all__ = ["ConfigError", "Entry", "Experiment", "available", "describe", "entries", "gait_problem", "gait_report",
+           "get", "load_robot", "register", "register_module"]
+
+PAPERS_PACKAGE = "mjxgait.papers"
+ENTRY_POINT_GROUP = "mjxgait.experiments"
+
+
+def gait_problem(space: ParamSpace, simulator: sim.Simulator, fitness: Callable, *, trials: int = 1,
+                 sample_variants: Callable | None = None, name: str = "gait",
+                 invalid_fitness: float = fitness_lib.FALL_SCORE) -> Problem:
+    """A :class:`Problem` whose fitness is ``fitness(summary)`` of a simulated rollout.
+
+    Every candidate is simulated ``trials`` times (with variants drawn by
+    ``sample_variants(key, n_rollouts)`` if given) and scores the mean over its trials, all in one
+    batched rollout of ``n * trials`` candidates. A candidate with an unstable trial (NaN/Inf
+    state) is *invalid*: it is counted in ``history.invalid`` and scores ``invalid_fitness``
+    (default the fall score, so it ranks with a fall; pass ``-inf`` to rank it below every
+    candidate that simulated). Falls score what ``fitness`` gives them.
+    """
+    if isinstance(trials, bool) or not isinstance(trials, numbers.Integral) or int(trials) < 1:
+        raise ConfigError(f"trials must be an integer >= 1, got {trials!r}")
+    trials = int(trials)
+
+    def evaluate(key: jax.Array, x: jax.Array) -> jax.Array:
+        n = x.shape[0]
+        params = jnp.repeat(space.expand(x), trials, axis=0)
+        variants = sample_variants(key, n * trials) if sample_variants is not None else None
+        summary = simulator.rollout(params, variants=variants)
+        f = jnp.where(summary.unstable, jnp.nan, fitness(summary))  # -> invalid in Problem.sanitized
+        return jnp.mean(f.reshape(n, trials), axis=1)
+
+    return Problem(space, evaluate, invalid_fitness=invalid_fitness, name=name)
+
+
+def gait_report(simulator: sim.Simulator, params_full: np.ndarray) -> dict:
+    """Re-simulate one gait (full parameter vector) and say whether it fell, drifted or turned."""
+    s = simulator.rollout(jnp.asarray(params_full, jnp.float32)[None])
+    return {
+        "fallen": bool(s.fallen[0]),
+        "forward_speed_cm_s": float(fitness_lib.forward_speed(s)[0]),
+        "lateral_drift_m": float(s.final_xyz[0, 1] - s.torso_xyz[0, 0, 1]),
+        "heading_change_deg": float(np.rad2deg(s.torso_rpy[0, -1, 2] - s.start_yaw[0])),
+        "foot_contact": np.asarray(s.foot_contact[0]).round(3).tolist(),
+    }
+
+
+def load_robot(config) -> robots.Robot:
+    """The config's robot (``config.robot``) under its physics setting (``config.fidelity``, where
+    the config has one) on its surface (``config.surface``, where set)."""
+    r = robots.load(config.robot)
+    fidelity = getattr(config, "fidelity", None)
+    if fidelity is not None:
+        r = robots.with_fidelity(r, fidelity)
+    if getattr(config, "surface", None) is not None:
+        r = terrain.on_surface(r, config.surface)
+    return r
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Experiment:
+    """A reproduction (or a user's experiment): what it fixes, ready to run.
+
+    Attributes:
+      name: registry name.
+      config: the experiment's config dataclass (what result folders record; re-running
+        ``experiments.get(name, **dataclasses.asdict(config))`` rebuilds the same experiment).
+      problem, optimizer, iterations: what :func:`mjxgait.run_seeds` gets.
+      simulator: the simulator behind the problem, for reports and videos (None for table problems).
+      fitness_label: axis label with its unit, e.g. ``"forward speed (cm/s)"``.
+      fitness_unit: the fitness's unit alone (``"cm/s"``), for tables and the run line.
+      report: ``report(params_full) -> dict``: what a results folder says about the best candidate.
+      x0: (D,) the experiment's own warm start (e.g. a seeded run), used by :meth:`run` when no
+        ``x0`` is passed; None for none.
+    """
+
+    name: str
+    config: Any
+    problem: Problem
+    optimizer: Any
+    iterations: int
+    simulator: sim.Simulator | None = None
+    fitness_label: str = "fitness"
+    fitness_unit: str = ""
+    report: Callable[[np.ndarray], dict] | None = None
+    x0: np.ndarray | None = None
+
+    def run(self, seeds: int | jax.Array = 1, *, key: jax.Array | None = None, params=None, x0=None,
+            progress: bool = False, checkpoint=None, checkpoint_every: int | None = None) -> loop.Result:
+        """Run the experiment; ``seeds`` independent runs at once (a leading seed axis). The other
+        arguments are those of :func:`mjxgait.run_seeds`."""
+        return loop.run_seeds(self.problem, self.optimizer, seeds=seeds, iterations=self.iterations,
+                              key=key, params=params, x0=self.x0 if x0 is None else x0, progress=progress,
+                              checkpoint=checkpoint, checkpoint_every=checkpoint_every)
+
+
+@dataclasses.dataclass(frozen=True)
+class Entry:
+    """One experiment of the registry.
+
+    Attributes:
+      name: the name ``get`` and the command line take.
+      config: the config dataclass (a :class:`mjxgait.config.BaseConfig`).
+      build: ``config -> Experiment``.
+      description: one line for ``mjxgait list``.
+      preset: config values this entry fixes (e.g. one of a paper's experiments); overrides may not
+        change them.
+      demo: the overrides of ``mjxgait demo`` if this entry is the demo (a small real run, about a
+        minute on a CPU), else None.
+    """
+
+    name: str
+    config: type
+    build: Callable
+    description: str
+    preset: dict = dataclasses.field(default_factory=dict)
+    demo: dict | None = None
+
+
+_REGISTRY: dict[str, Entry] = {}
+_DISCOVERED = False
+
+
+def _entries_of(module) -> tuple[Entry, ...]:
+    found = getattr(module, "ENTRIES", None)
+    if found is None:
+        raise ConfigError(f"module {module.__name__} defines no ENTRIES (a sequence of mjxgait.experiments.Entry)")
+    found = (found,) if isinstance(found, Entry) else tuple(found)
+    bad = [e for e in found if not isinstance(e, Entry)]
+    if bad:
+        raise ConfigError(f"{module.__name__}.ENTRIES holds {bad[0]!r}, not an mjxgait.experiments.Entry")
+    return found
+
+
+def register(*new: Entry) -> None:
+    """Add entries to the registry; a name taken by a different entry is refused."""
+    for e in new:
+        old = _REGISTRY.get(e.name)
+        if old is not None and old != e:
+            raise ConfigError(f"experiment {e.name!r} is registered twice ({old.description!r} and "
+                              f"{e.description!r})")
+        _REGISTRY[e.name] = e
+
+
+def register_module(name: str) -> tuple[str, ...]:
+    """Import module ``name`` and register its ``ENTRIES``; returns their names."""
+    try:
+        module = importlib.import_module(name)
+    except ImportError as e:
+        raise ConfigError(f"cannot import experiment module {name!r}: {e}") from None
+    found = _entries_of(module)
+    register(*found)
+    return tuple(e.name for e in found)
+
+
+def _discover() -> None:
+    global _DISCOVERED
+    if _DISCOVERED:
+        return
+    _DISCOVERED = True
+    papers = importlib.import_module(PAPERS_PACKAGE)
+    for info in sorted(pkgutil.iter_modules(papers.__path__), key=lambda i: i.name):
+        if info.ispkg:
+            register(*_entries_of(importlib.import_module(f"{PAPERS_PACKAGE}.{info.name}")))
+    for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP):
+        register(*_entries_of(ep.load()))
+
+
+def entries() -> dict[str, Entry]:
+    """Every registered experiment by name (papers, entry points and :func:`register`)."""
+    _discover()
+    return dict(sorted(_REGISTRY.items()))
+
+
+def available() -> tuple[str, ...]:
+    return tuple(entries())
+
+
+def get(name: str, **overrides) -> Experiment:
+    """The experiment ``name`` with config overrides (e.g. ``schedule="eq8"``); unknown names, keys
+    and ill-typed or out-of-range values raise :class:`ConfigError` naming them, before any
+    compilation."""
+    table = entries()
+    if name not in table:
+        raise ConfigError(f"unknown experiment {name!r}; choose from {', '.join(table)}")
+    entry = table[name]
+    fixed = sorted(k for k in entry.preset if k in overrides and overrides[k] != entry.preset[k])
+    if fixed:
+        raise ConfigError(f"experiment {name} fixes {', '.join(fixed)} "
+                          f"({', '.join(f'{k}={entry.preset[k]!r}' for k in fixed)})")
+    return entry.build(make_config(entry.config, {**overrides, **entry.preset}))
+
+
+def describe(entry: Entry) -> Iterable[str]:
+    """``key=default`` of every config field an override may set (the preset's fields excluded)."""
+    return [f"{f.name}={entry.preset.get(f.name, f.default)!r}" for f in dataclasses.fields(entry.config)
+            if f.name not in entry.preset]

@@ -8,7 +8,7 @@ Implements the forward kinematics eq. 5 and the inverse kinematics eq. 6 of
 Leg convention (shared with the robot models in ``models/``)
 -----------------------------------------------------------
 Legs are ordered ``LEGS = ("rf", "lf", "rh", "lh")`` (right fore, left fore, right hind,
-left hind; the same order as hornby2005's tables). Each leg has a *canonical leg frame*:
+left hind; the same order as the tables of Hornby et al. 2005). Each leg has a *canonical leg frame*:
 
 * origin at the rotator joint (shoulder for fore legs, hip for hind legs);
 * ``x_c = sign_x * x_body`` with ``sign_x = +1`` for fore, ``-1`` for hind legs
@@ -20,7 +20,7 @@ left hind; the same order as hornby2005's tables). Each leg has a *canonical leg
 Joint angles ``theta = (t1, t2, t3)`` are (rotator, abductor, knee), all in radians. With all
 angles zero the leg points straight down: ``p = (0, 0, -(l1 + l2))``. The forward kinematics is
 ``p = R_pitch(t1) R_roll(t2) (u + R_pitch(t3) w)`` with upper limb ``u = (0, 0, -l1)`` and lower
-limb ``w = (0, 0, -l2)``; written out this is exactly rong2009 eq. 5. A positive abductor angle
+limb ``w = (0, 0, -l2)``; written out this is exactly eq. 5 of Rong et al. (2009). A positive abductor angle
 moves the paw outward (+y_c); a positive knee angle moves the paw towards +x_c.
 
 All lengths are in the caller's unit (the robots use metres). All functions are pure ``jnp``,
@@ -36,9 +36,9 @@ __all__ = [
     "LEGS",
     "LEG_SIGN_X",
     "LEG_SIGN_Y",
-    "aibo_leg_fk",
-    "aibo_leg_ik",
-    "aibo_leg_ik_branches",
+    "leg_fk",
+    "leg_ik",
+    "leg_ik_branches",
     "body_to_leg_frame",
     "leg_to_body_frame",
     "quadruped_body_to_leg_frames",
@@ -61,8 +61,8 @@ _REL_EPS = 1e-5
 _TINY = 1e-12
 
 
-def aibo_leg_fk(theta, l1, l2):
-    """Forward kinematics of one leg, rong2009 eq. 5.
+def leg_fk(theta, l1, l2):
+    """Forward kinematics of one leg, Rong et al. (2009) eq. 5.
 
     Args:
       theta: ``(..., 3)`` joint angles ``(t1 rotator, t2 abductor, t3 knee)`` in radians.
@@ -98,7 +98,7 @@ def _safe_atan2(y, x):
 
 def _ik_branch(p, l1, l2, knee_sign):
     """One knee branch of eq. 6 (``knee_sign = +1``: ``t3 >= 0``; ``-1``: ``t3 <= 0``), with the
-    workspace projection described in :func:`aibo_leg_ik`. Returns ``(theta, reachable)``."""
+    workspace projection described in :func:`leg_ik`. Returns ``(theta, reachable)``."""
     p = jnp.asarray(p)
     dtype = p.dtype if jnp.issubdtype(p.dtype, jnp.floating) else jnp.float32
     p = p.astype(dtype)
@@ -144,12 +144,12 @@ def _ik_branch(p, l1, l2, knee_sign):
     return theta, reachable
 
 
-def aibo_leg_ik_branches(p, l1, l2):
+def leg_ik_branches(p, l1, l2):
     """Both solutions of eq. 6 for each paw target: the paper's ``t1 = ... +- acos(...)``.
 
     Eq. 6 has two knee directions for every reachable point (``t3`` and ``-t3``, the rotator
-    swinging the other way to compensate). Both are computed here; :func:`aibo_leg_ik` returns
-    branch 0 only, because on the Aibo the other one is infeasible (rong2009 §3.1: "only one
+    swinging the other way to compensate). Both are computed here; :func:`leg_ik` returns
+    branch 0 only, because on the Aibo the other one is infeasible (Rong et al. 2009, §3.1: "only one
     solution is feasible due to the restriction on the joint structure"): branch 1 bends the knee
     to ``-t3``, outside the ERS-7 knee range (about -30 ... +127 deg) for every stance with the knee
     bent more than 30 deg, and it would point fore elbows forward and hind knees backward.
@@ -160,7 +160,7 @@ def aibo_leg_ik_branches(p, l1, l2):
 
     Returns:
       ``(theta, reachable)``: ``theta`` ``(..., 2, 3)`` with branch 0 (``t3 >= 0``, the one
-      :func:`aibo_leg_ik` returns) and branch 1 (``t3 <= 0``) on axis ``-2``; ``reachable``
+      :func:`leg_ik` returns) and branch 1 (``t3 <= 0``) on axis ``-2``; ``reachable``
       ``(...)`` bool (the same for both branches).
     """
     th0, ok = _ik_branch(p, l1, l2, 1.0)
@@ -168,8 +168,8 @@ def aibo_leg_ik_branches(p, l1, l2):
     return jnp.stack([th0, th1], axis=-2), ok
 
 
-def aibo_leg_ik(p, l1, l2):
-    """Inverse kinematics of one leg, rong2009 eq. 6, with workspace projection.
+def leg_ik(p, l1, l2):
+    """Inverse kinematics of one leg, Rong et al. (2009) eq. 6, with workspace projection.
 
     The solution follows eq. 6:
 
@@ -177,7 +177,7 @@ def aibo_leg_ik(p, l1, l2):
       directions the branch ``t3 >= 0`` is taken: the paper notes that only one solution is
       feasible for the Aibo joint structure, and this is the one whose knee bends the lower
       limb towards +x_c (the ERS-7 knee range is about -30 deg ... +127 deg). Both branches are
-      computed by :func:`aibo_leg_ik_branches`; this function returns its branch 0.
+      computed by :func:`leg_ik_branches`; this function returns its branch 0.
     * ``t2 = asin(y / (l2 cos t3 + l1))``.
     * ``t1`` from ``(x, z) = R(t1) (a, b)``, ``a = l2 sin t3``, ``b = -(l2 cos t3 + l1) cos t2``
       (eq. 6's ``a``, ``b``). The paper writes ``t1 = -atan(a/b) +- acos(...)`` and leaves the
@@ -189,7 +189,7 @@ def aibo_leg_ik(p, l1, l2):
     the radius is clipped into ``[|l1 - l2| + eps, l1 + l2 - eps]`` (``eps = 1e-5 (l1 + l2)``,
     keeping the direction of ``p``; ``p = 0`` is treated as pointing straight down) and the
     ``asin`` argument is clipped into ``[-1, 1]`` (targets too far sideways for the current
-    knee angle). Such targets come back with ``reachable = False``; ``aibo_leg_fk`` of the
+    knee angle). Such targets come back with ``reachable = False``; ``leg_fk`` of the
     returned angles is then the nearest-radius point on the workspace boundary.
 
     Args:
@@ -201,7 +201,7 @@ def aibo_leg_ik(p, l1, l2):
       ``(theta, reachable)``: ``theta`` ``(..., 3)`` joint angles in radians (never NaN) and
       ``reachable`` ``(...)`` bool, False where the target had to be projected.
     """
-    theta, reachable = aibo_leg_ik_branches(p, l1, l2)
+    theta, reachable = leg_ik_branches(p, l1, l2)
     return theta[..., 0, :], reachable
 
 
@@ -243,7 +243,7 @@ def quadruped_leg_to_body_frames(p_c):
 
 
 def quadruped_joint_targets(paw_c, l1, l2):
-    """Joint targets of a four-legged robot from canonical paw positions (rong2009 eq. 6).
+    """Joint targets of a four-legged robot from canonical paw positions (Rong et al. 2009, eq. 6).
 
     Args:
       paw_c: ``(4, 3)`` paw positions in each leg's canonical frame, legs in ``LEGS`` order
@@ -257,7 +257,7 @@ def quadruped_joint_targets(paw_c, l1, l2):
       leading axes) and ``reachable`` ``(4,)`` bool per leg.
     """
     paw_c = jnp.asarray(paw_c)
-    theta, reachable = aibo_leg_ik(paw_c, l1, l2)  # (..., 4, 3), (..., 4)
+    theta, reachable = leg_ik(paw_c, l1, l2)  # (..., 4, 3), (..., 4)
     return theta.reshape(theta.shape[:-2] + (12,)), reachable
 
 
@@ -320,7 +320,7 @@ def humanoid_leg_ik(p, l1, l2, h, pitch=0.0):
       p: ``(..., 3)`` sole-centre target relative to the hip joint, in the *ground-aligned* hip frame
         (x forward, z up, the torso's heading).
       l1, l2, h: as :func:`humanoid_leg_fk`.
-      pitch: torso pitch relative to the ground, rad (+ = leaning forward: niehaus2007's bodyTilt),
+      pitch: torso pitch relative to the ground, rad (+ = leaning forward: the bodyTilt of Niehaus et al. 2007),
         broadcastable to ``p.shape[:-1]``.
 
     Returns:

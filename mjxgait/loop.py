@@ -18,7 +18,6 @@ remaining (static) iterations of the scan and its history repeats the last recor
 from __future__ import annotations
 
 import functools
-import numbers
 from typing import Any
 
 import chex
@@ -28,7 +27,7 @@ import numpy as np
 
 from mjxgait import checkpoint as _checkpoint
 from mjxgait import devices
-from mjxgait.optim.base import check_optimizer
+from mjxgait.optim.base import check_int, check_optimizer
 from mjxgait.problem import Problem
 
 
@@ -37,7 +36,7 @@ class History:
     """Per-iteration records, shape (iterations,) (with leading seed / sweep axes when batched)."""
 
     best: jax.Array  # best fitness ever evaluated (never decreases)
-    iteration_best: jax.Array  # best fitness among this iteration's counted candidates (rong2009 Fig. 4)
+    iteration_best: jax.Array  # best fitness among this iteration's counted candidates (Rong et al. 2009, Fig. 4)
     evaluations: jax.Array  # cumulative counted evaluations
     invalid: jax.Array  # counted candidates of this iteration whose fitness was NaN/Inf (sanitised)
     done: jax.Array  # the optimizer had converged before this iteration
@@ -45,12 +44,14 @@ class History:
 
     @property
     def mean(self) -> jax.Array:
-        """Population mean per iteration, from the optimizer's metrics (rong2009 Fig. 3, red)."""
+        """Mean of each iteration's counted, finite fitness values (the swarm mean of Rong et al. 2009,
+        Fig. 3, red), from the optimizer's metrics: the same meaning for every family
+        (:class:`mjxgait.optim.PopulationMetrics`)."""
         return self._metric("mean")
 
     @property
     def best_half_mean(self) -> jax.Array:
-        """Mean of the better half of the population, from the optimizer's metrics (Fig. 3, blue)."""
+        """Mean of the better half of each iteration's counted, finite fitness values (Fig. 3, blue)."""
         return self._metric("best_half_mean")
 
     def _metric(self, name):
@@ -147,24 +148,24 @@ def _batched_scan(problem, opt, iterations, carry, last, index, step_keys, param
 
     def packed_body(inner, inp):
         inner, rec = body(inner, inp)
-        return inner, _pack(rec)
+        return inner, pack_tree(rec)
 
     # the records of an iteration leave the scan packed into one array per dtype: the scan then
     # writes 2-3 stacked outputs per iteration instead of one per field (a kernel each on a GPU)
     (carry, last), packed = jax.lax.scan(packed_body, (carry, last), (index, step_keys))
-    history = _unpack(packed, last)
+    history = unpack_tree(packed, last)
     return carry, last, jax.tree.map(lambda a: jnp.swapaxes(a, 0, 1), history)  # (runs, c, ...)
 
 
-def _pack(tree) -> dict:
-    """Leaves (runs, ...) of a record -> {dtype name: (runs, total size)} (see :func:`_unpack`)."""
+def pack_tree(tree) -> dict:
+    """Leaves (runs, ...) of a record -> {dtype name: (runs, total size)} (see :func:`unpack_tree`)."""
     groups: dict[str, list] = {}
     for a in jax.tree.leaves(tree):
         groups.setdefault(jnp.dtype(a.dtype).name, []).append(a.reshape(a.shape[0], -1))
     return {k: jnp.concatenate(v, axis=1) for k, v in groups.items()}
 
 
-def _unpack(packed: dict, template):
+def unpack_tree(packed: dict, template):
     """Stacked packed records {dtype: (c, runs, size)} -> the record pytree with leaves (c, runs, ...)."""
     leaves, treedef = jax.tree.flatten(template)
     offsets: dict[str, int] = {}
@@ -202,24 +203,18 @@ def _compiled(problem: Problem, opt, iterations: int, has_x0: bool, chunk: int |
     return init, jax.jit(functools.partial(_batched_scan, problem, opt, iterations))
 
 
-def _count(name: str, value, minimum: int = 1) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ValueError(f"{name} must be an integer, got {value!r}")
-    if int(value) < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {value}")
-    return int(value)
-
-
-def _check(problem, opt, iterations) -> int:
+def check_run(problem, opt, iterations) -> int:
+    """Check a run's problem and optimizer (TypeError) and return ``iterations`` as an int >= 1."""
     if not isinstance(problem, Problem):
         raise TypeError(f"expected a Problem, got {type(problem).__name__}")
     check_optimizer(opt)
-    return _count("iterations", iterations)
+    return check_int("iterations", iterations, 1)
 
 
-def _as_keys(seeds, key) -> jax.Array:
-    if isinstance(seeds, numbers.Integral) and not isinstance(seeds, bool):
-        n = _count("seeds", seeds)
+def as_keys(seeds, key) -> jax.Array:
+    """(n, 2) PRNG keys: ``seeds`` keys split from ``key`` (default ``PRNGKey(0)``), or ``seeds`` itself."""
+    if isinstance(seeds, (int, np.integer)) and not isinstance(seeds, bool):
+        n = check_int("seeds", seeds, 1)
         base = jax.random.PRNGKey(0) if key is None else jnp.asarray(key)
         return jax.random.split(base, n)
     keys = jnp.asarray(seeds)
@@ -228,7 +223,7 @@ def _as_keys(seeds, key) -> jax.Array:
     return keys
 
 
-def _check_params(opt, params, batch: int | None):
+def check_params(opt, params, batch: int | None):
     """Params with a leading axis of size ``batch`` (broadcast from unbatched ones), structure checked."""
     default = opt.default_params
     if params is None:
@@ -252,7 +247,8 @@ def _check_params(opt, params, batch: int | None):
     return out, size
 
 
-def _check_x0(problem, x0, batch: int):
+def check_x0(problem, x0, batch: int):
+    """A warm start as (batch, D) (broadcast from (D,)), or None; ValueError for another shape."""
     if x0 is None:
         return None
     x0 = jnp.asarray(x0, problem.space.bounds().lower.dtype)
@@ -279,7 +275,7 @@ def _execute(problem, opt, iterations, keys, params, x0, progress, checkpoint=No
         return devices.unpad(jax.block_until_ready(_compiled(problem, opt, iterations, x0 is not None, None)(*args)), n)
     if checkpoint_every is None:
         checkpoint_every = -(-iterations // 10) if checkpoint is None else 10
-    chunk = min(_count("checkpoint_every", checkpoint_every), iterations)
+    chunk = min(check_int("checkpoint_every", checkpoint_every, 1), iterations)
     init, scan = _compiled(problem, opt, iterations, x0 is not None, chunk)
     carry, last, step_keys = init(*args)
     n_chunks = -(-iterations // chunk)
@@ -331,10 +327,10 @@ def run(problem: Problem, opt, *, key: jax.Array | None = None, iterations: int 
 
     Returns a :class:`Result` whose history has shape (iterations,).
     """
-    iterations = _check(problem, opt, iterations)
+    iterations = check_run(problem, opt, iterations)
     key = jax.random.PRNGKey(0) if key is None else jnp.asarray(key)
-    params, _ = _check_params(opt, params, 1)
-    out = _execute(problem, opt, iterations, key[None], params, _check_x0(problem, x0, 1), progress,
+    params, _ = check_params(opt, params, 1)
+    out = _execute(problem, opt, iterations, key[None], params, check_x0(problem, x0, 1), progress,
                    checkpoint, checkpoint_every)
     return jax.tree.map(lambda a: a[0], out)
 
@@ -353,13 +349,13 @@ def run_seeds(problem: Problem, opt, *, seeds: int | jax.Array = 100, iterations
     Returns a :class:`Result` whose every field has a leading seed axis. The seed axis is spread
     over all local devices (:mod:`mjxgait.devices`).
     """
-    iterations = _check(problem, opt, iterations)
-    keys = _as_keys(seeds, key)
+    iterations = check_run(problem, opt, iterations)
+    keys = as_keys(seeds, key)
     n = keys.shape[0]
-    params, size = _check_params(opt, params, n)
+    params, size = check_params(opt, params, n)
     if size is not None and size != n:
         raise ValueError(f"params have a leading axis of {size} for {n} seeds (use run_sweep for a grid)")
-    return _execute(problem, opt, iterations, keys, params, _check_x0(problem, x0, n), progress,
+    return _execute(problem, opt, iterations, keys, params, check_x0(problem, x0, n), progress,
                     checkpoint, checkpoint_every)
 
 
@@ -377,15 +373,15 @@ def run_sweep(problem: Problem, opt, params, *, seeds: int | jax.Array = 100, it
 
     Returns a :class:`Result` whose fields have leading axes (P, seeds).
     """
-    iterations = _check(problem, opt, iterations)
-    params, p = _check_params(opt, params, None)
+    iterations = check_run(problem, opt, iterations)
+    params, p = check_params(opt, params, None)
     if p is None:
         raise ValueError("run_sweep needs params with a leading axis of settings")
-    keys = _as_keys(seeds, key)
+    keys = as_keys(seeds, key)
     s = keys.shape[0]
     flat_params = jax.tree.map(lambda a: jnp.repeat(a, s, axis=0), params)
     flat_keys = jnp.tile(keys, (p, 1))
     if x0 is not None:
-        x0 = jnp.tile(_check_x0(problem, x0, s), (p, 1))
+        x0 = jnp.tile(check_x0(problem, x0, s), (p, 1))
     out = _execute(problem, opt, iterations, flat_keys, flat_params, x0, progress, checkpoint, checkpoint_every)
     return jax.tree.map(lambda a: a.reshape((p, s) + a.shape[1:]), out)

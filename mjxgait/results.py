@@ -1,6 +1,6 @@
 """Result folders: what one experiment run leaves on disk.
 
-A run of :func:`mjxgait.cli.run_experiment` (``mjxgait run``) writes
+A run of :func:`mjxgait.runs.run_experiment` (``mjxgait run``) writes
 
 * ``config.toml`` — first, before the run: the experiment's name and its whole config dataclass,
   the run's seeds, PRNG key and checkpoint interval, and the provenance (device, package versions,
@@ -44,7 +44,7 @@ import tomllib
 import jax
 import numpy as np
 
-def _atomic_write(path: pathlib.Path, data: str | bytes) -> None:
+def atomic_write(path: pathlib.Path, data: str | bytes) -> None:
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_bytes(data if isinstance(data, bytes) else data.encode())
     os.replace(tmp, path)
@@ -82,7 +82,7 @@ def provenance() -> dict:
 
 def _toml_value(v) -> str:
     if v is None:
-        return '"none"'  # TOML has no null: config values read "none" back as None (papers.common.coerce)
+        return '"none"'  # TOML has no null: config values read "none" back as None (mjxgait.config.coerce)
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, (int, np.integer)):
@@ -114,7 +114,7 @@ def write_config(out: pathlib.Path, exp, *, seeds: int, key: int, checkpoint_eve
     cfg = {"experiment": exp.name, "seeds": int(seeds), "key": int(key), "iterations": int(exp.iterations),
            "backend": getattr(exp.simulator, "resolved_backend", "none"),
            "checkpoint_every": checkpoint_every, "config": dataclasses.asdict(exp.config), "provenance": provenance()}
-    _atomic_write(pathlib.Path(out) / "config.toml", to_toml(cfg))
+    atomic_write(pathlib.Path(out) / "config.toml", to_toml(cfg))
     return cfg
 
 
@@ -190,15 +190,16 @@ def write(exp, result, out: pathlib.Path, *, wall_s: float, seeds: int, key: int
     params = space.to_dict(best_x)
     lo, hi = dict(zip(space.names, space.full_lower.tolist())), dict(zip(space.names, space.full_upper.tolist()))
     best = {"experiment": exp.name, "fitness": float(best_f[best_seed]), "fitness_label": exp.fitness_label,
-            "seed": best_seed, "seeds": seeds, "params": params, "units": {n: space.units.get(n, "") for n in params},
+            "fitness_unit": exp.fitness_unit, "seed": best_seed, "seeds": seeds, "params": params, "units": {n: space.units.get(n, "") for n in params},
             "bounds": {n: [lo[n], hi[n]] for n in params}, "search_vector": best_x.tolist()}
-    _atomic_write(out / "best.json", json.dumps(best, indent=2))
-    _atomic_write(out / "best_params.md",
+    atomic_write(out / "best.json", json.dumps(best, indent=2))
+    atomic_write(out / "best_params.md",
                   f"# Best parameters ({exp.name}, seed {best_seed} of {seeds}, {exp.fitness_label} "
                   f"{best_f[best_seed]:.3f})\n\n" + viz.param_table(space, best_x, markdown=True) + "\n")
-    _atomic_write(out / "summary.csv", _summary_csv(h, evaluations))
+    atomic_write(out / "summary.csv", _summary_csv(h, evaluations))
     summary = {
         "best_fitness": float(best_f[best_seed]), "best_seed": best_seed, "fitness_label": exp.fitness_label,
+        "fitness_unit": exp.fitness_unit,
         "best_fitness_per_seed": best_f.tolist(), "median_best_fitness": float(np.median(best_f)),
         "initial_median_fitness": float(np.median(h["iteration_best"][:, 0])),
         "evaluations_per_seed": evaluations.tolist(), "wall_s": wall_s, "best_params": params,
@@ -217,6 +218,6 @@ def write(exp, result, out: pathlib.Path, *, wall_s: float, seeds: int, key: int
         except Exception as e:  # no OpenGL here: say so, keep every other result
             summary["video"] = f"skipped: {type(e).__name__}: {e}"
             print(f"video of the best candidate skipped ({type(e).__name__}: {e}); set MUJOCO_GL=egl or osmesa")
-    _atomic_write(out / "summary.json", json.dumps(summary, indent=2))
+    atomic_write(out / "summary.json", json.dumps(summary, indent=2))
     (out / "checkpoint.npz").unlink(missing_ok=True)
     return summary

@@ -1,6 +1,7 @@
 """Robot models: the MJCF files in ``models/`` and what the rest of mjxgait needs to know about them.
 
-Every quadruped follows one convention (rong2009 sec. 3, Fig. 1 and eq. 5; hornby2005 sec. II.A):
+Every quadruped follows one convention (Rong et al. (2009) sec. 3, Fig. 1 and eq. 5; Hornby et al. (2005)
+sec. II.A):
 
 * legs in the order :data:`LEGS` = ``("rf", "lf", "rh", "lh")`` (right fore, left fore, right hind,
   left hind), everywhere;
@@ -11,8 +12,8 @@ Every quadruped follows one convention (rong2009 sec. 3, Fig. 1 and eq. 5; hornb
   ``{leg}_paw`` at the paw-sphere centre and a site ``{leg}_hip`` at the rotator-joint origin;
 * SI units (m, rad, kg, s).
 
-Canonical leg frame (the frame in which :mod:`mjxgait.kinematics` implements rong2009 eq. 5): origin at
-the rotator joint, ``x_c = sign_x * x_torso``, ``y_c = sign_y * y_torso``, ``z_c = z_torso`` (up), with
+Canonical leg frame (the frame in which :mod:`mjxgait.kinematics` implements Rong et al. (2009) eq. 5):
+origin at the rotator joint, ``x_c = sign_x * x_torso``, ``y_c = sign_y * y_torso``, ``z_c = z_torso`` (up), with
 ``sign_x = +1`` for fore and ``-1`` for hind legs and ``sign_y = +1`` for left and ``-1`` for right
 legs. At zero joint angles the leg hangs straight down; positive rotator swings the paw towards
 ``+x_c``, positive abductor swings it outward, positive knee swings the lower limb towards ``+x_c``::
@@ -29,6 +30,17 @@ Everything here is derived from the MjModel (one source of truth): limb lengths 
 positions, signs from the joint axes, limits from the joint ranges, the home pose from the ``home``
 keyframe, the control period from the ``control_period`` custom numeric. Servo gains and torque
 limits live only in the MJCF files; see ``models/README.md`` for the numbers and their sources.
+
+Variants compose. A robot is its MJCF file plus an ordered tuple of :class:`Edit` s, each a named
+function that changes a ``mujoco.MjSpec`` in place; :attr:`Robot.edits` records them and
+:attr:`Robot.name` is derived from them (``"aibo_ers7+fast+wood"``). :func:`with_edits` appends edits:
+it parses the file into a fresh spec, re-applies *all* the edits in order and compiles, so a second
+variant of an already-varied robot keeps the first one (a physics setting of :func:`with_fidelity`,
+a surface or obstacles of :mod:`mjxgait.terrain`, an :func:`option_edit`, any user :class:`Edit`)::
+
+    r = with_fidelity(load("aibo_ers7"), "fast")
+    r = mjxgait.terrain.on_surface(r, "wood")   # r.name == "aibo_ers7+fast+wood", torso still off
+    r.spec()                                    # the file with both edits, compiles to r.model
 """
 
 from __future__ import annotations
@@ -36,18 +48,19 @@ from __future__ import annotations
 import dataclasses
 import functools
 import pathlib
+from collections.abc import Callable
 
 import mujoco
 import numpy as np
 
 from mjxgait.kinematics import LEG_SIGN_X, LEG_SIGN_Y, LEGS
 
-__all__ = ["FIDELITIES", "JOINTS_PER_LEG", "LEGS", "LegGeometry", "Robot", "available", "from_model", "load", "models_dir",
-           "with_fidelity"]
+__all__ = ["FIDELITIES", "JOINTS_PER_LEG", "LEGS", "Edit", "LegGeometry", "Robot", "available", "fidelity_edit",
+           "from_model", "load", "models_dir", "option_edit", "with_edits", "with_fidelity"]
 
 #: LEGS (right fore, left fore, right hind, left hind) and the leg signs are defined once, in
 #: mjxgait.kinematics; every model is checked against them when loaded.
-#: Joint names of one leg, outer to inner (rong2009: rotator, abductor, knee).
+#: Joint names of one leg, outer to inner (Rong et al. (2009): rotator, abductor, knee).
 JOINTS_PER_LEG: tuple[str, ...] = ("rotator", "abductor", "knee")
 
 
@@ -66,9 +79,9 @@ class LegGeometry:
     hip_pos : np.ndarray
         (4, 3) rotator-joint origin (site ``{leg}_hip``) in the torso frame, m.
     l1 : np.ndarray
-        (4,) upper limb: rotator origin to knee axis, m (rong2009 Fig. 1 ``l_1``).
+        (4,) upper limb: rotator origin to knee axis, m (Rong et al. (2009) Fig. 1 ``l_1``).
     l2 : np.ndarray
-        (4,) lower limb: knee axis to the paw-sphere centre, m (rong2009 Fig. 1 ``l_2``).
+        (4,) lower limb: knee axis to the paw-sphere centre, m (Rong et al. (2009) Fig. 1 ``l_2``).
     sign_x : np.ndarray
         (4,) +1 for fore legs, -1 for hind legs (canonical ``x_c = sign_x * x``).
     sign_y : np.ndarray
@@ -95,17 +108,46 @@ class LegGeometry:
         return np.asarray(p_c, dtype=np.float64) * s + self.hip_pos
 
 
-@dataclasses.dataclass(frozen=True, eq=False)
-class Robot:
-    """A robot model loaded from ``models/{name}.xml``.
-
-    The MjModel is shared (``load`` is cached): do not modify it in place; take
-    ``copy.deepcopy(robot.model)`` (or reload the XML from ``robot.path``) for robot variants.
+@dataclasses.dataclass(frozen=True)
+class Edit:
+    """One named change of a robot's ``mujoco.MjSpec``, a step of a robot variant.
 
     Attributes
     ----------
     name : str
-        File stem, e.g. ``"aibo_ers7"`` (rong2009), ``"sony_openr"``, ``"sony_ers110"`` (hornby2005).
+        Short label, recorded in :attr:`Robot.name` (``"fast"``, ``"wood"``, ``"rods6"``): non-empty,
+        no ``+`` and no whitespace. Give different changes different names.
+    apply : Callable[[mujoco.MjSpec], None]
+        Changes the spec in place. It is called again on a fresh spec each time a variant of the
+        robot is built, so it must depend only on its arguments (no state of its own) and must not
+        keep the spec. The built-in edits are ``functools.partial`` s of module functions, so a
+        robot variant pickles.
+    """
+
+    name: str
+    apply: Callable[[mujoco.MjSpec], None]
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name or "+" in self.name or any(c.isspace() for c in self.name):
+            raise ValueError(f"Edit.name must be a non-empty label without '+' or whitespace, got {self.name!r}")
+        if not callable(self.apply):
+            raise TypeError(f"Edit.apply must be callable as apply(spec), got {type(self.apply).__name__}")
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Robot:
+    """A robot model: ``models/{source}.xml`` with :attr:`edits` applied in order.
+
+    The MjModel is shared (``load`` is cached): do not modify it in place. Build variants with
+    :func:`with_edits` (or :func:`with_fidelity`, :func:`mjxgait.terrain.on_surface`, ...), which
+    compile a new model. A robot whose ``model`` was swapped in memory (``dataclasses.replace``) has
+    changes that are no edits: :func:`with_edits` and :meth:`spec` refuse it rather than drop them.
+
+    Attributes
+    ----------
+    name : str
+        Derived from the edits: the source name, then each edit's name, joined by ``+``
+        (e.g. ``"aibo_ers7"``, ``"aibo_ers7+fast+wood"``).
     model : mujoco.MjModel
         The compiled model (native MuJoCo; ``mujoco.mjx.put_model`` it for MJX).
     joint_names : tuple[str, ...]
@@ -119,7 +161,8 @@ class Robot:
     joint_lower, joint_upper : np.ndarray
         (nu,) joint limits of the actuated joints, rad (equal to the actuators' ctrlrange).
     control_period : float
-        Servo-target update period, s (8 ms on the Aibos: rong2009 sec. 4, hornby2005 sec. II.A).
+        Servo-target update period, s (8 ms on the Aibos: Rong et al. (2009) sec. 4, Hornby et al. (2005)
+        sec. II.A).
     substeps : int
         Physics steps per control period, ``control_period / model.opt.timestep`` (an integer).
     torso_body : str
@@ -132,6 +175,10 @@ class Robot:
         Leg geometry in the canonical convention; ``None`` for robots without 3-DoF legs.
     path : pathlib.Path
         The MJCF file.
+    source : str
+        Name of the unedited model (the file stem, ``"aibo_ers7"``).
+    edits : tuple[Edit, ...]
+        The edits applied to the file's spec, in order (``()`` for a shipped model).
     """
 
     name: str
@@ -149,6 +196,41 @@ class Robot:
     stand_height: float
     legs: LegGeometry | None
     path: pathlib.Path
+    source: str = ""
+    edits: tuple[Edit, ...] = ()
+    # the model compiled from path + edits (None: not built from edits); compared with `model` by
+    # identity to detect a model swapped in memory
+    _edited_model: mujoco.MjModel | None = dataclasses.field(default=None, repr=False)
+
+    @property
+    def rebuildable(self) -> bool:
+        """Whether :attr:`model` is exactly the file with :attr:`edits` (so :meth:`spec` and
+        :func:`with_edits` can rebuild it)."""
+        return self._edited_model is not None and self._edited_model is self.model
+
+    def spec(self) -> mujoco.MjSpec:
+        """A fresh, editable ``mujoco.MjSpec``: the MJCF file with :attr:`edits` applied in order
+        (``spec().compile()`` gives a model equal to :attr:`model`).
+
+        Raises
+        ------
+        ValueError
+            If the robot is not :attr:`rebuildable`.
+        """
+        self._require_rebuildable()
+        return _spec(self.path, self.edits)
+
+    def _require_rebuildable(self) -> None:
+        if not self.rebuildable:
+            raise ValueError(
+                f"robot {self.name!r}: its model is not {self.path.name} with its edits {self.edit_names} (it was "
+                f"swapped in memory, e.g. by dataclasses.replace, or built by from_model): its changes cannot be "
+                f"replayed; express them as robots.Edit s and use robots.with_edits")
+
+    @property
+    def edit_names(self) -> tuple[str, ...]:
+        """Names of :attr:`edits`, in order."""
+        return tuple(e.name for e in self.edits)
 
     @property
     def nu(self) -> int:
@@ -267,9 +349,19 @@ def _leg_geometry(model: mujoco.MjModel, torso_id: int) -> LegGeometry | None:
     )
 
 
-def from_model(name: str, model: mujoco.MjModel, path: pathlib.Path) -> Robot:
-    """A :class:`Robot` from a compiled model that follows the conventions above (used by
-    :func:`load` and by :mod:`mjxgait.terrain` for models compiled with extra geometry)."""
+def from_model(name: str, model: mujoco.MjModel, path: pathlib.Path, *, source: str | None = None,
+               edits: tuple[Edit, ...] | None = None) -> Robot:
+    """A :class:`Robot` from a compiled model that follows the conventions above.
+
+    Args:
+      name: the robot's name.
+      model: the compiled model.
+      path: the MJCF file it came from.
+      source: name of the unedited model (default ``name``).
+      edits: the edits that turn ``path`` into ``model``, in order (:func:`load` and
+        :func:`with_edits` pass them). None (the default): the model's relation to the file is
+        unknown, and the robot is not :attr:`Robot.rebuildable` (variants of it are refused).
+    """
     torso_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "torso")
     if torso_id < 0:
         raise ValueError(f"{path}: no body named 'torso'")
@@ -338,7 +430,29 @@ def from_model(name: str, model: mujoco.MjModel, path: pathlib.Path) -> Robot:
         stand_height=stand_height,
         legs=legs,
         path=path,
+        source=name if source is None else source,
+        edits=() if edits is None else tuple(edits),
+        _edited_model=None if edits is None else model,
     )
+
+
+def _spec(path: pathlib.Path, edits: tuple[Edit, ...]) -> mujoco.MjSpec:
+    """The MJCF file parsed into a fresh spec, ``edits`` applied in order."""
+    spec = mujoco.MjSpec.from_file(str(path))
+    for e in edits:
+        e.apply(spec)
+    return spec
+
+
+def _build(source: str, path: pathlib.Path, edits: tuple[Edit, ...]) -> Robot:
+    """Compile ``path`` with ``edits`` into a robot named ``source+edit+edit...``."""
+    name = "+".join((source, *(e.name for e in edits)))
+    try:
+        spec = _spec(path, edits)
+        model = spec.compile()
+    except ValueError as e:  # malformed MJCF or an edit MuJoCo refuses: MuJoCo's message, with the file
+        raise ValueError(f"robot {name!r}: MuJoCo cannot load {path}: {e}") from None
+    return from_model(name, model, path, source=source, edits=edits)
 
 
 @functools.lru_cache(maxsize=None)
@@ -353,22 +467,79 @@ def load(name: str) -> Robot:
     names = available()
     if name not in names:
         raise ValueError(f"unknown robot {name!r}; available: {', '.join(names) or '(none)'}")
-    path = models_dir() / f"{name}.xml"
-    try:
-        model = mujoco.MjModel.from_xml_path(str(path))
-    except ValueError as e:  # malformed MJCF: MuJoCo's message, with the file it came from
-        raise ValueError(f"robot {name!r}: MuJoCo cannot load {path}: {e}") from None
-    return from_model(name, model, path)
+    return _build(name, models_dir() / f"{name}.xml", ())
+
+
+def with_edits(robot: Robot, *edits: Edit) -> Robot:
+    """The robot with ``edits`` applied after its own (a new compiled model; ``robot`` is untouched).
+
+    The MJCF file is parsed into a fresh spec, ``robot.edits + edits`` are applied in that order
+    and the spec is compiled: every earlier variant is kept. The name records the edits:
+    ``with_edits(load("aibo_ers7"), a, b).name == "aibo_ers7+" + a.name + "+" + b.name``.
+    Without edits, ``robot`` itself is returned.
+
+    Raises
+    ------
+    TypeError
+        If an argument is not an :class:`Edit`.
+    ValueError
+        If ``robot`` is not :attr:`Robot.rebuildable` (its model was swapped in memory), or MuJoCo
+        cannot compile the edited spec.
+    """
+    for e in edits:
+        if not isinstance(e, Edit):
+            raise TypeError(f"with_edits takes robots.Edit s, got {type(e).__name__}")
+    if not edits:
+        return robot
+    robot._require_rebuildable()  # a model swapped in memory would be dropped by the rebuild
+    return _build(robot.source, robot.path, robot.edits + tuple(edits))
+
+
+def option_edit(name: str, **fields) -> Edit:
+    """An :class:`Edit` that sets simulation options (``mjOption`` fields of ``spec.option``:
+    ``iterations``, ``ls_iterations``, ``tolerance``, ``solver``, ``cone``, ...), e.g.
+    ``option_edit("newton2", iterations=2, ls_iterations=4)``. Changing ``timestep`` must keep the
+    control period an integer number of steps."""
+    probe = mujoco.MjSpec().option
+    unknown = sorted(k for k in fields if k.startswith("_") or not hasattr(probe, k))
+    if unknown:
+        raise ValueError(f"option_edit: no such simulation option(s) {unknown}")
+    return Edit(name, functools.partial(_set_options, tuple(fields.items())))
+
+
+def _set_options(items: tuple[tuple[str, object], ...], spec: mujoco.MjSpec) -> None:
+    for k, v in items:
+        setattr(spec.option, k, v)
+
+
+def _feet_only(feet: frozenset[str], spec: mujoco.MjSpec) -> None:
+    """The fast setting: every geom but ``feet`` stops colliding, except those that others collide
+    with (conaffinity != 0: the floor, obstacles)."""
+    for g in spec.geoms:
+        if g.name not in feet and g.conaffinity == 0:
+            g.contype = 0
 
 
 #: Physics settings a robot can be simulated with (:func:`with_fidelity`).
 FIDELITIES = ("shipped", "fast", "reference")
 
 
-def with_fidelity(robot: Robot, fidelity: str) -> Robot:
-    """The robot under another physics setting (a new model; the shipped one is not touched).
+def fidelity_edit(robot: Robot, fidelity: str) -> Edit | None:
+    """The :class:`Edit` of a physics setting of :data:`FIDELITIES` for ``robot`` (None for
+    ``"shipped"``, which changes nothing); see :func:`with_fidelity`."""
+    if fidelity not in FIDELITIES:
+        raise ValueError(f"unknown fidelity {fidelity!r}; choose from {FIDELITIES}")
+    if fidelity == "shipped":
+        return None
+    if fidelity == "reference":
+        return option_edit("reference", iterations=30, ls_iterations=50, tolerance=1e-10)
+    return Edit("fast", functools.partial(_feet_only, frozenset(robot.foot_geoms)))
 
-    * ``"shipped"`` — the model as written in its MJCF file (Newton solver, few iterations);
+
+def with_fidelity(robot: Robot, fidelity: str) -> Robot:
+    """The robot under another physics setting (a new model; the given one is not touched).
+
+    * ``"shipped"`` — no edit: the robot as given (``robot`` itself is returned);
     * ``"fast"`` — only the foot geoms collide (the torso's and every other body's contacts with
       the floor are switched off): for walking gaits the forward speed is unchanged against the
       converged reference (``scripts/fidelity.py``) and MJX steps faster. Falls are still detected
@@ -376,19 +547,9 @@ def with_fidelity(robot: Robot, fidelity: str) -> Robot:
       its body along the floor is no longer stopped by it;
     * ``"reference"`` — a converged solver: 30 Newton iterations, 50 line-search iterations,
       tolerance 1e-10 (the yardstick of the fidelity study; slow).
-    """
-    if fidelity not in FIDELITIES:
-        raise ValueError(f"unknown fidelity {fidelity!r}; choose from {FIDELITIES}")
-    if fidelity == "shipped":
-        return robot
-    import copy
 
-    m = copy.deepcopy(robot.model)
-    if fidelity == "reference":
-        m.opt.iterations, m.opt.ls_iterations, m.opt.tolerance = 30, 50, 1e-10
-    else:
-        feet = {m.geom(g).id for g in robot.foot_geoms}
-        for g in range(m.ngeom):
-            if g not in feet and m.geom_conaffinity[g] == 0:  # the floor keeps its affinity
-                m.geom_contype[g] = 0
-    return dataclasses.replace(robot, model=m, name=f"{robot.name}+{fidelity}")
+    The setting is an :class:`Edit` (:func:`fidelity_edit`) added to the robot's others
+    (:func:`with_edits`): a surface or obstacles applied before or after are kept.
+    """
+    edit = fidelity_edit(robot, fidelity)
+    return robot if edit is None else with_edits(robot, edit)

@@ -3,11 +3,11 @@
 A :class:`ParamSpace` describes the *full* parameter vector a gait generator reads (every row of a
 paper's parameter table, in table order) and the smaller *search* vector an optimizer moves:
 
-* a **constant** is fixed to one value and not searched (niehaus2007 Table I has eight);
+* a **constant** is fixed to one value and not searched (Table I of Niehaus et al. 2007 has eight);
 * a **tied group** is a set of parameters forced equal; the group is one search coordinate
-  (kawai's freeze-and-release starts with all timings tied);
+  (Kawai et al.'s freeze-and-release starts with all timings tied);
 * an **integer** parameter is rounded to the nearest integer whenever a search vector is clipped
-  or expanded (kawai's timings are integers in [-5, 2]).
+  or expanded (Kawai et al.'s timings are integers in [-5, 2]).
 
 Optimizers see only the search vector ``z`` of length :attr:`ParamSpace.dim`;
 :meth:`ParamSpace.expand` maps it to the full vector. Without constants or ties the two coincide.
@@ -57,7 +57,7 @@ class ParamSpace:
       lower, upper: bounds of each parameter, same length as ``names``; finite, ``lower < upper``
         (for a constant they may be equal).
       init_lower, init_upper: the range initial candidates are drawn from (default: the bounds).
-        It may be narrower than the bounds (hornby2005's *initial* ranges) but must lie inside them.
+        It may be narrower than the bounds (the *initial* ranges of Hornby et al. 2005) but must lie inside them.
       constants: ``{name: value}`` parameters fixed to ``value`` and not searched.
       tied: groups of names forced equal; each group is one search coordinate whose bounds are the
         intersection of its members' bounds.

@@ -1,15 +1,20 @@
 """Surfaces, obstacles and robot variants.
 
-* **Surfaces** (hornby2005 Table VI: office carpet, RoboCup carpet, tatami, wood) differ in
+* **Surfaces** (Hornby et al. (2005) Table VI: office carpet, RoboCup carpet, tatami, wood) differ in
   sliding friction and softness. The floor geom has contact priority 2 in every model, so the
   floor's friction and ``solref`` are those of a paw contact. A surface can be compiled into a
   robot (:func:`on_surface`) or, batched, given per rollout as model-field variants
   (:func:`surface_variants`) without recompiling.
-* **The obstructed carpet** of hornby2005 §V: six plastic rods laid across the path, spaced so
-  that front and rear legs cross at least two in a 7 s trial (:func:`obstructed`).
+* **The obstructed carpet** of Hornby et al. (2005) §V: six plastic rods laid across the path,
+  spaced so that front and rear legs cross at least two in a 7 s trial (:func:`obstructed`).
 * **Robot variants** (:func:`sample_variants`): per-rollout body masses, lower-limb lengths, servo
   gains and calibration offsets, as arrays of MJX model fields that :class:`mjxgait.sim.Simulator`
-  vmaps over ("switching robots is a form of changing the environment", hornby2005 §V).
+  vmaps over ("switching robots is a form of changing the environment", Hornby et al. (2005) §V).
+
+Compiled terrain is a :class:`mjxgait.robots.Edit` of the robot's spec (:func:`surface_edit`,
+:func:`rods_edit`) added with :func:`mjxgait.robots.with_edits`: it composes with a physics setting
+(:func:`mjxgait.robots.with_fidelity`) and any other edit, in either order, and the robot's name
+records it (``"aibo_ers7+fast+wood"``).
 
 The friction and softness numbers are our estimates (the papers give none): rubber paws on a
 pile carpet grip most, on polished wood least; tatami and RoboCup carpet sit in between.
@@ -18,6 +23,7 @@ pile carpet grip most, on polished wood least; tatami and RoboCup carpet sit in 
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import jax
 import jax.numpy as jnp
@@ -60,24 +66,30 @@ def _floor_id(model: mujoco.MjModel) -> int:
     return gid
 
 
-def _rebuild(robot: Robot, spec: mujoco.MjSpec, suffix: str) -> Robot:
-    """Compile an edited copy of the robot's MJCF file (edits made to ``robot.model`` in memory are
-    not carried over: terrain is built from the file)."""
-    return robots_lib.from_model(f"{robot.name}+{suffix}", spec.compile(), robot.path)
-
-
-def _spec_on_surface(robot: Robot, s: Surface) -> mujoco.MjSpec:
-    """The robot's MJCF as an editable spec, its floor set to surface ``s``."""
-    spec = mujoco.MjSpec.from_file(str(robot.path))
+def _spec_floor(spec: mujoco.MjSpec):
     floor = spec.geom("floor")
+    if floor is None:
+        raise ValueError("the model has no geom named 'floor'")
+    return floor
+
+
+def surface_edit(surface: str) -> robots_lib.Edit:
+    """The :class:`~mjxgait.robots.Edit` (named ``surface``) that sets the floor's sliding friction
+    and ``solref`` to one of :data:`SURFACES`."""
+    s = _surface(surface)
+    return robots_lib.Edit(s.name, functools.partial(_set_surface, s))
+
+
+def _set_surface(s: Surface, spec: mujoco.MjSpec) -> None:
+    floor = _spec_floor(spec)
     floor.friction = [s.friction, floor.friction[1], floor.friction[2]]
     floor.solref = [s.timeconst, s.dampratio]
-    return spec
 
 
 def on_surface(robot: Robot, surface: str) -> Robot:
-    """The robot on one of :data:`SURFACES` (a new compiled model; the cached one is untouched)."""
-    return _rebuild(robot, _spec_on_surface(robot, _surface(surface)), surface)
+    """The robot on one of :data:`SURFACES` (a new compiled model, with the robot's earlier edits;
+    the given one is untouched): ``with_edits(robot, surface_edit(surface))``."""
+    return robots_lib.with_edits(robot, surface_edit(surface))
 
 
 def surface_variants(robot: Robot, surfaces: list[str]) -> dict[str, jax.Array]:
@@ -94,24 +106,45 @@ def surface_variants(robot: Robot, surfaces: list[str]) -> dict[str, jax.Array]:
     return {"geom_friction": jnp.asarray(friction), "geom_solref": jnp.asarray(solref)}
 
 
-def obstructed(robot: Robot, n_rods: int = 6, first: float = 0.15, spacing: float = 0.12,
-               radius: float = 0.006, length: float = 1.2, surface: str = "office_carpet") -> Robot:
-    """hornby2005's obstructed carpet: ``n_rods`` rods of ``radius`` (m) laid across the walking
-    direction (+x) at ``first, first + spacing, ...`` m ahead of the start. With the defaults a
-    robot walking 40-70 cm in a 7 s trial (hornby2005 Table VI speeds) crosses two to five rods."""
-    if n_rods < 1 or spacing <= 0 or radius <= 0:
-        raise ValueError("obstructed needs n_rods >= 1, spacing > 0 and radius > 0")
-    s = _surface(surface)
-    spec = _spec_on_surface(robot, s)
+_RODS_DEFAULTS = {"first": 0.15, "spacing": 0.12, "radius": 0.006, "length": 1.2}
+
+
+def rods_edit(n_rods: int = 6, first: float = 0.15, spacing: float = 0.12, radius: float = 0.006,
+              length: float = 1.2) -> robots_lib.Edit:
+    """The :class:`~mjxgait.robots.Edit` that lays ``n_rods`` capsule rods of ``radius`` and
+    ``length`` (m) across the walking direction (+x) on the floor, at ``first, first + spacing, ...``
+    m ahead of the start. The rods grip like the floor as the spec has it when the edit runs (its
+    sliding friction; apply a :func:`surface_edit` first to choose it). Named ``rods{n_rods}``, with
+    each non-default argument appended (``rods6_spacing0.1``)."""
+    if n_rods < 1 or spacing <= 0 or radius <= 0 or length <= 0:
+        raise ValueError("rods (obstructed) need n_rods >= 1, spacing > 0, radius > 0 and length > 0")
+    args = {"first": first, "spacing": spacing, "radius": radius, "length": length}
+    name = "_".join([f"rods{n_rods}"] + [f"{k}{v:g}" for k, v in args.items() if v != _RODS_DEFAULTS[k]])
+    return robots_lib.Edit(name, functools.partial(_add_rods, n_rods, first, spacing, radius, length))
+
+
+def _add_rods(n_rods: int, first: float, spacing: float, radius: float, length: float, spec: mujoco.MjSpec) -> None:
+    friction = float(_spec_floor(spec).friction[0])
     half = np.sqrt(0.5)
     for i in range(n_rods):
         spec.worldbody.add_geom(
             name=f"rod{i}", type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[radius, length / 2, 0],
             pos=[first + i * spacing, 0.0, radius], quat=[half, half, 0.0, 0.0],
-            contype=0, conaffinity=1, priority=2, friction=[s.friction, 0.005, 0.0001],
+            contype=0, conaffinity=1, priority=2, friction=[friction, 0.005, 0.0001],
             rgba=[0.9, 0.9, 0.95, 1.0],
         )
-    return _rebuild(robot, spec, f"rods{n_rods}")
+
+
+def obstructed(robot: Robot, n_rods: int = 6, first: float = 0.15, spacing: float = 0.12,
+               radius: float = 0.006, length: float = 1.2, surface: str = "office_carpet") -> Robot:
+    """Hornby et al. (2005) §V's obstructed carpet: the floor set to ``surface``, then ``n_rods``
+    rods of ``radius`` (m) laid across the walking direction (+x) at ``first, first + spacing, ...``
+    m ahead of the start, gripping like that surface. With the defaults a robot walking 40-70 cm in
+    a 7 s trial (Hornby et al. (2005) Table VI speeds) crosses two to five rods.
+
+    Two edits, ``with_edits(robot, surface_edit(surface), rods_edit(n_rods, ...))``, after the
+    robot's own (name ``"sony_ers110+office_carpet+rods6"``)."""
+    return robots_lib.with_edits(robot, surface_edit(surface), rods_edit(n_rods, first, spacing, radius, length))
 
 
 def sample_variants(key: jax.Array, robot: Robot, n: int, *, mass_scale: float = 0.1,

@@ -3,8 +3,7 @@
 matplotlib is imported inside the functions, and :mod:`matplotlib.pyplot` only where a new figure
 is needed (``ax=None``), so importing this module has no plotting side effects.
 
-* :func:`plot_schedules` -- rong2009 Fig. 2: inertia weight ``w(k)`` of eq. 7 and eq. 8.
-* :func:`plot_learning_curves` -- rong2009 Fig. 3: best so far (green), swarm mean (red) and
+* :func:`plot_learning_curves` -- Rong et al. (2009) Fig. 3: best so far (green), swarm mean (red) and
   best-half mean (blue) per iteration; with a leading seed axis the median over seeds and an
   interquartile band.
 * :func:`plot_single_run` -- the same curves for one seed.
@@ -23,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = [
+    "axes",
     "COLORS",
     "FIELD_LABELS",
     "curve_stats",
@@ -31,7 +31,6 @@ __all__ = [
     "plot_learning_curves",
     "plot_parallel_coordinates",
     "plot_seed_distributions",
-    "plot_schedules",
     "plot_single_run",
     "render_frames",
     "gif_frame_step",
@@ -41,7 +40,7 @@ __all__ = [
 ]
 
 COLORS = {"best": "tab:green", "mean": "tab:red", "best_half_mean": "tab:blue", "iteration_best": "tab:purple"}
-"""Line colours per History field (rong2009 Fig. 3: best green, swarm mean red, best half blue)."""
+"""Line colours per History field (Rong et al. 2009, Fig. 3: best green, swarm mean red, best half blue)."""
 
 FIELD_LABELS = {
     "best": "best so far",
@@ -52,7 +51,8 @@ FIELD_LABELS = {
 }
 
 
-def _axes(ax, figsize=(6.0, 4.0)):
+def axes(ax, figsize=(6.0, 4.0)):
+    """``ax``, or the axes of a new figure when it is None."""
     if ax is not None:
         return ax
     import matplotlib.pyplot as plt
@@ -81,23 +81,6 @@ def curve_stats(values, band=(25, 75)):
     return np.median(v, axis=0), lo, hi
 
 
-def plot_schedules(ax=None, k_max: int = 30):
-    """rong2009 Fig. 2: the inertia weight w(k) of eq. 7 and eq. 8 for k = 0 ... k_max."""
-    from mjxgait.optim import schedules
-
-    ax = _axes(ax)
-    k = np.arange(int(k_max) + 1)
-    ax.plot(k, np.asarray(schedules.rong2009_eq7(k)), "o-", ms=3, color="tab:green", label="eq. 7")
-    ax.plot(k, np.asarray(schedules.rong2009_eq8(k)), "s-", ms=3, color="tab:blue", label="eq. 8")
-    ax.set_xlabel("iteration k")
-    ax.set_ylabel("inertia weight w")
-    ax.set_xlim(0, k_max)
-    ax.set_ylim(bottom=0)
-    ax.grid(alpha=0.3)
-    ax.legend()
-    return ax
-
-
 def plot_learning_curves(history, ax=None, fields=("best", "mean", "best_half_mean"), label=None,
                          band=(25, 75), colors=None, linestyle="-"):
     """Learning curves of a :class:`mjxgait.History` (or a dict of arrays).
@@ -107,7 +90,7 @@ def plot_learning_curves(history, ax=None, fields=("best", "mean", "best_half_me
     of shape (iterations,) as a single curve. ``label`` prefixes the legend entries (e.g. "eq. 7");
     ``colors`` overrides :data:`COLORS` per field. Returns the axes; the line data are the medians.
     """
-    ax = _axes(ax)
+    ax = axes(ax)
     colors = {**COLORS, **(colors or {})}
     for name in fields:
         med, lo, hi = curve_stats(_field(history, name), band if band is not None else (50, 50))
@@ -139,7 +122,7 @@ def plot_seed_distributions(values: dict, ax=None, kind: str = "box", ylabel: st
     every seed drawn as a dot. Returns the axes."""
     if kind not in ("box", "violin"):
         raise ValueError(f"kind must be 'box' or 'violin', got {kind!r}")
-    ax = _axes(ax)
+    ax = axes(ax)
     labels = list(values)
     data = [np.asarray(values[k], np.float64).reshape(-1) for k in labels]
     pos = np.arange(1, len(labels) + 1)
@@ -164,7 +147,7 @@ def plot_parallel_coordinates(space, x, fitness, ax=None, top: float = 0.1, name
     Returns the axes."""
     import matplotlib as mpl
 
-    ax = _axes(ax, figsize=(max(6.0, 0.5 * space.dim), 4.0))
+    ax = axes(ax, figsize=(max(6.0, 0.5 * space.dim), 4.0))
     x, f = np.asarray(x, np.float64), np.asarray(fitness, np.float64).reshape(-1)
     if x.ndim != 2 or x.shape != (f.shape[0], space.dim):
         raise ValueError(f"x must be (N, {space.dim}) with fitness (N,), got {x.shape} and {f.shape}")

@@ -4,7 +4,7 @@
                                         [--params-npz FILE]
 
 Simulates N random rong2009 parameter vectors (uniform in ``RONG2009_LOWER/UPPER``, the trot of
-``mjxgait.experiments.rong2009_controller``) on both backends and compares the forward speed
+``mjxgait.mg.papers.rong2009.controller``) on both backends and compares the forward speed
 (``mjxgait.fitness.forward_speed``, cm/s; a fall scores 0) and the foot-contact fractions.
 Writes DIR/agreement.json and DIR/agreement.md (default results/backend_agreement) with, over all
 gaits and over the gaits neither backend lets fall: mean delta (MJX - native), mean |delta|,
@@ -19,6 +19,7 @@ import argparse
 import json
 import pathlib
 import time
+import mjxgait as mg
 
 
 def _stats(a, b):
@@ -45,11 +46,11 @@ def main(argv=None) -> dict:
     import jax.numpy as jnp
     import numpy as np
 
-    from mjxgait import experiments, fitness, robots, sim
-    from mjxgait.gaits import rong2009 as rong
+    from mjxgait import fitness, robots, sim
+    from mjxgait.papers.rong2009 import gait as rong
 
     robot = robots.load(args.robot)
-    controller = experiments.rong2009_controller(robot)
+    controller = mg.papers.rong2009.controller(robot)
     if args.params_npz:
         with np.load(args.params_npz) as z:
             x = jnp.asarray(z["best_x"].reshape(-1, len(rong.RONG2009_LOWER)), jnp.float32)

@@ -137,7 +137,7 @@ def build(robot_name: str, backend: str, duration: float, fidelity: str = "shipp
 
     entry = ROBOT_EXPERIMENT[robot_name]
     overrides = {**entry.overrides, **entry.duration(duration), "backend": backend}
-    fields = {f.name for f in dataclasses.fields(experiments.REGISTRY[entry.name].config)}
+    fields = {f.name for f in dataclasses.fields(experiments.entries()[entry.name].config)}
     applied = fidelity if "fidelity" in fields else "shipped"
     if "fidelity" in fields:
         overrides["fidelity"] = fidelity

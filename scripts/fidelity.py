@@ -20,8 +20,6 @@ Writes DIR/fidelity.json (default results/fidelity) and prints the table.
 from __future__ import annotations
 
 import argparse
-import copy
-import dataclasses
 import json
 import pathlib
 import time
@@ -32,7 +30,7 @@ import mujoco
 import numpy as np
 
 from mjxgait import fitness, robots, sim
-from mjxgait.gaits import rong2009 as gait
+from mjxgait.papers.rong2009 import gait
 from mjxgait.papers import rong2009
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -41,13 +39,9 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 def setting(robot, name):
     if name in ("shipped", "fast", "reference"):
         return robots.with_fidelity(robot, name)
-    r = robots.with_fidelity(robot, "fast") if name == "newton2" else robot
-    m = copy.deepcopy(r.model)
     if name == "cg4":
-        m.opt.solver = mujoco.mjtSolver.mjSOL_CG
-    else:
-        m.opt.iterations, m.opt.ls_iterations = 2, 4
-    return dataclasses.replace(r, model=m, name=f"{robot.name}+{name}")
+        return robots.with_edits(robot, robots.option_edit("cg4", solver=mujoco.mjtSolver.mjSOL_CG))
+    return robots.with_edits(robots.with_fidelity(robot, "fast"), robots.option_edit("newton2", iterations=2, ls_iterations=4))
 
 
 def main(argv=None):

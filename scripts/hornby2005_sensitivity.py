@@ -14,7 +14,7 @@ for scale in (0.8, 1.2):
          "actuator_biasprm": jnp.asarray(m.actuator_biasprm, jnp.float32)[None].at[:, :, 1].multiply(scale)}
     rows.append(("ERS-110 kp x%.1f" % scale, float(H.speed_cm_min(exp.simulator, H.BEST_ERS110[None], variants=v, switch_s=1.0)[0])))
 tr = mg.experiments.get("hornby2005-openr-trot")
-N = list(mg.gaits.HORNBY_OPENR_NAMES)
+N = list(mg.papers.hornby2005.gait.HORNBY_OPENR_NAMES)
 b = np.tile(H.BEST_OPENR_TROT, (3, 1))
 b[1, N.index("min_gain")] = 103 * 255 / 200   # gain scale 200 instead of 255
 b[2, N.index("min_gain")] = 255               # no dip

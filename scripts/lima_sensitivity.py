@@ -13,7 +13,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import mjxgait as mg
-from mjxgait import fitness
+
 from mjxgait.papers import lima
 
 
@@ -50,7 +50,7 @@ def main():
     print("|---|---|---|---|---|")
     for name, s, var in rows:
         vb = {k: jnp.asarray(np.broadcast_to(v, (2,) + v.shape)) for k, v in var.items()}
-        f = np.asarray(fitness.walk_distance(sim.rollout(exp.problem.space.expand(x), variants=vb or None)))
+        f = np.asarray(mg.papers.lima.fitness.walk_distance(sim.rollout(exp.problem.space.expand(x), variants=vb or None)))
         print(f"| {name} | x{s:g} | {f[0]:.4f} | {f[1]:.4f} | {100 * (f[1] / f[0] - 1):+.0f} % |")
 
 

@@ -35,10 +35,10 @@ optimizers then ran **offline on that table** (§4). The paper claims:
 
 **What we do.** A simulated kid-size humanoid (`models/vision4g_throw.xml`: the four throwing DoFs, a
 tennis-ball-class ball held by a weld that the elbow's opening switches off; constants and their
-sources in `models/README.md`), the timing gait `mg.gaits.throw_timing` and the fitness
-`mg.fitness.throw_distance`, trials with servo calibration noise. We record the **exhaustive
-landscape** in one batch (`mg.studies.exhaustive`), then run every bar of Fig. 6 on the recorded
-table (`mg.studies.table_problem`) as one compiled `mg.run_seeds` call each, and a live subset in
+sources in `models/README.md`), the timing gait `mg.papers.kawai.gait.throw_timing` and the fitness
+`mg.papers.kawai.fitness.throw_distance`, trials with servo calibration noise. We record the **exhaustive
+landscape** in one batch (`mg.landscape.exhaustive`), then run every bar of Fig. 6 on the recorded
+table (`mg.landscape.table_problem`) as one compiled `mg.run_seeds` call each, and a live subset in
 simulation. Raw results are stored in `kawai_runs.npz` beside this notebook.
 """)
 
@@ -84,9 +84,9 @@ rollout. A second, independent landscape (other trial noise) measures how repeat
 code(r"""
 problem = kawai.problem(CONFIG)
 t0 = time.time()
-land = studies.exhaustive(problem, key=jax.random.fold_in(KEY, 1))
+land = mg.landscape.exhaustive(problem, key=jax.random.fold_in(KEY, 1))
 t_land = time.time() - t0
-land2 = studies.exhaustive(problem, key=jax.random.fold_in(KEY, 2)) if REPEAT else land
+land2 = mg.landscape.exhaustive(problem, key=jax.random.fold_in(KEY, 2)) if REPEAT else land
 G = land.grid()                      # G[t_s + 5, t_w + 5, t_k + 5], cm
 T = np.arange(-5, 3)
 best_x, best_f = land.argmax()
@@ -132,7 +132,7 @@ around the start, w = c_p = c_g = 0.5, v_max = range/4, stop after 3 iterations 
 plain from `RANDOM_STARTS` random starts with N = 8 and N = 20, and freeze-and-release PSO `PSO_RUNS`
 times per start. A *trial* is one evaluated timing: for hill climbing a distinct point (already
 evaluated points are not counted, §4), for PSO every particle evaluation. Each bar is one compiled
-`mg.run_seeds` call on `mg.studies.table_problem(land)`.
+`mg.run_seeds` call on `mg.landscape.table_problem(land)`.
 """)
 
 code(r"""
@@ -251,7 +251,7 @@ if SENSITIVITY:
     v = {k: jnp.asarray(a, jnp.float32) for k, a in fields.items()}
     v["ctrl_offset"] = np.deg2rad(CONFIG.noise_deg) * jax.random.normal(jax.random.fold_in(KEY, 6), (per * len(cases), m.nu))
     s = sim_.rollout(jnp.tile(jnp.repeat(jnp.asarray(xs), TRIALS, axis=0), (len(cases), 1)), variants=v)
-    d = np.asarray(fitness.throw_distance(s)).reshape(len(cases), len(xs), TRIALS).mean(-1)
+    d = np.asarray(mg.papers.kawai.fitness.throw_distance(s)).reshape(len(cases), len(xs), TRIALS).mean(-1)
     unstable = int(np.asarray(s.unstable).sum())
     sens = dict(zip(cases, d))
     print(f"{len(cases)} cases x {len(xs)} timings x {TRIALS} trials in one rollout; unstable simulations: {unstable}")

@@ -53,7 +53,7 @@ def main():
         for x in sets.values():
             variants = {k: jnp.asarray(v)[None] for k, v in var.items()}
             s = sim.rollout(jnp.asarray(x, jnp.float32)[None], variants=variants or None)
-            f = float(mg.fitness.acceleration_walk(s, 0.0, dt)[0])
+            f = float(mg.papers.niehaus2007.fitness.acceleration_walk(s, 0.0, dt)[0])
             out.append(f"{f:.0f} cm" + (f" (fell at {float(s.fall_time[0]):.1f} s)" if bool(s.fallen[0]) else ""))
         print(f"| {label} | x{scale:g} | " + " | ".join(out) + " |")
 

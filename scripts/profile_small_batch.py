@@ -185,14 +185,13 @@ def study_row(mode: str, seeds: int, iterations: int, duration: float, repeat_wa
 
     import mjxgait as mg
     from mjxgait import experiments
-    from mjxgait.optim import schedules
     from mjxgait.papers import rong2009
 
     t_start = time.perf_counter()
     exp = experiments.get("rong2009", schedule="eq7", iterations=iterations, duration=duration, backend="mjx")
     problem, simulator = exp.problem, exp.simulator
     key = jax.random.PRNGKey(0)
-    eq7 = tuple(schedules.RONG2009_EQ7_KNOTS) + ((max(60.0, iterations), 0.0),)  # 4 knots, same polyline
+    eq7 = tuple(mg.papers.rong2009.INERTIA_KNOTS["eq7"]) + ((max(60.0, iterations), 0.0),)  # 4 knots, same polyline
     arms = {"eq7": rong2009.apso("eq7"), "eq8": rong2009.apso("eq8")}
 
     if mode == "before":
@@ -201,8 +200,8 @@ def study_row(mode: str, seeds: int, iterations: int, duration: float, repeat_wa
                     for s in ("eq7", "eq8")]
     else:
         opt = arms["eq8"]
-        k = jnp.asarray([[p[0] for p in eq7], [p[0] for p in schedules.RONG2009_EQ8_KNOTS]], jnp.float32)
-        w = jnp.asarray([[p[1] for p in eq7], [p[1] for p in schedules.RONG2009_EQ8_KNOTS]], jnp.float32)
+        k = jnp.asarray([[p[0] for p in eq7], [p[0] for p in mg.papers.rong2009.INERTIA_KNOTS["eq8"]]], jnp.float32)
+        w = jnp.asarray([[p[1] for p in eq7], [p[1] for p in mg.papers.rong2009.INERTIA_KNOTS["eq8"]]], jnp.float32)
         params = jax.tree.map(lambda a: jnp.stack([a, a]), opt.default_params).replace(inertia_k=k, inertia_w=w)
 
         def study():

@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from mjxgait import cli, results, studies
+from mjxgait import cli, runs, results, studies
 
 TINY = ["--set", "duration=0.1", "--set", "swarm_size=3", "--iterations", "2", "--no-video", "--quiet"]
 
@@ -80,7 +80,7 @@ def test_sweep_runs_each_cell_once_and_tabulates(tmp_path, capsys):
 
 
 def test_report_redraws_from_the_folder(first_run):
-    text = cli.report(first_run)
+    text = runs.report(first_run)
     assert "| step_length |" in text and "x 8 ms" in text and (first_run / "report.md").exists()
 
 
@@ -107,7 +107,7 @@ def test_compare_writes_the_table_and_the_plot(tmp_path):
     assert cli.main(["compare", "--problems", "nothing7", "--out", str(out)]) == 2
 
 
-@pytest.mark.parametrize("name", sorted(__import__("mjxgait").experiments.REGISTRY))
+@pytest.mark.parametrize("name", __import__("mjxgait").experiments.available())
 def test_every_experiment_refuses_a_bad_key_and_a_bad_value_in_one_line(name, capsys, tmp_path):
     assert cli.main(["run", name, "--set", "no_such_key=1", "--out", str(tmp_path / "x")]) == 2
     assert cli.main(["run", name, "--iterations", "0", "--out", str(tmp_path / "y")]) == 2

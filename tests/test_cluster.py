@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import mjxgait as mg
-from mjxgait import cli, cluster, results
+from mjxgait import cli, runs, cluster, results
 
 GRID = '[set]\nduration = 0.1\nswarm_size = 3\niterations = 2\nbackend = "native"\n[grid]\nschedule = ["eq7", "eq8"]\n'
 
@@ -38,7 +38,7 @@ def ray():
 
 
 def test_a_ray_sweep_equals_the_plain_sweep_and_skips_finished_cells(ray, tmp_path, capsys):
-    cli.sweep(_spec(tmp_path, "plain"), progress=False)
+    runs.sweep(_spec(tmp_path, "plain"), progress=False)
     root = cluster.ray_sweep(_spec(tmp_path, "ray"))
     cells = ("schedule=eq7", "schedule=eq8")
     assert all(results.is_complete(root / c) for c in cells)

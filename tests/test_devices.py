@@ -18,7 +18,7 @@ from mjxgait import experiments, loop
 assert jax.local_device_count() == 2
 exp = experiments.get("rong2009", duration=0.024, iterations=2, backend="mjx")
 keys = jax.random.split(jax.random.PRNGKey(0), 4)
-params, _ = loop._check_params(exp.optimizer, None, 4)
+params, _ = loop.check_params(exp.optimizer, None, 4)
 args = mg.devices.shard((keys, params))
 hlo = loop._compiled(exp.problem, exp.optimizer, 2, False, None).lower(*args).compile().as_text()
 counts = {op: len(re.findall(op + r"(-start)?\(", hlo)) for op in ("all-gather", "all-to-all", "all-reduce", "collective-permute")}

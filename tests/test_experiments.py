@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import mjxgait as mg
-from mjxgait import cli, experiments, results
+from mjxgait import cli, runs, experiments, results
 from mjxgait.papers import rong2009
 
 
@@ -103,5 +103,5 @@ def test_cli_bad_input_is_one_line_and_exit_2(argv, needle, capsys):
 
 def test_runs_started_in_the_same_second_get_their_own_folders(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    a, b = cli._fresh_folder("rong2009"), cli._fresh_folder("rong2009")
+    a, b = runs.fresh_folder("rong2009"), runs.fresh_folder("rong2009")
     assert a != b and a.is_dir() and b.is_dir()

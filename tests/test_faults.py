@@ -8,7 +8,7 @@ import pytest
 
 import mjxgait as mg
 from mjxgait import sim
-from mjxgait.papers.common import gait_problem
+from mjxgait.experiments import gait_problem
 
 
 @pytest.fixture(scope="module")

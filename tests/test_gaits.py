@@ -6,8 +6,10 @@ import numpy as np
 import pytest
 
 from mjxgait import kinematics as K
-from mjxgait.gaits import hornby2005, rong2009
-from mjxgait.gaits.rong2009 import RONG2009_NAMES as NAMES
+from mjxgait.papers.hornby2005 import gait as hornby2005
+from mjxgait.papers.rong2009 import gait as rong2009
+from mjxgait.papers.rong2009.gait import RONG2009_NAMES as NAMES
+import mjxgait as mg
 
 L1 = jnp.asarray(rong2009.AIBO_ERS7_L1)
 L2 = jnp.asarray(rong2009.AIBO_ERS7_L2)
@@ -90,7 +92,7 @@ def test_trot_diagonal_joint_targets_identical():
     ts = jnp.linspace(0.0, 1.2, 61)
     trot = jax.jit(jax.vmap(rong2009.rong2009_trot, (None, 0, None, None)))
     q = trot(same, ts, l, l).reshape(-1, 4, 3)
-    paw_c = jax.jit(K.aibo_leg_fk)(q, l, l)
+    paw_c = jax.jit(K.leg_fk)(q, l, l)
     body = np.asarray(K.quadruped_leg_to_body_frames(paw_c))
     np.testing.assert_allclose(body[:, 0, [0, 2]], body[:, 3, [0, 2]], atol=2e-6)
     np.testing.assert_allclose(body[:, 1, [0, 2]], body[:, 2, [0, 2]], atol=2e-6)
@@ -170,7 +172,7 @@ def test_vmap_over_params_and_time_and_reachable():
     # The nominal gait is fully reachable.
     ph = np.linspace(0, 1, 64, endpoint=False)
     paws = K.quadruped_body_to_leg_frames(_locus_body(_params(), ph) * 1e-3)
-    _, ok = jax.jit(K.aibo_leg_ik)(paws, L1, L2)
+    _, ok = jax.jit(K.leg_ik)(paws, L1, L2)
     assert bool(ok.all())
 
 
@@ -206,10 +208,10 @@ REFERENCE_SPEED_CM_S = 68.36
 def test_reference_gait_speed_pinned():
     """A fixed optimised trot walks 68.36 cm/s over 5 s (native MuJoCo): any change to the robot
     model, servo constants, gait generator, IK, controller or fitness that moves it shows here."""
-    from mjxgait import experiments, fitness, robots, sim
+    from mjxgait import fitness, robots, sim
 
     r = robots.load("aibo_ers7")
-    s = sim.Simulator(r, experiments.rong2009_controller(r), duration=5.0, backend="native")
+    s = sim.Simulator(r, mg.papers.rong2009.controller(r), duration=5.0, backend="native")
     summary = s.rollout(jnp.asarray([REFERENCE_GAIT], jnp.float32))
     assert not bool(summary.fallen[0])
     assert float(fitness.forward_speed(summary)[0]) == pytest.approx(REFERENCE_SPEED_CM_S, abs=0.5)

@@ -8,7 +8,7 @@ import pytest
 
 import mjxgait as mg
 from mjxgait.optim import HillClimb, freeze_and_release
-from mjxgait.studies import grid_points, table_problem
+from mjxgait.landscape import grid_points, table_problem
 
 # f[x, y] on the integer grid [0, 4]^2: a local optimum 9 at (2, 2), the global 10 at (4, 4)
 TABLE_2D = np.array([[1, 2, 3, 4, 5],

@@ -8,7 +8,7 @@ import pytest
 
 import mjxgait as mg
 from mjxgait import kinematics
-from mjxgait.gaits import hornby2005 as g
+from mjxgait.papers.hornby2005 import gait as g
 from mjxgait.papers import hornby2005 as H
 from mjxgait.sim.simulator import Summary
 
@@ -60,7 +60,7 @@ def test_pace_lifts_the_same_side_and_ik_reaches_the_paw_path():
     np.testing.assert_allclose(rel[:, 2], [-depth + 0.020, -depth, -depth + 0.020, -depth], atol=1e-6)
     np.testing.assert_allclose(rel[[0, 2], 0], [0.010, -0.010], atol=1e-6)  # mid-swing: path centre
     joints, kp = g.hornby_openr(p, t, OPENR, "pace")
-    fk = kinematics.aibo_leg_fk(np.asarray(joints).reshape(4, 3), OPENR.l1, OPENR.l2)
+    fk = kinematics.leg_fk(np.asarray(joints).reshape(4, 3), OPENR.l1, OPENR.l2)
     np.testing.assert_allclose(np.asarray(fk), np.asarray(kinematics.quadruped_body_to_leg_frames(rel)), atol=1e-5)
 
 
@@ -109,30 +109,30 @@ def test_trial_score_straight_turned_early_stop_and_fall():
     k = jax.random.PRNGKey(0)
     t = np.arange(176) * 0.04  # 7 s
     straight = _summary(np.stack([5.0 * t, 0 * t], 1), 0 * t)  # 5 cm/s straight at the strip
-    assert float(mg.fitness.hornby_trial(k, straight, d_start_cm=100.0, **EXACT)) == pytest.approx(300.0, rel=1e-4)
+    assert float(mg.papers.hornby2005.fitness.hornby_trial(k, straight, d_start_cm=100.0, **EXACT)) == pytest.approx(300.0, rel=1e-4)
     # ends heading 45 deg off at d_stop = 45 cm: s = 0.75 (Table V)
     xy = np.stack([55.0 * t / 7.0, 0 * t], 1)
     turned = _summary(xy, np.where(t > 6.9, 45.0, 0.0))
     v = 55.0 / 7.0
-    assert float(mg.fitness.hornby_trial(k, turned, d_start_cm=100.0, **EXACT)) == pytest.approx(60 * v * 0.75, rel=1e-3)
+    assert float(mg.papers.hornby2005.fitness.hornby_trial(k, turned, d_start_cm=100.0, **EXACT)) == pytest.approx(60 * v * 0.75, rel=1e-3)
     # 20 cm/s: within 20 cm of the wall after (100 - 20) / 20 = 4 s, the trial ends there
     fast = _summary(np.stack([20.0 * t, 0 * t], 1), 0 * t)
-    score = float(mg.fitness.hornby_trial(k, fast, d_start_cm=100.0, **EXACT))
+    score = float(mg.papers.hornby2005.fitness.hornby_trial(k, fast, d_start_cm=100.0, **EXACT))
     assert score == pytest.approx(60 * 20.0, rel=0.02)
     # with a 1 s gait switch before the walk: v = 35 cm / 6 s
-    assert float(mg.fitness.hornby_trial(k, straight, d_start_cm=100.0, start_time=1.0, **EXACT)) == \
+    assert float(mg.papers.hornby2005.fitness.hornby_trial(k, straight, d_start_cm=100.0, start_time=1.0, **EXACT)) == \
         pytest.approx(60 * 35.0 / 6.0, rel=1e-4)
     fell = _summary(np.stack([5.0 * t, 0 * t], 1), 0 * t, fallen=True)
-    assert float(mg.fitness.hornby_trial(k, fell, d_start_cm=100.0, **EXACT)) == 0.0
+    assert float(mg.papers.hornby2005.fitness.hornby_trial(k, fell, d_start_cm=100.0, **EXACT)) == 0.0
     lost = _summary(np.stack([5.0 * t, 0 * t], 1), np.where(t > 6.9, 120.0, 0.0))
-    assert float(mg.fitness.hornby_trial(k, lost, d_start_cm=100.0, **EXACT)) == 0.0
+    assert float(mg.papers.hornby2005.fitness.hornby_trial(k, lost, d_start_cm=100.0, **EXACT)) == 0.0
 
 
 def test_trial_noise_is_unbiased_with_the_stated_spread():
     t = np.arange(176) * 0.04
     straight = _summary(np.stack([5.0 * t, 0 * t], 1), 0 * t)
     keys = jax.random.split(jax.random.PRNGKey(1), 2000)
-    f = jax.vmap(lambda k: mg.fitness.hornby_trial(k, straight, d_start_cm=100.0, psd_noise_cm=2.0,
+    f = jax.vmap(lambda k: mg.papers.hornby2005.fitness.hornby_trial(k, straight, d_start_cm=100.0, psd_noise_cm=2.0,
                                                    heading_noise_deg=0.0, start_heading_deg=0.0))(keys)
     f = np.asarray(f)
     # v = (d0 - d1) / 7 with both readings' noise 2 / sqrt(7): sd of the score = 60 * sqrt(2) * 2 / sqrt(7) / 7

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 import mjxgait as mg
-from mjxgait import fitness, robots, sim, studies
-from mjxgait.gaits import kawai as gait
+from mjxgait import fitness, robots, sim
+from mjxgait.papers.kawai import gait
 from mjxgait.papers import kawai
 
 ROBOT = robots.load("vision4g_throw")
@@ -43,7 +43,7 @@ def test_stands_holding_the_ball_5s():
 def test_release_flies_ballistically_and_lands(thrower):
     good = jnp.array([[-1.0, -4.0, 0.0]])
     s = thrower.rollout(good)
-    d_cm = float(fitness.throw_distance(s)[0])
+    d_cm = float(mg.papers.kawai.fitness.throw_distance(s)[0])
     assert 30.0 < d_cm < 150.0  # tens of centimetres (Kawai et al.: 59 cm optimum)
     frames = thrower.record(good)[0]
     pos = np.asarray(thrower.layout.get(frames, "ball_pos"))
@@ -79,7 +79,7 @@ def test_without_the_release_the_ball_is_never_thrown(thrower):
 
 def test_synchronised_curve_has_an_interior_optimum(thrower):
     t = np.arange(-5, 3, dtype=np.float32)
-    d = np.asarray(fitness.throw_distance(thrower.rollout(jnp.asarray(np.stack([t, t, t], 1)))))
+    d = np.asarray(mg.papers.kawai.fitness.throw_distance(thrower.rollout(jnp.asarray(np.stack([t, t, t], 1)))))
     i = int(np.argmax(d))
     assert 0 < i < 7 and d[i] > 30.0  # a clear maximum inside [-5, 2], tens of cm
     assert d[i] > d[0] + 15 and d[i] > d[-1] + 15
@@ -102,16 +102,16 @@ def test_problem_trials_and_noise():
 def test_table_problem_and_exhaustive_on_a_known_function():
     space = mg.ParamSpace(["a", "b"], [-1, 0], [1, 3], integer=["a", "b"])
     prob = mg.Problem(space, lambda k, x: 10 * x[:, 0] + x[:, 1])
-    land = studies.exhaustive(prob)
+    land = mg.landscape.exhaustive(prob)
     assert land.points.shape == (12, 2) and land.grid().shape == (3, 4)
     np.testing.assert_array_equal(land.grid()[2], [10, 11, 12, 13])
     np.testing.assert_array_equal(land.argmax()[0], [1, 3])
-    t = studies.table_problem(space, land.fitness)
+    t = mg.landscape.table_problem(space, land.fitness)
     np.testing.assert_array_equal(t.evaluate(None, jnp.array([[0.2, 2.6], [-1.0, 0.0], [5.0, 9.0]])), [3, -10, 13])
     with pytest.raises(ValueError, match="integer"):
-        studies.exhaustive(mg.Problem(mg.ParamSpace(["a"], [0], [1]), lambda k, x: x[:, 0]))
+        mg.landscape.exhaustive(mg.Problem(mg.ParamSpace(["a"], [0], [1]), lambda k, x: x[:, 0]))
     with pytest.raises(ValueError, match="shape"):
-        studies.table_problem(space, np.zeros(5))
+        mg.landscape.table_problem(space, np.zeros(5))
 
 
 def test_experiment_config():
@@ -119,7 +119,7 @@ def test_experiment_config():
     assert exp.problem.space.search_names == ("t_s", "t_w", "t_k")
     assert exp.config.trials == 2 and exp.problem.space.integer_mask.all()
     assert isinstance(exp.optimizer, mg.optim.wrappers.FreezeRelease)
-    assert exp.optimizer.order == (("t_k",), ("t_s",))
+    assert exp.optimizer.order == ((2,), (0,))  # names resolved at construction: t_k, then t_s
     with pytest.raises(mg.ConfigError, match="method"):
         mg.experiments.get("kawai", method="ga")
     with pytest.raises(mg.ConfigError, match="release"):

@@ -15,11 +15,11 @@ def _random_reachable_points(key, n, l1=L1, l2=L2):
     lo = jnp.array([-2.5, -1.3, 0.05])
     hi = jnp.array([2.5, 1.3, 2.9])
     theta = jax.random.uniform(key, (n, 3), minval=lo, maxval=hi)
-    return theta, K.aibo_leg_fk(theta, l1, l2)
+    return theta, K.leg_fk(theta, l1, l2)
 
 
 def test_fk_zero_is_straight_down():
-    np.testing.assert_allclose(K.aibo_leg_fk(jnp.zeros(3), L1, L2), [0.0, 0.0, -(L1 + L2)],
+    np.testing.assert_allclose(K.leg_fk(jnp.zeros(3), L1, L2), [0.0, 0.0, -(L1 + L2)],
                                atol=1e-7)
 
 
@@ -37,17 +37,17 @@ def test_fk_matches_rotation_composition():
     for _ in range(20):
         t = rng.uniform(-2, 2, 3)
         ref = rp(t[0]) @ rr(t[1]) @ (np.array([0, 0, -L1]) + rp(t[2]) @ np.array([0, 0, -L2]))
-        np.testing.assert_allclose(K.aibo_leg_fk(jnp.array(t, jnp.float32), L1, L2), ref,
+        np.testing.assert_allclose(K.leg_fk(jnp.array(t, jnp.float32), L1, L2), ref,
                                    atol=1e-6)
 
 
 def test_fk_ik_round_trip_jit_and_vmap():
     theta, p = _random_reachable_points(jax.random.PRNGKey(0), 1000)
-    th_jit, ok = jax.jit(K.aibo_leg_ik)(p, L1, L2)
-    th_vmap, ok_v = jax.jit(jax.vmap(K.aibo_leg_ik, in_axes=(0, None, None)))(p, L1, L2)
+    th_jit, ok = jax.jit(K.leg_ik)(p, L1, L2)
+    th_vmap, ok_v = jax.jit(jax.vmap(K.leg_ik, in_axes=(0, None, None)))(p, L1, L2)
     assert bool(ok.all()) and bool(ok_v.all())
     for th in (th_jit, th_vmap):
-        np.testing.assert_allclose(K.aibo_leg_fk(th, L1, L2), p, atol=2e-6)  # 2 µm of 146 mm
+        np.testing.assert_allclose(K.leg_fk(th, L1, L2), p, atol=2e-6)  # 2 µm of 146 mm
         assert bool((th[:, 2] >= 0).all())
     # Same branch as the generating angles: t3 matches and (t1, t2) too (t2 in the asin range).
     np.testing.assert_allclose(th_jit, theta, atol=2e-3)
@@ -57,20 +57,20 @@ def test_ik_per_leg_lengths_broadcast():
     l1 = jnp.array([0.0695] * 4)
     l2 = jnp.array([0.0715, 0.0715, 0.0765, 0.0765])
     theta = jnp.array([[0.2, 0.1, 0.8]] * 4)
-    p = jax.jit(K.aibo_leg_fk)(theta, l1, l2)
+    p = jax.jit(K.leg_fk)(theta, l1, l2)
     assert not np.allclose(p[0], p[2])  # different lower limbs
-    th, ok = jax.jit(K.aibo_leg_ik)(p, l1, l2)
+    th, ok = jax.jit(K.leg_ik)(p, l1, l2)
     np.testing.assert_allclose(th, theta, atol=1e-4)
     assert bool(ok.all())
 
 
 def test_ik_knee_branch_is_positive():
     # Straight-down point 100 mm below: knee bends forward-positive, paw stays below.
-    th, ok = K.aibo_leg_ik(jnp.array([0.0, 0.0, -0.10]), L1, L2)
+    th, ok = K.leg_ik(jnp.array([0.0, 0.0, -0.10]), L1, L2)
     assert bool(ok) and float(th[2]) > 0.5
     # The paper's other branch (negative knee) also reaches the point but is not chosen.
     mirrored = jnp.array([th[0], th[1], -th[2]])
-    assert not np.allclose(K.aibo_leg_fk(mirrored, L1, L2), [0, 0, -0.10], atol=1e-4)
+    assert not np.allclose(K.leg_fk(mirrored, L1, L2), [0, 0, -0.10], atol=1e-4)
 
 
 @pytest.mark.parametrize(
@@ -85,10 +85,10 @@ def test_ik_knee_branch_is_positive():
 )
 def test_ik_projects_unreachable(p):
     p = jnp.array(p, jnp.float32)
-    th, ok = jax.jit(K.aibo_leg_ik)(p, L1, L2)
+    th, ok = jax.jit(K.leg_ik)(p, L1, L2)
     assert bool(jnp.isfinite(th).all())
     assert not bool(ok)
-    q = K.aibo_leg_fk(th, L1, L2)
+    q = K.leg_fk(th, L1, L2)
     r = float(jnp.linalg.norm(q))
     # Result on the workspace boundary (outer or inner shell).
     assert min(abs(r - (L1 + L2)), abs(r - abs(L1 - L2))) < 1e-4
@@ -102,26 +102,26 @@ def test_ik_sideways_unreachable_is_flagged_and_finite():
     # |p| = 60 mm lies inside the radial shell, but straight outward needs |y| <= l1 + l2 cos t3
     # = 18.5 mm at that radius: only the asin clip applies.
     p = jnp.array([0.0, 0.06, 0.0])
-    th, ok = K.aibo_leg_ik(p, L1, L2)
+    th, ok = K.leg_ik(p, L1, L2)
     assert bool(jnp.isfinite(th).all()) and not bool(ok)
     np.testing.assert_allclose(abs(float(th[1])), np.pi / 2, atol=1e-3)  # abducted fully
-    q = K.aibo_leg_fk(th, L1, L2)
+    q = K.leg_fk(th, L1, L2)
     np.testing.assert_allclose(float(jnp.linalg.norm(q)), 0.06, atol=1e-6)  # radius kept
     # A strongly abducted but reachable point is not flagged.
-    p = K.aibo_leg_fk(jnp.array([0.3, 1.4, 0.9]), L1, L2)
-    th, ok = K.aibo_leg_ik(p, L1, L2)
+    p = K.leg_fk(jnp.array([0.3, 1.4, 0.9]), L1, L2)
+    th, ok = K.leg_ik(p, L1, L2)
     assert bool(ok)
-    np.testing.assert_allclose(K.aibo_leg_fk(th, L1, L2), p, atol=2e-6)
+    np.testing.assert_allclose(K.leg_fk(th, L1, L2), p, atol=2e-6)
 
 
 def test_ik_gradient_finite():
     p = jnp.array([0.02, 0.01, -0.10])
-    grad = jax.jit(jax.jacobian(lambda q: K.aibo_leg_ik(q, L1, L2)[0]))
+    grad = jax.jit(jax.jacobian(lambda q: K.leg_ik(q, L1, L2)[0]))
     g = grad(p)
     assert bool(jnp.isfinite(g).all()) and float(jnp.abs(g).max()) > 0
     # The Jacobian inverts the FK Jacobian at a reachable point.
-    th = K.aibo_leg_ik(p, L1, L2)[0]
-    j_fk = jax.jacobian(lambda t: K.aibo_leg_fk(t, L1, L2))(th)
+    th = K.leg_ik(p, L1, L2)[0]
+    j_fk = jax.jacobian(lambda t: K.leg_fk(t, L1, L2))(th)
     np.testing.assert_allclose(g @ j_fk, np.eye(3), atol=1e-3)
     # Also at the degenerate origin and far away (projected): finite, never NaN.
     for q in (jnp.zeros(3), jnp.array([1.0, 0.0, -1.0])):
@@ -143,7 +143,7 @@ def test_quadruped_joint_targets_layout():
     l1 = jnp.full(4, L1)
     l2 = jnp.array([0.0715, 0.0715, 0.0765, 0.0765])
     theta = jnp.array([[0.1, 0.2, 0.3], [0.4, 0.5, 0.6], [-0.1, 0.05, 1.0], [0.3, -0.1, 0.7]])
-    paw = K.aibo_leg_fk(theta, l1, l2)
+    paw = K.leg_fk(theta, l1, l2)
     paw = paw.at[3].set(jnp.array([0.5, 0.0, -0.5]))  # lh unreachable
     targets, ok = jax.jit(K.quadruped_joint_targets)(paw, l1, l2)
     assert targets.shape == (12,)
@@ -153,16 +153,16 @@ def test_quadruped_joint_targets_layout():
 
 def test_ik_both_branches_computed_branch0_returned():
     """eq. 6 has two solutions (the paper's +-): both are built and reach the target, they are
-    different (knee -t3), and aibo_leg_ik returns branch 0 (t3 >= 0), never branch 1."""
+    different (knee -t3), and leg_ik returns branch 0 (t3 >= 0), never branch 1."""
     theta, p = _random_reachable_points(jax.random.PRNGKey(3), 256)
-    both, ok = jax.jit(K.aibo_leg_ik_branches)(p, L1, L2)
+    both, ok = jax.jit(K.leg_ik_branches)(p, L1, L2)
     assert both.shape == (256, 2, 3) and bool(ok.all())
     for b in range(2):
-        np.testing.assert_allclose(K.aibo_leg_fk(both[:, b], L1, L2), p, atol=2e-6)
+        np.testing.assert_allclose(K.leg_fk(both[:, b], L1, L2), p, atol=2e-6)
     np.testing.assert_allclose(both[:, 1, 2], -both[:, 0, 2], atol=1e-6)  # mirrored knee
     assert bool((both[:, 0, 2] > 0.04).all()) and bool((both[:, 1, 2] < -0.04).all())
     assert float(jnp.abs(both[:, 0, 0] - both[:, 1, 0]).min()) > 1e-3  # rotator swings the other way
-    th, ok1 = jax.jit(K.aibo_leg_ik)(p, L1, L2)
+    th, ok1 = jax.jit(K.leg_ik)(p, L1, L2)
     np.testing.assert_allclose(th, both[:, 0], atol=1e-4)
     assert float(jnp.abs(th - both[:, 1]).max(axis=-1).min()) > 0.08  # not branch 1 anywhere
     assert bool(ok1.all())

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import mjxgait as mg
-from mjxgait import fitness, robots
+from mjxgait import robots
 from mjxgait.gaits import keyframes as kf
 from mjxgait.optim import StretchedSA
 from mjxgait.papers import lima
@@ -40,11 +40,11 @@ def test_catmull_rom_hand_values_periodic_and_c1():
 
 def test_x0_mapping_onto_the_humanoid():
     r = robots.load("simtwo_humanoid10")
-    assert kf.LIMA_X0.shape == (11, 10) and sorted(kf.LIMA_COLUMNS) == sorted(r.joint_names)
+    assert mg.papers.lima.LIMA_X0.shape == (11, 10) and sorted(mg.papers.lima.LIMA_COLUMNS) == sorted(r.joint_names)
     sp = lima.space()
     assert sp.dim == 100 and sp.names[10 * 3 + 4] == "k3_right_hip_pitch"
     x0 = lima.x0()
-    assert x0[10 * 3 + 4] == kf.LIMA_X0[4, 4] == 5.0  # search index 10 k + c = eq. 3 row k + 1, column c
+    assert x0[10 * 3 + 4] == mg.papers.lima.LIMA_X0[4, 4] == 5.0  # search index 10 k + c = eq. 3 row k + 1, column c
     np.testing.assert_allclose(sp.upper - x0, 2.0)
     np.testing.assert_allclose(x0 - sp.lower, 2.0)
     np.testing.assert_allclose(sp.init_upper - x0, 0.01, atol=1e-6)  # without a warm start: chains start at x0
@@ -100,11 +100,11 @@ def _summary(end_xy, yaw=0.0, fallen=False, fall_time=3.0, unstable=False):
 
 
 def test_walk_distance_fall_rule():
-    assert float(fitness.walk_distance(_summary((0.1, 0.05)))) == pytest.approx(0.1)
-    assert float(fitness.walk_distance(_summary((0.1, 0.05), yaw=math.pi / 2))) == pytest.approx(0.05)
-    assert float(fitness.walk_distance(_summary((0.1, 0.0), fallen=True, fall_time=1.5))) == pytest.approx(0.05)
-    assert float(fitness.walk_distance(_summary((-0.1, 0.0)))) == pytest.approx(-0.1)
-    assert float(fitness.walk_distance(_summary((0.1, 0.0), unstable=True))) == 0.0
+    assert float(mg.papers.lima.fitness.walk_distance(_summary((0.1, 0.05)))) == pytest.approx(0.1)
+    assert float(mg.papers.lima.fitness.walk_distance(_summary((0.1, 0.05), yaw=math.pi / 2))) == pytest.approx(0.05)
+    assert float(mg.papers.lima.fitness.walk_distance(_summary((0.1, 0.0), fallen=True, fall_time=1.5))) == pytest.approx(0.05)
+    assert float(mg.papers.lima.fitness.walk_distance(_summary((-0.1, 0.0)))) == pytest.approx(-0.1)
+    assert float(mg.papers.lima.fitness.walk_distance(_summary((0.1, 0.0), unstable=True))) == 0.0
 
 
 @pytest.fixture(scope="module")

@@ -148,27 +148,22 @@ def test_bad_input():
     assert r.best_f.shape == (2,)
 
 
-class _Fixed:
-    """A stub optimizer that always asks the same three candidates (all marked as counting)."""
+class _Fixed(mg.optim.Strategy):
+    """A stub family that always asks the same three candidates (all marked as counting): only its
+    inner step is written; the base counts, keeps the best and the metrics."""
 
     population_size = 3
     default_params = None
     X = jnp.array([[0.0, 1.0, 2.0], [0.0, 5.0, 6.0], [1.0, 1.0, 1.0]])
 
-    def init(self, key, space, params, x0=None):
-        return {"evaluations": jnp.zeros((), jnp.int32)}
+    def _init(self, key, box, params, x0):
+        return mg.optim.Record(**mg.optim.base.fresh_record(box))
 
     def ask(self, key, state, params):
         return mg.optim.Ask(x=self.X, mask=jnp.ones(3, bool)), state
 
-    def tell(self, key, state, ask, fitness, params):
-        return state, mg.optim.population_metrics(fitness, ask.mask)
-
-    def best(self, state):
-        return self.X[0], jnp.zeros(())
-
-    def done(self, state, params):
-        return jnp.zeros((), bool)
+    def _tell(self, key, state, ask, fitness, params):
+        return state, {}
 
 
 def test_tie_collapsed_duplicates_are_masked_and_not_counted():

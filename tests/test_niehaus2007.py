@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 import mjxgait as mg
-from mjxgait import fitness, kinematics, robots
-from mjxgait.gaits import niehaus2007 as gait
+from mjxgait import kinematics, robots
+from mjxgait.papers.niehaus2007 import gait
 from mjxgait.papers import niehaus2007 as nh
 
 L1, L2, H = 0.09, 0.09, 0.03
@@ -164,7 +164,7 @@ def _score(path_xy, yaw=None, fallen=False, fall_time=20.0, direction=0.0, dt=1.
     xy = jnp.asarray(path_xy, jnp.float32)
     yaw = jnp.zeros(xy.shape[0]) if yaw is None else jnp.asarray(yaw, jnp.float32)
     end = int(fall_time / dt) if fallen else -1
-    return float(fitness.acceleration_walk_score(xy, yaw, dt, direction, fallen, fall_time, xy[end]))
+    return float(mg.papers.niehaus2007.fitness.acceleration_walk_score(xy, yaw, dt, direction, fallen, fall_time, xy[end]))
 
 
 def test_acceleration_walk_abort_rules():

@@ -1,113 +1,280 @@
-"""The contract every optimizer (and wrapper composition) keeps, run in the real compiled loop:
-bounds respected, static shapes, same key -> same result, other key -> other result, NaN fitness
-never reaches a best, evaluations counted from the mask. A new optimizer joins OPTIMIZERS."""
+"""The contract every optimizer keeps, over every composition the package promises: every family
+bare, every wrapper (with_patience, restarts, with_memory, freeze_and_release) over every family,
+nested wrappers, and evosax's distribution- and population-based strategies.
 
+Checked on one compiled trajectory per composition (shared with tests/test_optim_properties.py):
+static shapes, bounds respected, same key -> same result, other key -> other result, NaN fitness
+never reaches a best, ``state.evaluations`` is the sum of the masks, ``best`` is the best counted
+finite fitness told, ``metrics.mean`` is the mean of the counted finite fitness of the iteration.
+Bare families and the nested compositions also run in the real compiled loop (mg.run_seeds).
+
+Kept CPU-cheap: D = 3, populations <= 8, 5 iterations, one compilation per composition."""
+
+import functools
+
+import chex
 import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-from evosax.algorithms import CMA_ES
+from evosax.algorithms import CMA_ES, PSO as EvosaxPSO, DifferentialEvolution, SimpleGA
 
 import mjxgait as mg
-from mjxgait.optim import (PSO, HillClimb, PolicyGradient, SimulatedAnnealing, StretchedSA, freeze_and_release,
-                           restarts, with_patience)
-from mjxgait.papers import kawai, rong2009
+from mjxgait.optim import (PSO, HillClimb, PolicyGradient, SimulatedAnnealing, SteadyStateEA, StretchedSA,
+                           freeze_and_release, from_evosax, restarts, with_memory, with_patience)
+from mjxgait.space import Bounds
 
 SPACE = mg.ParamSpace(["a", "b", "c"], [-2.0, -1.0, 0.0], [2.0, 3.0, 5.0])
 TARGET = jnp.array([1.5, -0.5, 4.0])
+DIM, STEPS, SEEDS = 3, 5, 3
 
 
-def _clean(x):
-    return -jnp.sum((x - TARGET) ** 2, axis=-1)
+def _evosax(cls):
+    return lambda: from_evosax(cls(population_size=6, solution=jnp.zeros(DIM)))
 
 
-def _with_nans(key, x):
-    """A fitness that is NaN for about 20 % of the candidates (random per call)."""
-    return jnp.where(jax.random.uniform(key, x.shape[:1]) < 0.2, jnp.nan, _clean(x))
-
-
-PROBLEM = mg.Problem(SPACE, _with_nans, name="nan_sphere")
-
-OPTIMIZERS = {
-    "pso_basic": lambda: PSO(swarm_size=6),
-    "rong2009_apso": lambda: rong2009.apso("eq8", swarm_size=6),
-    "spso2006_k_random": lambda: PSO.spso2006(dim=3),
-    "spso2006_full": lambda: PSO.spso2006(dim=3, topology="full"),
-    "spso2007": lambda: PSO.spso2007(dim=3),
-    "kawai_pso": lambda: kawai.pso(),
-    "restarts(patience(pso))": lambda: restarts(with_patience(PSO(swarm_size=5), 2)),
-    "evosax_cma_es": lambda: mg.optim.from_evosax(CMA_ES(population_size=6, solution=jnp.zeros(3))),
-    "freeze_and_release(patience(spso))": lambda: freeze_and_release(
-        with_patience(PSO.spso2006(dim=3), 2), [["a", "b", "c"]], ["a", "b"]),
-    "simulated_annealing": lambda: SimulatedAnnealing(chains=5, steps=6, t0=5.0),
-    "stretched_sa": lambda: StretchedSA(chains=5, steps=3, max_solutions=2, patience=1, t0=5.0, epsilon=0.5),
-    "hillclimb": lambda: HillClimb(dim=3),
-    "hillclimb_axis": lambda: HillClimb(dim=3, neighbourhood="axis", step=0.5),
+#: one small optimizer per family (population <= 8)
+FAMILIES = {
+    "pso": lambda: PSO(swarm_size=6, inertia=[(0, 1.2), (10, 1.0), (20, 0.15), (25, 0.0)]),
+    "steady_state_ea": lambda: SteadyStateEA(population=6, batch=1),
+    "simulated_annealing": lambda: SimulatedAnnealing(chains=5, steps=3, t0=5.0),
+    "stretched_sa": lambda: StretchedSA(chains=5, steps=2, max_solutions=2, patience=1, t0=5.0, epsilon=0.5),
+    "hillclimb": lambda: HillClimb(dim=DIM, neighbourhood="axis", step=0.5),
     "policy_gradient": lambda: PolicyGradient(perturbations=6),
-    "freeze_and_release(hillclimb)": lambda: freeze_and_release(HillClimb(dim=3, step=0.5), [["a", "b", "c"]], ["c", "a"]),
-    "freeze_and_release(patience(policy_gradient))": lambda: freeze_and_release(
-        with_patience(PolicyGradient(perturbations=6), 2), [["a", "b", "c"]], ["b", "c"]),
-    "ssea_hornby2005": lambda: mg.optim.SteadyStateEA(population=6, batch=1),
-    "ssea_batch3_2slots": lambda: mg.optim.SteadyStateEA(population=9, batch=3, reeval_slots=2),
+    "evosax_cma_es": _evosax(CMA_ES),
+    "evosax_pso": _evosax(EvosaxPSO),
+    "evosax_de": _evosax(DifferentialEvolution),
+    "evosax_simple_ga": _evosax(SimpleGA),
 }
-ITERATIONS, SEEDS = 12, 3
+#: other variants of a family, bare only
+VARIANTS = {
+    "spso2007_k_random": lambda: PSO.spso2007(swarm_size=6),
+    "spso2006_full": lambda: PSO.spso2006(swarm_size=6, topology="full"),
+    "hillclimb_full_2x2x2": lambda: HillClimb(dim=DIM, step=2.0, memory=64),  # 27 candidates, clipped repeats
+}
+GROUPS, ORDER = [["a", "b", "c"]], ["a", "b"]
+#: every wrapper, applied to every family (restarts over a patience so that a restart happens)
+WRAPPERS = {
+    "with_patience": lambda o: with_patience(o, 2),
+    "restarts": lambda o: restarts(with_patience(o, 1), from_best=True),
+    "with_memory": lambda o: with_memory(o, 64),
+    "freeze_and_release": lambda o: freeze_and_release(o, GROUPS, ORDER, stage_iterations=2),
+}
+_HC = lambda: HillClimb(dim=DIM, neighbourhood="axis", step=0.5, memory=0)  # noqa: E731 (memory from the wrapper)
+NESTED = {
+    "restarts(freeze_and_release(with_memory(hillclimb)))": lambda: restarts(
+        freeze_and_release(with_memory(_HC(), 64), GROUPS, ORDER, space=SPACE)),
+    "with_patience(restarts(with_memory(pso)))": lambda: with_patience(
+        restarts(with_memory(FAMILIES["pso"](), 64), 2), 3),
+    "freeze_and_release(restarts(with_patience(evosax_de)))": lambda: freeze_and_release(
+        restarts(with_patience(FAMILIES["evosax_de"](), 1)), GROUPS, ORDER, stage_iterations=2),
+    "with_memory(freeze_and_release(with_patience(policy_gradient)))": lambda: with_memory(
+        freeze_and_release(with_patience(FAMILIES["policy_gradient"](), 1), GROUPS, [["a", "c"]]), 64),
+}
+
+COMPOSITIONS = {**FAMILIES, **VARIANTS, **NESTED}
+COMPOSITIONS.update({f"{w}({f})": functools.partial(lambda w, f: WRAPPERS[w](FAMILIES[f]()), w, f)
+                     for w in WRAPPERS for f in FAMILIES})
+#: what runs in the real loop too
+IN_THE_LOOP = sorted({**FAMILIES, **VARIANTS, **NESTED})
 
 
-@pytest.fixture(scope="module", params=sorted(OPTIMIZERS))
+@functools.lru_cache(maxsize=None)
+def optimizer(name):
+    """One optimizer object per composition (the compiled functions below key on it)."""
+    return COMPOSITIONS[name]()
+
+
+def landscape(x, centre, scale):
+    return -jnp.sum(((x - centre) / scale) ** 2, axis=-1)
+
+
+@chex.dataclass(frozen=True)
+class Step:
+    x: jax.Array  # (n, D) asked
+    mask: jax.Array  # (n,)
+    f: jax.Array  # (n,) told
+    best_x: jax.Array  # (D,) opt.best after the tell
+    best_f: jax.Array  # ()
+    evaluations: jax.Array  # () state.evaluations after the tell
+    mean: jax.Array  # () metrics.mean
+    done: jax.Array  # () before the ask
+
+
+@functools.lru_cache(maxsize=None)
+def trajectory(name):
+    """The compiled ``STEPS`` iterations of composition ``name`` in a box given as data (the
+    optimizer is started on SPACE, then ``reset`` into the box): one compilation per composition,
+    shared by every test and every hypothesis example."""
+    opt = optimizer(name)
+    params = opt.default_params
+
+    @jax.jit
+    def run(key, lower, width, centre, noise, nan_rate):
+        lo = jnp.asarray(lower, jnp.float32)
+        hi = lo + jnp.asarray(width, jnp.float32)
+        box = Bounds(lower=lo, upper=hi, init_lower=lo, init_upper=hi)
+        k_init, k_reset, k_run = jax.random.split(key, 3)
+        state = opt.reset(k_reset, opt.init(k_init, SPACE, params), params, box=box)
+
+        def step(state, k):
+            k_ask, k_tell, k_f, k_nan = jax.random.split(k, 4)
+            done = opt.done(state, params)
+            ask, asked = opt.ask(k_ask, state, params)
+            f = landscape(ask.x, centre, jnp.maximum(hi - lo, 1.0)) + noise * jax.random.normal(k_f, ask.mask.shape)
+            f = jnp.where(jax.random.uniform(k_nan, f.shape) < nan_rate, jnp.nan, f)
+            state, metrics = opt.tell(k_tell, asked, ask, f, params)
+            bx, bf = opt.best(state)
+            return state, Step(x=ask.x, mask=ask.mask, f=f, best_x=bx, best_f=bf, evaluations=state.evaluations,
+                               mean=metrics.mean, done=done)
+
+        return jax.lax.scan(step, state, jax.random.split(k_run, STEPS))[1]
+
+    return run
+
+
+def run_in_space(name, seed, nan_rate=0.2):
+    """The trajectory in SPACE's own box on the noise-free landscape, NaN for ~20 % of the told values."""
+    steps = trajectory(name)(jax.random.PRNGKey(seed), SPACE.lower, SPACE.upper - SPACE.lower, TARGET, 0.0, nan_rate)
+    return jax.tree.map(np.asarray, steps)
+
+
+@pytest.fixture(scope="module", params=sorted(COMPOSITIONS))
 def runs(request):
-    opt = OPTIMIZERS[request.param]()
-    keys = jax.random.split(jax.random.PRNGKey(11), SEEDS)
-    a = mg.run_seeds(PROBLEM, opt, seeds=keys, iterations=ITERATIONS)
-    b = mg.run_seeds(PROBLEM, opt, seeds=keys, iterations=ITERATIONS)
-    c = mg.run_seeds(PROBLEM, opt, seeds=jax.random.split(jax.random.PRNGKey(12), SEEDS), iterations=ITERATIONS)
-    return opt, a, b, c
+    name = request.param
+    return name, [run_in_space(name, s) for s in range(SEEDS)]
 
 
 def test_protocol_and_static_population(runs):
-    opt, a, _, _ = runs
-    mg.optim.check_optimizer(opt)
-    state = opt.init(jax.random.PRNGKey(0), SPACE, opt.default_params)
-    ask, _ = opt.ask(jax.random.PRNGKey(1), state, opt.default_params)
+    name, _ = runs
+    opt = optimizer(name)
+    mg.optim.check_composable(opt)
+    p = opt.default_params
+    state = jax.eval_shape(lambda k: opt.init(k, SPACE, p), jax.random.PRNGKey(0))
+    ask, _ = jax.eval_shape(lambda k, s: opt.ask(k, s, p), jax.random.PRNGKey(1), state)
     assert ask.x.shape == (opt.population_size, SPACE.dim) and ask.mask.shape == (opt.population_size,)
-    assert ask.mask.dtype == jnp.bool_
+    assert ask.mask.dtype == jnp.bool_ and jnp.issubdtype(ask.x.dtype, jnp.floating)
 
 
 def test_bounds_respected(runs):
-    opt, a, _, _ = runs
-    assert (np.asarray(a.best_x) >= SPACE.lower - 1e-6).all() and (np.asarray(a.best_x) <= SPACE.upper + 1e-6).all()
-    state = opt.init(jax.random.PRNGKey(0), SPACE, opt.default_params)
-    step = jax.jit(lambda k, s: opt.tell(k, *opt.ask(k, s, opt.default_params)[::-1],
-                                         _clean(opt.ask(k, s, opt.default_params)[0].x), opt.default_params)[0])
-    for i in range(6):
-        ask, _ = opt.ask(jax.random.PRNGKey(i), state, opt.default_params)
-        x = np.asarray(ask.x)
-        assert (x >= SPACE.lower - 1e-6).all() and (x <= SPACE.upper + 1e-6).all()
-        state = step(jax.random.PRNGKey(i), state)
+    _, trajs = runs
+    for t in trajs:
+        assert (t.x >= SPACE.lower - 1e-6).all() and (t.x <= SPACE.upper + 1e-6).all()
 
 
 def test_same_key_same_result_other_key_other_result(runs):
-    _, a, b, c = runs
+    name, trajs = runs
+    again = run_in_space(name, 0)
+    np.testing.assert_array_equal(trajs[0].x, again.x)
+    np.testing.assert_array_equal(trajs[0].best_f, again.best_f)
+    assert not np.array_equal(trajs[0].x, trajs[1].x)
+
+
+def test_evaluations_are_the_sum_of_the_masks(runs):
+    """The base's counter: after every tell, state.evaluations == the cumulative sum of ask.mask."""
+    _, trajs = runs
+    for t in trajs:
+        np.testing.assert_array_equal(t.evaluations, np.cumsum(t.mask.sum(axis=1)))
+
+
+def test_best_is_the_best_counted_finite_fitness_and_nan_never_reaches_it(runs):
+    _, trajs = runs
+    assert any(np.isnan(t.f).any() for t in trajs)  # NaNs really were told
+    for t in trajs:
+        counted = np.where(t.mask & np.isfinite(t.f), t.f, -np.inf)
+        np.testing.assert_allclose(t.best_f, np.maximum.accumulate(counted.max(axis=1)), rtol=1e-6)
+        ok = np.isfinite(t.best_f)
+        assert ok[-1] and np.isfinite(t.best_x[ok]).all()
+        # the reported best x really scores the best f
+        np.testing.assert_allclose(t.best_f[ok], landscape(t.best_x[ok], TARGET, jnp.maximum(SPACE.upper - SPACE.lower, 1.0)),
+                                   rtol=1e-5, atol=1e-6)
+
+
+def test_metrics_mean_is_the_mean_of_the_counted_finite_fitness(runs):
+    """One meaning of metrics.mean (History.mean) for every family and wrapper."""
+    _, trajs = runs
+    for t in trajs:
+        ok = t.mask & np.isfinite(t.f)
+        n = ok.sum(axis=1)
+        expect = np.where(n > 0, np.where(ok, t.f, 0.0).sum(axis=1) / np.maximum(n, 1), np.nan)
+        np.testing.assert_allclose(t.mean, expect, rtol=1e-5, atol=1e-6)
+
+
+# --- in the real compiled loop ------------------------------------------------------------------
+def _nan_sphere(key, x):
+    return jnp.where(jax.random.uniform(key, x.shape[:1]) < 0.2, jnp.nan, landscape(x, TARGET, 1.0))
+
+
+PROBLEM = mg.Problem(SPACE, _nan_sphere, name="nan_sphere")
+
+
+@pytest.mark.parametrize("name", [n if n in NESTED else pytest.param(n, marks=pytest.mark.slow) for n in IN_THE_LOOP])
+def test_in_the_loop(name):
+    """Every family in the compiled loop (the nested compositions in the fast tier, the rest in
+    ``make test-all``; the trajectory-level contract above runs every composition in both)."""
+    opt = optimizer(name)
+    keys = jax.random.split(jax.random.PRNGKey(11), SEEDS)
+    a = mg.run_seeds(PROBLEM, opt, seeds=keys, iterations=STEPS)
+    b = mg.run_seeds(PROBLEM, opt, seeds=keys, iterations=STEPS)
     np.testing.assert_array_equal(a.best_x, b.best_x)
-    np.testing.assert_array_equal(a.history.best, b.history.best)
-    assert not np.array_equal(np.asarray(a.best_x), np.asarray(c.best_x))
-
-
-def test_nan_never_reaches_a_best(runs):
-    _, a, _, _ = runs
     best_f, best_x = np.asarray(a.best_f), np.asarray(a.best_x)
-    assert np.isfinite(best_f).all() and np.isfinite(best_x).all()
+    assert np.isfinite(best_f).all() and (best_x >= SPACE.lower - 1e-6).all() and (best_x <= SPACE.upper + 1e-6).all()
     assert int(np.asarray(a.history.invalid).sum()) > 0  # NaNs really were injected
-    # the reported best is the best finite value seen, and its x really scores it
-    np.testing.assert_allclose(best_f, np.max(np.asarray(a.history.iteration_best), axis=1), rtol=1e-6)
-    np.testing.assert_allclose(best_f, np.asarray(_clean(jnp.asarray(best_x))), rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(best_f, np.asarray(landscape(jnp.asarray(best_x), TARGET, 1.0)), rtol=1e-5, atol=1e-6)
     assert (np.diff(np.asarray(a.history.best), axis=1) >= 0).all()
-
-
-def test_evaluations_counted(runs):
-    opt, a, _, _ = runs
     ev = np.asarray(a.history.evaluations)
     steps = np.diff(np.concatenate([np.zeros((SEEDS, 1), int), ev], axis=1), axis=1)
     assert (steps >= 0).all() and (steps <= opt.population_size).all()
     np.testing.assert_array_equal(a.evaluations, ev[:, -1])
-    done = np.asarray(a.history.done)
-    assert (steps[done] == 0).all()  # nothing counted once converged
+    assert (steps[np.asarray(a.history.done)] == 0).all()  # nothing counted once converged
+    # the loop's count and the optimizer's own agree (nothing counted after done: the state is frozen)
+    np.testing.assert_array_equal(np.asarray(a.state.evaluations), ev[:, -1])
+
+
+# --- memory across restarts and stages; the base's count -----------------------------------------
+GRID = mg.ParamSpace(["x", "y"], [0.0, 0.0], [2.0, 2.0], integer=["x", "y"])  # 9 lattice points
+FLAT = mg.Problem(GRID, lambda k, x: jnp.zeros(x.shape[0]), name="flat")
+
+
+@pytest.mark.parametrize("opt", [
+    restarts(with_memory(HillClimb(dim=2, integer=True, memory=0), 16)),
+    restarts(HillClimb(dim=2, integer=True)),  # the built-in memory
+    with_patience(restarts(freeze_and_release(with_memory(HillClimb(dim=2, integer=True, memory=0), 16),
+                                              [["x", "y"]], ["x"], space=GRID)), 50),
+], ids=["restarts(with_memory(hillclimb))", "restarts(hillclimb)", "with_patience(restarts(freeze_and_release(...)))"])
+def test_a_point_is_never_counted_again_after_a_restart(opt):
+    """A flat landscape: every climb stops at once and restarts from a random lattice point. The
+    grid has 9 points, so with the memory carried across restarts (and stages) at most 9 are ever
+    counted; a wrapper that dropped the memory would count every restart's 4-9 points again."""
+    r = mg.run(FLAT, opt, key=jax.random.PRNGKey(3), iterations=8)
+    restarting = r.state if hasattr(r.state, "restart") else r.state.inner
+    assert int(restarting.restart) >= 3
+    assert int(r.evaluations) <= 9 and int(r.evaluations) == int(r.state.evaluations)
+
+
+def test_counting_is_the_bases_and_only_the_bases():
+    """A stub family that asks 4 points with a fixed mask [1, 0, 1, 1] and NaN for the last: the
+    base counts 3 per tell, keeps the best of the counted finite ones (never the uncounted 10) and
+    the mean of the counted finite ones."""
+
+    class Stub(mg.optim.Strategy):
+        population_size, default_params = 4, None
+
+        def _init(self, key, box, params, x0):
+            return mg.optim.Record(**mg.optim.base.fresh_record(box))
+
+        def ask(self, key, state, params):
+            x = jnp.array([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0], [0.0, 2.0]])
+            return mg.optim.Ask(x=x, mask=jnp.array([True, False, True, True])), state
+
+        def _tell(self, key, state, ask, fitness, params):
+            return state, {}
+
+    opt, f = Stub(), jnp.array([1.0, 10.0, 3.0, jnp.nan])
+    state = opt.init(jax.random.PRNGKey(0), GRID, None)
+    for i in range(1, 3):
+        ask, state = opt.ask(None, state, None)
+        state, m = opt.tell(None, state, ask, f, None)
+        assert int(state.evaluations) == 3 * i
+        assert float(opt.best(state)[1]) == 3.0 and np.asarray(opt.best(state)[0]).tolist() == [2.0, 0.0]
+        assert float(m.mean) == 2.0 and float(m.best_half_mean) == 3.0

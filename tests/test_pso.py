@@ -73,7 +73,7 @@ def test_velocity_uses_fresh_random_numbers_per_component():
 @pytest.mark.parametrize("schedule", ["eq7", "eq8"])
 def test_inertia_applied_at_move_k_is_schedule_k(schedule):
     """With c1 = c2 = 0 and no clamp, the move of iteration k is v <- w(k) v exactly."""
-    fn = mg.optim.schedules.SCHEDULES[schedule]
+    fn = mg.papers.rong2009.INERTIA[schedule]
     opt = rong2009.apso(schedule, swarm_size=3)
     params = opt.default_params.replace(c1=jnp.float32(0), c2=jnp.float32(0), vmax_fraction=jnp.float32(jnp.inf))
     s = opt.init(KEY(0), _space(2, -1e6, 1e6), params)

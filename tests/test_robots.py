@@ -202,3 +202,192 @@ def test_fidelity_settings():
     assert robots.with_fidelity(r, "shipped") is r
     with pytest.raises(ValueError, match="unknown fidelity"):
         robots.with_fidelity(r, "turbo")
+
+
+# --- variants: ordered MjSpec edits that compose (robots.with_edits, with_fidelity, terrain) ---------------
+
+
+def _model_fields(m: mujoco.MjModel) -> dict[str, np.ndarray]:
+    """Every array field of a compiled model, and the simulation options."""
+    out = {f: getattr(m, f) for f in dir(m) if not f.startswith("_") and isinstance(getattr(m, f, None), np.ndarray)}
+    for f in dir(m.opt):
+        v = getattr(m.opt, f)
+        if not f.startswith("_") and isinstance(v, (int, float, np.ndarray)):
+            out[f"opt.{f}"] = np.asarray(v)
+    return out
+
+
+def _differing(a: mujoco.MjModel, b: mujoco.MjModel) -> set[str]:
+    fa, fb = _model_fields(a), _model_fields(b)
+    assert fa.keys() == fb.keys()
+    return {k for k in fa if fa[k].shape != fb[k].shape or not np.array_equal(fa[k], fb[k])}
+
+
+def test_fast_on_surface_keeps_the_torso_contact_off():
+    from mjxgait import terrain
+
+    r = robots.load("aibo_ers7")
+    fast = robots.with_fidelity(r, "fast")
+    wood = terrain.SURFACES["wood"]
+    for v in (terrain.on_surface(fast, "wood"), robots.with_fidelity(terrain.on_surface(r, "wood"), "fast")):
+        m = v.model
+        assert m.geom_contype[m.geom("torso").id] == 0  # the fast setting survives the surface
+        assert m.geom_contype[m.geom("rf_paw").id] == 1
+        floor = m.geom("floor").id
+        assert m.geom_friction[floor, 0] == pytest.approx(wood.friction)  # and the surface the setting
+        np.testing.assert_allclose(m.geom_solref[floor], [wood.timeconst, wood.dampratio])
+        assert _differing(m, fast.model) == {"geom_friction", "geom_solref"}  # nothing else changed
+    assert r.model.geom_contype[r.model.geom("torso").id] == 1  # the shipped model untouched
+
+
+def test_reference_on_surface_keeps_the_reference_solver():
+    from mjxgait import terrain
+
+    r = robots.load("aibo_ers7")
+    ref = robots.with_fidelity(r, "reference")
+    for v in (terrain.on_surface(ref, "tatami"), terrain.obstructed(ref, surface="tatami"),
+              robots.with_fidelity(terrain.on_surface(r, "tatami"), "reference")):
+        assert (v.model.opt.iterations, v.model.opt.ls_iterations, v.model.opt.tolerance) == (30, 50, 1e-10)
+        assert v.model.geom_friction[v.model.geom("floor").id, 0] == pytest.approx(terrain.SURFACES["tatami"].friction)
+    assert r.model.opt.iterations == 4
+
+
+def test_fast_edit_matches_the_compiled_model_rule():
+    """The fast setting as a spec edit switches off exactly the geoms the compiled-model rule does
+    (every geom but the feet whose conaffinity is 0), on every shipped robot, and nothing else but
+    what the compiler derives from geom_contype (the body's contype and the collision tree, which
+    leaves out geoms that cannot collide; MJX and native MuJoCo find the same contacts either way)."""
+    for name in NAMES:
+        r = robots.load(name)
+        fast = robots.with_fidelity(r, "fast")
+        feet = {r.model.geom(g).id for g in r.foot_geoms}
+        expected = np.array([0 if (g not in feet and r.model.geom_conaffinity[g] == 0) else r.model.geom_contype[g]
+                             for g in range(r.model.ngeom)])
+        np.testing.assert_array_equal(fast.model.geom_contype, expected, err_msg=name)
+        derived = {"body_contype", "body_bvhadr", "body_bvhnum", "bvh_aabb", "bvh_child", "bvh_depth", "bvh_nodeid"}
+        assert _differing(fast.model, r.model) <= {"geom_contype"} | derived, name
+
+
+@pytest.mark.parametrize("fidelity", ["fast", "reference"])
+def test_variants_compose_in_any_order(fidelity):
+    import itertools
+    import pickle
+
+    from mjxgait import terrain
+
+    steps = {
+        "wood": lambda r: terrain.on_surface(r, "wood"),
+        "rods": lambda r: terrain.obstructed(r, n_rods=4, spacing=0.1, surface="wood"),
+        fidelity: lambda r: robots.with_fidelity(r, fidelity),
+    }
+    labels = {"wood": ["wood"], "rods": ["wood", "rods4_spacing0.1"], fidelity: [fidelity]}
+    base = robots.load("sony_ers110")
+    built = {}
+    for order in itertools.permutations(steps):
+        r = base
+        for step in order:
+            r = steps[step](r)
+        assert r.name == "+".join(["sony_ers110"] + [lab for step in order for lab in labels[step]])  # in order
+        assert r.edit_names == tuple(r.name.split("+")[1:]) and r.source == "sony_ers110"
+        built[order] = r
+    first, *others = built.values()
+    assert sum(first.model.geom(i).name.startswith("rod") for i in range(first.model.ngeom)) == 4
+    for r in others:
+        assert _differing(r.model, first.model) == set(), r.name
+    again = pickle.loads(pickle.dumps(first))  # a variant pickles (its edits too) and still composes
+    assert again.name == first.name and again.rebuildable and _differing(again.spec().compile(), first.model) == set()
+    # each variant's own change is in the composed model
+    m = first.model
+    assert m.geom_friction[m.geom("floor").id, 0] == pytest.approx(terrain.SURFACES["wood"].friction)
+    assert m.geom_friction[m.geom("rod0").id, 0] == pytest.approx(terrain.SURFACES["wood"].friction)
+    if fidelity == "fast":
+        assert m.geom_contype[m.geom("torso").id] == 0 and m.geom_conaffinity[m.geom("rod0").id] == 1
+    else:
+        assert m.opt.iterations == 30
+
+
+def test_with_edits_records_and_replays_edits():
+    calls = []
+
+    def heavier(spec):
+        calls.append(spec)
+        spec.geom("torso").mass = spec.geom("torso").mass * 1.5
+
+    r = robots.load("aibo_ers7")
+    heavy = robots.Edit("heavy_torso", heavier)
+    a = robots.with_edits(r, heavy)
+    b = robots.with_edits(a, robots.option_edit("newton2", iterations=2, ls_iterations=4))
+    assert (r.name, a.name, b.name) == ("aibo_ers7", "aibo_ers7+heavy_torso", "aibo_ers7+heavy_torso+newton2")
+    assert b.edits == (heavy, b.edits[1]) and b.edit_names == ("heavy_torso", "newton2")
+    torso = r.model.body("torso").id
+    extra = 0.5 * 0.8  # the torso box of models/aibo_ers7.xml weighs 0.8 kg
+    assert b.model.body_mass[torso] == pytest.approx(r.model.body_mass[torso] + extra)  # the first edit replayed
+    assert len(calls) == 2 and calls[0] is not calls[1]  # once per build, each time on a fresh spec
+    assert (b.model.opt.iterations, b.model.opt.ls_iterations) == (2, 4)
+    assert _differing(b.spec().compile(), b.model) == set()  # spec() rebuilds the model
+    assert _differing(r.spec().compile(), r.model) == set() and r.edits == () and r.rebuildable
+    assert robots.with_edits(r) is r and robots.load("aibo_ers7") is r
+    with pytest.raises(ValueError, match="label"):
+        robots.Edit("a+b", heavier)
+    with pytest.raises(TypeError, match="Edit"):
+        robots.with_edits(r, heavier)
+    with pytest.raises(ValueError, match="no such simulation option"):
+        robots.option_edit("bad", iterationz=3)
+
+
+def test_a_model_swapped_in_memory_is_not_silently_dropped():
+    import copy
+    import dataclasses
+
+    from mjxgait import terrain
+
+    r = robots.load("aibo_ers7")
+    m = copy.deepcopy(r.model)
+    m.opt.iterations = 2
+    swapped = dataclasses.replace(r, model=m, name="aibo_ers7+newton2")
+    assert not swapped.rebuildable
+    with pytest.raises(ValueError, match="replayed"):
+        terrain.on_surface(swapped, "wood")
+    with pytest.raises(ValueError, match="replayed"):
+        robots.with_fidelity(swapped, "fast")
+
+
+def test_native_data_cache_is_keyed_by_the_model():
+    """Two models never share cached MjData (not even two copies of one model, which a cache keyed
+    by sizes or by a recycled ``id()`` could confuse), and the cache does not keep models forever."""
+    import copy
+    import gc
+    import weakref
+
+    from mjxgait.sim import native_backend
+
+    def xml(k):
+        return "<mujoco><worldbody>" + '<body><freejoint/><geom size=".1"/></body>' * k + "</worldbody></mujoco>"
+
+    a = mujoco.MjModel.from_xml_string(xml(1))
+    twin = copy.copy(a)
+    da, dt = native_backend._thread_datas(a, 2), native_backend._thread_datas(twin, 2)
+    assert all(d.model is a for d in da) and all(d.model is twin for d in dt)
+    assert native_backend._thread_datas(a, 2) is da  # reused for the same model
+    dropped = []
+    for i in range(3 * native_backend._DATA_MODELS):  # models created and let go, as variants are
+        m = mujoco.MjModel.from_xml_string(xml(1 + i % 3))
+        datas = native_backend._thread_datas(m, 2)
+        assert len(datas) == 2 and all(d.model is m and d.qpos.shape == (m.nq,) for d in datas)
+        dropped.append(weakref.ref(m))
+        del m, datas
+    gc.collect()
+    assert len(native_backend._DATA) <= native_backend._DATA_MODELS
+    assert sum(w() is not None for w in dropped) <= native_backend._DATA_MODELS  # the rest were freed
+
+
+def test_generic_docstrings_name_no_paper_key():
+    """Generic modules cite papers as prose ("Hornby et al. (2005) Table VI"), never by a paper key."""
+    import pathlib
+    import re
+
+    pkg = pathlib.Path(robots.__file__).resolve().parent
+    files = [pkg / "robots.py", pkg / "terrain.py", *sorted((pkg / "sim").glob("*.py"))]
+    keys = re.compile(r"rong2009|hornby2005|niehaus2007|kawai|lima")
+    hits = [f"{f.name}:{i}" for f in files for i, line in enumerate(f.read_text().splitlines(), 1) if keys.search(line)]
+    assert hits == []

@@ -15,8 +15,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjxgait import experiments, fitness, robots, sim, terrain
-from mjxgait.gaits import rong2009 as rong
+import mjxgait as mg
+from mjxgait import fitness, robots, sim, terrain
+from mjxgait.papers.rong2009 import gait as rong
 
 
 @pytest.fixture(scope="module")
@@ -93,7 +94,7 @@ def test_friction_presets_order_sliding_distance(aibo):
 
 
 def test_native_rollout_is_deterministic_and_batch_independent(aibo):
-    S = sim.Simulator(aibo, experiments.rong2009_controller(aibo), duration=1.0, backend="native")
+    S = sim.Simulator(aibo, mg.papers.rong2009.controller(aibo), duration=1.0, backend="native")
     x = _random_gaits(6)
     a = S.rollout(x)
     b = S.rollout(x[::-1])
@@ -103,7 +104,7 @@ def test_native_rollout_is_deterministic_and_batch_independent(aibo):
 def test_native_backend_under_vmap_with_unbatched_arguments(aibo):
     """run_seeds vmaps the rollout over seeds: variants (and the default pushes) shared by every
     seed arrive unbatched in the host callback and must be broadcast, not mis-reshaped."""
-    S = sim.Simulator(aibo, experiments.rong2009_controller(aibo), duration=0.3, backend="native")
+    S = sim.Simulator(aibo, mg.papers.rong2009.controller(aibo), duration=0.3, backend="native")
     x = _random_gaits(6).reshape(2, 3, 17)
     v = terrain.surface_variants(aibo, ["wood", "tatami", "office_carpet"])
     batched = jax.vmap(lambda p: S.rollout(p, variants=v))(x)
@@ -130,7 +131,7 @@ def test_backends_agree(aibo):
     within 0.05 rad, contact fractions within 0.1 (scripts/backend_agreement.py measures the
     speed differences over many gaits). The MJX side goes through the closed-loop path (an
     observation the controller ignores)."""
-    gait = experiments.rong2009_controller(aibo)
+    gait = mg.papers.rong2009.controller(aibo)
     native_sim = sim.Simulator(aibo, gait, duration=0.6, backend="native")
     closed_loop = sim.Simulator(aibo, lambda p, t, obs: gait(p, t) + 0.0 * jnp.sum(obs), duration=0.6,
                                 backend="mjx", observe=lambda d: d.qpos[:7])
@@ -162,9 +163,9 @@ from mjxgait import cache, experiments, robots, sim
 cache.enable()
 r = mg.run_seeds(mg.benchmarks.rastrigin(4), mg.optim.PSO.spso2006(dim=4), seeds=8, iterations=20)
 aibo = robots.load("aibo_ers7")
-S = sim.Simulator(aibo, experiments.rong2009_controller(aibo), duration=0.1, backend="mjx")
-x = jax.random.uniform(jax.random.PRNGKey(0), (6, 17), minval=jnp.asarray(mg.gaits.RONG2009_LOWER),
-                       maxval=jnp.asarray(mg.gaits.RONG2009_UPPER))
+S = sim.Simulator(aibo, mg.papers.rong2009.controller(aibo), duration=0.1, backend="mjx")
+x = jax.random.uniform(jax.random.PRNGKey(0), (6, 17), minval=jnp.asarray(mg.papers.rong2009.gait.RONG2009_LOWER),
+                       maxval=jnp.asarray(mg.papers.rong2009.gait.RONG2009_UPPER))
 s = S.rollout(x)  # direct call: 6 candidates padded to 8, sharded over the devices, unpadded
 assert s.final_xyz.shape == (6, 3)
 print(json.dumps({"devices": jax.local_device_count(), "best": np.asarray(r.best_f).tolist(),
@@ -187,7 +188,7 @@ def test_sharding_over_host_devices_gives_the_same_results():
 # --- named channels, one physics path for recording -------------------------------------------------
 
 def test_frames_are_read_by_channel_name(aibo):
-    S = sim.Simulator(aibo, experiments.rong2009_controller(aibo), duration=0.4, backend="native")
+    S = sim.Simulator(aibo, mg.papers.rong2009.controller(aibo), duration=0.4, backend="native")
     lay = S.layout
     assert lay.names[:4] == ("torso_pos", "torso_quat", "foot_contact", "ctrl_ok")
     assert lay.get(np.zeros((5, lay.width)), "foot_contact").shape == (5, 4)
@@ -202,7 +203,7 @@ def test_frames_are_read_by_channel_name(aibo):
 def test_record_qpos_follows_the_rollout_with_pushes_and_variants(aibo):
     """record_qpos goes through the rollout's physics path: its last torso position is the
     rollout's, with an initial push and a heavier torso honoured."""
-    S = sim.Simulator(aibo, experiments.rong2009_controller(aibo), duration=0.5, backend="native")
+    S = sim.Simulator(aibo, mg.papers.rong2009.controller(aibo), duration=0.5, backend="native")
     x = _random_gaits(1, seed=5)
     push = np.zeros(aibo.model.nv, np.float32)
     push[1] = 0.6
@@ -218,7 +219,7 @@ def test_record_qpos_follows_the_rollout_with_pushes_and_variants(aibo):
 
 
 def test_measures_reduce_named_channels(aibo):
-    S = sim.Simulator(aibo, experiments.rong2009_controller(aibo), duration=1.0, backend="native",
+    S = sim.Simulator(aibo, mg.papers.rong2009.controller(aibo), duration=1.0, backend="native",
                       measures=(sim.path_length("torso_pos", name="torso_path_length"),
                                 sim.max_value("torso_pos", 2, name="max_torso_height"),
                                 sim.Measure("max_rf_paw_height", ("rf_paw_pos",), lambda ch, dt: jnp.max(ch["rf_paw_pos"][:, 2]))))
@@ -340,7 +341,7 @@ def test_gain_command_zero_goes_limp_nominal_stands(aibo):
 def test_foot_contact_equals_mujoco_contacts_on_a_trot(aibo):
     """For random rong2009 trots the contact fractions equal those of MuJoCo's contact list
     (native mj_step; a paw is in contact when a contact involving its geom has distance < 0)."""
-    S = sim.Simulator(aibo, experiments.rong2009_controller(aibo), duration=1.5, backend="native")
+    S = sim.Simulator(aibo, mg.papers.rong2009.controller(aibo), duration=1.5, backend="native")
     x = _random_gaits(3, seed=7)
     s = S.rollout(x)
     ctrl = np.asarray(S.controls(x), np.float64)
@@ -363,7 +364,7 @@ def test_backends_agree_on_5s_forward_speed(aibo):
     """The rong2009 fitness on both backends: over 8 random trots the median |Δ| of the 5 s forward
     speed is under 1 cm/s (gaits near a fall
     differ more, see scripts/backend_agreement.py and the README)."""
-    gait = experiments.rong2009_controller(aibo)
+    gait = mg.papers.rong2009.controller(aibo)
     x = _random_gaits(8, seed=5)
     v = {b: np.asarray(fitness.forward_speed(sim.Simulator(aibo, gait, duration=5.0, backend=b).rollout(x)))
          for b in ("native", "mjx")}
@@ -380,7 +381,7 @@ def test_a_gait_walked_over_the_rods_touches_them(aibo):
     import mujoco
 
     rods = terrain.obstructed(aibo)
-    S = sim.Simulator(rods, experiments.rong2009_controller(rods), duration=4.0, backend="native")
+    S = sim.Simulator(rods, mg.papers.rong2009.controller(rods), duration=4.0, backend="native")
     ctrl = np.asarray(S.controls(jnp.asarray([REFERENCE_GAIT], jnp.float32)))[0]
     m, d = rods.model, mujoco.MjData(rods.model)
     d.qpos[:], d.ctrl[:] = rods.qpos0, rods.default_pose
@@ -404,7 +405,7 @@ def test_backends_agree_on_a_torque_saturated_optimised_trot(aibo):
     66.7 cm/s natively and fell on MJX."""
     from test_gaits import REFERENCE_GAIT
 
-    gait = experiments.rong2009_controller(aibo)
+    gait = mg.papers.rong2009.controller(aibo)
     x = jnp.asarray([REFERENCE_GAIT], jnp.float32)
     v = {b: float(fitness.forward_speed(sim.Simulator(aibo, gait, duration=5.0, backend=b).rollout(x))[0])
          for b in ("native", "mjx")}

@@ -8,7 +8,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from mjxgait import ParamSpace, viz  # noqa: E402
-from mjxgait.optim import schedules  # noqa: E402
+import mjxgait as mg
 
 
 def _fake_history(seeds=7, iterations=12, seed=0):
@@ -59,9 +59,9 @@ def test_schedules_plot_matches_eq7_eq8():
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots()
-    viz.plot_schedules(ax=ax, k_max=30)
+    mg.papers.rong2009.plot_schedules(ax=ax, k_max=30)
     (l7, l8) = ax.get_lines()
-    np.testing.assert_allclose(l7.get_ydata(), np.asarray(schedules.rong2009_eq7(np.arange(31))))
+    np.testing.assert_allclose(l7.get_ydata(), np.asarray(mg.papers.rong2009.inertia_eq7(np.arange(31))))
     np.testing.assert_allclose(l8.get_ydata()[[0, 10, 20, 25, 30]], [1.2, 1.0, 0.15, 0.0, 0.0], atol=1e-6)
     plt.close(fig)
 

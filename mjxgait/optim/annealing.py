@@ -41,38 +41,37 @@ distinct SA result counts; the paper's own acceptance test is not printed). SSA 
 (static: the state keeps its shape) are known. The stretching is computed in ``tell`` from
 ``ask.x`` and the raw fitness the loop hands over; :meth:`StretchedSA.best` is the best *raw*
 fitness ever told and :meth:`StretchedSA.solutions` the solutions with their raw fitness.
+
+One implementation: :class:`StretchedSA` is the chains of :class:`SimulatedAnnealing` (the shared
+``_Annealing``) on the stretched objective, plus the outer controller; its params, state and
+metrics extend SA's (``SSAParams(SAParams)``, ...).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-import numbers
 
 import chex
 import jax
 import jax.numpy as jnp
 
-from mjxgait.optim.base import Ask, broadcast_x0, population_metrics
-from mjxgait.space import Bounds, as_bounds
+from mjxgait.optim.base import (Ask, PopulationMetrics, Record, Strategy, check_choice, check_int, check_positive,
+                                fresh_record)
 
 STARTS = ("uniform", "x0")
 
 
 @chex.dataclass(frozen=True)
 class SAParams:
-    t0: jax.Array  # () initial temperature, fitness units
+    t0: jax.Array  # () initial temperature, fitness units (SSA: per outer iteration)
     t_final: jax.Array  # () temperature at the last annealing step
     step0: jax.Array  # () initial neighbour std, fraction of each coordinate's range
     step_final: jax.Array  # () neighbour std at the last step
 
 
 @chex.dataclass(frozen=True)
-class SSAParams:
-    t0: jax.Array  # () as SAParams, per outer iteration
-    t_final: jax.Array  # ()
-    step0: jax.Array  # ()
-    step_final: jax.Array  # ()
+class SSAParams(SAParams):
     delta1: jax.Array  # () eq. 2 (paper: 100)
     delta2: jax.Array  # () eq. 1 (paper: 1)
     kappa: jax.Array  # () eq. 1 (paper: 1e-3)
@@ -81,21 +80,16 @@ class SSAParams:
 
 
 @chex.dataclass(frozen=True)
-class SAState:
+class SAState(Record):
     start_x: jax.Array  # (B, D) the chains' starting points
     start_f: jax.Array  # (B,) their raw fitness (-inf before the first tell)
     x: jax.Array  # (B, D) current points
     f: jax.Array  # (B,) their raw fitness
-    best_x: jax.Array  # (D,) best raw point ever told
-    best_f: jax.Array  # ()
     iteration: jax.Array  # () int32, tells so far (0: the starting points are asked next)
-    evaluations: jax.Array  # () int32
-    bounds: Bounds
 
 
 @chex.dataclass(frozen=True)
-class SSAState:
-    sa: SAState
+class SSAState(SAState):
     solutions_x: jax.Array  # (M, D) the solutions found (rows >= n_solutions unused)
     solutions_f: jax.Array  # (M,) their raw fitness (-inf where unused)
     n_solutions: jax.Array  # () int32
@@ -104,23 +98,17 @@ class SSAState:
     outer_f: jax.Array  # () its raw fitness
     outer: jax.Array  # () int32, outer iterations completed
     no_new: jax.Array  # () int32, consecutive outer iterations without a new solution
-    evaluations: jax.Array  # () int32
 
 
 @chex.dataclass(frozen=True)
-class SAMetrics:
-    mean: jax.Array  # () mean raw fitness of the proposals
-    best_half_mean: jax.Array  # () mean of their better half
+class SAMetrics(PopulationMetrics):
+    # mean, best_half_mean: of the proposals' raw fitness
     temperature: jax.Array  # () T_k of this step (nan for the starting points)
     acceptance: jax.Array  # () share of chains that moved
 
 
 @chex.dataclass(frozen=True)
-class SSAMetrics:
-    mean: jax.Array  # ()
-    best_half_mean: jax.Array  # ()
-    temperature: jax.Array  # ()
-    acceptance: jax.Array  # ()
+class SSAMetrics(SAMetrics):
     stretched_mean: jax.Array  # () mean stretched fitness of the proposals
     n_solutions: jax.Array  # () int32, solutions known after this tell
     outer: jax.Array  # () int32, outer iterations completed after this tell
@@ -170,43 +158,6 @@ def _reflect(y, lo, hi):
     return jnp.clip(lo + z, lo, hi)
 
 
-def _check_positive(name, value, allow_inf=False):
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or math.isnan(value) or value <= 0 \
-            or (math.isinf(value) and not allow_inf):
-        raise ValueError(f"{name} must be a positive {'number' if allow_inf else 'finite number'}, got {value!r}")
-    return float(value)
-
-
-def _check_int(name, value, minimum):
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or int(value) < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
-
-
-# --- the chains, shared by SA and SSA ---------------------------------------------------------------
-def _init_chains(key, space, chains, start, x0) -> SAState:
-    b = as_bounds(space)
-    d = b.lower.shape[0]
-    dtype = b.lower.dtype
-    x0 = broadcast_x0(x0, d)
-    x = jax.random.uniform(key, (chains, d), dtype, minval=b.init_lower, maxval=b.init_upper)
-    if x0 is not None:
-        x0 = jnp.clip(x0.astype(dtype), b.lower, b.upper)
-        x = jnp.broadcast_to(x0, (chains, d)) if start == "x0" else x.at[0].set(x0)
-    neg = jnp.full((chains,), -jnp.inf, dtype)
-    return SAState(start_x=x, start_f=neg, x=x, f=neg, best_x=x[0], best_f=jnp.asarray(-jnp.inf, dtype),
-                   iteration=jnp.zeros((), jnp.int32), evaluations=jnp.zeros((), jnp.int32), bounds=b)
-
-
-def _propose(key, sa: SAState, step_fraction) -> jax.Array:
-    b = sa.bounds
-    noise = jax.random.normal(key, sa.x.shape, sa.x.dtype)
-    y = sa.x + step_fraction.astype(sa.x.dtype) * (b.upper - b.lower) * noise
-    y = _reflect(y, b.lower, b.upper)
-    first = sa.iteration == 0
-    return jnp.where(first, sa.start_x, y)
-
-
 def _metropolis(key, g_new, g_cur, temperature):
     """(B,) accept masks for maximisation; non-finite proposals are never accepted over finite points."""
     diff = jnp.where(jnp.isfinite(g_new), g_new - jnp.where(jnp.isfinite(g_cur), g_cur, -jnp.inf), -jnp.inf)
@@ -215,20 +166,70 @@ def _metropolis(key, g_new, g_cur, temperature):
     return (diff >= 0) | (u < jnp.exp(jnp.minimum(diff, 0.0) / temperature))
 
 
-def _raw_best(sa: SAState, ask: Ask, f):
-    fm = jnp.where(ask.mask, f, -jnp.inf)
-    i = jnp.argmax(fm)
-    better = fm[i] > sa.best_f
-    return jnp.where(better, ask.x[i], sa.best_x), jnp.where(better, fm[i], sa.best_f)
+def _check_common(cls_name, opt):
+    check_int(f"{cls_name} chains", opt.chains, 1)
+    check_int(f"{cls_name} steps", opt.steps, 1)
+    for name in ("t0", "t_final", "step0", "step_final"):
+        check_positive(f"{cls_name} {name}", getattr(opt, name))
+    check_choice(f"{cls_name} start", opt.start, STARTS)
 
 
-def _clean(fitness, dtype):
-    f = jnp.asarray(fitness, dtype)
-    return jnp.where(jnp.isnan(f), -jnp.inf, f)
+class _Annealing(Strategy):
+    """The chains shared by :class:`SimulatedAnnealing` and :class:`StretchedSA` (abstract): start,
+    neighbour, Metropolis rule and schedules of the module docstring, on the objective
+    :meth:`_objective` (raw fitness for SA, stretched for SSA) at the annealing step :meth:`_step`."""
+
+    @property
+    def population_size(self) -> int:
+        return int(self.chains)
+
+    def temperature(self, k, params) -> jax.Array:
+        """T_k at annealing step k (0-based)."""
+        return _fraction_schedule(params.t0, params.t_final, jnp.asarray(k), self.steps)
+
+    def _step(self, state: SAState) -> jax.Array:
+        """Annealing step k of the next tell (the tell of the starting points counts as step 0)."""
+        return jnp.maximum(state.iteration - 1, 0)
+
+    def _objective(self, state, x, f, params) -> jax.Array:
+        del state, x, params
+        return f
+
+    def _chains(self, key, box, x0) -> dict:
+        d = box.lower.shape[0]
+        dtype = box.lower.dtype
+        x = jax.random.uniform(key, (self.chains, d), dtype, minval=box.init_lower, maxval=box.init_upper)
+        if x0 is not None:
+            x0 = jnp.clip(x0.astype(dtype), box.lower, box.upper)
+            x = jnp.broadcast_to(x0, (self.chains, d)) if self.start == "x0" else x.at[0].set(x0)
+        neg = jnp.full((self.chains,), -jnp.inf, dtype)
+        return dict(start_x=x, start_f=neg, x=x, f=neg, iteration=jnp.zeros((), jnp.int32), **fresh_record(box))
+
+    def ask(self, key, state: SAState, params):
+        b = state.bounds
+        step = _fraction_schedule(params.step0, params.step_final, self._step(state), self.steps)
+        noise = jax.random.normal(key, state.x.shape, state.x.dtype)
+        y = _reflect(state.x + step.astype(state.x.dtype) * (b.upper - b.lower) * noise, b.lower, b.upper)
+        y = jnp.where(state.iteration == 0, state.start_x, y)  # the first ask evaluates the starting points
+        return Ask(x=y, mask=jnp.ones((self.chains,), bool)), state
+
+    def _anneal(self, key, state, ask: Ask, f, params):
+        """One Metropolis step of every chain on the objective: (state, objective of the proposals,
+        extra metrics)."""
+        first = state.iteration == 0
+        temp = self.temperature(self._step(state), params).astype(f.dtype)
+        g_new = self._objective(state, ask.x, f, params)
+        g_cur = self._objective(state, state.x, state.f, params)  # SSA: the solution set may have grown
+        acc = _metropolis(key, g_new, g_cur, temp) | first
+        new = state.replace(x=jnp.where(acc[:, None], ask.x, state.x), f=jnp.where(acc, f, state.f),
+                            start_f=jnp.where(first, f, state.start_f), iteration=state.iteration + 1)
+        extra = dict(temperature=jnp.where(first, jnp.nan, temp),
+                     acceptance=jnp.where(first, jnp.nan, jnp.mean(acc & ~first)))
+        return new, g_new, extra
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class SimulatedAnnealing:
+class SimulatedAnnealing(_Annealing):
     """``chains`` independent SA chains (module docstring: neighbour, Metropolis, schedules).
 
     Args:
@@ -249,65 +250,30 @@ class SimulatedAnnealing:
     step_final: float = 0.01
     start: str = "uniform"
 
-    def __post_init__(self):
-        _check_int("SimulatedAnnealing chains", self.chains, 1)
-        _check_int("SimulatedAnnealing steps", self.steps, 1)
-        for name in ("t0", "t_final", "step0", "step_final"):
-            _check_positive(f"SimulatedAnnealing {name}", getattr(self, name))
-        if self.start not in STARTS:
-            raise ValueError(f"SimulatedAnnealing start must be one of {STARTS}, got {self.start!r}")
+    Metrics = SAMetrics
 
-    @property
-    def population_size(self) -> int:
-        return int(self.chains)
+    def __post_init__(self):
+        _check_common("SimulatedAnnealing", self)
 
     @property
     def default_params(self) -> SAParams:
         f = lambda v: jnp.asarray(v, jnp.float32)  # noqa: E731
         return SAParams(t0=f(self.t0), t_final=f(self.t_final), step0=f(self.step0), step_final=f(self.step_final))
 
-    def temperature(self, k, params) -> jax.Array:
-        """T_k at annealing step k (0-based)."""
-        return _fraction_schedule(params.t0, params.t_final, jnp.asarray(k), self.steps)
-
-    def init(self, key, space, params, x0=None) -> SAState:
+    def _init(self, key, box, params, x0) -> SAState:
         del params
-        return _init_chains(key, space, self.chains, self.start, x0)
+        return SAState(**self._chains(key, box, x0))
 
-    def ask(self, key, state: SAState, params):
-        k = jnp.maximum(state.iteration - 1, 0)
-        y = _propose(key, state, _fraction_schedule(params.step0, params.step_final, k, self.steps))
-        return Ask(x=y, mask=jnp.ones((self.chains,), bool)), state
-
-    def tell(self, key, state: SAState, ask: Ask, fitness, params):
-        f = _clean(fitness, state.f.dtype)
-        first = state.iteration == 0
-        k = jnp.maximum(state.iteration - 1, 0)
-        temp = self.temperature(k, params).astype(f.dtype)
-        acc = _metropolis(key, f, state.f, temp) | first
-        x = jnp.where(acc[:, None], ask.x, state.x)
-        fc = jnp.where(acc, f, state.f)
-        best_x, best_f = _raw_best(state, ask, f)
-        stats = population_metrics(f, ask.mask)
-        new = state.replace(x=x, f=fc, start_f=jnp.where(first, f, state.start_f), best_x=best_x, best_f=best_f,
-                            iteration=state.iteration + 1,
-                            evaluations=state.evaluations + jnp.sum(ask.mask).astype(jnp.int32))
-        metrics = SAMetrics(mean=stats.mean, best_half_mean=stats.best_half_mean,
-                            temperature=jnp.where(first, jnp.nan, temp),
-                            acceptance=jnp.where(first, jnp.nan, jnp.mean(acc & ~first)))
-        return new, metrics
-
-    def best(self, state: SAState):
-        return state.best_x, state.best_f
-
-    def done(self, state, params):
-        del state, params
-        return jnp.zeros((), bool)
+    def _tell(self, key, state: SAState, ask: Ask, fitness, params):
+        new, _, extra = self._anneal(key, state, ask, fitness, params)
+        return new, extra
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class StretchedSA:
-    """Stretched simulated annealing (Lima et al. §3, Algorithm 1; module docstring).
+class StretchedSA(_Annealing):
+    """Stretched simulated annealing (Lima et al., §3, Algorithm 1; module docstring): the SA of
+    :class:`SimulatedAnnealing` on the stretched objective, restarted every ``steps`` steps by an
+    outer controller that records the solutions.
 
     Args:
       chains: B, SA chains per ask.
@@ -336,20 +302,15 @@ class StretchedSA:
     epsilon: float = 1.0
     accept_tol: float = math.inf
 
-    def __post_init__(self):
-        _check_int("StretchedSA chains", self.chains, 1)
-        _check_int("StretchedSA steps", self.steps, 1)
-        _check_int("StretchedSA max_solutions", self.max_solutions, 1)
-        _check_int("StretchedSA patience", self.patience, 1)
-        for name in ("t0", "t_final", "step0", "step_final", "delta1", "delta2", "kappa", "epsilon"):
-            _check_positive(f"StretchedSA {name}", getattr(self, name))
-        _check_positive("StretchedSA accept_tol", self.accept_tol, allow_inf=True)
-        if self.start not in STARTS:
-            raise ValueError(f"StretchedSA start must be one of {STARTS}, got {self.start!r}")
+    Metrics = SSAMetrics
 
-    @property
-    def population_size(self) -> int:
-        return int(self.chains)
+    def __post_init__(self):
+        _check_common("StretchedSA", self)
+        check_int("StretchedSA max_solutions", self.max_solutions, 1)
+        check_int("StretchedSA patience", self.patience, 1)
+        for name in ("delta1", "delta2", "kappa", "epsilon"):
+            check_positive(f"StretchedSA {name}", getattr(self, name))
+        check_positive("StretchedSA accept_tol", self.accept_tol, allow_inf=True)
 
     @property
     def default_params(self) -> SSAParams:
@@ -358,10 +319,13 @@ class StretchedSA:
                          delta1=f(self.delta1), delta2=f(self.delta2), kappa=f(self.kappa), epsilon=f(self.epsilon),
                          accept_tol=f(self.accept_tol))
 
-    def _inner_step(self, state: SSAState) -> jax.Array:
+    def _step(self, state: SSAState) -> jax.Array:
         """Annealing step k within the current outer iteration (the tell that evaluates the
         starting points belongs to outer iteration 0 as its step -1, clipped to 0)."""
-        return jnp.maximum(state.sa.iteration - 1, 0) % self.steps
+        return super()._step(state) % self.steps
+
+    def _objective(self, state: SSAState, x, f, params) -> jax.Array:
+        return self.stretched(state, x, f, params)
 
     def stretched(self, state: SSAState, x, f, params) -> jax.Array:
         """The stretched fitness (eq. 1-2) of points ``x`` (n, D) with raw fitness ``f`` (n,)
@@ -369,35 +333,22 @@ class StretchedSA:
         return stretch(x, f, state.solutions_x, state.solutions_f, state.n_solutions, delta1=params.delta1,
                        delta2=params.delta2, kappa=params.kappa, epsilon=params.epsilon)
 
-    def init(self, key, space, params, x0=None) -> SSAState:
+    def _init(self, key, box, params, x0) -> SSAState:
         del params
-        sa = _init_chains(key, space, self.chains, self.start, x0)
-        m, d = self.max_solutions, sa.x.shape[1]
-        dtype = sa.x.dtype
-        return SSAState(sa=sa, solutions_x=jnp.zeros((m, d), dtype), solutions_f=jnp.full((m,), -jnp.inf, dtype),
-                        n_solutions=jnp.zeros((), jnp.int32), outer_x=sa.x[0], outer_fs=jnp.asarray(-jnp.inf, dtype),
-                        outer_f=jnp.asarray(-jnp.inf, dtype), outer=jnp.zeros((), jnp.int32),
-                        no_new=jnp.zeros((), jnp.int32), evaluations=jnp.zeros((), jnp.int32))
+        chains = self._chains(key, box, x0)
+        m, d = self.max_solutions, box.lower.shape[0]
+        dtype = box.lower.dtype
+        neg = jnp.asarray(-jnp.inf, dtype)
+        return SSAState(solutions_x=jnp.zeros((m, d), dtype), solutions_f=jnp.full((m,), -jnp.inf, dtype),
+                        n_solutions=jnp.zeros((), jnp.int32), outer_x=chains["x"][0], outer_fs=neg, outer_f=neg,
+                        outer=jnp.zeros((), jnp.int32), no_new=jnp.zeros((), jnp.int32), **chains)
 
-    def ask(self, key, state: SSAState, params):
-        k = self._inner_step(state)
-        y = _propose(key, state.sa, _fraction_schedule(params.step0, params.step_final, k, self.steps))
-        return Ask(x=y, mask=jnp.ones((self.chains,), bool)), state
-
-    def tell(self, key, state: SSAState, ask: Ask, fitness, params):
-        sa = state.sa
-        f = _clean(fitness, sa.f.dtype)
-        first = sa.iteration == 0
-        k = self._inner_step(state)
-        temp = _fraction_schedule(params.t0, params.t_final, k, self.steps).astype(f.dtype)
-        g_new = self.stretched(state, ask.x, f, params)
-        g_cur = self.stretched(state, sa.x, sa.f, params)  # the solution set may have grown since
-        acc = _metropolis(key, g_new, g_cur, temp) | first
-        x = jnp.where(acc[:, None], ask.x, sa.x)
-        fc = jnp.where(acc, f, sa.f)
-        start_f = jnp.where(first, f, sa.start_f)
-        best_x, best_f = _raw_best(sa, ask, f)
-        # this outer iteration's SA result: the best stretched point visited
+    def _tell(self, key, state: SSAState, ask: Ask, fitness, params):
+        f = fitness
+        first = state.iteration == 0
+        k = self._step(state)
+        new, g_new, extra = self._anneal(key, state, ask, f, params)
+        # the outer controller: this outer iteration's SA result, the best stretched point visited
         gm = jnp.where(ask.mask, g_new, -jnp.inf)
         i = jnp.argmax(gm)
         better = gm[i] > state.outer_fs
@@ -414,31 +365,18 @@ class StretchedSA:
         good = (state.n_solutions == 0) | (outer_f >= top - params.accept_tol)
         add = end & distinct & good & jnp.isfinite(outer_f) & (state.n_solutions < m)
         slot = jnp.minimum(state.n_solutions, m - 1)
-        solutions_x = jnp.where(add, state.solutions_x.at[slot].set(outer_x), state.solutions_x)
-        solutions_f = jnp.where(add, state.solutions_f.at[slot].set(outer_f), state.solutions_f)
         n_solutions = state.n_solutions + add.astype(jnp.int32)
-        no_new = jnp.where(end, jnp.where(add, 0, state.no_new + 1), state.no_new)
-        x = jnp.where(end, sa.start_x, x)
-        fc = jnp.where(end, start_f, fc)
         neg = jnp.asarray(-jnp.inf, f.dtype)
-        evals = sa.evaluations + jnp.sum(ask.mask).astype(jnp.int32)
-        new_sa = sa.replace(x=x, f=fc, start_f=start_f, best_x=best_x, best_f=best_f, iteration=sa.iteration + 1,
-                            evaluations=evals)
-        new = state.replace(sa=new_sa, solutions_x=solutions_x, solutions_f=solutions_f, n_solutions=n_solutions,
-                            outer_x=outer_x, outer_fs=jnp.where(end, neg, outer_fs),
-                            outer_f=jnp.where(end, neg, outer_f), outer=state.outer + end.astype(jnp.int32),
-                            no_new=no_new, evaluations=evals)
-        stats = population_metrics(f, ask.mask)
-        metrics = SSAMetrics(mean=stats.mean, best_half_mean=stats.best_half_mean,
-                             temperature=jnp.where(first, jnp.nan, temp),
-                             acceptance=jnp.where(first, jnp.nan, jnp.mean(acc & ~first)),
-                             stretched_mean=jnp.mean(jnp.where(jnp.isfinite(g_new), g_new, jnp.nan)),
-                             n_solutions=n_solutions, outer=new.outer)
-        return new, metrics
-
-    def best(self, state: SSAState):
-        """The best raw (unstretched) point ever told and its fitness."""
-        return state.sa.best_x, state.sa.best_f
+        new = new.replace(
+            x=jnp.where(end, new.start_x, new.x), f=jnp.where(end, new.start_f, new.f),
+            solutions_x=jnp.where(add, state.solutions_x.at[slot].set(outer_x), state.solutions_x),
+            solutions_f=jnp.where(add, state.solutions_f.at[slot].set(outer_f), state.solutions_f),
+            n_solutions=n_solutions, outer_x=outer_x, outer_fs=jnp.where(end, neg, outer_fs),
+            outer_f=jnp.where(end, neg, outer_f), outer=state.outer + end.astype(jnp.int32),
+            no_new=jnp.where(end, jnp.where(add, 0, state.no_new + 1), state.no_new))
+        extra.update(stretched_mean=jnp.mean(jnp.where(jnp.isfinite(g_new), g_new, jnp.nan)),
+                     n_solutions=n_solutions, outer=new.outer)
+        return new, extra
 
     def done(self, state: SSAState, params):
         del params

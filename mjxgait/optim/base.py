@@ -1,4 +1,5 @@
-"""The optimizer protocol shared by every optimizer and wrapper in :mod:`mjxgait.optim`.
+"""The optimizer protocol shared by every optimizer and wrapper in :mod:`mjxgait.optim`, and the one
+base that implements its bookkeeping.
 
 An optimizer is an immutable object that holds only its *static* structure (population size,
 topology, number of stages) and pure functions over two pytrees, like optax and evosax:
@@ -10,32 +11,89 @@ topology, number of stages) and pure functions over two pytrees, like optax and 
 
 ::
 
-    state = opt.init(key, space, params, x0=None)            # x0 (D,): warm start
+    state = opt.init(key, space, params, x0=None)            # space: a ParamSpace; x0 (D,): warm start
     ask, state = opt.ask(key, state, params)                 # ask.x (n, D), ask.mask (n,)
-    state, metrics = opt.tell(key, state, ask, fitness, params)   # fitness (n,), maximised, finite
-    best_x, best_f = opt.best(state)
+    state, metrics = opt.tell(key, state, ask, fitness, params)   # fitness (n,), maximised
+    best_x, best_f = opt.best(state)                         # best counted finite candidate ever told
     opt.done(state, params)                                  # bool scalar: converged, stop
+    # what wrappers use (every optimizer here has them; :func:`check_composable`):
+    state = opt.reset(key, state, params, x0=None, box=None) # start again (in ``box``, a Bounds),
+                                                             # keeping the count, the best, the memory
+    opt.seen(state, x, params)                               # (n,) bool: x evaluated before (memory)
 
 ``n = opt.population_size`` (an int) is the same at every ask. ``ask.mask`` marks the candidates
 that count as evaluations (False for padding or a point evaluated before); ``tell`` adds
-``sum(mask)`` to ``state.evaluations`` and the loop counts only those. ``metrics`` is the
-optimizer's own per-iteration record (a frozen dataclass of scalars); :func:`mjxgait.run` stacks it.
-All functions are jittable and vmappable.
+``sum(mask)`` to ``state.evaluations`` and the loop counts only those. ``tell`` works from
+``ask.x`` (a wrapper may rewrite the asked points: the told ones are the evaluated ones).
+``metrics`` is a frozen dataclass of scalars whose first two fields are always ``mean`` (the mean of
+this iteration's counted, finite fitness values) and ``best_half_mean`` (:class:`PopulationMetrics`);
+:func:`mjxgait.run` stacks it. All functions are jittable and vmappable.
+
+:class:`Strategy` is the base of every family: it implements ``init / reset / tell / best / done /
+seen`` once (evaluation counter, best so far, non-finite fitness, population metrics); a family
+writes ``_init`` (its state in a box), ``ask`` and ``_tell`` (its inner step) only. Family states
+derive from :class:`Record` (the bookkeeping fields). The validators (:func:`check_int`, ...) are
+the one set every constructor uses.
 """
 
 from __future__ import annotations
 
+import math
+import numbers
 from typing import Any, Protocol, runtime_checkable
 
 import chex
 import jax
 import jax.numpy as jnp
 
-from mjxgait.space import ParamSpace
+from mjxgait.space import Bounds, ParamSpace
 
+#: what :func:`mjxgait.run` calls
 PROTOCOL = ("init", "ask", "tell", "best", "done", "population_size", "default_params")
+#: what a wrapper needs of its inner optimizer besides :data:`PROTOCOL`
+COMPOSABLE = PROTOCOL + ("reset", "seen")
 
 
+# --- validators (the one copy every constructor uses) ------------------------------------------
+def check_int(name: str, value, minimum: int = 1) -> int:
+    """``value`` as an int; ValueError unless it is an integer (not a bool) ``>= minimum``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or int(value) < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def check_real(name: str, value, lo: float = -math.inf, hi: float = math.inf) -> float:
+    """``value`` as a float; ValueError unless it is a number (not a bool, not NaN) in ``[lo, hi]``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or math.isnan(value) \
+            or not lo <= float(value) <= hi:
+        raise ValueError(f"{name} must be a number in [{lo}, {hi}], got {value!r}")
+    return float(value)
+
+
+def check_positive(name: str, value, *, allow_inf: bool = False) -> float:
+    """``value`` as a float; ValueError unless it is a positive finite number (``inf`` allowed with
+    ``allow_inf``)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or math.isnan(value) or value <= 0 \
+            or (math.isinf(value) and not allow_inf):
+        raise ValueError(f"{name} must be a positive {'number' if allow_inf else 'finite number'}, got {value!r}")
+    return float(value)
+
+
+def check_nonneg(name: str, value) -> float:
+    """``value`` as a float; ValueError unless it is a finite number ``>= 0``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) or value < 0:
+        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+    return float(value)
+
+
+def check_choice(name: str, value, choices) -> str:
+    """``value`` unchanged; ValueError unless it is one of ``choices``."""
+    if value not in choices:
+        raise ValueError(f"unknown {name} {value!r}; choose from {tuple(choices)}")
+    return value
+
+
+# --- records --------------------------------------------------------------------------------------
 @chex.dataclass(frozen=True)
 class Ask:
     """What an optimizer asks to be evaluated."""
@@ -46,36 +104,49 @@ class Ask:
 
 @chex.dataclass(frozen=True)
 class PopulationMetrics:
-    """Per-iteration statistics of an evaluated population (rong2009 Fig. 3)."""
+    """Per-iteration statistics of the counted, finite fitness values of one tell (the swarm mean and
+    better-half mean of Rong et al. 2009, Fig. 3). Every family's metrics extend it."""
 
-    mean: jax.Array  # () mean fitness of the counted candidates
+    mean: jax.Array  # () mean of this iteration's counted finite fitness values
     best_half_mean: jax.Array  # () mean of the better half of them
 
 
-@runtime_checkable
-class Optimizer(Protocol):
-    population_size: int
-    default_params: Any
+@chex.dataclass(frozen=True)
+class Record:
+    """The bookkeeping fields every family state starts with; only :meth:`Strategy.tell` writes the
+    last three, and :meth:`Strategy.reset` keeps them (they span restarts and stages)."""
 
-    def init(self, key: jax.Array, space: ParamSpace, params: Any, x0: jax.Array | None = None) -> Any: ...
-
-    def ask(self, key: jax.Array, state: Any, params: Any) -> tuple[Ask, Any]: ...
-
-    def tell(self, key: jax.Array, state: Any, ask: Ask, fitness: jax.Array, params: Any) -> tuple[Any, Any]: ...
-
-    def best(self, state: Any) -> tuple[jax.Array, jax.Array]: ...
-
-    def done(self, state: Any, params: Any) -> jax.Array: ...
+    bounds: Bounds  # the box this run searches
+    best_x: jax.Array  # (D,) best counted finite candidate ever told (centre of the initial range before)
+    best_f: jax.Array  # () its fitness (-inf before)
+    evaluations: jax.Array  # () int32, sum of ask.mask over every tell
 
 
-def check_optimizer(opt: Any) -> None:
-    """Raise TypeError if ``opt`` does not follow the protocol."""
-    missing = [m for m in PROTOCOL if not hasattr(opt, m)]
-    if missing:
-        raise TypeError(f"{type(opt).__name__} is not an optimizer: missing {', '.join(missing)}")
-    n = opt.population_size
-    if not isinstance(n, int) or isinstance(n, bool) or n < 1:
-        raise TypeError(f"{type(opt).__name__}.population_size must be a positive int, got {n!r}")
+def fresh_record(box: Bounds) -> dict:
+    """The :class:`Record` fields of a state that has told nothing yet (``**`` them into a state)."""
+    dtype = box.lower.dtype
+    return dict(bounds=box, best_x=(0.5 * (box.init_lower + box.init_upper)).astype(dtype),
+                best_f=jnp.asarray(-jnp.inf, dtype), evaluations=jnp.zeros((), jnp.int32))
+
+
+def space_box(space) -> Bounds:
+    """The :class:`~mjxgait.space.Bounds` of the ParamSpace ``init`` receives (TypeError otherwise)."""
+    if not isinstance(space, ParamSpace):
+        raise TypeError(f"init takes the ParamSpace, got {type(space).__name__} (wrappers restart an "
+                        "optimizer in another box with reset(..., box=Bounds))")
+    return space.bounds()
+
+
+def finite_or_worst(fitness: jax.Array) -> jax.Array:
+    """``fitness`` with every NaN / +-Inf replaced by ``-inf``: never a best, never in a mean."""
+    return jnp.where(jnp.isfinite(fitness), fitness, -jnp.inf)
+
+
+def masked_best(x: jax.Array, fitness: jax.Array, mask: jax.Array) -> tuple[jax.Array, jax.Array]:
+    """The best counted finite candidate of a batch: ``(x (D,), f ())``, ``f = -inf`` if none."""
+    f = jnp.where(mask & jnp.isfinite(fitness), fitness, -jnp.inf)
+    i = jnp.argmax(f)
+    return x[i], f[i]
 
 
 def population_metrics(fitness: jax.Array, mask: jax.Array | None = None) -> PopulationMetrics:
@@ -101,16 +172,104 @@ def broadcast_x0(x0: jax.Array | None, dim: int) -> jax.Array | None:
     return jnp.broadcast_to(x0, (dim,))
 
 
-def seen_by(opt: Any, state: Any, x: jax.Array, params: Any) -> jax.Array:
-    """(n,) bool: the points ``x`` (n, D) that ``opt`` remembers having evaluated (its optional
-    ``seen(state, x, params)`` hook, e.g. :class:`~mjxgait.optim.hillclimb.HillClimb`); all False
-    for an optimizer without a memory."""
-    f = getattr(opt, "seen", None)
-    return jnp.zeros(x.shape[:1], bool) if f is None else f(state, x, params)
+# --- the protocol -------------------------------------------------------------------------------
+@runtime_checkable
+class Optimizer(Protocol):
+    population_size: int
+    default_params: Any
+
+    def init(self, key: jax.Array, space: ParamSpace, params: Any, x0: jax.Array | None = None) -> Any: ...
+
+    def ask(self, key: jax.Array, state: Any, params: Any) -> tuple[Ask, Any]: ...
+
+    def tell(self, key: jax.Array, state: Any, ask: Ask, fitness: jax.Array, params: Any) -> tuple[Any, Any]: ...
+
+    def best(self, state: Any) -> tuple[jax.Array, jax.Array]: ...
+
+    def done(self, state: Any, params: Any) -> jax.Array: ...
 
 
-def carry_memory(opt: Any, fresh: Any, old: Any) -> Any:
-    """``fresh`` (a restarted state of ``opt``) with the evaluated-point memory of ``old`` (its
-    optional ``carry(fresh, old)`` hook); ``fresh`` unchanged for an optimizer without a memory."""
-    f = getattr(opt, "carry", None)
-    return fresh if f is None else f(fresh, old)
+def check_optimizer(opt: Any, required: tuple[str, ...] = PROTOCOL) -> None:
+    """Raise TypeError if ``opt`` does not follow the protocol (``required`` names)."""
+    missing = [m for m in required if not hasattr(opt, m)]
+    if missing:
+        raise TypeError(f"{type(opt).__name__} is not an optimizer: missing {', '.join(missing)}"
+                        + (" (derive it from mjxgait.optim.base.Strategy)" if set(missing) <= {"reset", "seen"}
+                           else ""))
+    n = opt.population_size
+    if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+        raise TypeError(f"{type(opt).__name__}.population_size must be a positive int, got {n!r}")
+
+
+def check_composable(opt: Any) -> None:
+    """Raise TypeError unless ``opt`` can be wrapped: the protocol plus ``reset`` and ``seen``."""
+    check_optimizer(opt, COMPOSABLE)
+
+
+class Strategy:
+    """Base of every optimizer family (abstract): the public ``init / reset / tell / best / done /
+    seen`` written once over a family's inner step.
+
+    A family provides ``population_size``, ``default_params``, ``Metrics`` (a dataclass extending
+    :class:`PopulationMetrics`) and:
+
+    * ``_init(key, box, params, x0) -> state``: its state (a :class:`Record` subclass, built with
+      ``**fresh_record(box)``) in the box ``box`` (:class:`~mjxgait.space.Bounds`), ``x0`` (D,) or None;
+    * ``ask(key, state, params) -> (Ask, state)``;
+    * ``_tell(key, state, ask, fitness, params) -> (state, extra_metrics: dict)``: its update, from
+      ``ask.x`` and ``fitness`` (n,) in which every non-finite value is already ``-inf``;
+    * optionally ``done`` (default: never), ``seen`` and ``_persist`` (a family with a memory).
+
+    The base keeps the :class:`Record` fields: ``evaluations += sum(ask.mask)``; the best counted
+    finite candidate; ``metrics.mean`` / ``best_half_mean`` over the counted finite fitness values.
+    """
+
+    Metrics = PopulationMetrics
+
+    # --- a family's part ------------------------------------------------------------------------
+    def _init(self, key: jax.Array, box: Bounds, params, x0: jax.Array | None):
+        raise NotImplementedError
+
+    def _tell(self, key: jax.Array, state, ask: Ask, fitness: jax.Array, params) -> tuple[Any, dict]:
+        raise NotImplementedError
+
+    def _persist(self, fresh, old):
+        """``fresh`` (a restarted state) with what outlives a restart of ``old``: the record (and a
+        family's memory, where it has one)."""
+        return fresh.replace(best_x=old.best_x, best_f=old.best_f, evaluations=old.evaluations)
+
+    def done(self, state, params) -> jax.Array:
+        del state, params
+        return jnp.zeros((), bool)
+
+    def seen(self, state, x: jax.Array, params) -> jax.Array:
+        """(n,) bool: which points of ``x`` (n, D) this optimizer has evaluated before (none: it keeps
+        no memory; :func:`~mjxgait.optim.wrappers.with_memory` adds one)."""
+        del state, params
+        return jnp.zeros(x.shape[:1], bool)
+
+    # --- the public protocol, once ----------------------------------------------------------------
+    def init(self, key: jax.Array, space: ParamSpace, params, x0: jax.Array | None = None):
+        box = space_box(space)
+        return self._init(key, box, params, broadcast_x0(x0, box.lower.shape[0]))
+
+    def reset(self, key: jax.Array, state, params, x0: jax.Array | None = None, box: Bounds | None = None):
+        """Start again (as ``init`` with ``key``) in ``box`` (default: the state's), warm-started at
+        ``x0``; the evaluation count, the best so far and any memory carry over."""
+        box = state.bounds if box is None else box
+        fresh = self._init(key, box, params, broadcast_x0(x0, box.lower.shape[-1]))
+        return self._persist(fresh, state)
+
+    def tell(self, key: jax.Array, state, ask: Ask, fitness: jax.Array, params):
+        f = finite_or_worst(jnp.asarray(fitness, state.best_f.dtype))
+        state, extra = self._tell(key, state, ask, f, params)
+        x, fb = masked_best(ask.x, f, ask.mask)
+        better = fb > state.best_f
+        state = state.replace(best_x=jnp.where(better, x.astype(state.best_x.dtype), state.best_x),
+                              best_f=jnp.where(better, fb, state.best_f),
+                              evaluations=state.evaluations + jnp.sum(ask.mask).astype(jnp.int32))
+        stats = population_metrics(f, ask.mask)
+        return state, self.Metrics(mean=stats.mean, best_half_mean=stats.best_half_mean, **extra)
+
+    def best(self, state) -> tuple[jax.Array, jax.Array]:
+        return state.best_x, state.best_f

@@ -1,18 +1,25 @@
-"""Any evosax strategy (CMA-ES, OpenES, SNES, ...) as an mjxgait optimizer.
+"""Any evosax strategy (CMA-ES, OpenES, SNES, PSO, DifferentialEvolution, SimpleGA, ...) as an
+mjxgait optimizer.
 
 ``mg.optim.from_evosax(strategy)`` wraps an evosax (>= 0.2) strategy instance so it runs in
-:func:`mjxgait.run` / :func:`mjxgait.run_seeds` like our own optimizers. What the adapter does for
-you (what a plain evosax strategy lacks):
+:func:`mjxgait.run` / :func:`mjxgait.run_seeds` like our own optimizers (it is a
+:class:`~mjxgait.optim.base.Strategy`: the base counts, keeps the best and the metrics). What the
+adapter does for you (what a plain evosax strategy lacks):
 
 * **bounds** — the strategy searches the unit box ``u in [0, 1]^D``: its samples are clipped
-  into the box (repaired) and ``x = lower + u (upper - lower)`` is evaluated; the strategy is
-  told the repaired population, so its mean cannot drift out of the box where the fitness of
-  the clipped points is flat (told the raw samples, CMA-ES ended 0.5-1 off a target near a bound);
+  into the box (repaired) and ``x = lower + u (upper - lower)`` is evaluated;
+* **tell from ask.x** — the strategy is told the evaluated points ``ask.x`` (mapped back to the
+  unit box), not its own stored samples: the repaired population (told the raw samples, CMA-ES
+  ended 0.5-1 off a target near a bound, where the fitness of the clipped points is flat), and
+  whatever a wrapper rewrote (freeze-and-release ties) — the strategy learns from what was scored;
 * **maximisation** — evosax minimises: it is told ``-fitness``; a non-finite fitness (a sanitised
   invalid candidate) is told as worse than every finite one;
-* **warm start** — ``x0`` (or the centre of the initial range) is the initial mean;
-* **records** — the best candidate ever evaluated, the evaluation count and the iteration live in
-  the adapter's state (``best(state)``; ``done`` is never true).
+* **population-based strategies** (evosax's ``PopulationBasedAlgorithm``: PSO, DE, GAs, whose
+  ``init`` needs an *evaluated* population): the first ask is an initial population uniform in the
+  initial range (``x0``, if given, replaces member 0), and the strategy is initialised from it and
+  its fitness at the first tell; distribution-based strategies (CMA-ES, ...) start from the mean
+  ``x0`` (or the centre of the initial range);
+* **records** — the evaluation count and the best candidate ever evaluated (the base's).
 
 ``default_params`` are the strategy's own params (a pytree: a sweep over, e.g., ``std_init`` is a
 vmap), with ``std_init`` set to ``std_init`` (default 0.3 of the box width) where the strategy has
@@ -22,41 +29,52 @@ one. evosax is an optional dependency: ``pip install mjxgait[evosax]``.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 from typing import Any
 
 import chex
 import jax
 import jax.numpy as jnp
 
-from mjxgait.optim.base import Ask, broadcast_x0, population_metrics
-from mjxgait.space import Bounds, as_bounds
+from mjxgait.optim.base import Ask, PopulationMetrics, Record, Strategy, check_positive, fresh_record
+from mjxgait.space import Bounds
 
 
 @chex.dataclass(frozen=True)
-class EvosaxState:
+class EvosaxState(Record):
     inner: Any  # the evosax strategy's state
-    bounds: Bounds
-    population: jax.Array  # (n, D) the strategy's last asked population, in the unit box
-    best_x: jax.Array  # (D,) best evaluated candidate
-    best_f: jax.Array  # ()
-    evaluations: jax.Array  # () int32
+    initial: jax.Array  # (n, D) population-based: the initial population (unit box); else unused
     iteration: jax.Array  # () int32
 
 
+def _population_based(strategy) -> bool:
+    """Whether ``strategy.init`` takes an evaluated population (evosax's population-based family)."""
+    try:
+        return "population" in inspect.signature(strategy.init).parameters
+    except (TypeError, ValueError):
+        return False
+
+
 @dataclasses.dataclass(frozen=True, eq=False)
-class EvosaxAdapter:
+class EvosaxAdapter(Strategy):
     """An evosax strategy behind the ``init / ask / tell`` protocol (see the module docstring)."""
 
     strategy: Any
     std_init: float | None = 0.3
+
+    Metrics = PopulationMetrics
 
     def __post_init__(self):
         for name in ("init", "ask", "tell", "default_params", "population_size"):
             if not hasattr(self.strategy, name):
                 raise TypeError(f"from_evosax needs an evosax strategy instance (missing {name!r}), "
                                 f"got {type(self.strategy).__name__}")
-        if self.std_init is not None and not (isinstance(self.std_init, (int, float)) and self.std_init > 0):
-            raise ValueError(f"from_evosax std_init must be a positive number or None, got {self.std_init!r}")
+        if self.std_init is not None:
+            check_positive("from_evosax std_init", self.std_init)
+
+    @property
+    def population_based(self) -> bool:
+        return _population_based(self.strategy)
 
     @property
     def population_size(self) -> int:
@@ -69,49 +87,56 @@ class EvosaxAdapter:
             p = p.replace(std_init=jnp.asarray(self.std_init, jnp.asarray(p.std_init).dtype))
         return p
 
-    def init(self, key, space, params, x0=None) -> EvosaxState:
-        b = as_bounds(space)
-        width = b.upper - b.lower
-        x0 = broadcast_x0(x0, b.lower.shape[0])
-        start = 0.5 * (b.init_lower + b.init_upper) if x0 is None else jnp.clip(x0, b.lower, b.upper)
-        inner = self.strategy.init(key, (start - b.lower) / width, params)
-        pop = jnp.zeros((self.population_size, b.lower.shape[0]), b.lower.dtype)
-        return EvosaxState(inner=inner, bounds=b, population=pop, best_x=start.astype(b.lower.dtype),
-                           best_f=jnp.asarray(-jnp.inf, b.lower.dtype), evaluations=jnp.zeros((), jnp.int32),
-                           iteration=jnp.zeros((), jnp.int32))
+    @staticmethod
+    def _to_u(x, b: Bounds):
+        return jnp.clip((x - b.lower) / (b.upper - b.lower), 0.0, 1.0)
 
-    def _to_x(self, u, b: Bounds):
+    @staticmethod
+    def _to_x(u, b: Bounds):
         return jnp.clip(b.lower + u * (b.upper - b.lower), b.lower, b.upper)
 
-    def ask(self, key, state: EvosaxState, params):
-        u, inner = self.strategy.ask(key, state.inner, params)
-        u = jnp.clip(u, 0.0, 1.0)
-        x = self._to_x(u, state.bounds).astype(state.bounds.lower.dtype)
-        # the repaired population is kept for tell
-        return Ask(x=x, mask=jnp.ones((x.shape[0],), bool)), state.replace(inner=inner, population=u.astype(x.dtype))
+    def _init(self, key, b, params, x0) -> EvosaxState:
+        n, d = self.population_size, b.lower.shape[0]
+        dtype = b.lower.dtype
+        start = 0.5 * (b.init_lower + b.init_upper) if x0 is None else jnp.clip(x0.astype(dtype), b.lower, b.upper)
+        if self.population_based:
+            k_pop, k_init = jax.random.split(key)
+            pop = jax.random.uniform(k_pop, (n, d), dtype, minval=b.init_lower, maxval=b.init_upper)
+            if x0 is not None:
+                pop = pop.at[0].set(start)
+            initial = self._to_u(pop, b)
+            # a state of the right structure; the first tell initialises it from the scored population
+            inner = self.strategy.init(k_init, initial, jnp.zeros((n,), dtype), params)
+        else:
+            initial = jnp.zeros((n, d), dtype)
+            inner = self.strategy.init(key, self._to_u(start, b), params)
+        return EvosaxState(inner=inner, initial=initial, iteration=jnp.zeros((), jnp.int32), **fresh_record(b))
 
-    def tell(self, key, state: EvosaxState, ask: Ask, fitness, params):
+    def ask(self, key, state: EvosaxState, params):
+        b = state.bounds
+        u, inner = self.strategy.ask(key, state.inner, params)
+        u = jnp.clip(u, 0.0, 1.0).astype(b.lower.dtype)
+        if self.population_based:
+            first = state.iteration == 0
+            u = jnp.where(first, state.initial, u)
+            inner = jax.tree.map(lambda a, c: jnp.where(first, a, c), state.inner, inner)
+        x = self._to_x(u, b).astype(b.lower.dtype)
+        return Ask(x=x, mask=jnp.ones((x.shape[0],), bool)), state.replace(inner=inner)
+
+    def _tell(self, key, state: EvosaxState, ask: Ask, fitness, params):
         ok = jnp.isfinite(fitness)
         worst = jnp.max(jnp.where(ok, -fitness, -jnp.inf))
         loss = jnp.where(ok, -fitness, jnp.where(jnp.isfinite(worst), worst + 1.0, 1.0))
-        inner, _ = self.strategy.tell(key, state.population, loss, state.inner, params)
-        f = jnp.where(ok, fitness, -jnp.inf)
-        i = jnp.argmax(f)
-        better = f[i] > state.best_f
-        state = state.replace(inner=inner, best_x=jnp.where(better, ask.x[i], state.best_x),
-                              best_f=jnp.where(better, f[i], state.best_f),
-                              evaluations=state.evaluations + jnp.sum(ask.mask).astype(jnp.int32),
-                              iteration=state.iteration + 1)
-        return state, population_metrics(fitness, ask.mask)
-
-    def best(self, state: EvosaxState):
-        return state.best_x, state.best_f
-
-    def done(self, state, params):
-        return jnp.asarray(False)
+        u = self._to_u(ask.x.astype(state.bounds.lower.dtype), state.bounds)  # the evaluated points
+        inner, _ = self.strategy.tell(key, u, loss, state.inner, params)
+        if self.population_based:
+            started = self.strategy.init(key, u, loss, params)
+            inner = jax.tree.map(lambda a, c: jnp.where(state.iteration == 0, a, c), started, inner)
+        return state.replace(inner=inner, iteration=state.iteration + 1), {}
 
 
 def from_evosax(strategy, *, std_init: float | None = 0.3) -> EvosaxAdapter:
     """Wrap an evosax strategy instance, e.g.
-    ``from_evosax(evosax.algorithms.CMA_ES(population_size=16, solution=jnp.zeros(D)))``."""
+    ``from_evosax(evosax.algorithms.CMA_ES(population_size=16, solution=jnp.zeros(D)))`` or
+    ``from_evosax(evosax.algorithms.DifferentialEvolution(population_size=8, solution=jnp.zeros(D)))``."""
     return EvosaxAdapter(strategy, std_init)

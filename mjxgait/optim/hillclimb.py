@@ -25,27 +25,28 @@ is ``done`` otherwise (a local optimum of the lattice). The first iteration scor
 value together with its neighbours (the same count as the paper's "evaluate it, then its
 neighbours").
 
-Memory: a ring buffer of ``memory`` points (static capacity, default 1024) with their fitness;
-looking a batch up costs ``O(population_size x memory x D)``. When more than ``memory`` distinct
-points have been evaluated, the oldest are forgotten (and would be counted again); the kawai space
-has 8^3 = 512 points, so the default never forgets there. Points are equal when every coordinate
-differs by less than ``1e-3 * step``.
+Memory: the ring buffer of :mod:`mjxgait.optim.memory` (the one
+:func:`~mjxgait.optim.wrappers.with_memory` adds to any optimizer), built in with ``memory`` points
+(static capacity, default 1024; ``memory=0``: none, e.g. to compose ``with_memory(HillClimb(...,
+memory=0))``). When more than ``memory`` distinct points have been evaluated, the oldest are
+forgotten (and would be counted again); Kawai et al.'s timing space has 8^3 = 512 points, so the
+default never forgets there. Points are equal when every coordinate differs by less than
+``1e-3 * step``. The memory outlives :meth:`reset` (restarts, freeze-and-release stages).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import itertools
-import math
-import numbers
 
 import chex
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from mjxgait.optim.base import Ask, broadcast_x0, population_metrics
-from mjxgait.space import Bounds, as_bounds
+from mjxgait.optim import memory as mem_
+from mjxgait.optim.base import (Ask, PopulationMetrics, Record, Strategy, check_choice, check_int, check_positive,
+                                fresh_record)
 
 NEIGHBOURHOODS = ("full", "axis")
 
@@ -56,24 +57,17 @@ class HillClimbParams:
 
 
 @chex.dataclass(frozen=True)
-class HillClimbState:
+class HillClimbState(Record):
     centre: jax.Array  # (D,) current centre
     centre_f: jax.Array  # () its fitness (-inf before the first tell)
-    memory_x: jax.Array  # (memory, D) points evaluated so far (ring buffer)
-    memory_f: jax.Array  # (memory,) their fitness (first score)
-    memory_used: jax.Array  # (memory,) bool, slot holds a point
-    cursor: jax.Array  # () int32, next ring-buffer slot
+    memory: mem_.Memory | None  # the points evaluated so far (None with memory=0)
     moves: jax.Array  # () int32, centre moves so far
     stopped: jax.Array  # () bool, no neighbour was strictly better: a local optimum
     iteration: jax.Array  # () int32
-    evaluations: jax.Array  # () int32, distinct points counted
-    bounds: Bounds
 
 
 @chex.dataclass(frozen=True)
-class HillClimbMetrics:
-    mean: jax.Array  # () mean fitness of the newly evaluated points
-    best_half_mean: jax.Array  # () mean of the better half of them
+class HillClimbMetrics(PopulationMetrics):
     centre_f: jax.Array  # () fitness of the centre after this tell
     moved: jax.Array  # () bool
 
@@ -87,14 +81,14 @@ def _offsets(dim: int, neighbourhood: str) -> np.ndarray:
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class HillClimb:
-    """Lattice hill climbing with a visited-point memory (Kawai et al. §2.2).
+class HillClimb(Strategy):
+    """Lattice hill climbing with a visited-point memory (Kawai et al. 2012, §2.2).
 
     Args:
       dim: search dimension D (the population size depends on it: 3^D or 2 D + 1).
       neighbourhood: ``"full"`` (3^D - 1 neighbours) or ``"axis"`` (2 D neighbours).
       step: lattice step (a param, sweepable); 1 for integer parameters.
-      memory: capacity of the visited-point ring buffer (>= population size).
+      memory: capacity of the visited-point ring buffer (>= population size), or 0 for none.
       integer: round a random initial centre to the lattice ``lower + k * step`` (use for integer
         spaces started without ``x0``; a given ``x0`` is used as is, clipped to the box).
     """
@@ -105,19 +99,17 @@ class HillClimb:
     memory: int = 1024
     integer: bool = False
 
+    Metrics = HillClimbMetrics
+
     def __post_init__(self):
-        if isinstance(self.dim, bool) or not isinstance(self.dim, numbers.Integral) or self.dim < 1:
-            raise ValueError(f"HillClimb dim must be an integer >= 1, got {self.dim!r}")
-        if self.neighbourhood not in NEIGHBOURHOODS:
-            raise ValueError(f"HillClimb neighbourhood must be one of {NEIGHBOURHOODS}, got {self.neighbourhood!r}")
+        check_int("HillClimb dim", self.dim, 1)
+        check_choice("HillClimb neighbourhood", self.neighbourhood, NEIGHBOURHOODS)
         if self.neighbourhood == "full" and 3 ** int(self.dim) > 6561:
             raise ValueError(f"HillClimb: the full neighbourhood of dim={self.dim} has 3^{self.dim} points; "
                              "use neighbourhood='axis'")
-        if not (isinstance(self.step, numbers.Real) and math.isfinite(self.step) and self.step > 0):
-            raise ValueError(f"HillClimb step must be a positive finite number, got {self.step!r}")
-        if isinstance(self.memory, bool) or not isinstance(self.memory, numbers.Integral) or \
-                self.memory < self.population_size:
-            raise ValueError(f"HillClimb memory must be an integer >= population_size ({self.population_size}), "
+        check_positive("HillClimb step", self.step)
+        if check_int("HillClimb memory", self.memory, 0) and self.memory < self.population_size:
+            raise ValueError(f"HillClimb memory must be 0 or an integer >= population_size ({self.population_size}), "
                              f"got {self.memory!r}")
 
     @property
@@ -132,76 +124,60 @@ class HillClimb:
     def default_params(self) -> HillClimbParams:
         return HillClimbParams(step=jnp.asarray(self.step, jnp.float32))
 
-    def init(self, key, space, params, x0=None) -> HillClimbState:
-        b = as_bounds(space)
-        d = b.lower.shape[0]
+    def _init(self, key, box, params, x0) -> HillClimbState:
+        d = box.lower.shape[0]
         if d != self.dim:
             raise ValueError(f"HillClimb was built for dim={self.dim}, the space has {d} coordinates")
-        dtype = b.lower.dtype
-        x0 = broadcast_x0(x0, d)
+        dtype = box.lower.dtype
         if x0 is None:
-            c = jax.random.uniform(key, (d,), dtype, minval=b.init_lower, maxval=b.init_upper)
+            c = jax.random.uniform(key, (d,), dtype, minval=box.init_lower, maxval=box.init_upper)
             if self.integer:
                 step = params.step.astype(dtype)
-                c = b.lower + jnp.round((c - b.lower) / step) * step
+                c = box.lower + jnp.round((c - box.lower) / step) * step
         else:
             c = x0.astype(dtype)
-        m = int(self.memory)
-        return HillClimbState(
-            centre=jnp.clip(c, b.lower, b.upper), centre_f=jnp.asarray(-jnp.inf, dtype),
-            memory_x=jnp.zeros((m, d), dtype), memory_f=jnp.full((m,), -jnp.inf, dtype),
-            memory_used=jnp.zeros((m,), bool), cursor=jnp.zeros((), jnp.int32), moves=jnp.zeros((), jnp.int32),
-            stopped=jnp.zeros((), bool), iteration=jnp.zeros((), jnp.int32), evaluations=jnp.zeros((), jnp.int32),
-            bounds=b)
+        memory = mem_.empty(int(self.memory), d, dtype) if self.memory else None
+        return HillClimbState(centre=jnp.clip(c, box.lower, box.upper), centre_f=jnp.asarray(-jnp.inf, dtype),
+                              memory=memory, moves=jnp.zeros((), jnp.int32), stopped=jnp.zeros((), bool),
+                              iteration=jnp.zeros((), jnp.int32), **fresh_record(box))
 
     # --- memory ---------------------------------------------------------------------------------
-    def _match(self, state, x, params):
-        """(n, memory) bool: candidate i equals memory slot j."""
-        tol = 1e-3 * params.step.astype(x.dtype)
-        close = jnp.all(jnp.abs(x[:, None, :] - state.memory_x[None, :, :]) < tol, axis=-1)
-        return close & state.memory_used[None, :]
+    def _tol(self, x, params):
+        return 1e-3 * params.step.astype(x.dtype)
 
     def seen(self, state: HillClimbState, x: jax.Array, params=None) -> jax.Array:
         """(n,) bool: which points of ``x`` (n, D) were evaluated before (are in the memory). Wrappers
         that change the asked points (freeze-and-release ties) use it to re-mask them."""
+        if state.memory is None:
+            return jnp.zeros(x.shape[:1], bool)
         params = self.default_params if params is None else params
-        return jnp.any(self._match(state, x, params), axis=1)
+        return mem_.seen(state.memory, x, self._tol(x, params))
 
-    def carry(self, fresh: HillClimbState, old: HillClimbState) -> HillClimbState:
-        """``fresh`` (a restarted climber) with ``old``'s memory: points evaluated in an earlier
-        stage are neither re-evaluated nor counted again."""
-        return fresh.replace(memory_x=old.memory_x, memory_f=old.memory_f, memory_used=old.memory_used,
-                             cursor=old.cursor)
+    def _persist(self, fresh: HillClimbState, old: HillClimbState) -> HillClimbState:
+        """A restarted climber keeps the record and the memory: points evaluated before (an earlier
+        run or stage) are neither re-evaluated nor counted again."""
+        return super()._persist(fresh, old).replace(memory=old.memory)
 
-    # --- protocol -------------------------------------------------------------------------------
+    # --- the inner step -------------------------------------------------------------------------
     def ask(self, key, state, params):
         del key
         b = state.bounds
         off = jnp.asarray(_offsets(self.dim, self.neighbourhood), state.centre.dtype)
         x = jnp.clip(state.centre + params.step.astype(off.dtype) * off, b.lower, b.upper)
-        tol = 1e-3 * params.step.astype(x.dtype)
-        same = jnp.all(jnp.abs(x[:, None, :] - x[None, :, :]) < tol, axis=-1)
-        repeat = jnp.any(jnp.tril(same, k=-1), axis=1)
-        mask = ~repeat & ~self.seen(state, x, params)
+        tol = self._tol(x, params)
+        if state.memory is None:
+            same = jnp.all(jnp.abs(x[:, None, :] - x[None, :, :]) < tol, axis=-1)
+            mask = ~jnp.any(jnp.tril(same, k=-1), axis=1)
+        else:
+            mask = mem_.new_points(state.memory, x, jnp.ones(x.shape[:1], bool), tol)
         return Ask(x=x, mask=mask), state
 
-    def tell(self, key, state, ask, fitness, params):
+    def _tell(self, key, state, ask, fitness, params):
         del key
-        dtype = state.memory_f.dtype
-        fitness = jnp.asarray(fitness, dtype)
-        n, m = ask.x.shape[0], state.memory_f.shape[0]
-        new = ask.mask
-        # store the newly evaluated points (distinct by construction of the mask) in the ring buffer
-        slot = jnp.where(new, (state.cursor + jnp.cumsum(new) - 1) % m, m)
-        memory_x = state.memory_x.at[slot].set(ask.x.astype(state.memory_x.dtype), mode="drop")
-        memory_f = state.memory_f.at[slot].set(fitness, mode="drop")
-        memory_used = state.memory_used.at[slot].set(True, mode="drop")
-        cursor = ((state.cursor + jnp.sum(new)) % m).astype(jnp.int32)
-        stored = state.replace(memory_x=memory_x, memory_f=memory_f, memory_used=memory_used, cursor=cursor)
-        # every candidate's score: the remembered (first) one
-        match = self._match(stored, ask.x, params)
-        f = jnp.where(jnp.any(match, axis=1), jnp.max(jnp.where(match, memory_f[None, :], -jnp.inf), axis=1),
-                      -jnp.inf)
+        n = ask.x.shape[0]
+        memory, f = state.memory, fitness
+        if memory is not None:  # every candidate's score: the remembered (first) one
+            memory, f = mem_.remember(memory, ask.x, fitness, ask.mask, self._tol(ask.x, params))
         ci = self.centre_index
         centre_f = f[ci]
         nb = jnp.where(jnp.arange(n) == ci, -jnp.inf, f)
@@ -209,15 +185,10 @@ class HillClimb:
         moved = nb[j] > centre_f
         centre = jnp.where(moved, ask.x[j], ask.x[ci]).astype(state.centre.dtype)
         centre_f = jnp.where(moved, nb[j], centre_f)
-        stats = population_metrics(fitness, new)
-        metrics = HillClimbMetrics(mean=stats.mean, best_half_mean=stats.best_half_mean, centre_f=centre_f,
-                                   moved=moved)
-        return stored.replace(centre=centre, centre_f=centre_f, moves=state.moves + moved.astype(jnp.int32),
-                              stopped=~moved, iteration=state.iteration + 1,
-                              evaluations=state.evaluations + jnp.sum(new).astype(jnp.int32)), metrics
-
-    def best(self, state):
-        return state.centre, state.centre_f
+        new = state.replace(memory=memory, centre=centre, centre_f=centre_f,
+                            moves=state.moves + moved.astype(jnp.int32), stopped=~moved,
+                            iteration=state.iteration + 1)
+        return new, dict(centre_f=centre_f, moved=moved)
 
     def done(self, state, params):
         del params

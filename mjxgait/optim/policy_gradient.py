@@ -30,16 +30,13 @@ candidate counts. ``done`` is never true; wrap with :func:`~mjxgait.optim.wrappe
 from __future__ import annotations
 
 import dataclasses
-import math
-import numbers
 from typing import Any
 
 import chex
 import jax
 import jax.numpy as jnp
 
-from mjxgait.optim.base import Ask, broadcast_x0, population_metrics
-from mjxgait.space import Bounds, as_bounds
+from mjxgait.optim.base import Ask, PopulationMetrics, Record, Strategy, check_int, check_positive, fresh_record
 
 
 @chex.dataclass(frozen=True)
@@ -49,31 +46,19 @@ class PolicyGradientParams:
 
 
 @chex.dataclass(frozen=True)
-class PolicyGradientState:
+class PolicyGradientState(Record):
     policy: jax.Array  # (D,) current policy pi
     opt_state: Any  # the optax optimizer's state (None without one)
-    best_x: jax.Array  # (D,) best evaluated
-    best_f: jax.Array  # ()
     iteration: jax.Array  # () int32
-    evaluations: jax.Array  # () int32
-    bounds: Bounds
 
 
 @chex.dataclass(frozen=True)
-class PolicyGradientMetrics:
-    mean: jax.Array  # () mean score of the t perturbed policies
-    best_half_mean: jax.Array  # ()
+class PolicyGradientMetrics(PopulationMetrics):
     gradient_norm: jax.Array  # () |A| before normalisation
 
 
-def _check_fraction(name, v):
-    if not (isinstance(v, numbers.Real) and math.isfinite(v) and v > 0):
-        raise ValueError(f"PolicyGradient {name} must be a positive finite number, got {v!r}")
-    return float(v)
-
-
 @dataclasses.dataclass(frozen=True, eq=False)
-class PolicyGradient:
+class PolicyGradient(Strategy):
     """Kohl & Stone's finite-difference policy gradient.
 
     Args:
@@ -88,12 +73,12 @@ class PolicyGradient:
     eta: float = 0.1
     optimizer: Any = None
 
+    Metrics = PolicyGradientMetrics
+
     def __post_init__(self):
-        t = self.perturbations
-        if isinstance(t, bool) or not isinstance(t, numbers.Integral) or t < 2:
-            raise ValueError(f"PolicyGradient perturbations must be an integer >= 2, got {t!r}")
-        _check_fraction("epsilon", self.epsilon)
-        _check_fraction("eta", self.eta)
+        check_int("PolicyGradient perturbations", self.perturbations, 2)
+        check_positive("PolicyGradient epsilon", self.epsilon)
+        check_positive("PolicyGradient eta", self.eta)
         if self.optimizer is not None and not (hasattr(self.optimizer, "init") and hasattr(self.optimizer, "update")):
             raise ValueError("PolicyGradient optimizer must be an optax GradientTransformation (init/update)")
 
@@ -106,17 +91,14 @@ class PolicyGradient:
         return PolicyGradientParams(epsilon=jnp.asarray(self.epsilon, jnp.float32),
                                     eta=jnp.asarray(self.eta, jnp.float32))
 
-    def init(self, key, space, params, x0=None) -> PolicyGradientState:
-        b = as_bounds(space)
+    def _init(self, key, b, params, x0) -> PolicyGradientState:
         d, dtype = b.lower.shape[0], b.lower.dtype
-        x0 = broadcast_x0(x0, d)
         k_x, _ = jax.random.split(key)
         pi = jax.random.uniform(k_x, (d,), dtype, minval=b.init_lower, maxval=b.init_upper) if x0 is None \
             else jnp.clip(x0.astype(dtype), b.lower, b.upper)
         opt_state = None if self.optimizer is None else self.optimizer.init(jnp.zeros((d,), dtype))
-        return PolicyGradientState(policy=pi, opt_state=opt_state, best_x=pi, best_f=jnp.asarray(-jnp.inf, dtype),
-                                   iteration=jnp.zeros((), jnp.int32), evaluations=jnp.zeros((), jnp.int32),
-                                   bounds=b)
+        return PolicyGradientState(policy=pi, opt_state=opt_state, iteration=jnp.zeros((), jnp.int32),
+                                   **fresh_record(b))
 
     def ask(self, key, state, params):
         b = state.bounds
@@ -143,12 +125,11 @@ class PolicyGradient:
         ok = (has_p & has_m) | (has_z & (has_p | has_m))
         return jnp.where(keep | ~ok, 0.0, hi - lo)
 
-    def tell(self, key, state, ask, fitness, params):
+    def _tell(self, key, state, ask, fitness, params):
         del key
         b = state.bounds
         dtype = state.policy.dtype
-        fitness = jnp.asarray(fitness, dtype)
-        # a non-finite score (should not reach here: the loop sanitises) would poison the averages
+        # a non-finite score (-inf here: the base's) would poison the averages: the worst finite one
         finite = jnp.isfinite(fitness)
         floor = jnp.min(jnp.where(finite, fitness, jnp.inf))
         f = jnp.where(finite, fitness, jnp.where(jnp.isfinite(floor), floor, 0.0))
@@ -169,19 +150,5 @@ class PolicyGradient:
             updates, opt_state = self.optimizer.update(-direction, state.opt_state, u)
             u = u + updates
         policy = jnp.clip(b.lower + u * width, b.lower, b.upper)
-        fm = jnp.where(ask.mask & finite, fitness, -jnp.inf)
-        i = jnp.argmax(fm)
-        better = fm[i] > state.best_f
-        stats = population_metrics(fitness, ask.mask)
-        metrics = PolicyGradientMetrics(mean=stats.mean, best_half_mean=stats.best_half_mean, gradient_norm=norm)
-        return state.replace(policy=policy, opt_state=opt_state,
-                             best_x=jnp.where(better, ask.x[i], state.best_x), best_f=jnp.maximum(fm[i], state.best_f),
-                             iteration=state.iteration + 1,
-                             evaluations=state.evaluations + jnp.sum(ask.mask).astype(jnp.int32)), metrics
-
-    def best(self, state):
-        return state.best_x, state.best_f
-
-    def done(self, state, params):
-        del state, params
-        return jnp.zeros((), bool)
+        return state.replace(policy=policy, opt_state=opt_state, iteration=state.iteration + 1), \
+            dict(gradient_norm=norm)

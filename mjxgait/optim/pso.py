@@ -47,8 +47,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from mjxgait.optim.base import Ask, broadcast_x0, population_metrics
-from mjxgait.space import Bounds, as_bounds
+from mjxgait.optim.base import (Ask, PopulationMetrics, Record, Strategy, check_choice, check_int, check_nonneg,
+                                fresh_record)
 
 TOPOLOGIES = ("full", "ring", "k_random")
 INIT_VELOCITIES = ("half_range", "spso2006", "zero")
@@ -66,22 +66,19 @@ class PSOParams:
 
 
 @chex.dataclass(frozen=True)
-class PSOState:
+class PSOState(Record):
     x: jax.Array  # (n, D) current positions (the ones the next tell scores)
     v: jax.Array  # (n, D) velocities
     pbest_x: jax.Array  # (n, D)
     pbest_f: jax.Array  # (n,)  -inf before the first tell
     links: jax.Array  # (n, n) bool, links[i, j]: particle i informs particle j
     iteration: jax.Array  # () int32, number of tells so far
-    evaluations: jax.Array  # () int32
     improved: jax.Array  # () bool, did the last tell improve the best
-    bounds: Bounds
 
 
 @chex.dataclass(frozen=True)
-class PSOMetrics:
-    mean: jax.Array  # () swarm mean fitness (rong2009 Fig. 3, red)
-    best_half_mean: jax.Array  # () mean of the better half (rong2009 Fig. 3, blue)
+class PSOMetrics(PopulationMetrics):
+    # mean: swarm mean fitness (Rong et al. 2009, Fig. 3, red); best_half_mean: its better half (blue)
     inertia: jax.Array  # () w used for the move that produced this swarm
 
 
@@ -101,22 +98,8 @@ def _knots(inertia) -> tuple[np.ndarray, np.ndarray]:
     return pts[:, 0], pts[:, 1]
 
 
-def _nonneg(name, value):
-    if not isinstance(value, numbers.Real) or not math.isfinite(value) or value < 0:
-        raise ValueError(f"PSO {name} must be a finite number >= 0, got {value!r}")
-    return float(value)
-
-
-def _as_int(name, value, minimum):
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ValueError(f"{name} must be an integer, got {value!r}")
-    if int(value) < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {value}")
-    return int(value)
-
-
 @dataclasses.dataclass(frozen=True, eq=False)
-class PSO:
+class PSO(Strategy):
     """A particle swarm (static structure; the numbers are in :attr:`default_params`).
 
     Args:
@@ -124,14 +107,14 @@ class PSO:
       inertia: a number ``w``, knots ``[(k0, w0), (k1, w1), ...]`` of a piecewise-linear schedule,
         or a callable ``k -> w`` (not sweepable: it is part of the static structure).
       c1, c2: cognitive and social acceleration factors (>= 0).
-      vmax_fraction: ``|v_d| <= vmax_fraction * (upper_d - lower_d)`` (rong2009 §4.1: 1/4);
+      vmax_fraction: ``|v_d| <= vmax_fraction * (upper_d - lower_d)`` (Rong et al. 2009, §4.1: 1/4);
         ``None`` for no velocity clamp (SPSO).
       topology: ``"full"``, ``"ring"`` or ``"k_random"`` (with ``k`` informants).
-      init_velocity: ``"half_range"`` (uniform in a range half the parameter's width, rong2009
-        §4.1), ``"spso2006"`` (``(U(lower, upper) - x) / 2``) or ``"zero"``.
+      init_velocity: ``"half_range"`` (uniform in a range half the parameter's width, Rong et al.
+        2009, §4.1), ``"spso2006"`` (``(U(lower, upper) - x) / 2``) or ``"zero"``.
       init_positions: ``"uniform"`` (positions uniform in the initial range; a warm start ``x0`` replaces
         particle 0) or ``"normal"`` (``N(x0, init_std^2)`` clipped to the bounds, around the centre
-        of the initial range without ``x0``; kawai's modified PSO).
+        of the initial range without ``x0``; the modified PSO of Kawai et al. 2012).
       init_std: the std of ``init_positions="normal"``, in the parameters' units.
       social_self: keep the social term when a particle is its own best informant (SPSO-2006:
         True; SPSO-2007: False).
@@ -149,21 +132,19 @@ class PSO:
     init_std: float = 1.0
     social_self: bool = True
 
+    Metrics = PSOMetrics
+
     def __post_init__(self):
-        _as_int("PSO swarm_size", self.swarm_size, 2)
-        if self.topology not in TOPOLOGIES:
-            raise ValueError(f"unknown topology {self.topology!r}; choose from {TOPOLOGIES}")
-        if self.init_velocity not in INIT_VELOCITIES:
-            raise ValueError(f"unknown init_velocity {self.init_velocity!r}; choose from {INIT_VELOCITIES}")
-        if self.init_positions not in INIT_POSITIONS:
-            raise ValueError(f"unknown init_positions {self.init_positions!r}; choose from {INIT_POSITIONS}")
-        if self.vmax_fraction is not None and not (_nonneg("vmax_fraction", self.vmax_fraction) > 0):
+        check_int("PSO swarm_size", self.swarm_size, 2)
+        check_choice("topology", self.topology, TOPOLOGIES)
+        check_choice("init_velocity", self.init_velocity, INIT_VELOCITIES)
+        check_choice("init_positions", self.init_positions, INIT_POSITIONS)
+        if self.vmax_fraction is not None and not (check_nonneg("PSO vmax_fraction", self.vmax_fraction) > 0):
             raise ValueError(f"PSO vmax_fraction must be positive or None, got {self.vmax_fraction}")
         if self.topology == "k_random":
-            _as_int("PSO k", self.k, 1)
-        _nonneg("c1", self.c1)
-        _nonneg("c2", self.c2)
-        _nonneg("init_std", self.init_std)
+            check_int("PSO k", self.k, 1)
+        for name in ("c1", "c2", "init_std"):
+            check_nonneg(f"PSO {name}", getattr(self, name))
         if not callable(self.inertia):
             _knots(self.inertia)
 
@@ -171,7 +152,7 @@ class PSO:
     @staticmethod
     def spso_swarm_size(dim: int) -> int:
         """Clerc's SPSO-2006/2007 swarm size ``10 + floor(2 sqrt(D))``."""
-        return 10 + int(math.floor(2.0 * math.sqrt(_as_int("dim", dim, 1))))
+        return 10 + int(math.floor(2.0 * math.sqrt(check_int("dim", dim, 1))))
 
     @classmethod
     def spso2006(cls, swarm_size: int | None = None, *, dim: int | None = None, topology: str = "k_random",
@@ -197,7 +178,7 @@ class PSO:
         (``lbest = pbest``) drops the social term."""
         return dataclasses.replace(cls.spso2006(swarm_size, dim=dim, topology=topology, k=k), social_self=False)
 
-    # --- protocol -------------------------------------------------------------------------------
+    # --- the family's part ----------------------------------------------------------------------
     @property
     def population_size(self) -> int:
         return int(self.swarm_size)
@@ -226,11 +207,9 @@ class PSO:
         targets = jax.random.randint(key, (n, int(self.k)), 0, n)
         return eye | jnp.any(jax.nn.one_hot(targets, n, dtype=bool), axis=1)
 
-    def init(self, key: jax.Array, space, params: PSOParams, x0: jax.Array | None = None) -> PSOState:
-        b = as_bounds(space)
+    def _init(self, key: jax.Array, b, params: PSOParams, x0: jax.Array | None) -> PSOState:
         n, d = self.population_size, b.lower.shape[0]
         dtype = b.lower.dtype
-        x0 = broadcast_x0(x0, d)
         k_x, k_v, k_l = jax.random.split(key, 3)
         if self.init_positions == "normal":
             centre = (b.init_lower + b.init_upper) / 2 if x0 is None else x0.astype(dtype)
@@ -251,8 +230,7 @@ class PSO:
         v = jnp.clip(v, -vmax, vmax)
         return PSOState(
             x=x, v=v, pbest_x=x, pbest_f=jnp.full((n,), -jnp.inf, dtype), links=self._links(k_l, n),
-            iteration=jnp.zeros((), jnp.int32), evaluations=jnp.zeros((), jnp.int32),
-            improved=jnp.ones((), bool), bounds=b,
+            iteration=jnp.zeros((), jnp.int32), improved=jnp.ones((), bool), **fresh_record(b),
         )
 
     def informant_best(self, state: PSOState) -> jax.Array:
@@ -288,26 +266,13 @@ class PSO:
         v = jnp.where(first, state.v, v)
         return Ask(x=x, mask=jnp.ones((n,), bool)), state.replace(x=x, v=v)
 
-    def tell(self, key: jax.Array, state: PSOState, ask: Ask, fitness: jax.Array,
-             params: PSOParams) -> tuple[PSOState, PSOMetrics]:
+    def _tell(self, key: jax.Array, state: PSOState, ask: Ask, fitness: jax.Array, params: PSOParams):
         del key
-        fitness = jnp.asarray(fitness, state.pbest_f.dtype)
         better = ask.mask & (fitness > state.pbest_f)
         pbest_f = jnp.where(better, fitness, state.pbest_f)
         pbest_x = jnp.where(better[:, None], ask.x, state.pbest_x)
         improved = jnp.max(pbest_f) > jnp.max(state.pbest_f)
-        stats = population_metrics(fitness, ask.mask)
-        metrics = PSOMetrics(mean=stats.mean, best_half_mean=stats.best_half_mean,
-                             inertia=jnp.where(state.iteration == 0, jnp.nan, self.inertia_at(state.iteration, params)))
-        new = state.replace(x=ask.x, pbest_x=pbest_x, pbest_f=pbest_f, improved=improved,
-                            iteration=state.iteration + 1,
-                            evaluations=state.evaluations + jnp.sum(ask.mask).astype(jnp.int32))
-        return new, metrics
-
-    def best(self, state: PSOState) -> tuple[jax.Array, jax.Array]:
-        i = jnp.argmax(state.pbest_f)
-        return state.pbest_x[i], state.pbest_f[i]
-
-    def done(self, state: PSOState, params: PSOParams) -> jax.Array:
-        del state, params
-        return jnp.zeros((), bool)
+        inertia = jnp.where(state.iteration == 0, jnp.nan, self.inertia_at(state.iteration, params))
+        new = state.replace(x=ask.x.astype(state.x.dtype), pbest_x=pbest_x.astype(state.pbest_x.dtype),
+                            pbest_f=pbest_f, improved=improved, iteration=state.iteration + 1)
+        return new, dict(inertia=inertia)

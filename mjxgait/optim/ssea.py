@@ -54,14 +54,14 @@ individual"): with ``x0`` the first draw is ``x0`` itself and every other draw i
 from __future__ import annotations
 
 import dataclasses
-import numbers
+import math
 
 import chex
 import jax
 import jax.numpy as jnp
 
-from mjxgait.optim.base import Ask, broadcast_x0, population_metrics
-from mjxgait.space import Bounds, as_bounds
+from mjxgait.optim.base import (Ask, PopulationMetrics, Record, Strategy, check_int, check_real, fresh_record,
+                                population_metrics)
 
 
 @chex.dataclass(frozen=True)
@@ -75,7 +75,7 @@ class SSEAParams:
 
 
 @chex.dataclass(frozen=True)
-class SSEAState:
+class SSEAState(Record):
     pop_x: jax.Array  # (P, D) population
     pop_f: jax.Array  # (P,) stored fitness, -inf in an empty slot
     age: jax.Array  # (P,) int32 times used as a parent since the last (re-)evaluation
@@ -88,14 +88,13 @@ class SSEAState:
     seeded: jax.Array  # () bool x0 given
     x0: jax.Array  # (D,) the seed (zeros without one)
     iteration: jax.Array  # () int32
-    evaluations: jax.Array  # () int32
-    bounds: Bounds
 
 
 @chex.dataclass(frozen=True)
-class SSEAMetrics:
-    mean: jax.Array  # () population mean fitness after the tell (Fig. 4 "average"; standing only)
-    best_half_mean: jax.Array  # () mean of the better half of the population
+class SSEAMetrics(PopulationMetrics):
+    # mean, best_half_mean: of this iteration's counted evaluations (children, re-evaluations, draws)
+    population_mean: jax.Array  # () population mean fitness after the tell (Fig. 4 "average"; standing only)
+    population_best_half_mean: jax.Array  # () mean of the better half of the population
     best: jax.Array  # () best stored fitness in the population (Fig. 4 "best"; may drop on re-evaluation)
     filled: jax.Array  # () int32 standing individuals
     draws: jax.Array  # () int32 initial draws so far (paper's count once filled = P)
@@ -103,20 +102,8 @@ class SSEAMetrics:
     reevaluated: jax.Array  # () int32 parents re-evaluated this iteration
 
 
-def _int(name, value, minimum):
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or int(value) < minimum:
-        raise ValueError(f"SteadyStateEA {name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
-
-
-def _real(name, value, lo, hi):
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not lo <= float(value) <= hi:
-        raise ValueError(f"SteadyStateEA {name} must be a number in [{lo}, {hi}], got {value!r}")
-    return float(value)
-
-
 @dataclasses.dataclass(frozen=True, eq=False)
-class SteadyStateEA:
+class SteadyStateEA(Strategy):
     """Hornby et al. (2005) §II-D steady-state EA (see the module docstring).
 
     Args:
@@ -137,29 +124,24 @@ class SteadyStateEA:
     viable_min: float = -float("inf")
     seed_scale: float = 1.0
 
+    Metrics = SSEAMetrics
+
     def __post_init__(self):
-        p = _int("population", self.population, 2)
-        b = _int("batch", self.batch, 1)
-        _real("p_mutation", self.p_mutation, 0.0, 1.0)
+        p = check_int("SteadyStateEA population", self.population, 2)
+        b = check_int("SteadyStateEA batch", self.batch, 1)
+        check_real("SteadyStateEA p_mutation", self.p_mutation, 0.0, 1.0)
         if self.p_mutation < 1.0 and p < 3:
             raise ValueError(f"SteadyStateEA population must be >= 3 for recombination, got {p}")
         if 3 * b > p:
             raise ValueError(f"SteadyStateEA batch must satisfy 3 * batch <= population (disjoint tournaments), "
                              f"got batch={b}, population={p}")
         if self.reeval_slots is not None:
-            _int("reeval_slots", self.reeval_slots, 1)
-        _real("mutation_scale", self.mutation_scale, 0.0, float("inf"))
-        _int("max_genes", self.max_genes, 1)
-        _int("reeval_age", self.reeval_age, 1)
-        if isinstance(self.viable_min, bool) or not isinstance(self.viable_min, numbers.Real) or self.viable_min != self.viable_min:
-            raise ValueError(f"SteadyStateEA viable_min must be a number (or -inf), got {self.viable_min!r}")
-        _real("seed_scale", self.seed_scale, 0.0, float("inf"))
-
-    @classmethod
-    def hornby2005(cls, batch: int = 1, viable_min: float = -float("inf"),
-                   reeval_slots: int | None = None) -> "SteadyStateEA":
-        """The paper's settings: P = 30, p = 0.5, m = 5 %, 1-8 genes, re-evaluation at age 4."""
-        return cls(population=30, batch=batch, viable_min=viable_min, reeval_slots=reeval_slots)
+            check_int("SteadyStateEA reeval_slots", self.reeval_slots, 1)
+        check_real("SteadyStateEA mutation_scale", self.mutation_scale, 0.0, math.inf)
+        check_int("SteadyStateEA max_genes", self.max_genes, 1)
+        check_int("SteadyStateEA reeval_age", self.reeval_age, 1)
+        check_real("SteadyStateEA viable_min", self.viable_min)
+        check_real("SteadyStateEA seed_scale", self.seed_scale, 0.0, math.inf)
 
     @property
     def slots(self) -> int:
@@ -178,12 +160,10 @@ class SteadyStateEA:
                           reeval_age=jnp.asarray(self.reeval_age, jnp.int32), viable_min=f(self.viable_min),
                           seed_scale=f(self.seed_scale))
 
-    # --- protocol -------------------------------------------------------------------------------
-    def init(self, key: jax.Array, space, params: SSEAParams, x0: jax.Array | None = None) -> SSEAState:
+    # --- the family's part ----------------------------------------------------------------------
+    def _init(self, key: jax.Array, b, params: SSEAParams, x0: jax.Array | None) -> SSEAState:
         del key, params
-        b = as_bounds(space)
         d = b.lower.shape[0]
-        x0 = broadcast_x0(x0, d)
         p, nb = int(self.population), int(self.batch)
         dt = b.lower.dtype
         return SSEAState(pop_x=jnp.zeros((p, d), dt), pop_f=jnp.full((p,), -jnp.inf, dt),
@@ -193,7 +173,7 @@ class SteadyStateEA:
                          reeval=jnp.full((self.slots,), -1, jnp.int32),
                          seeded=jnp.asarray(x0 is not None),
                          x0=jnp.zeros((d,), dt) if x0 is None else x0.astype(dt),
-                         iteration=jnp.zeros((), jnp.int32), evaluations=jnp.zeros((), jnp.int32), bounds=b)
+                         iteration=jnp.zeros((), jnp.int32), **fresh_record(b))
 
     def _m(self, state, params):
         return params.mutation_scale.astype(state.pop_x.dtype) * (state.bounds.init_upper - state.bounds.init_lower)
@@ -266,10 +246,8 @@ class SteadyStateEA:
         pending = state.replace(target=target, parents=parents, mutation=mutation, reeval=reeval)
         return Ask(x=x, mask=mask), pending
 
-    def tell(self, key: jax.Array, state: SSEAState, ask: Ask, fitness: jax.Array,
-             params: SSEAParams) -> tuple[SSEAState, SSEAMetrics]:
+    def _tell(self, key: jax.Array, state: SSEAState, ask: Ask, fitness: jax.Array, params: SSEAParams):
         del key
-        fitness = jnp.asarray(fitness, state.pop_f.dtype)
         p, nb = int(self.population), int(self.batch)
         initial = state.filled < p
         # --- initial phase: standing draws fill the empty slots in draw order
@@ -301,18 +279,15 @@ class SteadyStateEA:
         new = state.replace(
             pop_x=pop_x, pop_f=pop_f, age=jnp.where(initial, state.age, age),
             filled=jnp.where(initial, i_filled, state.filled), draws=jnp.where(initial, i_draws, state.draws),
-            iteration=state.iteration + 1, evaluations=state.evaluations + jnp.sum(ask.mask).astype(jnp.int32))
+            iteration=state.iteration + 1)
         stats = population_metrics(pop_f, jnp.isfinite(pop_f))
-        metrics = SSEAMetrics(mean=stats.mean, best_half_mean=stats.best_half_mean, best=jnp.max(pop_f),
-                              filled=new.filled, draws=new.draws,
-                              replaced=jnp.where(initial, 0, jnp.sum(better)).astype(jnp.int32),
-                              reevaluated=jnp.where(initial, 0, jnp.sum(reeval)).astype(jnp.int32))
-        return new, metrics
+        return new, dict(population_mean=stats.mean, population_best_half_mean=stats.best_half_mean,
+                         best=jnp.max(pop_f), filled=new.filled, draws=new.draws,
+                         replaced=jnp.where(initial, 0, jnp.sum(better)).astype(jnp.int32),
+                         reevaluated=jnp.where(initial, 0, jnp.sum(reeval)).astype(jnp.int32))
 
-    def best(self, state: SSEAState) -> tuple[jax.Array, jax.Array]:
+    def population_best(self, state: SSEAState) -> tuple[jax.Array, jax.Array]:
+        """The best *stored* individual (its stored fitness may drop on re-evaluation); :meth:`best`
+        is the best evaluation ever told."""
         i = jnp.argmax(state.pop_f)
         return state.pop_x[i], state.pop_f[i]
-
-    def done(self, state: SSEAState, params: SSEAParams) -> jax.Array:
-        del state, params
-        return jnp.zeros((), bool)

@@ -1,18 +1,28 @@
-"""Optimizers built from optimizers: patience, restarts, freeze-and-release.
+"""Optimizers built from optimizers: patience, restarts, memory, freeze-and-release.
 
-Each wrapper follows the same ``init / ask / tell / best / done`` protocol (:mod:`.base`) over a
-state that holds the inner optimizer's state, so any composition runs in the one compiled loop of
+Each wrapper follows the whole protocol (:mod:`.base`: ``init / ask / tell / best / done`` and
+``reset / seen``) over a state that holds the inner optimizer's state (``state.inner``), so any
+wrapper wraps any optimizer or wrapper, at any depth, in the one compiled loop of
 :func:`mjxgait.run`. The inner optimizer's params are the wrapper's params.
 
-* :func:`with_patience` — done after ``n`` iterations without improving the best (Kawai et al.:
-  "stop when gbest is unchanged for 3 iterations");
+Bookkeeping lives in one place: the family at the bottom of a composition counts the evaluations
+(``sum(ask.mask)`` of the ask it is told, which is the outermost, rewritten one) and keeps the best
+so far, and both outlive its ``reset``; a wrapper state reads them through (``state.evaluations``,
+``state.best_x``, ``state.best_f``). Wrappers that start their inner optimizer again (restarts,
+stages) call ``inner.reset``, so everything that must outlive a restart (the count, the best, a
+memory of evaluated points) does, through any nesting.
+
+* :func:`with_patience` — done after ``n`` iterations without improving the best (Kawai et al.
+  2012: "stop when gbest is unchanged for 3 iterations");
 * :func:`restarts` — when the inner optimizer is done, start it again (fresh key, or from the best
-  so far), keeping the best over all restarts;
-* :func:`freeze_and_release` — the staged search of Kawai et al. ("freeze and release" of degrees
-  of freedom): stage 0 ties the parameters of each group (one value per group), every later stage
-  releases one more parameter (or group) and restarts the inner optimizer from the best so far. The
-  full search dimension is kept at every stage; the tie map is data in the state, so all stages of
-  all seeds run in one scan without recompiling.
+  so far);
+* :func:`with_memory` — a memory of the evaluated points: a point evaluated before is not counted
+  again and keeps its first score;
+* :func:`freeze_and_release` — the staged search of Kawai et al. 2012 ("freeze and release" of
+  degrees of freedom): stage 0 ties the parameters of each group (one value per group), every later
+  stage releases one more parameter (or group) and restarts the inner optimizer from the best so
+  far. The full search dimension is kept at every stage; the tie map is data in the state, so all
+  stages of all seeds run in one scan without recompiling.
 """
 
 from __future__ import annotations
@@ -27,37 +37,35 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from mjxgait.optim.base import Ask, carry_memory, check_optimizer, seen_by
-from mjxgait.space import Bounds, ParamSpace, as_bounds
-
-
-def _positive_int(name, value):
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or int(value) < 1:
-        raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
-    return int(value)
-
-
-def _masked_max(ask: Ask, fitness: jax.Array) -> tuple[jax.Array, jax.Array]:
-    f = jnp.where(ask.mask, fitness, -jnp.inf)
-    i = jnp.argmax(f)
-    return ask.x[i], f[i]
+from mjxgait.optim import memory as mem_
+from mjxgait.optim.base import Ask, check_composable, check_int, check_positive, masked_best, space_box
+from mjxgait.space import Bounds, ParamSpace
 
 
 def _select(pred, a, b):
     return jax.tree.map(lambda u, v: jnp.where(pred, u, v), a, b)
 
 
-def _tracked(state, ask: Ask, fitness: jax.Array) -> dict:
-    """The wrapper's own best and evaluation count after a tell (fields best_x, best_f, evaluations)."""
-    x, f = _masked_max(ask, fitness)
-    better = f > state.best_f
-    return dict(best_x=jnp.where(better, x.astype(state.best_x.dtype), state.best_x),
-                best_f=jnp.maximum(f.astype(state.best_f.dtype), state.best_f),
-                evaluations=state.evaluations + jnp.sum(ask.mask).astype(jnp.int32))
+class _Reads:
+    """A wrapper state's read-through of the record its innermost family keeps."""
+
+    @property
+    def evaluations(self) -> jax.Array:
+        return self.inner.evaluations
+
+    @property
+    def best_x(self) -> jax.Array:
+        return self.inner.best_x
+
+    @property
+    def best_f(self) -> jax.Array:
+        return self.inner.best_f
 
 
-class _Wraps:
-    """What every wrapper passes through from its inner optimizer (whose state is ``state.inner``)."""
+class Wrapper:
+    """Base of every wrapper (abstract): passes the protocol through to ``self.inner`` (whose state
+    is ``state.inner``). A wrapper overrides what it changes, and ``_restarted`` for its own state
+    fields after a ``reset``."""
 
     @property
     def population_size(self) -> int:
@@ -71,26 +79,36 @@ class _Wraps:
         ask, inner = self.inner.ask(key, state.inner, params)
         return ask, state.replace(inner=inner)
 
-    def seen(self, state, x, params):
-        """The inner optimizer's evaluated-point memory (:func:`.base.seen_by`)."""
-        return seen_by(self.inner, state.inner, x, params)
+    def tell(self, key, state, ask, fitness, params):
+        inner, metrics = self.inner.tell(key, state.inner, ask, fitness, params)
+        return state.replace(inner=inner), metrics
 
-    def carry(self, fresh, old):
-        """Carry the inner optimizer's memory into a restarted state (:func:`.base.carry_memory`)."""
-        return fresh.replace(inner=carry_memory(self.inner, fresh.inner, old.inner))
+    def best(self, state):
+        return self.inner.best(state.inner)
+
+    def done(self, state, params):
+        return self.inner.done(state.inner, params)
+
+    def seen(self, state, x, params):
+        return self.inner.seen(state.inner, x, params)
+
+    def reset(self, key, state, params, x0=None, box: Bounds | None = None):
+        return self._restarted(state.replace(inner=self.inner.reset(key, state.inner, params, x0, box)))
+
+    def _restarted(self, state):
+        return state
 
 
 # --- patience ---------------------------------------------------------------------------------
 @chex.dataclass(frozen=True)
-class PatienceState:
+class PatienceState(_Reads):
     inner: Any
-    best_f: jax.Array  # () best fitness seen
-    stall: jax.Array  # () int32, consecutive tells without improving best_f
-    evaluations: jax.Array  # () int32
+    run_best: jax.Array  # () best fitness seen since the last (re)start
+    stall: jax.Array  # () int32, consecutive tells without improving run_best
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class Patience(_Wraps):
+class Patience(Wrapper):
     """See :func:`with_patience`."""
 
     inner: Any
@@ -98,43 +116,39 @@ class Patience(_Wraps):
 
     def init(self, key, space, params, x0=None) -> PatienceState:
         inner = self.inner.init(key, space, params, x0)
-        return PatienceState(inner=inner, best_f=jnp.asarray(-jnp.inf, jnp.float32),
-                             stall=jnp.zeros((), jnp.int32), evaluations=inner.evaluations)
+        return self._restarted(PatienceState(inner=inner, run_best=jnp.zeros((), jnp.float32),
+                                             stall=jnp.zeros((), jnp.int32)))
+
+    def _restarted(self, state):
+        return state.replace(run_best=jnp.asarray(-jnp.inf, jnp.float32), stall=jnp.zeros((), jnp.int32))
 
     def tell(self, key, state, ask, fitness, params):
         inner, metrics = self.inner.tell(key, state.inner, ask, fitness, params)
-        f = _masked_max(ask, fitness)[1].astype(state.best_f.dtype)
-        improved = f > state.best_f
-        return state.replace(inner=inner, best_f=jnp.maximum(f, state.best_f),
-                             stall=jnp.where(improved, 0, state.stall + 1).astype(jnp.int32),
-                             evaluations=inner.evaluations), metrics
-
-    def best(self, state):
-        return self.inner.best(state.inner)
+        f = masked_best(ask.x, fitness, ask.mask)[1].astype(state.run_best.dtype)
+        improved = f > state.run_best
+        return state.replace(inner=inner, run_best=jnp.maximum(f, state.run_best),
+                             stall=jnp.where(improved, 0, state.stall + 1).astype(jnp.int32)), metrics
 
     def done(self, state, params):
         return (state.stall >= self.patience) | self.inner.done(state.inner, params)
 
 
 def with_patience(inner, n: int) -> Patience:
-    """``inner``, done once ``n`` consecutive iterations have not improved the best fitness seen."""
-    check_optimizer(inner)
-    return Patience(inner, _positive_int("patience", n))
+    """``inner``, done once ``n`` consecutive iterations have not improved the best fitness seen
+    since it was (re)started."""
+    check_composable(inner)
+    return Patience(inner, check_int("patience", n, 1))
 
 
 # --- restarts ---------------------------------------------------------------------------------
 @chex.dataclass(frozen=True)
-class RestartState:
+class RestartState(_Reads):
     inner: Any
-    bounds: Bounds
     restart: jax.Array  # () int32, restarts made so far
-    best_x: jax.Array  # (D,)
-    best_f: jax.Array  # ()
-    evaluations: jax.Array  # () int32, over all restarts
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class Restarts(_Wraps):
+class Restarts(Wrapper):
     """See :func:`restarts`."""
 
     inner: Any
@@ -142,25 +156,19 @@ class Restarts(_Wraps):
     from_best: bool
 
     def init(self, key, space, params, x0=None) -> RestartState:
-        b = as_bounds(space)
-        inner = self.inner.init(key, b, params, x0)
-        d = b.lower.shape[0]
-        return RestartState(inner=inner, bounds=b, restart=jnp.zeros((), jnp.int32),
-                            best_x=jnp.zeros((d,), b.lower.dtype), best_f=jnp.asarray(-jnp.inf, b.lower.dtype),
-                            evaluations=jnp.zeros((), jnp.int32))
+        return RestartState(inner=self.inner.init(key, space, params, x0), restart=jnp.zeros((), jnp.int32))
+
+    def _restarted(self, state):
+        return state.replace(restart=jnp.zeros((), jnp.int32))
 
     def tell(self, key, state, ask, fitness, params):
         k_tell, k_init = jax.random.split(key)
         inner, metrics = self.inner.tell(k_tell, state.inner, ask, fitness, params)
-        best = _tracked(state, ask, fitness)
         can = True if self.max_restarts is None else state.restart < self.max_restarts
         again = self.inner.done(inner, params) & can
-        fresh = self.inner.init(k_init, state.bounds, params, best["best_x"] if self.from_best else None)
-        inner = _select(again, fresh, inner)
-        return state.replace(inner=inner, restart=state.restart + again.astype(jnp.int32), **best), metrics
-
-    def best(self, state):
-        return state.best_x, state.best_f
+        x0 = self.inner.best(inner)[0] if self.from_best else None
+        inner = _select(again, self.inner.reset(k_init, inner, params, x0), inner)
+        return state.replace(inner=inner, restart=state.restart + again.astype(jnp.int32)), metrics
 
     def done(self, state, params):
         if self.max_restarts is None:
@@ -169,49 +177,116 @@ class Restarts(_Wraps):
 
 
 def restarts(inner, max_restarts: int | None = None, *, from_best: bool = False) -> Restarts:
-    """Restart ``inner`` whenever it is done (with a fresh key, or warm-started from the best so far
-    with ``from_best=True``), at most ``max_restarts`` times (``None``: as long as the loop runs)."""
-    check_optimizer(inner)
+    """Restart ``inner`` (``inner.reset``) whenever it is done, with a fresh key, or warm-started from
+    the best so far with ``from_best=True``, at most ``max_restarts`` times (``None``: as long as the
+    loop runs). The evaluation count, the best and any memory of evaluated points
+    (:func:`with_memory`, :class:`~mjxgait.optim.HillClimb`) carry over from run to run."""
+    check_composable(inner)
     if max_restarts is not None:
-        max_restarts = _positive_int("max_restarts", max_restarts)
+        max_restarts = check_int("max_restarts", max_restarts, 1)
     return Restarts(inner, max_restarts, bool(from_best))
+
+
+# --- memory -----------------------------------------------------------------------------------
+@chex.dataclass(frozen=True)
+class MemoryState(_Reads):
+    inner: Any
+    memory: mem_.Memory  # the points evaluated so far, with their first score
+    tol: jax.Array  # (D,) two points are equal when every coordinate differs by less
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class WithMemory(Wrapper):
+    """See :func:`with_memory`."""
+
+    inner: Any
+    capacity: int
+    tolerance: float
+
+    def init(self, key, space, params, x0=None) -> MemoryState:
+        inner = self.inner.init(key, space, params, x0)
+        b = space_box(space)
+        return MemoryState(inner=inner, memory=mem_.empty(self.capacity, b.lower.shape[0], b.lower.dtype),
+                           tol=(self.tolerance * (b.upper - b.lower)).astype(b.lower.dtype))
+
+    def ask(self, key, state, params):
+        ask, inner = self.inner.ask(key, state.inner, params)
+        mask = mem_.new_points(state.memory, ask.x, ask.mask, state.tol)
+        return Ask(x=ask.x, mask=mask), state.replace(inner=inner)
+
+    def tell(self, key, state, ask, fitness, params):
+        fitness = jnp.asarray(fitness)
+        memory, recalled = mem_.remember(state.memory, ask.x, fitness, ask.mask, state.tol)
+        inner, metrics = self.inner.tell(key, state.inner, ask, recalled, params)
+        return state.replace(inner=inner, memory=memory), metrics
+
+    def seen(self, state, x, params):
+        return mem_.seen(state.memory, x, state.tol) | self.inner.seen(state.inner, x, params)
+
+
+def with_memory(inner, capacity: int = 1024, *, tolerance: float = 1e-6) -> WithMemory:
+    """``inner`` with a memory of the evaluated points (Kawai et al. 2012, §4: *we do not count the
+    evaluations of the parameters where the robot once searched*).
+
+    A candidate equal to a remembered point, or to an earlier candidate of the same batch, is
+    masked (not counted) and told with the first score of that point (with trial noise a point keeps
+    its first score, as a table of real trials would). The memory outlives ``reset``: restarts and
+    freeze-and-release stages do not count a point again. Points are equal when every coordinate
+    differs by less than ``tolerance`` times its range. ``capacity`` points are kept (a ring
+    buffer, :mod:`mjxgait.optim.memory`; the oldest are forgotten when it is full).
+    """
+    check_composable(inner)
+    capacity = check_int("with_memory capacity", capacity, 1)
+    if capacity < inner.population_size:
+        raise ValueError(f"with_memory capacity must be >= the population size ({inner.population_size}), "
+                         f"got {capacity}")
+    return WithMemory(inner, capacity, check_positive("with_memory tolerance", tolerance))
 
 
 # --- freeze and release -----------------------------------------------------------------------
 @chex.dataclass(frozen=True)
-class FreezeReleaseState:
+class FreezeReleaseState(_Reads):
     inner: Any
     bounds: Bounds  # (stages, D) each: the box of every stage (a tied group lives in its members' intersection)
     maps: jax.Array  # (stages, D) int32 tie map of every stage
     stage: jax.Array  # () int32
     age: jax.Array  # () int32, tells in this stage
-    best_x: jax.Array  # (D,) best so far (over all stages)
-    best_f: jax.Array  # ()
-    evaluations: jax.Array  # () int32, over all stages
+
+
+Coordinate = str | int
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class FreezeRelease(_Wraps):
+class FreezeRelease(Wrapper):
     """See :func:`freeze_and_release`."""
 
     inner: Any
-    groups: tuple[tuple[str, ...], ...]
-    order: tuple[tuple[str, ...], ...]
+    groups: tuple[tuple[Coordinate, ...], ...]
+    order: tuple[tuple[Coordinate, ...], ...]
     stage_iterations: int | None
 
     @property
     def stages(self) -> int:
         return 1 + len(self.order)
 
+    def indices(self, space: ParamSpace) -> tuple[tuple[tuple[int, ...], ...], tuple[tuple[int, ...], ...]]:
+        """``groups`` and ``order`` as search-coordinate indices of ``space`` (ValueError for a name
+        that is not a search coordinate, or an index out of range)."""
+        return _resolve(self.groups, space), _resolve(self.order, space)
+
     def stage_maps(self, space: ParamSpace) -> np.ndarray:
         """(stages, D) tie maps: stage 0 ties each group; stage s releases ``order[:s]``."""
-        maps = []
-        released: set[str] = set()
+        groups, order = self.indices(space)
+        maps, released = [], set()
         for s in range(self.stages):
             if s > 0:
-                released.update(self.order[s - 1])
-            groups = [[n for n in g if n not in released] for g in self.groups]
-            maps.append(space.tie_map([g for g in groups if len(g) > 1]))
+                released.update(order[s - 1])
+            tie = np.arange(space.dim, dtype=np.int32)
+            for g in groups:
+                members = [i for i in g if i not in released]
+                if len(members) > 1:
+                    tie[members] = members[0]
+            maps.append(tie)
         return np.stack(maps)
 
     def stage_bounds(self, space: ParamSpace) -> Bounds:
@@ -234,22 +309,31 @@ class FreezeRelease(_Wraps):
                     ilo[g], ihi[g] = lo[g], hi[g]
             for k, v in zip(rows, (lo, hi, ilo, ihi)):
                 rows[k].append(v)
-        f = lambda v: jnp.asarray(np.stack(v), space.bounds().lower.dtype)
-        return Bounds(**{k: f(v) for k, v in rows.items()})
+        dtype = space_box(space).lower.dtype
+        return Bounds(**{k: jnp.asarray(np.stack(v), dtype) for k, v in rows.items()})
 
     def init(self, key, space, params, x0=None) -> FreezeReleaseState:
-        if not isinstance(space, ParamSpace):
-            raise TypeError("freeze_and_release needs the ParamSpace (its names define the groups)")
         maps = jnp.asarray(self.stage_maps(space))
-        b = self.stage_bounds(space)
-        b0 = jax.tree.map(lambda a: a[0], b)
+        b = self.stage_bounds(space)  # (raises for tied groups whose bounds do not overlap)
+        inner = self.inner.init(key, space, params)
+        state = FreezeReleaseState(inner=inner, bounds=b, maps=maps, stage=jnp.zeros((), jnp.int32),
+                                   age=jnp.zeros((), jnp.int32))
+        return self._stage(key, state, params, jnp.zeros((), jnp.int32), x0)
+
+    def _stage(self, key, state, params, stage, x0):
+        """``state`` with its inner optimizer reset at ``stage`` (in the stage box, ``x0`` tied)."""
+        b = jax.tree.map(lambda a: a[stage], state.bounds)
         if x0 is not None:
-            x0 = jnp.clip(jnp.asarray(x0, b0.lower.dtype)[maps[0]], b0.lower, b0.upper)
-        inner = self.inner.init(key, b0, params, x0)
-        d = b0.lower.shape[0]
-        return FreezeReleaseState(inner=inner, bounds=b, maps=maps, stage=jnp.zeros((), jnp.int32),
-                                  age=jnp.zeros((), jnp.int32), best_x=jnp.zeros((d,), b0.lower.dtype),
-                                  best_f=jnp.asarray(-jnp.inf, b0.lower.dtype), evaluations=jnp.zeros((), jnp.int32))
+            x0 = jnp.clip(jnp.asarray(x0, b.lower.dtype)[state.maps[stage]], b.lower, b.upper)
+        inner = self.inner.reset(key, state.inner, params, x0, box=b)
+        return state.replace(inner=inner, stage=stage, age=jnp.zeros((), jnp.int32))
+
+    def reset(self, key, state, params, x0=None, box=None):
+        """Back to stage 0; with ``box`` (a Bounds, (D,) arrays) the stage boxes are re-derived from it
+        (its tied groups must overlap: that is checked at ``init`` only, ``box`` may be traced)."""
+        if box is not None:
+            state = state.replace(bounds=_stage_boxes(state.maps, box))
+        return self._stage(key, state, params, jnp.zeros((), jnp.int32), x0)
 
     def ask(self, key, state, params):
         ask, inner = self.inner.ask(key, state.inner, params)
@@ -260,28 +344,22 @@ class FreezeRelease(_Wraps):
         same = jnp.all(x[:, None, :] == x[None, :, :], axis=-1)
         earlier = jnp.tril(same, k=-1) & ask.mask[None, :]
         mask = ask.mask & ~jnp.any(earlier, axis=1)
-        # a tied candidate the inner optimizer has evaluated before (its memory, e.g. HillClimb's)
-        mask = mask & ~seen_by(self.inner, inner, x, params)
+        # nor is a tied candidate the inner optimizer has evaluated before (a memory inside it)
+        mask = mask & ~self.inner.seen(inner, x, params)
         return Ask(x=x, mask=mask), state.replace(inner=inner)
 
     def tell(self, key, state, ask, fitness, params):
         k_tell, k_init = jax.random.split(key)
         inner, metrics = self.inner.tell(k_tell, state.inner, ask, fitness, params)
-        best = _tracked(state, ask, fitness)
         age = state.age + 1
         finished = self.inner.done(inner, params)
         if self.stage_iterations is not None:
             finished = finished | (age >= self.stage_iterations)
         advance = finished & (state.stage < self.stages - 1)
         stage = state.stage + advance.astype(jnp.int32)
-        b = jax.tree.map(lambda a: a[stage], state.bounds)
-        fresh = self.inner.init(k_init, b, params, jnp.clip(best["best_x"][state.maps[stage]], b.lower, b.upper))
-        fresh = carry_memory(self.inner, fresh, inner)  # evaluated points stay known across stages
-        inner = _select(advance, fresh, inner)
-        return state.replace(inner=inner, stage=stage, age=jnp.where(advance, 0, age), **best), metrics
-
-    def best(self, state):
-        return state.best_x, state.best_f
+        told = state.replace(inner=inner, age=age)
+        fresh = self._stage(k_init, told, params, stage, self.inner.best(inner)[0])
+        return _select(advance, fresh, told), metrics
 
     def done(self, state, params):
         finished = self.inner.done(state.inner, params)
@@ -290,37 +368,83 @@ class FreezeRelease(_Wraps):
         return (state.stage == self.stages - 1) & finished
 
 
-def _name_groups(items) -> tuple[tuple[str, ...], ...]:
-    return tuple((g,) if isinstance(g, str) else tuple(g) for g in items)
+def _stage_boxes(maps: jax.Array, box: Bounds) -> Bounds:
+    """:meth:`FreezeRelease.stage_bounds` for a (possibly traced) box: (stages, D) arrays in which each
+    tied group is bounded by its members' intersection (initial range: likewise, or the bounds
+    where the members' initial ranges do not overlap)."""
+    eq = maps[:, :, None] == maps[:, None, :]  # (stages, D, D): same group at that stage
+    gmax = lambda v: jnp.max(jnp.where(eq, v[None, None, :], -jnp.inf), axis=-1)  # noqa: E731
+    gmin = lambda v: jnp.min(jnp.where(eq, v[None, None, :], jnp.inf), axis=-1)  # noqa: E731
+    lo, hi = gmax(box.lower), gmin(box.upper)
+    ilo, ihi = jnp.clip(gmax(box.init_lower), lo, hi), jnp.clip(gmin(box.init_upper), lo, hi)
+    ok = ilo < ihi
+    return Bounds(lower=lo, upper=hi, init_lower=jnp.where(ok, ilo, lo), init_upper=jnp.where(ok, ihi, hi))
 
 
-def freeze_and_release(inner, groups: Sequence[Sequence[str]], order: Sequence[str | Sequence[str]], *,
+def _coordinates(items) -> tuple[tuple[Coordinate, ...], ...]:
+    def one(c):
+        if isinstance(c, str):
+            return c
+        if isinstance(c, numbers.Integral) and not isinstance(c, bool):
+            return int(c)
+        raise ValueError(f"freeze_and_release: {c!r} is neither a coordinate name nor an index")
+
+    return tuple((one(g),) if isinstance(g, (str, numbers.Integral)) else tuple(one(c) for c in g) for g in items)
+
+
+def _resolve(groups, space) -> tuple[tuple[int, ...], ...]:
+    """Names (``space.search_names``) or indices -> indices, checked."""
+    names = tuple(space.search_names) if isinstance(space, ParamSpace) else tuple(space)
+
+    def index(c):
+        if isinstance(c, str):
+            if c not in names:
+                raise ValueError(f"freeze_and_release: {c!r} is not a search coordinate; choose from {names}")
+            return names.index(c)
+        if not 0 <= c < len(names):
+            raise ValueError(f"freeze_and_release: index {c} is out of range for {len(names)} coordinates")
+        return c
+
+    return tuple(tuple(index(c) for c in g) for g in groups)
+
+
+def freeze_and_release(inner, groups: Sequence[Sequence[Coordinate]], order: Sequence[Coordinate | Sequence[Coordinate]],
+                       *, space: ParamSpace | Sequence[str] | None = None,
                        stage_iterations: int | None = None) -> FreezeRelease:
-    """Staged search (Kawai et al., "freeze and release" of degrees of freedom).
+    """Staged search (Kawai et al. 2012, "freeze and release" of degrees of freedom).
 
     Args:
-      inner: any optimizer; it is restarted (``inner.init`` warm-started from the best so far) at
-        every stage. A stage ends when ``inner`` is done (e.g. :func:`with_patience`, a hill climber
-        at a local optimum) or after ``stage_iterations`` iterations.
-      groups: search-coordinate names tied together in stage 0 (each group moves as one value).
-      order: what each later stage releases, one name or a list of names per stage, in order; after
-        the last stage every listed name moves freely.
+      inner: any optimizer; it is restarted (``inner.reset`` in the stage box, warm-started from the
+        best so far) at every stage. A stage ends when ``inner`` is done (e.g. :func:`with_patience`,
+        a hill climber at a local optimum) or after ``stage_iterations`` iterations.
+      groups: search coordinates (names or indices) tied together in stage 0 (each group moves as
+        one value).
+      order: what each later stage releases, one coordinate or a list of them per stage, in order;
+        after the last stage every listed coordinate moves freely.
+      space: the ParamSpace (or its search names) the names refer to: with it they are resolved to
+        indices here, and an unknown name is a ValueError now; without it (names only) that check
+        happens at ``init``.
       stage_iterations: optional cap on the iterations of a stage.
 
     Evaluations are counted over all stages; a candidate that ties collapse onto an earlier one of
-    the same batch is masked (not counted), and so is a tied candidate that an inner optimizer with
-    a memory of evaluated points (``seen``/``carry`` hooks, :class:`~mjxgait.optim.HillClimb`)
-    has evaluated before, in this stage or an earlier one (its memory is carried across stages). The search dimension stays ``space.dim`` throughout.
+    the same batch is masked (not counted), and so is a tied candidate that a memory inside
+    ``inner`` (:func:`with_memory`, :class:`~mjxgait.optim.HillClimb`) holds: the memory outlives
+    the stages. The search dimension stays ``space.dim`` throughout.
     """
-    check_optimizer(inner)
-    groups, order = _name_groups(groups), _name_groups(order)
+    check_composable(inner)
+    groups, order = _coordinates(groups), _coordinates(order)
+    if space is not None:
+        groups, order = _resolve(groups, space), _resolve(order, space)
     if not groups or any(len(g) < 2 for g in groups):
-        raise ValueError(f"freeze_and_release needs groups of at least two names, got {groups}")
-    grouped = {n for g in groups for n in g}
+        raise ValueError(f"freeze_and_release needs groups of at least two coordinates, got {groups}")
+    members = [c for g in groups for c in g]
+    if len(set(members)) != len(members):
+        raise ValueError(f"freeze_and_release: a coordinate is in two groups (or twice in one): {groups}")
+    grouped = set(members)
     for g in order:
-        for n in g:
-            if n not in grouped:
-                raise ValueError(f"freeze_and_release: {n!r} in order is not in any group {groups}")
+        for c in g:
+            if c not in grouped:
+                raise ValueError(f"freeze_and_release: {c!r} in order is not in any group {groups}")
     if stage_iterations is not None:
-        stage_iterations = _positive_int("stage_iterations", stage_iterations)
+        stage_iterations = check_int("stage_iterations", stage_iterations, 1)
     return FreezeRelease(inner, groups, order, stage_iterations)

@@ -4,9 +4,9 @@ A controller returns either a joint-target array ``(nu,)`` (the common case) or 
 ``eq_active`` switches MuJoCo equality constraints on and off (``mjData.eq_active``, MuJoCo >= 3.0):
 releasing a weld that holds a ball in a grip throws it. ``gain`` sets the position servos' stiffness
 kp per step (a ``<position>`` actuator has ``gainprm[0] = kp`` and ``biasprm[1] = -kp``; its other
-bias terms, e.g. the damping ``biasprm[2] = -kv``, are left as they are), as hornby2005 ("Autonomous
-evolution of dynamic gaits with two quadruped robots", Hornby et al. 2005) modulates gains over the
-gait cycle.
+bias terms, e.g. the damping ``biasprm[2] = -kv``, are left as they are), as Hornby et al. (2005)
+("Autonomous evolution of dynamic gaits with two quadruped robots") modulate gains over the gait
+cycle.
 """
 
 from __future__ import annotations

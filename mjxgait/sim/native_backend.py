@@ -17,9 +17,11 @@ one ``MjModel`` copy per candidate is made on the host (a Python loop over model
 
 from __future__ import annotations
 
+import collections
 import copy
 import functools
 import os
+import threading
 
 import jax
 import jax.numpy as jnp
@@ -30,7 +32,29 @@ from mjxgait.sim import commands
 from mjxgait.sim.channels import Layout
 from mjxgait.sim.state import initial_state
 
-_DATA: dict[int, list] = {}  # per model: the thread-local MjData of mujoco.rollout, reused
+_DATA_MODELS = 8  # models whose thread-local MjData are kept (least recently used dropped first)
+_DATA: collections.OrderedDict[mujoco.MjModel, list[mujoco.MjData]] = collections.OrderedDict()
+_DATA_LOCK = threading.Lock()
+
+
+def _thread_datas(model: mujoco.MjModel, nthread: int) -> list[mujoco.MjData]:
+    """The ``nthread`` MjData of ``mujoco.rollout`` for ``model``, reused between rollouts.
+
+    Keyed by the model object itself (MjModel hashes and compares by identity), not by ``id()``: the
+    cache holds the model, so no cached model is collected and its id handed to another model that
+    would then be served MjData of the wrong model (an ``id()`` key is only safe while something
+    else keeps the model alive). A WeakKeyDictionary would never free an entry, as each MjData
+    holds its model; instead the cache keeps the :data:`_DATA_MODELS` most recently used models,
+    so building many robot variants does not accumulate MjData.
+    """
+    with _DATA_LOCK:
+        datas = _DATA.pop(model, None)
+        if datas is None or len(datas) != nthread:
+            datas = [mujoco.MjData(model) for _ in range(nthread)]
+        _DATA[model] = datas  # most recently used last
+        while len(_DATA) > _DATA_MODELS:
+            _DATA.popitem(last=False)
+        return datas
 
 
 def frames(sim, params: jax.Array, ctrl_offset: jax.Array | None, variants, qvel0: jax.Array,
@@ -79,9 +103,7 @@ def _host_rollout(sim, layout: Layout, variant_names, has_eq: bool, ctrl, *rest)
     values = [rows(v, k) for v, k in zip(values, field_ndim)]
     n = ctrl.shape[0]
     nthread = sim.native_threads or os.cpu_count() or 1
-    if id(m) not in _DATA or len(_DATA[id(m)]) != nthread:
-        _DATA[id(m)] = [mujoco.MjData(m) for _ in range(nthread)]
-    datas = _DATA[id(m)]
+    datas = _thread_datas(m, nthread)
     models = m
     if variant_names:
         models = []

@@ -301,3 +301,16 @@ def hornby_ers110(params, t, body: HornbyBody):
 
 
 hornby_openr.__doc__ += _LOCOMOTION_DOC
+
+
+#: The paper's best gaits (Table I trot / pace, Table II), in the names' order.
+BEST_OPENR_TROT = np.array([82.7, 6.2, -11.3, 10.6, 24.7, 24.3, 152, 19.6, 421, 2.4, 799, 0.6, 10.3, 0.7, -2.9,
+                            -0.4, 2.2, 103, 64, 117], np.float32)
+
+
+BEST_OPENR_PACE = np.array([89.2, -2.0, 3.2, 10.0, 25.0, 25.3, 182, 29.5, 222, 1.7, 617, -0.4, 5.1, -1.3, 1.6,
+                            3.7, 0.4, 101, 125, 103], np.float32)
+
+
+BEST_ERS110 = np.array([110.1, -4.8, 6.5, -1.8, 7.4, 21.5, 18.5, 124.4, 36.5, 44.1, 503, 3.0, 974, -1.8, -10.0,
+                        -13.6, 0.9, -0.5, 4.5, 0.48, 0.67], np.float32)

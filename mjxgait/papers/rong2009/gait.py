@@ -63,7 +63,7 @@ Parameter ranges ("decided by the robot mechanism")
 The paper gives no numbers. The ranges below were derived for the Aibo ERS-7 (l1 = 69.5 mm,
 l2 = 71.5 mm fore / 76.5 mm hind, so leg reach l1 + l2 = 141 / 146 mm; shoulder-hip distance
 130 mm; joint ranges rotator -120 ... +135, abductor -15 ... +93, knee -30 ... +127 deg) from what
-the leg can reach (:func:`mjxgait.kinematics.aibo_leg_ik`, ``rong2009_reachability``), the joint
+the leg can reach (:func:`mjxgait.kinematics.leg_ik`, ``rong2009_reachability``), the joint
 limits, the control frame and the foot clearance, so that they are *not* what stops an optimiser:
 where a gait is too big for the leg the IK projects the paw onto the workspace (and the servo's
 ctrlrange clips the joint), so the real limit is the mechanism, not the box. An earlier, tighter
@@ -111,7 +111,7 @@ Reachability over these ranges (ERS-7 lengths, ``rong2009_reachability(PRNGKey(0
 reachable over the whole cycle, and 4.1 % of the reachable targets ask the knee for more than
 127 deg (the model's joint limit clips them). The old tight box had 0.23 %, 95.6 % and 1.1 %: the
 wider box trades random-gait feasibility for optima that lie inside it. Corners of a large locus
-at the lowest stance may lie outside the workspace; :func:`mjxgait.kinematics.aibo_leg_ik` then
+at the lowest stance may lie outside the workspace; :func:`mjxgait.kinematics.leg_ik` then
 projects them onto the workspace boundary (no NaN) and flags them, so such gaits are simply
 slower / worse.
 """
@@ -332,7 +332,7 @@ def rong2009_reachability(key, n=20000, phases=64, l1=AIBO_ERS7_L1, l2=AIBO_ERS7
 
     def one(params):
         paws = jax.vmap(lambda s: rong2009_paw_locus(params, s))(ph)  # (P, 4, 3)
-        theta, ok = kinematics.aibo_leg_ik(paws, l1, l2)  # (P, 4, 3), (P, 4)
+        theta, ok = kinematics.leg_ik(paws, l1, l2)  # (P, 4, 3), (P, 4)
         return theta, ok
 
     theta, ok = jax.jit(jax.vmap(one))(x)

@@ -1,0 +1,47 @@
+"""The hornby2005 experiments' config (Hornby et al. 2005, §II-§IV) and the five experiments as
+presets of it."""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Literal
+
+from mjxgait.config import BaseConfig, ConfigError, param
+
+
+@dataclasses.dataclass(frozen=True)
+class Hornby2005Config(BaseConfig):
+    iterations: int = 44  # ~500 evaluations at batch 10 (30 initial + ~11.5 per iteration)
+    duration: float = 7.0  # s of walking per trial (§II-C)
+    trials: int = 3  # §II-C: fitness = mean of 3 trials
+    robot: str = "sony_openr"
+    surface: str = "office_carpet"
+    gait: Literal["openr-pace", "openr-trot", "ers110"] = "openr-pace"
+    obstructed: bool = False  # evolve on the six-rod carpet (§IV)
+    seeded: bool = False  # initial population = small perturbations of x0 (§IV)
+    population: int = param(30, ge=3)  # §II-D
+    batch: int = param(10, ge=1)  # EA steps per iteration on disjoint tournaments (1 = the paper's sequence)
+    reeval_slots: int | None = param(None, ge=1)  # re-evaluations per iteration; None: 2 batch up to batch 3, else batch // 2 + 1
+    switch_s: float = param(1.0, ge=0.0)  # s spent switching into the gait before the timed walk (§III: one second)
+    d_start_cm: float = param(150.0, gt=0.0)  # distance to the strip at the start (our arena; the paper gives none)
+    psd_noise_cm: float = param(2.0, ge=0.0)  # per-reading PSD noise (estimate)
+    heading_noise_deg: float = param(2.0, ge=0.0)  # noise of the measured heading error (estimate)
+    start_heading_deg: float = param(3.0, ge=0.0)  # start perturbation: bearing of the strip, std (estimate)
+
+    def check(self):
+        name = type(self).__name__
+        if 3 * self.batch > self.population:
+            raise ConfigError(f"{name}.batch must satisfy 3 * batch <= population, got {self.batch}")
+        if self.gait != "ers110" and (self.obstructed or self.seeded):
+            raise ConfigError(f"{name}.obstructed / seeded are ERS-110 experiments (gait='ers110')")
+
+
+#: The five experiments of the paper: the config values each fixes.
+PRESETS: dict[str, dict] = {
+    "hornby2005-openr-pace": dict(gait="openr-pace", robot="sony_openr"),
+    "hornby2005-openr-trot": dict(gait="openr-trot", robot="sony_openr"),
+    "hornby2005-ers110": dict(gait="ers110", robot="sony_ers110", obstructed=False, seeded=False),
+    "hornby2005-ers110-obstructed": dict(gait="ers110", robot="sony_ers110", obstructed=True, seeded=False),
+    "hornby2005-ers110-seeded": dict(gait="ers110", robot="sony_ers110", obstructed=True, seeded=True),
+}
+EXPERIMENTS = tuple(PRESETS)

@@ -1,0 +1,140 @@
+"""Hornby et al. (2005), "Autonomous evolution of dynamic gaits with two quadruped robots", IEEE
+Trans. Robotics 21(3): the steady-state EA on the Sony OPEN-R prototype and the ERS-110.
+
+The paper fixes: the locomotion modules of Tables I/II (:func:`.gait.hornby_openr`,
+:func:`.gait.hornby_ers110`; trot and pace as fixed patterns on the OPEN-R, Table III), the
+trial of §II-C (7 s walk towards a strip, ending within 20 cm of the wall, score = v x s of eq. 2-5,
+fall = 0, mean of 3 trials: :func:`.fitness.hornby_trial`), and the steady-state EA of §II-D
+(:class:`mjxgait.optim.SteadyStateEA`: P = 30, initial fallers replaced).
+
+Experiments (``mg.experiments.get``):
+
+* ``hornby2005-openr-pace`` / ``hornby2005-openr-trot`` — §III, Fig. 4;
+* ``hornby2005-ers110`` — §IV on the regular (office) carpet;
+* ``hornby2005-ers110-obstructed`` — §IV on the carpet with six rods across the path
+  (:func:`mjxgait.terrain.obstructed`);
+* ``hornby2005-ers110-seeded`` — §IV's second run seeded by small perturbations of one good gait
+  (default seed: Table II's best gait; ``exp.x0``), on the obstructed carpet.
+
+An initial draw "stands" when its mean score is > 0 (``viable_min = 0``): the paper replaces gaits
+that fall; a fall scores 0 in every trial, and so here does a gait that walks backwards or loses the
+target (which the paper would have kept): a documented deviation, since the fitness is all the EA sees.
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from mjxgait import fitness as fitness_lib
+from mjxgait import robots, sim, terrain
+from mjxgait.experiments import Experiment
+from mjxgait.optim import SteadyStateEA
+from mjxgait.papers.hornby2005 import fitness, gait
+from mjxgait.papers.hornby2005.config import Hornby2005Config
+from mjxgait.papers.hornby2005.gait import BEST_ERS110
+from mjxgait.papers.hornby2005.study import walk_outcome, walk_stats
+from mjxgait.problem import Problem
+from mjxgait.space import ParamSpace
+
+
+def space(gait_name: str) -> ParamSpace:
+    """Table I (20) or Table II (21) parameters: the paper's initial ranges inside our bounds."""
+    if gait_name.startswith("openr"):
+        return ParamSpace(gait.HORNBY_OPENR_NAMES, gait.HORNBY_OPENR_LOWER, gait.HORNBY_OPENR_UPPER,
+                          gait.HORNBY_OPENR_INIT_LOWER, gait.HORNBY_OPENR_INIT_UPPER)
+    return ParamSpace(gait.HORNBY_ERS110_NAMES, gait.HORNBY_ERS110_LOWER, gait.HORNBY_ERS110_UPPER,
+                      gait.HORNBY_ERS110_INIT_LOWER, gait.HORNBY_ERS110_INIT_UPPER)
+
+
+def controller(robot: robots.Robot, gait_name: str) -> sim.Controller:
+    """The locomotion module as a controller: OPEN-R -> :class:`~mjxgait.sim.Command` with the eq. 1
+    gains; ERS-110 -> joint targets."""
+    body = gait.hornby_body(robot)
+    if gait_name.startswith("openr"):
+        pattern = gait_name.split("-")[1]
+
+        def control(params, t):
+            ctrl, kp = gait.hornby_openr(params, t, body, pattern)
+            return sim.Command(ctrl=ctrl, gain=kp)
+
+        return control
+    return lambda params, t: gait.hornby_ers110(params, t, body)
+
+
+def robot_for(config: Hornby2005Config) -> robots.Robot:
+    r = robots.load(config.robot)
+    return terrain.obstructed(r, surface=config.surface) if config.obstructed else terrain.on_surface(r, config.surface)
+
+
+def _trials(config: Hornby2005Config, simulator: sim.Simulator, key: jax.Array, summary) -> jax.Array:
+    dt = simulator.robot.control_period * simulator.record_every
+    trial = lambda k, one: fitness.hornby_trial(
+        k, one, d_start_cm=config.d_start_cm, record_dt=dt, psd_noise_cm=config.psd_noise_cm,
+        heading_noise_deg=config.heading_noise_deg, start_heading_deg=config.start_heading_deg,
+        start_time=config.switch_s)
+    return jax.vmap(trial)(jax.random.split(key, summary.fallen.shape[0]), summary)
+
+
+def trial_scores(config: Hornby2005Config, simulator: sim.Simulator, key: jax.Array, params_full: jax.Array,
+                 variants=None) -> jax.Array:
+    """(n,) trial scores (cm/min) of n full parameter vectors, one independent trial each."""
+    return _trials(config, simulator, key, simulator.rollout(params_full, variants=variants))
+
+
+def assess(config: Hornby2005Config, simulator: sim.Simulator, key: jax.Array, params_full, variants=None) -> dict:
+    """One rollout per row: its trial score (cm/min, with the trial's noise), the noiseless forward
+    speed after the switch (cm/min), the heading change over the walk (deg), whether it fell, and the
+    noiseless straightness of eq. 4 at the end of the walk."""
+    s = simulator.rollout(jnp.asarray(params_full, jnp.float32), variants=variants)
+    out = walk_outcome(simulator, s, config.switch_s)
+    out["score"] = np.asarray(_trials(config, simulator, key, s))
+    # noiseless straightness s(theta, d_stop) of eq. 4 at the end of the walk (strip d_start ahead)
+    yaw = s.start_yaw
+    target = s.torso_xyz[:, 0, :2] * 100.0 + config.d_start_cm * jnp.stack([jnp.cos(yaw), jnp.sin(yaw)], -1)
+    to_t = target - s.final_xyz[:, :2] * 100.0
+    theta = jnp.rad2deg(jnp.angle(jnp.exp(1j * (jnp.arctan2(to_t[:, 1], to_t[:, 0]) - s.torso_rpy[:, -1, 2]))))
+    out["straightness"] = np.asarray(fitness.hornby_straightness(theta, jnp.linalg.norm(to_t, axis=-1)))
+    return out
+
+
+def problem(config: Hornby2005Config, simulator: sim.Simulator, name: str) -> Problem:
+    """Fitness = mean of ``config.trials`` trials (independent noise and start perturbations) in one
+    batched rollout of n x trials walks; falls and unstable simulations score 0."""
+    sp = space(config.gait)
+    trials = int(config.trials)
+
+    def evaluate(key, x):
+        n = x.shape[0]
+        full = jnp.repeat(sp.expand(x), trials, axis=0)
+        return jnp.mean(trial_scores(config, simulator, key, full).reshape(n, trials), axis=1)
+
+    return Problem(sp, evaluate, invalid_fitness=fitness_lib.FALL_SCORE, name=name)
+
+
+def optimizer(config: Hornby2005Config) -> SteadyStateEA:
+    """§II-D's EA. With ``batch = 10`` about 3-4 parents a iteration reach age 4, so 6 re-evaluation
+    slots (instead of the exact 20) rarely defer one and save 14 of 30 simulations per iteration."""
+    slots = config.reeval_slots
+    if slots is None:
+        slots = 2 * config.batch if config.batch <= 3 else config.batch // 2 + 1
+    return SteadyStateEA(population=config.population, batch=config.batch, viable_min=0.0, reeval_slots=slots)
+
+
+def experiment(config: Hornby2005Config, name: str = "hornby2005") -> Experiment:
+    r = robot_for(config)
+    simulator = sim.Simulator(r, controller(r, config.gait), duration=config.switch_s + config.duration,
+                              backend=config.backend)
+    x0 = BEST_ERS110 if config.seeded else None
+
+    def report(p):
+        walk = walk_stats(simulator, np.asarray(p, np.float32)[None], switch_s=config.switch_s)
+        return {"fallen": bool(walk["fallen"][0]), "forward_speed_cm_min": float(walk["speed"][0]),
+                "heading_change_deg": float(walk["heading_deg"][0])}
+
+    return Experiment(name, config, problem(config, simulator, name.replace("-", "_")), optimizer(config),
+                      config.iterations, simulator, fitness_label="score (cm/min)", fitness_unit=fitness.UNIT,
+                      report=report, x0=x0)
+
+

@@ -1,0 +1,131 @@
+"""The hornby2005 fitness: score = velocity x straightness (Hornby et al. 2005, eq. 2-5, Table V)
+and one simulated §II-C trial (:func:`hornby_trial`), in cm/min."""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+
+
+UNIT = "cm/min"
+
+
+# --------------------------------------------------------------------------------------------
+# Hornby et al. (2005), "Autonomous evolution of dynamic gaits with two quadruped robots":
+# score = v * s   (eq. 2-5, Table V)
+# --------------------------------------------------------------------------------------------
+
+HORNBY_PSD_MIN_CM = 10.0
+"""Smallest reliable PSD distance (cm); the ``10`` of hornby2005 eq. 4."""
+HORNBY_PSD_MAX_CM = 80.0
+"""Largest reliable PSD distance (cm); the ``80`` of hornby2005 eq. 4."""
+
+
+def hornby_straightness(theta_deg, d_stop_cm):
+    """Straightness score ``s(theta, d_stop)`` of hornby2005 eq. 4-5.
+
+    ``s = (d (f - 1) + 80 - 10 f) / 70`` with ``f(theta) = 1 - |theta| / 90 deg``, ``d`` the
+    stop distance to the target strip clipped to the PSD's reliable range ``[10, 80]`` cm.
+
+    Zero rule. The text says a robot gets zero "if theta is greater than, or equal to, 90 deg",
+    but Table V lists ``s(+-90, 45) = 0.5`` and ``s(+-90, 10) = 1.0``, i.e. eq. 4 evaluated at
+    exactly 90 deg. We follow Table V: eq. 4 holds for ``|theta| <= 90`` deg (so at exactly 90
+    deg ``s = (80 - d) / 70``) and ``s = 0`` only for ``|theta| > 90`` deg (the robot turned
+    past the point where it could see the target; a lost target is handled by
+    :func:`hornby_score`). Every Table V entry is reproduced exactly.
+
+    Args:
+      theta_deg: heading error to the target in degrees, scalar or array.
+      d_stop_cm: distance to the target at the end of the trial in cm, broadcastable.
+
+    Returns:
+      Straightness in ``[0, 1]``, broadcast shape of the inputs.
+    """
+    theta = jnp.abs(jnp.asarray(theta_deg, jnp.float32))
+    d = jnp.clip(jnp.asarray(d_stop_cm, jnp.float32), HORNBY_PSD_MIN_CM, HORNBY_PSD_MAX_CM)
+    f = 1.0 - theta / 90.0
+    s = (d * (f - 1.0) + HORNBY_PSD_MAX_CM - HORNBY_PSD_MIN_CM * f) / (
+        HORNBY_PSD_MAX_CM - HORNBY_PSD_MIN_CM
+    )
+    return jnp.where(theta > 90.0, 0.0, s)
+
+
+def hornby_score(d_start_cm, d_stop_cm, time_s, theta_deg, fallen=False, target_lost=False):
+    """Trial score ``v * s`` of hornby2005 eq. 2-3.
+
+    ``v = (d_start - d_stop) / time`` is the approach speed towards the target strip in
+    **cm/s** (the paper reports cm/min: multiply by 60). ``s`` is :func:`hornby_straightness`.
+    The score is 0 when the robot fell or lost sight of the target. Negative ``v`` (moving
+    away) is kept, as in eq. 3. Distances are used as given for ``v`` (the PSD clipping only
+    enters ``s``, as in the paper).
+
+    Args:
+      d_start_cm: distance to the target at the start, cm.
+      d_stop_cm: distance to the target at the end, cm.
+      time_s: trial duration, seconds (> 0).
+      theta_deg: heading error to the target at the end, degrees.
+      fallen: bool (array), the robot fell.
+      target_lost: bool (array), the target was not found at the end.
+
+    Returns:
+      Score in cm/s, broadcast shape of the inputs.
+    """
+    d_start = jnp.asarray(d_start_cm, jnp.float32)
+    d_stop = jnp.asarray(d_stop_cm, jnp.float32)
+    v = (d_start - d_stop) / jnp.asarray(time_s, jnp.float32)
+    score = v * hornby_straightness(theta_deg, d_stop)
+    failed = jnp.asarray(fallen, bool) | jnp.asarray(target_lost, bool)
+    return jnp.where(failed, 0.0, score)
+
+
+# --------------------------------------------------------------------------------------------
+# Hornby et al. (2005) §II-C: one evaluation trial in simulation
+# --------------------------------------------------------------------------------------------
+
+
+def hornby_trial(key, summary, *, d_start_cm: float = 150.0, stop_cm: float = 20.0, record_dt: float = 0.04,
+                 psd_noise_cm: float = 2.0, psd_readings: int = 7, heading_noise_deg: float = 2.0,
+                 start_heading_deg: float = 3.0, start_time: float = 0.0):
+    """Score of one hornby2005 trial (§II-C) from a simulated walk, in **cm/min** (the unit of the
+    paper's fitness axes: its best trot scored 630 and walked 650 cm/min).
+
+    The robot starts (t = 0) facing a target strip ``d_start_cm`` ahead (its centring on the strip is
+    off by ``N(0, start_heading_deg)``), measures that distance, then spends ``start_time`` s switching
+    into the gait (§III: "the robot spends one second switching gait parameters ... it would often turn
+    slightly": the switch is simulated, so is any turn it causes) and walks; the walk time of eq. 3 is
+    the time after ``start_time``.
+    The trial ends at the end of the walk or as soon as the torso comes within ``stop_cm`` of the strip
+    (the wall, §II-C: 20 cm). Measurements: start and stop distances are the true ones plus the mean
+    of ``psd_readings`` PSD readings' noise ``N(0, psd_noise_cm)`` (the paper averages seven readings
+    at the stop); the heading error theta to the strip gets ``N(0, heading_noise_deg)``. Then
+    eq. 2-5 (:func:`hornby_score`): ``60 v s``; a fall (or an unstable simulation) scores 0, a target
+    at ``|theta| > 90`` deg is lost (0). The noise levels are our estimates (the paper gives none).
+
+    Args:
+      key: PRNG key of this trial.
+      summary: one rollout's :class:`mjxgait.sim.Summary` (torso trajectory every ``record_dt`` s).
+
+    Returns:
+      () score in cm/min.
+    """
+    k_b, k_d0, k_d1, k_th = jax.random.split(key, 4)
+    xy = summary.torso_xyz[:, :2] * 100.0  # (R, 2) cm
+    p0, yaw0 = xy[0], summary.start_yaw
+    bearing = yaw0 + jnp.deg2rad(start_heading_deg) * jax.random.normal(k_b)
+    target = p0 + d_start_cm * jnp.stack([jnp.cos(bearing), jnp.sin(bearing)])
+    dist = jnp.linalg.norm(target - xy, axis=-1)  # (R,)
+    close = dist < stop_cm
+    early = jnp.any(close)
+    k = jnp.argmax(close)
+    end_xy = jnp.where(early, xy[k], summary.final_xyz[:2] * 100.0)
+    end_yaw = jnp.where(early, summary.torso_rpy[k, 2], summary.torso_rpy[-1, 2])
+    time = jnp.maximum(jnp.where(early, k * record_dt, summary.duration) - start_time, record_dt)
+    to_t = target - end_xy
+    d_stop = jnp.linalg.norm(to_t)
+    theta = jnp.rad2deg(jnp.angle(jnp.exp(1j * (jnp.arctan2(to_t[1], to_t[0]) - end_yaw))))
+    sd = psd_noise_cm / jnp.sqrt(float(psd_readings))
+    d_start_m = d_start_cm + sd * jax.random.normal(k_d0)
+    d_stop_m = d_stop + sd * jax.random.normal(k_d1)
+    theta_m = theta + heading_noise_deg * jax.random.normal(k_th)
+    fallen = summary.fallen | summary.unstable
+    return 60.0 * hornby_score(d_start_m, d_stop_m, time, theta_m, fallen=fallen, target_lost=jnp.abs(theta_m) > 90.0)

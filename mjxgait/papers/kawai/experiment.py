@@ -1,0 +1,119 @@
+"""Kawai et al., "Throwing Skill Optimization through Synchronization and Desynchronization of
+Degree of Freedom" (RoboCup 2012): freeze-and-release search for a humanoid's two-hand throw.
+
+What the paper fixes (§3-4): the VisiON 4G's four throwing DoFs (``models/vision4g_throw.xml``),
+the 10-step throw whose parameters are the start timings ``t = (t_s, t_w, t_k)`` of shoulder,
+waist and knee relative to the elbow, integers in [-5, +2] (:func:`.gait.throw_timing`); the score = distance from the toe to the ball's first landing point, mean of 2
+trials (:func:`.fitness.throw_distance`); the optimizers, run offline on the exhaustive
+512-point table (§4):
+
+* hill climbing (§2.2): all 26 neighbours, move to the best, stop when none is better; points
+  evaluated before are not counted (:class:`~mjxgait.optim.HillClimb`);
+* the modified PSO (§2.2, §4): N = 8 particles drawn from a normal distribution around the initial
+  value (variance 3), w = c_p = c_g = 0.5, v_max = k x_max with k = 0.25, stop when gbest is
+  unchanged for 3 iterations (:func:`pso`); N = 20 as the larger swarm of §5.1;
+* freeze and release (§2.1, Fig. 4): stage 1 all three timings tied (t_init), stage 2 releases one
+  (shoulder, waist or knee: Fig. 6's three bars), stage 3 all free
+  (:func:`~mjxgait.optim.freeze_and_release`).
+
+Trial noise (not in the paper, which repeats real throws): each trial adds a servo calibration
+offset ``N(0, noise_deg^2)`` to every servo target (``ctrl_offset``), drawn per trial.
+"""
+
+from __future__ import annotations
+
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from mjxgait import fitness as fitness_lib
+from mjxgait import sim
+from mjxgait.config import ConfigError
+from mjxgait.experiments import Experiment, gait_problem, load_robot
+from mjxgait.optim import PSO, HillClimb, freeze_and_release, wrappers
+from mjxgait.papers.kawai import fitness, gait
+from mjxgait.papers.kawai.config import KawaiConfig
+from mjxgait.space import ParamSpace
+
+NAMES = gait.THROW_NAMES
+#: the paper's global optimum (§5.2, Fig. 7): (t_s, t_w, t_k) = (-1, -1, 1), 59 cm
+PAPER_OPTIMUM = (-1.0, -1.0, 1.0)
+PAPER_OPTIMUM_CM = 59.0
+#: Fig. 6's release orders: which timing stage 2 frees (the other two stay tied), then all free
+RELEASE_ORDERS = {"shoulder": (("t_s",), ("t_w",)), "waist": (("t_w",), ("t_s",)), "knee": (("t_k",), ("t_s",))}
+METHODS = ("hc", "pso", "fr_hc", "fr_pso")
+
+
+def pso(variance: float = 3.0, swarm_size: int = 8, patience: int = 3):
+    """The modified PSO; the initial value is the run's warm start ``x0`` (per seed). The paper
+    gives no initial velocity: zero."""
+    if not (isinstance(variance, (int, float)) and math.isfinite(variance) and variance > 0):
+        raise ValueError(f"kawai pso variance must be a positive number, got {variance!r}")
+    inner = PSO(swarm_size=swarm_size, inertia=0.5, c1=0.5, c2=0.5, vmax_fraction=0.25, topology="full",
+                init_velocity="zero", init_positions="normal", init_std=math.sqrt(variance))
+    return wrappers.with_patience(inner, patience)
+
+
+def optimizer(method: str = "hc", release: str = "shoulder", swarm_size: int = 8):
+    """The optimizer of one Fig. 6 bar: ``method`` in :data:`METHODS` (plain or freeze-and-release
+    hill climbing / PSO), ``release`` the timing stage 2 frees (:data:`RELEASE_ORDERS`)."""
+    if method not in METHODS:
+        raise ConfigError(f"kawai method must be one of {METHODS}, got {method!r}")
+    if release not in RELEASE_ORDERS:
+        raise ConfigError(f"kawai release must be one of {tuple(RELEASE_ORDERS)}, got {release!r}")
+    inner = HillClimb(dim=3, integer=True) if method.endswith("hc") else pso(swarm_size=swarm_size)
+    if method.startswith("fr_"):
+        return freeze_and_release(inner, [NAMES], RELEASE_ORDERS[release], space=NAMES)
+    return inner
+
+
+def space() -> ParamSpace:
+    """t = (t_s, t_w, t_k), integers in [-5, +2] (§4)."""
+    return ParamSpace(NAMES, gait.THROW_LOWER, gait.THROW_UPPER, integer=NAMES)
+
+
+def simulator(config: KawaiConfig) -> sim.Simulator:
+    r = load_robot(config)
+    for n in ("grip",):
+        if r.model.neq < 1 or r.model.equality(n).name != n:
+            raise ValueError(f"{r.name}: the throw needs the weld equality {n!r} holding the ball")
+    grip = float(r.default_pose[list(r.actuator_names).index("l_elbow")])
+
+    def controller(params, t):
+        return gait.throw_timing(params, t, grip)
+
+    return sim.Simulator(r, controller, duration=config.duration, measures=[fitness_lib.ball_landing()],
+                         backend=config.backend, n_params=3)
+
+
+def problem(config: KawaiConfig, simulator_: sim.Simulator | None = None):
+    """The live problem: every candidate thrown ``config.trials`` times with servo offset noise."""
+    s = simulator_ or simulator(config)
+    nu, std = s.robot.nu, float(np.deg2rad(config.noise_deg))
+
+    def variants(key, n):
+        return {"ctrl_offset": std * jax.random.normal(key, (n, nu), jnp.float32)}
+
+    return gait_problem(space(), s, fitness.throw_distance, trials=config.trials,
+                        sample_variants=variants if std > 0 else None, name="kawai_throw")
+
+
+def report(simulator_: sim.Simulator, params_full) -> dict:
+    """One noiseless throw of a timing: distance (cm), whether and when (s) the ball landed, and
+    whether the robot fell (Kawai et al. score the throw "regardless of the posture after throwing")."""
+    s = simulator_.rollout(jnp.asarray(params_full, jnp.float32)[None])
+    m = np.asarray(s.measures["ball_landing"][0])
+    return {"throw_distance_cm": float(fitness.throw_distance(s)[0]), "landed": bool(m[1] > 0.5),
+            "landing_time_s": float(m[2]), "robot_fell": bool(s.fallen[0])}
+
+
+def experiment(config: KawaiConfig) -> Experiment:
+    s = simulator(config)
+    return Experiment("kawai", config, problem(config, s),
+                      optimizer(config.method, config.release, config.swarm_size), config.iterations, s,
+                      fitness_label="throw distance (cm)", fitness_unit=fitness.UNIT,
+                      report=lambda p: report(s, p))
+
+

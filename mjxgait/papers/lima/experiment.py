@@ -1,0 +1,67 @@
+"""Lima et al., "Optimization of a humanoid robot gait: multilocal optimization approach": stretched
+simulated annealing (SSA) on a 10-joint humanoid's keyframe gait.
+
+What the paper fixes (§2.3, §3, §4):
+
+* the gait: 10 joint angles (degrees) at 10 time instants, D = 100; the printed x0 (eq. 3) with 11
+  rows: row 0 is taken as the fixed start pose, rows 1-10 as the 10 keyframes of the cycle
+  (:mod:`.gait`, which also documents the column -> joint mapping);
+* bounds ``l = x0 - alpha``, ``u = x0 + alpha``, alpha = 2 degrees;
+* objective: distance walked in metres, maximised (:func:`.fitness.walk_distance`);
+* SSA with delta1 = 100, delta2 = 1, kappa = 1e-3 (:class:`mjxgait.optim.StretchedSA`);
+* result: f(x0) = 0.089202 m -> 0.174153 m (+95 %) after 2942 iterations (3030 s on a Core
+  i7-2600), one solution found.
+
+What it leaves open, chosen here and exposed in :class:`LimaConfig`: the time between keyframes
+(``interval`` = 0.3 s: the largest keyframe step of x0, 35 degrees, then needs 2 rad/s, a third of
+the AX-12's no-load speed), the walk time (``duration`` = 3.3 s: the start transition plus one
+cycle, "a simple step"), the SA's schedules (temperatures in metres), the neighbourhood radius
+epsilon (in degrees, Euclidean over the 100 coordinates) and SSA's acceptance tolerance and
+patience. The paper ran SA point-to-point; here ``chains`` chains run side by side (one batched
+evaluation per step), so one "iteration" of the loop is ``chains`` evaluations.
+"""
+
+from __future__ import annotations
+
+import jax.numpy as jnp
+import numpy as np
+
+from mjxgait import sim
+from mjxgait.experiments import Experiment, gait_problem, gait_report, load_robot
+from mjxgait.optim import StretchedSA
+from mjxgait.papers.lima import fitness
+from mjxgait.papers.lima.config import LimaConfig
+from mjxgait.papers.lima.gait import JOINTS, KEYFRAMES, controller, names, x0
+from mjxgait.space import ParamSpace
+
+
+
+def space(alpha: float = 2.0) -> ParamSpace:
+    """Bounds x0 +- alpha degrees (§4). The initial range is x0 +- 0.01 degree, so a run without an
+    explicit warm start (the CLI, ``exp.run()``) also starts every chain at x0 (to 0.01 degree), as
+    the paper's SSA does; pass ``x0=lima.x0()`` to start exactly there."""
+    c = x0().astype(np.float64)
+    return ParamSpace(names(), c - alpha, c + alpha, init_lower=c - 0.01, init_upper=c + 0.01)
+
+
+def ssa(config: LimaConfig | None = None) -> StretchedSA:
+    """The SSA of §3 with the config's SA schedule (every chain starts at x0)."""
+    c = config or LimaConfig()
+    return StretchedSA(chains=c.chains, steps=c.steps, max_solutions=c.max_solutions, patience=c.patience, t0=c.t0,
+                       t_final=c.t_final, step0=c.step0, step_final=c.step_final, start="x0", delta1=c.delta1,
+                       delta2=c.delta2, kappa=c.kappa, epsilon=c.epsilon, accept_tol=c.accept_tol)
+
+
+def experiment(config: LimaConfig) -> Experiment:
+    r = load_robot(config)
+    simulator = sim.Simulator(r, controller(r, config.interval), duration=config.duration, backend=config.backend,
+                              fall_tilt_deg=config.fall_tilt_deg, n_params=KEYFRAMES * JOINTS)
+    problem = gait_problem(space(config.alpha), simulator, fitness.walk_distance, name="lima_ssa")
+
+    def report(p):
+        out = gait_report(simulator, p)
+        out["walk_distance_m"] = float(fitness.walk_distance(simulator.rollout(jnp.asarray(p, jnp.float32)[None]))[0])
+        return out
+
+    return Experiment("lima", config, problem, ssa(config), config.iterations, simulator,
+                      fitness_label="distance walked (m)", fitness_unit=fitness.UNIT, report=report)

@@ -1,0 +1,299 @@
+"""The application layer: run, resume, sweep, compare, report and render, as functions the command
+line (:mod:`mjxgait.cli`, argument parsing only), the cluster layer and notebooks call alike.
+
+Every run writes a result folder (:mod:`mjxgait.results`): ``config.toml`` first, a checkpoint
+while it runs, ``summary.json`` last. Bad names, keys, values or files raise
+:class:`~mjxgait.config.ConfigError` naming what is wrong, before anything is compiled or written.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime as _dt
+import itertools
+import json
+import pathlib
+import re
+import time
+import tomllib
+
+import jax
+import numpy as np
+
+from mjxgait import benchmarks, cache, experiments, optim, results, robots, studies, viz
+from mjxgait.config import ConfigError
+
+def fresh_folder(name: str) -> pathlib.Path:
+    """results/NAME-YYYYmmdd-HHMMSS[-k]: never an existing folder (two runs in one second)."""
+    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+    base = pathlib.Path("results") / f"{name}-{stamp}"
+    folder, k = base, 1
+    while True:
+        try:
+            folder.mkdir(parents=True, exist_ok=False)
+            return folder
+        except FileExistsError:
+            k += 1
+            folder = base.with_name(f"{base.name}-{k}")
+
+
+def out_folder(out: pathlib.Path | None, name: str, resume: bool) -> pathlib.Path:
+    if out is None:
+        return fresh_folder(name)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out {out} is a file, not a folder")
+    if results.is_complete(out):
+        raise ConfigError(f"{out} already holds a finished run; choose another --out")
+    if (out / "config.toml").exists() and not resume:
+        raise ConfigError(f"{out} holds an unfinished run; finish it with `mjxgait run --resume {out}`")
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def run_experiment(name: str, *, seeds: int, overrides: dict, out: pathlib.Path | None, key: int = 0,
+                   checkpoint_every: int | None = 10, resume: bool = False, progress: bool = True,
+                   video: bool = True) -> dict:
+    """Run experiment ``name`` into a result folder (checkpointed every ``checkpoint_every``
+    iterations; ``resume=True`` continues the folder's checkpoint). Returns the summary dict."""
+    folder = cache.enable()
+    exp = experiments.get(name, **overrides)
+    out = out_folder(out, name, resume)
+    if not resume:
+        results.write_config(out, exp, seeds=seeds, key=key, checkpoint_every=checkpoint_every)
+    backend = getattr(exp.simulator, "resolved_backend", "-")
+    print(f"{name}: {seeds} seed(s) x {exp.iterations} iterations on {jax.devices()[0].device_kind} "
+          f"(backend {backend}; compile cache {folder}) -> {out}", flush=True)
+    t0 = time.perf_counter()
+    result = exp.run(seeds=seeds, key=jax.random.PRNGKey(key), progress=progress,
+                     checkpoint=None if checkpoint_every is None else out / "checkpoint.npz",
+                     checkpoint_every=checkpoint_every)
+    wall = time.perf_counter() - t0
+    summary = results.write(exp, result, out, wall_s=wall, seeds=seeds, key=key, video=video)
+    unit = f" {exp.fitness_unit}" if exp.fitness_unit else ""
+    print(f"best {exp.fitness_label} {summary['best_fitness']:.5g}{unit} (median over seeds "
+          f"{summary['median_best_fitness']:.5g}{unit}; median over seeds of the best initial candidate "
+          f"{summary['initial_median_fitness']:.5g}{unit}) in {wall:.1f} s")
+    print(f"results written to {out.resolve()}")
+    return summary
+
+
+def read_config(path) -> dict:
+    try:
+        return results.read_config(path)
+    except (FileNotFoundError, ValueError) as e:
+        raise ConfigError(str(e)) from None
+
+
+def resume(folder: pathlib.Path, **kw) -> dict | None:
+    """Finish the interrupted run in ``folder`` (nothing to do if it is complete)."""
+    if results.is_complete(folder):
+        print(f"{folder} is complete; nothing to resume")
+        return None
+    cfg = read_config(folder)
+    return run_experiment(cfg["experiment"], seeds=cfg["seeds"], overrides=cfg["config"], out=folder,
+                          key=cfg["key"], checkpoint_every=cfg.get("checkpoint_every"), resume=True, **kw)
+
+
+# --- sweeps ------------------------------------------------------------------------------------
+def grid_cells(grid: dict) -> list[dict]:
+    for k, v in grid.items():
+        if not isinstance(v, list) or not v:
+            raise ConfigError(f"sweep [grid] {k} must be a non-empty list of values, got {v!r}")
+    keys = list(grid)
+    return [dict(zip(keys, values)) for values in itertools.product(*(grid[k] for k in keys))]
+
+
+def cell_name(cell: dict) -> str:
+    return ",".join(f"{k}={v}" for k, v in cell.items()) or "base"
+
+
+@dataclasses.dataclass(frozen=True)
+class SweepPlan:
+    """What a sweep file asks for, checked: the experiment, its fixed overrides, the grid's cells,
+    seeds, key, checkpoint interval and the sweep folder (one result folder per cell below it)."""
+
+    experiment: str
+    base: dict  # the [set] overrides every cell shares
+    cells: tuple  # one dict of [grid] values per cell, in itertools.product order
+    seeds: int
+    key: int
+    checkpoint_every: int | None
+    root: pathlib.Path
+
+    def overrides(self, cell: dict) -> dict:
+        return {**self.base, **cell}
+
+    def folder(self, cell: dict) -> pathlib.Path:
+        return self.root / cell_name(cell)
+
+
+def plan_sweep(path: pathlib.Path) -> SweepPlan:
+    """Read and check a sweep file (see the README): unknown keys, a missing experiment, an empty
+    grid axis and every cell's config are refused (:class:`ConfigError`) before anything runs."""
+    try:
+        spec = tomllib.loads(pathlib.Path(path).read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"no sweep file {path}") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError(f"{path}: not valid TOML ({e})") from None
+    unknown = set(spec) - {"experiment", "seeds", "key", "out", "checkpoint_every", "set", "grid"}
+    if unknown:
+        raise ConfigError(f"{path}: unknown sweep key(s) {', '.join(sorted(unknown))}")
+    if "experiment" not in spec:
+        raise ConfigError(f"{path}: missing 'experiment'")
+    plan = SweepPlan(experiment=spec["experiment"], base=dict(spec.get("set", {})),
+                     cells=tuple(grid_cells(dict(spec.get("grid", {})))), seeds=int(spec.get("seeds", 1)),
+                     key=int(spec.get("key", 0)), checkpoint_every=spec.get("checkpoint_every", 10),
+                     root=pathlib.Path(spec.get("out", f"results/sweep-{pathlib.Path(path).stem}")))
+    for cell in plan.cells:  # every cell's config is checked before anything runs
+        experiments.get(plan.experiment, **plan.overrides(cell))
+    return plan
+
+
+def run_cell(plan: SweepPlan, cell: dict, *, video: bool = False, progress: bool = True) -> dict | None:
+    """Run one cell of a sweep into its folder: skipped if complete (returns None), resumed if
+    started, else run from the start. Returns the summary dict of the run."""
+    folder = plan.folder(cell)
+    if results.is_complete(folder):
+        print("  complete: skipped")
+        return None
+    started = (folder / "config.toml").exists()
+    return run_experiment(plan.experiment, seeds=plan.seeds, overrides=plan.overrides(cell), out=folder,
+                          key=plan.key, checkpoint_every=plan.checkpoint_every, resume=started, video=video,
+                          progress=progress)
+
+
+def write_sweep_table(root: pathlib.Path) -> pathlib.Path:
+    """``sweep.csv`` of a sweep folder: one row per finished cell (:func:`mjxgait.studies.write_table`)."""
+    table = studies.load(sorted(root.glob("*/summary.json")), as_frame=False)
+    studies.write_table(table, root / "sweep.csv")
+    print(f"sweep table written to {(root / 'sweep.csv').resolve()}")
+    return root / "sweep.csv"
+
+
+def sweep(path: pathlib.Path, *, video: bool = False, progress: bool = True) -> pathlib.Path:
+    """Run every cell of a sweep file (see the README) one after another in this process; a
+    finished cell is skipped, an interrupted one resumed. Returns the sweep folder (one result
+    folder per cell, and ``sweep.csv``). :func:`mjxgait.cluster.ray_sweep` runs the cells as Ray tasks."""
+    plan = plan_sweep(path)
+    plan.root.mkdir(parents=True, exist_ok=True)
+    for i, cell in enumerate(plan.cells):
+        print(f"[{i + 1}/{len(plan.cells)}] {plan.folder(cell).name}", flush=True)
+        run_cell(plan, cell, video=video, progress=progress)
+    write_sweep_table(plan.root)
+    return plan.root
+
+
+# --- compare -------------------------------------------------------------------------------------
+def compare(problems: list[str], *, budget: int, seeds: int, out: pathlib.Path | None, overrides: dict,
+            methods: list[str] | None = None, progress: bool = True) -> pathlib.Path:
+    """Every method of :func:`mjxgait.studies.default_methods` on every named problem at an equal
+    evaluation budget; writes comparison.csv / .md / .png and compare.json into ``out``."""
+    try:
+        probs = {name: resolve_problem(name, overrides) for name in problems}
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
+    table = studies.default_methods(budget)
+    if methods:
+        unknown = [m for m in methods if m not in table]
+        if unknown:
+            raise ConfigError(f"unknown method(s) {unknown}; choose from {sorted(table)}")
+        table = {m: table[m] for m in methods}
+    out = out or fresh_folder("compare")
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    rows, curves = studies.compare(probs, table, evaluations=budget, seeds=seeds, key=jax.random.PRNGKey(0),
+                                   progress=progress)
+    studies.write_rows(rows, out / "comparison.csv")
+    results.atomic_write(out / "comparison.md", studies.comparison_markdown(rows) + "\n")
+    studies.plot_comparison(curves, out / "comparison.png")
+    results.atomic_write(out / "compare.json", json.dumps(
+        {"problems": problems, "budget": budget, "seeds": seeds, "overrides": overrides, "methods": list(table),
+         "wall_s": time.perf_counter() - t0, "provenance": results.provenance()}, indent=2, default=str))
+    print(studies.comparison_markdown(rows))
+    print(f"comparison written to {out.resolve()}")
+    return out
+
+
+# --- report and render ---------------------------------------------------------------------------
+def report(folder: pathlib.Path) -> str:
+    """Re-draw ``learning_curve.png`` and write ``report.md`` from a finished result folder."""
+    if not results.is_complete(folder):
+        raise ConfigError(f"{folder} holds no finished run (no summary.json)")
+    cfg = read_config(folder)
+    h = results.load_history(folder)
+    curves = {"best": h["best"]}
+    for f in ("mean", "best_half_mean"):
+        if f"metrics.{f}" in h:
+            curves[f] = h[f"metrics.{f}"]
+    best = json.loads((folder / "best.json").read_text())
+    viz.save_learning_curve(curves, folder / "learning_curve.png", ylabel=best["fitness_label"],
+                            fields=tuple(curves), title=f"{cfg['experiment']}: median and IQR of {cfg['seeds']} seeds")
+    final = h["best"][:, -1]
+    q1, med, q3 = np.percentile(final, [25, 50, 75])
+    lines = [f"# {cfg['experiment']} ({cfg['seeds']} seeds x {cfg['iterations']} iterations)", "",
+             f"device: {cfg['provenance'].get('device')}; commit: {cfg['provenance'].get('commit')}", "",
+             f"best {best['fitness_label']}: median {med:.3f} (IQR {q1:.3f} - {q3:.3f}), best {final.max():.3f} "
+             f"(seed {best['seed']}); evaluations per seed: {int(h['evaluations'][0, -1])}", "",
+             "| parameter | value | unit | bounds |", "|:--|--:|:--|--:|"]
+    lines += [f"| {n} | {v:.4g} | {best['units'].get(n, '')} | {best['bounds'][n][0]:.4g} - {best['bounds'][n][1]:.4g} |"
+              for n, v in best["params"].items()]
+    text = "\n".join(lines) + "\n"
+    results.atomic_write(folder / "report.md", text)
+    return text
+
+
+def render(folder: pathlib.Path, out: pathlib.Path | None = None) -> pathlib.Path:
+    """Render the best candidate of a result folder to a GIF (real time, with its torso trace)."""
+    cfg = read_config(folder)
+    best_file = folder / "best.json"
+    if not best_file.exists():
+        raise ConfigError(f"{folder} has no best.json (the run did not finish)")
+    exp = experiments.get(cfg["experiment"], **cfg["config"])
+    if exp.simulator is None:
+        raise ConfigError(f"experiment {cfg['experiment']} has no simulator to render")
+    x = np.asarray(json.loads(best_file.read_text())["search_vector"], np.float32)
+    out = out or folder / "best_gait.gif"
+    viz.render_gait_gif(exp.simulator, np.asarray(exp.problem.space.expand(x)), out)
+    return out
+
+
+# --- list ----------------------------------------------------------------------------------------
+def list_text() -> str:
+    lines = ["experiments (mjxgait run NAME --set KEY=VALUE):"]
+    for n, e in experiments.entries().items():
+        demo = " [mjxgait demo]" if e.demo is not None else ""
+        lines += [f"  {n}: {e.description}{demo}", f"      keys: {', '.join(experiments.describe(e))}"]
+    lines += ["robots (models/*.xml):", "  " + ", ".join(robots.available())]
+    lines += ["optimizers (mjxgait.optim):", "  " + ", ".join(sorted(optim.OPTIMIZERS))]
+    return "\n".join(lines)
+
+
+def experiment_epilog() -> str:
+    lines = [f"  {n}: {e.description}\n      --set keys: " + ", ".join(k.split("=")[0] for k in experiments.describe(e))
+             for n, e in experiments.entries().items()]
+    return "experiments:\n" + "\n".join(lines)
+
+
+def resolve_problem(name: str, overrides: dict | None = None):
+    """A problem by name: a benchmark with its dimension (``rastrigin10``) or an experiment's problem."""
+    m = re.fullmatch(r"([a-z]+)(\d+)", name)
+    if m and m.group(1) in benchmarks.BENCHMARKS:
+        return benchmarks.benchmark(m.group(1), int(m.group(2)))
+    return experiments.get(name, **(overrides or {})).problem
+
+
+def demo(*, seeds: int = 4, out: pathlib.Path | None = None) -> dict:
+    """The README's first command: the registry's demo entry (the one whose ``Entry.demo`` holds its
+    overrides) into ``out`` (default ``results/demo``, replaced on every demo)."""
+    demos = [e for e in experiments.entries().values() if e.demo is not None]
+    if not demos:
+        raise ConfigError("no registered experiment is marked as the demo (Entry.demo)")
+    entry = demos[0]
+    if out is None:
+        out = pathlib.Path("results/demo")
+        if out.exists():
+            import shutil
+
+            shutil.rmtree(out)
+    return run_experiment(entry.name, seeds=seeds, overrides=dict(entry.demo), out=out)
