@@ -2,8 +2,9 @@
 
 A checkpoint file (``.npz``) holds everything the loop carries between chunks of iterations (the
 optimizer state of every run, the loop's best-ever records, the last history record), the history
-so far and the number of chunks done, plus a *fingerprint* of what was run (problem, optimizer,
-iterations, chunk length, keys, hyperparameters and warm starts). It is rewritten atomically after
+so far and the number of chunks done, plus a *fingerprint* of what was run (the problem's space,
+name, definition — an experiment's whole config — and fitness function, the optimizer, iterations,
+chunk length, keys, hyperparameters and warm starts). It is rewritten atomically after
 every chunk (a temporary file renamed into place), so a run killed at any instant — SIGINT or
 SIGKILL, even while writing — leaves the previous complete checkpoint. Passing the same
 ``checkpoint=`` path again resumes after the last finished chunk; because the per-iteration keys
@@ -21,14 +22,24 @@ import re
 import jax
 import numpy as np
 
-FORMAT = 1
+FORMAT = 2
+
+
+class CheckpointError(ValueError):
+    """A checkpoint file that cannot be read or belongs to another run (the message names it)."""
+
+
+def _function_name(f) -> str:
+    f = getattr(f, "func", f)  # a functools.partial: its function
+    return f"{getattr(f, '__module__', '')}.{getattr(f, '__qualname__', type(f).__qualname__)}"
 
 
 def fingerprint(problem, opt, iterations: int, chunk: int, args) -> str:
     """A digest of what a run computes: the same digest means a checkpoint can be resumed."""
     h = hashlib.sha256()
     space = problem.space
-    text = repr((FORMAT, problem.name, space.names, space.full_lower.tolist(), space.full_upper.tolist(),
+    text = repr((FORMAT, problem.name, getattr(problem, "definition", ""), _function_name(problem.evaluate),
+                 problem.invalid_fitness, space.names, space.full_lower.tolist(), space.full_upper.tolist(),
                  re.sub(r" at 0x[0-9a-f]+", "", repr(opt)), iterations, chunk))
     h.update(text.encode())
     for leaf in jax.tree.leaves(args):
@@ -72,11 +83,11 @@ class Checkpoint:
                 c_leaves = [z[f"c{i}"] for i in range(len(jax.tree.leaves(carry_template)))]
                 h_leaves = [z[f"h{i}"] for i in range(len(jax.tree.leaves(history_template)))]
         except Exception as e:  # noqa: BLE001  (a truncated or foreign file)
-            raise ValueError(f"checkpoint {self.path} cannot be read ({type(e).__name__}: {e}); "
+            raise CheckpointError(f"checkpoint {self.path} cannot be read ({type(e).__name__}: {e}); "
                              "delete it to start afresh") from None
         if digest != self.digest:
-            raise ValueError(f"checkpoint {self.path} belongs to another run (problem, optimizer, iterations, "
-                             "checkpoint_every, seeds, params or x0 differ); delete it or choose another path")
+            raise CheckpointError(f"checkpoint {self.path} belongs to another run (problem or its config, optimizer, "
+                             "iterations, checkpoint_every, seeds, params or x0 differ); delete it or choose another path")
         carry = jax.tree.unflatten(jax.tree.structure(carry_template), c_leaves)
         history = jax.tree.unflatten(jax.tree.structure(history_template), h_leaves)
         return carry, history, done

@@ -71,6 +71,7 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("file", type=pathlib.Path, help="the sweep file")
     s.add_argument("--video", action="store_true", help="render each cell's best candidate")
     s.add_argument("--quiet", action="store_true", help="no progress bars")
+    s.add_argument("--force", action="store_true", help=f"run a grid of more than {runs.MAX_CELLS} cells")
     s.add_argument("--ray", nargs="?", const="", default=None, metavar="ADDRESS",
                    help="run the cells as Ray tasks, one per cell (pip install 'mjxgait[cluster]'): on the "
                         "cluster at ADDRESS ('auto': the one this node belongs to; alone: $RAY_ADDRESS, else a "
@@ -98,8 +99,12 @@ def _parser() -> argparse.ArgumentParser:
 
 def _run_command(args) -> None:
     if args.resume is not None:
-        if args.name or args.from_:
-            raise ConfigError("--resume takes only the folder (its config.toml says what to run)")
+        given = [flag for flag, v in (("NAME", args.name), ("--from", args.from_), ("--seeds", args.seeds),
+                                      ("--iterations", args.iterations), ("--backend", args.backend),
+                                      ("--set", args.set), ("--key", args.key)) if v is not None and v != []]
+        if given:
+            raise ConfigError(f"--resume takes only the folder (its config.toml says what to run); "
+                              f"drop {', '.join(given)}")
         runs.resume(args.resume, video=not args.no_video, progress=not args.quiet)
         return
     overrides, seeds, key = {}, 1, 0
@@ -131,14 +136,14 @@ def _sweep_command(args) -> None:
     if args.ray is None:
         if (args.gpus_per_cell, args.cpus_per_cell) != (0, 1):
             raise ConfigError("--gpus-per-cell and --cpus-per-cell go with --ray")
-        runs.sweep(args.file, video=args.video, progress=not args.quiet)
+        runs.sweep(args.file, video=args.video, progress=not args.quiet, force=args.force)
         return
     if args.gpus_per_cell < 0 or args.cpus_per_cell < 0:
         raise ConfigError(f"--gpus-per-cell and --cpus-per-cell must be >= 0, got {args.gpus_per_cell} and "
                           f"{args.cpus_per_cell}")
     from mjxgait import cluster
 
-    plan = runs.plan_sweep(args.file)  # a bad file is refused before Ray is imported or started
+    plan = runs.plan_sweep(args.file, force=args.force)  # a bad file is refused before Ray is imported or started
     try:
         cluster.require_ray()
     except ImportError as e:

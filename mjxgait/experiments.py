@@ -228,7 +228,14 @@ def get(name: str, **overrides) -> Experiment:
     if fixed:
         raise ConfigError(f"experiment {name} fixes {', '.join(fixed)} "
                           f"({', '.join(f'{k}={entry.preset[k]!r}' for k in fixed)})")
-    return entry.build(make_config(entry.config, {**overrides, **entry.preset}))
+    config = make_config(entry.config, {**overrides, **entry.preset})
+    try:
+        exp = entry.build(config)
+    except (ValueError, KeyError) as e:  # a config the robot or gait cannot take (e.g. a walk shorter than one control period)
+        raise ConfigError(f"{name}: {e}") from e
+    # the checkpoint fingerprint then covers the whole config (robot, walk time, surface, ...)
+    problem = dataclasses.replace(exp.problem, definition=f"{name}: {config!r}")
+    return dataclasses.replace(exp, problem=problem)
 
 
 def describe(entry: Entry) -> Iterable[str]:

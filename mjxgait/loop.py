@@ -27,7 +27,7 @@ import numpy as np
 
 from mjxgait import checkpoint as _checkpoint
 from mjxgait import devices
-from mjxgait.optim.base import check_int, check_optimizer
+from mjxgait.optim.base import check_int, check_optimizer, check_param_values
 from mjxgait.problem import Problem
 
 
@@ -104,7 +104,10 @@ def _one_step(problem, opt, carry: _Carry, key, params):
     fc = jnp.where(counted, f, -jnp.inf).astype(carry.best_f.dtype)
     i = jnp.argmax(fc)
     better = fc[i] > carry.best_f
-    new = _Carry(state=state, best_x=jnp.where(better, ask.x[i].astype(carry.best_x.dtype), carry.best_x),
+    # until a finite candidate is found, the best point is the first counted one (evaluated, in the box)
+    first = (carry.evaluations == 0) & jnp.any(counted)
+    fallback = jnp.where(first, ask.x[jnp.argmax(counted)].astype(carry.best_x.dtype), carry.best_x)
+    new = _Carry(state=state, best_x=jnp.where(better, ask.x[i].astype(carry.best_x.dtype), fallback),
                  best_f=jnp.where(better, fc[i], carry.best_f),
                  evaluations=carry.evaluations + jnp.sum(counted).astype(jnp.int32))
     record = History(best=new.best_f, iteration_best=fc[i], evaluations=new.evaluations,
@@ -133,10 +136,11 @@ def _batched_scan(problem, opt, iterations, carry, last, index, step_keys, param
     def step(inner, i, k):
         carry, last = inner
         carry, rec = vstep(carry, k, params)
-        # a converged run repeats its last record (iteration 0 has none to repeat)
+        # a converged run repeats its last record (iteration 0 has none to repeat); the per-iteration
+        # invalid count of a repeated record is 0, so that summing it over iterations counts each once
         keep = rec.done & (i > 0)
         rec = jax.tree.map(lambda a, b: jnp.where(jnp.reshape(keep, keep.shape + (1,) * (a.ndim - keep.ndim)), a, b),
-                           last, rec).replace(done=rec.done)
+                           last, rec).replace(done=rec.done, invalid=jnp.where(keep, 0, rec.invalid))
         return (carry, rec), rec
 
     def body(inner, inp):
@@ -239,6 +243,7 @@ def check_params(opt, params, batch: int | None):
     if len(sizes) > 1:
         raise ValueError(f"batched params need one leading size, got {sorted(sizes)}")
     size = sizes.pop() if sizes else None
+    check_param_values(params)  # NaN or out-of-range hyperparameters are refused before tracing
     lead = size if size is not None else batch
     if lead is None:
         return jax.tree.map(jnp.asarray, params), None
@@ -253,6 +258,8 @@ def check_x0(problem, x0, batch: int):
         return None
     x0 = jnp.asarray(x0, problem.space.bounds().lower.dtype)
     d = problem.space.dim
+    if not isinstance(x0, jax.core.Tracer) and not bool(jnp.all(jnp.isfinite(x0))):
+        raise ValueError("x0 holds NaN or Inf: a warm start must be a point of the search space")
     if x0.shape == (d,):
         return jnp.broadcast_to(x0, (batch, d))
     if x0.shape == (batch, d):

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import dataclasses
+import math
+import numbers
 from collections.abc import Callable
 
 import jax
@@ -27,18 +29,26 @@ class Problem:
         gait problems use the paper's fall score (0). The number of such candidates is kept in
         ``Result.history.invalid``, so nothing is swallowed silently.
       name: for result folders and tables.
+      definition: text that identifies what ``evaluate`` computes beyond its code (an experiment's
+        full config: robot, walk time, surface, ...); part of a checkpoint's fingerprint, so that a
+        checkpoint of a differently configured run is refused. ``experiments.get`` sets it.
     """
 
     space: ParamSpace
     evaluate: Evaluate
     invalid_fitness: float = -float("inf")
     name: str = "problem"
+    definition: str = ""
 
     def __post_init__(self):
         if not isinstance(self.space, ParamSpace):
             raise TypeError(f"Problem.space must be a ParamSpace, got {type(self.space).__name__}")
         if not callable(self.evaluate):
             raise TypeError("Problem.evaluate must be callable as evaluate(key, x[n, D]) -> fitness[n]")
+        v = self.invalid_fitness
+        if not isinstance(v, numbers.Real) or isinstance(v, bool) or math.isnan(v) or v == math.inf:
+            raise ValueError(f"Problem.invalid_fitness must be a real number or -inf (a blown-up candidate may "
+                             f"never outrank the others), got {v!r}")
 
     def sanitized(self, key: jax.Array, x: jax.Array) -> tuple[jax.Array, jax.Array]:
         """Evaluate and replace non-finite fitness by ``invalid_fitness``.
@@ -46,6 +56,8 @@ class Problem:
         Returns ``(fitness (n,), invalid (n,) bool)``.
         """
         f = jnp.asarray(self.evaluate(key, x))
+        if jnp.issubdtype(f.dtype, jnp.complexfloating):
+            raise TypeError(f"{self.name}: evaluate returned complex fitness ({f.dtype}); return real numbers")
         if not jnp.issubdtype(f.dtype, jnp.floating):  # integer or bool scores: rank them as floats
             f = f.astype(x.dtype if jnp.issubdtype(x.dtype, jnp.floating) else jnp.float32)
         if f.shape != x.shape[:1]:

@@ -12,6 +12,7 @@ import dataclasses
 import datetime as _dt
 import itertools
 import json
+import math
 import pathlib
 import re
 import time
@@ -21,6 +22,7 @@ import jax
 import numpy as np
 
 from mjxgait import benchmarks, cache, experiments, optim, results, robots, studies, viz
+from mjxgait.checkpoint import CheckpointError
 from mjxgait.config import ConfigError
 
 def fresh_folder(name: str) -> pathlib.Path:
@@ -37,6 +39,21 @@ def fresh_folder(name: str) -> pathlib.Path:
             folder = base.with_name(f"{base.name}-{k}")
 
 
+MAX_KEY = 2**63 - 1
+MAX_CELLS = 10_000
+"""A sweep grid with more cells than this is refused unless ``force=True`` (``--force``)."""
+
+
+def check_count(name: str, value, minimum: int = 1, maximum: int | None = None) -> int:
+    """An integer option (seeds, a key, a checkpoint interval) or a :class:`ConfigError` naming it."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ConfigError(f"{name} must be an integer, got {value!r}")
+    if value < minimum or (maximum is not None and value > maximum):
+        bound = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum}]"
+        raise ConfigError(f"{name} must be {bound}, got {value}")
+    return value
+
+
 def out_folder(out: pathlib.Path | None, name: str, resume: bool) -> pathlib.Path:
     if out is None:
         return fresh_folder(name)
@@ -46,8 +63,45 @@ def out_folder(out: pathlib.Path | None, name: str, resume: bool) -> pathlib.Pat
         raise ConfigError(f"{out} already holds a finished run; choose another --out")
     if (out / "config.toml").exists() and not resume:
         raise ConfigError(f"{out} holds an unfinished run; finish it with `mjxgait run --resume {out}`")
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ConfigError(f"cannot create the result folder {out}: {e.strerror or e}") from None
     return out
+
+
+class FolderLock:
+    """An exclusive lock on a result folder while a run owns it (``FOLDER/.lock``, an ``flock``):
+    a second run or ``--resume`` of the same folder is refused instead of racing the first."""
+
+    def __init__(self, folder: pathlib.Path):
+        self.path = pathlib.Path(folder) / ".lock"
+        self._fd = None
+
+    def __enter__(self):
+        import fcntl
+        import os
+
+        self._fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(self._fd)
+            self._fd = None
+            raise ConfigError(f"{self.path.parent} is in use by another run (its .lock is held)") from None
+        os.ftruncate(self._fd, 0)
+        os.write(self._fd, str(os.getpid()).encode())
+        return self
+
+    def __exit__(self, *exc):
+        import fcntl
+        import os
+
+        if self._fd is not None:
+            fcntl.flock(self._fd, fcntl.LOCK_UN)
+            os.close(self._fd)
+            self._fd = None
+        self.path.unlink(missing_ok=True)
 
 
 def run_experiment(name: str, *, seeds: int, overrides: dict, out: pathlib.Path | None, key: int = 0,
@@ -55,18 +109,31 @@ def run_experiment(name: str, *, seeds: int, overrides: dict, out: pathlib.Path 
                    video: bool = True) -> dict:
     """Run experiment ``name`` into a result folder (checkpointed every ``checkpoint_every``
     iterations; ``resume=True`` continues the folder's checkpoint). Returns the summary dict."""
+    check_count("seeds", seeds)
+    check_count("key", key, 0, MAX_KEY)
+    if checkpoint_every is not None:
+        check_count("checkpoint_every", checkpoint_every)
     folder = cache.enable()
     exp = experiments.get(name, **overrides)
     out = out_folder(out, name, resume)
+    with FolderLock(out):
+        return _run_into(exp, name, out, folder, seeds=seeds, key=key, checkpoint_every=checkpoint_every,
+                         resume=resume, progress=progress, video=video)
+
+
+def _run_into(exp, name, out, folder, *, seeds, key, checkpoint_every, resume, progress, video) -> dict:
     if not resume:
         results.write_config(out, exp, seeds=seeds, key=key, checkpoint_every=checkpoint_every)
     backend = getattr(exp.simulator, "resolved_backend", "-")
     print(f"{name}: {seeds} seed(s) x {exp.iterations} iterations on {jax.devices()[0].device_kind} "
           f"(backend {backend}; compile cache {folder}) -> {out}", flush=True)
     t0 = time.perf_counter()
-    result = exp.run(seeds=seeds, key=jax.random.PRNGKey(key), progress=progress,
-                     checkpoint=None if checkpoint_every is None else out / "checkpoint.npz",
-                     checkpoint_every=checkpoint_every)
+    try:
+        result = exp.run(seeds=seeds, key=jax.random.PRNGKey(key), progress=progress,
+                         checkpoint=None if checkpoint_every is None else out / "checkpoint.npz",
+                         checkpoint_every=checkpoint_every)
+    except CheckpointError as e:
+        raise ConfigError(str(e)) from None
     wall = time.perf_counter() - t0
     summary = results.write(exp, result, out, wall_s=wall, seeds=seeds, key=key, video=video)
     unit = f" {exp.fitness_unit}" if exp.fitness_unit else ""
@@ -127,7 +194,7 @@ class SweepPlan:
         return self.root / cell_name(cell)
 
 
-def plan_sweep(path: pathlib.Path) -> SweepPlan:
+def plan_sweep(path: pathlib.Path, *, force: bool = False, progress: bool = False) -> SweepPlan:
     """Read and check a sweep file (see the README): unknown keys, a missing experiment, an empty
     grid axis and every cell's config are refused (:class:`ConfigError`) before anything runs."""
     try:
@@ -141,12 +208,29 @@ def plan_sweep(path: pathlib.Path) -> SweepPlan:
         raise ConfigError(f"{path}: unknown sweep key(s) {', '.join(sorted(unknown))}")
     if "experiment" not in spec:
         raise ConfigError(f"{path}: missing 'experiment'")
-    plan = SweepPlan(experiment=spec["experiment"], base=dict(spec.get("set", {})),
-                     cells=tuple(grid_cells(dict(spec.get("grid", {})))), seeds=int(spec.get("seeds", 1)),
-                     key=int(spec.get("key", 0)), checkpoint_every=spec.get("checkpoint_every", 10),
+    for table in ("set", "grid"):
+        if not isinstance(spec.get(table, {}), dict):
+            raise ConfigError(f"{path}: [{table}] must be a table of key = value, got {spec[table]!r}")
+    every = spec.get("checkpoint_every", 10)
+    every = None if every == 0 else check_count(f"{path}: checkpoint_every", every)
+    grid = dict(spec.get("grid", {}))
+    n_cells = math.prod(len(v) if isinstance(v, list) else 1 for v in grid.values())
+    if n_cells > MAX_CELLS and not force:
+        raise ConfigError(f"{path}: the grid has {n_cells} cells (> {MAX_CELLS}); pass --force to run them all")
+    plan = SweepPlan(experiment=spec["experiment"], base=dict(spec.get("set", {})), cells=tuple(grid_cells(grid)),
+                     seeds=check_count(f"{path}: seeds", spec.get("seeds", 1)),
+                     key=check_count(f"{path}: key", spec.get("key", 0), 0, MAX_KEY), checkpoint_every=every,
                      root=pathlib.Path(spec.get("out", f"results/sweep-{pathlib.Path(path).stem}")))
-    for cell in plan.cells:  # every cell's config is checked before anything runs
-        experiments.get(plan.experiment, **plan.overrides(cell))
+    folders: dict[str, dict] = {}
+    for i, cell in enumerate(plan.cells):  # every cell's config is checked before anything runs
+        if progress and len(plan.cells) > 100 and i % 100 == 0:
+            print(f"checking cell {i + 1} of {len(plan.cells)}", flush=True)
+        cfg = dataclasses.asdict(experiments.get(plan.experiment, **plan.overrides(cell)).config)
+        name = plan.folder(cell).name
+        if name in folders or cfg in folders.values():
+            other = name if name in folders else next(n for n, c in folders.items() if c == cfg)
+            raise ConfigError(f"{path}: cells {other!r} and {name!r} are the same run (a repeated grid value)")
+        folders[name] = cfg
     return plan
 
 
@@ -171,12 +255,17 @@ def write_sweep_table(root: pathlib.Path) -> pathlib.Path:
     return root / "sweep.csv"
 
 
-def sweep(path: pathlib.Path, *, video: bool = False, progress: bool = True) -> pathlib.Path:
+def sweep(path: pathlib.Path, *, video: bool = False, progress: bool = True, force: bool = False) -> pathlib.Path:
     """Run every cell of a sweep file (see the README) one after another in this process; a
     finished cell is skipped, an interrupted one resumed. Returns the sweep folder (one result
     folder per cell, and ``sweep.csv``). :func:`mjxgait.cluster.ray_sweep` runs the cells as Ray tasks."""
-    plan = plan_sweep(path)
-    plan.root.mkdir(parents=True, exist_ok=True)
+    plan = plan_sweep(path, force=force, progress=progress)
+    print(f"sweep {path}: {len(plan.cells)} cell(s) of {plan.experiment} x {plan.seeds} seed(s) -> {plan.root}",
+          flush=True)
+    try:
+        plan.root.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ConfigError(f"cannot create the sweep folder {plan.root}: {e.strerror or e}") from None
     for i, cell in enumerate(plan.cells):
         print(f"[{i + 1}/{len(plan.cells)}] {plan.folder(cell).name}", flush=True)
         run_cell(plan, cell, video=video, progress=progress)

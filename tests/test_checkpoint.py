@@ -108,3 +108,29 @@ def test_sigkill_then_resume_gives_the_uninterrupted_result(setup, tmp_path):
                            checkpoint_every=2)
     _same(mg.run_seeds(m.problem, m.opt, seeds=m.SEEDS, iterations=m.ITERATIONS), resumed)
     assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_a_checkpoint_of_a_differently_configured_problem_is_refused(tmp_path):
+    """Same space, name and optimizer; only the problem's definition (an experiment's config) or
+    its fitness function differs: the checkpoint is another run's."""
+    base = mg.benchmarks.sphere(2)
+    opt = mg.optim.PSO(swarm_size=4)
+    path = tmp_path / "run.npz"
+    a = mg.Problem(base.space, base.evaluate, name="p", definition="duration=3.0")
+    mg.run(a, opt, key=jax.random.PRNGKey(0), iterations=2, checkpoint=path, checkpoint_every=1)
+    for other in (mg.Problem(base.space, base.evaluate, name="p", definition="duration=2.0"),
+                  mg.Problem(base.space, lambda k, x: -base.evaluate(k, x), name="p", definition="duration=3.0")):
+        with pytest.raises(ValueError, match="belongs to another run"):
+            mg.run(other, opt, key=jax.random.PRNGKey(0), iterations=2, checkpoint=path, checkpoint_every=1)
+    mg.run(a, opt, key=jax.random.PRNGKey(0), iterations=2, checkpoint=path, checkpoint_every=1)  # its own: resumes
+
+
+def test_the_experiment_config_is_part_of_the_checkpoint_fingerprint():
+    from mjxgait import checkpoint
+
+    def digest(**kw):
+        e = mg.experiments.get("rong2009", backend="native", **kw)
+        return checkpoint.fingerprint(e.problem, e.optimizer, 2, 1, ())
+
+    assert digest(duration=3.0) == digest(duration=3.0)
+    assert digest(duration=3.0) != digest(duration=2.0) != digest(duration=2.0, surface="wood")

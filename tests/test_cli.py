@@ -114,3 +114,44 @@ def test_every_experiment_refuses_a_bad_key_and_a_bad_value_in_one_line(name, ca
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and "no_such_key" in err[0] and "iterations" in err[1]
     assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()  # nothing written
+
+
+SWEEPS = {
+    "seeds0": 'experiment = "rong2009"\nseeds = 0\n',
+    "seeds_text": 'experiment = "rong2009"\nseeds = "abc"\n',
+    "set_list": 'experiment = "rong2009"\nset = [1, 2]\n',
+    "negative_checkpoint": 'experiment = "rong2009"\ncheckpoint_every = -5\n',
+    "repeated_value": 'experiment = "rong2009"\n[grid]\nschedule = ["eq7", "eq7"]\n',
+    "same_run_twice": 'experiment = "rong2009"\n[grid]\nswarm_size = [3, "3"]\n',
+    "huge_grid": 'experiment = "rong2009"\n[grid]\nswarm_size = ' + str(list(range(2, 200))) + "\niterations = "
+                 + str(list(range(1, 100))) + "\n",
+}
+FAULTS = {
+    "key_too_large": lambda d: ["run", "rong2009", "--key", str(2**70), "--out", str(d / "o")],
+    "out_not_creatable": lambda d: ["run", "rong2009", "--out", "/proc/no/such/folder"],
+    "shorter_than_a_control_period": lambda d: ["run", "rong2009", "--set", "duration=0.001", "--out", str(d / "o")],
+    "infinite_duration": lambda d: ["run", "rong2009", "--set", "duration=inf", "--out", str(d / "o")],
+    "resume_with_options": lambda d: ["run", "--resume", str(d / "o"), "--iterations", "3"],
+    **{f"sweep_{k}": (lambda k: lambda d: ["sweep", str(d / f"{k}.toml")])(k) for k in SWEEPS},
+}
+
+
+@pytest.mark.parametrize("fault", sorted(FAULTS))
+def test_every_refused_input_is_one_line_exit_2_and_writes_nothing(fault, tmp_path, capsys):
+    for name, text in SWEEPS.items():  # top-level keys first: the out folder, then the sweep's own text
+        (tmp_path / f"{name}.toml").write_text(f'out = "{tmp_path / "sweep"}"\n' + text)
+    capsys.readouterr()
+    assert cli.main(FAULTS[fault](tmp_path)) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("mjxgait: error:"), err
+    assert not (tmp_path / "o").exists() and not (tmp_path / "sweep").exists()
+
+
+def test_a_result_folder_is_locked_while_a_run_owns_it(tmp_path):
+    with runs.FolderLock(tmp_path):
+        with pytest.raises(cli.ConfigError, match="in use by another run"):
+            with runs.FolderLock(tmp_path):
+                pass
+    with runs.FolderLock(tmp_path):  # released: the folder can be taken again
+        pass
+    assert not (tmp_path / ".lock").exists()

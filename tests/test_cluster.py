@@ -4,6 +4,7 @@ two ``jax.distributed`` CPU processes gathers to a one-process ``run_seeds`` (ti
 
 import json
 import os
+import pathlib
 import socket
 import subprocess
 import sys
@@ -81,7 +82,7 @@ def test_ray_address_and_resources_reach_ray(tmp_path, monkeypatch, capsys):
     for c in ("schedule=eq7", "schedule=eq8"):  # every cell complete: nothing is submitted
         (tmp_path / "done" / c).mkdir(parents=True)
         (tmp_path / "done" / c / "summary.json").write_text("{}")
-    monkeypatch.setattr(cli, "write_sweep_table", lambda root: root / "sweep.csv")
+    monkeypatch.setattr(runs, "write_sweep_table", lambda root: root / "sweep.csv")
     fake = _UninitialisedRay(pytest.importorskip("ray"))
     monkeypatch.setitem(sys.modules, "ray", fake)
     assert cli.main(["sweep", str(spec), "--ray", "ray://head:10001", "--gpus-per-cell", "0.5"]) == 0
@@ -167,3 +168,19 @@ def test_the_seed_axis_across_two_processes_gathers_to_the_one_process_run(tmp_p
         np.testing.assert_array_equal(got["best_f"], np.asarray(ref.best_f))
         np.testing.assert_array_equal(got["best"], np.asarray(ref.history.best))
         np.testing.assert_array_equal(got["best_x"], np.asarray(ref.best_x))
+
+
+@pytest.mark.parametrize("entry", [[sys.executable, "-m", "mjxgait.cli"], [str(pathlib.Path(sys.executable).parent / "mjxgait")]],
+                         ids=["python -m mjxgait.cli", "mjxgait"])
+def test_both_entry_points_run_a_ray_sweep_in_a_new_process(tmp_path, entry):
+    """``python -m mjxgait.cli`` runs cli.py as ``__main__``: the sweep plan must still be the
+    ``mjxgait.runs.SweepPlan`` that cluster.ray_sweep checks for (it once crashed with TypeError)."""
+    pytest.importorskip("ray")
+    if not pathlib.Path(entry[0]).exists():
+        pytest.skip("the mjxgait console script is not installed in this environment")
+    spec = _spec(tmp_path, "sub")
+    env = {k: v for k, v in os.environ.items() if k != "RAY_ADDRESS"}
+    env["PYTHONPATH"] = str(pathlib.Path(__file__).resolve().parent.parent)
+    r = subprocess.run([*entry, "sweep", str(spec), "--ray"], capture_output=True, text=True, env=env, timeout=900)
+    assert r.returncode == 0 and "Traceback" not in r.stderr, r.stderr[-3000:]
+    assert all(results.is_complete(tmp_path / "sub" / c) for c in ("schedule=eq7", "schedule=eq8"))

@@ -77,3 +77,77 @@ def test_unstable_rollouts_are_invalid_and_get_the_invalid_score():
     assert bad.tolist() == [True, False, False] and f[0] == -jnp.inf and f[1] == pytest.approx(-1.5)
     r = mg.run(p, mg.optim.PSO(swarm_size=3), iterations=2)
     assert int(np.sum(r.history.invalid)) == 2 and np.isfinite(r.best_f)  # an unstable never becomes the best
+
+
+def test_a_converged_run_counts_each_invalid_evaluation_once():
+    """A hill climber stuck next to a NaN point evaluates it once; the loop then repeats its last
+    record, and the per-iteration invalid counts must still sum to 1 (summary.csv sums them)."""
+    space = mg.ParamSpace(["x"], [-3.0], [3.0], integer=["x"])
+
+    def f(key, x):
+        return jnp.where(x[:, 0] == 1.0, jnp.nan, -x[:, 0] ** 2)
+
+    r = mg.run(mg.Problem(space, f), mg.optim.HillClimb(dim=1, integer=True), key=jax.random.PRNGKey(0),
+               iterations=8, x0=jnp.array([3.0]))
+    assert bool(r.history.done[-1]) and float(r.best_x[0]) == 2.0
+    assert int(jnp.sum(r.history.invalid)) == 1
+
+
+def test_a_run_with_no_finite_candidate_reports_a_point_it_evaluated():
+    space = mg.ParamSpace(["a", "b"], [1.0, 1.0], [2.0, 2.0])
+    r = mg.run(mg.Problem(space, lambda k, x: jnp.full(x.shape[:1], jnp.nan)), mg.optim.PSO(swarm_size=4),
+               key=jax.random.PRNGKey(0), iterations=2)
+    assert float(r.best_f) == -np.inf and int(jnp.sum(r.history.invalid)) == 8
+    assert bool(jnp.all((r.best_x >= 1.0) & (r.best_x <= 2.0)))  # not zeros: outside the box
+
+
+def test_problem_refuses_a_plus_inf_invalid_score_and_complex_fitness():
+    space = mg.ParamSpace(["a"], [0.0], [1.0])
+    with pytest.raises(ValueError, match="invalid_fitness"):
+        mg.Problem(space, lambda k, x: x[:, 0], invalid_fitness=float("inf"))
+    with pytest.raises(ValueError, match="invalid_fitness"):
+        mg.Problem(space, lambda k, x: x[:, 0], invalid_fitness=float("nan"))
+    with pytest.raises(TypeError, match="complex"):
+        mg.Problem(space, lambda k, x: x[:, 0] + 1j).sanitized(jax.random.PRNGKey(0), jnp.zeros((2, 1)))
+
+
+def test_native_blow_ups_are_flagged_not_silently_reset():
+    """MuJoCo resets a diverged simulation to its start pose unless auto-reset is disabled: a trot
+    with servo gain and force range scaled by 1e4 and 1e8 blows up and must be flagged unstable
+    (before the fix the native backend reported them as standing robots)."""
+    exp = mg.experiments.get("rong2009", backend="native", duration=0.3)
+    m = exp.simulator.robot.model
+    x = np.asarray(exp.problem.space.expand(exp.problem.space.sample(jax.random.PRNGKey(0), 1)))
+    gains = np.array([1.0, 1e4, 1e8])
+    gp = np.repeat(m.actuator_gainprm[None], 3, 0)
+    bp = np.repeat(m.actuator_biasprm[None], 3, 0)
+    gp[:, :, 0] *= gains[:, None]
+    bp[:, :, 1] *= gains[:, None]
+    fr = np.repeat(m.actuator_forcerange[None], 3, 0) * gains[:, None, None]
+    s = exp.simulator.rollout(jnp.repeat(jnp.asarray(x), 3, 0), variants={
+        "actuator_gainprm": jnp.asarray(gp), "actuator_biasprm": jnp.asarray(bp), "actuator_forcerange": jnp.asarray(fr)})
+    assert np.asarray(s.unstable).tolist() == [False, True, True]
+
+
+@pytest.mark.parametrize("family,field,value", [
+    ("pso", "c1", np.nan), ("pso", "inertia_w", np.nan), ("pso", "vmax_fraction", -1.0),
+    ("sa", "t0", -1.0), ("ssa", "epsilon", 0.0), ("hillclimb", "step", 0.0),
+    ("policy_gradient", "eta", 0.0), ("ssea", "p_mutation", 1.5),
+])
+def test_params_passed_to_run_are_validated_before_tracing(family, field, value):
+    """The README's sweep path (``params=``) once ran NaN or out-of-range hyperparameters silently
+    into NaN states; now each family's ranges are checked on concrete params."""
+    opt = {"pso": lambda: mg.optim.PSO(swarm_size=4), "sa": lambda: mg.optim.SimulatedAnnealing(chains=2, steps=2),
+           "ssa": lambda: mg.optim.StretchedSA(chains=2, steps=2), "hillclimb": lambda: mg.optim.HillClimb(dim=2),
+           "policy_gradient": lambda: mg.optim.PolicyGradient(perturbations=2),
+           "ssea": lambda: mg.optim.SteadyStateEA(population=6, batch=1)}[family]()
+    leaf = getattr(opt.default_params, field)
+    params = opt.default_params.replace(**{field: jnp.full(jnp.shape(leaf), value, jnp.asarray(leaf).dtype)})
+    with pytest.raises(ValueError, match=field):
+        mg.run(mg.benchmarks.sphere(2), opt, key=jax.random.PRNGKey(0), iterations=1, params=params)
+
+
+def test_a_warm_start_with_nan_is_refused():
+    with pytest.raises(ValueError, match="x0 holds NaN"):
+        mg.run(mg.benchmarks.sphere(2), mg.optim.PSO(swarm_size=4), key=jax.random.PRNGKey(0), iterations=1,
+               x0=jnp.array([0.0, jnp.nan]))

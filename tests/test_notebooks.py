@@ -66,11 +66,10 @@ def test_rong2009_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
     before = _mtime(stored)
     runs = tmp_path / "runs.npz"
     work = tmp_path / "notebooks"  # a temporary copy: the committed notebook is not touched
-    nb = _execute_copy(RONG2009, work, monkeypatch, {"MJXGAIT_SEEDS": "2", "MJXGAIT_ITERATIONS": "3",
-                                                     "MJXGAIT_DURATION": "0.5", "MJXGAIT_RUNS": str(runs),
-                                                     "MJXGAIT_RUN_SWEEP": "1"})
+    nb = _execute_copy(RONG2009, work, monkeypatch, {"MJXGAIT_BUDGET": "smoke", "MJXGAIT_RUN": "1",
+                                                     "MJXGAIT_RUNS": str(runs)})
 
-    with np.load(runs) as z:
+    with np.load(runs) as z:  # the smoke budget: 2 seeds x 3 iterations x 0.5 s walks
         assert [str(a) for a in z["arms"]] == ["eq7", "eq8", "control"]
         assert z["best"].shape == z["mean"].shape == z["evaluations"].shape == (3, 2, 3)
         assert z["best_x"].shape[:2] == z["best_f"].shape == (3, 2)
@@ -80,6 +79,7 @@ def test_rong2009_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
     assert not list(work.glob("*.npz")) and not list(tmp_path.glob("*.tmp")), "stray runs files"
     text = _markdown(nb)
     assert "### Summary" in text and "eq. 8 ends better than eq. 7" in text
+    assert "when w reaches 0: not testable" in text  # 3 iterations: claims 2 and 3 say so instead of a verdict
 
 
 @pytest.mark.slow
@@ -123,10 +123,7 @@ def test_niehaus2007_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
     before = _mtime(stored)
     runs = tmp_path / "runs.npz"
     work = tmp_path / "notebooks"
-    nb = _execute_copy(path, work, monkeypatch, {"MJXGAIT_SEEDS": "1", "MJXGAIT_ITERATIONS": "2", "MJXGAIT_DURATION": "3", "MJXGAIT_DIRECTIONS": "0",
-                 "MJXGAIT_STUDY_SEEDS": "1", "MJXGAIT_STUDY_ITERATIONS": "1", "MJXGAIT_STUDY_DURATION": "2",
-                 "MJXGAIT_RERUNS": "2", "MJXGAIT_PARTS": "directions,robust,table3", "MJXGAIT_TRIALS": "2",
-                 "MJXGAIT_RUNS": str(runs)})
+    nb = _execute_copy(path, work, monkeypatch, {"MJXGAIT_BUDGET": "smoke", "MJXGAIT_RUN": "1", "MJXGAIT_RUNS": str(runs)})
 
     with np.load(runs) as z:
         assert z["dir0_best"].shape == z["dir0_mean"].shape == (1, 2)
@@ -150,16 +147,14 @@ def test_kawai_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
     before = _mtime(stored)
     runs = tmp_path / "runs.npz"
     work = tmp_path / "notebooks"
-    nb = _execute_copy(KAWAI, work, monkeypatch, {"MJXGAIT_PSO_RUNS": "1", "MJXGAIT_RANDOM_STARTS": "4", "MJXGAIT_ITERATIONS": "12",
-                 "MJXGAIT_TRIALS": "1", "MJXGAIT_LIVE_ITERATIONS": "0", "MJXGAIT_SENSITIVITY": "0",
-                 "MJXGAIT_SYNC_STAGE": "0", "MJXGAIT_REPEAT": "0", "MJXGAIT_BARS": "HC,FR-HC knee,PSO N=8",
-                 "MJXGAIT_RUNS": str(runs)})
+    nb = _execute_copy(KAWAI, work, monkeypatch, {"MJXGAIT_BUDGET": "smoke", "MJXGAIT_RUNS": str(runs)})
 
     with np.load(runs) as z:
         assert z["landscape"].shape == (512,) and int(z["trials"]) == 1
         assert z["fig6/HC/evaluations"].shape == (8,) and z["fig6/PSO N=8/best_f"].shape == (4,)
         assert z["fig6/FR-HC knee/best_x"].shape == (8, 3)
         assert float(z["landscape"].max()) > 30.0  # tens of centimetres
+        assert int(z["landscape_invalid"]) == 0 and "sensitivity/as built" not in z  # smoke: no sensitivity study
     after = _mtime(stored)
     assert after == before, "the notebook overwrote notebooks/kawai_runs.npz"
     text = _markdown(nb)

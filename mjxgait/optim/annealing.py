@@ -56,6 +56,7 @@ import chex
 import jax
 import jax.numpy as jnp
 
+from mjxgait.optim.base import PARAM_RANGES
 from mjxgait.optim.base import (Ask, PopulationMetrics, Record, Strategy, check_choice, check_int, check_positive,
                                 fresh_record)
 
@@ -70,6 +71,9 @@ class SAParams:
     step_final: jax.Array  # () neighbour std at the last step
 
 
+PARAM_RANGES[SAParams] = {"t0": (0.0, math.inf, True), "t_final": (0.0, math.inf, True), "step0": (0.0, math.inf, True), "step_final": (0.0, math.inf, True)}
+
+
 @chex.dataclass(frozen=True)
 class SSAParams(SAParams):
     delta1: jax.Array  # () eq. 2 (paper: 100)
@@ -77,6 +81,9 @@ class SSAParams(SAParams):
     kappa: jax.Array  # () eq. 1 (paper: 1e-3)
     epsilon: jax.Array  # () radius of the stretched neighbourhood V_eps, search units (Euclidean)
     accept_tol: jax.Array  # () a new solution must score >= best known - accept_tol (inf: any)
+
+
+PARAM_RANGES[SSAParams] = {**PARAM_RANGES[SAParams], "delta1": (0.0, math.inf, False), "delta2": (0.0, math.inf, False), "kappa": (0.0, math.inf, True), "epsilon": (0.0, math.inf, True), "accept_tol": (0.0, math.inf, True)}
 
 
 @chex.dataclass(frozen=True)

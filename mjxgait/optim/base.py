@@ -38,6 +38,7 @@ the one set every constructor uses.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import numbers
 from typing import Any, Protocol, runtime_checkable
@@ -45,6 +46,7 @@ from typing import Any, Protocol, runtime_checkable
 import chex
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from mjxgait.space import Bounds, ParamSpace
 
@@ -91,6 +93,43 @@ def check_choice(name: str, value, choices) -> str:
     if value not in choices:
         raise ValueError(f"unknown {name} {value!r}; choose from {tuple(choices)}")
     return value
+
+
+#: Allowed values of the hyperparameters of each params class: field -> (lo, hi, lo_open), checked
+#: on concrete params before a run is traced (:func:`check_param_values`); each family registers its own.
+PARAM_RANGES: dict[type, dict[str, tuple[float, float, bool]]] = {}
+
+
+def check_param_values(params, where: str = "params") -> None:
+    """ValueError naming the field when concrete ``params`` hold a NaN anywhere or a value outside the
+    range its family registered in :data:`PARAM_RANGES` (e.g. ``t0 <= 0``, ``vmax_fraction < 0``):
+    such values would otherwise run silently into NaN states. Tracers (params inside a jit) are skipped."""
+    if isinstance(params, jax.core.Tracer):
+        return
+    if dataclasses.is_dataclass(params) and not isinstance(params, type):
+        ranges = PARAM_RANGES.get(type(params), {})
+        for f in dataclasses.fields(params):
+            value = getattr(params, f.name)
+            check_param_values(value, f"{where}.{f.name}")
+            if f.name in ranges and not isinstance(value, jax.core.Tracer):
+                lo, hi, lo_open = ranges[f.name]
+                a = np.asarray(value, np.float64)
+                if np.any(a < lo) or np.any(a > hi) or (lo_open and np.any(a == lo)):
+                    text = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]"
+                    raise ValueError(f"{where}.{f.name} must lie in {text}, got {a.tolist()}")
+        return
+    if isinstance(params, (tuple, list)):
+        for i, v in enumerate(params):
+            check_param_values(v, f"{where}[{i}]")
+        return
+    if isinstance(params, dict):
+        for k, v in params.items():
+            check_param_values(v, f"{where}.{k}")
+        return
+    if params is not None:
+        a = np.asarray(params)
+        if np.issubdtype(a.dtype, np.floating) and np.any(np.isnan(a)):
+            raise ValueError(f"{where} holds NaN: {a.tolist()}")
 
 
 # --- records --------------------------------------------------------------------------------------

@@ -36,6 +36,7 @@ default never forgets there. Points are equal when every coordinate differs by l
 
 from __future__ import annotations
 
+import math
 import dataclasses
 import itertools
 
@@ -45,6 +46,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjxgait.optim import memory as mem_
+from mjxgait.optim.base import PARAM_RANGES
 from mjxgait.optim.base import (Ask, PopulationMetrics, Record, Strategy, check_choice, check_int, check_positive,
                                 fresh_record)
 
@@ -54,6 +56,9 @@ NEIGHBOURHOODS = ("full", "axis")
 @chex.dataclass(frozen=True)
 class HillClimbParams:
     step: jax.Array  # () lattice step in the parameters' units (1 for integer timings)
+
+
+PARAM_RANGES[HillClimbParams] = {"step": (0.0, math.inf, True)}
 
 
 @chex.dataclass(frozen=True)

@@ -29,6 +29,7 @@ candidate counts. ``done`` is never true; wrap with :func:`~mjxgait.optim.wrappe
 
 from __future__ import annotations
 
+import math
 import dataclasses
 from typing import Any
 
@@ -36,6 +37,7 @@ import chex
 import jax
 import jax.numpy as jnp
 
+from mjxgait.optim.base import PARAM_RANGES
 from mjxgait.optim.base import Ask, PopulationMetrics, Record, Strategy, check_int, check_positive, fresh_record
 
 
@@ -43,6 +45,9 @@ from mjxgait.optim.base import Ask, PopulationMetrics, Record, Strategy, check_i
 class PolicyGradientParams:
     epsilon: jax.Array  # () perturbation e_d as a fraction of each parameter's range
     eta: jax.Array  # () step along the normalised gradient, fraction of the range
+
+
+PARAM_RANGES[PolicyGradientParams] = {"epsilon": (0.0, math.inf, True), "eta": (0.0, math.inf, True)}
 
 
 @chex.dataclass(frozen=True)

@@ -47,6 +47,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from mjxgait.optim.base import PARAM_RANGES
 from mjxgait.optim.base import (Ask, PopulationMetrics, Record, Strategy, check_choice, check_int, check_nonneg,
                                 fresh_record)
 
@@ -63,6 +64,9 @@ class PSOParams:
     c2: jax.Array  # () social acceleration
     vmax_fraction: jax.Array  # () |v_d| <= vmax_fraction (upper_d - lower_d); inf: no clamp
     init_std: jax.Array  # () std of the normal initial swarm around x0 (init_positions="normal")
+
+
+PARAM_RANGES[PSOParams] = {"c1": (0.0, math.inf, False), "c2": (0.0, math.inf, False), "vmax_fraction": (0.0, math.inf, True), "init_std": (0.0, math.inf, True), "inertia_k": (-math.inf, math.inf, False), "inertia_w": (-math.inf, math.inf, False)}
 
 
 @chex.dataclass(frozen=True)

@@ -60,6 +60,7 @@ import chex
 import jax
 import jax.numpy as jnp
 
+from mjxgait.optim.base import PARAM_RANGES
 from mjxgait.optim.base import (Ask, PopulationMetrics, Record, Strategy, check_int, check_real, fresh_record,
                                 population_metrics)
 
@@ -72,6 +73,9 @@ class SSEAParams:
     reeval_age: jax.Array  # () int32, re-evaluate a parent at this age (4)
     viable_min: jax.Array  # () an initial draw stands when its fitness > viable_min
     seed_scale: jax.Array  # () seeding perturbation in units of m (1.0)
+
+
+PARAM_RANGES[SSEAParams] = {"p_mutation": (0.0, 1.0, False), "mutation_scale": (0.0, math.inf, False), "max_genes": (1.0, math.inf, False), "reeval_age": (1.0, math.inf, False), "seed_scale": (0.0, math.inf, False)}
 
 
 @chex.dataclass(frozen=True)

@@ -57,6 +57,26 @@ def _thread_datas(model: mujoco.MjModel, nthread: int) -> list[mujoco.MjData]:
         return datas
 
 
+_NO_RESET: "collections.OrderedDict[mujoco.MjModel, mujoco.MjModel]" = collections.OrderedDict()
+
+
+def _no_autoreset(model: mujoco.MjModel, cached: bool = True) -> mujoco.MjModel:
+    """A copy of ``model`` with MuJoCo's auto-reset disabled (``mjDSBL_AUTORESET``): a diverging
+    simulation then keeps its NaN/huge state, which :meth:`Simulator.summarize` flags unstable,
+    instead of being silently reset to the start pose and looking like a robot that stood still
+    (MJX never resets, so both backends now agree). Cached per model like the thread data."""
+    with _DATA_LOCK:
+        mi = _NO_RESET.pop(model, None) if cached else None
+        if mi is None:
+            mi = copy.copy(model)
+            mi.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
+        if cached:
+            _NO_RESET[model] = mi
+            while len(_NO_RESET) > _DATA_MODELS:
+                _NO_RESET.popitem(last=False)
+        return mi
+
+
 def frames(sim, params: jax.Array, ctrl_offset: jax.Array | None, variants, qvel0: jax.Array,
            layout: Layout) -> jax.Array:
     """Frames (n, steps + 1, layout.width) of n candidates (shapes as in the MJX backend)."""
@@ -104,11 +124,11 @@ def _host_rollout(sim, layout: Layout, variant_names, has_eq: bool, ctrl, *rest)
     n = ctrl.shape[0]
     nthread = sim.native_threads or os.cpu_count() or 1
     datas = _thread_datas(m, nthread)
-    models = m
+    models = _no_autoreset(m)
     if variant_names:
         models = []
         for i in range(n):
-            mi = copy.copy(m)
+            mi = _no_autoreset(m, cached=False)
             for name, vals in zip(variant_names, values):
                 getattr(mi, name)[...] = vals[i]
             models.append(mi)

@@ -7,11 +7,11 @@ from mjxgait.papers.kawai import config, fitness, gait, study
 from mjxgait.papers.kawai.config import KawaiConfig
 from mjxgait.papers.kawai.experiment import (METHODS, NAMES, PAPER_OPTIMUM, PAPER_OPTIMUM_CM, RELEASE_ORDERS,
                                              experiment, optimizer, problem, pso, report, simulator, space)
-from mjxgait.papers.kawai.study import FIG6_BARS, fig6, initial_values, landscape, table
+from mjxgait.papers.kawai.study import BUDGETS, FIG6_BARS, Budget, fig6, initial_values, landscape, table
 
 ENTRIES = (Entry("kawai", KawaiConfig, experiment,
                  "freeze-and-release throw timing on a VisiON 4G-class humanoid (Kawai et al. 2012)"),)
 
-__all__ = ["ENTRIES", "FIG6_BARS", "KawaiConfig", "METHODS", "NAMES", "PAPER_OPTIMUM", "PAPER_OPTIMUM_CM",
+__all__ = ["BUDGETS", "Budget", "ENTRIES", "FIG6_BARS", "KawaiConfig", "METHODS", "NAMES", "PAPER_OPTIMUM", "PAPER_OPTIMUM_CM",
            "RELEASE_ORDERS", "config", "experiment", "fig6", "fitness", "gait", "initial_values", "landscape",
            "optimizer", "problem", "pso", "report", "simulator", "space", "study", "table"]
