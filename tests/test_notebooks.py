@@ -101,10 +101,10 @@ def test_lima_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
     before = _mtime(stored)
     runs = tmp_path / "runs.npz"
     work = tmp_path / "notebooks"
-    nb = _execute_copy(LIMA, work, monkeypatch, {"MJXGAIT_SEEDS": "2", "MJXGAIT_CHAINS": "4", "MJXGAIT_ITERATIONS": "3", "MJXGAIT_STEPS": "2",
-                 "MJXGAIT_DURATION": "0.5", "MJXGAIT_RUNS": str(runs), "MJXGAIT_RUN": "1"})
+    nb = _execute_copy(LIMA, work, monkeypatch, {"MJXGAIT_BUDGET": "smoke", "MJXGAIT_RUN": "1", "MJXGAIT_RUNS": str(runs)})
 
-    with np.load(runs) as z:
+    with np.load(runs) as z, np.load(stored) as paper:  # the smoke budget: 2 seeds x 3 iterations x 4 chains, 0.5 s walks
+        assert z.files == paper.files  # the same record as the committed runs file
         assert [str(a) for a in z["arms"]] == ["ssa", "sa"]
         assert z["ssa_best"].shape == z["sa_best"].shape == (2, 3)
         assert z["ssa_best_x"].shape == (2, 100) and z["ssa_solutions_x"].shape[0] == 2
@@ -112,8 +112,10 @@ def test_lima_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
         assert (z["ssa_best_f"] >= float(z["f_x0"]) - 1e-7).all()  # x0 is evaluated first: never worse
     after = _mtime(stored)
     assert after == before, "the notebook overwrote notebooks/lima_runs.npz"
+    assert not list(work.glob("*.npz")) and not list(tmp_path.glob("*.tmp")), "stray runs files"
     text = _markdown(nb)
     assert "### Summary" in text and "Claim 1" in text and "Claim 2" in text
+    assert "(too few seeds for a test)" in text  # 2 seeds: no Wilcoxon test
 
 
 @pytest.mark.slow
@@ -166,20 +168,20 @@ HORNBY2005 = ROOT / "notebooks" / "hornby2005.ipynb"
 
 @pytest.mark.slow
 def test_hornby2005_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
-    """Re-runs one experiment (ers110-seeded, native backend: no MJX compilation, which alone takes
-    minutes on 2 cores for the OPEN-R runs) at a tiny budget into a copy of the stored runs, then every
-    analysis cell; the full five-run path is what the committed notebook executed."""
+    """Re-runs one experiment (the "smoke" budget: ers110-seeded only, native backend: no MJX
+    compilation, which alone takes minutes on 2 cores for the OPEN-R runs) at a tiny budget into a copy
+    of the stored runs, then every analysis cell; the full five-run path is what the committed notebook
+    executed."""
     stored = ROOT / "notebooks" / "hornby2005_runs.npz"
     before = stored.stat().st_mtime_ns
     runs = tmp_path / "runs.npz"
     runs.write_bytes(stored.read_bytes())
     work = tmp_path / "notebooks"
-    nb = _execute_copy(HORNBY2005, work, monkeypatch, {"MJXGAIT_ONLY": "ers110-seeded", "MJXGAIT_ERS_SEEDS": "2", "MJXGAIT_ERS_EVALUATIONS": "8",
-                 "MJXGAIT_DURATION": "0.3", "MJXGAIT_SWITCH": "0.2", "MJXGAIT_TRIALS": "1",
-                 "MJXGAIT_POPULATION": "6", "MJXGAIT_BATCH": "2", "MJXGAIT_RUNS": str(runs), "MJXGAIT_RUN": "1"}, timeout=900)
+    nb = _execute_copy(HORNBY2005, work, monkeypatch, {"MJXGAIT_BUDGET": "smoke", "MJXGAIT_RUNS": str(runs),
+                                                       "MJXGAIT_RUN": "1"}, timeout=900)
 
     with np.load(runs) as z, np.load(stored) as old:
-        assert z["ers110-seeded/best"].shape == (2, 2) and float(z["duration"]) == 0.3
+        assert z["ers110-seeded/best"].shape == (2, 2) and float(z["ers110-seeded/duration"]) == 0.3
         np.testing.assert_array_equal(z["openr-pace/best"], old["openr-pace/best"])  # kept from the stored runs
         assert z["table6/speed"].shape == old["table6/speed"].shape
     assert stored.stat().st_mtime_ns == before, "the notebook overwrote notebooks/hornby2005_runs.npz"

@@ -1,7 +1,7 @@
 """Hornby et al. (2005), "Autonomous evolution of dynamic gaits with two quadruped robots": the
 steady-state EA on the Sony OPEN-R prototype and the ERS-110 (:mod:`.experiment`; the locomotion
 modules in :mod:`.gait`, the §II-C trial in :mod:`.fitness`, five experiments as presets in
-:mod:`.config`)."""
+:mod:`.config`; the notebook's budget, runs, statistics and verdicts in :mod:`.study`)."""
 
 import functools
 
@@ -11,14 +11,14 @@ from mjxgait.papers.hornby2005.config import EXPERIMENTS, PRESETS, Hornby2005Con
 from mjxgait.papers.hornby2005.experiment import (assess, controller, experiment, optimizer, problem, robot_for,
                                                   space, trial_scores)
 from mjxgait.papers.hornby2005.gait import BEST_ERS110, BEST_OPENR_PACE, BEST_OPENR_TROT
-from mjxgait.papers.hornby2005.study import (BODY_LENGTH_CM, PAPER, SURFACES, speed_cm_min, table6_variants,
-                                             walk_outcome, walk_stats)
+from mjxgait.papers.hornby2005.fitness import speed_cm_min, walk_outcome, walk_stats
+from mjxgait.papers.hornby2005.study import BODY_LENGTH_CM, BUDGETS, PAPER, SURFACES, Budget, table6_variants
 
 ENTRIES = tuple(Entry(name, Hornby2005Config, functools.partial(experiment, name=name),
                       f"steady-state EA, {name.split('-', 1)[1]} (Hornby et al. 2005)", preset)
                 for name, preset in PRESETS.items())
 
-__all__ = ["BEST_ERS110", "BEST_OPENR_PACE", "BEST_OPENR_TROT", "BODY_LENGTH_CM", "ENTRIES", "EXPERIMENTS",
-           "Hornby2005Config", "PAPER", "PRESETS", "SURFACES", "assess", "config", "controller", "experiment",
+__all__ = ["BEST_ERS110", "BEST_OPENR_PACE", "BEST_OPENR_TROT", "BODY_LENGTH_CM", "BUDGETS", "Budget", "ENTRIES",
+           "EXPERIMENTS", "Hornby2005Config", "PAPER", "PRESETS", "SURFACES", "assess", "config", "controller", "experiment",
            "fitness", "gait", "optimizer", "problem", "robot_for", "space", "speed_cm_min", "study",
            "table6_variants", "trial_scores", "walk_outcome", "walk_stats"]

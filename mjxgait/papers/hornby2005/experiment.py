@@ -34,7 +34,7 @@ from mjxgait.optim import SteadyStateEA
 from mjxgait.papers.hornby2005 import fitness, gait
 from mjxgait.papers.hornby2005.config import Hornby2005Config
 from mjxgait.papers.hornby2005.gait import BEST_ERS110
-from mjxgait.papers.hornby2005.study import walk_outcome, walk_stats
+from mjxgait.papers.hornby2005.fitness import walk_outcome, walk_stats
 from mjxgait.problem import Problem
 from mjxgait.space import ParamSpace
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 
 UNIT = "cm/min"
@@ -129,3 +130,35 @@ def hornby_trial(key, summary, *, d_start_cm: float = 150.0, stop_cm: float = 20
     theta_m = theta + heading_noise_deg * jax.random.normal(k_th)
     fallen = summary.fallen | summary.unstable
     return 60.0 * hornby_score(d_start_m, d_stop_m, time, theta_m, fallen=fallen, target_lost=jnp.abs(theta_m) > 90.0)
+
+
+# --------------------------------------------------------------------------------------------
+# Walk statistics of given gaits (noiseless): forward speed after the gait switch, heading, falls
+# --------------------------------------------------------------------------------------------
+
+
+def speed_cm_min(simulator, params_full, variants=None, switch_s: float = 0.0) -> np.ndarray:
+    """Forward speed (cm/min) of gaits along the start heading, from ``switch_s`` s (the end of the
+    gait switch) to the end of the walk; falls count 0."""
+    return walk_stats(simulator, params_full, variants, switch_s)["speed"]
+
+
+def walk_stats(simulator, params_full, variants=None, switch_s: float = 0.0) -> dict:
+    """One noiseless rollout per gait: forward speed (cm/min) after ``switch_s``, heading change (deg)
+    over the walk, fallen."""
+    return walk_outcome(simulator, simulator.rollout(jnp.asarray(params_full, jnp.float32), variants=variants), switch_s)
+
+
+def walk_outcome(simulator, s, switch_s):
+    """Forward speed (cm/min) after ``switch_s``, heading change (deg) and fallen of rolled-out
+    summaries ``s`` (a fall or a blown-up simulation counts speed 0)."""
+    dt = simulator.robot.control_period * simulator.record_every
+    i0 = int(round(switch_s / dt))
+    yaw = s.start_yaw
+    head = jnp.stack([jnp.cos(yaw), jnp.sin(yaw)], axis=-1)
+    d = jnp.sum((s.final_xyz[:, :2] - s.torso_xyz[:, i0, :2]) * head, axis=-1)
+    speed = 60.0 * 100.0 * d / (s.duration - i0 * dt)
+    bad = s.fallen | s.unstable
+    return {"speed": np.asarray(jnp.where(bad, 0.0, speed)),
+            "heading_deg": np.rad2deg(np.asarray(s.torso_rpy[:, -1, 2] - s.start_yaw)),
+            "fallen": np.asarray(bad)}

@@ -1,0 +1,175 @@
+"""The hornby2005 notebook's study functions (mjxgait/papers/hornby2005/study.py): budgets, the runs
+file, the claims' statistics, tables and verdicts, on small hand-made arrays and the stored runs file
+(no simulation, no Jupyter kernel)."""
+
+import dataclasses
+import pathlib
+
+import nbformat
+import numpy as np
+import pytest
+
+from mjxgait.papers.hornby2005 import study
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+STORED = ROOT / "notebooks" / "hornby2005_runs.npz"
+NOTEBOOK = ROOT / "notebooks" / "hornby2005.ipynb"
+
+
+def _run(best, evaluations, filled_t=None, population=3):
+    """A hand-made run: per-iteration best so far and counted evaluations, (seeds, iterations)."""
+    best = np.asarray(best, np.float32)
+    return {"best": best, "evaluations": np.asarray(evaluations, np.int32),
+            "filled_t": np.full(best.shape, population, np.int32) if filled_t is None else np.asarray(filled_t, np.int32),
+            "population": np.int64(population)}
+
+
+def test_budget_presets_are_the_stored_runs_budgets():
+    """"paper" is what every experiment of the committed runs file records (its seeds, walk, EA,
+    evaluations budget and loop length); "smoke" re-runs ers110-seeded only, at the test's tiny budget."""
+    paper = study.budget("paper")
+    assert study.budget() == study.budget("") == paper
+    exps = study.experiment_runs(study.read_runs(STORED))
+    for e in study.EXPS:
+        d, p = exps[study.SHORT[e]], paper.part(e)
+        assert d["best"].shape[0] == p["seeds"] and int(d["evaluations_budget"]) == p["evaluations"], e
+        assert (float(d["duration"]), float(d["switch_s"]), int(d["trials"]), int(d["population"]), int(d["batch"])) == (
+            p["duration"], p["switch_s"], p["trials"], p["population"], p["batch"]), e
+        assert int(d["iterations"]) == study.overrides(paper, e)["iterations"], e
+    assert study.iterations_for(40, 12, 4) == 8 and study.iterations_for(500, 30, 10) == 44
+    smoke = study.budget("smoke")
+    assert smoke.todo() == ("hornby2005-ers110-seeded",) and paper.todo() == study.EXPS
+    assert study.overrides(smoke, "hornby2005-ers110-seeded") == dict(duration=0.3, switch_s=0.2, trials=1, population=6,
+                                                                      batch=2, iterations=2)
+    assert study.budget("full").part("openr-pace")["seeds"] == 100 and study.budget("full").ers_seeds == 10
+    with pytest.raises(ValueError, match="unknown hornby2005 budget"):
+        study.budget("huge")
+    with pytest.raises(ValueError, match="only"):
+        dataclasses.replace(paper, only=("ers110", "no-such-run"))
+    with pytest.raises(ValueError, match="ers_seeds"):
+        dataclasses.replace(paper, ers_seeds=0)
+    with pytest.raises(ValueError, match="pass previous"):  # raised before anything is simulated
+        study.run(smoke)
+
+
+def test_should_run_follows_mjxgait_run(tmp_path):
+    path = tmp_path / "runs.npz"
+    assert study.should_run(path, None) and study.should_run(path, "") and study.should_run(path, "1")
+    with pytest.raises(FileNotFoundError):
+        study.should_run(path, "0")
+    path.write_bytes(b"")
+    assert not study.should_run(path, None) and not study.should_run(path, "0") and study.should_run(path, "1")
+    with pytest.raises(ValueError, match="MJXGAIT_RUN"):
+        study.should_run(path, "yes")
+
+
+def test_runs_file_round_trip_and_old_files_fall_back_to_the_top_level(tmp_path):
+    runs = {"device": np.array("cpu"), "duration": np.float64(7.0), "trials": np.int64(3), "population": np.int64(30),
+            "batch": np.int64(10), "evaluations_budget": np.int64(40), "ers_evaluations_budget": np.int64(500)}
+    for e in study.EXPS:
+        runs[study.SHORT[e] + "/best"] = np.ones((2, 3), np.float32)
+    runs["openr-pace/duration"] = np.float64(1.0)  # stored with the run; the others lack it
+    path = study.write_runs(tmp_path / "sub" / "runs.npz", runs)
+    assert sorted(p.name for p in path.parent.iterdir()) == ["runs.npz"]  # no temporary file left
+    back = study.read_runs(path)
+    assert list(back) == list(runs)
+    exps = study.experiment_runs(back)
+    assert list(exps) == list(study.SHORT.values())
+    assert float(exps["openr-pace"]["duration"]) == 1.0 and float(exps["openr-trot"]["duration"]) == 7.0
+    assert int(exps["openr-trot"]["evaluations_budget"]) == 40 and int(exps["ers110"]["evaluations_budget"]) == 500
+
+
+def test_at_budget_and_initial_best():
+    d = _run([[1, 2, 5, 6], [3, 3, 4, 4]], [[10, 20, 30, 40], [10, 15, 18, 19]],
+             filled_t=[[1, 3, 3, 3], [0, 1, 2, 2]])
+    # seed 0 first reaches 25 evaluations at iteration 2; seed 1 never does: its last iteration
+    np.testing.assert_array_equal(study.at_budget(d, 25), [5.0, 4.0])
+    np.testing.assert_array_equal(study.at_budget(d, 10), [1.0, 3.0])
+    # seed 0's population first stands complete at iteration 1; seed 1's never
+    ib = study.initial_best(d)
+    assert ib[0] == 2.0 and np.isnan(ib[1])
+
+
+def test_verdict_rules_and_comparisons():
+    assert study.verdict(5.0, 1.0, 0.01) == "holds"
+    assert study.verdict(5.0, -1.0, 0.01) == study.verdict(5.0, 1.0, 0.2) == "partly"
+    assert study.verdict(5.0, -1.0, 0.2) == study.verdict(-5.0, 1.0, 0.01) == "not reproduced"
+    hi, lo = np.arange(10.0, 20.0), np.arange(0.0, 10.0)
+    c = study.compare(hi, lo)
+    assert c.verdict == "holds" and c.diff == 10.0 and c.lo > 0 and c.p < 0.05
+    assert study.compare(lo, hi).verdict == "not reproduced"
+    assert np.isnan(study.mwu([1.0, 1.0], [1.0, 1.0])) and np.isnan(study.mwu([1.0], [0.0, 2.0]))
+    assert study.fmt(np.nan) == "n/a" and study.fmt(0.0123) == "0.012"
+    assert study.diff_ci(hi, lo) == study.diff_ci(hi, lo)  # a fixed bootstrap seed
+    holds, partly, no = c, dataclasses.replace(c, verdict="partly"), dataclasses.replace(c, verdict="not reproduced")
+    assert study.claim2_verdict([holds] * 4) == "holds"
+    assert study.claim2_verdict([holds, no, no, no]) == study.claim2_verdict([partly, no, no, no]) == "partly"
+    assert study.claim2_verdict([no] * 4) == "not reproduced"
+
+
+def test_table6_rows_split_into_regular_obstructed_and_the_paper_gait():
+    g, n_s, n_r, n_t = 6, len(study.SURFACES), 3, 3  # 2 regular + 3 obstructed seeds + the Table II gait
+    speed = np.broadcast_to(np.arange(g, dtype=np.float32)[:, None, None, None] * 100, (g, n_s, n_r, n_t)).copy()
+    fallen = np.zeros((g, n_s, n_r, n_t), bool)
+    fallen[0, 1] = True  # the first regular best falls on every trial on the robocup carpet
+    runs = {"table6/speed": speed, "table6/fallen": fallen, "table6/score": speed + 1}
+    t = study.table6_stats(runs, 2, 3)
+    np.testing.assert_array_equal(t.reg[:, 0], [0, 100])
+    np.testing.assert_array_equal(t.obs[:, 0], [200, 300, 400])
+    np.testing.assert_array_equal(t.paper_gait, [500] * n_s)
+    text = study.table6_table(t)
+    assert "| office_carpet | 50 (387) | 300 (600) | 500 | 0 % / 0 % |" in text
+    assert "| robocup_carpet | 50 (369) | 300 (598) | 500 | 50 % / 0 % |" in text
+    assert "regular 51, obstructed 301, Table II gait 501 cm/min" in study.table6_scores_text(t)
+    r = study.speed_ratios({"openr-pace": {"best_speed": np.array([510.0, 1020.0])},
+                            "openr-trot": {"best_speed": np.array([325.0])},
+                            "ers110-seeded": {"best_f": np.array([450.0, 900.0, 1800.0])}}, t)
+    assert r == {"pace": 1.0, "trot": 0.5, "ERS-110 regular": 50 / 387, "ERS-110 obstructed": 0.5,
+                 "ERS-110 seeded (score)": 1.0}
+    assert "Out of range: ERS-110 regular." in study.summary(("holds", "partly", "holds"), r, {}, "cpu")
+
+
+def test_bounds_and_best_table():
+    d = {"best_x": np.array([[0.0, 5.0], [10.0, 5.0], [5.0, 9.95]]), "best_f": np.array([1.0, 3.0, 2.0]),
+         "lower": np.zeros(2), "upper": np.full(2, 10.0), "init_lower": np.array([1.0, 4.0]),
+         "init_upper": np.array([9.0, 6.0]), "names": np.array(["a", "b"])}
+    share, parts = study.bound_shares(d)
+    assert share == pytest.approx(3 / 6) and parts == ["a low 33 %", "b high 33 %"]
+    np.testing.assert_array_equal(study.near_bound(d["best_x"][2], d["lower"], d["upper"]), [False, True])
+    t = study.best_table("x", d, [2.0, 5.0], "paper")
+    assert t.startswith("**x**, seed 1, score 3 cm/min") and "| a | 1 – 9 | 2 | **10.0** | outside bound |" in t
+    assert "- x: 50.0 % — a low 33 %, b high 33 %" in study.bounds_text({"x": d})
+
+
+def test_on_grid_interpolates_each_seed_within_its_range():
+    d = {"evaluations": np.array([[0, 10, 20], [0, 5, 10]]), "pop_best": np.array([[0.0, 10.0, 20.0], [1.0, 2.0, np.nan]]),
+         "filled": np.array([3, 3])}
+    y = study.on_grid(d, "pop_best", np.array([5.0, 15.0]))
+    np.testing.assert_allclose(y[0], [5.0, 15.0])
+    assert y[1, 0] == 2.0 and np.isnan(y[1, 1])  # the NaN entry is skipped, 15 lies beyond seed 1's range
+
+
+def _markdown_outputs(path) -> list[str]:
+    nb = nbformat.read(path, as_version=4)
+    return [o["data"]["text/markdown"] for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])
+            if "text/markdown" in o.get("data", {})]
+
+
+def test_stored_runs_give_the_committed_notebooks_tables_and_verdicts():
+    """Every table, claim section and the summary of the committed notebook, recomputed from its
+    runs file by the study's functions (the notebook's own cells are thin calls of them)."""
+    runs = study.read_runs(STORED)
+    exps = study.experiment_runs(runs)
+    t6 = study.table6_stats(runs, exps["ers110"]["best"].shape[0], exps["ers110-obstructed"]["best"].shape[0])
+    c1, c2, c3 = study.claim1(exps), study.claim2(t6), study.claim3(exps)
+    from mjxgait.papers import hornby2005 as H
+
+    ours = [study.best_table("openr-pace", exps["openr-pace"], H.BEST_OPENR_PACE, "paper best pace"),
+            study.best_table("openr-trot", exps["openr-trot"], H.BEST_OPENR_TROT, "paper best trot"),
+            study.best_table("ers110-obstructed", exps["ers110-obstructed"], H.BEST_ERS110, "paper best (Table II)"),
+            study.bounds_text(exps), study.table6_scores_text(t6), study.table6_table(t6), study.claim1_text(exps, c1),
+            study.claim2_text(c2), study.claim3_text(exps, c3, t6),
+            study.summary((c1.verdict, study.claim2_verdict(c2), c3.verdict), study.speed_ratios(exps, t6), exps,
+                          str(runs["device"]))]
+    assert ours == _markdown_outputs(NOTEBOOK)
+    assert round(c1.diff) == -251 and c1.verdict == "not reproduced" and round(c3.diff) == 29
