@@ -55,7 +55,7 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("name", nargs="?", help="experiment name (see below); not with --from / --resume")
     r.add_argument("--seeds", type=int, default=None, help="independent runs in one compiled call (default 1)")
     r.add_argument("--iterations", type=int, default=None, help="optimizer iterations (the config's 'iterations')")
-    r.add_argument("--backend", choices=("auto", "mjx", "native"), default=None,
+    r.add_argument("--backend", choices=("auto", "mjx", "warp", "native"), default=None,
                    help="physics backend (the config's 'backend'): auto = native MuJoCo on a CPU, MJX on a GPU")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override, repeatable")
     r.add_argument("--out", type=pathlib.Path, help="results folder (default results/NAME-TIMESTAMP)")

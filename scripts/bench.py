@@ -35,6 +35,9 @@ Backends (every rollout starts from the robot's home keyframe):
                     same experiment on the native backend);
 * ``mujoco_native`` the rollout row with ``backend="native"`` (multithreaded ``mujoco.rollout`` on all
                     the host's cores);
+* ``warp_raw``, ``warp_rollout``, ``warp_loop``: the same three rows on MuJoCo Warp through MJX
+                    (``mjx.put_model(m, impl="warp")``; the simulator's ``backend="warp"``), which
+                    runs its kernels batched over all vmapped rollouts (needs ``mjxgait[warp]``);
 * ``naive``         a Python loop over candidates calling ``mujoco.mj_step``, applying each control
                     period what the simulator applies (joint targets, equality switches such as
                     kawai's ball release, per-step servo gains such as hornby2005's OPEN-R gait), the
@@ -81,8 +84,10 @@ import time
 from collections.abc import Callable
 from typing import NamedTuple
 
-ALL_BACKENDS = ("mjx_raw", "mjx_rollout", "loop", "loop_native", "mujoco_native", "naive")
-MJX_BACKENDS = ("mjx_raw", "mjx_rollout", "loop", "loop_native")  # rows at --batches
+ALL_BACKENDS = ("mjx_raw", "mjx_rollout", "loop", "loop_native", "mujoco_native", "naive",
+                "warp_raw", "warp_rollout", "warp_loop")
+MJX_BACKENDS = ("mjx_raw", "mjx_rollout", "loop", "loop_native", "warp_raw", "warp_rollout", "warp_loop")  # rows at --batches
+WARP_BACKENDS = ("warp_raw", "warp_rollout", "warp_loop")  # MuJoCo Warp through MJX (impl="warp")
 NATIVE_BACKENDS = ("loop_native", "mujoco_native", "naive")  # rows on the native experiment
 NAIVE_MEASURED = 32
 KAWAI_MIN_DURATION = 0.8  # s: KawaiConfig.check (the ball must land)
@@ -253,7 +258,8 @@ def measure(robot_name: str, batch: int, backend: str, duration: float, iteratio
     if backend not in ALL_BACKENDS:
         raise ValueError(f"unknown backend {backend!r}; choose from {ALL_BACKENDS}")
     native = backend in NATIVE_BACKENDS
-    exp, applied = build(robot_name, "native" if native else "mjx", duration, fidelity)
+    warp = backend in WARP_BACKENDS
+    exp, applied = build(robot_name, "native" if native else "warp" if warp else "mjx", duration, fidelity)
     simulator = exp.simulator
     robot, space = simulator.robot, exp.problem.space
     cpu = f"cpu ({os.cpu_count()} cores)"
@@ -266,13 +272,17 @@ def measure(robot_name: str, batch: int, backend: str, duration: float, iteratio
     if backend in ("mujoco_native", "loop_native") and simulator.command_shape(space.full_dim).gain is not None:
         raise Unsupported(f"{exp.name} commands servo gains every control period (Command.gain), which the "
                           "native backend (mujoco.rollout) cannot change during a rollout")
+    if warp and simulator.command_shape(space.full_dim).gain is not None:
+        raise Unsupported(f"{exp.name} commands servo gains every control period (Command.gain), which the "
+                          "warp backend cannot change during a rollout (MJX 3.17 compiles the Warp model once)")
     compile_s = None
 
-    if backend == "mjx_raw":
-        mx = mjx.put_model(robot.model)
-        d = mjx.make_data(mx)
+    if backend in ("mjx_raw", "warp_raw"):
+        impl = "warp" if warp else "jax"
+        mx = mjx.put_model(robot.model, impl=impl)
+        d = mjx.make_data(robot.model, impl=impl)
         d = d.replace(qpos=jnp.asarray(robot.qpos0, d.qpos.dtype), ctrl=jnp.asarray(robot.default_pose, d.ctrl.dtype))
-        batched = jax.tree.map(lambda a: jnp.broadcast_to(a, (batch,) + a.shape), d)
+        batched = jax.vmap(lambda _: d)(jnp.arange(batch))  # (MuJoCo Warp's data: batched through its own vmap rule)
 
         def scan(d):
             return jax.lax.scan(lambda dd, _: (mjx.step(mx, dd), None), d, None, length=steps)[0]
@@ -280,11 +290,11 @@ def measure(robot_name: str, batch: int, backend: str, duration: float, iteratio
         fn = jax.jit(jax.vmap(scan))
         first, warm, _ = _timed(fn, batched, repeats=repeats)
         total = batch * steps
-    elif backend in ("mjx_rollout", "mujoco_native"):
+    elif backend in ("mjx_rollout", "mujoco_native", "warp_rollout"):
         fn = jax.jit(simulator.rollout)
         first, warm, _ = _timed(fn, _candidates(space, batch), repeats=repeats)
         total = batch * steps
-    elif backend in ("loop", "loop_native"):
+    elif backend in ("loop", "loop_native", "warp_loop"):
         pop = exp.optimizer.population_size
         trials = rollouts_per_candidate(exp)
         seeds = max(batch // (pop * trials), 1)
@@ -387,7 +397,8 @@ def print_table(rows: list[dict]) -> None:
     dev = {(r["robot"], r["batch"], r["backend"]): r.get("device") or "" for r in rows}
     ratios = [("mjx_rollout", "mjx_raw", False), ("loop", "mjx_raw", False), ("loop", "mjx_rollout", False),
               ("mujoco_native", "mjx_rollout", True), ("loop_native", "loop", True),
-              ("mujoco_native", "naive", False)]
+              ("mujoco_native", "naive", False), ("warp_raw", "mjx_raw", False),
+              ("warp_rollout", "mjx_rollout", False), ("warp_loop", "loop", False)]
     lines = []
     for robot, batch in sorted({(r, b) for r, b, _ in speed}):
         for a, b, cpu_only in ratios:
@@ -420,6 +431,8 @@ def markdown_table(rows: list[dict], command: str = "") -> str:
     if any(r["backend"] == "loop_native" for r in rows):
         cols.append(("loop, native", "loop_native"))
     cols += [("native (host cores)", "mujoco_native"), ("naive", "naive")]
+    if any(r["backend"] in WARP_BACKENDS for r in rows):
+        cols += [("raw MJWarp", "warp_raw"), ("rollout, MJWarp", "warp_rollout"), ("loop, MJWarp", "warp_loop")]
 
     def speed(robot, batch, backend):
         r = by.get((robot, batch, backend))

@@ -25,14 +25,18 @@ from mjxgait.sim.state import initial_state
 
 
 def frames(sim, params: jax.Array, ctrl_offset: jax.Array, variants: Mapping[str, jax.Array],
-           qvel0: jax.Array, layout: Layout) -> jax.Array:
+           qvel0: jax.Array, layout: Layout, impl: str = "jax") -> jax.Array:
     """Frames (n, steps + 1, layout.width) of n candidates.
 
     Args:
       sim: the :class:`mjxgait.sim.Simulator`.
       params: (n, P); ctrl_offset: (n, nu); variants: model field -> (n, ...); qvel0: (n, nv).
+      impl: ``"jax"`` (MJX) or ``"warp"`` (MuJoCo Warp kernels, batched over the vmapped rollouts;
+        its model is compiled once, so per-step servo gains and model variants are refused).
     """
-    base = sim.mjx_model
+    base = sim.mjx_model if impl == "jax" else sim.warp_model
+    if impl == "warp" and variants:
+        raise ValueError("the warp backend cannot vary model fields per rollout; use backend='mjx'")
     robot = sim.robot
     if variants:
         in_axes = jax.tree.map(lambda _: None, base).tree_replace({k: 0 for k in variants})
@@ -53,6 +57,9 @@ def frames(sim, params: jax.Array, ctrl_offset: jax.Array, variants: Mapping[str
             if cmd.eq_active is not None:
                 d = d.replace(eq_active=cmd.eq_active)
             m_t = mx
+            if cmd.gain is not None and impl == "warp":
+                raise ValueError("the warp backend cannot change servo gains during a rollout (Command.gain): "
+                                 "MJX 3.17 compiles the Warp model from its values once; use backend='mjx'")
             if cmd.gain is not None:
                 gainprm, biasprm = commands.with_gain(mx.actuator_gainprm, mx.actuator_biasprm, cmd.gain)
                 m_t = mx.replace(actuator_gainprm=gainprm, actuator_biasprm=biasprm)

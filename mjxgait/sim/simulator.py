@@ -52,7 +52,7 @@ from mjxgait.sim.measures import Measure
 from mjxgait.sim.state import mjx
 
 Controller = Callable[..., jax.Array | Command]
-BACKENDS = ("auto", "mjx", "native")
+BACKENDS = ("auto", "mjx", "warp", "native")
 _PROBE_PARAMS = 1024  # parameter-vector length used to probe a controller's output when P is unknown
 
 
@@ -111,7 +111,8 @@ class Simulator:
       record_every: keep the torso trajectory every this many control steps.
       fall_height: fallen when the torso is lower than this fraction of ``robot.stand_height``.
       fall_tilt_deg: fallen when the torso's up axis tilts more than this from the vertical.
-      backend: ``"auto"``, ``"mjx"`` or ``"native"``.
+      backend: ``"auto"``, ``"mjx"`` (MJX's JAX implementation), ``"warp"`` (MuJoCo Warp through
+        MJX, ``mjx.put_model(m, impl="warp")``; needs the ``warp`` extra) or ``"native"``.
       native_threads: threads for the native backend (default: all cores).
       observe: ``observe(data: mjx.Data) -> obs`` for closed-loop controllers, or None.
       measures: extra per-problem :class:`~mjxgait.sim.measures.Measure` s, in ``Summary.measures``.
@@ -218,6 +219,20 @@ class Simulator:
         with jax.ensure_compile_time_eval():  # may be first asked for inside a trace
             return mjx.put_model(self.robot.model)
 
+    @functools.cached_property
+    def warp_model(self) -> mjx.Model:
+        """The model for the ``"warp"`` backend (MuJoCo Warp kernels behind MJX's API)."""
+        try:
+            import warp
+        except ImportError:
+            raise ImportError("backend='warp' needs warp-lang: pip install 'mjxgait[warp]'") from None
+        warp.config.quiet = True  # no per-kernel load messages
+        with jax.ensure_compile_time_eval():
+            mw = mjx.put_model(self.robot.model, impl="warp")
+        # an iteration-limited solver step is this model's normal case (few Newton iterations by
+        # design, see mjxgait.robots.FIDELITIES): no printed overflow warning for each one
+        return mw.replace(opt=mw.opt.replace(_impl=mw.opt._impl.replace(warn_overflow=0)))
+
     def times(self) -> jax.Array:
         """(steps,) the instants the controller is called at, s."""
         return jnp.arange(self.steps, dtype=jnp.float32) * self.robot.control_period
@@ -254,6 +269,9 @@ class Simulator:
         if qvel0.shape != (n, nv):
             raise ValueError(f"qvel0 must have shape ({n}, {nv}), got {qvel0.shape}")
         variants = dict(variants or {})
+        if self.backend == "warp" and set(variants) - {"ctrl_offset"}:
+            raise ValueError(f"the warp backend cannot vary model fields per rollout ({sorted(set(variants) - {'ctrl_offset'})}): "
+                             "MJX 3.17 compiles the Warp model from its values once; use backend='mjx' or 'native'")
         for k, v in variants.items():
             if k != "ctrl_offset" and not hasattr(self.mjx_model, k):
                 raise ValueError(f"unknown model field {k!r} in variants")
@@ -265,9 +283,9 @@ class Simulator:
         """Frames (n, steps + 1, layout.width) on ``backend`` (traceable)."""
         variants = dict(variants)
         offset = variants.pop("ctrl_offset", None)
-        if backend == "mjx":
+        if backend in ("mjx", "warp"):
             off = jnp.zeros((params.shape[0], self.robot.nu)) if offset is None else offset
-            return mjx_backend.frames(self, params, off, variants, qvel0, layout)
+            return mjx_backend.frames(self, params, off, variants, qvel0, layout, impl="jax" if backend == "mjx" else "warp")
         if backend == "native":
             return native_backend.frames(self, params, offset, variants, qvel0, layout)
         raise ValueError(f"unknown backend {backend!r}; choose from {BACKENDS}")

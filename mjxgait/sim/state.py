@@ -33,7 +33,10 @@ def initial_state(robot: Robot, model, qvel0, data: mujoco.MjData | None = None)
         data.ctrl[:] = robot.default_pose
         mujoco.mj_forward(model, data)
         return data
-    d = mjx.make_data(model)
+    impl = getattr(model, "impl", None)
+    warp = impl is not None and str(getattr(impl, "value", impl)).lower() == "warp"
+    # MuJoCo Warp's data is made from the MjModel (MJX 3.17); MJX's from the (possibly varied) mjx.Model
+    d = mjx.make_data(robot.model, impl="warp") if warp else mjx.make_data(model)
     d = d.replace(qpos=jnp.asarray(robot.qpos0, d.qpos.dtype), qvel=jnp.asarray(qvel0, d.qvel.dtype),
                   ctrl=jnp.asarray(robot.default_pose, d.ctrl.dtype))
     return mjx.forward(model, d)

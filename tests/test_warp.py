@@ -1,0 +1,58 @@
+"""The warp backend (MuJoCo Warp through MJX, ``impl="warp"``) on the CPU: it agrees with native
+MuJoCo and MJX-JAX on a trot, a humanoid walk and the ball release (eq_active), and refuses what
+MJX 3.17 cannot give it (per-step servo gains, model variants) with a message before compiling.
+Slow: each Warp model compiles its kernels once per process (about 10-20 s on 2 cores)."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import mjxgait as mg
+
+pytest.importorskip("warp")
+pytestmark = pytest.mark.slow
+
+
+def _on(backend, name, **kw):
+    return mg.experiments.get(name, backend=backend, **kw)
+
+
+def test_a_trot_walks_the_same_on_all_three_backends_with_a_converged_solver():
+    """Four random trots, 1 s, the reference solver setting: forward distance within 0.1 cm.
+    (With the shipped 4-iteration Newton solver the iteration-limited steps differ between the
+    implementations: up to 0.9 cm over 1 s between MuJoCo Warp and MJX-JAX, see the README.)"""
+    x = None
+    dist = {}
+    for b in ("warp", "mjx", "native"):
+        exp = _on(b, "rong2009", duration=1.0, fidelity="reference")
+        if x is None:
+            x = jnp.asarray(exp.problem.space.expand(exp.problem.space.sample(jax.random.PRNGKey(0), 4)))
+        dist[b] = np.asarray(mg.fitness.forward_speed(exp.simulator.rollout(x))) * 1.0  # cm over 1 s
+    assert np.abs(dist["warp"] - dist["native"]).max() < 0.1
+    assert np.abs(dist["warp"] - dist["mjx"]).max() < 0.1
+
+
+def test_a_humanoid_walk_and_the_ball_release_agree_with_native_mujoco():
+    lima = mg.papers.lima
+    walk, throw = {}, {}
+    for b in ("warp", "native"):
+        s = _on(b, "lima", duration=1.0).simulator.rollout(jnp.asarray(lima.x0())[None])
+        walk[b] = 100 * float(lima.fitness.walk_distance(s)[0])
+        exp = _on(b, "kawai")
+        s = exp.simulator.rollout(jnp.asarray(exp.problem.space.expand(jnp.array([[-1.0, -1.0, 1.0]]))))
+        throw[b] = float(mg.papers.kawai.fitness.throw_distance(s)[0])
+    assert abs(walk["warp"] - walk["native"]) < 0.1  # cm over 1 s
+    assert throw["native"] > 10.0 and abs(throw["warp"] - throw["native"]) < 0.1  # cm: the grip opens (eq_active)
+
+
+def test_what_the_warp_model_cannot_take_is_refused_by_name():
+    exp = _on("warp", "hornby2005-openr-pace", duration=0.1, switch_s=0.0)
+    x = jnp.asarray(exp.problem.space.expand(exp.problem.space.sample(jax.random.PRNGKey(0), 1)))
+    with pytest.raises(ValueError, match="servo gains"):
+        exp.simulator.rollout(x)
+    exp = _on("warp", "rong2009", duration=0.1)
+    x = jnp.asarray(exp.problem.space.expand(exp.problem.space.sample(jax.random.PRNGKey(0), 2)))
+    m = exp.simulator.robot.model
+    with pytest.raises(ValueError, match="cannot vary model fields"):
+        exp.simulator.rollout(x, variants={"geom_friction": jnp.repeat(jnp.asarray(m.geom_friction)[None], 2, 0)})
