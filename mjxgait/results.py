@@ -14,6 +14,7 @@ and at the end, from :func:`write`:
   ``iteration_best``, ``evaluations``, ``invalid``, ``done`` and the optimizer's metrics as
   ``metrics.NAME`` (:func:`load_history` reads it back);
 * ``best.json`` — the best parameter set by name, with units, bounds, its fitness and seed;
+* ``bests.csv`` — every seed's best candidate (seed, fitness, every parameter with its unit);
 * ``best_params.md`` — the same as a table;
 * ``summary.csv`` — one row per seed: best fitness, evaluations, invalid candidates, the best of
   the initial population;
@@ -169,6 +170,19 @@ def _summary_csv(h: dict, evaluations: np.ndarray) -> str:
     return buf.getvalue()
 
 
+def _bests_csv(space, best_x: np.ndarray, best_f: np.ndarray) -> str:
+    """Every seed's best candidate: seed, fitness, then each parameter (full vector, with its unit
+    in the header: ``name [unit]``), so where the bests of all seeds sit in the box can be read
+    from the folder alone."""
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(["seed", "fitness"] + [f"{n} [{space.units[n]}]" if space.units.get(n) else n for n in space.names])
+    full = np.asarray(space.expand(best_x.reshape(-1, space.dim)))
+    for s, (f, row) in enumerate(zip(best_f.reshape(-1), full)):
+        w.writerow([s, repr(float(f))] + [repr(float(v)) for v in row])
+    return buf.getvalue()
+
+
 def write(exp, result, out: pathlib.Path, *, wall_s: float, seeds: int, key: int, video: bool = True) -> dict:
     """Write the results of one experiment run (``result`` with a leading seed axis) into ``out``;
     ``summary.json`` last. Returns the summary dict."""
@@ -197,6 +211,7 @@ def write(exp, result, out: pathlib.Path, *, wall_s: float, seeds: int, key: int
                   f"# Best parameters ({exp.name}, seed {best_seed} of {seeds}, {exp.fitness_label} "
                   f"{best_f[best_seed]:.3f})\n\n" + viz.param_table(space, best_x, markdown=True) + "\n")
     atomic_write(out / "summary.csv", _summary_csv(h, evaluations))
+    atomic_write(out / "bests.csv", _bests_csv(space, np.asarray(result.best_x), best_f))
     summary = {
         "best_fitness": float(best_f[best_seed]), "best_seed": best_seed, "fitness_label": exp.fitness_label,
         "fitness_unit": exp.fitness_unit,

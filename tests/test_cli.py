@@ -1,8 +1,8 @@
 """The researcher's workflow through the command line: list, run, re-run from config.toml, resume,
 sweep, report, render, and one-line errors (tiny rong2009 runs: 0.1 s walks)."""
 
+import csv
 import json
-
 import numpy as np
 import pytest
 
@@ -10,19 +10,16 @@ from mjxgait import cli, runs, results, studies
 
 TINY = ["--set", "duration=0.1", "--set", "swarm_size=3", "--iterations", "2", "--no-video", "--quiet"]
 
-
 @pytest.fixture(scope="module")
 def first_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("runs") / "first"
     assert cli.main(["run", "rong2009", "--seeds", "2", "--key", "5", "--out", str(out), *TINY]) == 0
     return out
 
-
 def test_list_names_experiments_keys_robots_and_optimizers(capsys):
     assert cli.main(["list"]) == 0
     text = capsys.readouterr().out
     assert "rong2009:" in text and "schedule='eq7'" in text and "aibo_ers7" in text and "PSO" in text
-
 
 def test_run_help_lists_the_experiments_and_their_keys(capsys):
     with pytest.raises(SystemExit):
@@ -30,12 +27,18 @@ def test_run_help_lists_the_experiments_and_their_keys(capsys):
     text = capsys.readouterr().out
     assert "rong2009: APSO" in text and "swarm_size" in text and "--checkpoint-every" in text
 
-
 def test_run_writes_a_complete_folder(first_run):
     assert results.is_complete(first_run) and not (first_run / "checkpoint.npz").exists()
     cfg = results.read_config(first_run)
     assert (cfg["seeds"], cfg["key"], cfg["iterations"], cfg["config"]["swarm_size"]) == (2, 5, 2, 3)
     assert np.asarray(results.load_history(first_run)["evaluations"])[:, -1].tolist() == [6, 6]
+    # every seed's best, with units, not only the best seed's
+    rows = list(csv.DictReader((first_run / "bests.csv").open()))
+    summary = json.loads((first_run / "summary.json").read_text())
+    assert [float(r["fitness"]) for r in rows] == pytest.approx(summary["best_fitness_per_seed"])
+    assert "fore_height [mm]" in rows[0] and "step_length [x 8 ms]" in rows[0]
+    best = json.loads((first_run / "best.json").read_text())
+    assert float(rows[best["seed"]]["fore_height [mm]"]) == pytest.approx(best["params"]["fore_height"])
 
 
 def test_rerun_from_config_toml_gives_the_same_numbers(first_run, tmp_path):
@@ -46,11 +49,9 @@ def test_rerun_from_config_toml_gives_the_same_numbers(first_run, tmp_path):
     b = json.loads((again / "summary.json").read_text())["best_fitness_per_seed"]
     assert a == b
 
-
 def test_resume_finishes_an_interrupted_run(first_run, tmp_path, monkeypatch):
     out = tmp_path / "interrupted"
     real_write = results.write
-
     def killed(*a, **k):
         raise KeyboardInterrupt  # interrupted after the last checkpoint, before any result file
 
@@ -65,7 +66,6 @@ def test_resume_finishes_an_interrupted_run(first_run, tmp_path, monkeypatch):
     a = json.loads((first_run / "summary.json").read_text())["best_fitness_per_seed"]
     assert json.loads((out / "summary.json").read_text())["best_fitness_per_seed"] == a
 
-
 def test_sweep_runs_each_cell_once_and_tabulates(tmp_path, capsys):
     spec = tmp_path / "grid.toml"
     spec.write_text(f'experiment = "rong2009"\nseeds = 6\nout = "{tmp_path / "sweep"}"\n'
@@ -78,11 +78,9 @@ def test_sweep_runs_each_cell_once_and_tabulates(tmp_path, capsys):
     table = (tmp_path / "sweep" / "sweep.csv").read_text().splitlines()
     assert len(table) == 3 and "config.schedule" in table[0] and "ci_low" in table[0]
 
-
 def test_report_redraws_from_the_folder(first_run):
     text = runs.report(first_run)
     assert "| step_length |" in text and "x 8 ms" in text and (first_run / "report.md").exists()
-
 
 @pytest.mark.parametrize("argv,needle", [
     (["run"], "name an experiment"),
@@ -96,7 +94,6 @@ def test_bad_commands_are_one_line_and_exit_2(argv, needle, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and needle in err[0]
 
-
 def test_compare_writes_the_table_and_the_plot(tmp_path):
     out = tmp_path / "cmp"
     assert cli.main(["compare", "--problems", "sphere3", "--budget", "60", "--seeds", "6", "--quiet",
@@ -106,7 +103,6 @@ def test_compare_writes_the_table_and_the_plot(tmp_path):
     assert (out / "comparison.png").stat().st_size > 1000 and "| sphere3 | CMA-ES (evosax) |" in (out / "comparison.md").read_text()
     assert cli.main(["compare", "--problems", "nothing7", "--out", str(out)]) == 2
 
-
 @pytest.mark.parametrize("name", __import__("mjxgait").experiments.available())
 def test_every_experiment_refuses_a_bad_key_and_a_bad_value_in_one_line(name, capsys, tmp_path):
     assert cli.main(["run", name, "--set", "no_such_key=1", "--out", str(tmp_path / "x")]) == 2
@@ -114,7 +110,6 @@ def test_every_experiment_refuses_a_bad_key_and_a_bad_value_in_one_line(name, ca
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and "no_such_key" in err[0] and "iterations" in err[1]
     assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()  # nothing written
-
 
 SWEEPS = {
     "seeds0": 'experiment = "rong2009"\nseeds = 0\n',
@@ -135,7 +130,6 @@ FAULTS = {
     **{f"sweep_{k}": (lambda k: lambda d: ["sweep", str(d / f"{k}.toml")])(k) for k in SWEEPS},
 }
 
-
 @pytest.mark.parametrize("fault", sorted(FAULTS))
 def test_every_refused_input_is_one_line_exit_2_and_writes_nothing(fault, tmp_path, capsys):
     for name, text in SWEEPS.items():  # top-level keys first: the out folder, then the sweep's own text
@@ -145,7 +139,6 @@ def test_every_refused_input_is_one_line_exit_2_and_writes_nothing(fault, tmp_pa
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("mjxgait: error:"), err
     assert not (tmp_path / "o").exists() and not (tmp_path / "sweep").exists()
-
 
 def test_a_result_folder_is_locked_while_a_run_owns_it(tmp_path):
     with runs.FolderLock(tmp_path):

@@ -123,3 +123,24 @@ def test_memory_passes_through_nested_wrappers():
     b = mg.run(problem, nested, x0=x0, iterations=30)
     assert int(a.evaluations) == int(b.evaluations) == 36
     np.testing.assert_array_equal(b.best_x, OPT)
+
+
+def test_the_next_stage_starts_from_the_climbers_own_solution_not_a_tied_best():
+    """Kawai et al. start each stage "from the previous stage's solution". On a table where the
+    synchronised stage ends at its start (2, 2, 2) beside a tie (1, 1, 1), the released stage must
+    climb from (2, 2, 2) (score 0), not from the tie that came first in ask order, whose released
+    neighbour (0, 1, 1) scores 5: the old rule (``start="best"``) found it."""
+    space = mg.ParamSpace(["t_s", "t_w", "t_k"], [-5.0] * 3, [2.0] * 3, integer=["t_s", "t_w", "t_k"])
+    pts = grid_points(space)
+    f = -np.abs(pts - 2).sum(1) - 10.0
+    f[(pts == 1).all(1) | (pts == 2).all(1)] = 0.0
+    f[(pts == [0, 1, 1]).all(1)] = 5.0
+    table = table_problem(space, f)
+
+    def final(start):
+        opt = mg.optim.freeze_and_release(mg.optim.HillClimb(dim=3, integer=True), [["t_s", "t_w", "t_k"]],
+                                          [["t_s"], ["t_w"]], space=space, start=start)
+        return float(mg.run(table, opt, key=jax.random.PRNGKey(0), iterations=20, x0=jnp.array([2.0] * 3)).best_f)
+
+    assert final("solution") == 0.0
+    assert final("best") == 5.0

@@ -312,3 +312,9 @@ class Strategy:
 
     def best(self, state) -> tuple[jax.Array, jax.Array]:
         return state.best_x, state.best_f
+
+    def solution(self, state) -> jax.Array:
+        """(D,) the point this optimizer's own state stands at: where it would continue from (a hill
+        climber's centre; by default the best point it has evaluated). Freeze and release starts its
+        next stage here, as Kawai et al. start each stage from the previous stage's solution."""
+        return state.best_x

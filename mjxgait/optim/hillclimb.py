@@ -195,6 +195,11 @@ class HillClimb(Strategy):
                             iteration=state.iteration + 1)
         return new, dict(centre_f=centre_f, moved=moved)
 
+    def solution(self, state) -> jax.Array:
+        """The climber's centre: a neighbour that only ties it does not move it (Kawai et al. §2.2:
+        "move to the best, stop when none is better")."""
+        return state.centre
+
     def done(self, state, params):
         del params
         return state.stopped

@@ -86,6 +86,9 @@ class Wrapper:
     def best(self, state):
         return self.inner.best(state.inner)
 
+    def solution(self, state):
+        return self.inner.solution(state.inner)
+
     def done(self, state, params):
         return self.inner.done(state.inner, params)
 
@@ -264,6 +267,7 @@ class FreezeRelease(Wrapper):
     groups: tuple[tuple[Coordinate, ...], ...]
     order: tuple[tuple[Coordinate, ...], ...]
     stage_iterations: int | None
+    start: str = "solution"
 
     @property
     def stages(self) -> int:
@@ -358,7 +362,8 @@ class FreezeRelease(Wrapper):
         advance = finished & (state.stage < self.stages - 1)
         stage = state.stage + advance.astype(jnp.int32)
         told = state.replace(inner=inner, age=age)
-        fresh = self._stage(k_init, told, params, stage, self.inner.best(inner)[0])
+        start = self.inner.solution(inner) if self.start == "solution" else self.inner.best(inner)[0]
+        fresh = self._stage(k_init, told, params, stage, start)
         return _select(advance, fresh, told), metrics
 
     def done(self, state, params):
@@ -410,12 +415,12 @@ def _resolve(groups, space) -> tuple[tuple[int, ...], ...]:
 
 def freeze_and_release(inner, groups: Sequence[Sequence[Coordinate]], order: Sequence[Coordinate | Sequence[Coordinate]],
                        *, space: ParamSpace | Sequence[str] | None = None,
-                       stage_iterations: int | None = None) -> FreezeRelease:
+                       stage_iterations: int | None = None, start: str = "solution") -> FreezeRelease:
     """Staged search (Kawai et al. 2012, "freeze and release" of degrees of freedom).
 
     Args:
-      inner: any optimizer; it is restarted (``inner.reset`` in the stage box, warm-started from the
-        best so far) at every stage. A stage ends when ``inner`` is done (e.g. :func:`with_patience`,
+      inner: any optimizer; it is restarted (``inner.reset`` in the stage box) at every stage,
+        warm-started where ``start`` says. A stage ends when ``inner`` is done (e.g. :func:`with_patience`,
         a hill climber at a local optimum) or after ``stage_iterations`` iterations.
       groups: search coordinates (names or indices) tied together in stage 0 (each group moves as
         one value).
@@ -425,6 +430,10 @@ def freeze_and_release(inner, groups: Sequence[Sequence[Coordinate]], order: Seq
         indices here, and an unknown name is a ValueError now; without it (names only) that check
         happens at ``init``.
       stage_iterations: optional cap on the iterations of a stage.
+      start: where the next stage starts: ``"solution"`` (default) — the inner optimizer's own final
+        point (:meth:`solution`: a hill climber's centre), as Kawai et al. start each stage "from
+        the previous stage's solution"; ``"best"`` — the best point evaluated so far (on a tie, the
+        first in ask order), which can leave the climber's path.
 
     Evaluations are counted over all stages; a candidate that ties collapse onto an earlier one of
     the same batch is masked (not counted), and so is a tied candidate that a memory inside
@@ -447,4 +456,6 @@ def freeze_and_release(inner, groups: Sequence[Sequence[Coordinate]], order: Seq
                 raise ValueError(f"freeze_and_release: {c!r} in order is not in any group {groups}")
     if stage_iterations is not None:
         stage_iterations = check_int("stage_iterations", stage_iterations, 1)
-    return FreezeRelease(inner, groups, order, stage_iterations)
+    if start not in ("solution", "best"):
+        raise ValueError(f"freeze_and_release start must be 'solution' or 'best', got {start!r}")
+    return FreezeRelease(inner, groups, order, stage_iterations, start)
