@@ -21,8 +21,11 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q -m "not slow" tests
 
+# two processes: the fast tier, then the slow one (one process for all of it grew past what a 2-core,
+# 24 GB machine holds: compiled programs and simulators of every experiment accumulate)
 test-all: $(STAMP)
-	$(BIN)/python -m pytest -q tests
+	$(BIN)/python -m pytest -q -m "not slow" tests
+	$(BIN)/python -m pytest -q -m slow tests
 
 bench: $(STAMP)
 	$(BIN)/python scripts/bench.py --quick

@@ -3,6 +3,8 @@ MuJoCo and MJX-JAX on a trot, a humanoid walk and the ball release (eq_active), 
 MJX 3.17 cannot give it (per-step servo gains, model variants) with a message before compiling.
 Slow: each Warp model compiles its kernels once per process (about 10-20 s on 2 cores)."""
 
+import importlib.util
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -10,8 +12,9 @@ import pytest
 
 import mjxgait as mg
 
-pytest.importorskip("warp")
-pytestmark = pytest.mark.slow
+# find_spec, not import: collecting this file must not initialise Warp in every test process
+pytestmark = [pytest.mark.slow,
+              pytest.mark.skipif(importlib.util.find_spec("warp") is None, reason="warp-lang is not installed")]
 
 
 def _on(backend, name, **kw):
