@@ -77,6 +77,14 @@ COMPOSITIONS.update({f"{w}({f})": functools.partial(lambda w, f: WRAPPERS[w](FAM
                      for w in WRAPPERS for f in FAMILIES})
 #: what runs in the real loop too
 IN_THE_LOOP = sorted({**FAMILIES, **VARIANTS, **NESTED})
+#: the fast tier's compositions: every family and variant bare, and the nested wrappers (each
+#: wrapper over each family runs in ``make test-all``: one trajectory compile each, ~3 s on 2 cores)
+FAST = set(FAMILIES) | set(VARIANTS) | set(NESTED)
+
+
+def tiered(names):
+    """``names`` as parameters, the ones outside :data:`FAST` marked slow."""
+    return [n if n in FAST else pytest.param(n, marks=pytest.mark.slow) for n in names]
 
 
 @functools.lru_cache(maxsize=None)
@@ -139,7 +147,7 @@ def run_in_space(name, seed, nan_rate=0.2):
     return jax.tree.map(np.asarray, steps)
 
 
-@pytest.fixture(scope="module", params=sorted(COMPOSITIONS))
+@pytest.fixture(scope="module", params=tiered(sorted(COMPOSITIONS)))
 def runs(request):
     name = request.param
     return name, [run_in_space(name, s) for s in range(SEEDS)]

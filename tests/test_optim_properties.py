@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 
 import jax
 
-from test_optim_contract import COMPOSITIONS, DIM, trajectory
+from test_optim_contract import COMPOSITIONS, DIM, tiered, trajectory
 
 #: (anchor, widths, offsets, where, seed): coordinate d spans [anchor - offset_d width_d, + width_d], so
 #: every box contains the anchor and a tied group (freeze-and-release) has a non-empty intersection
@@ -28,7 +28,7 @@ boxes = st.tuples(
 )
 
 
-@pytest.mark.parametrize("name", sorted(COMPOSITIONS))
+@pytest.mark.parametrize("name", tiered(sorted(COMPOSITIONS)))
 @settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(box=boxes)
 def test_proposals_stay_in_the_box_and_the_best_never_decreases(name, box):
