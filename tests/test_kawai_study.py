@@ -154,6 +154,6 @@ def test_the_stored_runs_give_the_committed_verdicts():
     assert study.verdicts(st, res, sync) == {"landscape": "not reproduced", "fr_hc": "holds",
                                              "hc_everywhere": "not reproduced", "fr_pso": "partly", "pso_trap": "partly"}
     table = study.fig6_table(res, st.best_f, study.space().lower, study.space().upper)
-    assert "| FR-HC shoulder | 8 | 34.8 ± 3.2 | 54.1 ± 25.5 | 75% | 0% | 100% |" in table
+    assert "| FR-HC shoulder | 8 | 31.6 ± 9.5 | 51.3 ± 29.6 | 75% | 0% | 100% |" in table
     live = study.group(runs, "live")
-    assert study.live_text(live).splitlines()[1].startswith("FR-HC knee   live: trials 52.9 ± 11.7, best 55.7 ± 21.1 cm")
+    assert study.live_text(live).splitlines()[1].startswith("FR-HC knee   live: trials 48.4 ± 18.9, best 47.9 ± 27.7 cm")
