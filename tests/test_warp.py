@@ -59,3 +59,19 @@ def test_what_the_warp_model_cannot_take_is_refused_by_name():
     m = exp.simulator.robot.model
     with pytest.raises(ValueError, match="cannot vary model fields"):
         exp.simulator.rollout(x, variants={"geom_friction": jnp.repeat(jnp.asarray(m.geom_friction)[None], 2, 0)})
+
+
+def test_a_large_batch_keeps_every_worlds_contacts():
+    """MuJoCo Warp shares one contact buffer among the vmapped worlds (MJX's default holds one
+    world's, 48 contacts for the Aibo): 64 rollouts (8 gaits, tiled) must score as the native
+    ones, tile by tile. With the default buffer the feet lost their contacts and every gait fell
+    (an H200 study of 2 x 100 seeds scored 0.00 cm/s)."""
+    x = None
+    v = {}
+    for b in ("warp", "native"):
+        exp = _on(b, "rong2009", duration=0.5)
+        if x is None:
+            x = jnp.tile(jnp.asarray(exp.problem.space.expand(exp.problem.space.sample(jax.random.PRNGKey(1), 8))), (8, 1))
+        v[b] = np.asarray(mg.fitness.forward_speed(exp.simulator.rollout(x)))
+    assert np.abs(v["warp"] - v["native"]).max() < 0.1
+    assert np.allclose(v["warp"].reshape(8, 8), v["warp"][:8], atol=1e-3)

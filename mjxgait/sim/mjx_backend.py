@@ -44,9 +44,13 @@ def frames(sim, params: jax.Array, ctrl_offset: jax.Array, variants: Mapping[str
     else:
         in_axes, models = None, base
     substeps, times = robot.substeps, sim.times()
+    n, chunk = params.shape[0], sim.max_batch
+    # MuJoCo Warp shares one contact buffer among all vmapped worlds: size it for this call's rollouts
+    # (an outer vmap, e.g. run_seeds' seed axis, multiplies the worlds: Simulator.warp_worlds covers it)
+    naconmax = None if impl == "jax" else sim.warp_contacts_per_world * min(n, chunk or n) * sim.warp_worlds
 
     def one(mx, p, off, v0):
-        d0 = initial_state(robot, mx, v0)
+        d0 = initial_state(robot, mx, v0, naconmax=naconmax)
         kp0 = mx.actuator_gainprm[:, 0]
 
         def control_step(d, t):
@@ -71,7 +75,6 @@ def frames(sim, params: jax.Array, ctrl_offset: jax.Array, variants: Mapping[str
         return jnp.concatenate([first[None], fr], axis=0)
 
     batched = jax.vmap(one, in_axes=(in_axes, 0, 0, 0))
-    n, chunk = params.shape[0], sim.max_batch
     if chunk is None or n <= chunk:
         return batched(models, params, ctrl_offset, qvel0)
     # memory-aware batching: ceil(n / chunk) sequential chunks of `chunk` rollouts (lax.map), the

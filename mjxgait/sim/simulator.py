@@ -116,6 +116,10 @@ class Simulator:
       native_threads: threads for the native backend (default: all cores).
       observe: ``observe(data: mjx.Data) -> obs`` for closed-loop controllers, or None.
       measures: extra per-problem :class:`~mjxgait.sim.measures.Measure` s, in ``Summary.measures``.
+      warp_worlds: MuJoCo Warp only: the factor by which outer ``vmap`` s multiply a rollout's
+        candidates (e.g. the seeds of ``run_seeds``): MuJoCo Warp shares one contact buffer among
+        all worlds of a batched call, sized here as one world's capacity x candidates x
+        ``warp_worlds``; a batch beyond it overflows (MuJoCo Warp prints a contact-overflow warning).
       max_batch: the most rollouts the MJX backend simulates at once; a larger batch runs as
         sequential chunks of this size (``lax.map``) with the same result, so population x trials x
         variants beyond device memory still runs (None: all at once).
@@ -131,6 +135,7 @@ class Simulator:
     fall_height: float = 0.5
     fall_tilt_deg: float = 60.0
     backend: str = "auto"
+    warp_worlds: int = 1
     native_threads: int | None = None
     observe: Callable | None = None
     measures: Sequence[Measure] = ()
@@ -230,8 +235,17 @@ class Simulator:
         with jax.ensure_compile_time_eval():
             mw = mjx.put_model(self.robot.model, impl="warp")
         # an iteration-limited solver step is this model's normal case (few Newton iterations by
-        # design, see mjxgait.robots.FIDELITIES): no printed overflow warning for each one
-        return mw.replace(opt=mw.opt.replace(_impl=mw.opt._impl.replace(warn_overflow=0)))
+        # design, see mjxgait.robots.FIDELITIES): no printed warning for it; every other overflow
+        # (contacts above the buffer, constraints above njmax) still prints
+        from mujoco.mjx.third_party.mujoco_warp._src.types import OverflowType
+
+        quiet = int(mw.opt._impl.warn_overflow) & ~int(OverflowType.ITERATIONS)
+        return mw.replace(opt=mw.opt.replace(_impl=mw.opt._impl.replace(warn_overflow=quiet)))
+
+    @functools.cached_property
+    def warp_contacts_per_world(self) -> int:
+        """MJX's default contact capacity of one world of this model (MuJoCo Warp)."""
+        return int(mjx.make_data(self.robot.model, impl="warp")._impl.naconmax)
 
     def times(self) -> jax.Array:
         """(steps,) the instants the controller is called at, s."""

@@ -16,7 +16,7 @@ with contextlib.redirect_stdout(io.StringIO()):  # MJX prints a notice when its 
 from mjxgait.robots import Robot
 
 
-def initial_state(robot: Robot, model, qvel0, data: mujoco.MjData | None = None):
+def initial_state(robot: Robot, model, qvel0, data: mujoco.MjData | None = None, naconmax: int | None = None):
     """The state at t = 0.
 
     Args:
@@ -25,6 +25,8 @@ def initial_state(robot: Robot, model, qvel0, data: mujoco.MjData | None = None)
         returns ``data``, native).
       qvel0: (nv,) initial velocities.
       data: the ``mujoco.MjData`` to fill for a native model.
+      naconmax: MuJoCo Warp only: contacts allocated across *all* worlds of the batched call (the
+        contact buffer is shared by every vmapped rollout; MJX's default holds one world's).
     """
     if isinstance(model, mujoco.MjModel):
         mujoco.mj_resetData(model, data)
@@ -36,7 +38,7 @@ def initial_state(robot: Robot, model, qvel0, data: mujoco.MjData | None = None)
     impl = getattr(model, "impl", None)
     warp = impl is not None and str(getattr(impl, "value", impl)).lower() == "warp"
     # MuJoCo Warp's data is made from the MjModel (MJX 3.17); MJX's from the (possibly varied) mjx.Model
-    d = mjx.make_data(robot.model, impl="warp") if warp else mjx.make_data(model)
+    d = mjx.make_data(robot.model, impl="warp", naconmax=naconmax) if warp else mjx.make_data(model)
     d = d.replace(qpos=jnp.asarray(robot.qpos0, d.qpos.dtype), qvel=jnp.asarray(qvel0, d.qvel.dtype),
                   ctrl=jnp.asarray(robot.default_pose, d.ctrl.dtype))
     return mjx.forward(model, d)
