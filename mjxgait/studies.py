@@ -23,7 +23,7 @@ import numpy as np
 from mjxgait import results
 
 __all__ = ["best_at_budget", "compare", "comparison_markdown", "evaluations_to_reach", "load", "median_ci",
-           "plot_comparison", "seed_statistics", "write_table"]
+           "plot_comparison", "seed_statistics", "write_table", "should_run", "write_runs", "read_runs", "device"]
 
 
 def _folders(paths) -> list[pathlib.Path]:
@@ -251,3 +251,53 @@ def write_rows(rows: list[dict], path) -> None:
     w.writeheader()
     w.writerows(rows)
     results.atomic_write(pathlib.Path(path), buf.getvalue())
+
+
+# --- runs files of a study (what a notebook stores and recomputes from) ---------------------------
+def should_run(path, flag: str | None) -> bool:
+    """A study notebook's ``MJXGAIT_RUN``: ``"1"`` run and write the runs file ``path``, ``"0"``
+    recompute everything from it (it must exist), unset or empty: run only when it is missing."""
+    path = pathlib.Path(path)
+    if flag in (None, ""):
+        return not path.exists()
+    if flag not in ("0", "1"):
+        raise ValueError(f"MJXGAIT_RUN must be 0, 1 or unset, got {flag!r}")
+    if flag == "0" and not path.exists():
+        raise FileNotFoundError(f"MJXGAIT_RUN=0 recomputes from {path}, which does not exist")
+    return flag == "1"
+
+
+def write_runs(path, runs: dict) -> pathlib.Path:
+    """Write ``runs`` (name -> array) to ``path`` atomically: a temporary file in the same folder,
+    then a rename (an interrupted run leaves the stored runs as they were)."""
+    import os
+    import tempfile
+
+    path = pathlib.Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez_compressed(f, **runs)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+    return path
+
+
+def read_runs(path) -> dict:
+    """The runs file ``path`` as a dict of numpy arrays, in the order it was written."""
+    with np.load(pathlib.Path(path)) as z:
+        return {k: z[k] for k in z.files}
+
+
+def device() -> str:
+    """This machine in words (recorded in a runs file)."""
+    import os
+
+    import jax
+
+    return (f"{jax.device_count()} x {jax.devices()[0].device_kind} (jax backend {jax.default_backend()}), "
+            f"{os.cpu_count()} CPU cores")

@@ -90,7 +90,7 @@ def test_runs_file_round_trip_is_atomic(tmp_path, monkeypatch):
     def fail(*a, **k):
         raise OSError("disk full")
 
-    monkeypatch.setattr(study.np, "savez", fail)
+    monkeypatch.setattr(study.np, "savez_compressed", fail)
     with pytest.raises(OSError, match="disk full"):
         study.write_runs(path, {"f_x0": 1.0})
     assert sorted(p.name for p in path.parent.iterdir()) == ["runs.npz"]  # no temporary file left

@@ -7,9 +7,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
-import pathlib
-import tempfile
 import time
 import warnings
 
@@ -20,6 +17,7 @@ import numpy as np
 from mjxgait import robots, terrain
 from mjxgait.papers.hornby2005.experiment import assess
 from mjxgait.papers.hornby2005.gait import BEST_ERS110
+from mjxgait.studies import device, read_runs, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
 
 #: Paper numbers, cm/min: §III and Table VI (evolved on regular / obstructed carpet).
 PAPER = {
@@ -156,25 +154,6 @@ def overrides(budget_: Budget, experiment: str) -> dict:
                 batch=p["batch"], iterations=iterations_for(p["evaluations"], p["population"], p["batch"]))
 
 
-def should_run(path, flag: str | None) -> bool:
-    """The notebook's ``MJXGAIT_RUN``: "1" run, "0" recompute from the runs file ``path`` (which must
-    exist), unset or empty: run only when ``path`` is missing."""
-    path = pathlib.Path(path)
-    if flag in (None, ""):
-        return not path.exists()
-    if flag not in ("0", "1"):
-        raise ValueError(f"MJXGAIT_RUN must be 0, 1 or unset, got {flag!r}")
-    if flag == "0" and not path.exists():
-        raise FileNotFoundError(f"MJXGAIT_RUN=0 recomputes from {path}, which does not exist")
-    return flag == "1"
-
-
-def device() -> str:
-    """This machine in words (recorded in the runs file)."""
-    return (f"{jax.device_count()} x {jax.devices()[0].device_kind} (jax backend {jax.default_backend()}), "
-            f"{os.cpu_count()} CPU cores")
-
-
 def budget_line(budget_: Budget) -> str:
     """The notebook's budget line."""
     o, e = budget_.part("openr"), budget_.part("ers110")
@@ -281,29 +260,6 @@ def run(budget_: Budget, previous: dict | None = None, key: jax.Array | None = N
         record.update({"table6/" + k: v for k, v in table6_runs(jax.random.PRNGKey(6), gaits, budget_).items()})
         record["table6/wall_s"] = np.float64(time.perf_counter() - t0)
     return record
-
-
-def write_runs(path, runs: dict) -> pathlib.Path:
-    """Write ``runs`` (:func:`run`) to ``path`` atomically: a temporary file in the same folder, then
-    a rename (an interrupted run leaves the stored runs as they were)."""
-    path = pathlib.Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez(f, **runs)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
-    return path
-
-
-def read_runs(path) -> dict:
-    """The runs file ``path`` as a dict of numpy arrays, in the order it was written."""
-    with np.load(pathlib.Path(path)) as z:
-        return {k: z[k] for k in z.files}
 
 
 def experiment_runs(runs: dict) -> dict:

@@ -6,8 +6,6 @@ functions over explicit inputs."""
 from __future__ import annotations
 
 import dataclasses
-import os
-import pathlib
 import time
 
 import jax
@@ -21,6 +19,7 @@ from mjxgait.papers.kawai import fitness
 from mjxgait.papers.kawai.config import KawaiConfig
 from mjxgait.papers.kawai.experiment import (NAMES, PAPER_OPTIMUM, PAPER_OPTIMUM_CM, RELEASE_ORDERS, optimizer,
                                              problem, pso, simulator, space)
+from mjxgait.studies import device, read_runs, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
 
 
 def landscape(config: KawaiConfig | None = None, key: jax.Array | None = None) -> Landscape:
@@ -157,12 +156,6 @@ def selected_bars(budget_: Budget) -> tuple:
     return tuple(b for b in FIG6_BARS if budget_.bars is None or b[0] in budget_.bars)
 
 
-def device() -> str:
-    """This machine in words (recorded in the runs file)."""
-    return (f"{jax.device_count()} x {jax.devices()[0].device_kind} (jax backend {jax.default_backend()}), "
-            f"{os.cpu_count()} CPU cores")
-
-
 def budget_line(budget_: Budget, backend: str) -> str:
     """The notebook's budget line."""
     return (f"budget: PSO {budget_.pso_runs} runs per start, {budget_.random_starts} random starts, "
@@ -274,34 +267,6 @@ def run(budget_: Budget, key: jax.Array | None = None) -> dict:
     for k, v in sens.items():
         out[f"sensitivity/{k}"] = v
     return out
-
-
-def should_run(path, flag: str | None) -> bool:
-    """The notebook's ``MJXGAIT_RUN``: "1" run, "0" recompute from the runs file ``path`` (which must
-    exist), unset or empty: run only when ``path`` is missing."""
-    path = pathlib.Path(path)
-    if flag in (None, ""):
-        return not path.exists()
-    if flag not in ("0", "1"):
-        raise ValueError(f"MJXGAIT_RUN must be 0, 1 or unset, got {flag!r}")
-    if flag == "0" and not path.exists():
-        raise FileNotFoundError(f"MJXGAIT_RUN=0 recomputes from {path}, which does not exist")
-    return flag == "1"
-
-
-def write_runs(path, runs: dict) -> pathlib.Path:
-    """Write ``runs`` (:func:`run`) to ``path`` atomically (a temporary file, then a rename)."""
-    path = pathlib.Path(path)
-    tmp = path.with_name(path.name + ".tmp.npz")
-    np.savez_compressed(tmp, **runs)
-    os.replace(tmp, path)
-    return path
-
-
-def read_runs(path) -> dict:
-    """The runs file ``path`` as a dict of numpy arrays, in the order it was written."""
-    with np.load(pathlib.Path(path)) as z:
-        return {k: z[k] for k in z.files}
 
 
 def group(runs: dict, prefix: str, fields: bool = True) -> dict:

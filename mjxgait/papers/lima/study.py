@@ -8,9 +8,6 @@ from __future__ import annotations
 
 import ast
 import dataclasses
-import os
-import pathlib
-import tempfile
 import time
 
 import jax
@@ -21,6 +18,7 @@ from mjxgait import experiments, loop
 from mjxgait.optim import SimulatedAnnealing
 from mjxgait.papers.lima.config import LimaConfig
 from mjxgait.papers.lima.gait import JOINTS, LIMA_COLUMNS, x0 as lima_x0
+from mjxgait.studies import device, read_runs, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
 
 PAPER_F_X0 = 0.089202  # m, f(x0) (§4)
 PAPER_BEST = 0.174153  # m, the SSA optimum (§4)
@@ -94,12 +92,6 @@ def recorded_budget(runs: dict) -> Budget:
                   steps=int(runs["steps"]), duration=float(runs["duration"]), control="sa" in arms(runs))
 
 
-def device() -> str:
-    """This machine in words (recorded in the runs file)."""
-    return (f"{jax.device_count()} x {jax.devices()[0].device_kind} (jax backend {jax.default_backend()}), "
-            f"{os.cpu_count()} CPU cores")
-
-
 def budget_line(budget_: Budget) -> str:
     """The notebook's budget line."""
     return (f"budget: {budget_.seeds} seeds x {budget_.iterations} iterations x {budget_.chains} chains, "
@@ -159,42 +151,6 @@ def run(budget_: Budget, key: jax.Array | None = None) -> dict:
     rep_x0 = exp.report(np.asarray(exp.problem.space.expand(x0)))
     record["report"] = np.array(repr({"x0": rep_x0, "best": rep_best}))
     return record
-
-
-def should_run(path, flag: str | None) -> bool:
-    """The notebook's ``MJXGAIT_RUN``: "1" run, "0" recompute from the runs file ``path`` (which must
-    exist), unset or empty: run only when ``path`` is missing."""
-    path = pathlib.Path(path)
-    if flag in (None, ""):
-        return not path.exists()
-    if flag not in ("0", "1"):
-        raise ValueError(f"MJXGAIT_RUN must be 0, 1 or unset, got {flag!r}")
-    if flag == "0" and not path.exists():
-        raise FileNotFoundError(f"MJXGAIT_RUN=0 recomputes from {path}, which does not exist")
-    return flag == "1"
-
-
-def write_runs(path, runs: dict) -> pathlib.Path:
-    """Write ``runs`` (:func:`run`) to ``path`` atomically: a temporary file beside it, then a
-    rename (a failed write leaves neither a partial runs file nor the temporary one)."""
-    path = pathlib.Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez(f, **runs)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
-    return path
-
-
-def read_runs(path) -> dict:
-    """The runs file ``path`` as a dict of numpy arrays, in the order it was written."""
-    with np.load(pathlib.Path(path)) as z:
-        return {k: z[k] for k in z.files}
 
 
 def arms(runs: dict) -> list[str]:

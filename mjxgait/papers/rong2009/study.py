@@ -34,6 +34,7 @@ from mjxgait import experiments, viz
 from mjxgait import fitness as measures
 from mjxgait.loop import run_sweep
 from mjxgait.papers.rong2009.experiment import INERTIA, INERTIA_KNOTS
+from mjxgait.studies import device, should_run  # noqa: F401  (the study's runs-file helpers)
 
 __all__ = ["ALPHA", "ARMS", "ARM_COLOR", "ARM_LABEL", "BOOT", "BUDGETS", "BestGait", "Bounds", "Budget", "Claim",
            "FIELDS", "KEY", "K_MIN", "K_ZERO", "NEAR", "Runs", "STALL", "W0", "W1", "W_CONTROL", "arm_inertia",
@@ -97,19 +98,6 @@ def budget(name: str | None = None) -> Budget:
         raise ValueError(f"unknown rong2009 budget {name!r}; choose one of {sorted(BUDGETS)}") from None
 
 
-def should_run(path, flag: str | None) -> bool:
-    """The notebook's ``MJXGAIT_RUN``: ``"1"`` run the sweep, ``"0"`` recompute everything from the runs
-    file ``path`` (which must exist), unset or empty: run only when ``path`` is missing."""
-    path = pathlib.Path(path)
-    if flag in (None, ""):
-        return not path.exists()
-    if flag not in ("0", "1"):
-        raise ValueError(f"MJXGAIT_RUN must be 0, 1 or unset, got {flag!r}")
-    if flag == "0" and not path.exists():
-        raise FileNotFoundError(f"MJXGAIT_RUN=0 recomputes from {path}, which does not exist")
-    return flag == "1"
-
-
 def budget_text(budget_: Budget, run: bool, path) -> str:
     """The jax version, the device and what the notebook will do (its first lines)."""
     head = f"jax {jax.__version__} | device: {device()}"
@@ -117,12 +105,6 @@ def budget_text(budget_: Budget, run: bool, path) -> str:
         return (f"{head}\nbudget: {budget_.seeds} seeds x {budget_.iterations} iterations x {budget_.duration} s walks "
                 f"per arm ({budget_.walks} walks); runs file: {path}")
     return f"{head}\nno sweep: everything below is recomputed from {path} (its budget is printed below)"
-
-
-def device() -> str:
-    """This machine in words (recorded in the runs file)."""
-    return (f"{jax.device_count()} x {jax.devices()[0].device_kind} (jax backend {jax.default_backend()}), "
-            f"{os.cpu_count()} CPU cores")
 
 
 # --- the three arms (Fig. 2) --------------------------------------------------------------------
