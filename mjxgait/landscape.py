@@ -4,7 +4,8 @@
   :class:`Landscape`);
 * :func:`table_problem` — a recorded table as a :class:`~mjxgait.Problem`, so optimizers run
   offline on it (as Kawai et al., RoboCup 2012, §4: "we evaluate optimization methods using
-  dataset obtained by exhaustive search in advance").
+  dataset obtained by exhaustive search in advance");
+* :func:`run_on_tables` — one optimizer on several recorded tables as one compilation.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import numpy as np
 from mjxgait.problem import Problem
 from mjxgait.space import ParamSpace
 
-__all__ = ["Landscape", "MAX_POINTS", "exhaustive", "grid_points", "grid_shape", "table_problem"]
+__all__ = ["Landscape", "MAX_POINTS", "exhaustive", "grid_points", "grid_shape", "run_on_tables", "table_problem"]
 
 MAX_POINTS = 1 << 20
 
@@ -124,19 +125,61 @@ def table_problem(space: ParamSpace, fitness, *, name: str = "table") -> Problem
         array of shape :func:`grid_shape`.
 
     Candidates are rounded to the nearest integer point and clipped into the box; the lookup is
-    deterministic (the key is unused).
+    deterministic (the key is unused). ``fitness`` may be a tracer of an outer ``jax.jit``/``jax.vmap``
+    (runs on many recorded tables as one compilation, :func:`run_on_tables`); its finiteness is then
+    the caller's to check.
     """
     shape = grid_shape(space)
-    table = np.asarray(fitness, np.float64)
-    if table.shape not in ((int(np.prod(shape)),), shape):
-        raise ValueError(f"table_problem: fitness has shape {table.shape}, the space needs {shape} "
-                         f"or ({int(np.prod(shape))},)")
-    if not np.all(np.isfinite(table)):
-        raise ValueError("table_problem: fitness has non-finite entries")
-    flat = jnp.asarray(table.reshape(-1), jnp.float32)
+    if isinstance(fitness, jax.core.Tracer):  # a table traced by an outer jit/vmap (many tables, one compilation)
+        if tuple(fitness.shape) not in ((int(np.prod(shape)),), shape):
+            raise ValueError(f"table_problem: fitness has shape {tuple(fitness.shape)}, the space needs {shape} "
+                             f"or ({int(np.prod(shape))},)")
+        flat = jnp.reshape(fitness, (-1,)).astype(jnp.float32)
+    else:
+        table = np.asarray(fitness, np.float64)
+        if table.shape not in ((int(np.prod(shape)),), shape):
+            raise ValueError(f"table_problem: fitness has shape {table.shape}, the space needs {shape} "
+                             f"or ({int(np.prod(shape))},)")
+        if not np.all(np.isfinite(table)):
+            raise ValueError("table_problem: fitness has non-finite entries")
+        flat = jnp.asarray(table.reshape(-1), jnp.float32)
 
     def evaluate(key, x):
         del key
         return flat[_index(space, x)]
 
     return Problem(space, evaluate, name=name)
+
+
+def run_on_tables(space: ParamSpace, tables, opt, *, keys: jax.Array, iterations: int, x0=None):
+    """One optimizer's runs on each of several recorded tables as **one** compilation: a ``jax.vmap``
+    over the tables of :func:`mjxgait.run_seeds` on :func:`table_problem` (one table per run batch).
+
+    Args:
+      tables: (L, N) recorded tables, each in :func:`grid_points` order (finite).
+      keys: (L, S, 2) PRNG keys, S runs per table.
+      x0: None, or (L, S, D) warm starts.
+
+    Returns the :class:`~mjxgait.loop.Result` of ``run_seeds`` with leading axes (L, S).
+    """
+    from mjxgait import loop
+
+    tables = np.asarray(tables, np.float64)
+    n = int(np.prod(grid_shape(space)))
+    if tables.ndim != 2 or tables.shape[1] != n:
+        raise ValueError(f"run_on_tables: tables must have shape (L, {n}), got {tables.shape}")
+    if not np.all(np.isfinite(tables)):
+        raise ValueError("run_on_tables: tables have non-finite entries")
+    keys = jnp.asarray(keys)
+    if keys.ndim != 3 or keys.shape[0] != tables.shape[0]:
+        raise ValueError(f"run_on_tables: keys must have shape ({tables.shape[0]}, runs, 2), got {keys.shape}")
+
+    def one(table, k, z):
+        return loop.run_seeds(table_problem(space, table), opt, seeds=k, iterations=iterations, x0=z)
+
+    if x0 is None:
+        return jax.jit(jax.vmap(lambda t, k: one(t, k, None)))(jnp.asarray(tables, jnp.float32), keys)
+    x0 = jnp.asarray(x0, jnp.float32)
+    if x0.shape[:2] != keys.shape[:2]:
+        raise ValueError(f"run_on_tables: x0 must have shape {keys.shape[:2] + (space.dim,)}, got {x0.shape}")
+    return jax.jit(jax.vmap(one))(jnp.asarray(tables, jnp.float32), keys, x0)

@@ -4,7 +4,8 @@
        pitch and the knee DoF (hip, knee and ankle pitch of both legs, six motors, commanded together).
        About 40 cm tall standing, 2.5 kg; sizes, masses and servo constants in models/README.md ("vision4g_throw").
        The ball (tennis-ball class, see the README) is held by the weld "grip" to the left forearm; the throw's
-       Command.eq_active switches it off at the elbow-opening instant, then the ball flies under physics. -->
+       Command.eq_active switches it off once the hands have opened past a threshold (kawai gait.py), then the ball flies
+       under physics. -->
   <compiler angle="degree" autolimits="true"/>
   <option timestep="0.002" integrator="implicitfast" solver="Newton" iterations="4" ls_iterations="8" cone="pyramidal">
     <flag eulerdamp="disable"/>
@@ -118,6 +119,8 @@
   </equality>
   <contact>
     <exclude body1="ball" body2="chest"/>
+    <!-- the soles collide with each other (issue 23: every humanoid); feet otherwise touch only the floor and the ball -->
+    <pair name="soles" geom1="l_foot" geom2="r_foot" condim="3" friction="1.0 1.0 0.005 0.0001 0.0001"/>
   </contact>
   <actuator>
     <position name="l_shoulder" joint="l_shoulder"/>

@@ -29,24 +29,32 @@ optimizers then ran **offline on that table** (§4). The paper claims:
 1. the 1-D synchronised objective (t_s = t_w = t_k = t_init) has local maxima at t_init = −1 and −5;
    the global optimum is (−1, −1, 1) = 59 cm (Fig. 7);
 2. freeze and release (stage 1: all synchronised; then release one DoF per stage) needs **fewer
-   trials at equal performance** than plain hill climbing / PSO (Fig. 6);
-3. hill climbing (all 26 neighbours, already-evaluated points not counted) reaches the global optimum
-   from every start; PSO with N = 8 falls short (its swarm finds t_init = −5, a trap), N = 20 matches
-   hill climbing (§5).
+   trials at equal performance** than plain hill climbing / PSO, and the proposed PSO has less
+   variance (Fig. 6, §5.1);
+3. all hill-climbing results reach the global optimum; PSO needs much fewer trials than the proposed
+   hill climbing; PSO with N = 8 falls short (its swarm finds t_init = −5, a trap), N = 20 matches
+   hill climbing (§5);
+4. releasing the knee first (t_s and t_w, equal at the optimum, stay tied) gives the fewest trials (§5.2).
 
 **What we do.** A simulated kid-size humanoid (`models/vision4g_throw.xml`: the four throwing DoFs, a
-tennis-ball-class ball held by a weld that the elbow's opening switches off; constants and their
-sources in `models/README.md`), the timing gait `mg.papers.kawai.gait.throw_timing` and the fitness
-`mg.papers.kawai.fitness.throw_distance`, trials with servo calibration noise. We record the **exhaustive
-landscape** in one batch (`mg.landscape.exhaustive`), then run every bar of Fig. 6 on the recorded
-table (`mg.landscape.table_problem`) as one compiled `mg.run_seeds` call each, and a live subset in
-simulation. Raw results are stored in `kawai_runs.npz` beside this notebook.
+tennis-ball-class ball held by a weld; constants and their sources in `models/README.md`), the timing
+gait `mg.papers.kawai.gait.throw_timing` and the fitness `mg.papers.kawai.fitness.throw_distance`, trials
+with servo calibration noise. The **release is a hand opening**: the grip lets the ball go once the
+hands have opened `KawaiConfig.release_open_deg` = 10° beyond the grip (the paper gives no release
+instant; a sensitivity table below covers 0–45°). The landing distance is **signed** (a ball behind the
+toe scores negative; the paper states no rule for it). We record **several independent landscapes**
+(each 512 timings × 2 trials in one batch, `mg.landscape.exhaustive`), run every bar of Fig. 6 on every
+recorded table (`mg.landscape.run_on_tables`: one compilation per bar for all tables), count trials
+both as *distinct timings* (§4's rule) and *all evaluations*, and run a live subset in simulation. The
+"existing" PSO starts uniformly at random (§2.2); the proposed one around the start (normal, variance 3).
+Raw results are stored in `kawai_runs.npz` beside this notebook.
 
 **Budget and runs file.** The code lives in `mjxgait.papers.kawai.study`; this notebook calls it.
 `MJXGAIT_BUDGET` picks a preset of `study.BUDGETS` (`paper`, the default: the budget this notebook
 ran at; `smoke`: a tiny one for the tests); `MJXGAIT_RUNS` moves the runs file; `MJXGAIT_RUN=0`
 recomputes every number, table and figure from the stored runs file without simulating, `1` runs
-and rewrites it, unset: run only when the runs file is missing.
+and rewrites it, unset: run only when the runs file is missing. The runs can also be made part by part
+from the command line: `python scripts/kawai_study.py --budget paper --runs notebooks/kawai_runs.npz --part landscapes|offline|live`.
 """)
 
 
@@ -72,42 +80,64 @@ code(r"""
 if RUN:
     study.write_runs(RUNS, study.run(BUDGET))
 runs = study.read_runs(RUNS)   # every number below comes from the runs file
-print(f"raw results: {RUNS} ({RUNS.stat().st_size / 1e3:.0f} kB)" + ("" if RUN else "; recomputed from the stored runs, nothing simulated"))
+print(f"raw results: {RUNS} ({RUNS.stat().st_size / 1e3:.0f} kB), recorded on {runs['device']} (backend {runs['backend']})"
+      + ("" if RUN else "; recomputed from the stored runs, nothing simulated"))
 """)
 
 md(r"""
-## Fig. 7 analogue — the exhaustive landscape
+## Fig. 7 analogue — the exhaustive landscapes
 
 All 8³ = 512 timings, each thrown `BUDGET.trials` times (servo offsets N(0, 1°) per trial), in **one**
-batched rollout. A second, independent landscape (other trial noise) measures how repeatable a table
-entry is.
+batched rollout per landscape; `BUDGET.landscapes` independent landscapes (each its own trial noise).
+The figure shows landscape 1 (and landscape 2's synchronised curve).
 """)
 
 code(r"""
-st = study.landscape_stats(runs["points"], runs["landscape"], runs["landscape2"])
+stats = study.all_stats(runs)
+st = stats[0]
 print(study.landscape_text(st, int(runs["trials"]), float(runs["landscape_wall_s"]), runs.get("landscape_invalid")))
-study.landscape_figure(study.grid(runs["landscape"]), study.grid(runs["landscape2"]), st)
+display(Markdown(study.landscapes_table(stats)))
+lands = study.landscapes(runs)
+study.landscape_figure(study.grid(lands[0]), study.grid(lands[min(1, len(lands) - 1)]), st)
 plt.show()
 """)
 
 md(r"""
-## Fig. 6 analogue — trials and throwing performance, offline on the recorded table
+## The release model — how much the hand opening moves the landscape
 
-Every bar of Fig. 6 over all 8 initial values (t_init on the diagonal): hill climbing once per start
-(it is deterministic), freeze-and-release HC with each release order (stage 2 frees the shoulder, the
-waist or the knee; stage 3 frees all), the modified PSO (N = 8, normal initialisation of variance 3
-around the start, w = c_p = c_g = 0.5, v_max = range/4, stop after 3 iterations without a new gbest)
-plain from `BUDGET.random_starts` random starts with N = 8 and N = 20, and freeze-and-release PSO
-`BUDGET.pso_runs` times per start. A *trial* is one evaluated timing: for hill climbing a distinct
-point (already evaluated points are not counted, §4), for PSO every particle evaluation. Each bar is
-one compiled `mg.run_seeds` call on `mg.landscape.table_problem(land)` (`study.fig6`).
+The grip is a weld that lets the ball go once the hands have opened past a threshold; the
+controller is open loop, so the threshold becomes its delay after the elbow command (the model's
+elbow-servo step response, `gait.opening_delay`; in every throw it matches the simulated opening to
+one 4 ms control period). One landscape per threshold (0°: the ball leaves at the elbow command itself).
 """)
 
 code(r"""
-res = study.group(runs, "fig6")
-print(f"{sum(len(v['best_f']) for v in res.values())} offline runs in {float(runs['fig6_wall_s']):.1f} s")
-display(Markdown(study.fig6_table(res, st.best_f, study.space().lower, study.space().upper)))
-study.fig6_figure(res, st.best_f)
+rows = study.release_rows(runs)
+print(study.release_table(rows, float(runs["release_open_deg"])) if rows else "release sweep skipped (Budget.release_sweep is empty)")
+print(study.falls_text(runs))
+""")
+
+md(r"""
+## Fig. 6 analogue — trials and throwing performance, offline on every recorded table
+
+Every bar of Fig. 6 over all 8 initial values (t_init on the diagonal) on every landscape: hill
+climbing once per start (it is deterministic), freeze-and-release HC with each release order (stage 2
+frees the shoulder, the waist or the knee; stage 3 frees all), the **existing PSO** (uniform random
+initial swarm, §2.2; N = 8 and N = 20, from `BUDGET.random_starts` random starts; w = c_p = c_g = 0.5,
+v_max = range/4, stop after 3 iterations without a new gbest) and the **proposed FR-PSO** (normal
+initial swarm of variance 3 around the start) `BUDGET.pso_runs` times per start. Trials are counted
+twice, the same way for HC and PSO: *distinct timings* (a timing evaluated before is not counted again,
+§4) and *all evaluations* (every neighbour / particle evaluated); the two runs of a bar follow one path
+(`same_path`).
+""")
+
+code(r"""
+bars = study.group(runs, "bars")
+best = [s.best_f for s in stats]
+print(f"{sum(v['best_f'].size for v in bars.values())} offline runs x 2 counts in {float(runs['fig6_wall_s']):.1f} s; "
+      f"same path with and without memory: {all(bool(v['same_path'].all()) for v in bars.values())}")
+display(Markdown(study.bars_table(bars, best)))
+study.fig6_figure(bars, best)
 plt.show()
 """)
 
@@ -116,15 +146,13 @@ md(r"""
 
 The paper explains PSO's shortfall by its 1-D stage: the swarm finds t_init = −5 as gbest and all
 particles move there, while hill climbing reaches −1 from any start above −3. We run the first stage
-alone (`freeze_and_release(inner, [names], order=[])`: one stage, all three timings tied) from every
-start and count where it ends (`study.run_sync_stage`).
+alone (`freeze_and_release(inner, [names], order=[])`) from every start on every landscape.
 """)
 
 code(r"""
 sync_stage = study.group(runs, "sync_stage")
 if sync_stage:
-    display(Markdown(study.sync_stage_table(sync_stage, st.best_sync)))
-    print(study.sync_stage_ends(sync_stage))
+    display(Markdown(study.sync_stage_table(sync_stage, [s.best_sync for s in stats])))
 else:
     print("stage-1 study skipped (Budget.sync_stage is off)")
 """)
@@ -135,7 +163,7 @@ md(r"""
 The same optimizers on the simulated throw itself (every evaluation a fresh pair of noisy trials), from
 all 8 starts, for `BUDGET.live_iterations` iterations (one compiled `mg.run_seeds` call each,
 `study.run_live`). With trial noise a re-visited point keeps its first score (HillClimb's memory), as
-on the real robot's table.
+on the real robot's table; live trials are distinct timings.
 """)
 
 code(r"""
@@ -148,8 +176,7 @@ md(r"""
 
 The servo's no-load speed and stall torque and the ball's mass are estimates (`models/README.md`). We
 re-throw the synchronised curve (8 timings × `BUDGET.trials` trials) with each changed, as model-field
-variants of the same batched rollout (`dof_damping` = τ/ω, `actuator_forcerange`, `body_mass`;
-`study.run_sensitivity`).
+variants of the same batched rollout (`study.run_sensitivity`).
 """)
 
 code(r"""
@@ -164,9 +191,7 @@ else:
 md("## Verdicts")
 
 code(r"""
-display(Markdown(study.summary(st, res, sync_stage, device_=str(runs["device"]), backend=str(runs.get("backend", BACKEND)),
-                               trials=int(runs["trials"]), pso_runs=int(runs["pso_runs"]),
-                               random_starts=int(runs["random_starts"]), iterations=int(runs["iterations"]))))
+display(Markdown(study.summary(runs)))
 """)
 
 nb = nbformat.v4.new_notebook()

@@ -2,6 +2,7 @@
 timings throw tens of centimetres; the synchronised curve has an interior optimum; the table
 problem and the experiment's config. Native MuJoCo on the CPU (fast)."""
 
+import copy
 import dataclasses
 
 import jax
@@ -49,7 +50,7 @@ def test_release_flies_ballistically_and_lands(thrower):
     pos = np.asarray(thrower.layout.get(frames, "ball_pos"))
     hit = np.asarray(thrower.layout.get(frames, "ball_floor"))[:, 0] > 0.5
     dt = ROBOT.control_period
-    release = int(np.ceil(gait.release_time() / dt)) + 3
+    release = int(np.ceil(gait.release_time(gait.opening_delay(ROBOT)) / dt)) + 3
     land = int(np.argmax(hit))
     assert land > release + 20 and not hit[:release].any()
     # free flight: the ball's vertical acceleration is gravity, its horizontal velocity constant
@@ -83,7 +84,83 @@ def test_synchronised_curve_has_an_interior_optimum(thrower):
     i = int(np.argmax(d))
     assert 0 < i < 7 and d[i] > 30.0  # a clear maximum inside [-5, 2], tens of cm
     assert d[i] > d[0] + 15 and d[i] > d[-1] + 15
-    assert (d[t >= 0] < 5).all()  # starting after the release drops the ball behind
+    assert (d[t >= 0] < 5).all()  # starting after the release drops the ball near or behind the toe
+    assert (d < 0).any()  # signed: a ball behind the toe scores negative (issue 25)
+
+
+def test_release_is_a_hand_opening_in_every_throw():
+    """The grip lets go when the hands have opened RELEASE_OPEN_DEG beyond the grip: the open-loop
+    delay of gait.opening_delay matches the elbow's opening in full throws to one control period,
+    and the weld holds until then."""
+    m, dt = ROBOT.model, ROBOT.control_period
+    grip = float(ROBOT.default_pose[2])
+    el = m.jnt_qposadr[m.joint("l_elbow").id]
+    delay = gait.opening_delay(ROBOT)
+    assert 0.02 < delay < 0.04 and gait.opening_delay(ROBOT, 0.0) == 0.0
+    assert gait.opening_delay(ROBOT, 30.0) > delay + 0.02  # a wider opening takes longer
+    t0 = gait.release_time()
+    sub = int(round(dt / m.opt.timestep))
+    for x in [(-5, -5, -5), (-1, -4, -4), (2, 2, 2), (2, -5, 2)]:
+        d = mujoco.MjData(m)
+        d.qpos[:] = ROBOT.qpos0
+        opened_at = released_at = None
+        for k in range(int(0.5 / dt)):
+            c = gait.throw_timing(jnp.array(x, jnp.float32), jnp.asarray(k * dt), grip, delay)
+            d.ctrl[:] = np.asarray(c.ctrl)
+            d.eq_active[0] = bool(np.asarray(c.eq_active)[0])
+            if released_at is None and not d.eq_active[0]:
+                released_at = k * dt
+            for _ in range(sub):
+                mujoco.mj_step(m, d)
+            if opened_at is None and k * dt + dt > t0 and grip - d.qpos[el] >= np.deg2rad(gait.RELEASE_OPEN_DEG):
+                opened_at = k * dt + dt
+        assert abs(released_at - opened_at) <= dt + 1e-9, (x, released_at, opened_at)
+    with pytest.raises(ValueError, match="open_deg"):
+        gait.opening_delay(ROBOT, 60.0)
+    with pytest.raises(ValueError, match="delay"):
+        gait.release_time(-0.01)
+    with pytest.raises(mg.ConfigError, match="release_open_deg"):
+        mg.experiments.get("kawai", release_open_deg=-1.0)
+
+
+def test_landing_distance_is_signed():
+    """Behind the toe is negative, not 0 (Kawai et al. state no rule for it, §4); an unlanded ball or
+    an unstable simulation scores the fall score."""
+    class S:
+        measures = {"ball_landing": jnp.array([[-0.2, 1.0, 0.5], [0.3, 1.0, 0.5], [0.0, 0.0, 0.0], [0.4, 1.0, 0.5]])}
+        unstable = jnp.array([False, False, False, True])
+
+    np.testing.assert_allclose(np.asarray(mg.papers.kawai.fitness.throw_distance(S)), [-20.0, 30.0, 0.0, 0.0], atol=1e-5)
+
+
+def test_the_soles_collide_with_each_other():
+    """Issue 23: every humanoid's feet collide; move the right sole onto the left one."""
+    m = ROBOT.model
+    lf, rf = m.geom("l_foot").id, m.geom("r_foot").id
+    assert any({int(a), int(b)} == {lf, rf} for a, b in zip(m.pair_geom1, m.pair_geom2))
+    m2 = copy.deepcopy(m)
+    d = mujoco.MjData(m2)
+    d.qpos[:] = ROBOT.qpos0
+    m2.geom_pos[rf, 1] += 0.06  # 7 cm apart, 6 cm wide: 1 cm overlap
+    mujoco.mj_forward(m2, d)
+    assert any({d.contact[i].geom1, d.contact[i].geom2} == {lf, rf} for i in range(d.ncon))
+
+
+def test_existing_pso_starts_uniformly_and_the_proposed_around_the_start():
+    """§2.2: the existing PSO places its initial particles at random; the modified one draws them
+    from N(x0, 3) around the initial value."""
+    x0 = jnp.array([-5.0, -5.0, -5.0])
+    spread = {}
+    for method in ("pso", "fr_pso"):
+        opt = kawai.optimizer(method, "knee", swarm_size=20)
+        p = opt.default_params
+        state = opt.init(jax.random.PRNGKey(0), kawai.space(), p, x0)
+        ask, _ = opt.ask(jax.random.PRNGKey(1), state, p)
+        spread[method] = float(np.mean(np.asarray(ask.x)[:, 0]))
+    assert spread["pso"] > -3.0 and spread["fr_pso"] < -3.5  # uniform on [-5, 2] (mean -1.5) vs near -5
+    assert kawai.pso(start="uniform").inner.init_positions == "uniform" and kawai.pso().inner.init_positions == "normal"
+    with pytest.raises(ValueError, match="start"):
+        kawai.pso(start="random")
 
 
 def test_problem_trials_and_noise():

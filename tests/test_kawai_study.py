@@ -31,27 +31,25 @@ def _bar(evaluations, best_f, best_x=None, done=None):
 def test_budget_presets_are_the_notebooks_budgets():
     paper, smoke = study.budget("paper"), study.budget("smoke")
     assert (paper.trials, paper.iterations, paper.pso_runs, paper.random_starts, paper.live_iterations) == (2, 40, 10, 80, 25)
-    assert paper.sensitivity and paper.sync_stage and paper.repeat and paper.bars is None and paper.backend == "auto"
+    assert paper.landscapes >= 5 and paper.release_sweep == study.RELEASE_SWEEP and 0.0 in paper.release_sweep
+    assert paper.sensitivity and paper.sync_stage and paper.falls and paper.bars is None and paper.backend == "auto"
     assert len(study.selected_bars(paper)) == len(study.FIG6_BARS)
     assert [b[0] for b in study.selected_bars(smoke)] == ["HC", "FR-HC knee", "PSO N=8"]  # Fig. 6's order
-    assert study.study_config(smoke).trials == 1
+    assert study.study_config(smoke).trials == 1 and smoke.landscapes == 1
     with pytest.raises(ValueError, match="unknown kawai budget"):
         study.budget("full")
     with pytest.raises(ValueError, match="bars"):
         dataclasses.replace(paper, bars=("HC", "no such bar"))
     with pytest.raises(ValueError, match="pso_runs"):
         dataclasses.replace(paper, pso_runs=0)
-
-
-def test_should_run_follows_mjxgait_run(tmp_path):
-    path = tmp_path / "runs.npz"
-    assert study.should_run(path, None) and study.should_run(path, "") and study.should_run(path, "1")
-    with pytest.raises(FileNotFoundError):
-        study.should_run(path, "0")
-    path.write_bytes(b"")
-    assert not study.should_run(path, None) and not study.should_run(path, "0") and study.should_run(path, "1")
-    with pytest.raises(ValueError, match="MJXGAIT_RUN"):
-        study.should_run(path, "yes")
+    with pytest.raises(ValueError, match="landscapes"):
+        dataclasses.replace(paper, landscapes=0)
+    with pytest.raises(ValueError, match="release_sweep"):
+        dataclasses.replace(paper, release_sweep=(90.0,))
+    with pytest.raises(ValueError, match="parts"):
+        study.run(smoke, parts=("everything",))
+    with pytest.raises(ValueError, match="run part .landscapes. first"):
+        study.run(smoke, parts=("offline",), runs={})
 
 
 def test_runs_file_round_trip_and_groups(tmp_path):
@@ -83,6 +81,7 @@ def test_landscape_stats_on_a_hand_made_landscape():
     st = study.landscape_stats(POINTS, f, f)
     assert st.best_x == (-1, -4, -4) and st.best_f == pytest.approx(60.0)
     assert st.paper_opt == 0.0 and st.second == pytest.approx(50.0)  # (-1, -1, 1) is 8 steps away
+    assert st.nonpositive == int(np.sum(f <= 0)) > 0 and st.negative == 0  # the cone is clipped at 0
     assert study.landscape_stats(POINTS, _fitness(peak=100.0), _fitness()).paper_opt == pytest.approx(20.0)
     np.testing.assert_allclose(st.sync, study.grid(f)[np.arange(8), np.arange(8), np.arange(8)])
     assert st.best_sync == -4 and st.sync.max() == pytest.approx(30.0)  # 60 - 10 (|t + 1| + 2 |t + 4|)
@@ -97,63 +96,150 @@ def test_landscape_stats_on_a_hand_made_landscape():
     assert "repeatability" not in study.landscape_text(st, 2, 1.0, 0) and "invalid: 0" in study.landscape_text(st, 2, 1.0, 0)
 
 
-def test_fig6_table_counts_optimum_bound_and_stops():
-    lo, hi = study.space().lower, study.space().upper
-    res = {"HC": _bar([10, 30], [60.0, 40.0], [[-1, -4, -4], [2, 0, 0]], [True, False])}
-    row = study.fig6_table(res, 60.0, lo, hi).splitlines()[2]
-    assert row == "| HC | 2 | 20.0 ± 10.0 | 50.0 ± 10.0 | 50% | 50% | 50% |"
+
+def _lbar(ev, ea, f, runs=2):
+    """A bar over L landscapes: per-landscape constants (lists of length L) repeated over ``runs``;
+    ``f`` may be (L, runs)."""
+    f = np.asarray(f, np.float32)
+    f = np.repeat(f[:, None], runs, 1) if f.ndim == 1 else f
+    n_l, runs = f.shape
+    rep = lambda a: np.repeat(np.asarray(a, np.float32)[:, None], runs, 1)  # noqa: E731
+    return {"evaluations": rep(ev), "evaluations_all": rep(ea), "best_f": f, "best_x": np.zeros((n_l, runs, 3)),
+            "done": np.ones((n_l, runs), bool)}
 
 
-def _res(fr_trials=40, fr_f=60.0, hc_f=(60.0, 60.0), p8_f=43.0, p20_f=55.0):
-    return {"HC": _bar([50, 50], hc_f), **{f"FR-HC {k}": _bar([fr_trials, fr_trials], [fr_f, fr_f])
-                                          for k in ("shoulder", "waist", "knee")},
-            "PSO N=8": _bar([45], [p8_f]), "PSO N=20": _bar([120], [p20_f]),
-            "FR-PSO knee": _bar([120], [60.0])}
+def _runs(fr_knee_all=(70, 70), fr_pso_ev=(20, 20)):
+    """Two hand-made landscapes (optima (-1, -1, 1) = 60 cm and (0, -3, -3) = 80 cm) and bars on them."""
+    lands = np.stack([_fitness((-1, -1, 1), 60.0), _fitness((0, -3, -3), 80.0)])
+    best = [60.0, 80.0]
+    bars = {"HC": _lbar([50, 50], [80, 80], best)}
+    for k in ("shoulder", "waist"):
+        bars[f"FR-HC {k}"] = _lbar([45, 45], [75, 75], best)
+    bars["FR-HC knee"] = _lbar([40, 40], fr_knee_all, best)
+    bars["PSO N=8"] = _lbar([40, 40], [45, 45], [[50.0, 60.0], [70.0, 80.0]])  # mean 55 / 75, sd 5
+    bars["PSO N=20"] = _lbar([100, 100], [120, 120], best)
+    for k in ("shoulder", "waist", "knee"):
+        bars[f"FR-PSO {k}"] = _lbar(fr_pso_ev, [35, 35], [[55.0, 56.0], [75.0, 76.0]])  # sd 0.5
+    runs = {"points": POINTS, "landscapes": lands, "device": "cpu", "backend": "native", "trials": 2, "pso_runs": 10,
+            "random_starts": 80, "iterations": 40, "release_open_deg": 10.0, "release_delay_s": 0.0293}
+    for label, v in bars.items():
+        for f, a in v.items():
+            runs[f"bars/{label}/{f}"] = a
+    return runs
 
 
-def test_verdicts_follow_the_claims():
-    st = study.landscape_stats(POINTS, _fitness(), _fitness())
-    v = study.verdicts(st, _res(), {})
-    assert v == {"landscape": "not reproduced", "fr_hc": "holds", "hc_everywhere": "holds", "fr_pso": "partly",
-                 "pso_trap": "partly"}
-    assert study.verdicts(st, _res(fr_trials=60), {})["fr_hc"] == "not reproduced"  # more trials: no saving
-    assert study.verdicts(st, _res(fr_f=50.0), {})["fr_hc"] == "partly"  # fewer trials, 10 cm worse
-    assert study.verdicts(st, _res(hc_f=(60.0, 10.0)), {})["hc_everywhere"] == "not reproduced"  # half is not over half
-    assert study.verdicts(st, _res(p8_f=55.0), {})["pso_trap"] == "not reproduced"
-    on_paper = study.landscape_stats(POINTS, _fitness(opt=(-1, -1, 1)), _fitness(opt=(-1, -1, 1)))
-    assert study.verdicts(on_paper, {}, {}) == {"landscape": "holds"}  # bars not run: no verdicts
-    # the trap (§5.1): a local maximum at -5 and stage-1 PSO N = 8 ending there
-    trap = dataclasses.replace(st, local_max=[-5, -1])
-    ends = {"HC": {"t_init": np.array([-1.0])}, "PSO N=8": {"t_init": np.array([-5.0, -5.0, -1.0])}}
-    assert study.verdicts(trap, _res(), ends)["pso_trap"] == "holds"
+def test_verdicts_count_landscapes_and_use_both_trial_counts():
+    v = study.verdicts(_runs())
+    got = {k: (x.verdict, x.held, x.of) for k, x in v.items()}
+    assert got["optimum"] == ("partly", 1, 2)  # landscape 1 has the paper's optimum, landscape 2 not
+    assert got["fr_hc"] == ("holds", 2, 2) and got["hc_optimum"] == ("holds", 2, 2)
+    assert got["knee_fewest"] == ("holds", 2, 2)
+    # landscape 1's optimum has t_s = t_w (knee first keeps them tied), landscape 2's t_w = t_k (shoulder first)
+    assert got["tied_pair_fewest"] == ("partly", 1, 2)
+    assert got["fr_pso"] == ("holds", 2, 2) and got["fr_pso_variance"] == ("holds", 2, 2)
+    assert got["pso_fewer_than_hc"] == ("holds", 2, 2)  # FR-PSO 20 / 35 vs FR-HC 40-45 / 70-75: ratios <= 0.5
+    assert got["pso_swarm"] == ("holds", 2, 2) and "pso_trap" not in got  # no stage-1 runs
+    assert got["sync_maxima"][0] == "not reproduced"
+    # fewer distinct timings but more evaluations in all: not fewer
+    assert study.verdicts(_runs(fr_knee_all=(70, 90)))["fr_hc"].verdict == "partly"
+    assert study.verdicts(_runs(fr_knee_all=(70, 90)))["knee_fewest"].verdict == "partly"
+    assert study.verdicts(_runs(fr_pso_ev=(30, 20)))["pso_fewer_than_hc"].held == 1  # 30 / 40 = 0.75 > 2/3
+    text = study.summary(_runs())
+    assert text.startswith("### Summary (device: cpu; backend native; 2 landscapes x 512 timings x 2 trials")
+    assert "Freeze and release needs fewer trials than plain HC at equal performance (§5.1, Fig. 6a): holds** (2 of 2)" in text
+    assert "HC 50.0 (50.0–50.0) distinct / 80.0 (80.0–80.0) all" in text and "29.3 ms after the elbow command" in text
 
 
-def test_summary_and_tables_name_verdicts_and_numbers():
-    st = study.landscape_stats(POINTS, _fitness(), _fitness())
-    sync = {"HC": {"x0": np.array([-5.0, 2.0]), "t_init": np.array([-4.0, 1.0]), "evaluations": np.array([3, 5])},
-            "PSO N=8": {"x0": np.array([-5.0, -5.0]), "t_init": np.array([-5.0, -4.0]), "evaluations": np.array([30, 40])}}
-    text = study.summary(st, _res(), sync, device_="cpu", backend="native", trials=2, pso_runs=10, random_starts=80,
-                         iterations=40)
-    assert text.startswith("### Summary (device: cpu; backend native; budget: 2 trials, PSO 10 runs per start")
-    assert "hill climbing: holds.** Plain HC 50.0 trials, 60.0 cm; FR-HC shoulder first 40.0 trials" in text
-    assert "Stage 1 alone ends at t_init = -5 in 50% of the N = 8 runs (50% at our best -4; HC 50%)" in text
-    table = study.sync_stage_table(sync, st.best_sync).splitlines()
-    assert table[2] == "| HC | 2 | 50% | 0% | 50% | 4.0 |" and table[3] == "| PSO N=8 | 2 | 50% | 50% | 0% | 35.0 |"
-    assert study.sync_stage_ends(sync).splitlines()[1].startswith("PSO N=8 start -> end t_init: {-5: [-5, -4], -4: []")
-    sens = {"as built": np.array([2, 29, 42, 45.4, 17, 0, 0, 0], np.float32)}
-    assert study.sensitivity_table(sens).splitlines()[2] == "| as built | 2 / 29 / 42 / 45 / 17 / 0 / 0 / 0 | -2 | 45.4 |"
-    assert study.sensitivity_text(sens, 2, 0).endswith("8 timings x 2 trials in one rollout; unstable simulations: 0")
+def test_bars_table_gives_both_counts_and_the_start():
+    runs = _runs()
+    table = study.bars_table(study.group(runs, "bars"), [60.0, 80.0]).splitlines()
+    assert table[2] == "| HC | t_init | 2 x 2 | 50.0 (50.0–50.0) | 80.0 (80.0–80.0) | 70.0 ± 10.0 | 0.0 | 100% | 100% |"
+    assert table[6].startswith("| PSO N=8 | uniform (existing) | 2 x 2 | 40.0 (40.0–40.0) | 45.0 (45.0–45.0) | 65.0 ± 11.2 | 5.0 | 50% |")
+    assert table[8].startswith("| FR-PSO shoulder | normal (proposed) |")
+
+
+def test_release_table_and_falls_text():
+    f0, f1 = _fitness((-1, -4, -4), 60.0), _fitness((1, -2, -2), 90.0) - 5.0
+    runs = {"points": POINTS, "release/open_deg": np.array([0.0, 10.0]), "release/delay_s": np.array([0.0, 0.0293]),
+            "release/fitness": np.stack([f0, f1])}
+    rows = study.release_rows(runs)
+    assert rows[0]["best_x"] == (-1, -4, -4) and rows[1]["best_x"] == (1, -2, -2) and rows[1]["delay_ms"] == pytest.approx(29.3)
+    assert rows[1]["negative"] == int(np.sum(f1 < 0)) > 0 and rows[0]["negative"] == 0
+    assert rows[1]["paper_opt"] == pytest.approx(90.0 - 10.0 * 6 - 5.0)  # (-1, -1, 1) is 6 steps from (1, -2, -2)
+    table = study.release_table(rows, 10.0).splitlines()
+    assert table[2].startswith("| 0 (release at the command) | 0.0 | (-1, -4, -4) | 60.0 |")
+    assert table[3].startswith("| 10 (ours) | 29.3 | (1, -2, -2) | 85.0 | 25.0 |")
+    falls = {"falls/fell": np.array([True, True, False]), "falls/fall_time": np.array([0.9, 0.5, 1.2]),
+             "falls/landing_time": np.array([0.7, 0.7, 0.7])}
+    assert study.falls_text(falls).startswith("the robot falls in 2 of 3 noiseless throws within the rollout; in 1 of those after")
+    assert study.falls_text({}).startswith("falls not recorded")
+
+
+@pytest.mark.slow
+def test_fig6_tables_give_both_counts_on_one_path_per_table():
+    """Each bar runs once with a memory (distinct timings) and once without (all evaluations): on a
+    deterministic table the two follow one path; every table is one batch of the same compilation
+    and gives what run_seeds on that table alone gives."""
+    import jax
+
+    from mjxgait import loop
+    from mjxgait.landscape import table_problem
+
+    def signed_cone(opt, peak):
+        return (peak - 10.0 * np.abs(POINTS - np.asarray(opt, np.float64)).sum(axis=1)).astype(np.float32)
+
+    tables = np.stack([signed_cone((-1, -1, 1), 60.0), signed_cone((0, -3, -3), 80.0)])
+    bars = tuple(b for b in study.FIG6_BARS if b[0] in ("HC", "PSO N=8", "FR-PSO knee"))
+    res = study.fig6_tables(tables, iterations=15, pso_runs=2, random_starts=4, bars=bars, key=jax.random.PRNGKey(3))
+    for k, v in res.items():
+        assert v["same_path"].all(), k
+        assert (v["evaluations_all"] >= v["evaluations"]).all() and v["evaluations"].shape == v["best_f"].shape
+    hc = res["HC"]
+    np.testing.assert_array_equal(hc["best_f"], np.repeat(tables.max(1)[:, None], 8, 1))  # a cone: HC always climbs to the top
+    assert (hc["evaluations_all"][:, 0] > hc["evaluations"][:, 0]).all()  # from (-5, -5, -5) it re-visits points
+    assert (res["PSO N=8"]["evaluations_all"] % 8 == 0).all()  # the existing PSO counts every particle of every iteration
+    assert (res["PSO N=8"]["evaluations"] < res["PSO N=8"]["evaluations_all"]).any()
+    # landscape 2's batch = run_seeds on that table alone (same keys, same starts)
+    label, method, release, n, runs = bars[0]
+    keys = jax.random.split(jax.random.fold_in(jax.random.split(jax.random.fold_in(jax.random.PRNGKey(3), 0))[1], 1), 8)
+    r = loop.run_seeds(table_problem(study.space(), tables[1]), study.optimizer(method), seeds=keys, iterations=15,
+                       x0=hc["x0"][1])
+    np.testing.assert_array_equal(np.asarray(r.evaluations), hc["evaluations"][1])
+
+
+#: the stored runs' optima and verdicts (notebooks/kawai_runs.npz, 2-core CPU): (verdict, held, of)
+STORED_OPTIMA = [(-1, -3, -3), (-1, -3, -3), (-1, -3, -3), (-1, -3, -1), (-1, -3, -1)]
+STORED_VERDICTS = {
+    "optimum": ("not reproduced", 0, 5), "sync_maxima": ("not reproduced", 0, 5), "fr_hc": ("partly", 5, 6),
+    "hc_optimum": ("not reproduced", 0, 5), "knee_fewest": ("not reproduced", 0, 5),
+    "tied_pair_fewest": ("partly", 4, 5), "fr_pso": ("not reproduced", 0, 5), "fr_pso_variance": ("partly", 2, 5),
+    "pso_fewer_than_hc": ("not reproduced", 0, 5), "pso_swarm": ("holds", 5, 5), "pso_trap": ("not reproduced", 0, 5)}
 
 
 def test_the_stored_runs_give_the_committed_verdicts():
     runs = study.read_runs(STORED)
-    st = study.landscape_stats(runs["points"], runs["landscape"], runs["landscape2"])
-    assert st.best_x == (-1, -4, -4) and round(st.best_f, 1) == 68.5 and st.local_max == [-2] and st.repeat
-    res, sync = study.group(runs, "fig6"), study.group(runs, "sync_stage")
-    assert list(res) == [b[0] for b in study.FIG6_BARS]
-    assert study.verdicts(st, res, sync) == {"landscape": "not reproduced", "fr_hc": "holds",
-                                             "hc_everywhere": "not reproduced", "fr_pso": "partly", "pso_trap": "partly"}
-    table = study.fig6_table(res, st.best_f, study.space().lower, study.space().upper)
-    assert "| FR-HC shoulder | 8 | 31.6 ± 9.5 | 51.3 ± 29.6 | 75% | 0% | 100% |" in table
+    stats = study.all_stats(runs)
+    assert len(stats) >= 5 and np.asarray(runs["landscapes"]).shape == (len(stats), 512) and int(runs["trials"]) == 2
+    assert [s.best_x for s in stats] == STORED_OPTIMA and float(runs["release_open_deg"]) == 10.0
+    bars = study.group(runs, "bars")
+    assert list(bars) == [b[0] for b in study.FIG6_BARS]
+    assert all(bool(v["same_path"].all()) for v in bars.values())  # both trial counts follow one path
+    assert all(v["best_f"].shape[0] == len(stats) for v in bars.values())
+    got = {k: (x.verdict, x.held, x.of) for k, x in study.verdicts(runs).items()}
+    assert got == STORED_VERDICTS
     live = study.group(runs, "live")
-    assert study.live_text(live).splitlines()[1].startswith("FR-HC knee   live: trials 48.4 ± 18.9, best 47.9 ± 27.7 cm")
+    assert set(live) == {"HC", "FR-HC knee"} and all(v["evaluations"].shape == (8,) for v in live.values())
+
+
+def test_readme_kawai_section_matches_the_stored_runs():
+    """The README's kawai numbers are the stored runs': every table, the falls line, the live lines
+    and the verdict list are recomputed from notebooks/kawai_runs.npz (study.readme_blocks)."""
+    readme = (STORED.parent.parent / "README.md").read_text()
+    start = readme.index("## kawai:")
+    section = readme[start:readme.index("\n## ", start + 1)]
+    runs = study.read_runs(STORED)
+    for block in study.readme_blocks(runs):
+        assert block in section, block
+    assert f"records {len(study.landscapes(runs))} independent landscapes" in section
+    assert f"{1000 * float(runs['release_delay_s']):.1f} ms after the elbow command" in section
+    assert f"8 starts, {int(runs['live_iterations'])} iterations" in section

@@ -18,3 +18,4 @@ class KawaiConfig(BaseConfig):
     release: Literal["shoulder", "waist", "knee"] = "knee"  # the DoF stage 2 releases (fr_* only)
     swarm_size: int = param(8, ge=2)  # PSO particles (§4: 8; §5.1: 20)
     noise_deg: float = param(1.0, ge=0.0)  # per-trial servo calibration offset std, deg (estimate)
+    release_open_deg: float = param(10.0, ge=0.0, le=55.0)  # the hands let the ball go this far open, deg (gait.py)

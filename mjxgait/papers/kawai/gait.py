@@ -18,8 +18,19 @@ The paper gives the timings, not the joint trajectories; ours (documented choice
   reaction", §3);
 * knees: the knee DoF bends both legs by ``k`` (hip = ankle = -k/2, knee = k: six motors, one
   command, the feet stay flat), 60 deg -> 10 deg: "stretching the both knees" (§3);
-* elbows (roll) open from the grip to -30 deg over one step; at the same instant the weld "grip"
-  that holds the ball is switched off (``Command.eq_active``), and the ball flies under physics.
+* elbows (roll) open from the grip to -30 deg over one step (the command; the servo takes about
+  85 ms to get there);
+* the release is a **hand opening** (issue 25): the weld "grip" that holds the ball is switched off
+  (``Command.eq_active``) once the hands have opened past a threshold, ``open_deg`` of elbow roll
+  beyond the grip angle; then the ball flies under physics. The controller is open loop, so the
+  threshold is turned into its delay after the elbow command by :func:`opening_delay` (a native
+  MuJoCo step response of the model's elbow servo, the same in every throw to one control period:
+  ``tests/test_kawai.py``). The paper gives no release instant (its text has no timing figure with
+  numbers; Fig. 4 only defines the parameters), so the threshold is ours:
+  :data:`RELEASE_OPEN_DEG` = 10 deg, the opening at which the hand spheres' gap exceeds the ball's
+  diameter by one hand radius (the hands no longer hold it); ``notebooks/kawai.ipynb`` gives the
+  sensitivity of the landscape to it (0 deg = the release at the command itself, the model before
+  issue 25).
 
 The controller returns a :class:`~mjxgait.sim.Command` in the actuator order of
 ``models/vision4g_throw.xml``: l_shoulder, r_shoulder, l_elbow, r_elbow, waist, l_hip, l_knee,
@@ -41,6 +52,7 @@ STEPS = 10  # the motion's length in steps (§4)
 ELBOW_STEP = 5  # the elbow (release) starts at this step
 MOVE_STEPS = 3  # each DoF's target ramp, steps
 THROW_START = 0.2  # s, the motion begins after this settling time
+RELEASE_OPEN_DEG = 10.0  # deg of elbow opening beyond the grip at which the hands let the ball go (estimate)
 
 SHOULDER = (np.deg2rad(200.0), np.deg2rad(70.0))
 WAIST = (np.deg2rad(-20.0), np.deg2rad(30.0))
@@ -53,13 +65,48 @@ def _ramp(t, start_step, steps, a, b):
     return a + s * (b - a)
 
 
-def release_time(t_s=None) -> float:
-    """Time of the elbow opening (the ball's release), s."""
-    del t_s
-    return THROW_START + ELBOW_STEP * STEP
+def release_time(delay: float = 0.0) -> float:
+    """Time of the ball's release, s: the elbow command (step :data:`ELBOW_STEP`) plus ``delay``
+    (the hands' opening time, :func:`opening_delay`)."""
+    if not (np.isfinite(delay) and delay >= 0.0):
+        raise ValueError(f"kawai release delay must be a finite number >= 0 s, got {delay!r}")
+    return THROW_START + ELBOW_STEP * STEP + float(delay)
 
 
-def throw_timing(params: jnp.ndarray, t: jnp.ndarray, elbow_grip: float) -> Command:
+def opening_delay(robot, open_deg: float = RELEASE_OPEN_DEG) -> float:
+    """The time (s) from the elbow command until the left elbow has opened ``open_deg`` beyond the
+    grip angle, from a native MuJoCo step response of ``robot`` (start pose, every other servo
+    held, the weld holding the ball): the first control instant at which it has (the grip switch
+    acts once per control period). ``open_deg = 0``: no delay (the release at the command)."""
+    import mujoco
+
+    if not (np.isfinite(open_deg) and 0.0 <= open_deg <= 55.0):
+        raise ValueError(f"kawai release open_deg must be in [0, 55] deg (the elbow opens 55.8 deg), got {open_deg!r}")
+    if open_deg == 0.0:
+        return 0.0
+    m = robot.model
+    d = mujoco.MjData(m)
+    d.qpos[:] = robot.qpos0
+    el = m.jnt_qposadr[m.joint("l_elbow").id]
+    i_el = list(robot.actuator_names).index("l_elbow")
+    grip = float(robot.default_pose[i_el])
+    dt = robot.control_period
+    sub = int(round(dt / m.opt.timestep))
+    t0 = release_time()
+    for k in range(int(round(0.6 / dt))):
+        t = k * dt
+        ctrl = np.array(robot.default_pose, np.float64)
+        opened = float(np.clip((t - t0) / STEP, 0.0, 1.0))
+        ctrl[i_el] = ctrl[list(robot.actuator_names).index("r_elbow")] = grip + opened * (ELBOW_OPEN - grip)
+        d.ctrl[:] = ctrl
+        for _ in range(sub):
+            mujoco.mj_step(m, d)
+        if t + dt > t0 and grip - d.qpos[el] >= np.deg2rad(open_deg):
+            return round(t + dt - t0, 6)
+    raise ValueError(f"{robot.name}: the elbow did not open {open_deg} deg within 0.6 s")
+
+
+def throw_timing(params: jnp.ndarray, t: jnp.ndarray, elbow_grip: float, release_delay: float = 0.0) -> Command:
     """Servo targets and the grip switch at time ``t`` for timings ``params = (t_s, t_w, t_k)``
     (steps, rounded to integers as the paper's are).
 
@@ -67,9 +114,10 @@ def throw_timing(params: jnp.ndarray, t: jnp.ndarray, elbow_grip: float) -> Comm
       params: (3,) start timings of shoulder, waist and knee relative to the elbow, steps.
       t: time, s.
       elbow_grip: the elbows' holding angle (rad, the model's start pose).
+      release_delay: s from the elbow command to the release (the hands' opening, :func:`opening_delay`).
 
     Returns:
-      ``Command(ctrl (11,), eq_active (1,))``: the weld ``grip`` is active until the elbow opens.
+      ``Command(ctrl (11,), eq_active (1,))``: the weld ``grip`` is active until the release.
     """
     ts, tw, tk = (jnp.round(params[i]) for i in range(3))
     shoulder = _ramp(t, ELBOW_STEP + ts, MOVE_STEPS, *SHOULDER)
@@ -78,5 +126,5 @@ def throw_timing(params: jnp.ndarray, t: jnp.ndarray, elbow_grip: float) -> Comm
     elbow = _ramp(t, ELBOW_STEP, 1, elbow_grip, ELBOW_OPEN)
     hip = -knee / 2
     ctrl = jnp.stack([shoulder, shoulder, elbow, elbow, waist, hip, knee, hip, hip, knee, hip])
-    holding = t < release_time()
+    holding = t < release_time(release_delay)
     return Command(ctrl=ctrl.astype(jnp.float32), eq_active=jnp.reshape(holding, (1,)))

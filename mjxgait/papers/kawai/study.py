@@ -1,7 +1,14 @@
 """The kawai studies: the exhaustive landscape (§4), the offline table problem and Fig. 6's bars as
 compiled runs; and the notebook's study (``notebooks/kawai.ipynb``): its :class:`Budget`, the runs
-(:func:`run`), the runs file, the statistics, verdicts and summary text and the figures, as small
-functions over explicit inputs."""
+(:func:`run`, in three parts: landscapes, offline runs, live runs), the runs file, the statistics,
+verdicts and summary text and the figures, as small functions over explicit inputs.
+
+Command line (each part adds its keys to the runs file; ``--part all`` runs the three in turn)::
+
+    python -m mjxgait.papers.kawai.study --budget paper --runs notebooks/kawai_runs.npz --part landscapes
+    python -m mjxgait.papers.kawai.study --budget paper --runs notebooks/kawai_runs.npz --part offline
+    python -m mjxgait.papers.kawai.study --budget paper --runs notebooks/kawai_runs.npz --part live
+"""
 
 from __future__ import annotations
 
@@ -13,9 +20,9 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjxgait import loop
-from mjxgait.landscape import Landscape, exhaustive, grid_shape, table_problem
+from mjxgait.landscape import Landscape, exhaustive, grid_points, grid_shape, run_on_tables, table_problem
 from mjxgait.optim import HillClimb, freeze_and_release
-from mjxgait.papers.kawai import fitness
+from mjxgait.papers.kawai import fitness, gait
 from mjxgait.papers.kawai.config import KawaiConfig
 from mjxgait.papers.kawai.experiment import (NAMES, PAPER_OPTIMUM, PAPER_OPTIMUM_CM, RELEASE_ORDERS, optimizer,
                                              problem, pso, simulator, space)
@@ -44,7 +51,9 @@ def initial_values(method: str, runs: int, key: jax.Array | None = None) -> np.n
     return np.stack([t, t, t], axis=1)
 
 
-#: Fig. 6's bars: (label, method, release, swarm size, runs per initial value (PSO: random starts))
+#: Fig. 6's bars: (label, method, release, swarm size, runs per initial value (PSO: random starts)).
+#: "PSO N=8" / "PSO N=20" are the *existing* PSO (uniform initial swarm, §2.2, from 80 random
+#: starts, §4); "FR-PSO ..." the *proposed* modified PSO (normal initial swarm around the start).
 FIG6_BARS = (
     ("HC", "hc", None, None, 1),
     ("FR-HC shoulder", "fr_hc", "shoulder", None, 1),
@@ -67,7 +76,8 @@ def fig6(problem_, *, iterations: int = 40, pso_runs: int = 10, random_starts: i
     Returns ``{label: {"x0": (runs, 3), "evaluations": (runs,), "best_f": (runs,), "best_x": (runs, 3),
     "done": (runs,)}}`` as numpy arrays; ``best_x`` rounded to the integer timing the problem
     evaluated (a PSO moves continuously; the space rounds), ``done``: the method had stopped itself
-    within ``iterations``.
+    within ``iterations``. Trials are counted as :func:`.experiment.optimizer` does by default (HC:
+    distinct timings; PSO: every evaluation); :func:`fig6_tables` gives both counts.
     """
     key = jax.random.PRNGKey(0) if key is None else key
     out = {}
@@ -82,6 +92,50 @@ def fig6(problem_, *, iterations: int = 40, pso_runs: int = 10, random_starts: i
     return out
 
 
+def fig6_tables(tables, *, iterations: int = 40, pso_runs: int = 10, random_starts: int = 80,
+                key: jax.Array | None = None, bars=FIG6_BARS) -> dict:
+    """Fig. 6 on each of several recorded tables (L, 512), each bar one compilation for all tables
+    (:func:`mjxgait.landscape.run_on_tables`), with **both trial counts**:
+
+    * ``evaluations`` — distinct timings (each timing counted once, §4's rule for HC: HillClimb's
+      visited-point memory; for PSO :func:`~mjxgait.optim.wrappers.with_memory` around it);
+    * ``evaluations_all`` — every evaluation (HC without its memory: a re-visited point counts again,
+      26 neighbours per 3-D iteration as §4 says; PSO: every particle of every iteration).
+
+    The two runs of a bar share keys and starts; on a deterministic table they follow the same path
+    (``same_path``: best timing, best distance and stopping iteration agree).
+
+    Returns ``{label: {"x0": (L, runs, 3), "evaluations": (L, runs), "evaluations_all": (L, runs),
+    "best_f": (L, runs), "best_x": (L, runs, 3), "done": (L, runs), "same_path": (L, runs)}}``.
+    """
+    tables = np.asarray(tables, np.float64)
+    if tables.ndim != 2:
+        raise ValueError(f"fig6_tables needs tables of shape (L, 512), got {tables.shape}")
+    n_l = tables.shape[0]
+    key = jax.random.PRNGKey(0) if key is None else key
+    sp = space()
+    out = {}
+    index = {b[0]: i for i, b in enumerate(FIG6_BARS)}
+    for j, (label, method, release, n, runs) in enumerate(bars):
+        i = index.get(label, len(FIG6_BARS) + j)  # a bar's keys do not depend on which other bars run
+        runs = random_starts if method == "pso" else (pso_runs if method == "fr_pso" else runs)
+        k_x0, k_run = jax.random.split(jax.random.fold_in(key, i))
+        x0 = np.stack([initial_values(method, runs, jax.random.fold_in(k_x0, l)) for l in range(n_l)])
+        keys = jnp.stack([jax.random.split(jax.random.fold_in(k_run, l), x0.shape[1]) for l in range(n_l)])
+        r = {}
+        for counted, memory in (("evaluations", True), ("evaluations_all", False)):
+            opt = optimizer(method, release or "shoulder", n or 8, memory=memory)
+            r[counted] = run_on_tables(sp, tables, opt, keys=keys, iterations=iterations, x0=x0)
+        a, b = r["evaluations"], r["evaluations_all"]
+        bx = np.round(np.asarray(a.best_x))
+        done_a, done_b = np.asarray(a.history.done), np.asarray(b.history.done)
+        same = ((bx == np.round(np.asarray(b.best_x))).all(-1) & (np.asarray(a.best_f) == np.asarray(b.best_f))
+                & (done_a == done_b).all(-1))
+        out[label] = {"x0": x0, "evaluations": np.asarray(a.evaluations), "evaluations_all": np.asarray(b.evaluations),
+                      "best_f": np.asarray(a.best_f), "best_x": bx, "done": done_a[..., -1], "same_path": same}
+    return out
+
+
 # ----------------------------------------------------------------------------------------------
 # The notebook's study (notebooks/kawai.ipynb): budget, runs, runs file, statistics, text, figures
 # ----------------------------------------------------------------------------------------------
@@ -90,6 +144,14 @@ def fig6(problem_, *, iterations: int = 40, pso_runs: int = 10, random_starts: i
 KEY_SEED = 2012
 #: the timing values of one coordinate, t in [-5, 2] (§4)
 T = np.arange(-5, 3)
+#: the hand openings (deg beyond the grip) of the release-model sensitivity table (0: release at the command)
+RELEASE_SWEEP = (0.0, 5.0, 10.0, 20.0, 30.0, 45.0)
+#: the parts of :func:`run`, in order
+PARTS = ("landscapes", "offline", "live")
+#: "equal performance" (§5.1: FR "while maintaining the high performance"): mean distance within this, cm
+EQUAL_CM = 2.0
+#: "much fewer" trials (§5.1: "the number of trials in PSO ... is much less"): at most this fraction
+MUCH_FEWER = 2.0 / 3.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -100,11 +162,15 @@ class Budget:
       trials: throws averaged per evaluation (§4: 2).
       iterations: loop length of every offline run (every method stops itself well before).
       pso_runs: FR-PSO (and stage-1 PSO) runs per initial value (§4: 10).
-      random_starts: plain PSO runs from random integer starts (§4: 80).
+      random_starts: plain (existing) PSO runs from random integer starts (§4: 80).
       live_iterations: iterations of the live HC / FR-HC runs in simulation; 0 skips them.
-      sensitivity: re-throw the synchronised curve with the estimated constants changed.
+      landscapes: independently recorded landscapes (512 timings x ``trials``, one batch each, own
+        trial noise); every offline verdict is taken over all of them.
+      release_sweep: hand openings (deg) of the release-model sensitivity table (one landscape each;
+        the config's own opening reuses landscape 1); empty skips it.
+      sensitivity: re-throw the synchronised curve with the estimated servo / ball constants changed.
       sync_stage: run the synchronised stage alone (§5.1's explanation of PSO's shortfall).
-      repeat: record a second, independent landscape (other trial noise).
+      falls: throw all 512 timings once without noise and record whether and when the robot falls.
       bars: the Fig. 6 bars to run (labels of :data:`FIG6_BARS`); ``None``: all.
       backend: the simulator backend ("auto": native MuJoCo on the CPU, MJX on a GPU).
     """
@@ -114,14 +180,16 @@ class Budget:
     pso_runs: int = 10
     random_starts: int = 80
     live_iterations: int = 25
+    landscapes: int = 5
+    release_sweep: tuple[float, ...] = RELEASE_SWEEP
     sensitivity: bool = True
     sync_stage: bool = True
-    repeat: bool = True
+    falls: bool = True
     bars: tuple[str, ...] | None = None
     backend: str = "auto"
 
     def __post_init__(self):
-        for f in ("trials", "iterations", "pso_runs", "random_starts"):
+        for f in ("trials", "iterations", "pso_runs", "random_starts", "landscapes"):
             if int(getattr(self, f)) < 1:
                 raise ValueError(f"kawai Budget.{f} must be >= 1, got {getattr(self, f)!r}")
         if self.live_iterations < 0:
@@ -129,13 +197,20 @@ class Budget:
         known = [b[0] for b in FIG6_BARS]
         if self.bars is not None and (not self.bars or set(self.bars) - set(known)):
             raise ValueError(f"kawai Budget.bars must be labels of FIG6_BARS {known}, got {self.bars!r}")
+        if any(not (0.0 <= float(a) <= 55.0) for a in self.release_sweep):
+            raise ValueError(f"kawai Budget.release_sweep must hold openings in [0, 55] deg, got {self.release_sweep!r}")
 
 
-#: "paper": the budget the committed notebook ran at; "smoke": the tiny one of tests/test_notebooks.py
+#: "paper": the budget the committed notebook ran at; "smoke": the tiny one of tests/test_notebooks.py;
+#: "tiny": every part at a tiny size
 BUDGETS = {
     "paper": Budget(),
-    "smoke": Budget(trials=1, iterations=12, pso_runs=1, random_starts=4, live_iterations=0, sensitivity=False,
-                    sync_stage=False, repeat=False, bars=("HC", "FR-HC knee", "PSO N=8")),
+    "smoke": Budget(trials=1, iterations=12, pso_runs=1, random_starts=4, live_iterations=0, landscapes=1,
+                    release_sweep=(), sensitivity=False, sync_stage=False, falls=False,
+                    bars=("HC", "FR-HC knee", "PSO N=8")),
+    # every part at a tiny size: the CPU test of the paper-budget command
+    "tiny": Budget(trials=1, iterations=6, pso_runs=1, random_starts=2, live_iterations=2, landscapes=2,
+                   release_sweep=(0.0, 10.0), bars=("HC", "FR-HC knee", "PSO N=8", "PSO N=20", "FR-PSO knee")),
 }
 
 
@@ -146,9 +221,9 @@ def budget(name: str = "paper") -> Budget:
     return BUDGETS[name]
 
 
-def study_config(budget_: Budget) -> KawaiConfig:
+def study_config(budget_: Budget, **overrides) -> KawaiConfig:
     """The live problem's config at ``budget_`` (its trials and backend)."""
-    return KawaiConfig(trials=budget_.trials, backend=budget_.backend)
+    return KawaiConfig(trials=budget_.trials, backend=budget_.backend, **overrides)
 
 
 def selected_bars(budget_: Budget) -> tuple:
@@ -158,40 +233,46 @@ def selected_bars(budget_: Budget) -> tuple:
 
 def budget_line(budget_: Budget, backend: str) -> str:
     """The notebook's budget line."""
-    return (f"budget: PSO {budget_.pso_runs} runs per start, {budget_.random_starts} random starts, "
-            f"{budget_.iterations} iterations, {budget_.trials} trials, live {budget_.live_iterations} iterations; "
-            f"backend {backend}")
+    return (f"budget: {budget_.landscapes} landscapes, PSO {budget_.pso_runs} runs per start, {budget_.random_starts} "
+            f"random starts, {budget_.iterations} iterations, {budget_.trials} trials, live {budget_.live_iterations} "
+            f"iterations; backend {backend}")
 
 
-def run_sync_stage(table_problem_, budget_: Budget, key: jax.Array) -> dict:
+def run_sync_stage(tables, budget_: Budget, key: jax.Array) -> dict:
     """The synchronised stage alone (§5.1: PSO's swarm finds t_init = -5 as gbest, HC reaches -1 from
-    any start above -3): ``freeze_and_release(inner, [names], [])`` from every start on the table.
+    any start above -3): ``freeze_and_release(inner, [names], [])`` from every start on each table.
+    PSO here is the proposed one (normal start around t_init).
 
-    Returns ``{label: {"x0": (runs,), "t_init": (runs,), "evaluations": (runs,)}}``.
+    Returns ``{label: {"x0": (L, runs), "t_init": (L, runs), "evaluations": (L, runs)}}``.
     """
+    tables = np.asarray(tables, np.float64)
     out = {}
-    for label, inner, runs in [("HC", HillClimb(dim=3), 1), ("PSO N=8", pso(swarm_size=8), budget_.pso_runs),
-                               ("PSO N=20", pso(swarm_size=20), budget_.pso_runs)]:
+    for i, (label, inner, runs) in enumerate([("HC", HillClimb(dim=3), 1), ("PSO N=8", pso(swarm_size=8), budget_.pso_runs),
+                                              ("PSO N=20", pso(swarm_size=20), budget_.pso_runs)]):
         x0 = initial_values("fr_pso", runs)
-        r = loop.run_seeds(table_problem_, freeze_and_release(inner, [NAMES], []), seeds=len(x0), key=key,
-                           iterations=budget_.iterations, x0=jnp.asarray(x0))
-        out[label] = {"x0": x0[:, 0], "t_init": np.round(np.asarray(r.best_x))[:, 0],
-                      "evaluations": np.asarray(r.evaluations)}
+        keys = jnp.stack([jax.random.split(jax.random.fold_in(jax.random.fold_in(key, i), l), len(x0))
+                          for l in range(len(tables))])
+        r = run_on_tables(space(), tables, freeze_and_release(inner, [NAMES], []), keys=keys,
+                          iterations=budget_.iterations, x0=np.broadcast_to(x0, (len(tables),) + x0.shape))
+        out[label] = {"x0": np.broadcast_to(x0[:, 0], (len(tables), len(x0))).copy(),
+                      "t_init": np.round(np.asarray(r.best_x))[..., 0], "evaluations": np.asarray(r.evaluations)}
     return out
 
 
-def run_live(problem_, land: Landscape, iterations: int, key: jax.Array) -> dict:
+def run_live(problem_, land_fitness: np.ndarray, iterations: int, key: jax.Array) -> dict:
     """HC and FR-HC (knee first) live in simulation from all 8 starts (not in the paper, which ran
-    offline, §4); each best timing is re-scored on the recorded table (``table_f``)."""
+    offline, §4); each best timing is re-scored on recorded landscape 1 (``table_f``). Trials are
+    distinct timings (HillClimb's memory keeps a point's first noisy score, as a table would)."""
     live = {}
     x0 = initial_values("hc", 1)
+    points = grid_points(space())
     for label, opt in [("HC", optimizer("hc")), ("FR-HC knee", optimizer("fr_hc", "knee"))]:
         t0 = time.time()
         r = loop.run_seeds(problem_, opt, seeds=len(x0), key=key, iterations=iterations, x0=jnp.asarray(x0))
         live[label] = {"evaluations": np.asarray(r.evaluations), "best_f": np.asarray(r.best_f),
                        "best_x": np.asarray(r.best_x), "done": np.asarray(r.history.done[:, -1]),
                        "wall_s": time.time() - t0}
-        live[label]["table_f"] = np.array([land.value(b) for b in live[label]["best_x"]])
+        live[label]["table_f"] = np.array([table_value(points, land_fitness, np.round(b)) for b in live[label]["best_x"]])
     return live
 
 
@@ -229,43 +310,114 @@ def run_sensitivity(config: KawaiConfig, key: jax.Array) -> tuple[dict, int]:
     return dict(zip(cases, d)), int(np.asarray(s.unstable).sum())
 
 
-def run(budget_: Budget, key: jax.Array | None = None) -> dict:
-    """Every part of the notebook at ``budget_``: the landscape (twice with ``repeat``), the Fig. 6
-    bars on its table, the synchronised stage alone, the live runs and the sensitivity study.
+def run_falls(config: KawaiConfig) -> dict:
+    """Every timing thrown once without trial noise: whether the robot fell within the rollout, when,
+    and when the ball first landed (Kawai et al. score a throw "regardless of the posture after
+    throwing (keep standing or not)", §4). Returns ``{"fell", "fall_time", "landing_time",
+    "distance"}``, each (512,)."""
+    sim_ = simulator(config)
+    s = sim_.rollout(jnp.asarray(grid_points(space()), jnp.float32))
+    m = np.asarray(s.measures["ball_landing"])
+    return {"fell": np.asarray(s.fallen), "fall_time": np.asarray(s.fall_time), "landing_time": m[:, 2],
+            "landed": m[:, 1] > 0.5, "distance": np.asarray(fitness.throw_distance(s))}
 
-    Returns the runs file's contents: a flat dict of numpy arrays and scalars; per-run fields under
-    ``fig6/<bar>/<field>``, ``sync_stage/<optimizer>/<field>``, ``live/<optimizer>/<field>`` and
-    ``sensitivity/<case>`` (see :func:`group`).
-    """
-    key = jax.random.PRNGKey(KEY_SEED) if key is None else key
+
+def run_landscapes(budget_: Budget, key: jax.Array) -> dict:
+    """Part 1: ``budget_.landscapes`` independent landscapes (each 512 timings x trials, one batch,
+    its own trial noise), the release-model sweep, the falls and the servo/ball sensitivity."""
     config = study_config(budget_)
     problem_ = problem(config)
-    t0 = time.time()
-    land = exhaustive(problem_, key=jax.random.fold_in(key, 1))
-    t_land = time.time() - t0
-    land2 = exhaustive(problem_, key=jax.random.fold_in(key, 2)) if budget_.repeat else land
-    table_ = table(land)
-    t0 = time.time()
-    res = fig6(table_, iterations=budget_.iterations, pso_runs=budget_.pso_runs,
-               random_starts=budget_.random_starts, key=jax.random.fold_in(key, 3), bars=selected_bars(budget_))
-    t_fig6 = time.time() - t0
-    sync_stage = run_sync_stage(table_, budget_, jax.random.fold_in(key, 4)) if budget_.sync_stage else {}
-    live = (run_live(problem_, land, budget_.live_iterations, jax.random.fold_in(key, 5))
-            if budget_.live_iterations > 0 else {})
-    sens, unstable = run_sensitivity(config, jax.random.fold_in(key, 6)) if budget_.sensitivity else ({}, 0)
-    out = {"landscape": land.fitness, "landscape2": land2.fitness, "points": land.points, "trials": budget_.trials,
-           "iterations": budget_.iterations, "pso_runs": budget_.pso_runs, "random_starts": budget_.random_starts,
-           "device": device(), "landscape_wall_s": t_land, "fig6_wall_s": t_fig6,
-           "backend": simulator(config).resolve_backend(3), "live_iterations": budget_.live_iterations,
-           "landscape_invalid": int(land.invalid.sum())}
+    lands, walls, invalid = [], [], []
+    for l in range(budget_.landscapes):
+        t0 = time.time()
+        land = exhaustive(problem_, key=jax.random.fold_in(key, 100 + l))
+        walls.append(time.time() - t0)
+        lands.append(land.fitness)
+        invalid.append(int(land.invalid.sum()))
+    lands = np.stack(lands)
+    out = {"landscapes": lands, "landscapes_invalid": np.array(invalid), "landscapes_wall_s": np.array(walls),
+           "landscape": lands[0], "landscape2": lands[min(1, len(lands) - 1)], "landscape_wall_s": walls[0],
+           "landscape_invalid": invalid[0], "points": land.points, "trials": budget_.trials,
+           "n_landscapes": budget_.landscapes, "release_open_deg": config.release_open_deg,
+           "release_delay_s": gait.opening_delay(simulator(config).robot, config.release_open_deg),
+           "noise_deg": config.noise_deg, "device": device(), "backend": simulator(config).resolve_backend(3)}
+    if budget_.release_sweep:
+        fits, delays = [], []
+        for j, a in enumerate(budget_.release_sweep):
+            cfg = study_config(budget_, release_open_deg=float(a))
+            delays.append(gait.opening_delay(simulator(cfg).robot, float(a)))
+            fits.append(lands[0] if float(a) == config.release_open_deg else
+                        exhaustive(problem(cfg), key=jax.random.fold_in(key, 200 + j)).fitness)
+        out.update({"release/open_deg": np.asarray(budget_.release_sweep, np.float64),
+                    "release/delay_s": np.asarray(delays), "release/fitness": np.stack(fits)})
+    if budget_.falls:
+        for k, v in run_falls(config).items():
+            out[f"falls/{k}"] = v
     if budget_.sensitivity:
+        sens, unstable = run_sensitivity(config, jax.random.fold_in(key, 6))
         out["sensitivity_unstable"] = unstable
-    for prefix, parts in (("fig6", res), ("sync_stage", sync_stage), ("live", live)):
-        for k, v in parts.items():
+        for k, v in sens.items():
+            out[f"sensitivity/{k}"] = v
+    return out
+
+
+def run_offline(runs: dict, budget_: Budget, key: jax.Array) -> dict:
+    """Part 2: every Fig. 6 bar on every recorded landscape (both trial counts), landscape 1's bars
+    also under ``fig6/``, and the synchronised stage alone."""
+    lands = np.asarray(runs["landscapes"])
+    t0 = time.time()
+    res = fig6_tables(lands, iterations=budget_.iterations, pso_runs=budget_.pso_runs,
+                      random_starts=budget_.random_starts, key=jax.random.fold_in(key, 3), bars=selected_bars(budget_))
+    out = {"iterations": budget_.iterations, "pso_runs": budget_.pso_runs, "random_starts": budget_.random_starts,
+           "fig6_wall_s": time.time() - t0}
+    for label, v in res.items():
+        for f, a in v.items():
+            out[f"bars/{label}/{f}"] = a
+            out[f"fig6/{label}/{f}"] = a[0]
+    if budget_.sync_stage:
+        for label, v in run_sync_stage(lands, budget_, jax.random.fold_in(key, 4)).items():
             for f, a in v.items():
-                out[f"{prefix}/{k}/{f}"] = np.asarray(a)
-    for k, v in sens.items():
-        out[f"sensitivity/{k}"] = v
+                out[f"sync_stage/{label}/{f}"] = a
+    return out
+
+
+def run_live_part(runs: dict, budget_: Budget, key: jax.Array) -> dict:
+    """Part 3: the live runs (``budget_.live_iterations``; none at 0)."""
+    out = {"live_iterations": budget_.live_iterations}
+    if budget_.live_iterations > 0:
+        live = run_live(problem(study_config(budget_)), np.asarray(runs["landscapes"][0]), budget_.live_iterations,
+                        jax.random.fold_in(key, 5))
+        for label, v in live.items():
+            for f, a in v.items():
+                out[f"live/{label}/{f}"] = np.asarray(a)
+    return out
+
+
+def run(budget_: Budget, key: jax.Array | None = None, parts=PARTS, runs: dict | None = None) -> dict:
+    """The notebook's runs at ``budget_``: the ``parts`` of :data:`PARTS` in order, each adding its
+    keys to ``runs`` (a later part reads the landscapes of an earlier one, from ``runs`` if it is not
+    run now).
+
+    Returns the runs file's contents: a flat dict of numpy arrays and scalars; per-run fields under
+    ``bars/<bar>/<field>`` (leading landscape axis), ``fig6/<bar>/<field>`` (landscape 1),
+    ``sync_stage/<optimizer>/<field>``, ``live/<optimizer>/<field>``, ``release/<field>``,
+    ``falls/<field>`` and ``sensitivity/<case>`` (see :func:`group`).
+    """
+    key = jax.random.PRNGKey(KEY_SEED) if key is None else key
+    unknown = set(parts) - set(PARTS)
+    if unknown or not parts:
+        raise ValueError(f"kawai run parts must be some of {PARTS}, got {parts!r}")
+    out = dict(runs or {})
+    for part in PARTS:
+        if part not in parts:
+            continue
+        if part != "landscapes" and "landscapes" not in out:
+            raise ValueError(f"kawai part {part!r} needs the landscapes: run part 'landscapes' first")
+        fn = {"landscapes": lambda: run_landscapes(budget_, key), "offline": lambda: run_offline(out, budget_, key),
+              "live": lambda: run_live_part(out, budget_, key)}[part]
+        if part == "landscapes":  # a new landscape invalidates every run on the old ones
+            out = {k: v for k, v in out.items() if not k.startswith(("bars/", "fig6/", "sync_stage/", "live/"))}
+        out.update(fn())
     return out
 
 
@@ -286,6 +438,14 @@ def group(runs: dict, prefix: str, fields: bool = True) -> dict:
             raise ValueError(f"runs key {k!r} has no field after its label")
         out.setdefault(label, {})[field] = a
     return out
+
+
+def landscapes(runs: dict) -> np.ndarray:
+    """The (L, 512) recorded landscapes of a runs file (an older file's one or two: ``landscape``,
+    ``landscape2``)."""
+    if "landscapes" in runs:
+        return np.asarray(runs["landscapes"])
+    return np.stack([runs["landscape"], runs["landscape2"]])
 
 
 def grid(fitness_) -> np.ndarray:
@@ -330,6 +490,8 @@ class LandscapeStats:
     r_repeat: float  # correlation of the two landscapes
     best_x2: tuple[int, ...]  # landscape 2's optimum
     best_f2: float
+    nonpositive: int = 0  # entries <= 0 cm (the ball lands at or behind the toe)
+    negative: int = 0  # entries < 0 cm (clipped to 0 before issue 25)
 
 
 def landscape_stats(points: np.ndarray, fitness_: np.ndarray, fitness2: np.ndarray) -> LandscapeStats:
@@ -342,7 +504,13 @@ def landscape_stats(points: np.ndarray, fitness_: np.ndarray, fitness2: np.ndarr
         best_sync=int(T[np.argmax(sync)]), local_max=local_maxima(sync),
         repeat=not np.array_equal(fitness_, fitness2), noise_sd=np.std(fitness_ - fitness2) / np.sqrt(2),
         r_repeat=np.corrcoef(fitness_, fitness2)[0, 1], best_x2=tuple(int(v) for v in points[i2]),
-        best_f2=float(fitness2[i2]))
+        best_f2=float(fitness2[i2]), nonpositive=int(np.sum(fitness_ <= 0)), negative=int(np.sum(fitness_ < 0)))
+
+
+def all_stats(runs: dict) -> list[LandscapeStats]:
+    """:func:`landscape_stats` of every recorded landscape (each against the next as its repeat)."""
+    lands = landscapes(runs)
+    return [landscape_stats(runs["points"], f, lands[(l + 1) % len(lands)]) for l, f in enumerate(lands)]
 
 
 def landscape_text(st: LandscapeStats, trials: int, wall_s: float, invalid: int | None) -> str:
@@ -351,7 +519,8 @@ def landscape_text(st: LandscapeStats, trials: int, wall_s: float, invalid: int 
     lines = [f"512 timings x {trials} trials in {wall_s:.1f} s (one batch); invalid: {inv}",
              f"global optimum {st.best_x} = {st.best_f:.1f} cm (paper: (-1, -1, 1) = 59 cm; ours there: "
              f"{st.paper_opt:.1f} cm); runner-up {st.second:.1f} cm",
-             f"synchronised curve t_init -5..2: {np.round(st.sync, 1).tolist()} cm"]
+             f"synchronised curve t_init -5..2: {np.round(np.asarray(st.sync, np.float64), 1).tolist()} cm",
+             f"entries <= 0 cm: {st.nonpositive} (< 0, behind the toe: {st.negative})"]
     if st.repeat:
         lines += [f"repeatability: sd of one table entry {st.noise_sd:.1f} cm, correlation of two landscapes {st.r_repeat:.3f}",
                   f"landscape 2 optimum: {st.best_x2} = {st.best_f2:.1f} cm"]
@@ -359,41 +528,95 @@ def landscape_text(st: LandscapeStats, trials: int, wall_s: float, invalid: int 
     return "\n".join(lines)
 
 
-def fig6_table(res: dict, best_f: float, lower, upper) -> str:
-    """Fig. 6's bars as a Markdown table (§5.1): trials (evaluated timings) and distance, mean ± sd
-    over the runs, the share that found the global optimum ``best_f``, that ended on a bound of
-    ``[lower, upper]`` and that stopped itself."""
-    lo, hi = np.asarray(lower), np.asarray(upper)
-    rows = ["| method | runs | trials (mean ± sd) | distance cm (mean ± sd) | found global optimum | best on a bound | stopped itself |",
+def landscapes_table(stats: list[LandscapeStats]) -> str:
+    """One Markdown row per recorded landscape: optimum, its distance, the paper optimum's, the
+    synchronised curve's best t_init and local maxima, entries <= 0."""
+    rows = ["| landscape | optimum | its distance (cm) | at (-1, -1, 1) (cm) | sync best t_init | sync local maxima | entries <= 0 |",
             "|---|---|---|---|---|---|---|"]
-    for k, v in res.items():
-        on_bound = np.any((v["best_x"] == lo) | (v["best_x"] == hi), axis=1)
-        rows.append(f"| {k} | {len(v['best_f'])} | {v['evaluations'].mean():.1f} ± {v['evaluations'].std():.1f} | "
-                    f"{v['best_f'].mean():.1f} ± {v['best_f'].std():.1f} | {np.mean(v['best_f'] >= best_f - 1e-4):.0%} | "
-                    f"{on_bound.mean():.0%} | {v['done'].mean():.0%} |")
+    for l, st in enumerate(stats):
+        rows.append(f"| {l + 1} | {st.best_x} | {st.best_f:.1f} | {st.paper_opt:.1f} | {st.best_sync} | {st.local_max} | "
+                    f"{st.nonpositive} |")
     return "\n".join(rows)
 
 
-def sync_stage_table(sync_stage: dict, best_sync: int) -> str:
-    """Where stage 1 alone ends (§5.1): at our best t_init, at -5 (the paper's PSO trap) or elsewhere."""
-    rows = ["| stage-1 optimizer | runs | ends at our best t_init (" + str(best_sync) + ") | ends at -5 | ends elsewhere | trials |",
+def release_rows(runs: dict) -> list[dict]:
+    """The release-model sensitivity (issue 25): per hand opening, its delay after the elbow
+    command, the landscape's optimum and distance, the paper optimum's distance, entries <= 0."""
+    rel = group(runs, "release", fields=False)
+    if not rel:
+        return []
+    out = []
+    for a, dly, f in zip(rel["open_deg"], rel["delay_s"], rel["fitness"]):
+        i = int(np.argmax(f))
+        out.append({"open_deg": float(a), "delay_ms": 1000.0 * float(dly),
+                    "best_x": tuple(int(v) for v in runs["points"][i]), "best_f": float(f[i]),
+                    "paper_opt": table_value(runs["points"], f, PAPER_OPTIMUM), "nonpositive": int(np.sum(f <= 0)),
+                    "negative": int(np.sum(f < 0)), "sync_max": local_maxima(sync_curve(grid(f)))})
+    return out
+
+
+def release_table(rows: list[dict], chosen: float) -> str:
+    """:func:`release_rows` as Markdown (``chosen``: the config's opening, marked)."""
+    out = ["| hand opening at release (deg) | delay after the elbow command (ms) | optimum | its distance (cm) | "
+           "at (-1, -1, 1) (cm) | entries <= 0 (< 0) | sync local maxima |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        mark = " (ours)" if r["open_deg"] == chosen else (" (release at the command)" if r["open_deg"] == 0 else "")
+        out.append(f"| {r['open_deg']:g}{mark} | {r['delay_ms']:.1f} | {r['best_x']} | {r['best_f']:.1f} | "
+                   f"{r['paper_opt']:.1f} | {r['nonpositive']} ({r['negative']}) | {r['sync_max']} |")
+    return "\n".join(out)
+
+
+def falls_text(runs: dict) -> str:
+    """How the simulated throws end (``falls/``): the robot falls in almost every throw."""
+    f = group(runs, "falls", fields=False)
+    if not f:
+        return "falls not recorded (Budget.falls is off)"
+    fell, ft, lt = np.asarray(f["fell"]), np.asarray(f["fall_time"]), np.asarray(f["landing_time"])
+    after = fell & (ft > lt)
+    return (f"the robot falls in {int(fell.sum())} of {len(fell)} noiseless throws within the rollout; in {int(after.sum())} "
+            f"of those after the ball's first landing (median fall {np.median(ft[fell]):.2f} s, landing "
+            f"{np.median(lt):.2f} s after the start)")
+
+
+def _mean(a) -> float:
+    return float(np.mean(a))
+
+
+def bars_table(bars: dict, best_f) -> str:
+    """Fig. 6's bars over all recorded landscapes (Markdown): both trial counts (distinct timings /
+    every evaluation; mean over runs and landscapes, then the range of the per-landscape means),
+    distance mean ± sd (over all runs), its mean per-landscape sd, the share of runs that found
+    their landscape's optimum ``best_f`` (L,) and that stopped themselves."""
+    best_f = np.asarray(best_f, np.float64)
+    rows = ["| method | start | runs x landscapes | distinct timings (range over landscapes) | all evaluations (range) | "
+            "distance cm (mean ± sd) | sd within a landscape | found the optimum | stopped itself |",
+            "|---|---|---|---|---|---|---|---|---|"]
+    for k, v in bars.items():
+        ev, ea, f = (np.asarray(v[n], np.float64) for n in ("evaluations", "evaluations_all", "best_f"))
+        start = "uniform (existing)" if k.startswith("PSO") else ("normal (proposed)" if "PSO" in k else "t_init")
+        found = np.mean(f >= best_f[:, None] - 1e-4)
+        rows.append(f"| {k} | {start} | {f.shape[1]} x {f.shape[0]} | {ev.mean():.1f} ({ev.mean(1).min():.1f}–{ev.mean(1).max():.1f}) | "
+                    f"{ea.mean():.1f} ({ea.mean(1).min():.1f}–{ea.mean(1).max():.1f}) | {f.mean():.1f} ± {f.std():.1f} | "
+                    f"{f.std(1).mean():.1f} | {found:.0%} | {np.mean(v['done']):.0%} |")
+    return "\n".join(rows)
+
+
+def sync_stage_table(sync_stage: dict, best_sync) -> str:
+    """Where stage 1 alone ends (§5.1): at the landscape's best t_init, at -5 (the paper's PSO trap) or
+    elsewhere, over all landscapes (``best_sync`` (L,))."""
+    best = np.asarray(best_sync)[:, None]
+    rows = ["| stage-1 optimizer | runs x landscapes | ends at its landscape's best t_init | ends at -5 | ends elsewhere | trials |",
             "|---|---|---|---|---|---|"]
     for k, v in sync_stage.items():
-        t = v["t_init"]
-        rows.append(f"| {k} | {len(t)} | {np.mean(t == best_sync):.0%} | {np.mean(t == -5):.0%} | "
-                    f"{np.mean((t != best_sync) & (t != -5)):.0%} | {v['evaluations'].mean():.1f} |")
+        t = np.asarray(v["t_init"])
+        rows.append(f"| {k} | {t.shape[1]} x {t.shape[0]} | {np.mean(t == best):.0%} | {np.mean(t == -5):.0%} | "
+                    f"{np.mean((t != best) & (t != -5)):.0%} | {v['evaluations'].mean():.1f} |")
     return "\n".join(rows)
-
-
-def sync_stage_ends(sync_stage: dict) -> str:
-    """Per stage-1 optimizer: every start t_init -> the sorted end t_init its runs reached."""
-    return "\n".join(f"{k} start -> end t_init: " + str({int(a): sorted(set(int(b) for b in v["t_init"][v["x0"] == a]))
-                                                       for a in T}) for k, v in sync_stage.items())
 
 
 def live_text(live: dict) -> str:
-    """The live runs' lines: trials and distance mean ± sd, the table value of the live best, the
-    share that stopped itself, wall time."""
+    """The live runs' lines: trials (distinct timings) and distance mean ± sd, the table value of the
+    live best, the share that stopped itself, wall time."""
     return "\n".join(
         f"{k:12s} live: trials {v['evaluations'].mean():.1f} ± {v['evaluations'].std():.1f}, best {v['best_f'].mean():.1f} ± "
         f"{v['best_f'].std():.1f} cm (table value of that timing {v['table_f'].mean():.1f} cm), stopped itself "
@@ -415,110 +638,226 @@ def sensitivity_table(sens: dict) -> str:
     return "\n".join(rows)
 
 
-def _mean(a) -> float:
-    return float(np.mean(a))
+# --- verdicts -----------------------------------------------------------------------------------
+
+@dataclasses.dataclass(frozen=True)
+class Verdict:
+    """One claim's verdict: "holds" (on every landscape, and live where run), "partly" (on some) or
+    "not reproduced" (on none); ``held`` landscapes of ``of``; ``statistic`` what was compared;
+    ``numbers`` the measured values (text)."""
+
+    claim: str
+    verdict: str
+    held: int
+    of: int
+    statistic: str
+    numbers: str
 
 
-def verdicts(st: LandscapeStats, res: dict, sync_stage: dict) -> dict:
-    """The verdict ("holds" / "partly" / "not reproduced") of each claim the recorded runs can test.
+def _verdict(claim, per: list[bool], statistic: str, numbers: str) -> Verdict:
+    k, n = int(sum(per)), len(per)
+    v = "holds" if k == n else ("partly" if k else "not reproduced")
+    return Verdict(claim, v, k, n, statistic, numbers)
 
-    * ``landscape`` (claim 1, §5.2): our optimum is the paper's (-1, -1, 1);
-    * ``fr_hc`` (claim 2 for HC, §5.1): every FR-HC order needs fewer trials (mean over starts) than
-      plain HC and throws within 2 cm or better ("partly": some fewer);
-    * ``hc_everywhere`` (claim 3a, §5.1): plain HC reaches the global optimum from every start
-      ("partly": over half);
-    * ``fr_pso`` (claim 2 for PSO): every FR-PSO order needs fewer trials than plain PSO N = 8 and
-      throws within 2 cm or better ("partly": some fewer or some within 2 cm);
-    * ``pso_trap`` (claim 3b, §5.1): the synchronised curve has a local maximum at -5 and over 20 %
-      of stage-1 PSO N = 8 runs end there ("partly": N = 8 throws > 2 cm short of N = 20).
 
-    Claims whose bars were not run are absent.
-    """
-    out = {"landscape": "holds" if st.best_x == PAPER_OPTIMUM else "not reproduced"}
-    hc = res.get("HC")
-    fr_hc = {k: res[f"FR-HC {k}"] for k in RELEASE_ORDERS if f"FR-HC {k}" in res}
-    if hc and fr_hc:
-        fewer = [k for k, v in fr_hc.items() if _mean(v["evaluations"]) < _mean(hc["evaluations"])]
-        equal = [k for k, v in fr_hc.items() if _mean(v["best_f"]) >= _mean(hc["best_f"]) - 2.0]
-        both = [k for k in fewer if k in equal]
-        out["fr_hc"] = "holds" if len(both) == len(fr_hc) else ("partly" if both or fewer else "not reproduced")
-        hc_all = _mean(hc["best_f"] >= st.best_f - 1e-4)
-        out["hc_everywhere"] = "holds" if hc_all == 1.0 else ("partly" if hc_all > 0.5 else "not reproduced")
-    p8, p20 = res.get("PSO N=8"), res.get("PSO N=20")
-    fr_pso = {k: res[f"FR-PSO {k}"] for k in RELEASE_ORDERS if f"FR-PSO {k}" in res}
-    if p8 and fr_pso:
-        fewer = [k for k, v in fr_pso.items() if _mean(v["evaluations"]) < _mean(p8["evaluations"])]
-        better = [k for k, v in fr_pso.items() if _mean(v["best_f"]) >= _mean(p8["best_f"]) - 2.0]
-        out["fr_pso"] = ("holds" if fewer and set(fewer) <= set(better) and len(fewer) == len(fr_pso)
-                         else ("partly" if fewer or better else "not reproduced"))
-    if p8 and p20:
-        has_trap = -5 in st.local_max
-        out["pso_trap"] = ("holds" if has_trap and sync_stage and _mean(sync_stage["PSO N=8"]["t_init"] == -5) > 0.2 else
-                           ("partly" if _mean(p8["best_f"]) < _mean(p20["best_f"]) - 2.0 else "not reproduced"))
+def _per(bars, label, field):
+    return np.asarray(bars[label][field], np.float64).mean(axis=1)  # (L,) mean over runs per landscape
+
+
+def _fmt(a) -> str:
+    a = np.asarray(a, np.float64)
+    return f"{a.mean():.1f} ({a.min():.1f}–{a.max():.1f})"
+
+
+#: the pair that stage 2 keeps tied under each release order (the third timing is freed)
+TIED_PAIR = {"shoulder": (1, 2), "waist": (0, 2), "knee": (0, 1)}
+
+
+def verdicts(runs: dict) -> dict[str, Verdict]:
+    """Every claim of the paper, verdicted over all recorded landscapes (``bars/``, ``sync_stage/``)
+    and the live runs where they test it. A statistic is the mean over a bar's runs on one
+    landscape; a claim holds on a landscape when its comparison does; the verdict counts landscapes
+    (:class:`Verdict`). "Fewer trials" claims are judged with **both** counts (distinct timings and
+    all evaluations: :func:`fig6_tables`) and hold on a landscape only when both agree. Claims whose
+    bars were not run are absent."""
+    stats = all_stats(runs)
+    bars = group(runs, "bars")
+    sync = group(runs, "sync_stage")
+    live = group(runs, "live")
+    n_l = len(stats)
+    best = np.array([s.best_f for s in stats])
+    out = {}
+    on_paper = [s.best_x == PAPER_OPTIMUM for s in stats]
+    out["optimum"] = _verdict("The global optimum is (-1, -1, 1) (§5.2, Fig. 7b)", on_paper, "argmax of each landscape",
+                              "; ".join(f"{s.best_x} = {s.best_f:.1f} cm" for s in stats))
+    out["sync_maxima"] = _verdict("The synchronised curve has local maxima at t_init = -1 and -5 (§5.2, Fig. 7a)",
+                                  [{-1, -5} <= set(s.local_max) for s in stats], "local maxima of the diagonal",
+                                  "; ".join(str(s.local_max) for s in stats))
+    hcs = {k: f"FR-HC {k}" for k in RELEASE_ORDERS if f"FR-HC {k}" in bars}
+    if "HC" in bars and hcs:
+        per, nums = [], []
+        for l in range(n_l):
+            ok = True
+            for k, lab in hcs.items():
+                fewer = all(_per(bars, lab, c)[l] < _per(bars, "HC", c)[l] for c in ("evaluations", "evaluations_all"))
+                equal = _per(bars, lab, "best_f")[l] >= _per(bars, "HC", "best_f")[l] - EQUAL_CM
+                ok &= fewer and equal
+            per.append(ok)
+        nums.append(f"HC {_fmt(_per(bars, 'HC', 'evaluations'))} distinct / {_fmt(_per(bars, 'HC', 'evaluations_all'))} all, "
+                    f"{_fmt(_per(bars, 'HC', 'best_f'))} cm")
+        for k, lab in hcs.items():
+            nums.append(f"{k} first {_fmt(_per(bars, lab, 'evaluations'))} / {_fmt(_per(bars, lab, 'evaluations_all'))}, "
+                        f"{_fmt(_per(bars, lab, 'best_f'))} cm")
+        if "HC" in live and "FR-HC knee" in live:
+            lh, lk = live["HC"], live["FR-HC knee"]
+            per.append(_mean(lk["evaluations"]) < _mean(lh["evaluations"]) and _mean(lk["best_f"]) >= _mean(lh["best_f"]) - EQUAL_CM)
+            nums.append(f"live (distinct timings): HC {_mean(lh['evaluations']):.1f} trials {_mean(lh['best_f']):.1f} cm, "
+                        f"FR-HC knee {_mean(lk['evaluations']):.1f} trials {_mean(lk['best_f']):.1f} cm")
+        out["fr_hc"] = _verdict("Freeze and release needs fewer trials than plain HC at equal performance (§5.1, Fig. 6a)",
+                                per, f"every FR-HC order: mean trials below plain HC's in both counts and mean distance "
+                                f"within {EQUAL_CM:g} cm or better, per landscape (live: knee first, distinct timings)",
+                                "; ".join(nums) + " (mean over landscapes, range of the per-landscape means)")
+        labs = ["HC"] + list(hcs.values())
+        found = [[_mean(np.asarray(bars[lab]["best_f"])[l] >= best[l] - 1e-4) for lab in labs] for l in range(n_l)]
+        out["hc_optimum"] = _verdict("All hill-climbing results reach the global optimum (§5.1: \"equivalent to global optimum\")",
+                                     [min(f) == 1.0 for f in found], "share of HC and FR-HC runs ending at their landscape's optimum",
+                                     "; ".join(f"{lab} {np.mean([f[j] for f in found]):.0%}" for j, lab in enumerate(labs)))
+        order = [k for k in hcs]
+        fewest = []
+        for l in range(n_l):
+            t_d = {k: _per(bars, hcs[k], "evaluations")[l] for k in order}
+            t_a = {k: _per(bars, hcs[k], "evaluations_all")[l] for k in order}
+            fewest.append((min(t_d, key=t_d.get), min(t_a, key=t_a.get)))
+        if len(order) == 3:
+            out["knee_fewest"] = _verdict(
+                "Releasing the knee first (t_s, t_w tied in stage 2) gives the fewest HC trials (§5.2)",
+                [a == "knee" and b == "knee" for a, b in fewest], "FR-HC order with the fewest mean trials, both counts",
+                "; ".join(f"{a}/{b}" for a, b in fewest) + " (distinct/all per landscape)")
+            pair = []
+            for l, s in enumerate(stats):
+                x = s.best_x
+                keep = [k for k, (i, j) in TIED_PAIR.items() if x[i] == x[j]]
+                pair.append((keep, fewest[l]))
+            out["tied_pair_fewest"] = _verdict(
+                "The release order keeping the optimum's equal pair tied gives the fewest HC trials (§5.2's reason, generalised)",
+                [bool(k) and a in k and b in k for k, (a, b) in pair],
+                "order(s) whose stage-2 tied pair is equal at the landscape's optimum vs the fewest-trials order",
+                "; ".join(f"optimum {s.best_x}: tied-pair order {k or 'none (no equal pair)'}, fewest {a}/{b}"
+                          for s, (k, (a, b)) in zip(stats, pair)))
+    pss = {k: f"FR-PSO {k}" for k in RELEASE_ORDERS if f"FR-PSO {k}" in bars}
+    if "PSO N=8" in bars and pss:
+        per = []
+        for l in range(n_l):
+            per.append(all(all(_per(bars, lab, c)[l] < _per(bars, "PSO N=8", c)[l] for c in ("evaluations", "evaluations_all"))
+                           and _per(bars, lab, "best_f")[l] >= _per(bars, "PSO N=8", "best_f")[l] - EQUAL_CM
+                           for lab in pss.values()))
+        nums = [f"existing PSO N=8 {_fmt(_per(bars, 'PSO N=8', 'evaluations'))} distinct / "
+                f"{_fmt(_per(bars, 'PSO N=8', 'evaluations_all'))} all, {_fmt(_per(bars, 'PSO N=8', 'best_f'))} cm"]
+        nums += [f"FR-PSO {k} first {_fmt(_per(bars, lab, 'evaluations'))} / {_fmt(_per(bars, lab, 'evaluations_all'))}, "
+                 f"{_fmt(_per(bars, lab, 'best_f'))} cm" for k, lab in pss.items()]
+        out["fr_pso"] = _verdict("Freeze-and-release PSO needs fewer trials than the existing PSO N = 8 at equal performance (§5.1)",
+                                 per, f"every FR-PSO order: mean trials below existing PSO N = 8 in both counts and mean distance "
+                                 f"within {EQUAL_CM:g} cm or better, per landscape", "; ".join(nums))
+        sd8 = np.asarray(bars["PSO N=8"]["best_f"], np.float64).std(axis=1)
+        per = [all(np.asarray(bars[lab]["best_f"], np.float64)[l].std() < sd8[l]
+                   and _per(bars, lab, "best_f")[l] >= _per(bars, "PSO N=8", "best_f")[l] - EQUAL_CM for lab in pss.values())
+               for l in range(n_l)]
+        out["fr_pso_variance"] = _verdict(
+            "Freeze-and-release PSO has less variance and nearly the same performance as the existing PSO N = 8 (§5.1)", per,
+            f"sd of the distance over a bar's runs, per landscape, every FR-PSO order below N = 8's, mean within {EQUAL_CM:g} cm or better",
+            f"sd existing N=8 {_fmt(sd8)}; " + "; ".join(
+                f"FR-PSO {k} {_fmt(np.asarray(bars[lab]['best_f'], np.float64).std(axis=1))}" for k, lab in pss.items()))
+        if hcs:
+            per, ratios = [], []
+            for l in range(n_l):
+                r = [max(_per(bars, pss[k], c)[l] / _per(bars, hcs[k], c)[l] for c in ("evaluations", "evaluations_all"))
+                     for k in pss if k in hcs]
+                ratios.append(max(r))
+                per.append(max(r) <= MUCH_FEWER)
+            out["pso_fewer_than_hc"] = _verdict(
+                "PSO needs much fewer trials than the proposed (FR) hill climbing (§5.1)", per,
+                f"FR-PSO / FR-HC mean trials, same release order, the larger of the two counts, worst order; "
+                f"'much fewer': <= {MUCH_FEWER:.2f}", "worst ratio per landscape: " + ", ".join(f"{x:.2f}" for x in ratios))
+    if "PSO N=8" in bars and "PSO N=20" in bars and "HC" in bars:
+        p8, p20, hc = (_per(bars, k, "best_f") for k in ("PSO N=8", "PSO N=20", "HC"))
+        out["pso_swarm"] = _verdict(
+            "PSO N = 8 falls short of the global optimum; N = 20 matches hill climbing (§5.1)",
+            [p8[l] < best[l] - EQUAL_CM and p20[l] >= hc[l] - EQUAL_CM for l in range(n_l)],
+            f"existing PSO mean distance: N = 8 more than {EQUAL_CM:g} cm below the optimum, N = 20 within {EQUAL_CM:g} cm of plain HC or better",
+            f"N=8 {_fmt(p8)} cm, N=20 {_fmt(p20)} cm, HC {_fmt(hc)} cm, optimum {_fmt(best)} cm")
+    if "PSO N=8" in sync:
+        t = np.asarray(sync["PSO N=8"]["t_init"])
+        out["pso_trap"] = _verdict(
+            "Stage-1 PSO is trapped at t_init = -5 (a local maximum there), HC reaches the best t_init (§5.2)",
+            [(-5 in s.local_max) and np.mean(t[l] == -5) > 0.2 for l, s in enumerate(stats)],
+            "a local maximum at -5 and over 20 % of stage-1 PSO N = 8 runs ending there, per landscape",
+            "share ending at -5: " + ", ".join(f"{np.mean(t[l] == -5):.0%}" for l in range(n_l))
+            + "; local maxima " + "; ".join(str(s.local_max) for s in stats))
     return out
 
 
-def summary(st: LandscapeStats, res: dict, sync_stage: dict, *, device_: str, backend: str, trials: int,
-            pso_runs: int, random_starts: int, iterations: int) -> str:
-    """The notebook's summary: one Markdown bullet per claim with its :func:`verdicts` and numbers."""
-    v = verdicts(st, res, sync_stage)
-    mean = _mean
-    lines = [f"### Summary (device: {device_}; backend {backend}; budget: {trials} trials, "
-             f"PSO {pso_runs} runs per start, {random_starts} random starts, {iterations} iterations)", ""]
-    lines.append(f"* **Landscape (claim 1): {v['landscape']}.** Our global optimum is {st.best_x} = {st.best_f:.1f} cm (paper: (-1, -1, 1) = 59 cm; "
-                 f"ours there {st.paper_opt:.1f} cm; runner-up {st.second:.1f} cm). The synchronised curve peaks at t_init = {st.best_sync} ({st.sync.max():.1f} cm), "
-                 f"local maxima at {st.local_max} (paper: -1 and -5). Good timings throw tens of centimetres and the optimum is clear, but it sits at "
-                 f"earlier shoulder and waist starts than the paper's: our ball leaves the hands at the elbow command itself (the weld is switched off), "
-                 f"so shoulder and waist must already be moving, and a knee start after the release cannot matter (t_k >= 1 is flat); "
-                 f"the real hands take time to open. " + (f"One table entry repeats to +-{st.noise_sd:.1f} cm (two independent landscapes, r = {st.r_repeat:.3f})." if st.repeat else ""))
-    hc = res.get("HC")
-    fr_hc = {k: res[f"FR-HC {k}"] for k in RELEASE_ORDERS if f"FR-HC {k}" in res}
-    if "fr_hc" in v:
-        fewer = [k for k, x in fr_hc.items() if mean(x["evaluations"]) < mean(hc["evaluations"])]
-        both = [k for k in fewer if mean(fr_hc[k]["best_f"]) >= mean(hc["best_f"]) - 2.0]
-        lines.append(f"* **Freeze and release needs fewer trials at equal performance (claim 2), hill climbing: {v['fr_hc']}.** Plain HC "
-                     f"{mean(hc['evaluations']):.1f} trials, {mean(hc['best_f']):.1f} cm; FR-HC " + "; ".join(
-                     f"{k} first {mean(x['evaluations']):.1f} trials, {mean(x['best_f']):.1f} cm" for k, x in fr_hc.items())
-                     + f" (statistic: means over the 8 starts; fewer trials and within 2 cm or better: {both or 'none'}).")
-        hc_all = mean(hc["best_f"] >= st.best_f - 1e-4)
-        lines.append(f"* **Hill climbing reaches the global optimum from every start (claim 3a): {v['hc_everywhere']}** ({hc_all:.0%} of the plain-HC starts; "
-                     f"from late timings the ball drops behind on a flat zero plateau and HC stops at once: no neighbour is strictly better).")
-    p8, p20 = res.get("PSO N=8"), res.get("PSO N=20")
-    fr_pso = {k: res[f"FR-PSO {k}"] for k in RELEASE_ORDERS if f"FR-PSO {k}" in res}
-    if "fr_pso" in v:
-        fr_d = " / ".join(f"{mean(x['best_f']):.1f}" for x in fr_pso.values())
-        cmp20 = "" if not p20 else (f" Against plain PSO N = 20 at about the same trials ({mean(p20['evaluations']):.1f}), FR-PSO throws "
-                                    f"{fr_d} cm vs {mean(p20['best_f']):.1f} cm.")
-        lines.append(f"* **Claim 2 for PSO: {v['fr_pso']}.** Plain PSO N = 8 {mean(p8['evaluations']):.1f} trials, {mean(p8['best_f']):.1f} cm; FR-PSO (N = 8, "
-                     f"three stages of up to 3 idle iterations each) " + "; ".join(f"{k} first {mean(x['evaluations']):.1f} trials, {mean(x['best_f']):.1f} cm"
-                     for k, x in fr_pso.items()) + f": better throws, but more trials, not fewer." + cmp20)
-    if "pso_trap" in v:
-        trap = "" if not sync_stage else (f" Stage 1 alone ends at t_init = -5 in {mean(sync_stage['PSO N=8']['t_init'] == -5):.0%} of the N = 8 runs "
-                                          f"({mean(sync_stage['PSO N=8']['t_init'] == st.best_sync):.0%} at our best {st.best_sync}; HC {mean(sync_stage['HC']['t_init'] == st.best_sync):.0%}).")
-        lines.append(f"* **PSO N = 8 falls short, N = 20 matches HC; the t_init = -5 trap (claim 3b): {v['pso_trap']}.** Plain PSO N = 8 {mean(p8['best_f']):.1f} cm vs "
-                     f"N = 20 {mean(p20['best_f']):.1f} cm" + (f" (HC {mean(hc['best_f']):.1f} cm)" if hc else "") + "." + trap +
-                     (" Our synchronised curve has no local maximum at -5, so the paper's trap cannot arise here: N = 8 falls short by a small swarm's "
-                      "premature convergence (3 idle iterations), not by a trap." if -5 not in st.local_max else ""))
+def summary(runs: dict) -> str:
+    """The notebook's closing note: one Markdown bullet per claim with its verdict, the count of
+    landscapes it held on, its statistic and numbers."""
+    v = verdicts(runs)
+    n_l = len(landscapes(runs))
+    live = group(runs, "live")
+    lines = [f"### Summary (device: {runs['device']}; backend {runs.get('backend', '?')}; {n_l} landscapes x 512 timings x "
+             f"{int(runs['trials'])} trials; PSO {int(runs['pso_runs'])} runs per start, {int(runs['random_starts'])} random "
+             f"starts, {int(runs['iterations'])} iterations" + (f"; live {int(runs['live_iterations'])} iterations" if live else "")
+             + ")", "",
+             f"Release model: the hands let the ball go {float(runs['release_open_deg']):g} deg open, "
+             f"{1000 * float(runs['release_delay_s']):.1f} ms after the elbow command; landing distance signed (behind the toe < 0). "
+             f"Trials: *distinct timings* (each timing counted once, §4's rule) and *all evaluations* (every particle / "
+             f"neighbour evaluated, re-visits included), both for HC and PSO.", ""]
+    for k, x in v.items():
+        lines.append(f"* **{x.claim}: {x.verdict}** ({x.held} of {x.of}). Statistic: {x.statistic}. {x.numbers}.")
     return "\n".join(lines)
 
 
+def verdict_lines(runs: dict) -> list[str]:
+    """One Markdown bullet per claim: ``* <claim>: **<verdict>** (<held> of <of>)`` (the README's list)."""
+    return [f"* {x.claim}: **{x.verdict}** ({x.held} of {x.of})" for x in verdicts(runs).values()]
+
+
+def readme_blocks(runs: dict) -> list[str]:
+    """The text blocks the README's kawai section reproduces verbatim from the stored runs
+    (``tests/test_kawai_study.py`` checks each is there): the landscapes table, the release-model
+    table, the falls line, the bars table, the live runs and the verdict list."""
+    stats = all_stats(runs)
+    blocks = [landscapes_table(stats)]
+    rows = release_rows(runs)
+    if rows:
+        blocks.append(release_table(rows, float(runs["release_open_deg"])))
+    if group(runs, "falls", fields=False):
+        blocks.append(falls_text(runs))
+    blocks.append(bars_table(group(runs, "bars"), [s.best_f for s in stats]))
+    live = group(runs, "live")
+    if live:
+        blocks += [" ".join(ln.split(", stopped itself")[0].split()) for ln in live_text(live).splitlines()]
+    blocks += verdict_lines(runs)
+    return blocks
+
+
 def landscape_figure(grid_: np.ndarray, grid2: np.ndarray, st: LandscapeStats):
-    """Fig. 7 analogue: (a) the synchronised curve of both landscapes, (b) t_s-t_k slices at our
+    """Fig. 7 analogue: (a) the synchronised curve of two landscapes, (b) t_s-t_k slices at our
     optimum's t_w and at the paper's t_w = -1."""
     import matplotlib.pyplot as plt
 
     best_x, best_f = st.best_x, st.best_f
     fig, ax = plt.subplots(1, 3, figsize=(13, 3.6))
-    ax[0].plot(T, st.sync, "o-", label="ours (mean of trials)")
-    ax[0].plot(T, sync_curve(grid2), "x--", color="0.5", label="ours, other trials")
+    ax[0].plot(T, st.sync, "o-", label="landscape 1 (mean of trials)")
+    ax[0].plot(T, sync_curve(grid2), "x--", color="0.5", label="landscape 2")
     ax[0].axvline(-1, color="tab:red", ls=":", label="paper's best t_init (-1)")
+    ax[0].axhline(0, color="k", lw=0.5)
     ax[0].set_xlabel("t_init (steps of 1/30 s)")
     ax[0].set_ylabel("throw distance (cm)")
     ax[0].set_title("(a) synchronised: t_s = t_w = t_k")
     ax[0].legend(fontsize=7)
     ax[0].grid(alpha=0.3)
+    lo = float(np.min(grid_))
     for a, (j, name) in zip(ax[1:], [(best_x[1] + 5, f"t_w = {best_x[1]} (our optimum's)"), (4, "t_w = -1 (paper's Fig. 7b)")]):
-        im = a.imshow(grid_[:, j, :].T, origin="lower", extent=[-5.5, 2.5, -5.5, 2.5], cmap="viridis", vmin=0, vmax=best_f)
+        im = a.imshow(grid_[:, j, :].T, origin="lower", extent=[-5.5, 2.5, -5.5, 2.5], cmap="viridis", vmin=lo, vmax=best_f)
         a.set_xlabel("t_s")
         a.set_ylabel("t_k")
         a.set_title(f"(b) {name}")
@@ -530,25 +869,57 @@ def landscape_figure(grid_: np.ndarray, grid2: np.ndarray, st: LandscapeStats):
     return fig
 
 
-def fig6_figure(res: dict, best_f: float):
-    """Fig. 6 analogue: trials and distance per bar (mean ± sd over the runs)."""
+def fig6_figure(bars: dict, best_f):
+    """Fig. 6 analogue over all landscapes: trials (both counts) and distance per bar (mean ± sd
+    over all runs)."""
     import matplotlib.pyplot as plt
 
-    labels = list(res)
+    labels = list(bars)
     fig, ax = plt.subplots(1, 2, figsize=(13, 3.8))
     xs = np.arange(len(labels))
-    ax[0].bar(xs, [res[k]["evaluations"].mean() for k in labels], yerr=[res[k]["evaluations"].std() for k in labels],
-              color="tab:pink", capsize=3)
+    for off, c, col, name in ((-0.2, "evaluations", "tab:pink", "distinct timings"), (0.2, "evaluations_all", "tab:purple", "all evaluations")):
+        ax[0].bar(xs + off, [np.mean(bars[k][c]) for k in labels], 0.4, yerr=[np.std(bars[k][c]) for k in labels],
+                  color=col, capsize=3, label=name)
     ax[0].set_ylabel("number of trials")
-    ax[1].bar(xs, [res[k]["best_f"].mean() for k in labels], yerr=[res[k]["best_f"].std() for k in labels],
+    ax[0].legend(fontsize=7)
+    ax[1].bar(xs, [np.mean(bars[k]["best_f"]) for k in labels], yerr=[np.std(bars[k]["best_f"]) for k in labels],
               color="tab:blue", capsize=3)
-    ax[1].axhline(best_f, color="k", ls="--", lw=1, label=f"our global optimum ({best_f:.0f} cm)")
+    ax[1].axhline(float(np.mean(best_f)), color="k", ls="--", lw=1, label=f"our global optima (mean {np.mean(best_f):.0f} cm)")
     ax[1].axhline(PAPER_OPTIMUM_CM, color="tab:red", ls=":", lw=1, label="paper's optimum (59 cm)")
     ax[1].set_ylabel("throw distance (cm)")
     ax[1].legend(fontsize=7)
     for a in ax:
         a.set_xticks(xs, labels, rotation=35, ha="right", fontsize=8)
         a.grid(alpha=0.3, axis="y")
-    fig.suptitle("Fig. 6 analogue (offline on the recorded table)")
+    fig.suptitle("Fig. 6 analogue (offline on every recorded table)")
     fig.tight_layout()
     return fig
+
+
+def main(argv=None) -> None:
+    """``python -m mjxgait.papers.kawai.study --budget paper --runs FILE --part landscapes|offline|live|all
+    [--backend native]`` (also ``scripts/kawai_study.py``)."""
+    import argparse
+
+    from mjxgait.studies import read_runs as _read, write_runs as _write
+
+    ap = argparse.ArgumentParser(prog="python -m mjxgait.papers.kawai.study", description=main.__doc__)
+    ap.add_argument("--budget", default="paper", choices=sorted(BUDGETS))
+    ap.add_argument("--runs", required=True, help="the runs file (.npz); each part adds its keys to it")
+    ap.add_argument("--part", default="all", choices=PARTS + ("all",))
+    ap.add_argument("--backend", default=None, help="simulator backend (default: the budget's, 'auto')")
+    a = ap.parse_args(argv)
+    import pathlib
+
+    path = pathlib.Path(a.runs)
+    old = _read(path) if path.exists() else {}
+    parts = PARTS if a.part == "all" else (a.part,)
+    t0 = time.time()
+    b = budget(a.budget) if a.backend is None else dataclasses.replace(budget(a.budget), backend=a.backend)
+    out = run(b, parts=parts, runs=old)
+    _write(path, out)
+    print(f"kawai study {a.budget} part {a.part}: {time.time() - t0:.0f} s -> {path}")
+
+
+if __name__ == "__main__":
+    main()
