@@ -1,12 +1,13 @@
 <mujoco model="simtwo_humanoid10_mipsd">
   <!-- MIPSD variant of simtwo_humanoid10 (models/README.md): every servo is a motor rotor (the actuated joint, named as in -->
   <!-- simtwo_humanoid10, with the reflected motor inertia as armature and the back-EMF damping) coupled to the link by -->
-  <!-- a spring-damper gearbox joint {joint}_gearbox (stiffness 30 N m/rad, damping 0.05 N m s/rad: estimates), after -->
+  <!-- a spring-damper gearbox joint {joint}_gearbox (stiffness 40 N m/rad identified, damping 0.05 N m s/rad estimated), after -->
   <!-- Lima et al.'s motor-inertia-plus-spring-damper model. Everything else is simtwo_humanoid10. -->
   <!-- A small humanoid in the class of the SimTwo humanoid of Lima et al. (a Robotis Bioloid-sized robot): -->
   <!-- 10 leg joints driven by Dynamixel AX-12-class position servos, arms and head fixed to the torso. -->
   <!-- Joints per leg, outer to inner: hip_roll, hip_pitch, knee, ankle_pitch, ankle_roll; see models/README.md. -->
-  <!-- Sign convention (mjxgait.gaits.keyframes maps the paper's x0 columns onto it): every pitch joint turns about -y, -->
+  <!-- Geometry, torso mass and gearbox stiffness identified (scripts/identify_lima.py, models/README.md). -->
+  <!-- Sign convention (mjxgait/papers/lima/gait.py maps the paper's x0 columns onto it): every pitch joint turns about -y, -->
   <!-- so a positive hip pitch swings the thigh forward, a negative knee bends the knee (shank backwards), and the -->
   <!-- foot's pitch relative to the torso is hip + knee + ankle; every roll joint turns about +x (a positive hip roll -->
   <!-- moves the foot to the robot's left). -->
@@ -38,13 +39,13 @@
     <default class="pitch">
       <joint axis="0 -1 0"/>
       <default class="pitch_gearbox">
-        <joint armature="0" damping="0.05" stiffness="30" range="-30 30"/>
+        <joint armature="0" damping="0.05" stiffness="40" range="-30 30"/>
       </default>
     </default>
     <default class="roll">
       <joint axis="1 0 0"/>
       <default class="roll_gearbox">
-        <joint armature="0" damping="0.05" stiffness="30" range="-30 30"/>
+        <joint armature="0" damping="0.05" stiffness="40" range="-30 30"/>
       </default>
     </default>
     <geom contype="0" conaffinity="0" condim="3"/>
@@ -52,7 +53,7 @@
       <geom type="capsule" material="limb"/>
     </default>
     <default class="foot">
-      <geom type="box" size="0.05 0.03 0.005" contype="1" conaffinity="0" condim="3" friction="1.0 0.005 0.0001" material="sole"/>
+      <geom type="box" size="0.0559 0.0377 0.005" contype="1" conaffinity="0" condim="3" friction="1.0 0.005 0.0001" material="sole"/>
     </default>
   </default>
   <worldbody>
@@ -62,56 +63,63 @@
       <freejoint name="root"/>
       <camera name="track" mode="trackcom" pos="0.35 -0.7 0.1" xyaxes="0.9 0.44 0 -0.1 0.2 0.97"/>
       <!-- torso box (controller, battery, 6 arm servos' frame) collides with the floor: a fallen robot lies on it -->
-      <geom name="torso" type="box" size="0.035 0.065 0.06" mass="0.55" contype="1" conaffinity="0" material="shell"/>
+      <geom name="torso" type="box" size="0.035 0.065 0.06" pos="-0.0062 0 0" mass="0.35" contype="1" conaffinity="0" material="shell"/>
       <geom name="head" type="sphere" size="0.03" pos="0 0 0.095" mass="0.08" material="shell"/>
       <!-- arms fixed along the torso (3 AX-12 each, 55 g, plus brackets) -->
       <geom name="left_arm" class="limb" fromto="0 0.085 0.05 0 0.085 -0.06" size="0.016" mass="0.2"/>
       <geom name="right_arm" class="limb" fromto="0 -0.085 0.05 0 -0.085 -0.06" size="0.016" mass="0.2"/>
       <!-- left leg: hip roll, hip pitch | knee | ankle pitch, ankle roll (outer to inner) -->
-      <body name="left_thigh" pos="0 0.037 -0.075">
+      <body name="left_thigh" pos="0 0.0430 -0.075">
         <joint name="left_hip_roll" class="roll" range="-45 45"/>
         <joint name="left_hip_roll_gearbox" class="roll_gearbox"/>
         <joint name="left_hip_pitch" class="pitch" range="-90 100"/>
         <joint name="left_hip_pitch_gearbox" class="pitch_gearbox"/>
-        <geom name="left_thigh" class="limb" fromto="0 0 0 0 0 -0.075" size="0.016" mass="0.13"/>
-        <body name="left_shank" pos="0 0 -0.075">
+        <geom name="left_thigh" class="limb" fromto="0 0 0 0 0 -0.0600" size="0.016" mass="0.13"/>
+        <body name="left_shank" pos="0 0 -0.0600">
           <joint name="left_knee" class="pitch" range="-130 5"/>
           <joint name="left_knee_gearbox" class="pitch_gearbox"/>
-          <geom name="left_shank" class="limb" fromto="0 0 0 0 0 -0.075" size="0.016" mass="0.11"/>
-          <body name="left_ankle" pos="0 0 -0.075">
+          <geom name="left_shank" class="limb" fromto="0 0 0 0 0 -0.0730" size="0.016" mass="0.11"/>
+          <body name="left_ankle" pos="0 0 -0.0730">
             <joint name="left_ankle_pitch" class="pitch" range="-80 80"/>
             <joint name="left_ankle_pitch_gearbox" class="pitch_gearbox"/>
             <joint name="left_ankle_roll" class="roll" range="-45 45"/>
             <joint name="left_ankle_roll_gearbox" class="roll_gearbox"/>
-            <geom name="left_foot" class="foot" pos="0.01 0.003 -0.03" mass="0.07"/>
-            <site name="left_sole" pos="0.01 0.003 -0.035" size="0.004" rgba="0 1 0 0.6"/>
+            <geom name="left_foot" class="foot" pos="-0.0023 0.003 -0.0234" mass="0.07"/>
+            <site name="left_sole" pos="-0.0023 0.003 -0.0284" size="0.004" rgba="0 1 0 0.6"/>
           </body>
         </body>
       </body>
       <!-- right leg: hip roll, hip pitch | knee | ankle pitch, ankle roll (outer to inner) -->
-      <body name="right_thigh" pos="0 -0.037 -0.075">
+      <body name="right_thigh" pos="0 -0.0430 -0.075">
         <joint name="right_hip_roll" class="roll" range="-45 45"/>
         <joint name="right_hip_roll_gearbox" class="roll_gearbox"/>
         <joint name="right_hip_pitch" class="pitch" range="-90 100"/>
         <joint name="right_hip_pitch_gearbox" class="pitch_gearbox"/>
-        <geom name="right_thigh" class="limb" fromto="0 0 0 0 0 -0.075" size="0.016" mass="0.13"/>
-        <body name="right_shank" pos="0 0 -0.075">
+        <geom name="right_thigh" class="limb" fromto="0 0 0 0 0 -0.0600" size="0.016" mass="0.13"/>
+        <body name="right_shank" pos="0 0 -0.0600">
           <joint name="right_knee" class="pitch" range="-130 5"/>
           <joint name="right_knee_gearbox" class="pitch_gearbox"/>
-          <geom name="right_shank" class="limb" fromto="0 0 0 0 0 -0.075" size="0.016" mass="0.11"/>
-          <body name="right_ankle" pos="0 0 -0.075">
+          <geom name="right_shank" class="limb" fromto="0 0 0 0 0 -0.0730" size="0.016" mass="0.11"/>
+          <body name="right_ankle" pos="0 0 -0.0730">
             <joint name="right_ankle_pitch" class="pitch" range="-80 80"/>
             <joint name="right_ankle_pitch_gearbox" class="pitch_gearbox"/>
             <joint name="right_ankle_roll" class="roll" range="-45 45"/>
             <joint name="right_ankle_roll_gearbox" class="roll_gearbox"/>
-            <geom name="right_foot" class="foot" pos="0.01 -0.003 -0.03" mass="0.07"/>
-            <site name="right_sole" pos="0.01 -0.003 -0.035" size="0.004" rgba="0 1 0 0.6"/>
+            <geom name="right_foot" class="foot" pos="-0.0023 -0.003 -0.0234" mass="0.07"/>
+            <site name="right_sole" pos="-0.0023 -0.003 -0.0284" size="0.004" rgba="0 1 0 0.6"/>
           </body>
         </body>
       </body>
 
     </body>
   </worldbody>
+  <contact>
+    <!-- the soles and shanks collide with each other (they pass through each other otherwise); solref: a stiff contact, 2 timesteps -->
+    <pair name="soles" solref="0.004 1" geom1="left_foot" geom2="right_foot" condim="3" friction="1.0 1.0 0.005 0.0001 0.0001"/>
+    <pair name="left_foot_right_shank" geom1="left_foot" geom2="right_shank" condim="3" solref="0.004 1"/>
+    <pair name="right_foot_left_shank" geom1="right_foot" geom2="left_shank" condim="3" solref="0.004 1"/>
+    <pair name="shanks" geom1="left_shank" geom2="right_shank" condim="3" solref="0.004 1"/>
+  </contact>
   <actuator>
     <!-- AX-12 position servos: kp 9.2 N m/rad, torque limit +-1.5 N m, no kv; ctrlrange = joint range -->
     <position name="left_hip_roll" class="roll" joint="left_hip_roll"/>
@@ -126,7 +134,7 @@
     <position name="right_ankle_roll" class="roll" joint="right_ankle_roll"/>
   </actuator>
   <keyframe>
-    <key name="home" qpos="0 0 0.257108 1 0 0 0 0 0 0.261799 0 -0.453786 0 0.174533 0 0 0 0 0 0.261799 0 -0.436332 0 0.174533 0 0 0" ctrl="0.000000 0.261799 -0.453786 0.174533 0.000000 0.000000 0.261799 -0.436332 0.174533 0.000000"/>
+    <key name="home" qpos="0 0 0.233692 1 0 0 0 0 0 0.174533 0 -0.436332 0 0.261799 0 0 0 0 0 0.174533 0 -0.453786 0 0.261799 0 0 0" ctrl="0.000000 0.174533 -0.436332 0.261799 0.000000 0.000000 0.174533 -0.453786 0.261799 0.000000"/>
   </keyframe>
   <sensor>
     <framepos name="left_sole_pos" objtype="site" objname="left_sole"/>

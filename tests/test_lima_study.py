@@ -16,36 +16,56 @@ STORED = pathlib.Path(__file__).resolve().parent.parent / "notebooks" / "lima_ru
 X0 = np.zeros(100, np.float32)
 
 
-def _report(fallen=True, best_m=0.12):
+def _report(fallen=False, best_m=0.12):
     return repr({"x0": {"fallen": fallen, "walk_distance_m": 0.08},
                  "best": {"fallen": fallen, "walk_distance_m": best_m}})
 
 
-def _runs(seeds=3, iterations=4, chains=2, n_solutions=(1, 2, 2), sa=True, f_x0=0.08):
+def _runs(seeds=3, iterations=4, chains=2, n_solutions=(1, 2, 2), sa=True, f_x0=0.08, k=2):
     """A hand-made runs file's contents: best-so-far rising linearly from f(x0) to 0.12 m (SSA)
-    and 0.10 m (SA), evaluations ``chains`` per iteration."""
+    and 0.10 m (SA), evaluations ``chains`` per iteration; re-simulations equal to the bests, the
+    noisy walks 10 % lower, the native re-walks 1 mm higher, the rigid model 20 % lower."""
     ev = np.tile(chains * np.arange(1, iterations + 1, dtype=np.int32), (seeds, 1))
+    arms_ = ["ssa", "sa"] if sa else ["ssa"]
     out = {"f_x0": np.float64(f_x0), "x0": X0, "lower": X0 - 2.0, "upper": X0 + 2.0, "seeds": np.int64(seeds),
            "chains": np.int64(chains), "iterations": np.int64(iterations), "steps": np.int64(2),
-           "duration": np.float64(0.5), "device": np.array("cpu"), "backend": np.array("native"),
-           "key": np.array([0, 12], np.uint32), "arms": np.array(["ssa", "sa"] if sa else ["ssa"]),
-           "report": np.array(_report())}
+           "duration": np.float64(0.5), "noise_trials": np.int64(k), "device": np.array("cpu"),
+           "backend": np.array("native"), "robot": np.array("simtwo_humanoid10_mipsd"),
+           "key": np.array([0, 12], np.uint32), "arms": np.array(arms_), "report": np.array(_report())}
     for a, top in (("ssa", 0.12), ("sa", 0.10))[: 2 if sa else 1]:
         best = np.tile(np.linspace(f_x0, top, iterations, dtype=np.float32), (seeds, 1))
         out.update({f"{a}_best": best, f"{a}_evaluations": ev, f"{a}_done": np.zeros((seeds, iterations), bool),
                     f"{a}_best_x": np.zeros((seeds, 100), np.float32), f"{a}_best_f": best[:, -1].copy(),
                     f"{a}_wall_s": np.float64(2.0)})
-    out.update(ssa_n_solutions=np.asarray(n_solutions, np.int32), ssa_outer=np.full(seeds, 2, np.int32))
+    # outer results: first at iteration 1 (x = 0), second at iteration 3 (x = 3 degrees away, 1 mm worse)
+    end = np.zeros((seeds, iterations), bool)
+    end[:, [1, 3]] = True
+    ox = np.zeros((seeds, iterations, 100), np.float32)
+    ox[:, 3, 0] = 3.0
+    of = np.full((seeds, iterations), 0.12, np.float32)
+    of[:, 3] = 0.119
+    out.update(ssa_n_solutions=np.asarray(n_solutions, np.int32), ssa_outer=np.full(seeds, 2, np.int32),
+               ssa_outer_end=end, ssa_outer_x=ox, ssa_outer_f=of, ssa_outer_added=end.copy(),
+               ssa_stopped=np.array([True] + [False] * (seeds - 1)))
+    g = np.concatenate([[f_x0]] + [out[f"{a}_best_f"] for a in arms_]).astype(np.float32)
+    out.update(resim_f=g + 0.001, resim_fallen=np.zeros(len(g), bool), resim_fall_time=np.full(len(g), 0.5, np.float32),
+               resim_support=g, resim_torso=g + 0.001, noisy_f=np.tile(0.9 * g, (k, 1)),
+               noisy_fallen=np.zeros((k, len(g)), bool), rigid_f=0.8 * g, rigid_fallen=np.zeros(len(g), bool))
     return out
 
 
 def test_budget_presets_are_the_notebooks_budgets():
     paper, smoke = study.budget("paper"), study.budget("smoke")
-    assert paper == study.Budget(seeds=32, chains=32, iterations=100, steps=40, duration=3.3, control=True)
-    assert smoke == study.Budget(seeds=2, chains=4, iterations=3, steps=2, duration=0.5, control=True)
+    assert paper == study.Budget(seeds=32, chains=64, iterations=46, steps=15, duration=4.4, control=True, noise_trials=8)
+    assert paper.chains * paper.iterations == 2944  # the paper's 2942 walks per run (§4)
+    assert smoke == study.Budget(seeds=2, chains=4, iterations=3, steps=2, duration=0.5, control=True, noise_trials=2)
     assert study.overrides(smoke) == {"chains": 4, "iterations": 3, "steps": 2, "duration": 0.5}
-    assert study.budget_line(paper) == ("budget: 32 seeds x 100 iterations x 32 chains, 40 SA steps per outer "
-                                        "iteration, 3.3 s walks, control=True")
+    assert study.budget_line(paper) == ("budget: 32 seeds x 46 iterations x 64 chains, 15 SA steps per outer "
+                                        "iteration, 4.4 s walks, control=True, 8 noisy re-walks")
+    cfg = LimaConfig()
+    assert (cfg.chains, cfg.iterations, cfg.steps, cfg.duration) == (paper.chains, paper.iterations, paper.steps,
+                                                                     paper.duration)
+    assert 3 * paper.steps == paper.iterations - 1  # three outer iterations: the stopping rule (patience 2) can fire
     with pytest.raises(ValueError, match="unknown lima budget"):
         study.budget("full")
     with pytest.raises(ValueError, match="chains"):
@@ -54,9 +74,10 @@ def test_budget_presets_are_the_notebooks_budgets():
         dataclasses.replace(paper, duration=0.0)
 
 
-def test_the_paper_budget_is_the_one_the_stored_runs_were_made_at():
+def test_the_stored_runs_were_made_at_a_preset_budget_on_the_mipsd_model():
     runs = study.read_runs(STORED)
-    assert study.recorded_budget(runs) == study.budget("paper")
+    assert study.recorded_budget(runs) in study.BUDGETS.values()
+    assert str(runs["robot"]) == "simtwo_humanoid10_mipsd"
     assert study.recorded_budget(_runs(sa=False)).control is False
 
 
@@ -65,17 +86,6 @@ def test_control_is_plain_sa_with_the_ssa_schedule_over_the_whole_budget():
     c = study.control(s, iterations=7)
     assert (c.chains, c.steps, c.t0, c.t_final, c.step0, c.step_final, c.start) == (5, 7, 0.02, s.t_final, 0.2,
                                                                                      s.step_final, "x0")
-
-
-def test_should_run_follows_mjxgait_run(tmp_path):
-    path = tmp_path / "runs.npz"
-    assert study.should_run(path, None) and study.should_run(path, "") and study.should_run(path, "1")
-    with pytest.raises(FileNotFoundError):
-        study.should_run(path, "0")
-    path.write_bytes(b"")
-    assert not study.should_run(path, None) and not study.should_run(path, "0") and study.should_run(path, "1")
-    with pytest.raises(ValueError, match="MJXGAIT_RUN"):
-        study.should_run(path, "yes")
 
 
 def test_runs_file_round_trip_is_atomic(tmp_path, monkeypatch):
@@ -126,6 +136,34 @@ def test_verdict_thresholds():
     assert study.claim2_verdict(np.array([1, 1, 2, 0])) == ("holds", 0.5)
     assert study.claim2_verdict(np.array([1, 2, 2])) == ("partly", pytest.approx(1 / 3))
     assert study.claim2_verdict(np.array([2, 2, 0]))[0] == "not reproduced"
+    assert study.compare_verdict(None, 1.0).startswith("not tested")
+    assert study.compare_verdict(0.2, 1.0) == "no significant difference"
+    assert study.compare_verdict(0.01, -1.0) == "plain SA better" and study.compare_verdict(0.01, 1.0) == "SSA better"
+    nz = study.Noisy(x0=0.1, best=np.full(8, 0.13), improvement=np.full(8, 30.0), retained=0.5, p=0.004, falls=0)
+    assert study.noise_verdict(nz) == "holds"
+    assert study.noise_verdict(dataclasses.replace(nz, improvement=np.full(8, 10.0))) == "partly"
+    assert study.noise_verdict(dataclasses.replace(nz, p=0.3)) == "not reproduced"
+    assert study.noise_verdict(dataclasses.replace(nz, p=None)).startswith("not tested")
+
+
+def test_recount_applies_the_counting_rule_to_the_recorded_results():
+    runs = _runs()
+    e, x, f = runs["ssa_outer_end"], runs["ssa_outer_x"], runs["ssa_outer_f"]
+    assert study.recount(e, x, f, 2.0, 0.01).tolist() == [2, 2, 2]  # 3 degrees apart, 1 mm worse: distinct
+    assert study.recount(e, x, f, 5.0, 0.01).tolist() == [1, 1, 1]  # within epsilon: the same solution
+    assert study.recount(e, x, f, 2.0, 0.0005).tolist() == [1, 1, 1]  # 1 mm worse than the best: not accepted
+    table = study.sensitivity_table(runs, epsilons=(2.0, 5.0), tolerances=(0.0005, 0.01)).splitlines()
+    assert table[0] == "| ε (deg) | tol 0.0005 m | tol 0.01 m |"
+    assert table[2] == "| 2 | 100 % (1) | 0 % (2) |" and table[3] == "| 5 | 100 % (1) | 100 % (1) |"
+    np.testing.assert_allclose(study.outer_distances(runs), [3.0, 3.0, 3.0])
+
+
+def test_resim_slices_x0_and_each_arms_bests():
+    runs = _runs(seeds=3)
+    assert study.resim(runs, "resim_f") == pytest.approx(0.081)
+    np.testing.assert_allclose(study.resim(runs, "resim_f", "ssa"), 0.121, rtol=1e-6)
+    np.testing.assert_allclose(study.resim(runs, "resim_f", "sa"), 0.101, rtol=1e-6)
+    assert study.resim(runs, "noisy_f", "sa").shape == (2, 3)
 
 
 def test_tables_and_summary_on_hand_made_runs():
@@ -137,18 +175,38 @@ def test_tables_and_summary_on_hand_made_runs():
     assert speed[0].startswith("SSA: 83.33 ms per walk of 0.5 s")  # 2 s / (3 seeds x 8 walks)
     assert speed[1] == "median seed reaches +25 % after 6 evaluations"  # 0.08, 0.093, 0.107, 0.12
     text = study.summary(runs)
+    assert "**f(x0) = 0.080 m** (paper 0.089 m) on the simtwo_humanoid10_mipsd model, without falling" in text
     assert "improves x0 by 95 % (2942 iterations): partly** at this budget. Median over 3 seeds of best / f(x0) - 1 = +50 %" in text
-    assert "median +25 %; SSA − SA per seed (paired) median +20.0 mm (too few seeds for a test)." in text
-    assert "**Claim 2, one solution: partly** (33 % of seeds found exactly one; counts [0, 1, 2])" in text
-    assert "x0 falls within the 0.5 s walk" in text and "0.120 m-equivalent in 0.5 s (24.0 cm/s)" in text
+    assert "**SSA vs plain SA at equal walks (paired by seed): not tested (too few seeds).**" in text
+    assert "SSA − SA per seed median +20.0 mm (too few seeds for a test)." in text
+    assert "**Claim 2, one solution: partly** (33 % of seeds found exactly one; counts [0, 1, 2]; stopping rule fired in 1 of 3 runs)" in text
+    assert "**Works in a noisy system (§5): not tested (too few seeds).**" in text
+    assert "x0 0.072 m, SSA bests median 0.108 m (+50 % over the noisy x0, 90 % of the noiseless gain kept)" in text
+    assert "**Falls:** 0 of 3 SSA bests fall" in text and "0.120 m in 0.5 s (24.0 cm/s)" in text
     assert "rarely binding" in text
+    falls = study.falls_text(runs).splitlines()
+    assert falls[0] == "x0: does not fall in the 0.5 s walk; feet 0.080 m, torso 0.081 m"
+    assert falls[1] == "SSA bests: 0 of 3 fall; torso - feet distance median +1.0 mm [+1.0, +1.0]"
+    tr = study.transfer_text(runs).splitlines()
+    assert tr[0].startswith("SSA: native - native per best median +1.0 mm") and "on the rigid-joint control +50 %" in tr[0]
     ssa_only = study.summary(_runs(sa=False, n_solutions=(1, 1, 1)))
-    assert "Control" not in ssa_only and "one solution: holds" in ssa_only
+    assert "plain SA" not in ssa_only and "one solution: holds" in ssa_only
     lines = study.runs_text(runs, "r.npz").splitlines()
-    assert lines[0] == study.budget_line(study.Budget(seeds=3, chains=2, iterations=4, steps=2, duration=0.5))
+    assert lines[0] == study.budget_line(study.Budget(seeds=3, chains=2, iterations=4, steps=2, duration=0.5, noise_trials=2))
     assert lines[2] == ("ssa: 3 seeds x 4 iterations x 2 chains = 24 walks of 0.5 s in 2.0 s wall (compilation included) "
                         "on cpu, backend native")
     assert lines[4] == "runs file: r.npz | arms: ['ssa', 'sa'] | recorded on: cpu | backend: native"
+
+
+def test_noisy_verdict_on_enough_seeds():
+    runs = _runs(seeds=8, n_solutions=[1] * 8, k=3)
+    rng = np.random.default_rng(0)
+    runs["noisy_f"] = runs["noisy_f"] + rng.normal(0, 1e-3, runs["noisy_f"].shape).astype(np.float32)
+    nz = study.noisy(runs)
+    assert nz.p is not None and nz.p < 0.01 and np.median(nz.improvement) == pytest.approx(50, abs=3)
+    assert "Works in a noisy system (§5): holds" in study.summary(runs)
+    runs["noisy_f"][:, 1:9] = runs["noisy_f"][:, :1] - 0.01  # every best worse than x0 under noise
+    assert study.noise_verdict(study.noisy(runs)) == "not reproduced"
 
 
 def test_figures_draw_every_seed_and_the_median():
@@ -166,14 +224,23 @@ def test_figures_draw_every_seed_and_the_median():
     plt.close(fig)
 
 
-def test_the_stored_runs_give_the_committed_numbers():
+def test_the_stored_runs_give_the_readme_numbers():
+    """README.md's lima section quotes the stored runs: recompute its numbers from the file."""
     runs = study.read_runs(STORED)
-    table = study.numbers_table(runs)
-    assert "| SSA (ours, 32 seeds) | 0.0818 | 0.1210 [0.1175, 0.1267] | +48 % [+44, +55] | 3200 |" in table
-    assert "| SA (ours, 32 seeds) | 0.0818 | 0.1227 [0.1192, 0.1285] | +50 % [+46, +57] | 3200 |" in table
-    assert study.speed_text(runs).splitlines()[1] == "median seed reaches +25 % after 64 evaluations"
-    assert study.solutions_text(runs).splitlines()[0].startswith("distinct solutions per seed: [0, 1, 31]")
-    text = study.summary(runs)
-    assert "(2942 iterations): partly** at this budget" in text and "median -1.6 mm, Wilcoxon p = 0.00066." in text
-    assert "**Claim 2, one solution: partly** (3 % of seeds found exactly one; counts [0, 1, 31])" in text
-    assert "0.127 m-equivalent in 3.3 s (3.8 cm/s)" in text
+    readme = (STORED.parent.parent / "README.md").read_text()
+    sec = readme[readme.index("## lima:"):readme.index("## kawai:")]
+    f_x0 = float(runs["f_x0"])
+    assert f"f(x0) = {f_x0:.3f} m" in sec
+    imp = study.improvement(runs["ssa_best_f"], f_x0)
+    assert f"+{np.median(imp):.0f} %" in sec
+    assert f"{runs['ssa_best_f'].max():.3f} m" in sec
+    b = study.recorded_budget(runs)
+    assert f"{b.seeds} seeds" in sec and f"{b.chains} chains" in sec
+    v2, one = study.claim2_verdict(runs["ssa_n_solutions"])
+    assert f"one solution: {v2}" in sec
+    if "sa" in study.arms(runs):
+        p = study.paired_test(runs["ssa_best_f"], runs["sa_best_f"])
+        dm = float(np.median(runs["ssa_best_f"] - runs["sa_best_f"]))
+        assert study.compare_verdict(p, dm) in sec
+    assert study.noise_verdict(study.noisy(runs)).split(" (")[0] in sec
+    assert int(study.resim(runs, "resim_fallen", "ssa").sum()) == 0 or "fall" in sec

@@ -40,7 +40,10 @@ distinct SA result counts; the paper's own acceptance test is not printed). SSA 
 ``patience`` consecutive outer iterations without a new solution, or when ``max_solutions``
 (static: the state keeps its shape) are known. The stretching is computed in ``tell`` from
 ``ask.x`` and the raw fitness the loop hands over; :meth:`StretchedSA.best` is the best *raw*
-fitness ever told and :meth:`StretchedSA.solutions` the solutions with their raw fitness.
+fitness ever told and :meth:`StretchedSA.solutions` the solutions with their raw fitness. Every
+tell's :class:`SSAMetrics` carry the outer iteration's result (``outer_x``, ``outer_f``) and whether
+it ended there (``outer_end``) and was added (``outer_added``), so the counting rule can be re-applied
+to a finished run under other ``epsilon`` / ``accept_tol`` (a sensitivity table without re-running).
 
 One implementation: :class:`StretchedSA` is the chains of :class:`SimulatedAnnealing` (the shared
 ``_Annealing``) on the stretched objective, plus the outer controller; its params, state and
@@ -119,6 +122,10 @@ class SSAMetrics(SAMetrics):
     stretched_mean: jax.Array  # () mean stretched fitness of the proposals
     n_solutions: jax.Array  # () int32, solutions known after this tell
     outer: jax.Array  # () int32, outer iterations completed after this tell
+    outer_end: jax.Array  # () bool, this tell ended an outer iteration
+    outer_x: jax.Array  # (D,) the outer iteration's SA result so far (at outer_end: the result judged)
+    outer_f: jax.Array  # () its raw fitness
+    outer_added: jax.Array  # () bool, outer_x became a new solution at this tell
 
 
 # --- the formulas ---------------------------------------------------------------------------------
@@ -382,7 +389,8 @@ class StretchedSA(_Annealing):
             outer_f=jnp.where(end, neg, outer_f), outer=state.outer + end.astype(jnp.int32),
             no_new=jnp.where(end, jnp.where(add, 0, state.no_new + 1), state.no_new))
         extra.update(stretched_mean=jnp.mean(jnp.where(jnp.isfinite(g_new), g_new, jnp.nan)),
-                     n_solutions=n_solutions, outer=new.outer)
+                     n_solutions=n_solutions, outer=new.outer, outer_end=end, outer_x=outer_x, outer_f=outer_f,
+                     outer_added=add)
         return new, extra
 
     def done(self, state: SSAState, params):

@@ -1,4 +1,11 @@
-"""The lima experiment's config (Lima et al. §3-4; the choices the paper leaves open are marked)."""
+"""The lima experiment's config (Lima et al. §2-4; the choices the paper leaves open are marked).
+
+Defaults: the **MIPSD** joint model (§2.2; §5: "used since it allows to obtain more stable
+results") on the identified robot (``models/simtwo_humanoid10_mipsd.xml``, models/README.md
+"lima"); the rigid-joint ``simtwo_humanoid10`` is a labelled control (``robot=...``). The SA
+budget is the paper's 2942 walks per run as 64 chains x 46 steps (2944 walks; the paper ran one
+point-to-point chain of 2942 steps, :mod:`mjxgait.papers.lima.study` states the difference).
+"""
 
 from __future__ import annotations
 
@@ -10,16 +17,21 @@ from mjxgait.papers.lima.gait import LIMA_COLUMNS
 
 _POSITIVE = {"gt": 0.0}
 
+#: the headline joint model (§2.2, §5) and the rigid-joint control
+MIPSD_ROBOT, RIGID_ROBOT = "simtwo_humanoid10_mipsd", "simtwo_humanoid10"
+#: the identified keyframe interval, s (scripts/identify_lima.py; not in the paper)
+INTERVAL = 0.4
+
 
 @dataclasses.dataclass(frozen=True)
 class LimaConfig(BaseConfig):
-    iterations: int = 100  # loop iterations: chains x iterations evaluations at most
-    duration: float = 3.3  # walk time per evaluation, s (start transition + one cycle)
-    robot: str = "simtwo_humanoid10"
+    iterations: int = 46  # loop iterations: chains x iterations = 2944 walks per run (paper: 2942)
+    duration: float = round(11 * INTERVAL, 6)  # walk time, s: the start transition + one 10-keyframe cycle
+    robot: str = MIPSD_ROBOT
     alpha: float = param(2.0, **_POSITIVE)  # bounds x0 +- alpha, degrees (§4)
-    interval: float = param(0.3, **_POSITIVE)  # s between keyframes (not in the paper)
-    chains: int = param(32, ge=1)  # SA chains per iteration (evaluations per iteration)
-    steps: int = param(40, ge=1)  # SA steps per SSA outer iteration
+    interval: float = param(INTERVAL, **_POSITIVE)  # s between keyframes (identified; not in the paper)
+    chains: int = param(64, ge=1)  # SA chains per iteration (evaluations per iteration)
+    steps: int = param(15, ge=1)  # SA steps per SSA outer iteration (3 outer iterations in 46)
     max_solutions: int = param(4, ge=1)  # SSA's static solution store
     patience: int = param(2, ge=1)  # SSA stops after this many outer iterations without a new solution
     t0: float = param(0.01, **_POSITIVE)  # initial SA temperature, m
@@ -29,11 +41,16 @@ class LimaConfig(BaseConfig):
     delta1: float = param(100.0, **_POSITIVE)  # eq. 2 (§4)
     delta2: float = param(1.0, **_POSITIVE)  # eq. 1 (§4)
     kappa: float = param(1e-3, **_POSITIVE)  # eq. 1 (§4)
-    epsilon: float = param(2.0, **_POSITIVE)  # radius of V_eps, degrees (Euclidean over D = 100)
+    # radius of V_eps, degrees (Euclidean over D = 100): two gaits closer than an RMS difference of
+    # alpha / 2 = 1 degree per angle are one solution (study.py: the sensitivity table)
+    epsilon: float = param(10.0, **_POSITIVE)
     accept_tol: float = param(0.01, gt=0.0, inf=True)  # a new solution must be within 1 cm of the best known
-    fall_tilt_deg: float = param(45.0, **_POSITIVE)  # fallen when the torso tilts more than this
+    fall_tilt_deg: float = param(30.0, **_POSITIVE)  # fall onset: the torso tilts beyond this (x0 leans <= 25)
 
     def check(self):
         missing = sorted(set(LIMA_COLUMNS) - set(robots.load(self.robot).joint_names))
         if missing:
             raise ConfigError(f"LimaConfig.robot: {self.robot} lacks the joints {missing} of the lima gait")
+        if self.duration < self.interval:
+            raise ConfigError(f"LimaConfig.duration: {self.duration} s is shorter than one keyframe interval "
+                              f"({self.interval} s)")

@@ -12,13 +12,16 @@ What the paper fixes (§2.3, §3, §4):
 * result: f(x0) = 0.089202 m -> 0.174153 m (+95 %) after 2942 iterations (3030 s on a Core
   i7-2600), one solution found.
 
-What it leaves open, chosen here and exposed in :class:`LimaConfig`: the time between keyframes
-(``interval`` = 0.3 s: the largest keyframe step of x0, 35 degrees, then needs 2 rad/s, a third of
-the AX-12's no-load speed), the walk time (``duration`` = 3.3 s: the start transition plus one
-cycle, "a simple step"), the SA's schedules (temperatures in metres), the neighbourhood radius
-epsilon (in degrees, Euclidean over the 100 coordinates) and SSA's acceptance tolerance and
-patience. The paper ran SA point-to-point; here ``chains`` chains run side by side (one batched
-evaluation per step), so one "iteration" of the loop is ``chains`` evaluations.
+What it leaves open, chosen here and exposed in :class:`LimaConfig`: the robot's geometry and
+the time between keyframes (``interval`` = 0.4 s), identified so that x0 is what §2.3 says it is,
+an open-loop stable walk (``scripts/identify_lima.py``, models/README.md "lima"); the walk time
+(``duration`` = 11 intervals: the start transition plus one 10-keyframe cycle, the gait the 100
+parameters describe); the fall rule (:mod:`.fitness`: distance at the feet up to the fall onset);
+the SA's schedules (temperatures in metres), the neighbourhood radius epsilon (degrees, Euclidean
+over the 100 coordinates), SSA's acceptance tolerance and patience. The paper ran SA
+point-to-point; here ``chains`` chains run side by side (one batched evaluation per step), so one
+"iteration" of the loop is ``chains`` evaluations. The joint model is MIPSD (§2.2, §5); the rigid
+model is the control ``robot="simtwo_humanoid10"``.
 """
 
 from __future__ import annotations
@@ -34,6 +37,8 @@ from mjxgait.papers.lima.config import LimaConfig
 from mjxgait.papers.lima.gait import JOINTS, KEYFRAMES, controller, names, x0
 from mjxgait.space import ParamSpace
 
+#: fallen (and the fall onset) when the torso is lower than this share of its standing height
+FALL_HEIGHT = 0.5
 
 
 def space(alpha: float = 2.0) -> ParamSpace:
@@ -41,7 +46,8 @@ def space(alpha: float = 2.0) -> ParamSpace:
     explicit warm start (the CLI, ``exp.run()``) also starts every chain at x0 (to 0.01 degree), as
     the paper's SSA does; pass ``x0=lima.x0()`` to start exactly there."""
     c = x0().astype(np.float64)
-    return ParamSpace(names(), c - alpha, c + alpha, init_lower=c - 0.01, init_upper=c + 0.01)
+    return ParamSpace(names(), c - alpha, c + alpha, init_lower=c - 0.01, init_upper=c + 0.01,
+                      units=dict.fromkeys(names(), "deg"))
 
 
 def ssa(config: LimaConfig | None = None) -> StretchedSA:
@@ -54,13 +60,18 @@ def ssa(config: LimaConfig | None = None) -> StretchedSA:
 
 def experiment(config: LimaConfig) -> Experiment:
     r = load_robot(config)
+    support = fitness.support_measure(config.fall_tilt_deg, FALL_HEIGHT * r.stand_height)
     simulator = sim.Simulator(r, controller(r, config.interval), duration=config.duration, backend=config.backend,
-                              fall_tilt_deg=config.fall_tilt_deg, n_params=KEYFRAMES * JOINTS)
+                              fall_tilt_deg=config.fall_tilt_deg, fall_height=FALL_HEIGHT, measures=(support,),
+                              n_params=KEYFRAMES * JOINTS)
     problem = gait_problem(space(config.alpha), simulator, fitness.walk_distance, name="lima_ssa")
 
     def report(p):
         out = gait_report(simulator, p)
-        out["walk_distance_m"] = float(fitness.walk_distance(simulator.rollout(jnp.asarray(p, jnp.float32)[None]))[0])
+        s = simulator.rollout(jnp.asarray(p, jnp.float32)[None])
+        out["walk_distance_m"] = float(fitness.walk_distance(s)[0])
+        out["support_m"] = float(s.measures[fitness.SUPPORT][0, 0])  # centre of support, x, to the fall onset
+        out["torso_m"] = float(s.final_xyz[0, 0] - s.torso_xyz[0, 0, 0])  # torso, x, to the fall (includes a lunge)
         return out
 
     return Experiment("lima", config, problem, ssa(config), config.iterations, simulator,

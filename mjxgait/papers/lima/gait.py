@@ -36,28 +36,37 @@ LIMA_X0 = np.array([
 LIMA_X0.setflags(write=False)
 
 
-#: The joint of each printed column (the paper does not label them; read off the numbers):
+#: The joint of each printed column (the paper does not label them). Identified with native MuJoCo
+#: rollouts (``scripts/identify_lima.py``, models/README.md "lima") and read off the numbers:
 #:
 #: * columns 0 and 3 only ever bend one way (-55 ... -15) and in row 0 equal minus the sum of two
-#:   others (-25 = -(15 + 10)): the knees; columns (0, 1, 6) and (3, 4, 8) are the two legs' pitch
-#:   joints, and in every row their sums agree (both feet parallel: 5 or 15 degrees of torso lean);
+#:   others (-26 ~ -(15 + 10)): the knees; columns (0, 1, 6) and (3, 4, 8) are the two legs' pitch
+#:   joints (their sums, the foot's pitch relative to the torso, are 5-15 degrees: a forward lean);
 #: * the roll columns come in pairs of opposite sign, 7 = -2 and 9 = -5 (hip roll r, ankle roll -r:
 #:   the foot stays flat), with 2 = 5 (both legs sway together);
-#: * the column order then reads leg A (knee, pitch, roll), leg B (knee, pitch, roll), leg A (pitch,
-#:   roll), leg B (pitch, roll): the first pitch/roll pair is taken as the hip, the second as the
-#:   ankle (a 2-DoF ankle at the end of the chain);
-#: * a positive roll coincides with leg A's swing (its knee bends to -55 in rows 4-5), so it must
-#:   shift the weight onto leg B: with the roll axes along +x (models/simtwo_humanoid10.xml) that is
-#:   the right leg, A the left.
+#: * **per leg the lower chain comes first**: (knee, ankle pitch, ankle roll) for leg A, then leg
+#:   B, then the hips (pitch, roll) of A and B. Read this way each leg swings *forward* while its
+#:   knee is bent (A in rows 4-6: the ankle moves from 0.16 thigh lengths behind the hip to 0.97
+#:   ahead) and moves backward while it carries the robot (rows 7-10, 1-3): a forward walk. The
+#:   committed reading (hip pitch in columns 1 / 4) swings each lifted leg *backwards* (a backward
+#:   walk that fell forward after 1-2 s); under it keyframe row 3 tips over in every geometry of
+#:   the identification's bounds, under this one every keyframe stands (models/README.md);
+#: * a positive ankle roll coincides with leg A's swing, so it must shift the weight onto leg B:
+#:   with the roll axes along +x that makes A the right leg. (Which of the two roll columns is the
+#:   hip and which the ankle cannot be told apart: hip r / ankle -r read the other way round is
+#:   this gait mirrored left-right, which simulates identically.)
 #:
-#: With these signs (pitch axes along -y: positive hip pitch = thigh forward) x0 is a crouched walk
-#: leaning 5-15 degrees forward that walks forward in simulation (tests/test_lima.py).
+#: With these signs (pitch axes along -y: positive hip pitch = thigh forward, negative knee = shank
+#: backward) x0 is a crouched walk leaning 5-15 degrees forward that walks forward without falling
+#: on the identified MIPSD model (tests/test_lima.py).
 LIMA_COLUMNS = (
-    "left_knee", "left_hip_pitch", "left_hip_roll",
-    "right_knee", "right_hip_pitch", "right_hip_roll",
-    "left_ankle_pitch", "left_ankle_roll",
-    "right_ankle_pitch", "right_ankle_roll",
+    "right_knee", "right_ankle_pitch", "right_ankle_roll",
+    "left_knee", "left_ankle_pitch", "left_ankle_roll",
+    "right_hip_pitch", "right_hip_roll",
+    "left_hip_pitch", "left_hip_roll",
 )
+
+
 def names() -> tuple[str, ...]:
     """The 100 search coordinates: ``k{keyframe}_{joint}`` in row-major order of eq. 3 rows 1-10."""
     return tuple(f"k{k}_{j}" for k in range(KEYFRAMES) for j in LIMA_COLUMNS)
