@@ -40,7 +40,9 @@
       <geom type="capsule" material="limb"/>
     </default>
     <default class="sole">
-      <!-- 90 x 65 mm foot plate (sec. III), 10 mm thick; only the soles (and the torso) collide, with the floor -->
+      <!-- 90 x 65 mm foot plate (sec. III), 10 mm thick, centred 5 mm outward of the ankle (the hips are 60 mm apart:
+           a centred 65 mm plate would overlap its neighbour standing); the soles and the torso collide with the floor,
+           and the legs with each other through the <pair>s below -->
       <geom type="box" size="0.045 0.0325 0.005" contype="1" conaffinity="0" condim="3" friction="1.0 0.005 0.0001" material="sole"/>
     </default>
   </default>
@@ -73,7 +75,7 @@
             <joint name="l_ankle_pitch" axis="0 -1 0" range="-1.5 1.5"/>
             <joint name="l_ankle_roll" axis="1 0 0" range="-0.7 0.7"/>
             <geom name="l_ankle" class="limb" fromto="0 0 0 0 0 -0.02" size="0.012" mass="0.04"/>
-            <geom name="l_foot" class="sole" pos="0 0 -0.025" mass="0.04"/>
+            <geom name="l_foot" class="sole" pos="0 0.005 -0.025" mass="0.04"/>
             <site name="l_sole" pos="0 0 -0.03" size="0.004" rgba="0 1 0 0.6"/>
           </body>
         </body>
@@ -90,7 +92,7 @@
             <joint name="r_ankle_pitch" axis="0 -1 0" range="-1.5 1.5"/>
             <joint name="r_ankle_roll" axis="1 0 0" range="-0.7 0.7"/>
             <geom name="r_ankle" class="limb" fromto="0 0 0 0 0 -0.02" size="0.012" mass="0.04"/>
-            <geom name="r_foot" class="sole" pos="0 0 -0.025" mass="0.04"/>
+            <geom name="r_foot" class="sole" pos="0 -0.005 -0.025" mass="0.04"/>
             <site name="r_sole" pos="0 0 -0.03" size="0.004" rgba="0 1 0 0.6"/>
           </body>
         </body>
@@ -116,6 +118,14 @@
       </body>
     </body>
   </worldbody>
+  <contact>
+    <!-- the legs collide with each other (sole-sole, sole-shin, shin-shin): a crossing step is stopped, not walked
+         through. Pair contacts take their own friction (sole on sole 0.5, an estimate) -->
+    <pair name="sole_sole" geom1="l_foot" geom2="r_foot" condim="3" friction="0.5 0.5 0.005 0.0001 0.0001"/>
+    <pair name="l_sole_r_shin" geom1="l_foot" geom2="r_shank" condim="3" friction="0.5 0.5 0.005 0.0001 0.0001"/>
+    <pair name="r_sole_l_shin" geom1="r_foot" geom2="l_shank" condim="3" friction="0.5 0.5 0.005 0.0001 0.0001"/>
+    <pair name="shin_shin" geom1="l_shank" geom2="r_shank" condim="3" friction="0.5 0.5 0.005 0.0001 0.0001"/>
+  </contact>
   <actuator>
     <!-- KRS-784ICS position servos (defaults above); ctrlrange = joint range. Order: left leg, right leg (hip roll,
          hip pitch, knee, ankle pitch, ankle roll), left arm, right arm (shoulder pitch, shoulder roll, elbow), head -->

@@ -5,6 +5,8 @@ Physics checks run native MuJoCo (a 20 s KHR-1 walk takes well under a second on
 
 from __future__ import annotations
 
+import functools
+
 import jax
 import jax.numpy as jnp
 import mujoco
@@ -107,12 +109,15 @@ def test_table1_space():
         assert np.all((z >= sp.lower - 1e-6) & (z <= sp.upper + 1e-6))
 
 
-def test_acceleration_schedule_paper_numbers():
-    """sec. VI-B: forward at T = 1.4 s: +20 mm every two cycles (2.8 s), from 0 to 120 mm (17 cm/s)."""
-    t = jnp.array([0.0, 2.79, 2.81, 5.7, 16.9, 19.9])
-    step = gait.niehaus2007_acceleration_step(t, 1.4, 20.0, 120.0)
-    np.testing.assert_allclose(step, [0, 0, 20, 40, 120, 120], atol=1e-4)
-    assert 2 * 120.0 / 1.4 / 10 == pytest.approx(17.1, abs=0.1)  # top speed, cm/s
+def test_acceleration_step_is_a_fixed_20mm_per_level():
+    """sec. VI-B: the step grows by the margin (forward 20 mm) every two walk cycles from 0, whatever the cycle."""
+    t = jnp.array([0.0, 2.79, 2.81, 5.61, 19.7])
+    np.testing.assert_allclose(gait.niehaus2007_acceleration_step(t, 1.4, 20.0), [0, 0, 20, 40, 140], atol=1e-4)
+    # a 1.0 s cycle climbs faster: 9 levels by 19.9 s = 180 mm (the former rule fixed 120 mm and shrank the margin)
+    np.testing.assert_allclose(gait.niehaus2007_acceleration_step(jnp.array([1.99, 2.01, 19.9]), 1.0, 20.0),
+                               [0, 20, 180], atol=1e-4)
+    assert float(gait.niehaus2007_acceleration_step(19.9, 1.0, 20.0, 120.0)) == 120.0  # an optional cap
+    assert nh.MARGIN_MM[0.0] == 20.0  # the paper's forward margin
 
 
 def _feet(params, ts, command):
@@ -140,7 +145,7 @@ def test_stance_foot_moves_back_one_step_per_half_cycle():
 
 def test_no_foot_jumps_in_the_acceleration_walk():
     x = jnp.asarray(nh.table2(0))
-    cmd = nh.acceleration_command(0.0, 1.39952, 20.0, 120.0)
+    cmd = nh.acceleration_command(0.0, 1.39952, 20.0)
     ts = jnp.arange(0.0, 20.0, 0.012)
     feet = np.asarray(_feet(x, ts, cmd))
     jumps = np.abs(np.diff(feet, axis=0)).max()
@@ -160,37 +165,112 @@ def test_body_shift_moves_the_body_over_the_stance_foot():
 
 # --- fitness: acceleration walk abort rules (sec. VI-B) ---------------------------------------------
 
-def _score(path_xy, yaw=None, fallen=False, fall_time=20.0, direction=0.0, dt=1.0):
-    xy = jnp.asarray(path_xy, jnp.float32)
-    yaw = jnp.zeros(xy.shape[0]) if yaw is None else jnp.asarray(yaw, jnp.float32)
-    end = int(fall_time / dt) if fallen else -1
-    return float(mg.papers.niehaus2007.fitness.acceleration_walk_score(xy, yaw, dt, direction, fallen, fall_time, xy[end]))
+DT, T = 0.1, 1.0  # samples every 0.1 s; a 1 s walk cycle: segments (levels) of 2 s = 20 samples
 
 
-def test_acceleration_walk_abort_rules():
-    line = lambda ux, uy, n=21, total=1.0: np.stack([np.linspace(0, total * ux, n), np.linspace(0, total * uy, n)], -1)  # noqa: E731
-    assert _score(line(1, 0)) == pytest.approx(100.0, abs=1e-3)  # 1 m forward
-    assert _score(line(0, 1), direction=90.0) == pytest.approx(100.0, abs=1e-3)  # 1 m left, desired left
-    assert _score(line(-1, 0)) == 0.0  # no movement in the desired direction
-    assert _score(line(-1, 0), direction=180.0) == pytest.approx(100.0, abs=1e-3)
-    assert _score(line(0, 1)) == 0.0  # walked sideways when forward was desired: drift > 45 deg
-    assert _score(line(1, 0.9)) == pytest.approx(100.0, abs=1e-3)  # 42 deg off: no abort, distance along 0 deg
-    assert _score(line(1, 1.1)) == 0.0  # 48 deg off
-    assert _score(line(1, 0), yaw=np.linspace(0, np.deg2rad(50), 21)) == 0.0  # heading drift > 45 deg
-    assert _score(line(1, 0), yaw=np.linspace(0, np.deg2rad(40), 21)) == pytest.approx(100.0, abs=1e-3)
-    # falls: the distance until the fall if > 10 cm, else 0
-    assert _score(line(1, 0), fallen=True, fall_time=6.0) == pytest.approx(30.0, abs=1e-3)
-    assert _score(line(1, 0), fallen=True, fall_time=1.0) == 0.0  # 5 cm
-    # a drift before the fall ends the test first; a turn while falling (after it) does not count
-    yaw = np.r_[np.zeros(8), np.full(13, 1.0)]
-    assert _score(line(1, 0), yaw=yaw, fallen=True, fall_time=9.0) == 0.0  # turned at 8 s, fell at 9 s
-    assert _score(line(1, 0), yaw=yaw, fallen=True, fall_time=7.0) == pytest.approx(35.0, abs=1e-3)
+def _score(feet_xy, yaw=None, tilt_deg=None, fallen=False, fall_time=20.0, direction=0.0, unstable=False, **kw):
+    xy = jnp.asarray(feet_xy, jnp.float32)
+    r = xy.shape[0]
+    rpy = np.zeros((r, 3), np.float32)
+    if yaw is not None:
+        rpy[:, 2] = yaw
+    if tilt_deg is not None:
+        rpy[:, 1] = np.deg2rad(tilt_deg)
+    return float(_jit_score(xy, jnp.asarray(rpy), direction, fallen, fall_time, unstable, tuple(sorted(kw.items()))))
 
 
-def test_acceleration_walk_relative_to_start_heading():
+@functools.partial(jax.jit, static_argnums=6)
+def _jit_score(xy, rpy, direction, fallen, fall_time, unstable, kw):
+    return nh.fitness.acceleration_walk_score(xy, rpy, DT, direction, T, fallen, fall_time, unstable, **dict(kw))
+
+
+def _path(*legs, n=100):
+    """Piecewise-straight feet track through the corner points ``legs`` (m), ``n`` samples per leg."""
+    pts = [np.zeros(2)] + [np.asarray(p, float) for p in legs]
+    out = [np.linspace(a, b, n, endpoint=False) for a, b in zip(pts[:-1], pts[1:])]
+    return np.concatenate(out + [pts[-1][None]])
+
+
+def test_walked_distance_along_the_desired_direction():
+    assert _score(_path([1.0, 0.0])) == pytest.approx(100.0, abs=1e-3)
+    assert _score(_path([0.0, 1.0]), direction=90.0) == pytest.approx(100.0, abs=1e-3)
+    assert _score(_path([1.0, 0.5])) == pytest.approx(100.0, abs=1e-3)  # 27 deg off: no abort, distance along 0 deg
+    assert _score(_path([-1.0, 0.0]), direction=180.0) == pytest.approx(100.0, abs=1e-3)
+
+
+def test_no_movement_in_the_desired_direction_scores_zero():
+    assert _score(_path([-1.0, 0.0])) == 0.0  # backwards (and it drifted: every segment points away)
+    assert _score(np.zeros((201, 2))) == 0.0  # stood still
+
+
+def test_drift_is_judged_per_segment_not_from_the_start():
+    """100 cm forward, then 60 cm sideways: from the start only 31 deg off, but the sideways segments drift."""
+    assert _score(_path([1.0, 0.0], [1.0, 0.6])) == 0.0
+    assert _score(_path([1.0, 0.0], [1.3, 0.25])) == pytest.approx(130.0, abs=1e-2)  # 40 deg per segment: no abort
+    assert _score(_path([1.0, 0.0], [1.2, 0.25])) == 0.0  # 51 deg per segment
+    # the former cumulative rule would have let a 46 deg sideways end pass after a long straight start
+    assert _score(_path([1.0, 0.0], [1.1, 0.1035])) == 0.0
+
+
+def test_a_short_last_piece_of_a_level_is_not_judged():
+    """The time limit cuts the last level: under one walk cycle its displacement is mostly sway (the torque x1.25
+    row of scripts/niehaus2007_sensitivity.py walked 156 cm and scored 0 from a 0.4 s, 2 cm sideways piece)."""
+    walk = _path([1.0, 0.0])  # 201 samples = 20 s = 10 levels; add a piece of the 11th level
+    piece = lambda n: np.stack([np.full(n, 1.0) + 0.002 * np.arange(1, n + 1), -0.025 * np.arange(1, n + 1) / n], -1)  # noqa: E731
+    assert _score(np.concatenate([walk, piece(4)])) == pytest.approx(100.8, abs=1e-2)  # 0.4 s < T: not judged
+    assert _score(np.concatenate([walk, piece(12)])) == 0.0  # 1.2 s >= T, 2.5 cm off at 46 deg: a drift
+
+
+def test_stepping_in_place_sway_is_not_a_drift():
+    """Segments that moved less than DRIFT_MIN_SEGMENT_CM are not judged (level 0 steps in place): a 1.5 cm
+    sideways creep while stepping in place, then 1 m forward."""
+    sway = np.stack([np.zeros(21), np.linspace(0.0, 0.015, 21) + 0.01 * np.sin(np.linspace(0, 6 * np.pi, 21))], -1)
+    walk = _path([1.0, 0.0])[1:] + sway[-1]
+    assert _score(np.concatenate([sway, walk])) == pytest.approx(100.0, abs=1e-2)
+    assert _score(np.concatenate([sway, walk]), min_segment_cm=1.0) == 0.0  # judged: the sway points sideways
+
+
+def test_a_fall_keeps_its_distance_at_the_onset_not_the_lunge():
+    """The feet walk 30 cm in 6 s, then the robot topples forward (torso 0 -> 90 deg in 0.5 s) and its feet are
+    dragged 20 cm further: the distance is taken at the onset (the last sample under 20 deg of tilt)."""
+    xy = np.concatenate([np.stack([np.linspace(0, 0.3, 61), np.zeros(61)], -1),
+                         np.stack([np.linspace(0.3, 0.5, 6), np.zeros(6)], -1)[1:]])
+    tilt = np.r_[np.zeros(61), np.linspace(25, 90, 5)]
+    assert _score(xy, tilt_deg=tilt, fallen=True, fall_time=6.4) == pytest.approx(30.0, abs=1e-3)
+    # the lunge would have counted: 50 cm
+    assert _score(xy, tilt_deg=np.zeros(len(xy)), fallen=True, fall_time=6.4) > 45.0
+    # a fall within 10 cm scores 0; the strict control scores every fall 0
+    short = np.stack([np.linspace(0, 0.08, 41), np.zeros(41)], -1)
+    assert _score(short, tilt_deg=np.r_[np.zeros(40), 80.0], fallen=True, fall_time=4.0) == 0.0
+    assert _score(xy, tilt_deg=tilt, fallen=True, fall_time=6.4, min_fall_distance_cm=np.inf) == 0.0
+
+
+def test_a_turn_while_falling_is_not_a_drift():
+    """Segments after the fall onset are not judged."""
+    xy = np.concatenate([_path([0.6, 0.0], n=60), np.stack([np.full(10, 0.6), np.linspace(0.0, 0.3, 10)], -1)])
+    tilt = np.r_[np.zeros(61), np.full(10, 70.0)]
+    assert _score(xy, tilt_deg=tilt, fallen=True, fall_time=6.5) == pytest.approx(60.0, abs=1e-2)
+    assert _score(xy, tilt_deg=np.zeros(len(xy))) == 0.0  # walked sideways upright: a drift
+
+
+def test_distance_is_relative_to_the_start_heading_and_unstable_scores_zero():
     """A robot that starts turned by 90 deg and walks along world +y walked forward."""
-    xy = np.stack([np.zeros(11), np.linspace(0, 0.5, 11)], -1)
-    assert _score(xy, yaw=np.full(11, np.pi / 2)) == pytest.approx(50.0, abs=1e-3)
+    xy = np.stack([np.zeros(101), np.linspace(0, 0.5, 101)], -1)
+    assert _score(xy, yaw=np.full(101, np.pi / 2)) == pytest.approx(50.0, abs=1e-3)
+    assert _score(xy, yaw=np.full(101, np.pi / 2), unstable=True) == 0.0
+
+
+def test_feet_measure_is_the_sole_midpoint(khr1):
+    """The distance is measured at the feet: the midpoint of the two sole sites, sampled with the torso track."""
+    sim_ = nh.walk_simulator(khr1, 0.6, "native")
+    s = sim_.rollout(nh.walk_vector(jnp.asarray(nh.table2(0))[None], 0.0))
+    feet = np.asarray(s.measures[nh.fitness.FEET_MEASURE][0])
+    assert feet.shape == (s.torso_xyz.shape[1], 2)
+    m, d = khr1.model, mujoco.MjData(khr1.model)
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    mujoco.mj_forward(m, d)
+    mid = 0.5 * (d.site("l_sole").xpos + d.site("r_sole").xpos)[:2]
+    np.testing.assert_allclose(feet[0], mid, atol=2e-3)
 
 
 # --- experiment ---------------------------------------------------------------------------------
@@ -208,6 +288,7 @@ def test_experiment_is_the_paper_setup():
 @pytest.mark.parametrize("overrides,field", [
     (dict(direction=45.0), "direction"), (dict(topology="ring"), "topology"), (dict(swarm_size=1), "swarm_size"),
     (dict(duration=0.0), "duration"), (dict(noise_deg=-1.0), "noise_deg"), (dict(max_step_mm=500.0), "max_step_mm"),
+    (dict(margin_mm=100.0), "margin_mm"),
 ])
 def test_config_errors_name_the_field(overrides, field):
     with pytest.raises(mg.ConfigError, match=field):

@@ -1,67 +1,65 @@
-"""niehaus2007 study functions (mjxgait.papers.niehaus2007.study): budgets, the runs file, and the notebook's
-analysis (Table II/III, bounds, cluster, verdicts) on small hand-made arrays and the committed runs file. No
-simulation, no Jupyter kernel."""
+"""niehaus2007 study functions (mjxgait.papers.niehaus2007.study): budgets, the runs file, the fused
+optimisation (slow), the evaluation plan and the notebook's analysis (claims 1-4, robustness, OmniWalk) on small
+hand-made arrays, and the README's niehaus2007 numbers recomputed from the committed runs file."""
 
 import pathlib
+import re
 
+import jax
 import numpy as np
 import pytest
 
-from mjxgait.papers.niehaus2007 import gait, space, study
+from mjxgait.papers.niehaus2007 import DIRECTIONS, space, study, table2
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 STORED = ROOT / "notebooks" / "niehaus2007_runs.npz"
-N_FREE = len(gait.NIEHAUS2007_FREE)
 
 
-def _study(f12_final=10.0, other_final=9.0, at200=9.5, iterations=25):
-    """A hand-made 2 x 2 study: 3 seeds, full-12 reaching ``at200`` by 200 evaluations and ``f12_final`` at the end."""
-    out = {}
-    for name, size in [("full-12", 12), ("k_random-12", 12), ("full-20", 20), ("k_random-20", 20)]:
-        e = size * np.arange(1, iterations + 1)
-        final = f12_final if name == "full-12" else other_final
-        b = np.where(e <= 200, at200 if name == "full-12" else final, final)
-        out[name] = (np.tile(b.astype(np.float32), (3, 1)), e)
-    return out
+def _stored():
+    r = study.load_runs(STORED)
+    if "optimise_device" not in r:
+        pytest.skip("the committed runs file predates issue 23 (no fused optimisation stored)")
+    return r
+
+
+def _readme_section() -> str:
+    text = (ROOT / "README.md").read_text()
+    start = text.index("## niehaus2007:")
+    end = text.index("\n## ", start + 10)
+    return text[start:end]
 
 
 # --- budgets and switches -------------------------------------------------------------------------
 
-def test_paper_budget_is_the_budget_of_the_stored_runs():
-    b, r = study.BUDGETS["paper"], study.load_runs(STORED)
-    for d in b.directions:
-        t = f"dir{d:g}"
-        assert (int(r[t + "_seeds"]), int(r[t + "_iterations"]), float(r[t + "_duration"])) == (b.seeds, b.iterations, b.duration)
-    assert (int(r["study_seeds"]), int(r["study_iterations"]), float(r["study_duration"])) == \
-        (b.study_seeds, b.study_iterations, b.study_duration)
-    assert r["dir0_rerun"].shape == (b.reruns,) and float(r["rerun_noise_deg"]) == b.noise_deg
-    assert int(r["robust0_trials"]) == b.trials and set(b.parts) == set(study.PARTS)
+def test_paper_budget_is_the_issue_23_budget():
+    b = study.budget("paper")
+    assert b.duration == 20.0 and b.iterations == b.study_iterations == 25  # sec. VI-B
+    assert b.study_seeds >= 30 and b.seeds >= 10 and b.reruns == 30 and b.directions == DIRECTIONS
+    assert {22.5, 67.5} <= set(b.omni_directions) and 0.1 in b.noise_levels
+    assert study.detectable_effect(b.study_seeds) < 0.75  # the stated power: d = 0.74 at 30 seeds
 
 
-def test_smoke_budget_is_tiny_and_skips_the_study():
+def test_smoke_budget_and_errors():
     b = study.budget("smoke")
-    assert b.iterations * b.seeds <= 2 and b.directions == (0.0,) and "study" not in b.parts
+    assert b.iterations * b.seeds <= 2 and b.duration <= 1.0
     assert study.budget(None) is study.budget("") is study.BUDGETS["paper"]
     with pytest.raises(ValueError, match="smoke"):
         study.budget("tiny")
     with pytest.raises(ValueError, match="parts"):
-        study.Budget(parts=("directions", "fig9"))
+        study.Budget(parts=("optimise", "fig9"))
     with pytest.raises(ValueError, match="directions"):
         study.Budget(directions=(45.0,))
+    with pytest.raises(ValueError, match="reruns"):
+        study.Budget(reruns=0)
 
 
 @pytest.mark.parametrize("flag,exists,expect", [(None, True, False), (None, False, True), ("", False, True),
                                                 ("0", False, False), ("1", True, True)])
 def test_run_now(flag, exists, expect):
     assert study.run_now(flag, exists) is expect
-
-
-def test_run_now_rejects_other_values():
     with pytest.raises(ValueError, match="MJXGAIT_RUN"):
         study.run_now("yes", True)
 
-
-# --- the runs file --------------------------------------------------------------------------------
 
 def test_save_runs_merges_atomically(tmp_path):
     path = tmp_path / "sub" / "runs.npz"
@@ -77,127 +75,205 @@ def test_save_runs_merges_atomically(tmp_path):
 
     with pytest.raises(RuntimeError):
         study.save_runs(path, {"d": Bad()})
-    assert sorted(study.load_runs(path)) == ["a", "b", "c"]  # the old file is intact
-    assert [p.name for p in path.parent.iterdir()] == ["runs.npz"]  # no temporary file left
+    assert sorted(study.load_runs(path)) == ["a", "b", "c"]
+    assert [p.name for p in path.parent.iterdir()] == ["runs.npz"]
 
 
-# --- reading the runs -----------------------------------------------------------------------------
+# --- the fused optimisation (compiles: slow) -------------------------------------------------------
 
-def _runs(best_f0=(5.0, 30.0), best_f90=(12.0,)):
+@pytest.mark.slow
+def test_fused_run_chunks_match_one_call_and_a_time_budget_labels_the_stop():
+    cells = [study.Cell("a", 4, "full", 0.0, 2), study.Cell("b", 5, "k_random", 90.0, 1, 0.1, keep_all=True)]
+    one = study.fused_run(cells, iterations=3, duration=0.3, chunk=3)
+    chunked = study.fused_run(cells, iterations=3, duration=0.3, chunk=1)
+    for c in "ab":
+        np.testing.assert_allclose(one[c]["best"], chunked[c]["best"], rtol=1e-6)
+        assert np.all(np.diff(one[c]["best"], axis=1) >= 0)  # best-ever never decreases
+    assert one["a"]["evaluations"].tolist() == [4, 8, 12] and one["b"]["all_x"].shape == (1, 3, 5, 22)
+    np.testing.assert_allclose(one["b"]["best_f"], one["b"]["all_f"].reshape(-1).max(), rtol=1e-6)
+    stopped = study.fused_run(cells, iterations=3, duration=0.3, chunk=1, time_budget_s=1e-3)
+    assert stopped["_iterations"] == 1 and stopped["a"]["best"].shape == (2, 1)
+
+
+# --- the evaluation plan ---------------------------------------------------------------------------
+
+def _best_runs(seeds=3):
     rng = np.random.default_rng(0)
     r = {}
-    for d, fs in [(0.0, best_f0), (90.0, best_f90)]:
-        t = f"dir{d:g}"
-        x = rng.uniform(space().full_lower, space().full_upper, (len(fs), 22)).astype(np.float32)
-        r.update({t + "_best": np.zeros((len(fs), 4)), t + "_best_f": np.array(fs, np.float32), t + "_best_x": x})
+    for d in DIRECTIONS:
+        r[f"dir{d:g}_best_x"] = rng.uniform(space().full_lower, space().full_upper, (seeds, 22)).astype(np.float32)
+        r[f"dir{d:g}_best_f"] = rng.uniform(0, 100, seeds).astype(np.float32)
     return r
 
 
-def test_stored_directions_and_best_sets():
-    r = _runs()
-    assert study.stored_directions(r) == [0.0, 90.0]
-    best, bestf = study.best_sets(r, [0.0, 90.0])
-    np.testing.assert_array_equal(best[0.0], r["dir0_best_x"][1])  # the seed with 30 cm, not the first
-    assert bestf == {0.0: 30.0, 90.0: 12.0}
-    assert study.study_curves(r) == {}
+def test_evaluation_plan_groups():
+    b = study.budget("smoke")
+    runs = _best_runs()
+    walks, noise, groups = study.evaluation_plan(b, runs, jax.random.PRNGKey(0))
+    assert walks.shape == (len(noise), 24) and sum(s.stop - s.start for s in groups.values()) == len(walks)
+    best0 = runs["dir0_best_x"][np.argmax(runs["dir0_best_f"])]
+    r0 = walks[groups["rerun_0"]]
+    np.testing.assert_array_equal(r0[:, :22], np.repeat(best0[None], b.reruns, 0))
+    assert np.all(r0[:, 22] == 0.0) and np.all(r0[:, 23] == 20.0) and np.all(noise[groups["rerun_0"]] == b.noise_deg)
+    assert noise[groups["alone_0"]].tolist() == [0.0]
+    np.testing.assert_array_equal(walks[groups["noise_tab90_0.5"]][0, :22], table2(90))
+    assert noise[groups["noise_tab90_0.5"]].tolist() == [0.5] * b.reruns
+    om = walks[groups["omni_22.5"]][0]
+    np.testing.assert_allclose(om[:22], 0.5 * (runs["dir0_best_x"][np.argmax(runs["dir0_best_f"])]
+                                               + runs["dir-45_best_x"][np.argmax(runs["dir-45_best_f"])]), rtol=1e-5)
+    assert om[22] == 22.5 and om[23] == pytest.approx(17.5)
+    np.testing.assert_array_equal(walks[groups["omninear_22.5"]][0, :22], best0)  # the 0 deg set unchanged
 
 
-def test_table2_markdown_lists_every_free_parameter_and_the_fitness():
-    r = _runs()
-    best, bestf = study.best_sets(r, [0.0, 90.0])
-    text = study.table2_markdown(best, bestf, space().full_lower, space().full_upper)
-    rows = text.splitlines()
-    assert len(rows) == 2 + N_FREE + 1 and rows[0].endswith("ours 0° | ours 90° |")
-    assert rows[2].startswith("| stepDuration | 1000 … 2000 | 1399.52 | 1154.03 | ")
-    assert rows[-1] == "| **fitness (cm)** | | 150 | 96 | 30.0 | 12.0 |"
+def test_margin_at_and_nearest_axis():
+    assert study.margin_at(0.0) == 20.0 and study.margin_at(90.0) == 10.0 and study.margin_at(-90.0) == 10.0
+    assert study.margin_at(45.0) == 15.0 and study.margin_at(22.5) == pytest.approx(17.5)
+    assert study.margin_at(67.5) == pytest.approx(12.5) and study.margin_at(-135.0) == 10.0
+    assert [study.nearest_axis(a) for a in (22.5, 67.5, -22.5, -67.5, 170.0)] == [0.0, 90.0, 0.0, -90.0, 180.0]
 
 
-def test_bounds_counts_entries_within_one_percent_of_a_border():
-    lo, hi = np.asarray(space().lower), np.asarray(space().upper)
-    x = np.tile(np.asarray(space().full_lower, np.float32), (2, 1))
-    idx = [list(gait.NIEHAUS2007_NAMES).index(n) for n in gait.NIEHAUS2007_FREE]
-    x[:, idx] = 0.5 * (lo + hi)  # every free parameter mid-range
-    x[0, idx[0]] = lo[0] + 0.005 * (hi[0] - lo[0])  # set 0: stepDuration within 1 % of its lower bound
-    x[1, idx[2]] = hi[2]  # set 1: stepOriginY on its upper bound
-    x[1, idx[3]] = lo[3] + 0.02 * (hi[3] - lo[3])  # 2 %: not on the bound
-    bd = study.bounds(x, lo, hi)
-    assert bd.on_lower[0] == 0.5 and bd.on_upper[2] == 0.5 and bd.on_lower[3] == 0.0
-    assert bd.on_bound == pytest.approx(2 / (2 * N_FREE))
-    assert "stepDuration on its lower bound (1000 ms) in 50 %" in study.bounds_line(bd)
-    assert "| stepOriginY | 0 % | 50 % |" in study.bounds_markdown(bd)
+def test_perturb_moves_only_free_parameters_within_bounds():
+    x = table2(0)
+    p = study.perturb(jax.random.PRNGKey(1), x, 50, 0.05)
+    sp = space()
+    const = sp.full_lower == sp.full_upper
+    np.testing.assert_array_equal(p[:, const], np.repeat(x[None, const], 50, 0))
+    assert np.all(p >= sp.full_lower) and np.all(p <= sp.full_upper)
+    rel = (p - x)[:, ~const] / (sp.full_upper - sp.full_lower)[~const]
+    assert 0.03 < rel.std() < 0.06
 
 
-def test_table3_markdown_mean_sd_and_ratio():
-    f = np.array([90.0, 100.0, 110.0], np.float32)
-    text = study.table3_markdown({0.0: f, 90.0: np.array([40.0], np.float32)}, {0.0: 125.0, 90.0: 50.0})
-    rows = text.splitlines()
-    assert rows[2] == "| 0° | 140.1 | 12.027 | 100–152 | 125.0 | 100.0 | 10.0 | 90.0–110.0 | 0.80 |"  # sd with ddof 1
-    assert rows[3].split(" | ")[6] == "0.0"  # one re-run: sd 0
+# --- analysis on hand-made arrays --------------------------------------------------------------------
+
+def _study_runs(seeds, shift=0.0, iterations=25):
+    """A hand-made stored 2 x 2 study: every cell ~ N(100, 10) per seed, full-20 shifted by ``shift``."""
+    rng = np.random.default_rng(5)
+    r = {"study_cells": np.array(["full-12", "k_random-12", "full-20", "k_random-20"])}
+    for name, size in [("full-12", 12), ("k_random-12", 12), ("full-20", 20), ("k_random-20", 20)]:
+        final = rng.normal(100 + (shift if name == "full-20" else 0.0), 10, seeds)
+        e = size * np.arange(1, iterations + 1)
+        frac = np.minimum(1.0, e / 150.0)  # reaches its final value at 150 evaluations
+        r[f"study_{name}_best"] = final[:, None] * frac[None]
+        r[f"study_{name}_evaluations"] = e
+    return r
 
 
-def test_cluster_lines_spread_of_the_better_half():
-    idx = [list(gait.NIEHAUS2007_NAMES).index(n) for n in gait.NIEHAUS2007_FREE]
-    lo, hi = np.zeros(N_FREE), np.ones(N_FREE)
-    x = np.zeros((6, 22), np.float32)
-    x[:, idx] = 0.5
-    x[:3, idx[1]] = [0.1, 0.5, 0.9]  # the better three spread only in stepOriginX
-    x[3:, idx] = np.random.default_rng(0).uniform(size=(3, N_FREE))  # the worse three anywhere
-    r = {"dir0_best_x": x, "dir0_best_f": np.array([9, 8, 7, 1, 2, 3], np.float32),
-         "dir90_best_x": x[:2], "dir90_best_f": np.ones(2, np.float32)}
-    lines = study.cluster_lines(r, [0.0, 90.0], lo, hi)
-    assert lines[0] == "     0 deg: spread of the better half of the best sets, median over parameters 0.00 (uniform: 0.29); " \
-                       "narrowest stepDuration 0.00"
-    assert lines[1] == "90 deg: 2 seed(s): too few best sets for a spread"
+def test_claim1_equal_evaluations_and_verdicts():
+    c = study.claim1(_study_runs(30))
+    assert c["evals_last"] == 300 and c["converged"] == pytest.approx(1.0)
+    assert all(v["last"]["p_other_better"] > 0.05 for v in c["cells"].values())
+    assert "holds" in study.claim1_verdict(c)
+    worse = study.claim1(_study_runs(30, shift=20.0))  # full-20 two sd better at equal evaluations
+    assert worse["cells"]["full-20"]["last"]["p_other_better"] < 1e-4
+    assert "not reproduced: full-20" in study.claim1_verdict(worse)
+    assert "inconclusive" in study.claim1_verdict(study.claim1(_study_runs(8)))
+    # equal evaluations: at 200 evaluations a 20-particle cell has run 10 iterations, not 25
+    np.testing.assert_array_equal(study.best_at(np.arange(50).reshape(2, 25), 20 * np.arange(1, 26), 200),
+                                  [9, 34])
 
 
-# --- verdicts -------------------------------------------------------------------------------------
-
-def test_claim1_holds_partly_and_undecided():
-    assert ": holds — median final best full-12 10.0 cm vs k_random-12 9.0" in study.claim1_verdict(_study(), 3, 25, 3.0)
-    assert "95 % of its final median at 200 evaluations" in study.claim1_verdict(_study(), 3, 25, 3.0)
-    assert ": partly —" in study.claim1_verdict(_study(at200=5.0), 3, 25, 3.0)  # as good, but slow
-    assert ": partly —" in study.claim1_verdict(_study(f12_final=8.0, at200=8.0), 3, 25, 3.0)  # fast, but behind
-    assert ": not reproduced —" in study.claim1_verdict(_study(f12_final=8.0, at200=2.0), 3, 25, 3.0)
-    short = study.claim1_verdict(_study(iterations=10), 3, 10, 3.0)  # full-12 ends at 120 evaluations
-    assert "undecided at this budget (full-12 as good as the rest" in short and "ends at 120 evaluations" in short
-
-
-def test_claim2_needs_a_rising_mean_and_the_speed():
-    best, mean = np.full((2, 3), 100.0), np.array([[10.0, 50, 90], [20, 60, 80]])
-    assert "(rising); top speed 20.0 cm/s measured vs ~17: holds" in study.claim2_verdict(best, mean, 120.0, 20.0, 124.0)
-    assert ": partly" in study.claim2_verdict(best, mean, 120.0, 40.0, 124.0)
-    assert "(not rising)" in study.claim2_verdict(best, mean[:, ::-1], 120.0, 20.0, 124.0)
+def test_rising_swarm_mean_and_forward_claim():
+    mean = np.tile(np.arange(25.0), (10, 1)) + np.random.default_rng(0).normal(0, 0.5, (10, 25))
+    r = study.rising(mean)
+    assert r["median_rho"] > 0.9 and r["p"] < 0.01
+    flat = study.rising(np.random.default_rng(1).normal(0, 1, (10, 25)))
+    assert abs(flat["median_rho"]) < 0.3 and flat["p"] > 0.05
+    runs = {"dir0_best": np.maximum.accumulate(mean, 1), "dir0_mean": mean, "dir0_best_f": mean.max(1),
+            "dir0_iteration_best": mean}
+    speed = dict(measured=16.0, commanded=18.0, top_mm=180.0, T=1.0)
+    assert "holds" in study.claim2_verdict(runs, speed)
+    assert "partly" in study.claim2_verdict(runs, dict(speed, measured=30.0))
 
 
-def test_claim3_ratio_thresholds():
-    reruns = {0.0: np.array([90.0, 90.0]), 90.0: np.array([20.0, 20.0])}
-    assert "mean/best 0° 0.90, 90° 0.20" in study.claim3_verdict(reruns, {0.0: 100.0, 90.0: 100.0}, 1.0)
-    assert ": partly." in study.claim3_verdict(reruns, {0.0: 100.0, 90.0: 100.0}, 1.0)
-    assert ": holds." in study.claim3_verdict(reruns, {0.0: 100.0, 90.0: 22.0}, 1.0)
-    assert "not reproduced" in study.claim3_verdict(reruns, {0.0: 200.0, 90.0: 100.0}, 1.0)
+def test_claim3_mean_over_best_and_noise_curve():
+    runs = {"dir0_best_f": np.array([100.0, 150.0]), "eval_rerun_0": np.full(30, 135.0), "eval_reruns": np.int64(30),
+            "noise_deg": np.float64(0.1), "dir0_best": np.zeros((2, 3)),
+            "eval_noise_best0_0": np.full(30, 150.0), "eval_noise_best0_0.5": np.full(30, 75.0)}
+    assert study.claim3(runs) == {0.0: pytest.approx(0.9)}
+    v = study.claim3_verdict(runs)
+    assert "holds" in v and "0° 0.90" in v and "0.5°: 0.50" in v
+    assert list(study.noise_curve(runs)) == [("best0", 0.0), ("best0", 0.5)]
+    runs["eval_rerun_0"] = np.full(30, 60.0)
+    assert "not reproduced" in study.claim3_verdict(runs)
+    assert study.cv([1.0, 1.0, 1.0]) == 0.0 and study.cv([0.0, 0.0]) == np.inf
 
 
-def test_claim4_directions_and_omni_verdicts():
-    assert ": holds." in study.claim4_verdict(0.04) and "not reproduced" in study.claim4_verdict(0.05)
-    assert study.directions_verdict({0.0: 30.0, 90.0: 25.0}).endswith("every optimised direction moves its way")
-    assert "did not move" in study.directions_verdict({0.0: 30.0, 90.0: 15.0})
-    square = {"legs": np.array([[30.0, 1], [1, 10], [-20, 0], [2, -10]]), "fallen": False, "heading": 10.0}
-    assert "4 of 4" in study.omni_verdict(square) and "(holds;" in study.omni_verdict(square)
-    assert "(partly;" in study.omni_verdict({**square, "fallen": True})
-    assert "3 of 4" in study.omni_verdict({**square, "legs": square["legs"] * [[1, 1], [1, 1], [-1, 1], [1, 1]]})
+def test_bounds_and_cluster_spread():
+    sp = space()
+    x = np.repeat(table2(0)[None], 4, 0)
+    assert study.on_bound_share(x) == 0.0
+    assert study.on_bound_share(np.repeat(table2(90)[None], 2, 0)) == pytest.approx(4 / 14)  # the paper's 90 deg set
+    assert study.PAPER_ON_BOUND == pytest.approx(study.on_bound_share(np.stack([table2(0), table2(90)])))
+    rng = np.random.default_rng(0)
+    wide = rng.uniform(sp.full_lower, sp.full_upper, (2, 25, 12, 22))
+    f = rng.uniform(0, 1, (2, 25, 12))
+    assert study.cluster_spread(wide, f) == pytest.approx([0.29, 0.29], abs=0.05)
+    tight = wide.copy()
+    best = np.argsort(f.reshape(2, -1), axis=1)[:, ::-1][:, :30]
+    for s in range(2):
+        flat = tight[s].reshape(-1, 22)
+        flat[best[s]] = table2(0)
+        tight[s] = flat.reshape(25, 12, 22)
+    assert np.all(study.cluster_spread(tight, f) < 1e-6)
 
 
-def test_summary_of_the_stored_runs():
-    """The committed runs file's verdicts that need no simulation (claims 1, 3, 4, the controls)."""
-    r = study.load_runs(STORED)
-    dirs = study.stored_directions(r)
-    _, bestf = study.best_sets(r, dirs)
-    bd = study.bounds(study.pooled_best_x(r, dirs), space().lower, space().upper)
-    text = study.summary(r, bestf, bd, speed={"measured": 24.3}, table2_cm=124.3)
-    assert text.startswith("### Summary\n- **Claim 1 (full-12 at least as good, converges in ~200 evaluations)**: partly "
-                           "— median final best full-12 6.9 cm vs k_random-12 6.9, full-20 7.8, k_random-20 7.7; "
-                           "full-12 has 94 % of its final median at 200 evaluations (50 seeds per cell")
-    assert "mean/best 0° 0.43, 90° 0.47, 180° 0.14, -45° 0.34, -135° 0.17" in text
-    assert "best (trial mean) 137.5 cm, re-runs 36.0 +- 52.7 cm (min 0, max 142); mean / best 0.26." in text
-    assert "14 % of the best-set entries lie on a bound" in text and "best 248 cm, fallen: False" in text
-    assert "0° 257 cm, 90° 84 cm, 180° 90 cm, -45° 174 cm, -135° 114 cm" in text and "Omni" not in text
+def test_robustness_and_omni_verdicts():
+    runs = {"dir0_best": np.zeros((1, 2)), "dir0_best_f": np.array([100.0]), "eval_alone_0": np.array([90.0]),
+            "eval_perturb_0": np.r_[np.full(6, 90.0), np.full(4, 10.0)], "eval_perturb_frac": np.float64(0.01)}
+    rob = study.robustness(runs)
+    assert rob[0.0]["collapse"] == pytest.approx(0.4) and rob[0.0]["median"] == 90.0
+    assert "0° 40 %" in study.robustness_verdict(rob, 0.01)
+    om = {"eval_omni": np.array([22.5]), "eval_omni_22.5": np.full(5, 50.0) + np.arange(5),
+          "eval_omninear_22.5": np.full(5, 10.0) + np.arange(5)}
+    res = study.omni(om)
+    assert res[22.5]["p"] < 0.05 and "holds" in study.omni_verdict(res)
+    om["eval_omni_22.5"] = np.zeros(5)
+    assert "not reproduced" in study.omni_verdict(study.omni(om))
+
+
+# --- the committed runs and the README -----------------------------------------------------------------
+
+def test_stored_runs_are_their_budget():
+    r = _stored()
+    b = study.budget(str(r["budget"]) if "budget" in r else "paper")
+    assert float(r["duration"]) == b.duration == 20.0 and int(r["study_seeds"]) == b.study_seeds
+    assert int(r["seeds"]) == b.seeds and float(r["noise_deg"]) == b.noise_deg
+    if b.study_seeds:
+        assert r["study_full-12_best"].shape == (b.study_seeds, int(r["study_iterations"]))
+    assert r["dir0_best"].shape == (b.seeds, int(r["iterations"])) and r["eval_rerun_0"].shape == (b.reruns,)
+
+
+def readme_numbers(r: dict) -> dict[str, str]:
+    """The numbers the README's niehaus2007 section quotes, recomputed from the stored runs (formatted)."""
+    c1 = study.claim1(r)
+    out = {}
+    if c1:
+        out["full-12 median"] = f"{c1['median_last']:.0f} cm"
+        for name, v in c1["cells"].items():
+            out[f"{name} median"] = f"{v['last']['median']:.0f}"
+            out[f"{name} p"] = f"p = {v['last']['p_other_better']:.2f}"
+        out["converged"] = f"{100 * c1['converged']:.0f} %"
+    for d in study.stored_directions(r):
+        out[f"best {d:g}"] = f"{float(np.max(r[f'dir{d:g}_best_f'])):.0f} cm"
+    for d, v in study.claim3(r).items():
+        out[f"ratio {d:g}"] = f"{v:.2f}"
+    for a, v in study.omni(r).items():
+        out[f"omni {a:g}"] = f"{np.mean(v['interp']):.0f} vs {np.mean(v['near']):.0f} cm"
+    for d, v in study.robustness(r).items():
+        if np.isfinite(v["collapse"]):
+            out[f"collapse {d:g}"] = f"{100 * v['collapse']:.0f} %"
+    return out
+
+
+def test_readme_quotes_the_stored_runs():
+    r = _stored()
+    section = _readme_section()
+    missing = {k: v for k, v in readme_numbers(r).items() if v not in section}
+    assert not missing, f"README niehaus2007 section lacks (recomputed from the runs file): {missing}"
+    device = str(r["optimise_device"])
+    if "cpu" in device:
+        assert "2-core CPU" in section
+    else:
+        assert re.search(r"H100|H200", section)
+    if int(r["iterations"]) < int(r["planned_iterations"]):
+        assert "shortened" in section

@@ -4,15 +4,18 @@ the acceleration walk in :mod:`.fitness`, the studies in :mod:`.study`)."""
 
 from mjxgait.experiments import Entry
 from mjxgait.papers.niehaus2007 import config, fitness, gait, study
-from mjxgait.papers.niehaus2007.config import DIRECTIONS, MAX_STEP_MM, Niehaus2007Config
-from mjxgait.papers.niehaus2007.experiment import (RAMP_S, acceleration_command, controller, experiment, geometry,
-                                                   noise_variants, omni_controller, report, space, spso, table2)
-from mjxgait.papers.niehaus2007.study import BUDGETS, STUDY_CELLS, Budget, rerun, run_directions, run_study
+from mjxgait.papers.niehaus2007.config import DIRECTIONS, MARGIN_MM, Niehaus2007Config
+from mjxgait.papers.niehaus2007.experiment import (N_WALK, NOISE_DEG, RAMP_S, WALK_EXTRA, acceleration_command,
+                                                   controller, experiment, geometry, omni_controller, report,
+                                                   servo_offsets, space, spso, table2, walk_controller, walk_evaluate,
+                                                   walk_fitness, walk_problem, walk_simulator, walk_vector)
+from mjxgait.papers.niehaus2007.study import BUDGETS, STUDY_CELLS, Budget
 
 ENTRIES = (Entry("niehaus2007", Niehaus2007Config, experiment,
                  "SPSO-2006 acceleration walk on the Kondo KHR-1 (Niehaus et al. 2007)"),)
 
-__all__ = ["BUDGETS", "Budget", "DIRECTIONS", "ENTRIES", "MAX_STEP_MM", "Niehaus2007Config", "RAMP_S", "STUDY_CELLS",
-           "acceleration_command", "config", "controller", "experiment", "fitness", "gait", "geometry",
-           "noise_variants", "omni_controller", "report", "rerun", "run_directions", "run_study", "space", "spso",
-           "study", "table2"]
+__all__ = ["BUDGETS", "Budget", "DIRECTIONS", "ENTRIES", "MARGIN_MM", "N_WALK", "NOISE_DEG", "Niehaus2007Config",
+           "RAMP_S", "STUDY_CELLS", "WALK_EXTRA", "acceleration_command", "config", "controller", "experiment",
+           "fitness", "gait", "geometry", "omni_controller", "report", "servo_offsets", "space", "spso", "study",
+           "table2", "walk_controller", "walk_evaluate", "walk_fitness", "walk_problem", "walk_simulator",
+           "walk_vector"]

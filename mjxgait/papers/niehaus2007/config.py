@@ -10,12 +10,12 @@ from mjxgait.config import BaseConfig, param
 DIRECTIONS: tuple[float, ...] = (0.0, 90.0, 180.0, -45.0, -135.0)
 """The five optimised walk directions (deg; 0 forward, 90 left; sec. VI-B, Fig. 6)."""
 
-MAX_STEP_MM: dict[float, float] = {0.0: 120.0, 90.0: 60.0, 180.0: 80.0, -45.0: 80.0, -135.0: 60.0}
-"""The "theoretical maximum step size" (mm per step) the acceleration walk ends at, per direction.
-Forward: 120 mm = 6 increases of the paper's 20 mm margin (7 levels at T = 1.4 s), which is the paper's
-17 cm/s at T = 1.4 s. The others are our estimates (the paper gives none): sideways and the backward
-diagonal half of it, backward and the forward diagonal two thirds (sideways and backward steps of a
-humanoid without hip yaw are shorter); ``max_step_mm`` overrides them."""
+MARGIN_MM: dict[float, float] = {0.0: 20.0, 90.0: 10.0, 180.0: 15.0, -45.0: 15.0, -135.0: 10.0}
+"""The acceleration walk's increase of the step per level (mm per step, every two walk cycles), per direction.
+Forward 20 mm is the paper's (sec. VI-B: "In case of straight ahead walking, the increasing margin was 20 mm");
+the others are ours (the paper gives none): sideways and the backward diagonal half of it, backward and the
+forward diagonal three quarters (a humanoid without hip yaw steps shorter sideways and backward);
+``margin_mm`` overrides them and ``scripts/niehaus2007_sensitivity.py`` scales them."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -26,10 +26,11 @@ class Niehaus2007Config(BaseConfig):
     direction: float = param(0.0, choices=DIRECTIONS)  # desired walk direction, deg
     swarm_size: int = param(12, ge=2)  # sec. VI-A: 12 (or 20)
     topology: Literal["full", "k_random"] = "full"  # sec. VI-A: full (or k-random, K = 3)
-    max_step_mm: float | None = param(None, gt=0.0, le=200.0)  # top step, mm; None: MAX_STEP_MM[direction]
-    noise_deg: float = param(0.0, ge=0.0, le=10.0)  # sd of per-rollout servo calibration offsets, deg (0: none)
+    margin_mm: float | None = param(None, gt=0.0, le=50.0)  # step increase per level, mm; None: MARGIN_MM[direction]
+    max_step_mm: float | None = param(None, gt=0.0, le=300.0)  # cap on the step, mm; None: none (the paper's rule)
+    noise_deg: float = param(0.0, ge=0.0, le=10.0)  # sd of per-rollout servo offsets, deg (0: none; see NOISE_DEG)
     fall_rule: Literal["paper", "zero"] = "paper"  # paper: a fall keeps its distance if > 10 cm; zero: it scores 0
 
     @property
-    def top_step_mm(self) -> float:
-        return float(MAX_STEP_MM[self.direction] if self.max_step_mm is None else self.max_step_mm)
+    def step_margin_mm(self) -> float:
+        return float(MARGIN_MM[self.direction] if self.margin_mm is None else self.margin_mm)

@@ -64,6 +64,7 @@ __all__ = [
     "NIEHAUS2007_LOWER",
     "NIEHAUS2007_NAMES",
     "NIEHAUS2007_TABLE2",
+    "NIEHAUS2007_UNITS",
     "NIEHAUS2007_UPPER",
     "KHR1_GEOMETRY",
     "OMNI_DIRECTIONS",
@@ -83,6 +84,17 @@ NIEHAUS2007_NAMES: tuple[str, ...] = (
     "armRollOrigin",
 )
 """The 22 parameters of Table I, in table order (units: ms, mm, rad, fractions)."""
+
+NIEHAUS2007_UNITS: dict[str, str] = {
+    "stepDuration": "ms", "stepOriginX": "mm", "stepOriginY": "mm", "stepOriginZ": "mm",
+    "stepRearFrontRatio": "1", "doubleSupport": "cycle fraction", "stepHeightAir": "mm",
+    "stepHeightAirPick": "phase fraction", "stepHeightAirLength": "phase fraction", "stepHeightGround": "mm",
+    "stepHeightGroundPick": "phase fraction", "stepHeightGroundLength": "phase fraction", "bodyShiftOrigin": "mm",
+    "bodyShiftFootDiff": "mm", "bodyShiftPause": "cycle fraction", "bodyShiftPhaseShift": "cycle fraction",
+    "bodyTiltOrigin": "rad", "bodyTiltScale": "rad/cm", "bodyTiltPhaseShift": "cycle fraction",
+    "bodyTiltBackFrontRatio": "1", "armTiltScale": "1", "armRollOrigin": "rad",
+}
+"""The unit of every Table I parameter, as the module docstring reads them ("1": a ratio)."""
 
 _TABLE1 = {  # niehaus2007 Table I: (min, max); one value for the eight constants
     "stepDuration": (1000.0, 2000.0),
@@ -157,19 +169,18 @@ def niehaus2007_period(params) -> jax.Array:
     return jnp.asarray(params)[..., _IDX["stepDuration"]] * 1e-3
 
 
-def niehaus2007_acceleration_step(t, period, duration: float = 20.0, max_step_mm=120.0):
+def niehaus2007_acceleration_step(t, period, margin_mm=20.0, max_step_mm=None):
     """Step size (mm per step) of the acceleration walk of sec. VI-B at time ``t``.
 
-    "The step size is increased after the duration of two walk motion cycles ... The increasing margin
-    was chosen in a way that the robot starts with zero speed and increases its step size to end up at
-    the theoretical maximum step size within the time limit": with ``n = floor(duration / 2T)`` levels
-    the margin is ``max_step / (n - 1)`` and the step is ``min(floor(t / 2T) * margin, max_step)``.
-    (Forward, at the paper's T = 1.4 s: n = 7 levels, margin 20 mm, top step 120 mm = 17 cm/s.)
+    "The step size is increased after the duration of two walk motion cycles, which equals four steps ... In
+    case of straight ahead walking, the increasing margin was 20 mm": the step is ``floor(t / 2T) * margin``,
+    starting from 0 (zero speed), a fixed ``margin_mm`` per level whatever the cycle T; ``max_step_mm``
+    optionally caps it (None: no cap, the literal rule; the paper's "theoretical maximum step size" is where
+    this ends at 20 s: 140 mm at T = 1.4 s, 180 mm at T = 1.0 s).
     """
     period = jnp.asarray(period)
-    levels = jnp.maximum(jnp.floor(duration / (2.0 * period)), 2.0)
-    margin = max_step_mm / (levels - 1.0)
-    return jnp.minimum(jnp.floor(jnp.maximum(t, 0.0) / (2.0 * period)) * margin, max_step_mm)
+    step = jnp.floor(jnp.maximum(t, 0.0) / (2.0 * period) + 1e-6) * margin_mm
+    return step if max_step_mm is None else jnp.minimum(step, max_step_mm)
 
 
 def _ease(v):

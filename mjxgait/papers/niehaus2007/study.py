@@ -1,20 +1,28 @@
-"""The niehaus2007 studies (Niehaus, Roefer and Laue 2007) as compiled runs and the notebook's analysis.
+"""The niehaus2007 studies (Niehaus, Roefer and Laue 2007) as compiled runs, and the notebook's analysis.
 
-Runs: the five directions (sec. VI-B), the swarm-size x neighbourhood study (sec. VI-A, Fig. 8) and the
-Table III re-runs, plus two controls of ours (a stricter fall rule; optimising under the trial noise). Each
-``*_part`` runs one part at a :class:`Budget` and returns the flat record the runs file stores
-(:func:`save_runs` merges it in atomically). Analysis: small functions over the stored record (or explicit
-arrays) that return numbers, Markdown tables, verdict lines and figures; ``notebooks/niehaus2007.ipynb``
-only calls them.
+Runs (``python -m mjxgait.papers.niehaus2007.study run --budget paper --out FILE.npz``):
+
+* ``optimise``: the 2 x 2 swarm-size x neighbourhood study of sec. VI-A (noise-free, forward, as the paper's
+  simulator) and the five directions of sec. VI-B (under the calibrated trial noise of the real robot, one
+  walk per evaluation, as the paper's runs), **all in one compiled call**: every cell's swarms ask, all
+  candidates walk in one batched rollout (:func:`fused_run`; the swarm size and the neighbourhood are static
+  structure, so cells cannot be a ``run_sweep`` axis, but they can share the rollout);
+* ``evaluate``: one batched rollout of every re-evaluation: Table III (each direction's best re-run
+  ``reruns`` times under the noise, as the paper did), the noise curve (the Table II sets and our bests at
+  several noise levels), perturbations of each best (robustness), each best noise-free inside the batch, and
+  the intermediate directions through :class:`.gait.OmniWalk` with the nearest main set as the baseline.
+
+Analysis: small functions over the stored record that return numbers, Markdown tables, verdict lines and
+figures; ``notebooks/niehaus2007.ipynb`` only calls them.
 """
 
 from __future__ import annotations
 
-import ast
+import argparse
 import dataclasses
+import math
 import os
 import pathlib
-import tempfile
 import time
 from typing import Callable
 
@@ -22,46 +30,57 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from mjxgait import experiments, loop, robots, sim
+from mjxgait import robots
+from mjxgait.studies import read_runs, write_runs
 from mjxgait.papers.niehaus2007 import gait
-from mjxgait.papers.niehaus2007.config import DIRECTIONS, MAX_STEP_MM
-from mjxgait.papers.niehaus2007.experiment import omni_controller, table2
+from mjxgait.papers.niehaus2007.config import DIRECTIONS, MARGIN_MM
+from mjxgait.papers.niehaus2007.experiment import (NOISE_DEG, space, spso, table2, walk_evaluate, walk_simulator,
+                                                   walk_vector)
 
 STUDY_CELLS: tuple[tuple[int, str], ...] = ((12, "full"), (12, "k_random"), (20, "full"), (20, "k_random"))
 """sec. VI-A / Fig. 8 left: swarm sizes 12 and 20 x neighbourhoods full and k-random."""
 
-PARTS: tuple[str, ...] = ("directions", "strict", "robust", "study", "table3")
-"""The parts of the notebook that simulate, in the order they run (table3 reads the directions' best sets)."""
+PARTS: tuple[str, ...] = ("optimise", "evaluate")
+"""The parts that simulate, in order (evaluate reads the optimised bests)."""
 
 KEY_SEED = 2007
-"""The notebook's root PRNG seed: direction i uses ``fold_in(key, i)``, the strict control 50, the robust control
-60 (its re-runs 100), the study ``key`` itself in every cell, the Table III re-runs ``100 + i``."""
+"""The root PRNG seed: the study's cells share ``fold_in(key, 1)`` (paired seeds), direction i uses
+``fold_in(key, 10 + i)``, the optimisation's walks ``fold_in(key, 2)``, the evaluation ``fold_in(key, 3)``."""
+
+FITNESS_RULE = "issue23-v2: per-level drift, a partial last level judged only if >= one walk cycle"
+"""Stored with the runs: which version of :func:`.fitness.acceleration_walk_score` scored them."""
 
 PAPER_TABLE3: dict[float, tuple[float, float, float, float]] = {
     0.0: (140.1, 12.027, 100, 152), 90.0: (89.1, 14.072, 54, 109), 180.0: (84.1, 5.938, 68, 91),
     -45.0: (89.47, 9.677, 64, 105), -135.0: (70.87, 12.998, 36, 83)}
 """Table III: per direction (mean, sd, min, max) cm of the 30 re-runs of the best set on the real robot."""
-
+PAPER_BEST_CM = {0.0: 150.0, 90.0: 96.0}
+"""Table II: the best fitness of the 0 and 90 deg runs (the paper's mean / best: 0.93 and 0.93)."""
 PAPER_FORWARD_SPEED_CM_S = 17.0
-"""sec. VI-B: the best forward set's top speed, about 17 cm/s."""
+"""sec. VII: the best forward set's top speed, about 17 cm/s."""
+OMNI_TEST_DIRECTIONS: tuple[float, ...] = (22.5, 67.5, -22.5, -67.5)
+"""Intermediate directions walked with interpolated sets (weight 0.5 between two main directions)."""
 
 
 @dataclasses.dataclass(frozen=True)
 class Budget:
-    """What the notebook simulates when it runs (``MJXGAIT_RUN``), chosen by name with ``MJXGAIT_BUDGET``."""
-    seeds: int = 1  # PSO runs per walk direction (the paper: one run per direction on the real robot)
+    """What a run simulates, chosen by name (:data:`BUDGETS`)."""
+    seeds: int = 10  # PSO runs per walk direction (the paper: one on the real robot)
     iterations: int = 25  # sec. VI-B: 25
-    duration: float = 20.0  # acceleration walk, s (sec. VI-B: 20)
+    duration: float = 20.0  # acceleration walk, s (sec. VI-B: 20), for every part
     directions: tuple[float, ...] = DIRECTIONS
-    backend: str = "auto"  # directions, strict, robust, Table III: auto | mjx | native
-    study_seeds: int = 50  # runs per cell of the 2 x 2 study (sec. VI-A)
-    study_iterations: int = 25
-    study_duration: float = 3.0  # the paper gives no time limit for its simulator
-    study_backend: str = "auto"
-    reruns: int = 30  # Table III: 30 re-runs per best set
-    noise_deg: float = 1.0  # trial noise: servo offsets ~ N(0, noise_deg)
-    trials: int = 3  # walks per evaluation of the robust control
-    parts: tuple[str, ...] = PARTS  # what a run simulates
+    study_seeds: int = 30  # runs per cell of the 2 x 2 study (power: :func:`power_line`)
+    study_iterations: int = 25  # sec. VI-A: 25
+    noise_deg: float = NOISE_DEG  # trial noise of the directions' optimisation and of the re-runs
+    reruns: int = 30  # Table III: 30
+    noise_levels: tuple[float, ...] = (0.0, 0.05, 0.1, 0.2, 0.5, 1.0)  # the noise curve
+    perturbations: int = 30  # perturbed copies of each best (robustness)
+    perturb_frac: float = 0.01  # sd of a perturbation, fraction of each parameter's range
+    omni_directions: tuple[float, ...] = OMNI_TEST_DIRECTIONS
+    backend: str = "auto"
+    chunk: int = 1  # iterations per call of the one compiled optimisation step (progress and the time budget)
+    time_budget_s: float | None = None  # stop the optimisation after the chunk that would overrun this
+    parts: tuple[str, ...] = PARTS
 
     def __post_init__(self):
         unknown = set(self.parts) - set(PARTS)
@@ -69,18 +88,22 @@ class Budget:
             raise ValueError(f"unknown parts {sorted(unknown)}; choose from {PARTS}")
         if set(self.directions) - set(DIRECTIONS):
             raise ValueError(f"directions {self.directions}: choose from {DIRECTIONS}")
+        for name in ("seeds", "iterations", "study_iterations", "reruns"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"Budget.{name} must be >= 1, got {getattr(self, name)}")
+        if self.study_seeds < 0 or self.perturbations < 0:
+            raise ValueError("Budget.study_seeds and Budget.perturbations must be >= 0")
 
 
 BUDGETS: dict[str, Budget] = {
     "paper": Budget(),
-    "seeds8": Budget(seeds=8, study_duration=10.0),
-    "smoke": Budget(seeds=1, iterations=2, duration=3.0, directions=(0.0,), study_seeds=1, study_iterations=1,
-                    study_duration=2.0, reruns=2, trials=2, parts=("directions", "robust", "table3")),
+    "cpu": Budget(seeds=4, study_seeds=0, noise_levels=(0.05, 0.1, 0.2, 0.5)),
+    "smoke": Budget(seeds=1, iterations=2, duration=1.0, study_seeds=2, study_iterations=2,
+                    reruns=2, noise_levels=(0.0, 0.5), perturbations=2, omni_directions=(22.5,)),
 }
-"""``paper``: the budget the committed runs file holds (1 seed x 25 iterations x 20 s per direction, the 2 x 2 study
-at 50 seeds x 25 iterations x 3 s walks, 30 re-runs under 1 deg, 3 trials); ``seeds8``: the notebook's former
-environment defaults (8 seeds per direction, 10 s study walks); ``smoke``: the tiny budget of
-tests/test_notebooks.py (no study, no strict control)."""
+"""``paper``: the stored runs (20 s walks; 2 x 2 study 30 seeds x 25 iterations per cell; five directions 10 seeds x
+25 iterations; 30 re-runs); ``cpu``: what a 2-core CPU does in about 15 min (native MuJoCo: one seed per direction, no
+2 x 2 study, a shorter noise curve; 4 seeds per direction); ``smoke``: the tiny budget of the CPU tests (1 s walks)."""
 
 
 def budget(name: str | None = None) -> Budget:
@@ -112,498 +135,803 @@ def device_description() -> str:
 
 def load_runs(path) -> dict:
     """Every array of the runs file ``path`` (``{}`` if it does not exist)."""
-    path = pathlib.Path(path)
-    if not path.exists():
-        return {}
-    with np.load(path) as z:
-        return {k: z[k] for k in z.files}
+    return read_runs(path) if pathlib.Path(path).exists() else {}
 
 
 def save_runs(path, update: dict) -> None:
-    """Merge ``update`` into the runs file ``path`` atomically (a temporary file, then os.replace)."""
-    path = pathlib.Path(path)
-    rec = {**load_runs(path), **update}
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez(f, **rec)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    """Merge ``update`` into the runs file ``path`` atomically (:func:`mjxgait.studies.write_runs`)."""
+    write_runs(path, {**load_runs(path), **update})
 
 
-# --- runs --------------------------------------------------------------------------------------------
+# --- fused optimisation ------------------------------------------------------------------------------
 
-def run_directions(directions=DIRECTIONS, *, seeds: int = 1, key=None, **overrides) -> dict:
-    """One ``run_seeds`` call per walk direction (sec. VI-B): ``{direction: mjxgait.Result}``."""
-    key = jax.random.PRNGKey(0) if key is None else key
+@dataclasses.dataclass(frozen=True)
+class Cell:
+    """One optimisation setting of a fused run: ``seeds`` SPSO-2006 runs of ``swarm_size`` x ``topology`` on the
+    acceleration walk in ``direction`` (deg), each walk with servo offsets ~ N(0, ``noise_deg``)."""
+    name: str
+    swarm_size: int
+    topology: str
+    direction: float
+    seeds: int
+    noise_deg: float = 0.0
+    margin_mm: float | None = None
+    keep_all: bool = False  # also return every evaluated set and its fitness (the cluster analysis)
+
+
+def fused_run(cells, *, iterations: int, duration: float = 20.0, backend: str = "auto", key=None,
+              seed_keys: dict | None = None, chunk: int | None = None, time_budget_s: float | None = None,
+              log: Callable[[str], None] | None = None) -> dict:
+    """Optimise every cell at once: one compiled ``lax.scan`` over iterations whose body asks every cell's swarms
+    (``vmap`` over seeds), walks all their candidates in **one** batched rollout and tells each swarm its part.
+
+    Args:
+      cells: :class:`Cell` s. seed_keys: ``{cell name: (seeds, 2) keys}`` (default: split from ``fold_in(key, i)``;
+        cells given the same keys run paired seeds). key: also the walks' noise (``fold_in(key, 2)``).
+
+    Returns ``{cell name: dict}`` with ``best`` (seeds, iterations) best-ever fitness, ``iteration_best`` and
+    ``mean`` (seeds, iterations), ``evaluations`` (iterations,), ``best_x`` (seeds, 22) full best sets, ``best_f``
+    (seeds,), and with ``keep_all`` ``all_x`` (seeds, iterations, n, 22) and ``all_f`` (seeds, iterations, n).
+    A walk that blew up scores 0 (counted in ``invalid``).
+
+    ``chunk``: the scan runs ``chunk`` iterations per call of the one compiled function, the swarms carried on
+    the device between calls (the same numbers as one call); with ``time_budget_s`` the run stops before the
+    chunk that would overrun the budget (compilation included; judged from the last chunk's time), and the
+    records hold the iterations done (``out["_iterations"]``, a label for a shortened run).
+    """
+    key = jax.random.PRNGKey(KEY_SEED) if key is None else key
+    cells = tuple(cells)
+    sp = space()
+    opts = [spso(c.swarm_size, c.topology) for c in cells]
+    robot = robots.load("kondo_khr1")
+    simulator = walk_simulator(robot, duration, backend)
+    keys = [jnp.asarray(seed_keys[c.name]) if seed_keys and c.name in seed_keys
+            else jax.random.split(jax.random.fold_in(key, 10 + i), c.seeds) for i, c in enumerate(cells)]
+    rows = []  # per cell: (walk extras (n_rows, 2), noise (n_rows,))
+    for c in cells:
+        n = c.seeds * c.swarm_size
+        margin = MARGIN_MM[float(c.direction)] if c.margin_mm is None else c.margin_mm
+        rows.append((np.tile([c.direction, margin], (n, 1)).astype(np.float32), np.full(n, c.noise_deg, np.float32)))
+    extra = jnp.asarray(np.concatenate([r[0] for r in rows]))
+    noise = jnp.asarray(np.concatenate([r[1] for r in rows]))
+    walk_key = jax.random.fold_in(key, 2)
+
+    params = [o.default_params for o in opts]
+    d = sp.dim
+
+    def init(keys):
+        states = [jax.vmap(lambda k, o=o, p=p: o.init(k, sp, p))(jax.vmap(lambda k: jax.random.fold_in(k, 0))(ks))
+                  for o, p, ks in zip(opts, params, keys)]
+        return states, [(jnp.zeros((c.seeds, d)), jnp.full((c.seeds,), -jnp.inf)) for c in cells]
+
+    def scan(carry, keys, its):
+        def step(carry, it):
+            states, bests = carry
+            asks, asked = [], []
+            for o, p, s, ks in zip(opts, params, states, keys):
+                k_ask = jax.vmap(lambda k: jax.random.fold_in(jax.random.fold_in(k, 1), it))(ks)
+                a, s2 = jax.vmap(lambda k, st, o=o, p=p: o.ask(k, st, p))(k_ask, s)
+                asks.append(a)
+                asked.append(s2)
+            z = jnp.concatenate([a.x.reshape(-1, d) for a in asks])  # (N, 14)
+            walks = jnp.concatenate([sp.expand(z), extra], axis=1)
+            f = walk_evaluate(simulator, jax.random.fold_in(walk_key, it), walks, noise)
+            invalid = ~jnp.isfinite(f)
+            f = jnp.where(invalid, 0.0, f)
+            out_states, out_bests, recs, start = [], [], [], 0
+            for c, o, p, s, a, ks, (bx, bf) in zip(cells, opts, params, asked, asks, keys, bests):
+                n = c.seeds * c.swarm_size
+                fc = f[start:start + n].reshape(c.seeds, c.swarm_size)
+                bad = invalid[start:start + n].reshape(c.seeds, c.swarm_size)
+                start += n
+                k_tell = jax.vmap(lambda k: jax.random.fold_in(jax.random.fold_in(k, 2), it))(ks)
+                s3, _ = jax.vmap(lambda k, st, aa, ff, o=o, p=p: o.tell(k, st, aa, ff, p))(k_tell, s, a, fc)
+                fm = jnp.where(a.mask, fc, -jnp.inf)
+                i = jnp.argmax(fm, axis=1)
+                fi = jnp.take_along_axis(fm, i[:, None], 1)[:, 0]
+                xi = jnp.take_along_axis(a.x, i[:, None, None], 1)[:, 0]
+                better = fi > bf
+                bx, bf = jnp.where(better[:, None], xi, bx), jnp.where(better, fi, bf)
+                cnt = jnp.sum(a.mask, axis=1)
+                rec = dict(best=bf, iteration_best=fi, evals=cnt,
+                           mean=jnp.sum(jnp.where(a.mask, fc, 0.0), 1) / jnp.maximum(cnt, 1), invalid=jnp.sum(bad, 1))
+                if c.keep_all:
+                    rec.update(all_x=a.x, all_f=fc)
+                out_states.append(s3)
+                out_bests.append((bx, bf))
+                recs.append(rec)
+            return (out_states, out_bests), recs
+
+        return jax.lax.scan(step, carry, its)
+
+    chunk = iterations if chunk is None else max(1, min(int(chunk), iterations))
+    carry = jax.jit(init)(keys)
+    # the carry with the dtypes (and no weak types) the step returns, so that every call hits the one compilation
+    shape = jax.eval_shape(scan, carry, keys, jnp.arange(chunk))[0]
+    carry = jax.tree.map(lambda a, sd: jnp.asarray(a, sd.dtype), carry, shape)
+    scan_fn = jax.jit(scan)  # one compilation, called once per chunk (a shorter last chunk compiles once more)
+    t0, done, parts, walls = time.perf_counter(), 0, [], []
+    while done < iterations:
+        n = min(chunk, iterations - done)
+        carry, rec = scan_fn(carry, keys, jnp.arange(done, done + n))
+        parts.append(jax.tree.map(np.asarray, jax.block_until_ready(rec)))
+        done += n
+        walls.append(time.perf_counter() - t0)
+        if log is not None:
+            log(f"  fused run: {done}/{iterations} iterations, {walls[-1]:.1f} s")
+        per_chunk = walls[-1] - walls[-2] if len(walls) > 1 else 0.0  # the first call includes the compilation
+        if time_budget_s is not None and done < iterations and walls[-1] + per_chunk > time_budget_s:
+            if log is not None:
+                log(f"  fused run: stopped at {done} of {iterations} iterations by the {time_budget_s:.0f} s budget")
+            break
+    bests = carry[1]
+    recs = jax.tree.map(lambda *a: np.concatenate(a, axis=0), *parts)
     out = {}
-    for i, d in enumerate(directions):
-        exp = experiments.get("niehaus2007", direction=float(d), **overrides)
-        out[float(d)] = loop.run_seeds(exp.problem, exp.optimizer, seeds=seeds, iterations=exp.iterations,
-                                       key=jax.random.fold_in(key, i))
+    for c, (bx, bf), rec in zip(cells, bests, recs):
+        rec = jax.tree.map(np.asarray, rec)
+        r = dict(best=rec["best"].T, iteration_best=rec["iteration_best"].T, mean=rec["mean"].T,
+                 evaluations=np.cumsum(rec["evals"][:, 0]), invalid=rec["invalid"].sum(0),
+                 best_x=np.asarray(sp.expand(bx)), best_f=np.asarray(bf))
+        if c.keep_all:
+            r["all_x"] = np.asarray(sp.expand(jnp.asarray(np.swapaxes(rec["all_x"], 0, 1))))
+            r["all_f"] = np.swapaxes(rec["all_f"], 0, 1)
+        out[c.name] = r
+    out["_iterations"] = done
     return out
 
 
-def run_study(cells=STUDY_CELLS, *, seeds: int = 50, key=None, **overrides) -> dict:
-    """The simulator study of sec. VI-A: one ``run_seeds`` call per (swarm size, neighbourhood) cell (the swarm
-    size and the topology are static structure, so four compiled calls); every cell uses the same seed keys.
-    Returns ``{(size, topology): mjxgait.Result}``."""
-    key = jax.random.PRNGKey(1) if key is None else key
-    out = {}
-    for size, topo in cells:
-        exp = experiments.get("niehaus2007", swarm_size=int(size), topology=str(topo), **overrides)
-        out[(int(size), str(topo))] = loop.run_seeds(exp.problem, exp.optimizer, seeds=seeds,
-                                                     iterations=exp.iterations, key=key)
-    return out
+def study_cell_name(size: int, topology: str) -> str:
+    return f"{topology}-{size}"
 
 
-def rerun(best_full: np.ndarray, direction: float, *, n: int = 30, noise_deg: float = 1.0, key=None,
-          **overrides) -> np.ndarray:
-    """Table III: re-run one set ``n`` times under trial noise (servo offsets ~ N(0, noise_deg)); (n,) cm."""
-    key = jax.random.PRNGKey(2) if key is None else key
-    exp = experiments.get("niehaus2007", direction=float(direction), noise_deg=float(noise_deg), **overrides)
-    z = exp.problem.space.reduce(jnp.asarray(best_full, jnp.float32))
-    return np.asarray(exp.problem.evaluate(key, jnp.repeat(z[None], n, axis=0)))
+def optimise_cells(b: Budget) -> tuple[Cell, ...]:
+    """The cells of the optimise part: the 2 x 2 study (forward, noise-free, paired seeds) and the directions
+    (under ``b.noise_deg``)."""
+    study = tuple(Cell(study_cell_name(s, t), s, t, 0.0, b.study_seeds) for s, t in STUDY_CELLS) if b.study_seeds else ()
+    dirs = tuple(Cell(f"dir{d:g}", 12, "full", float(d), b.seeds, b.noise_deg, keep_all=True) for d in b.directions)
+    return study + dirs
 
 
-def _timed_run(exp, seeds, iterations, key):
+def optimise_part(b: Budget, key, device: str, log: Callable[[str], None] = print) -> dict:
+    """The 2 x 2 study and the directions in one compiled call; flat record for the runs file. The study runs
+    ``b.study_iterations``, the directions ``b.iterations``: when they differ, two calls."""
+    cells = optimise_cells(b)
+    study_keys = jax.random.split(jax.random.fold_in(key, 1), max(b.study_seeds, 1))
+    seed_keys = {c.name: study_keys for c in cells if not c.name.startswith("dir")}
     t0 = time.perf_counter()
-    r = loop.run_seeds(exp.problem, exp.optimizer, seeds=seeds, iterations=iterations, key=key)
-    jax.block_until_ready(r.best_f)
-    return r, time.perf_counter() - t0
-
-
-def directions_part(b: Budget, key, device: str, log: Callable[[str], None] = print) -> dict:
-    """sec. VI-B: full-12 SPSO-2006 per direction of ``b.directions`` (direction i with ``fold_in(key, i)``).
-    Per direction ``dir<d>_*``: best-ever curve, each iteration's best and swarm mean, evaluations, best sets
-    (22,) and their fitness, wall time, device, backend and the budget."""
+    kw = dict(duration=b.duration, backend=b.backend, key=key, chunk=b.chunk, time_budget_s=b.time_budget_s, log=log)
+    if b.study_iterations == b.iterations:
+        res = fused_run(cells, iterations=b.iterations, seed_keys=seed_keys, **kw)
+        done = {"study": res["_iterations"], "dirs": res["_iterations"]}
+    else:
+        st = [c for c in cells if not c.name.startswith("dir")]
+        dr = [c for c in cells if c.name.startswith("dir")]
+        res = fused_run(dr, iterations=b.iterations, **kw)
+        done = {"dirs": res["_iterations"], "study": 0}
+        if st:
+            res.update(fused_run(st, iterations=b.study_iterations, seed_keys=seed_keys, **kw))
+            done["study"] = res["_iterations"]
+    res.pop("_iterations")
+    wall = time.perf_counter() - t0
     rec = {}
-    for i, d in enumerate(b.directions):
-        d = float(d)
-        exp = experiments.get("niehaus2007", direction=d, iterations=b.iterations, duration=b.duration, backend=b.backend)
-        r, wall = _timed_run(exp, b.seeds, b.iterations, jax.random.fold_in(key, i))
-        h = jax.tree.map(np.asarray, r.history)
-        tag = f"dir{d:g}"
-        rec.update({f"{tag}_best": h.best, f"{tag}_iteration_best": h.iteration_best, f"{tag}_mean": h.mean,
-                    f"{tag}_evaluations": h.evaluations, f"{tag}_best_f": np.asarray(r.best_f),
-                    f"{tag}_best_x": np.asarray(exp.problem.space.expand(r.best_x)), f"{tag}_wall_s": np.float64(wall),
-                    f"{tag}_device": np.array(device), f"{tag}_backend": np.array(exp.simulator.resolved_backend),
-                    f"{tag}_seeds": np.int64(b.seeds), f"{tag}_iterations": np.int64(b.iterations),
-                    f"{tag}_duration": np.float64(b.duration)})
-        log(f"{d:6g} deg: {b.seeds} seeds x {b.iterations} iterations x 12 walks of {b.duration} s in {wall:.1f} s "
-            f"({exp.simulator.resolved_backend}); best {float(np.max(r.best_f)):.1f} cm")
+    for name, r in res.items():
+        tag = name if name.startswith("dir") else f"study_{name}"
+        rec.update({f"{tag}_{k}": v for k, v in r.items()})
+    rec.update(study_cells=np.array([study_cell_name(s, t) for s, t in STUDY_CELLS] if b.study_seeds else []),
+               fitness_rule=np.array(FITNESS_RULE),
+               optimise_wall_s=np.float64(wall), optimise_device=np.array(device),
+               study_seeds=np.int64(b.study_seeds), study_iterations=np.int64(done["study"]),
+               seeds=np.int64(b.seeds), iterations=np.int64(done["dirs"]),
+               planned_iterations=np.int64(b.iterations), planned_study_iterations=np.int64(b.study_iterations), duration=np.float64(b.duration),
+               noise_deg=np.float64(b.noise_deg), directions=np.array(b.directions, np.float64),
+               margins=np.array([MARGIN_MM[float(d)] for d in b.directions], np.float64))
+    log(f"optimise: {len(cells)} cells in one compiled call in {wall:.1f} s on {device}; "
+        + ", ".join(f"{n} best {float(np.max(r['best_f'])):.0f}" for n, r in res.items()))
     return rec
 
 
-def strict_part(b: Budget, key, device: str, log: Callable[[str], None] = print) -> dict:
-    """Our control: forward with ``fall_rule="zero"`` (every fall scores 0), key ``fold_in(key, 50)``."""
-    exp = experiments.get("niehaus2007", direction=0.0, fall_rule="zero", iterations=b.iterations, duration=b.duration,
-                          backend=b.backend)
-    r, wall = _timed_run(exp, b.seeds, b.iterations, jax.random.fold_in(key, 50))
-    bx = np.asarray(exp.problem.space.expand(r.best_x))
-    log(f"strict fall rule, forward: {b.seeds} seeds in {wall:.1f} s; best {float(np.max(r.best_f)):.1f} cm")
-    return {"strict0_best": np.asarray(r.history.best), "strict0_best_f": np.asarray(r.best_f), "strict0_best_x": bx,
-            "strict0_wall_s": np.float64(wall), "strict0_device": np.array(device),
-            "strict0_report": np.array(str(exp.report(bx[int(np.argmax(r.best_f))])))}
+# --- the evaluation batch ----------------------------------------------------------------------------
+
+def margin_at(direction_deg: float) -> float:
+    """The step margin of any direction: :data:`MARGIN_MM` mirrored to the eight main directions (45 <- -45,
+    -90 <- 90, 135 <- -135) and interpolated linearly in angle, as :class:`.gait.OmniWalk` does the sets."""
+    main = [0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0]
+    mirror = {0.0: 0.0, 45.0: -45.0, 90.0: 90.0, 135.0: -135.0, 180.0: 180.0, 225.0: -135.0, 270.0: 90.0, 315.0: -45.0}
+    a = float(direction_deg) % 360.0
+    i = int(a // 45.0) % 8
+    w = (a - 45.0 * i) / 45.0
+    return (1 - w) * MARGIN_MM[mirror[main[i]]] + w * MARGIN_MM[mirror[main[(i + 1) % 8]]]
 
 
-def robust_part(b: Budget, key, device: str, log: Callable[[str], None] = print) -> dict:
-    """Our control for Table III: forward optimised with the trial noise in every evaluation (mean of
-    ``b.trials`` walks, key ``fold_in(key, 60)``), then its best set re-run like Table III (``fold_in(key, 100)``)."""
-    exp = experiments.get("niehaus2007", direction=0.0, trials=b.trials, noise_deg=b.noise_deg, iterations=b.iterations,
-                          duration=b.duration, backend=b.backend)
-    r, wall = _timed_run(exp, b.seeds, b.iterations, jax.random.fold_in(key, 60))
-    bx = np.asarray(exp.problem.space.expand(r.best_x))[int(np.argmax(r.best_f))]
-    f = rerun(bx, 0.0, n=b.reruns, noise_deg=b.noise_deg, key=jax.random.fold_in(key, 100), duration=b.duration,
-              backend=b.backend)
-    log(f"noisy optimisation, forward: {b.seeds} seeds x {b.trials} trials in {wall:.1f} s; best (mean of {b.trials}) "
-        f"{float(np.max(r.best_f)):.1f} cm; re-runs {f.mean():.1f} +- {f.std(ddof=1):.1f} cm")
-    return {"robust0_best": np.asarray(r.history.best), "robust0_best_f": np.asarray(r.best_f), "robust0_best_x": bx,
-            "robust0_rerun": f, "robust0_trials": np.int64(b.trials), "robust0_wall_s": np.float64(wall),
-            "robust0_device": np.array(device)}
+def nearest_axis(direction_deg: float) -> float:
+    """The nearest of 0, 90, 180, -90 deg (the directly optimised axes; a tie goes to either)."""
+    return float(90.0 * round(float(direction_deg) / 90.0))
 
 
-def study_part(b: Budget, key, device: str, log: Callable[[str], None] = print) -> dict:
-    """sec. VI-A: one compiled ``run_seeds`` call per cell of :data:`STUDY_CELLS`, the same ``key`` in every cell;
-    ``study<c>_best`` (seeds, iterations) and ``study<c>_evaluations`` per cell, the cell names and walls."""
-    rec, walls = {}, []
-    for c, (size, topo) in enumerate(STUDY_CELLS):
-        exp = experiments.get("niehaus2007", swarm_size=size, topology=topo, iterations=b.study_iterations,
-                              duration=b.study_duration, backend=b.study_backend)
-        r, wall = _timed_run(exp, b.study_seeds, b.study_iterations, key)
-        walls.append(wall)
-        h = jax.tree.map(np.asarray, r.history)
-        rec[f"study{c}_best"], rec[f"study{c}_evaluations"] = h.best, h.evaluations
-        log(f"{topo}-{size}: {b.study_seeds} seeds x {b.study_iterations} iterations in {wall:.1f} s; "
-            f"median final best {np.median(h.best[:, -1]):.1f} cm")
-    rec.update(study_cells=np.array([f"{t}-{s}" for s, t in STUDY_CELLS]), study_wall_s=np.array(walls),
-               study_device=np.array(device), study_seeds=np.int64(b.study_seeds),
-               study_iterations=np.int64(b.study_iterations), study_duration=np.float64(b.study_duration))
+def perturb(key, best_full: np.ndarray, n: int, frac: float) -> np.ndarray:
+    """(n, 22) copies of a set with every free parameter moved by N(0, frac x its range), clipped to Table I."""
+    sp = space()
+    lo, hi = np.asarray(sp.full_lower), np.asarray(sp.full_upper)
+    free = hi > lo
+    eps = np.asarray(jax.random.normal(key, (n, lo.shape[0]))) * frac * (hi - lo)
+    return np.clip(np.asarray(best_full)[None] + np.where(free, eps, 0.0), lo, hi).astype(np.float32)
+
+
+def evaluation_plan(b: Budget, runs: dict, key) -> tuple[np.ndarray, np.ndarray, dict]:
+    """The walks of the evaluate part: ``(walks (N, 24), noise (N,), {group name: slice})``.
+
+    Groups: ``rerun_<d>`` (b.reruns walks of direction d's overall best under ``b.noise_deg``); ``alone_<d>`` (the
+    same set, noise-free, once); ``noise_<set>_<level>`` (Table II ``tab0``/``tab90`` and our ``best<d>`` at each of
+    ``b.noise_levels``, b.reruns walks each); ``perturb_<d>`` (b.perturbations perturbed copies, noise-free);
+    ``omni_<a>`` (b.reruns walks of the interpolated set at intermediate direction a under the noise) and
+    ``omninear_<a>`` (the nearest main direction's set walked at a, same noise)."""
+    groups, walks, noise = {}, [], []
+
+    def add(name, w, sd):
+        w = np.asarray(w, np.float32).reshape(-1, 24)
+        groups[name] = slice(sum(len(x) for x in walks), sum(len(x) for x in walks) + len(w))
+        walks.append(w)
+        noise.append(np.full(len(w), sd, np.float32))
+
+    best = {d: runs[f"dir{d:g}_best_x"][int(np.argmax(runs[f"dir{d:g}_best_f"]))] for d in b.directions}
+    for d, x in best.items():
+        add(f"rerun_{d:g}", np.repeat(np.asarray(walk_vector(x, d))[None], b.reruns, 0), b.noise_deg)
+        add(f"alone_{d:g}", walk_vector(x, d), 0.0)
+    sets = {"tab0": (table2(0), 0.0), "tab90": (table2(90), 90.0)}
+    sets.update({f"best{d:g}": (x, d) for d, x in best.items()})
+    for name, (x, d) in sets.items():
+        if name.startswith("tab") and d not in MARGIN_MM:
+            continue
+        for lv in b.noise_levels:
+            add(f"noise_{name}_{lv:g}", np.repeat(np.asarray(walk_vector(x, d))[None], b.reruns, 0), lv)
+    for i, (d, x) in enumerate(best.items()):
+        if b.perturbations:
+            add(f"perturb_{d:g}", walk_vector(perturb(jax.random.fold_in(key, 500 + i), x, b.perturbations,
+                                                      b.perturb_frac), d), 0.0)
+    if set(DIRECTIONS) <= set(best):
+        omni = gait.OmniWalk(best)
+        for a in b.omni_directions:
+            m = margin_at(a)
+            add(f"omni_{a:g}", np.repeat(np.asarray(walk_vector(omni.params_at(a), a, m))[None], b.reruns, 0),
+                b.noise_deg)
+            near = omni.params_at(nearest_axis(a))
+            add(f"omninear_{a:g}", np.repeat(np.asarray(walk_vector(near, a, m))[None], b.reruns, 0), b.noise_deg)
+    return np.concatenate(walks), np.concatenate(noise), groups
+
+
+def evaluate_part(b: Budget, runs: dict, key, device: str, log: Callable[[str], None] = print) -> dict:
+    """Every re-evaluation in one batched rollout (:func:`evaluation_plan`), key ``fold_in(key, 3)``."""
+    walks, noise, groups = evaluation_plan(b, runs, jax.random.fold_in(key, 4))
+    simulator = walk_simulator(robots.load("kondo_khr1"), b.duration, b.backend)
+    t0 = time.perf_counter()
+    f = np.asarray(jax.jit(lambda k, w, s: walk_evaluate(simulator, k, w, s))(jax.random.fold_in(key, 3),
+                                                                               jnp.asarray(walks), jnp.asarray(noise)))
+    wall = time.perf_counter() - t0
+    f = np.where(np.isfinite(f), f, 0.0)
+    rec = {f"eval_{name}": f[s] for name, s in groups.items()}
+    rec.update({f"evalx_{name}": walks[s] for name, s in groups.items() if name.startswith("perturb_")})
+    rec.update(eval_wall_s=np.float64(wall), eval_device=np.array(device), eval_walks=np.int64(len(walks)),
+               eval_curve_levels=np.array(b.noise_levels, np.float64), eval_reruns=np.int64(b.reruns),
+               eval_perturb_frac=np.float64(b.perturb_frac), eval_omni=np.array(b.omni_directions, np.float64))
+    log(f"evaluate: {len(walks)} walks in one batch in {wall:.1f} s on {device}")
     return rec
 
 
-def table3_part(b: Budget, runs: dict, key, device: str) -> dict:
-    """Table III: the overall best set of each direction of ``b.directions`` in ``runs`` re-run ``b.reruns`` times
-    under servo offsets ~ N(0, ``b.noise_deg``) (direction i with ``fold_in(key, 100 + i)``), and its noise-free
-    report."""
-    rec = {}
-    for i, d in enumerate(b.directions):
-        d = float(d)
-        tag = f"dir{d:g}"
-        bx = runs[f"{tag}_best_x"][np.argmax(runs[f"{tag}_best_f"])]
-        duration = float(runs[f"{tag}_duration"])
-        rec[f"{tag}_rerun"] = rerun(bx, d, n=b.reruns, noise_deg=b.noise_deg, key=jax.random.fold_in(key, 100 + i),
-                                    duration=duration, backend=b.backend)
-        exp = experiments.get("niehaus2007", direction=d, duration=duration)
-        rec[f"{tag}_best_report"] = np.array(str(exp.report(bx)))
-    rec.update(rerun_noise_deg=np.float64(b.noise_deg), rerun_device=np.array(device))
-    return rec
+def run_budget(b: Budget, out, *, key=None, log: Callable[[str], None] = print, name: str = "") -> dict:
+    """Simulate ``b.parts`` and merge each into the runs file ``out``; returns the whole record. ``name``: the
+    budget's name in :data:`BUDGETS` (stored as ``budget``)."""
+    key = jax.random.PRNGKey(KEY_SEED) if key is None else key
+    device = device_description()
+    if "optimise" in b.parts:
+        save_runs(out, {**optimise_part(b, key, device, log), "budget": np.array(name)})
+    if "evaluate" in b.parts:
+        save_runs(out, evaluate_part(b, load_runs(out), key, device, log))
+    return load_runs(out)
 
 
-# --- reading the stored runs ---------------------------------------------------------------------------
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m mjxgait.papers.niehaus2007.study",
+                                 description="niehaus2007 studies: simulate a budget into a runs file")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="simulate the budget's parts into --out")
+    r.add_argument("--budget", default="paper", choices=sorted(BUDGETS))
+    r.add_argument("--out", required=True)
+    r.add_argument("--parts", default=None, help="comma-separated subset of " + ",".join(PARTS))
+    r.add_argument("--iterations", type=int, default=None, help="override both iteration counts (label the result)")
+    r.add_argument("--backend", default=None)
+    r.add_argument("--time-budget", type=float, default=None,
+                   help="stop the optimisation after the chunk that would overrun this many seconds (labelled)")
+    args = ap.parse_args(argv)
+    b = budget(args.budget)
+    if args.parts:
+        b = dataclasses.replace(b, parts=tuple(args.parts.split(",")))
+    if args.iterations:
+        b = dataclasses.replace(b, iterations=args.iterations, study_iterations=args.iterations)
+    if args.backend:
+        b = dataclasses.replace(b, backend=args.backend)
+    if args.time_budget:
+        b = dataclasses.replace(b, time_budget_s=args.time_budget)
+    run_budget(b, args.out, name=args.budget)
+
+
+if __name__ == "__main__":
+    main()
+
+
+# --- analysis: small functions over the stored record ------------------------------------------------
+
+def cv(f) -> float:
+    """sd (ddof 1) / mean of re-runs (the scatter Table III shows; inf for a zero mean)."""
+    f = np.asarray(f, np.float64)
+    m = f.mean()
+    return float(f.std(ddof=1) / m) if m > 0 and len(f) > 1 else float("inf")
+
+
+def noise_markdown(levels, res: dict, paper_cv: dict) -> str:
+    """The noise curve: per set and noise level the re-runs' mean, sd, sd / mean (the paper's beside) and
+    mean / max. ``res``: ``{(set, level): (n,) cm}``."""
+    rows = ["| set | noise (deg) | mean (cm) | sd | sd / mean | paper sd / mean | mean / max |", "|---|---|---|---|---|---|---|"]
+    for (name, lv), f in res.items():
+        pc = paper_cv.get(name)
+        rows.append(f"| {name} | {lv:g} | {np.mean(f):.1f} | {np.std(f, ddof=1) if len(f) > 1 else 0:.1f} | "
+                    f"{cv(f):.3f} | {'' if pc is None else f'{pc:.3f}'} | {np.mean(f) / max(np.max(f), 1e-9):.2f} |")
+    return "\n".join(rows)
+
 
 def stored_directions(runs: dict) -> list[float]:
-    """The directions of :data:`DIRECTIONS` whose runs are stored, in the paper's order."""
+    """The directions of :data:`DIRECTIONS` whose optimisation is stored, in the paper's order."""
     return [d for d in DIRECTIONS if f"dir{d:g}_best" in runs]
 
 
 def budget_lines(runs: dict) -> list[str]:
-    """One line per stored part: its budget, device, backend and wall time."""
+    """What the stored runs are: budgets, iterations done (a shortened run says so), devices and walls."""
     lines = []
-    for d in stored_directions(runs):
-        t = f"dir{d:g}"
-        lines.append(f"{d:6g} deg: {int(runs[t+'_seeds'])} seeds x {int(runs[t+'_iterations'])} iterations, "
-                     f"{float(runs[t+'_duration'])} s walks, on {runs[t+'_device']} ({runs[t+'_backend']}) in "
-                     f"{float(runs[t+'_wall_s']):.1f} s")
-    if "study_cells" in runs:
-        lines.append(f"study: {int(runs['study_seeds'])} seeds x {int(runs['study_iterations'])} iterations per cell, "
-                     f"{float(runs['study_duration'])} s walks, on {runs['study_device']}; wall per cell "
-                     f"{np.round(runs['study_wall_s'], 1).tolist()} s")
+    if "optimise_device" in runs:
+        it, planned = int(runs["iterations"]), int(runs["planned_iterations"])
+        sit, splanned = int(runs["study_iterations"]), int(runs["planned_study_iterations"])
+        short = lambda a, b: "" if a == b else f" (SHORTENED from {b} by the time budget)"  # noqa: E731
+        lines.append(f"optimise: one compiled call on {runs['optimise_device']} in {float(runs['optimise_wall_s']):.0f} s; "
+                     f"{float(runs['duration']):g} s walks")
+        lines.append(f"  2 x 2 study: {int(runs['study_seeds'])} seeds per cell x {sit} iterations{short(sit, splanned)}, "
+                     f"forward, noise-free")
+        lines.append(f"  directions {[float(d) for d in runs['directions']]}: {int(runs['seeds'])} seeds x {it} iterations"
+                     f"{short(it, planned)}, one walk per evaluation with servo noise {float(runs['noise_deg']):g} deg, "
+                     f"margins {runs['margins'].tolist()} mm per level")
+    if "eval_device" in runs:
+        lines.append(f"evaluate: {int(runs['eval_walks'])} walks in one batch on {runs['eval_device']} in "
+                     f"{float(runs['eval_wall_s']):.0f} s; {int(runs['eval_reruns'])} re-runs per set")
     return lines
 
+
+# --- claim 1: the 2 x 2 study --------------------------------------------------------------------------
 
 def study_curves(runs: dict) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """sec. VI-A: ``{cell name: (best-ever (seeds, iterations) cm, evaluations (iterations,))}`` ({} if not stored)."""
-    if "study_cells" not in runs:
+    """sec. VI-A: ``{cell: (best-ever (seeds, iterations) cm, evaluations (iterations,))}`` ({} if not stored)."""
+    if "study_cells" not in runs or len(runs["study_cells"]) == 0:
         return {}
-    return {str(name): (runs[f"study{c}_best"], runs[f"study{c}_evaluations"][0])
-            for c, name in enumerate(runs["study_cells"])}
+    return {str(c): (runs[f"study_{c}_best"], runs[f"study_{c}_evaluations"]) for c in runs["study_cells"]}
 
 
-def best_sets(runs: dict, directions) -> tuple[dict[float, np.ndarray], dict[float, float]]:
-    """Table II: the overall best set (22,) of each direction over its seeds, and its fitness (cm)."""
-    best = {d: runs[f"dir{d:g}_best_x"][np.argmax(runs[f"dir{d:g}_best_f"])] for d in directions}
-    bestf = {d: float(np.max(runs[f"dir{d:g}_best_f"])) for d in directions}
-    return best, bestf
+def best_at(best: np.ndarray, evaluations: np.ndarray, budget: int) -> np.ndarray:
+    """(seeds,) best-ever fitness after at most ``budget`` evaluations (NaN where the first iteration exceeds it)."""
+    within = np.asarray(evaluations) <= budget
+    if not within.any():
+        return np.full(best.shape[0], np.nan)
+    return best[:, int(np.nonzero(within)[0][-1])]
 
 
-def table2_markdown(best: dict, bestf: dict, lower, upper) -> str:
-    """Table II beside our best sets: per free parameter its Table I range (``lower``, ``upper``: (22,) full
-    bounds), the paper's 0 and 90 deg values and ours per direction; the last row the fitness."""
-    names, dirs = list(gait.NIEHAUS2007_NAMES), list(best)
-    lo, hi = dict(zip(names, lower)), dict(zip(names, upper))
-    head = "| parameter | range | paper 0° | paper 90° | " + " | ".join(f"ours {d:g}°" for d in dirs) + " |"
-    rows = [head, "|" + "---|" * (4 + len(dirs))]
+def detectable_effect(n: int, alpha: float = 0.05, power: float = 0.8) -> float:
+    """The standardised difference (Cohen's d) a two-sided two-sample test with ``n`` per group detects with
+    ``power`` at level ``alpha``: ``(z_{1-alpha/2} + z_power) sqrt(2 / n)``, divided by ``sqrt(3 / pi)`` for the
+    Mann-Whitney test's asymptotic relative efficiency (0.955) against the t test."""
+    from scipy.stats import norm
+    return float((norm.ppf(1 - alpha / 2) + norm.ppf(power)) * math.sqrt(2.0 / n) / math.sqrt(3.0 / math.pi))
+
+
+def power_line(n: int) -> str:
+    """The power statement of the 2 x 2 study (the paper gives no spread: Fig. 8 shows one curve per cell)."""
+    if n < 2:
+        n = BUDGETS["paper"].study_seeds
+        return (f"the 2 x 2 study is not stored; at the paper budget's {n} seeds per cell: " + power_line(n))
+    return (f"power: {n} seeds per cell detect a difference of d = {detectable_effect(n):.2f} sd between two cells "
+            f"with probability 0.8 (two-sided Mann-Whitney, alpha 0.05); a one-sd difference needs "
+            f"{int(math.ceil(2 * (2.8 / 1.0) ** 2 / (3 / math.pi)))} per cell")
+
+
+def claim1(runs: dict) -> dict:
+    """sec. VI-A ("full-12 converges after about 200 evaluations and performs at least as good as the other
+    combinations"): at equal evaluations (200 and full-12's last), full-12 against every other cell, one-sided
+    Mann-Whitney p that the other cell is better; full-12's convergence = median at 200 / median at its last."""
+    from scipy.stats import mannwhitneyu
+    cur = study_curves(runs)
+    if "full-12" not in cur:
+        return {}
+    b12, e12 = cur["full-12"]
+    e_last = int(e12[-1])
+    out = {"seeds": b12.shape[0], "evals_last": e_last, "cells": {}}
+    ref200, ref_last = best_at(b12, e12, 200), best_at(b12, e12, e_last)
+    out["median200"], out["median_last"] = float(np.median(ref200)), float(np.median(ref_last))
+    # convergence by 200 evaluations is judged only when full-12 ran past 200 (a shortened run may not have)
+    out["converged"] = out["median200"] / max(out["median_last"], 1e-9) if e_last > 200 else float("nan")
+    for name, (b, e) in cur.items():
+        if name == "full-12":
+            continue
+        row = {}
+        for tag, budget_, ref in (("200", 200, ref200), ("last", e_last, ref_last)):
+            other = best_at(b, e, budget_)
+            p = float(mannwhitneyu(other, ref, alternative="greater").pvalue) if b.shape[0] > 1 else float("nan")
+            row[tag] = dict(median=float(np.median(other)), p_other_better=p)
+        row["final_median"] = float(np.median(b[:, -1]))
+        row["final_evals"] = int(e[-1])
+        out["cells"][name] = row
+    return out
+
+
+def claim1_verdict(c: dict) -> str:
+    if not c:
+        return "- **Claim 1 (full-12 at least as good, converges in ~200 evaluations)**: not run."
+    better = {k: v["last"]["p_other_better"] for k, v in c["cells"].items() if v["last"]["p_other_better"] < 0.05}
+    stat = (f"median best at {c['evals_last']} evaluations: full-12 {c['median_last']:.0f} cm vs "
+            + ", ".join(f"{k} {v['last']['median']:.0f} (p={v['last']['p_other_better']:.2f})" for k, v in c["cells"].items())
+            + f"; at 200: full-12 {c['median200']:.0f} vs "
+            + ", ".join(f"{k} {v['200']['median']:.0f} (p={v['200']['p_other_better']:.2f})" for k, v in c["cells"].items())
+            + f"; full-12 has {100 * c['converged']:.0f} % of its final median at 200 evaluations "
+            f"({c['seeds']} seeds per cell; one-sided Mann-Whitney p that the other cell is better)")
+    if c["seeds"] < 30:
+        verdict = "inconclusive (fewer than 30 seeds per cell)"
+    elif not np.isfinite(c["converged"]):
+        verdict = (f"inconclusive (full-12 ended at {c['evals_last']} evaluations: convergence by 200 not testable; "
+                   + ("no cell better at equal evaluations)" if not better else ", ".join(better) + " better)"))
+    elif better:
+        verdict = "not reproduced: " + ", ".join(better) + " better than full-12 at equal evaluations"
+    elif c["converged"] >= 0.9:
+        verdict = "holds (no cell better at equal evaluations; converged by 200)"
+    else:
+        verdict = "partly (no cell better at equal evaluations, but not converged by 200)"
+    return f"- **Claim 1 (full-12 at least as good, converges in ~200 evaluations)**: {verdict} — {stat}."
+
+
+# --- claim 2: the forward run --------------------------------------------------------------------------
+
+def rising(mean: np.ndarray) -> dict:
+    """Fig. 8 right ("a steadily rising average level of all particles"): per seed the Spearman rho of the
+    swarm mean against the iteration; the Wilcoxon signed-rank p that the rhos are centred above 0."""
+    from scipy.stats import spearmanr, wilcoxon
+    it = np.arange(mean.shape[1])
+    rho = np.array([spearmanr(it, m).statistic if np.ptp(m) > 0 else 0.0 for m in mean])
+    p = float(wilcoxon(rho, alternative="greater").pvalue) if len(rho) >= 6 and np.any(rho != 0) else float("nan")
+    return dict(rho=rho, median_rho=float(np.median(rho)), p=p)
+
+
+def forward_speed(best0: np.ndarray, duration: float = 20.0, backend: str = "native") -> dict:
+    """sec. VII ("approximated maximum speed of 17 cm/sec"): one noise-free walk of the best forward set; the feet's
+    forward speed over the last two walk cycles before the end or the fall onset, and the commanded top speed
+    2 x top step / T (top step = the 20 mm margin x the last level reached)."""
+    from mjxgait.papers.niehaus2007 import fitness as fit
+    sim_ = walk_simulator(robots.load("kondo_khr1"), duration, backend)
+    w = walk_vector(np.asarray(best0)[None], 0.0)
+    s = sim_.rollout(w)
+    dt = sim_.record_every * sim_.robot.control_period
+    feet = np.asarray(s.measures[fit.FEET_MEASURE][0])
+    end = int(fit.fall_onset_index(fit._tilt(s.torso_rpy), s.fallen, s.fall_time, dt)[0])
+    T = float(np.asarray(best0)[0]) / 1000
+    win = max(1, int(round(2 * T / dt)))
+    start = max(end - win, 0)
+    v = 100 * (feet[end, 0] - feet[start, 0]) / (max(end - start, 1) * dt)
+    level = math.floor(end * dt / (2 * T) + 1e-6)
+    top = MARGIN_MM[0.0] * level
+    return dict(measured=float(v), commanded=2 * top / T / 10, T=T, top_mm=top, end_s=end * dt,
+                fallen=bool(s.fallen[0]))
+
+
+def claim2_verdict(runs: dict, speed: dict | None) -> str:
+    best, mean = runs["dir0_best"], runs["dir0_mean"]
+    r = rising(mean)
+    top = float(np.max(runs["dir0_best_f"]))
+    it_best = [int(np.argmax(b)) + 1 for b in runs["dir0_iteration_best"]]
+    ok_rise = r["median_rho"] > 0.5 and (r["p"] < 0.05 if np.isfinite(r["p"]) else False)
+    ok_speed = speed is not None and 12.0 <= speed["measured"] <= 22.0
+    verdict = "holds" if ok_rise and ok_speed else "partly" if ok_rise or ok_speed else "not reproduced"
+    sp_txt = ("" if speed is None else f"; top speed {speed['measured']:.1f} cm/s measured at the feet over the last two "
+              f"cycles (commanded {speed['commanded']:.1f} = 2 x {speed['top_mm']:.0f} mm / {speed['T']:.2f} s; paper ~17, "
+              f"accepted 12-22)")
+    return (f"- **Claim 2 (forward: best ~150 cm, steadily rising swarm mean, ~17 cm/s)**: {verdict} — best {top:.0f} cm "
+            f"(median over {best.shape[0]} seeds {np.median(best[:, -1]):.0f}; best found at iteration median "
+            f"{np.median(it_best):.0f}); swarm mean vs iteration: median Spearman rho {r['median_rho']:.2f} "
+            f"(Wilcoxon p {r['p']:.3f} that rho > 0){sp_txt}.")
+
+
+# --- claim 3: Table III re-runs and the noise curve -------------------------------------------------------
+
+def table3_markdown(runs: dict) -> str:
+    """Table III beside ours: per direction the paper's mean, sd and range; our best (the noisy optimisation's
+    best ever, as the paper's), the re-runs' mean, sd, range, mean / best, sd / mean."""
+    rows = ["| direction | paper mean | paper sd | paper min–max | ours: best | mean | sd | min–max | mean / best | sd / mean |",
+            "|---|---|---|---|---|---|---|---|---|---|"]
+    for d in stored_directions(runs):
+        if f"eval_rerun_{d:g}" not in runs:
+            continue
+        p, f = PAPER_TABLE3[d], runs[f"eval_rerun_{d:g}"]
+        b = float(np.max(runs[f"dir{d:g}_best_f"]))
+        rows.append(f"| {d:g}° | {p[0]} | {p[1]} | {p[2]}–{p[3]} | {b:.1f} | {f.mean():.1f} | {np.std(f, ddof=1):.1f} | "
+                    f"{f.min():.0f}–{f.max():.0f} | {f.mean() / max(b, 1e-9):.2f} | {cv(f):.2f} |")
+    return "\n".join(rows)
+
+
+def noise_curve(runs: dict) -> dict:
+    """``{(set, level): (reruns,) cm}`` of the stored noise curve (sets ``tab0``, ``tab90``, ``best<d>``)."""
+    out = {}
+    for k, v in runs.items():
+        if k.startswith("eval_noise_"):
+            name, lv = k[len("eval_noise_"):].rsplit("_", 1)
+            out[(name, float(lv))] = v
+    return dict(sorted(out.items(), key=lambda kv: (kv[0][0], kv[0][1])))
+
+
+def claim3(runs: dict) -> dict:
+    """Per direction the re-runs' mean / best (best = the noisy optimisation's best ever, as the paper's)."""
+    return {d: float(runs[f"eval_rerun_{d:g}"].mean() / max(float(np.max(runs[f"dir{d:g}_best_f"])), 1e-9))
+            for d in stored_directions(runs) if f"eval_rerun_{d:g}" in runs}
+
+
+def claim3_verdict(runs: dict) -> str:
+    ratio = claim3(runs)
+    if not ratio:
+        return "- **Claim 3 (re-runs ~10 % under the best, high sd)**: not run."
+    ok = {d: 0.8 <= r <= 1.0 for d, r in ratio.items()}
+    n_ok = sum(ok.values())
+    verdict = "holds" if n_ok == len(ok) else "partly" if n_ok >= len(ok) / 2 else "not reproduced"
+    curve = noise_curve(runs)
+    lv = sorted({k[1] for k in curve})
+    b0 = [f"{v:g}°: {curve[('best0', v)].mean() / max(float(np.max(runs['dir0_best_f'])), 1e-9):.2f}"
+          for v in lv if ("best0", v) in curve]
+    return (f"- **Claim 3 (re-runs ~10 % under the best, high sd)**: {verdict} — mean / best "
+            + ", ".join(f"{d:g}° {r:.2f}" for d, r in ratio.items())
+            + f" ({int(runs['eval_reruns'])} re-runs at the calibrated {float(runs['noise_deg']):g}° servo noise; paper "
+            f"0.93 at 0° and 90°; accepted 0.8-1.0); as a curve over noise, forward mean / best "
+            + ", ".join(b0) + ".")
+
+
+# --- claim 4: bounds and cluster ---------------------------------------------------------------------
+
+_FREE_IDX = np.array([gait.NIEHAUS2007_NAMES.index(n) for n in gait.NIEHAUS2007_FREE])
+PAPER_ON_BOUND = 4 / 28
+"""Table II: of the 2 x 14 free values, 4 lie within 1 % of the range of a Table I bound, all in the 90 deg set
+(stepOriginY 49.88, stepOriginZ -190, doubleSupport 0.0, bodyTiltBackFrontRatio 0.100); the 0 deg set has none."""
+
+
+def on_bound_share(best_x: np.ndarray) -> float:
+    """Share of (best set x free parameter) entries within 1 % of the range of a Table I bound."""
+    sp = space()
+    z = (np.asarray(best_x)[:, _FREE_IDX] - np.asarray(sp.lower)) / (np.asarray(sp.upper) - np.asarray(sp.lower))
+    return float(((z < 0.01) | (z > 0.99)).mean())
+
+
+def cluster_spread(all_x: np.ndarray, all_f: np.ndarray, top: float = 0.1) -> np.ndarray:
+    """sec. VII ("the best 10 % of all test runs ... form a narrow cluster"): per seed the sd of the best ``top``
+    share of its evaluations, as a fraction of each free parameter's range, median over the parameters
+    (a uniform spread gives 0.29). ``all_x`` (seeds, iterations, n, 22), ``all_f`` (seeds, iterations, n)."""
+    sp = space()
+    idx = _FREE_IDX
+    rng = np.asarray(sp.upper) - np.asarray(sp.lower)
+    out = []
+    for x, f in zip(all_x, all_f):
+        x, f = x.reshape(-1, x.shape[-1])[:, idx], f.reshape(-1)
+        k = max(2, int(round(top * len(f))))
+        out.append(np.median(x[np.argsort(f)[::-1][:k]].std(0) / rng))
+    return np.array(out)
+
+
+def claim4_verdict(runs: dict) -> str:
+    dirs = stored_directions(runs)
+    share = on_bound_share(np.concatenate([runs[f"dir{d:g}_best_x"] for d in dirs]))
+    spread = {d: float(np.median(cluster_spread(runs[f"dir{d:g}_all_x"], runs[f"dir{d:g}_all_f"])))
+              for d in dirs if f"dir{d:g}_all_x" in runs}
+    narrow = all(v < 0.1 for v in spread.values())
+    return (f"- **Claim 4 (bests inside the borders; the best 10 % form a narrow cluster)**: inside the borders holds "
+            f"by construction (confinement); {100 * share:.0f} % of our best-set entries lie on a bound (the paper's "
+            f"Table II: {100 * PAPER_ON_BOUND:.0f} %); cluster: median spread of each run's best 10 % of evaluations "
+            + ", ".join(f"{d:g}° {v:.3f}" for d, v in spread.items())
+            + f" of the range (uniform 0.29; narrow = under 0.1): {'holds' if narrow else 'partly'} — within a run the "
+            "best evaluations are the swarm's last positions, so a narrow cluster is what convergence means, not "
+            "an independent finding.")
+
+
+# --- directions, robustness, omni-directional -----------------------------------------------------------
+
+def directions_verdict(runs: dict, moving_cm: float = 20.0) -> str:
+    parts, n_ok = [], 0
+    for d in stored_directions(runs):
+        f = runs[f"dir{d:g}_best_f"]
+        re = runs.get(f"eval_rerun_{d:g}")
+        share = float(np.mean(f > moving_cm))
+        ok = re is not None and float(np.mean(re)) > moving_cm
+        n_ok += ok
+        parts.append(f"{d:g}° best {np.max(f):.0f} cm, {100 * share:.0f} % of seeds over {moving_cm:g} cm"
+                     + ("" if re is None else f", re-run mean {np.mean(re):.0f}"))
+    n = len(stored_directions(runs))
+    verdict = "holds" if n_ok == n else "partly" if n_ok else "not reproduced"
+    return (f"- **Every optimised direction walks its way** (re-run mean over {moving_cm:g} cm): {verdict} — "
+            + "; ".join(parts) + ".")
+
+
+def robustness(runs: dict) -> dict:
+    """Per direction: the best noise-free in the batch (``alone`` group: one walk), its perturbations' median, IQR,
+    min, max and the share scoring under half of the set's re-run mean under the noise (its expected score; the
+    noise-free walk itself may be 0 for a set selected on a lucky noisy walk)."""
+    out = {}
+    for d in stored_directions(runs):
+        if f"eval_perturb_{d:g}" not in runs:
+            continue
+        base = float(runs[f"eval_alone_{d:g}"][0])
+        ref = float(np.mean(runs[f"eval_rerun_{d:g}"])) if f"eval_rerun_{d:g}" in runs else base
+        p = runs[f"eval_perturb_{d:g}"]
+        q1, med, q3 = np.percentile(p, [25, 50, 75])
+        out[d] = dict(base=base, ref=ref, median=float(med), q1=float(q1), q3=float(q3), min=float(p.min()),
+                      max=float(p.max()), collapse=float(np.mean(p < 0.5 * ref)) if ref > 0 else float("nan"),
+                      optimised=float(np.max(runs[f"dir{d:g}_best_f"])))
+    return out
+
+
+def robustness_markdown(rob: dict, alone_native: dict | None = None) -> str:
+    rows = ["| direction | best (optimisation, noisy) | re-run mean (noisy) | noise-free in the batch | alone (native) | "
+            "perturbed, noise-free: median | IQR | min–max | share < half the re-run mean |",
+            "|---|---|---|---|---|---|---|---|---|"]
+    for d, r in rob.items():
+        a = "" if not alone_native or d not in alone_native else f"{alone_native[d]:.1f}"
+        rows.append(f"| {d:g}° | {r['optimised']:.1f} | {r['ref']:.1f} | {r['base']:.1f} | {a} | {r['median']:.1f} | "
+                    f"{r['q1']:.0f}–{r['q3']:.0f} | {r['min']:.0f}–{r['max']:.0f} | {100 * r['collapse']:.0f} % |")
+    return "\n".join(rows)
+
+
+def alone_native(runs: dict) -> dict:
+    """Each direction's best walked alone, noise-free, on native MuJoCo (one walk each; simulates on the CPU)."""
+    sim_ = walk_simulator(robots.load("kondo_khr1"), float(runs["duration"]), "native")
+    out = {}
+    for d in stored_directions(runs):
+        x = runs[f"dir{d:g}_best_x"][int(np.argmax(runs[f"dir{d:g}_best_f"]))]
+        out[d] = float(np.asarray(walk_evaluate(sim_, jax.random.PRNGKey(0), walk_vector(x[None], d), 0.0))[0])
+    return out
+
+
+def robustness_verdict(rob: dict, frac: float) -> str:
+    if not rob:
+        return "- **Robustness of the optima**: not run."
+    worst = max(rob, key=lambda d: np.nan_to_num(rob[d]["collapse"], nan=-1.0))
+    return ("- **Robustness of the optima (ours)**: perturbing every free parameter by N(0, "
+            f"{100 * frac:g} % of its range), noise-free, the share of perturbed copies scoring under half the set's "
+            "re-run mean: "
+            + ", ".join(f"{d:g}° {100 * r['collapse']:.0f} % (perturbed median {r['median']:.0f}, range "
+                        f"{r['min']:.0f}–{r['max']:.0f}; unperturbed noise-free {r['base']:.0f}, re-run mean {r['ref']:.0f} cm)"
+                        for d, r in rob.items())
+            + f"; the most fragile is {worst:g}°.")
+
+
+def omni(runs: dict) -> dict:
+    """Per intermediate direction: the interpolated set's and the nearest axis set's re-runs, and the two-sided
+    Mann-Whitney p of their difference."""
+    from scipy.stats import mannwhitneyu
+    out = {}
+    for a in np.asarray(runs.get("eval_omni", [])):
+        a = float(a)
+        fi, fn = runs[f"eval_omni_{a:g}"], runs[f"eval_omninear_{a:g}"]
+        p = float(mannwhitneyu(fi, fn).pvalue) if len(fi) > 1 and np.ptp(np.r_[fi, fn]) > 0 else float("nan")
+        out[a] = dict(interp=fi, near=fn, p=p, near_axis=nearest_axis(a))
+    return out
+
+
+def omni_verdict(om: dict, moving_cm: float = 20.0) -> str:
+    if not om:
+        return "- **Omni-directional walking by interpolation**: not run."
+    ok = {a: float(np.mean(r["interp"])) > moving_cm for a, r in om.items()}
+    verdict = "holds" if all(ok.values()) else "partly" if any(ok.values()) else "not reproduced"
+    return (f"- **Omni-directional walking by interpolation (sec. VII)**: {verdict} — acceleration walks at intermediate "
+            "directions with the interpolated set (mean of re-runs under the noise) vs the nearest axis's set unchanged: "
+            + "; ".join(f"{a:g}°: {np.mean(r['interp']):.0f} vs {np.mean(r['near']):.0f} cm (p={r['p']:.2f})"
+                        for a, r in om.items())
+            + f" (interpolation holds where the interpolated set walks over {moving_cm:g} cm its way; the paper's own "
+            "test was a joypad demonstration, no number).")
+
+
+def summary(runs: dict, speed: dict | None = None) -> str:
+    """Every verdict the stored runs allow, as Markdown."""
+    v = [claim1_verdict(claim1(runs))]
+    if "dir0_best" in runs:
+        v.append(claim2_verdict(runs, speed))
+    v.append(claim3_verdict(runs))
+    v.append(claim4_verdict(runs))
+    v.append(directions_verdict(runs))
+    v.append(robustness_verdict(robustness(runs), float(runs.get("eval_perturb_frac", 0.0))))
+    v.append(omni_verdict(omni(runs)))
+    return "### Summary\n" + "\n".join(v)
+
+
+# --- tables and figures for the notebook -----------------------------------------------------------------
+
+def claim1_markdown(c: dict) -> str:
+    """The 2 x 2 study at equal evaluations (200 and full-12's last), medians and one-sided p."""
+    if not c:
+        return ""
+    rows = [f"| cell | median at 200 | p (better than full-12) | median at {c['evals_last']} | p | final median (evaluations) |",
+            "|---|---|---|---|---|---|",
+            f"| full-12 | {c['median200']:.1f} | | {c['median_last']:.1f} | | {c['median_last']:.1f} ({c['evals_last']}) |"]
+    for k, v in c["cells"].items():
+        rows.append(f"| {k} | {v['200']['median']:.1f} | {v['200']['p_other_better']:.2f} | {v['last']['median']:.1f} | "
+                    f"{v['last']['p_other_better']:.2f} | {v['final_median']:.1f} ({v['final_evals']}) |")
+    return "\n".join(rows)
+
+
+def table2_markdown(runs: dict) -> str:
+    """Table II beside our overall best set of each direction (free parameters, Table I range, fitness)."""
+    dirs = stored_directions(runs)
+    best = {d: runs[f"dir{d:g}_best_x"][int(np.argmax(runs[f"dir{d:g}_best_f"]))] for d in dirs}
+    sp = space()
+    names = list(gait.NIEHAUS2007_NAMES)
+    rows = ["| parameter | range | paper 0° | paper 90° | " + " | ".join(f"ours {d:g}°" for d in dirs) + " |",
+            "|" + "---|" * (4 + len(dirs))]
     for n in gait.NIEHAUS2007_FREE:
         i = names.index(n)
-        rows.append(f"| {n} | {lo[n]:g} … {hi[n]:g} | {gait.NIEHAUS2007_TABLE2[0][n]:g} | {gait.NIEHAUS2007_TABLE2[90][n]:g} | "
-                    + " | ".join(f"{best[d][i]:.4g}" for d in dirs) + " |")
-    rows.append("| **fitness (cm)** | | 150 | 96 | " + " | ".join(f"{bestf[d]:.1f}" for d in dirs) + " |")
+        rows.append(f"| {n} | {sp.full_lower[i]:g} … {sp.full_upper[i]:g} | {gait.NIEHAUS2007_TABLE2[0][n]:g} | "
+                    f"{gait.NIEHAUS2007_TABLE2[90][n]:g} | " + " | ".join(f"{best[d][i]:.4g}" for d in dirs) + " |")
+    rows.append("| **fitness (cm)** | | 150 | 96 | "
+                + " | ".join(f"{float(np.max(runs[f'dir{d:g}_best_f'])):.1f}" for d in dirs) + " |")
     return "\n".join(rows)
 
 
-def table2_reports(duration: float) -> dict[int, dict]:
-    """The paper's Table II sets (0 and 90 deg) in our simulation: one noise-free walk each (simulates)."""
-    return {d: experiments.get("niehaus2007", direction=float(d), duration=float(duration)).report(table2(d))
-            for d in (0, 90)}
-
-
-@dataclasses.dataclass(frozen=True)
-class Bounds:
-    """Best-set entries on a Table I border (within 1 % of the range)."""
-    on_lower: np.ndarray  # (n_free,) share of best sets on the lower bound, per free parameter
-    on_upper: np.ndarray  # (n_free,)
-    on_bound: float  # share of all (best set x free parameter) entries on either bound
-
-
-def pooled_best_x(runs: dict, directions) -> np.ndarray:
-    """(seeds x directions, 22) every stored best set of ``directions``, pooled."""
-    return np.concatenate([runs[f"dir{d:g}_best_x"] for d in directions])
-
-
-def bounds(best_x: np.ndarray, lower, upper) -> Bounds:
-    """sec. VII / Table II ("the values lie inside the borders"): ``best_x`` (n, 22) full best sets; ``lower``,
-    ``upper`` (n_free,) the searched ranges. A best on a bound is a finding about the ranges, not about PSO."""
-    idx = [list(gait.NIEHAUS2007_NAMES).index(n) for n in gait.NIEHAUS2007_FREE]
-    lower, upper = np.asarray(lower), np.asarray(upper)
-    z = (np.asarray(best_x)[:, idx] - lower) / (upper - lower)
-    return Bounds((z < 0.01).mean(0), (z > 0.99).mean(0), float(((z < 0.01) | (z > 0.99)).mean()))
-
-
-def bounds_markdown(bd: Bounds) -> str:
-    """The per-parameter bound shares as a Markdown table."""
-    rows = ["| parameter | on lower bound | on upper bound |", "|---|---|---|"]
-    rows += [f"| {n} | {100*a:.0f} % | {100*b:.0f} % |" for n, a, b in zip(gait.NIEHAUS2007_FREE, bd.on_lower, bd.on_upper)]
-    return "\n".join(rows)
-
-
-def bounds_line(bd: Bounds) -> str:
-    """The pooled share on a bound and stepDuration's share on its lower bound (1000 ms)."""
-    return (f"{100*bd.on_bound:.0f} % of all (best set x parameter) entries lie on a bound; stepDuration on its "
-            f"lower bound (1000 ms) in {100*bd.on_lower[list(gait.NIEHAUS2007_FREE).index('stepDuration')]:.0f} % "
-            f"of the bests")
-
-
-def table3_reruns(runs: dict, directions) -> dict[float, np.ndarray]:
-    """The stored Table III re-runs (n,) cm of each direction that has them."""
-    return {d: runs[f"dir{d:g}_rerun"] for d in directions if f"dir{d:g}_rerun" in runs}
-
-
-def table3_markdown(reruns: dict, bestf: dict, paper: dict = PAPER_TABLE3) -> str:
-    """Table III beside ours: per direction the paper's mean, sd and range, our best, the re-runs' mean, sd
-    (ddof 1), range and mean / best."""
-    rows = ["| direction | paper mean | paper sd | paper min–max | ours: best | mean | sd | min–max | mean / best |",
-            "|---|---|---|---|---|---|---|---|---|"]
-    for d, f in reruns.items():
-        p = paper[d]
-        rows.append(f"| {d:g}° | {p[0]} | {p[1]} | {p[2]}–{p[3]} | {bestf[d]:.1f} | {f.mean():.1f} | "
-                    f"{f.std(ddof=1) if len(f) > 1 else 0:.1f} | {f.min():.1f}–{f.max():.1f} | "
-                    f"{f.mean() / max(bestf[d], 1e-9):.2f} |")
-    return "\n".join(rows)
-
-
-def table3_lines(runs: dict, reruns: dict) -> list[str]:
-    """The re-run budget and each best set's stored noise-free report."""
-    if not reruns:
-        return []
-    return ([f"{len(next(iter(reruns.values())))} re-runs per set, servo offsets ~ N(0, {float(runs['rerun_noise_deg'])} deg), "
-             f"on {runs['rerun_device']}"]
-            + [f"{d:6g} deg best set, noise-free re-simulation: {runs[f'dir{d:g}_best_report']}" for d in reruns])
-
-
-def forward_speed(best0: np.ndarray, duration: float) -> dict:
-    """sec. VI-B ("about 17 cm/s"): the best forward set's commanded top speed 2 x top step / T (cm/s) and its
-    speed measured over the last two walk cycles before the end or the fall (simulates one walk)."""
-    T = np.asarray(best0)[0] / 1000  # float32, as the stored set
-    top = MAX_STEP_MM[0.0]
-    exp = experiments.get("niehaus2007", direction=0.0, duration=float(duration))
-    s = exp.simulator.rollout(jnp.asarray(best0)[None])
-    xyz, dt = np.asarray(s.torso_xyz[0]), exp.simulator.record_every * exp.simulator.robot.control_period
-    end = int(float(s.fall_time[0]) / dt)
-    win = max(1, int(2 * T / dt))
-    v_meas = 100 * (xyz[end, 0] - xyz[max(end - win, 0), 0]) / (win * dt)
-    return dict(commanded=2 * top / T / 10, measured=float(v_meas), T=float(T), top_mm=top)
-
-
-def speed_line(speed: dict) -> str:
-    return (f"best forward set: T = {speed['T']:.3f} s, commanded top speed 2 x {speed['top_mm']:g} mm / T = "
-            f"{speed['commanded']:.1f} cm/s, measured over the last two cycles {speed['measured']:.1f} cm/s "
-            f"(paper: about 17 cm/s; KHR-1 of [6]: 22 cm/s)")
-
-
-def cluster_lines(runs: dict, directions, lower, upper) -> list[str]:
-    """sec. VII ("the best 10 % ... form a narrow cluster"): per direction the spread (sd / range) of the better
-    half (at least 3) of the seeds' best sets, median over the free parameters and the narrowest one (a uniform
-    spread over the range gives 0.29); too few seeds: a line saying so."""
-    free = list(gait.NIEHAUS2007_FREE)
-    idx = [list(gait.NIEHAUS2007_NAMES).index(n) for n in free]
+def table2_lines(runs: dict) -> list[str]:
+    """The paper's Table II sets in our simulation: noise-free walk in the batch, and the stored noise curve."""
+    cur = noise_curve(runs)
     lines = []
-    for d in directions:
-        bx = runs[f"dir{d:g}_best_x"][:, idx]
-        if bx.shape[0] < 3:
-            lines.append(f"{d:g} deg: {bx.shape[0]} seed(s): too few best sets for a spread")
-            continue
-        top = bx[np.argsort(runs[f"dir{d:g}_best_f"])[::-1][: max(3, bx.shape[0] // 2)]]
-        spread = top.std(0) / (np.asarray(upper) - np.asarray(lower))
-        lines.append(f"{d:6g} deg: spread of the better half of the best sets, median over parameters "
-                     f"{np.median(spread):.2f} (uniform: 0.29); narrowest {free[int(np.argmin(spread))]} {spread.min():.2f}")
+    for name, d in (("tab0", 0), ("tab90", 90)):
+        pts = [(lv, f) for (n, lv), f in cur.items() if n == name]
+        if pts:
+            lines.append(f"Table II {d} deg set: " + "; ".join(
+                f"noise {lv:g} deg: {f.mean():.1f} +- {np.std(f, ddof=1):.1f} cm (sd/mean {cv(f):.2f})" for lv, f in pts))
     return lines
 
 
-SQUARE_STEPS = np.array([[50.0, 0, 0], [0, 25.0, 0], [-35.0, 0, 0], [0, -25.0, 0]], np.float32)
-"""sec. VII demo: forward, left, backward, right (mm per step), 4 walk cycles each."""
-
-
-def omni_square(best: dict, steps: np.ndarray = SQUARE_STEPS, cycles: int = 4) -> dict:
-    """sec. VII: :class:`.gait.OmniWalk` over the five best sets walks ``steps`` open loop (native MuJoCo; simulates).
-    Returns the torso track ``xy`` (T, 2) cm, the segment ``corners`` (5, 2), the segment displacements ``legs``
-    (4, 2), ``fallen``, the ``heading`` change (deg) and the ``duration`` (s)."""
-    omni = gait.OmniWalk(best)
-    robot = robots.load("kondo_khr1")
-    ctrl, dur = omni_controller(robot, omni, steps, cycles=cycles)
-    osim = sim.Simulator(robot, ctrl, duration=dur, record_every=5, n_params=22)
-    s = osim.rollout(jnp.zeros((1, 22)))
-    xy = 100 * np.asarray(s.torso_xyz[0, :, :2])
-    seg_t = np.concatenate([[0], np.cumsum(cycles * np.array([float(omni.params(c)[0]) for c in steps]) / 1000)])
-    dt = osim.record_every * robot.control_period
-    corners = xy[np.minimum((seg_t / dt).astype(int), len(xy) - 1)]
-    return dict(xy=xy, corners=corners, legs=np.diff(corners, axis=0), fallen=bool(s.fallen[0]),
-                heading=float(np.rad2deg(s.torso_rpy[0, -1, 2] - s.start_yaw[0])), duration=dur)
-
-
-def omni_lines(om: dict) -> list[str]:
-    lines = [f"{name:8s} segment: dx {dx:+.1f} cm, dy {dy:+.1f} cm"
-             for name, (dx, dy) in zip(["forward", "left", "backward", "right"], om["legs"])]
-    lines.append(f"fallen: {om['fallen']}; heading change over the square {om['heading']:.0f} deg; "
-                 f"end {np.linalg.norm(om['xy'][-1] - om['xy'][0]):.1f} cm from the start")
-    return lines
-
-
-# --- figures -----------------------------------------------------------------------------------------
-
-def figure8(runs: dict, study: dict):
+def figure8(runs: dict):
     """Fig. 8. Left: the 2 x 2 study, median best-ever against evaluations with the interquartile band; right: the
-    forward runs, every seed's best-of-iteration (thin), the median best-ever and the median swarm mean."""
+    forward runs, every seed's best of iteration (thin), the median best-ever and the median swarm mean."""
     import matplotlib.pyplot as plt
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.8))
-    if study:
-        for name, (b, e) in study.items():
-            a1.plot(e, np.median(b, axis=0), label=name)
-            a1.fill_between(e, np.percentile(b, 25, axis=0), np.percentile(b, 75, axis=0), alpha=0.15)
-        a1.axvline(200, color="0.5", ls=":", lw=0.8)
-        a1.set_xlabel("evaluations"); a1.set_ylabel("best distance (cm)"); a1.legend(); a1.grid(alpha=0.3)
-        a1.set_title(f"sec. VI-A study, {int(runs['study_seeds'])} seeds per cell")
+    for name, (b, e) in study_curves(runs).items():
+        a1.plot(e, np.median(b, axis=0), label=name)
+        a1.fill_between(e, np.percentile(b, 25, axis=0), np.percentile(b, 75, axis=0), alpha=0.15)
+    a1.axvline(200, color="0.5", ls=":", lw=0.8)
+    a1.set_xlabel("evaluations"); a1.set_ylabel("best distance (cm)"); a1.grid(alpha=0.3)
+    if study_curves(runs):
+        a1.legend()
+        a1.set_title(f"sec. VI-A study, {int(runs['study_seeds'])} seeds per cell, 20 s walks")
     if "dir0_best" in runs:
-        k = np.arange(runs["dir0_best"].shape[1])
+        k = np.arange(1, runs["dir0_best"].shape[1] + 1)
         for s in range(runs["dir0_best"].shape[0]):
             a2.plot(k, runs["dir0_iteration_best"][s], color="tab:blue", lw=0.5, alpha=0.4)
         a2.plot(k, np.median(runs["dir0_best"], 0), color="k", lw=2, label="median best so far")
         a2.plot(k, np.median(runs["dir0_mean"], 0), color="tab:orange", lw=2, label="median swarm mean")
         a2.axhline(150, color="tab:red", ls="--", lw=1, label="paper: best 150 cm (real robot)")
         a2.set_xlabel("iteration"); a2.set_ylabel("distance (cm)"); a2.legend(fontsize=8); a2.grid(alpha=0.3)
-        a2.set_title("forward (0 deg), full-12; thin: each seed's best of iteration")
+        a2.set_title("forward (0 deg), full-12, under the trial noise")
     fig.tight_layout()
     return fig
 
 
-def square_figure(om: dict):
-    """The omni-directional square's torso track and segment corners."""
+def noise_figure(runs: dict):
+    """Claim 3 as a curve: re-runs' mean / best against the servo noise, per set (our bests: / their optimisation
+    best; the Table II sets: / the paper's best), with the paper's 0.93."""
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(4.5, 4.5))
-    ax.plot(om["xy"][:, 0], om["xy"][:, 1], lw=1)
-    ax.plot(om["corners"][:, 0], om["corners"][:, 1], "ko")
-    ax.set_aspect("equal"); ax.grid(alpha=0.3); ax.set_xlabel("x (cm)"); ax.set_ylabel("y (cm)")
-    ax.set_title(f"square by commands ({om['duration']:.1f} s; fell: {om['fallen']})")
+    cur = noise_curve(runs)
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    for name in sorted({n for n, _ in cur}):
+        lv = sorted(v for n, v in cur if n == name)
+        if name.startswith("best"):
+            ref = float(np.max(runs[f"dir{name[4:]}_best_f"]))
+        else:
+            ref = PAPER_BEST_CM[float(name[3:])]
+        ax.plot(lv, [cur[(name, v)].mean() / max(ref, 1e-9) for v in lv], "o-", label=name)
+    ax.axhline(0.93, color="tab:red", ls="--", lw=1, label="paper 0.93")
+    ax.axvline(float(runs.get("noise_deg", NOISE_DEG)), color="0.5", ls=":", lw=1)
+    ax.set_xscale("symlog", linthresh=0.05); ax.set_xlabel("servo noise sd (deg)"); ax.set_ylabel("mean / best")
+    ax.legend(fontsize=7); ax.grid(alpha=0.3)
+    fig.tight_layout()
     return fig
-
-
-# --- verdicts ----------------------------------------------------------------------------------------
-
-def claim1_verdict(study: dict, seeds: int, iterations: int, duration: float) -> str:
-    """sec. VI-A ("full-12 converges after about 200 evaluations and performs at least as good as the other
-    combinations"): holds when full-12's median final best is >= 0.95 x every other cell's and it has > 90 % of
-    its final median at 200 evaluations; partly when one of the two; undecided when the runs end before 200."""
-    fin = {k: b[:, -1] for k, (b, e) in study.items()}
-    f12 = np.median(fin["full-12"])
-    others = {k: np.median(v) for k, v in fin.items() if k != "full-12"}
-    holds = all(f12 >= 0.95 * v for v in others.values())
-    b, e = study["full-12"]
-    at200 = np.median(b[:, np.searchsorted(e, 200, side="right") - 1]) if e[0] <= 200 else np.nan
-    frac200 = at200 / max(f12, 1e-9)
-    testable = e[-1] >= 200
-    conv = (f"full-12 has {100*frac200:.0f} % of its final median at 200 evaluations" if testable else
-            f"full-12 ends at {int(e[-1])} evaluations, so convergence by 200 cannot be judged at this budget")
-    if testable:
-        verdict = "holds" if holds and frac200 > 0.9 else "partly" if holds or frac200 > 0.9 else "not reproduced"
-    else:
-        verdict = ("undecided at this budget (full-12 as good as the rest, convergence not testable)" if holds else
-                   "undecided at this budget (full-12 behind, convergence not testable)")
-    return (f"- **Claim 1 (full-12 at least as good, converges in ~200 evaluations)**: {verdict} "
-            f"— median final best full-12 {f12:.1f} cm vs " + ", ".join(f"{k} {v:.1f}" for k, v in others.items())
-            + f"; {conv} ({seeds} seeds per cell, {iterations} iterations, {duration:g} s walks).")
-
-
-def claim2_verdict(best: np.ndarray, mean: np.ndarray, best_f: float, speed_measured: float, table2_cm: float) -> str:
-    """Fig. 8 right / Table II ("best 150 cm", a rising swarm average, "about 17 cm/s"): ``best``, ``mean``
-    (seeds, iterations) the forward best-ever and swarm-mean curves; holds when the median swarm mean rises and the
-    measured top speed is within a factor 2 of 17 cm/s."""
-    rising = np.median(mean[:, -1]) > np.median(mean[:, 0])
-    ok = 0.5 < speed_measured / PAPER_FORWARD_SPEED_CM_S < 2 and rising
-    return (f"- **Claim 2 (forward: ~150 cm best, rising swarm mean, ~17 cm/s)**: best forward {best_f:.1f} cm "
-            f"(median over {best.shape[0]} seeds {np.median(best[:, -1]):.1f}); median swarm mean "
-            f"{np.median(mean[:, 0]):.1f} -> {np.median(mean[:, -1]):.1f} cm ({'rising' if rising else 'not rising'}); "
-            f"top speed {speed_measured:.1f} cm/s measured vs ~17: {'holds' if ok else 'partly'} (our simulated robot, "
-            f"not the real one; the Table II set walks {table2_cm:.0f} cm here).")
-
-
-def claim3_verdict(reruns: dict, bestf: dict, noise_deg: float) -> str:
-    """Table III ("about 10 % under their best values"): the re-runs' mean / best per direction; holds when every
-    ratio is in (0.75, 1.05], partly when some are."""
-    ratio = {d: reruns[d].mean() / max(bestf[d], 1e-9) for d in reruns}
-    ok = [0.75 < r <= 1.05 for r in ratio.values()]
-    return ("- **Claim 3 (re-runs ~10 % under the best, high sd)**: mean/best "
-            + ", ".join(f"{d:g}° {r:.2f}" for d, r in ratio.items())
-            + f" under servo-offset noise of {noise_deg}°: "
-            + ("holds" if all(ok) else "partly" if any(ok) else
-               "not reproduced: our noise-free optima sit at the edge of falling, and 1 deg servo offsets make most "
-               "re-runs fall early") + ".")
-
-
-def control_verdict(rerun_cm: np.ndarray, best_f: np.ndarray, trials: int) -> str:
-    """Our control for Table III: forward optimised under the noise, its best (trial mean) and its re-runs."""
-    top = float(np.max(best_f))
-    return (f"- **Control for claim 3**: forward optimised under the same noise ({trials} trials per evaluation): "
-            f"best (trial mean) {top:.1f} cm, re-runs {rerun_cm.mean():.1f} +- {rerun_cm.std(ddof=1):.1f} cm "
-            f"(min {rerun_cm.min():.0f}, max {rerun_cm.max():.0f}); mean / best {rerun_cm.mean() / max(top, 1e-9):.2f}.")
-
-
-def claim4_verdict(on_bound: float) -> str:
-    """sec. VII / Table II ("the values lie inside the borders"): holds when under 5 % of the best-set entries lie on
-    a bound."""
-    return (f"- **Claim 4 (bests inside the borders)**: {100*on_bound:.0f} % of the best-set entries lie on a bound: "
-            + ("holds" if on_bound < 0.05 else "not reproduced: our bests press against Table I's borders (a finding "
-               "about the ranges in our simulation, see the table above)") + ".")
-
-
-def strict_verdict(report: dict) -> str:
-    """Ours: the strict-fall-rule forward best (every fall scores 0)."""
-    return (f"- **Must show: a forward walk well over 1 m without falling** (strict fall rule): best "
-            f"{report['fitness_cm']:.0f} cm, fallen: {report['fallen']}, drift {report['left_cm']:.0f} cm sideways, "
-            f"heading change {report['heading_change_deg']:.0f} deg.")
-
-
-def directions_verdict(bestf: dict, moving_cm: float = 20.0) -> str:
-    """sec. VI-B: every optimised direction's best walks more than ``moving_cm`` its way."""
-    moving = {d: f > moving_cm for d, f in bestf.items()}
-    if all(moving.values()):
-        return ("- **Directions**: " + ", ".join(f"{d:g}° {f:.0f} cm" for d, f in bestf.items())
-                + " — every optimised direction moves its way")
-    return "- **Directions**: some directions did not move: " + str(moving)
-
-
-def omni_verdict(om: dict) -> str:
-    """sec. VII (omni-directional walking by interpolation): holds when all four segments move their commanded way
-    and the robot does not fall."""
-    legs = om["legs"]
-    ok = [legs[0][0] > 0, legs[1][1] > 0, legs[2][0] < 0, legs[3][1] < 0]
-    return (f"- **Omni-directional walking by interpolation**: the square's four segments move {sum(ok)} of 4 in their "
-            f"commanded directions, fallen: {om['fallen']}, heading change {om['heading']:.0f} deg "
-            f"({'holds' if all(ok) and not om['fallen'] else 'partly'}; open loop, no heading feedback).")
-
-
-def summary(runs: dict, bestf: dict, bounds_: Bounds, speed: dict | None = None, table2_cm: float | None = None,
-            omni: dict | None = None) -> str:
-    """The verdicts of every claim the stored runs (and the simulated extras) allow, as Markdown."""
-    v = []
-    study = study_curves(runs)
-    if study:
-        v.append(claim1_verdict(study, int(runs["study_seeds"]), int(runs["study_iterations"]),
-                                float(runs["study_duration"])))
-    if 0.0 in bestf:
-        v.append(claim2_verdict(runs["dir0_best"], runs["dir0_mean"], bestf[0.0], speed["measured"], table2_cm))
-    reruns = table3_reruns(runs, list(bestf))
-    if reruns:
-        v.append(claim3_verdict(reruns, bestf, float(runs["rerun_noise_deg"])))
-    if "robust0_rerun" in runs:
-        v.append(control_verdict(runs["robust0_rerun"], runs["robust0_best_f"], int(runs["robust0_trials"])))
-    v.append(claim4_verdict(bounds_.on_bound))
-    if "strict0_report" in runs:
-        v.append(strict_verdict(ast.literal_eval(str(runs["strict0_report"]))))
-    v.append(directions_verdict(bestf))
-    if omni is not None:
-        v.append(omni_verdict(omni))
-    return "### Summary\n" + "\n".join(v)
