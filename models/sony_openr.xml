@@ -1,7 +1,9 @@
 <mujoco model="sony_openr">
   <!-- Sony OPEN-R prototype quadruped (hornby2005). Approximated: mass ~1.4 kg, body ~25 cm long -->
-  <!-- (1020 cm/min = 40 body lengths/min), standing body height ~90 mm (hornby2005 Table I 'body center' 85-95 mm). -->
-  <!-- l1 = 50 mm, l2 = 55 mm, hips at x = +-55 mm, y = +-48 mm. Same joint structure and names as aibo_ers7. -->
+  <!-- (1020 cm/min = 40 body lengths/min), walking body height ~90 mm (hornby2005 Table I 'body center' 85-95 mm). -->
+  <!-- l1 = l2 = 74 mm (sized so the paper's Table I trot and pace are reachable: scripts/hornby2005_openr_sizing.py), -->
+  <!-- knee range -30 ... 150 deg (the pace's 29.5 mm swing at 80 mm paw depth folds the leg to 142 deg), -->
+  <!-- hips at x = +-55 mm, y = +-48 mm. Same joint structure and names as aibo_ers7. -->
   <!-- Leg joints follow the canonical leg frame of mjxgait.kinematics (rong2009 eq. 5); see mjxgait/robots.py. -->
   <compiler angle="degree" autolimits="true"/>
   <option timestep="0.004" integrator="implicitfast" solver="Newton" iterations="4" ls_iterations="8" cone="pyramidal">
@@ -56,7 +58,7 @@
     <!-- carpet: sliding friction 1.0 (rubber paw on carpet); only the floor has conaffinity=1; priority 2 makes
          the floor's friction and softness those of the contact (mjxgait.terrain surfaces set them) -->
     <geom name="floor" type="plane" priority="2" size="0 0 0.05" material="carpet" contype="0" conaffinity="1" condim="3" friction="1.0 0.005 0.0001"/>
-    <body name="torso" pos="0 0 0.093">
+    <body name="torso" pos="0 0 0.1149">
       <freejoint name="root"/>
       <camera name="track" mode="trackcom" pos="0.22 -0.45 0.2" xyaxes="0.91 0.41 0 -0.15 0.34 0.93"/>
       <!-- torso box collides with the floor only (a fallen robot lies on its belly) -->
@@ -66,52 +68,52 @@
       <site name="lf_hip" pos="0.055 0.048 0" size="0.006" rgba="1 0 0 0.6"/>
       <site name="rh_hip" pos="-0.055 -0.048 0" size="0.006" rgba="1 0 0 0.6"/>
       <site name="lh_hip" pos="-0.055 0.048 0" size="0.006" rgba="1 0 0 0.6"/>
-      <!-- right fore leg: canonical frame x_c = +1 x, y_c = -1 y; l1 = 50 mm, l2 = 55 mm -->
+      <!-- right fore leg: canonical frame x_c = +1 x, y_c = -1 y; l1 = l2 = 74 mm -->
       <body name="rf_upper" pos="0.055 -0.048 0">
         <joint name="rf_rotator" class="rotator" axis="0 -1 0" range="-120 135"/>
         <joint name="rf_abductor" class="abductor" axis="-1 0 0" range="-15 93"/>
-        <geom name="rf_upper" class="limb" fromto="0 0 0 0 0 -0.05" size="0.012" mass="0.06"/>
-        <body name="rf_lower" pos="0 0 -0.05">
-          <joint name="rf_knee" class="knee" axis="0 -1 0" range="-30 127"/>
-          <geom name="rf_lower" class="limb" fromto="0 0 0 0 0 -0.046" size="0.0102" mass="0.03"/>
-          <geom name="rf_paw" class="paw" pos="0 0 -0.055" mass="0.01"/>
-          <site name="rf_paw" pos="0 0 -0.055" size="0.004" rgba="0 1 0 0.6"/>
+        <geom name="rf_upper" class="limb" fromto="0 0 0 0 0 -0.074" size="0.012" mass="0.06"/>
+        <body name="rf_lower" pos="0 0 -0.074">
+          <joint name="rf_knee" class="knee" axis="0 -1 0" range="-30 150"/>
+          <geom name="rf_lower" class="limb" fromto="0 0 0 0 0 -0.065" size="0.0102" mass="0.03"/>
+          <geom name="rf_paw" class="paw" pos="0 0 -0.074" mass="0.01"/>
+          <site name="rf_paw" pos="0 0 -0.074" size="0.004" rgba="0 1 0 0.6"/>
         </body>
       </body>
-      <!-- left fore leg: canonical frame x_c = +1 x, y_c = +1 y; l1 = 50 mm, l2 = 55 mm -->
+      <!-- left fore leg: canonical frame x_c = +1 x, y_c = +1 y; l1 = l2 = 74 mm -->
       <body name="lf_upper" pos="0.055 0.048 0">
         <joint name="lf_rotator" class="rotator" axis="0 -1 0" range="-120 135"/>
         <joint name="lf_abductor" class="abductor" axis="1 0 0" range="-15 93"/>
-        <geom name="lf_upper" class="limb" fromto="0 0 0 0 0 -0.05" size="0.012" mass="0.06"/>
-        <body name="lf_lower" pos="0 0 -0.05">
-          <joint name="lf_knee" class="knee" axis="0 -1 0" range="-30 127"/>
-          <geom name="lf_lower" class="limb" fromto="0 0 0 0 0 -0.046" size="0.0102" mass="0.03"/>
-          <geom name="lf_paw" class="paw" pos="0 0 -0.055" mass="0.01"/>
-          <site name="lf_paw" pos="0 0 -0.055" size="0.004" rgba="0 1 0 0.6"/>
+        <geom name="lf_upper" class="limb" fromto="0 0 0 0 0 -0.074" size="0.012" mass="0.06"/>
+        <body name="lf_lower" pos="0 0 -0.074">
+          <joint name="lf_knee" class="knee" axis="0 -1 0" range="-30 150"/>
+          <geom name="lf_lower" class="limb" fromto="0 0 0 0 0 -0.065" size="0.0102" mass="0.03"/>
+          <geom name="lf_paw" class="paw" pos="0 0 -0.074" mass="0.01"/>
+          <site name="lf_paw" pos="0 0 -0.074" size="0.004" rgba="0 1 0 0.6"/>
         </body>
       </body>
-      <!-- right hind leg: canonical frame x_c = -1 x, y_c = -1 y; l1 = 50 mm, l2 = 55 mm -->
+      <!-- right hind leg: canonical frame x_c = -1 x, y_c = -1 y; l1 = l2 = 74 mm -->
       <body name="rh_upper" pos="-0.055 -0.048 0">
         <joint name="rh_rotator" class="rotator" axis="0 1 0" range="-120 135"/>
         <joint name="rh_abductor" class="abductor" axis="-1 0 0" range="-15 93"/>
-        <geom name="rh_upper" class="limb" fromto="0 0 0 0 0 -0.05" size="0.012" mass="0.06"/>
-        <body name="rh_lower" pos="0 0 -0.05">
-          <joint name="rh_knee" class="knee" axis="0 1 0" range="-30 127"/>
-          <geom name="rh_lower" class="limb" fromto="0 0 0 0 0 -0.046" size="0.0102" mass="0.03"/>
-          <geom name="rh_paw" class="paw" pos="0 0 -0.055" mass="0.01"/>
-          <site name="rh_paw" pos="0 0 -0.055" size="0.004" rgba="0 1 0 0.6"/>
+        <geom name="rh_upper" class="limb" fromto="0 0 0 0 0 -0.074" size="0.012" mass="0.06"/>
+        <body name="rh_lower" pos="0 0 -0.074">
+          <joint name="rh_knee" class="knee" axis="0 1 0" range="-30 150"/>
+          <geom name="rh_lower" class="limb" fromto="0 0 0 0 0 -0.065" size="0.0102" mass="0.03"/>
+          <geom name="rh_paw" class="paw" pos="0 0 -0.074" mass="0.01"/>
+          <site name="rh_paw" pos="0 0 -0.074" size="0.004" rgba="0 1 0 0.6"/>
         </body>
       </body>
-      <!-- left hind leg: canonical frame x_c = -1 x, y_c = +1 y; l1 = 50 mm, l2 = 55 mm -->
+      <!-- left hind leg: canonical frame x_c = -1 x, y_c = +1 y; l1 = l2 = 74 mm -->
       <body name="lh_upper" pos="-0.055 0.048 0">
         <joint name="lh_rotator" class="rotator" axis="0 1 0" range="-120 135"/>
         <joint name="lh_abductor" class="abductor" axis="1 0 0" range="-15 93"/>
-        <geom name="lh_upper" class="limb" fromto="0 0 0 0 0 -0.05" size="0.012" mass="0.06"/>
-        <body name="lh_lower" pos="0 0 -0.05">
-          <joint name="lh_knee" class="knee" axis="0 1 0" range="-30 127"/>
-          <geom name="lh_lower" class="limb" fromto="0 0 0 0 0 -0.046" size="0.0102" mass="0.03"/>
-          <geom name="lh_paw" class="paw" pos="0 0 -0.055" mass="0.01"/>
-          <site name="lh_paw" pos="0 0 -0.055" size="0.004" rgba="0 1 0 0.6"/>
+        <geom name="lh_upper" class="limb" fromto="0 0 0 0 0 -0.074" size="0.012" mass="0.06"/>
+        <body name="lh_lower" pos="0 0 -0.074">
+          <joint name="lh_knee" class="knee" axis="0 1 0" range="-30 150"/>
+          <geom name="lh_lower" class="limb" fromto="0 0 0 0 0 -0.065" size="0.0102" mass="0.03"/>
+          <geom name="lh_paw" class="paw" pos="0 0 -0.074" mass="0.01"/>
+          <site name="lh_paw" pos="0 0 -0.074" size="0.004" rgba="0 1 0 0.6"/>
         </body>
       </body>
     </body>
@@ -132,8 +134,8 @@
     <position name="lh_knee" class="knee" joint="lh_knee"/>
   </actuator>
   <keyframe>
-    <!-- standing: every paw centre 84 mm straight below its hip, paws touching the floor -->
-    <key name="home" qpos="0 0 0.093 1 0 0 0 -0.680116 0 1.288706 -0.680116 0 1.288706 -0.680116 0 1.288706 -0.680116 0 1.288706" ctrl="-0.680116 0 1.288706 -0.680116 0 1.288706 -0.680116 0 1.288706 -0.680116 0 1.288706"/>
+    <!-- standing: every paw centre 106 mm straight below its hip (0.72 of the leg length), paws touching the floor (0.1 mm into it, so that MJX in float32 and native MuJoCo both see the contact at t = 0); the gait's body height (Table I 'body center x', 85-95 mm) is its own parameter: the switch ramps into it -->
+    <key name="home" qpos="0 0 0.1149 1 0 0 0 -0.772431 0 1.544862 -0.772431 0 1.544862 -0.772431 0 1.544862 -0.772431 0 1.544862" ctrl="-0.772431 0 1.544862 -0.772431 0 1.544862 -0.772431 0 1.544862 -0.772431 0 1.544862"/>
   </keyframe>
   <sensor>
     <!-- paw-centre positions in the world frame -->

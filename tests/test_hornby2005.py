@@ -187,3 +187,60 @@ def test_assess_straightness_of_the_papers_ers110_gait(ers110_short):
     assert a["speed"][0] > 0 and not a["fallen"][0]
     # it walks nearly straight (heading change a few degrees): s close to 1 (Table V: s(0, d) = 1)
     assert abs(a["heading_deg"][0]) < 15 and 0.9 < a["straightness"][0] <= 1.0
+
+
+def test_trial_variants_vary_the_walk_per_trial_and_keep_given_variants():
+    """§II-C's scatter comes from the walk itself: every trial its own servo offsets (within
+    +-servo_noise_deg) and floor friction (within +-friction_jitter); Table VI's variants are kept."""
+    exp = mg.experiments.get("hornby2005-ers110")
+    robot, cfg = exp.simulator.robot, exp.config
+    m = robot.model
+    fid = m.geom("floor").id
+    a = H.trial_variants(jax.random.PRNGKey(0), robot, 8, cfg)
+    b = H.trial_variants(jax.random.PRNGKey(1), robot, 8, cfg)
+    off = np.asarray(a["ctrl_offset"])
+    assert off.shape == (8, m.nu) and np.abs(off).max() <= np.deg2rad(cfg.servo_noise_deg) + 1e-7
+    assert np.abs(off).max() > 0.5 * np.deg2rad(cfg.servo_noise_deg)
+    assert not np.allclose(off, np.asarray(b["ctrl_offset"]))
+    assert len({tuple(r) for r in off.round(6)}) == 8  # every trial (row) its own
+    fr = np.asarray(a["geom_friction"])[:, fid, 0] / m.geom_friction[fid, 0]
+    assert np.all(np.abs(fr - 1) <= cfg.friction_jitter + 1e-6) and fr.std() > 0.01
+    others = np.delete(np.asarray(a["geom_friction"]), fid, axis=1)
+    np.testing.assert_allclose(others, np.broadcast_to(np.delete(m.geom_friction, fid, 0), others.shape), rtol=1e-6)
+    given = {"ctrl_offset": jnp.full((8, m.nu), 0.1), "geom_friction": jnp.full((8,) + m.geom_friction.shape, 0.5)}
+    c = H.trial_variants(jax.random.PRNGKey(0), robot, 8, cfg, given)
+    np.testing.assert_allclose(np.asarray(c["ctrl_offset"]), 0.1 + off, rtol=1e-6)
+    np.testing.assert_allclose(np.asarray(c["geom_friction"])[:, fid, 0], 0.5 * fr, rtol=1e-5)
+    quiet = mg.experiments.get("hornby2005-ers110", servo_noise_deg=0.0, friction_jitter=0.0)
+    q = H.trial_variants(jax.random.PRNGKey(0), robot, 8, quiet.config)
+    assert set(q) == {"ctrl_offset"} and not np.any(np.asarray(q["ctrl_offset"]))
+    with pytest.raises(mg.ConfigError, match="d_start_min_cm"):
+        mg.experiments.get("hornby2005-ers110", d_start_min_cm=70.0, d_start_max_cm=60.0)
+    with pytest.raises(mg.ConfigError, match="d_start_max_cm"):
+        mg.experiments.get("hornby2005-ers110", d_start_max_cm=120.0)  # beyond the PSD's 80 cm
+
+
+def test_two_trials_of_one_gait_walk_differently():
+    """Two §II-C trials of the paper's Table II gait (native MuJoCo): different walks (not one walk
+    measured twice); the same key repeats a trial exactly."""
+    exp = mg.experiments.get("hornby2005-ers110", duration=2.0, switch_s=0.5, backend="native", psd_noise_cm=0.0,
+                              heading_noise_deg=0.0, start_heading_deg=0.0)
+    two = np.repeat(H.BEST_ERS110[None], 2, axis=0)
+    k = jax.random.PRNGKey(3)
+    s = H.trial_rollout(exp.config, exp.simulator, k, two)
+    xy = np.asarray(s.final_xyz)[:, :2]
+    assert np.linalg.norm(xy[0] - xy[1]) > 1e-3, xy  # > 1 mm apart after 2 s
+    again = H.trial_rollout(exp.config, exp.simulator, k, two)
+    np.testing.assert_array_equal(np.asarray(again.final_xyz), np.asarray(s.final_xyz))
+    f = np.asarray(H.trial_scores(exp.config, exp.simulator, k, two))
+    assert f[0] != f[1] and np.all(f > 0)
+
+
+def test_openr_without_the_gain_dip_runs_on_the_native_backend():
+    """``gain_dip=False`` (the CPU budget's deviation): the OPEN-R controller sends joint targets only,
+    the same targets as with the dip, so native MuJoCo can run it; the default keeps eq. 1's gains."""
+    off = mg.experiments.get("hornby2005-openr-trot", gain_dip=False, duration=0.2, switch_s=0.0)
+    on = mg.experiments.get("hornby2005-openr-trot", duration=0.2, switch_s=0.0)
+    assert off.simulator.resolve_backend(20) == "native" and on.simulator.resolve_backend(20) == "mjx"
+    p, t = jnp.asarray(H.BEST_OPENR_TROT), jnp.float32(0.5)
+    np.testing.assert_allclose(np.asarray(off.simulator.controller(p, t)), np.asarray(on.simulator.controller(p, t).ctrl))

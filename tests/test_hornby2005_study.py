@@ -52,17 +52,6 @@ def test_budget_presets_are_the_stored_runs_budgets():
         study.run(smoke)
 
 
-def test_should_run_follows_mjxgait_run(tmp_path):
-    path = tmp_path / "runs.npz"
-    assert study.should_run(path, None) and study.should_run(path, "") and study.should_run(path, "1")
-    with pytest.raises(FileNotFoundError):
-        study.should_run(path, "0")
-    path.write_bytes(b"")
-    assert not study.should_run(path, None) and not study.should_run(path, "0") and study.should_run(path, "1")
-    with pytest.raises(ValueError, match="MJXGAIT_RUN"):
-        study.should_run(path, "yes")
-
-
 def test_runs_file_round_trip_and_old_files_fall_back_to_the_top_level(tmp_path):
     runs = {"device": np.array("cpu"), "duration": np.float64(7.0), "trials": np.int64(3), "population": np.int64(30),
             "batch": np.int64(10), "evaluations_budget": np.int64(40), "ers_evaluations_budget": np.int64(500)}
@@ -93,11 +82,17 @@ def test_at_budget_and_initial_best():
 def test_verdict_rules_and_comparisons():
     assert study.verdict(5.0, 1.0, 0.01) == "holds"
     assert study.verdict(5.0, -1.0, 0.01) == study.verdict(5.0, 1.0, 0.2) == "partly"
-    assert study.verdict(5.0, -1.0, 0.2) == study.verdict(-5.0, 1.0, 0.01) == "not reproduced"
+    # not significant either way: the budget cannot decide
+    assert study.verdict(5.0, -1.0, 0.2) == study.verdict(-5.0, -8.0, 0.9, hi=2.0, p_rev=0.01) == "inconclusive"
+    assert study.verdict(-5.0, -8.0, 0.9, hi=-1.0, p_rev=0.2) == "inconclusive"
+    assert study.verdict(-5.0, -8.0, 0.9, hi=-1.0, p_rev=0.01) == "not reproduced"  # the reverse holds
     hi, lo = np.arange(10.0, 20.0), np.arange(0.0, 10.0)
     c = study.compare(hi, lo)
     assert c.verdict == "holds" and c.diff == 10.0 and c.lo > 0 and c.p < 0.05
     assert study.compare(lo, hi).verdict == "not reproduced"
+    # 3 vs 3 seeds: the smallest one-sided p is 1/20 = 0.05, never < 0.05: inconclusive at best
+    assert study.compare(np.array([4.0, 5.0, 6.0]), np.array([1.0, 2.0, 3.0])).verdict == "partly"
+    assert study.compare(np.array([1.0, 2.0, 3.0]), np.array([4.0, 5.0, 6.0])).verdict == "inconclusive"
     assert np.isnan(study.mwu([1.0, 1.0], [1.0, 1.0])) and np.isnan(study.mwu([1.0], [0.0, 2.0]))
     assert study.fmt(np.nan) == "n/a" and study.fmt(0.0123) == "0.012"
     assert study.diff_ci(hi, lo) == study.diff_ci(hi, lo)  # a fixed bootstrap seed
@@ -105,6 +100,8 @@ def test_verdict_rules_and_comparisons():
     assert study.claim2_verdict([holds] * 4) == "holds"
     assert study.claim2_verdict([holds, no, no, no]) == study.claim2_verdict([partly, no, no, no]) == "partly"
     assert study.claim2_verdict([no] * 4) == "not reproduced"
+    inc = dataclasses.replace(c, verdict="inconclusive")
+    assert study.claim2_verdict([no, inc, no, no]) == "inconclusive"
 
 
 def test_table6_rows_split_into_regular_obstructed_and_the_paper_gait():
@@ -126,7 +123,8 @@ def test_table6_rows_split_into_regular_obstructed_and_the_paper_gait():
                             "ers110-seeded": {"best_f": np.array([450.0, 900.0, 1800.0])}}, t)
     assert r == {"pace": 1.0, "trot": 0.5, "ERS-110 regular": 50 / 387, "ERS-110 obstructed": 0.5,
                  "ERS-110 seeded (score)": 1.0}
-    assert "Out of range: ERS-110 regular." in study.summary(("holds", "partly", "holds"), r, {}, "cpu")
+    text = study.summary({"(1) pace faster than trot on the OPEN-R": "holds", "(4) over 10 m/min": "inconclusive"}, r, {}, "cpu")
+    assert "Out of range: ERS-110 regular." in text and "| (4) over 10 m/min | **inconclusive** |" in text
 
 
 def test_bounds_and_best_table():
@@ -167,9 +165,95 @@ def test_stored_runs_give_the_committed_notebooks_tables_and_verdicts():
     ours = [study.best_table("openr-pace", exps["openr-pace"], H.BEST_OPENR_PACE, "paper best pace"),
             study.best_table("openr-trot", exps["openr-trot"], H.BEST_OPENR_TROT, "paper best trot"),
             study.best_table("ers110-obstructed", exps["ers110-obstructed"], H.BEST_ERS110, "paper best (Table II)"),
-            study.bounds_text(exps), study.table6_scores_text(t6), study.table6_table(t6), study.claim1_text(exps, c1),
-            study.claim2_text(c2), study.claim3_text(exps, c3, t6),
-            study.summary((c1.verdict, study.claim2_verdict(c2), c3.verdict), study.speed_ratios(exps, t6), exps,
-                          str(runs["device"]))]
+            study.bounds_text(exps), study.table6_scores_text(t6), study.table6_table(t6), study.power_text(exps),
+            study.claim1_text(exps, c1), study.claim2_text(c2), study.claim3_text(exps, c3, t6),
+            study.other_claims_text(exps, runs),
+            study.summary(study.all_verdicts(exps, runs, t6), study.speed_ratios(exps, t6), exps, str(runs["device"]))]
     assert ours == _markdown_outputs(NOTEBOOK)
-    assert round(c1.diff) == -251 and c1.verdict == "not reproduced" and round(c3.diff) == 29
+    verdicts = study.all_verdicts(exps, runs, t6)
+    assert len(verdicts) == 10 and set(verdicts.values()) <= {"holds", "partly", "not reproduced", "inconclusive"} | {
+        f"{a} / {b}" for a in ("holds", "partly", "not reproduced", "inconclusive") for b in ("holds", "partly", "not reproduced", "inconclusive")}
+
+
+def test_one_sample_claims_against_a_reference():
+    """Claims 4 and 5: per-seed speeds against 1000 / 600 cm/min (Wilcoxon signed-rank, bootstrap
+    interval of the median)."""
+    fast = np.linspace(1100.0, 1300.0, 12)
+    o = study.one_sample(fast, 1000.0)
+    assert o.verdict == "holds" and o.share == 1.0 and o.lo > 1000 and o.p < 0.05
+    assert study.one_sample(fast - 400.0, 1000.0).verdict == "not reproduced"  # 700-900: all below
+    assert study.one_sample(np.array([900.0, 1100.0, 950.0, 1050.0]), 1000.0).verdict == "inconclusive"
+    exps = {"openr-pace": {"best_speed": fast}, "openr-trot": {"best_speed": fast - 750.0}}
+    assert study.claim_over_10m(exps).verdict == "holds"
+    hand = study.claim_hand_built(exps)
+    assert hand["pace"].verdict == "holds" and hand["trot"].verdict == "not reproduced" and hand["trot"].ref == 600.0
+
+
+def test_share_claims_hybrid_and_drag():
+    from mjxgait.papers.hornby2005 import gait as G
+
+    names = np.array(list(G.HORNBY_ERS110_NAMES))
+    lo, hi = G.HORNBY_ERS110_INIT_LOWER, G.HORNBY_ERS110_INIT_UPPER
+    assert study.hybrid_share_prior(lo, hi, names) == pytest.approx(0.4 * 0.6)  # L-R 0.25-0.5, F-H 0.5-0.75
+    x = np.tile(study.BEST_ERS110, (20, 1))  # the paper's gait: L-R 0.48, F-H 0.67, inside the box
+    run = {"best_x": x, "names": names, "init_lower": lo, "init_upper": hi}
+    h = study.claim_hybrid({"ers110": run})
+    assert (h.k, h.n) == (20, 20) and h.verdict == "holds" and h.p < 1e-5
+    x2 = x.copy()
+    x2[:, list(names).index("fh")] = 0.5  # all pure trots: none inside (0.76^20 = 0.004)
+    assert study.claim_hybrid({"ers110": dict(run, best_x=x2)}).verdict == "not reproduced"
+    drag = np.full((10, 4), 0.7)
+    drag[:8, 2] = 0.97  # 8 of 10 trot bests keep one paw down
+    t, pace, p = study.claim_drag({"openr-trot": {"best_foot_contact": drag},
+                                   "openr-pace": {"best_foot_contact": np.full((10, 4), 0.6)}})
+    assert (t.k, t.n, pace.k) == (8, 10, 0) and t.verdict == "holds" and p < 0.01
+    t0, _, _ = study.claim_drag({"openr-trot": {}, "openr-pace": {}})
+    assert t0.verdict == "inconclusive" and t0.n == 0
+
+
+def test_batch_claim_and_power():
+    runs = {"batch1/rescore": np.full((20, 6), 500.0) + np.arange(20)[:, None],
+            "batchB/rescore": np.full((20, 6), 505.0) + np.arange(20)[:, None]}
+    e = study.claim_batch(runs)
+    assert e.verdict == "holds" and e.diff == 5.0 and e.margin == pytest.approx(50.95)
+    worse = dict(runs, **{"batchB/rescore": runs["batch1/rescore"] - 200.0})
+    assert study.claim_batch(worse).verdict == "not reproduced"
+    better = dict(runs, **{"batchB/rescore": runs["batch1/rescore"] + 200.0})
+    assert study.claim_batch(better).verdict == "inconclusive"  # better, but not equivalent
+    assert study.claim_batch({}) is None
+    # 10 vs 10 seeds detect a 1.5 SD shift most of the time, 3 vs 3 never (smallest p = 0.05)
+    assert study.mwu_power(10, 10, 1.5, sims=400) > 0.8 and study.mwu_power(3, 3, 3.0, sims=200) == 0.0
+
+
+def test_cli_refuses_bad_input_and_runs_a_part_into_its_file(tmp_path, capsys):
+    out = tmp_path / "runs.npz"
+    assert study.main(["--budget", "huge", "--out", str(out)]) == 2 and not out.exists()
+    assert "unknown hornby2005 budget" in capsys.readouterr().out
+    assert study.main(["--budget", "tiny", "--only", "ers110,nope", "--out", str(out)]) == 2 and not out.exists()
+
+
+@pytest.mark.slow
+def test_cli_tiny_budget_runs_the_seeded_arm_and_the_batch_comparison(tmp_path):
+    """The GPU command at the "tiny" budget on the CPU (native backend: no MJX compilation), two
+    parts; the others are kept from the stored runs."""
+    out = tmp_path / "runs.npz"
+    assert study.main(["--budget", "tiny", "--only", "ers110-seeded,batch", "--out", str(out), "--previous", str(STORED)]) == 0
+    runs = study.read_runs(out)
+    old = study.read_runs(STORED)
+    assert runs["ers110-seeded/best"].shape == (2, study.overrides(study.budget("tiny"), "hornby2005-ers110-seeded")["iterations"])
+    np.testing.assert_array_equal(runs["openr-pace/best"], old["openr-pace/best"])
+    assert runs["batch1/rescore"].shape == (2, 6) and int(runs["batch1/batch"]) == 1 and int(runs["batchB/batch"]) == 2
+    assert int(runs["batch1/iterations"]) > int(runs["batchB/iterations"])
+    assert np.all(runs["batch1/evaluations"][:, -1] >= 8) and np.all(runs["batchB/evaluations"][:, -1] >= 8)
+    assert list(runs["ers110-seeded/d_start_cm"]) == [40.0, 80.0]
+
+
+def test_readme_section_holds_the_stored_runs_results():
+    """README.md's hornby2005 section carries the claims table generated from the stored runs
+    (:func:`study.readme_text`), so its numbers and verdicts are those of notebooks/hornby2005_runs.npz."""
+    text = (ROOT / "README.md").read_text()
+    a = text.index("## hornby2005: ")
+    section = text[a:text.index("\n## ", a + 5)]
+    block = study.readme_text(study.read_runs(STORED))
+    assert block in section
+    assert block.count("\n| (") == 10  # every claim

@@ -10,9 +10,13 @@ One *step* of the paper (``batch=1``), on a population of P = 30 evaluated indiv
 * otherwise **recombination**: three individuals are drawn; the two fitter are the parents p1
   (best) and p2, the child ``c_i = p1_i + alpha_i (p1_i - p2_i)``, ``alpha_i ~ U(-1, 1)`` per gene,
   replaces the least fit of the three;
-* **replacement only by a better child**: the child takes the slot only if its fitness is strictly
-  higher than the fitness of the individual it would replace (§II-D: "an individual is only
-  replaced by another one with a higher fitness");
+* **replacement only by a better child** (our reading of §II-D): the child takes the slot only if its
+  fitness is strictly higher than the fitness of the individual it would replace. The paper's operator
+  text says the offspring "replaces" the tournament's loser outright; its age paragraph adds "since an
+  individual is only replaced by another one with a higher fitness, this re-evaluation ... is the only
+  way in which the best fitness in the population can decrease", which we read as a replacement rule
+  (under the other reading, an unconditional replacement of the loser, the best also never drops
+  except by re-evaluation, since the loser is never the best);
 * **age** = number of times used as a parent; a parent whose age reaches ``reeval_age`` = 4 is
   re-evaluated (its stored fitness is replaced by the new score) and its age reset to 0.
 

@@ -9,7 +9,7 @@ from mjxgait.experiments import Entry
 from mjxgait.papers.hornby2005 import config, fitness, gait, study
 from mjxgait.papers.hornby2005.config import EXPERIMENTS, PRESETS, Hornby2005Config
 from mjxgait.papers.hornby2005.experiment import (assess, controller, experiment, optimizer, problem, robot_for,
-                                                  space, trial_scores)
+                                                  space, trial_rollout, trial_scores, trial_variants)
 from mjxgait.papers.hornby2005.gait import BEST_ERS110, BEST_OPENR_PACE, BEST_OPENR_TROT
 from mjxgait.papers.hornby2005.fitness import speed_cm_min, walk_outcome, walk_stats
 from mjxgait.papers.hornby2005.study import BODY_LENGTH_CM, BUDGETS, PAPER, SURFACES, Budget, table6_variants
@@ -21,4 +21,4 @@ ENTRIES = tuple(Entry(name, Hornby2005Config, functools.partial(experiment, name
 __all__ = ["BEST_ERS110", "BEST_OPENR_PACE", "BEST_OPENR_TROT", "BODY_LENGTH_CM", "BUDGETS", "Budget", "ENTRIES",
            "EXPERIMENTS", "Hornby2005Config", "PAPER", "PRESETS", "SURFACES", "assess", "config", "controller", "experiment",
            "fitness", "gait", "optimizer", "problem", "robot_for", "space", "speed_cm_min", "study",
-           "table6_variants", "trial_scores", "walk_outcome", "walk_stats"]
+           "table6_variants", "trial_rollout", "trial_scores", "trial_variants", "walk_outcome", "walk_stats"]

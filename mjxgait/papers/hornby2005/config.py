@@ -22,16 +22,24 @@ class Hornby2005Config(BaseConfig):
     population: int = param(30, ge=3)  # §II-D
     batch: int = param(10, ge=1)  # EA steps per iteration on disjoint tournaments (1 = the paper's sequence)
     reeval_slots: int | None = param(None, ge=1)  # re-evaluations per iteration; None: 2 batch up to batch 3, else batch // 2 + 1
+    gain_dip: bool = True  # OPEN-R: send eq. 1's gain dip (False: kp stays at the maximum; the native backend can run it)
     switch_s: float = param(1.0, ge=0.0)  # s spent switching into the gait before the timed walk (§III: one second)
-    d_start_cm: float = param(150.0, gt=0.0)  # distance to the strip at the start (our arena; the paper gives none)
+    # §II-C: the robot starts within the PSD's reliable range (10-80 cm; beyond it, it crawls closer first):
+    # start distance ~ U(d_start_min_cm, d_start_max_cm) per trial (the lower end is our estimate)
+    d_start_min_cm: float = param(40.0, gt=20.0)
+    d_start_max_cm: float = param(80.0, gt=20.0, le=80.0)
     psd_noise_cm: float = param(2.0, ge=0.0)  # per-reading PSD noise (estimate)
     heading_noise_deg: float = param(2.0, ge=0.0)  # noise of the measured heading error (estimate)
-    start_heading_deg: float = param(3.0, ge=0.0)  # start perturbation: bearing of the strip, std (estimate)
+    start_heading_deg: float = param(6.0, ge=0.0)  # §II-C: centred within +-6 deg of the strip: U(-6, 6) per trial
+    servo_noise_deg: float = param(1.0, ge=0.0)  # per-trial offset of every servo target, U(-x, x) (estimate)
+    friction_jitter: float = param(0.1, ge=0.0, le=0.5)  # per-trial floor friction x U(1 - x, 1 + x) (estimate)
 
     def check(self):
         name = type(self).__name__
         if 3 * self.batch > self.population:
             raise ConfigError(f"{name}.batch must satisfy 3 * batch <= population, got {self.batch}")
+        if self.d_start_min_cm > self.d_start_max_cm:
+            raise ConfigError(f"{name}.d_start_min_cm must be <= d_start_max_cm, got {self.d_start_min_cm} > {self.d_start_max_cm}")
         if self.gait != "ers110" and (self.obstructed or self.seeded):
             raise ConfigError(f"{name}.obstructed / seeded are ERS-110 experiments (gait='ers110')")
 

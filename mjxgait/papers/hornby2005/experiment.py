@@ -42,18 +42,25 @@ from mjxgait.space import ParamSpace
 def space(gait_name: str) -> ParamSpace:
     """Table I (20) or Table II (21) parameters: the paper's initial ranges inside our bounds."""
     if gait_name.startswith("openr"):
-        return ParamSpace(gait.HORNBY_OPENR_NAMES, gait.HORNBY_OPENR_LOWER, gait.HORNBY_OPENR_UPPER,
-                          gait.HORNBY_OPENR_INIT_LOWER, gait.HORNBY_OPENR_INIT_UPPER)
-    return ParamSpace(gait.HORNBY_ERS110_NAMES, gait.HORNBY_ERS110_LOWER, gait.HORNBY_ERS110_UPPER,
-                      gait.HORNBY_ERS110_INIT_LOWER, gait.HORNBY_ERS110_INIT_UPPER)
+        names = gait.HORNBY_OPENR_NAMES
+        return ParamSpace(names, gait.HORNBY_OPENR_LOWER, gait.HORNBY_OPENR_UPPER,
+                          gait.HORNBY_OPENR_INIT_LOWER, gait.HORNBY_OPENR_INIT_UPPER,
+                          units={n: gait.HORNBY_UNITS[n] for n in names})
+    names = gait.HORNBY_ERS110_NAMES
+    return ParamSpace(names, gait.HORNBY_ERS110_LOWER, gait.HORNBY_ERS110_UPPER,
+                      gait.HORNBY_ERS110_INIT_LOWER, gait.HORNBY_ERS110_INIT_UPPER,
+                      units={n: gait.HORNBY_UNITS[n] for n in names})
 
 
-def controller(robot: robots.Robot, gait_name: str) -> sim.Controller:
+def controller(robot: robots.Robot, gait_name: str, gain_dip: bool = True) -> sim.Controller:
     """The locomotion module as a controller: OPEN-R -> :class:`~mjxgait.sim.Command` with the eq. 1
-    gains; ERS-110 -> joint targets."""
+    gains (``gain_dip=False``: joint targets only, kp at the maximum, a deviation a native-backend CPU
+    run needs); ERS-110 -> joint targets."""
     body = gait.hornby_body(robot)
     if gait_name.startswith("openr"):
         pattern = gait_name.split("-")[1]
+        if not gain_dip:
+            return lambda params, t: gait.hornby_openr(params, t, body, pattern)[0]
 
         def control(params, t):
             ctrl, kp = gait.hornby_openr(params, t, body, pattern)
@@ -68,31 +75,70 @@ def robot_for(config: Hornby2005Config) -> robots.Robot:
     return terrain.obstructed(r, surface=config.surface) if config.obstructed else terrain.on_surface(r, config.surface)
 
 
+def trial_variants(key: jax.Array, robot: robots.Robot, n: int, config: Hornby2005Config, variants=None) -> dict:
+    """Per-trial variation of the walk itself (§II-C: "the same set of parameters can receive a
+    moderately wide range of fitness scores", which is why the paper averages three trials and
+    re-evaluates at age 4): every servo target of each of the ``n`` rollouts is offset by
+    ``U(-servo_noise_deg, servo_noise_deg)`` for the whole trial (potentiometer and backlash
+    scatter; an estimate) and the floor's sliding friction is scaled by ``U(1 - friction_jitter,
+    1 + friction_jitter)`` (the patch of carpet walked on; an estimate). ``variants`` (rows of
+    model fields, e.g. Table VI's surfaces and robots) are kept: the offsets add to their
+    ``ctrl_offset``, the jitter multiplies their floor friction."""
+    k_s, k_f = jax.random.split(key)
+    out = dict(variants or {})
+    m = robot.model
+    off = jnp.deg2rad(config.servo_noise_deg) * jax.random.uniform(k_s, (n, m.nu), minval=-1.0, maxval=1.0)
+    out["ctrl_offset"] = off + (out["ctrl_offset"] if "ctrl_offset" in out else 0.0)
+    if config.friction_jitter > 0:
+        fid = terrain._floor_id(m)
+        fr = out.get("geom_friction", jnp.broadcast_to(jnp.asarray(m.geom_friction, jnp.float32), (n,) + m.geom_friction.shape))
+        scale = jax.random.uniform(k_f, (n,), minval=1 - config.friction_jitter, maxval=1 + config.friction_jitter)
+        out["geom_friction"] = jnp.asarray(fr, jnp.float32).at[:, fid, 0].multiply(scale)
+    return out
+
+
 def _trials(config: Hornby2005Config, simulator: sim.Simulator, key: jax.Array, summary) -> jax.Array:
     dt = simulator.robot.control_period * simulator.record_every
-    trial = lambda k, one: fitness.hornby_trial(
-        k, one, d_start_cm=config.d_start_cm, record_dt=dt, psd_noise_cm=config.psd_noise_cm,
+    n = summary.fallen.shape[0]
+    k_d, k_t = jax.random.split(key)
+    d_start = jax.random.uniform(k_d, (n,), minval=config.d_start_min_cm, maxval=config.d_start_max_cm)
+    trial = lambda k, one, d0: fitness.hornby_trial(
+        k, one, d_start_cm=d0, record_dt=dt, psd_noise_cm=config.psd_noise_cm,
         heading_noise_deg=config.heading_noise_deg, start_heading_deg=config.start_heading_deg,
         start_time=config.switch_s)
-    return jax.vmap(trial)(jax.random.split(key, summary.fallen.shape[0]), summary)
+    return jax.vmap(trial)(jax.random.split(k_t, n), summary, d_start)
+
+
+def trial_rollout(config: Hornby2005Config, simulator: sim.Simulator, key: jax.Array, params_full, variants=None):
+    """The walks of n trials (:class:`mjxgait.sim.Summary`, leading axis n): each row of ``params_full``
+    rolled out with its own :func:`trial_variants` drawn from ``key``."""
+    params_full = jnp.asarray(params_full, jnp.float32)
+    v = trial_variants(key, simulator.robot, params_full.shape[0], config, variants)
+    return simulator.rollout(params_full, variants=v)
 
 
 def trial_scores(config: Hornby2005Config, simulator: sim.Simulator, key: jax.Array, params_full: jax.Array,
                  variants=None) -> jax.Array:
-    """(n,) trial scores (cm/min) of n full parameter vectors, one independent trial each."""
-    return _trials(config, simulator, key, simulator.rollout(params_full, variants=variants))
+    """(n,) trial scores (cm/min) of n full parameter vectors, one independent §II-C trial each: its
+    own walk (:func:`trial_variants`), start distance ``U(d_start_min_cm, d_start_max_cm)``, centring
+    error and measurement noise (:func:`.fitness.hornby_trial`)."""
+    k_w, k_t = jax.random.split(key)
+    return _trials(config, simulator, k_t, trial_rollout(config, simulator, k_w, params_full, variants))
 
 
 def assess(config: Hornby2005Config, simulator: sim.Simulator, key: jax.Array, params_full, variants=None) -> dict:
-    """One rollout per row: its trial score (cm/min, with the trial's noise), the noiseless forward
-    speed after the switch (cm/min), the heading change over the walk (deg), whether it fell, and the
-    noiseless straightness of eq. 4 at the end of the walk."""
-    s = simulator.rollout(jnp.asarray(params_full, jnp.float32), variants=variants)
+    """One trial per row (:func:`trial_scores`' walk variation and noise): its trial score (cm/min),
+    the forward speed of that walk after the switch (cm/min, no measurement noise), the heading change
+    over the walk (deg), whether it fell, each paw's contact share ``foot_contact`` (n, 4) and the
+    noiseless straightness of eq. 4 at the end of the walk for a strip ``d_start_max_cm`` ahead."""
+    k_w, k_t = jax.random.split(key)
+    s = trial_rollout(config, simulator, k_w, params_full, variants)
     out = walk_outcome(simulator, s, config.switch_s)
-    out["score"] = np.asarray(_trials(config, simulator, key, s))
-    # noiseless straightness s(theta, d_stop) of eq. 4 at the end of the walk (strip d_start ahead)
+    out["score"] = np.asarray(_trials(config, simulator, k_t, s))
+    out["foot_contact"] = np.asarray(s.foot_contact)  # (n, 4) share of control steps each paw touched something
+    # noiseless straightness s(theta, d_stop) of eq. 4 at the end of the walk (strip d_start_max ahead)
     yaw = s.start_yaw
-    target = s.torso_xyz[:, 0, :2] * 100.0 + config.d_start_cm * jnp.stack([jnp.cos(yaw), jnp.sin(yaw)], -1)
+    target = s.torso_xyz[:, 0, :2] * 100.0 + config.d_start_max_cm * jnp.stack([jnp.cos(yaw), jnp.sin(yaw)], -1)
     to_t = target - s.final_xyz[:, :2] * 100.0
     theta = jnp.rad2deg(jnp.angle(jnp.exp(1j * (jnp.arctan2(to_t[:, 1], to_t[:, 0]) - s.torso_rpy[:, -1, 2]))))
     out["straightness"] = np.asarray(fitness.hornby_straightness(theta, jnp.linalg.norm(to_t, axis=-1)))
@@ -100,8 +146,9 @@ def assess(config: Hornby2005Config, simulator: sim.Simulator, key: jax.Array, p
 
 
 def problem(config: Hornby2005Config, simulator: sim.Simulator, name: str) -> Problem:
-    """Fitness = mean of ``config.trials`` trials (independent noise and start perturbations) in one
-    batched rollout of n x trials walks; falls and unstable simulations score 0."""
+    """Fitness = mean of ``config.trials`` §II-C trials (each its own walk, start distance and noise:
+    :func:`trial_scores`) in one batched rollout of n x trials walks; falls and unstable simulations
+    score 0."""
     sp = space(config.gait)
     trials = int(config.trials)
 
@@ -124,7 +171,7 @@ def optimizer(config: Hornby2005Config) -> SteadyStateEA:
 
 def experiment(config: Hornby2005Config, name: str = "hornby2005") -> Experiment:
     r = robot_for(config)
-    simulator = sim.Simulator(r, controller(r, config.gait), duration=config.switch_s + config.duration,
+    simulator = sim.Simulator(r, controller(r, config.gait, config.gain_dip), duration=config.switch_s + config.duration,
                               backend=config.backend)
     x0 = BEST_ERS110 if config.seeded else None
 

@@ -84,27 +84,32 @@ def hornby_score(d_start_cm, d_stop_cm, time_s, theta_deg, fallen=False, target_
 # --------------------------------------------------------------------------------------------
 
 
-def hornby_trial(key, summary, *, d_start_cm: float = 150.0, stop_cm: float = 20.0, record_dt: float = 0.04,
+def hornby_trial(key, summary, *, d_start_cm=80.0, stop_cm: float = 20.0, record_dt: float = 0.04,
                  psd_noise_cm: float = 2.0, psd_readings: int = 7, heading_noise_deg: float = 2.0,
-                 start_heading_deg: float = 3.0, start_time: float = 0.0):
+                 start_heading_deg: float = 6.0, start_time: float = 0.0):
     """Score of one hornby2005 trial (§II-C) from a simulated walk, in **cm/min** (the unit of the
     paper's fitness axes: its best trot scored 630 and walked 650 cm/min).
 
-    The robot starts (t = 0) facing a target strip ``d_start_cm`` ahead (its centring on the strip is
-    off by ``N(0, start_heading_deg)``), measures that distance, then spends ``start_time`` s switching
-    into the gait (§III: "the robot spends one second switching gait parameters ... it would often turn
-    slightly": the switch is simulated, so is any turn it causes) and walks; the walk time of eq. 3 is
-    the time after ``start_time``.
+    The robot starts (t = 0) facing a target strip ``d_start_cm`` ahead (§II-C: within the PSD's
+    reliable 10-80 cm; the caller draws it per trial, :func:`mjxgait.papers.hornby2005.experiment.trial_scores`);
+    its centring on the strip is off by ``U(-start_heading_deg, start_heading_deg)`` (§II-C: the
+    robot turns until the strip lies within +-6 deg of the image centre). It measures that distance,
+    then spends ``start_time`` s switching into the gait (§III: "the robot spends one second switching
+    gait parameters ... it would often turn slightly": the switch is simulated, so is any turn it
+    causes) and walks; the walk time of eq. 3 is the time after ``start_time``.
     The trial ends at the end of the walk or as soon as the torso comes within ``stop_cm`` of the strip
-    (the wall, §II-C: 20 cm). Measurements: start and stop distances are the true ones plus the mean
-    of ``psd_readings`` PSD readings' noise ``N(0, psd_noise_cm)`` (the paper averages seven readings
-    at the stop); the heading error theta to the strip gets ``N(0, heading_noise_deg)``. Then
+    (the wall, §II-C: 20 cm): the stop rule. Measurements: start and stop distances are the true ones
+    plus the mean of ``psd_readings`` PSD readings' noise ``N(0, psd_noise_cm)`` (the paper averages
+    seven readings); the heading error theta to the strip gets ``N(0, heading_noise_deg)``. Then
     eq. 2-5 (:func:`hornby_score`): ``60 v s``; a fall (or an unstable simulation) scores 0, a target
     at ``|theta| > 90`` deg is lost (0). The noise levels are our estimates (the paper gives none).
+    The walk itself varies per trial through the rollout (servo offsets, floor friction:
+    :func:`mjxgait.papers.hornby2005.experiment.trial_variants`), not here.
 
     Args:
       key: PRNG key of this trial.
       summary: one rollout's :class:`mjxgait.sim.Summary` (torso trajectory every ``record_dt`` s).
+      d_start_cm: distance to the strip at the start (scalar, may be traced).
 
     Returns:
       () score in cm/min.
@@ -112,7 +117,7 @@ def hornby_trial(key, summary, *, d_start_cm: float = 150.0, stop_cm: float = 20
     k_b, k_d0, k_d1, k_th = jax.random.split(key, 4)
     xy = summary.torso_xyz[:, :2] * 100.0  # (R, 2) cm
     p0, yaw0 = xy[0], summary.start_yaw
-    bearing = yaw0 + jnp.deg2rad(start_heading_deg) * jax.random.normal(k_b)
+    bearing = yaw0 + jnp.deg2rad(start_heading_deg) * jax.random.uniform(k_b, minval=-1.0, maxval=1.0)
     target = p0 + d_start_cm * jnp.stack([jnp.cos(bearing), jnp.sin(bearing)])
     dist = jnp.linalg.norm(target - xy, axis=-1)  # (R,)
     close = dist < stop_cm

@@ -27,7 +27,7 @@ import numpy as np
 
 from mjxgait import kinematics
 
-__all__ = ["HORNBY_ERS110_INIT_LOWER", "HORNBY_ERS110_INIT_UPPER", "HORNBY_ERS110_LOWER", "HORNBY_ERS110_NAMES",
+__all__ = ["HORNBY_UNITS", "HORNBY_ERS110_INIT_LOWER", "HORNBY_ERS110_INIT_UPPER", "HORNBY_ERS110_LOWER", "HORNBY_ERS110_NAMES",
            "HORNBY_ERS110_UPPER", "HORNBY_GAIN_MAX", "HORNBY_GAIT_PATTERNS", "HORNBY_OPENR_INIT_LOWER",
            "HORNBY_OPENR_INIT_UPPER", "HORNBY_OPENR_LOWER", "HORNBY_OPENR_NAMES", "HORNBY_OPENR_UPPER", "HornbyBody",
            "hornby_body", "hornby_ers110", "hornby_gain", "hornby_leg_cycle", "hornby_leg_phases", "hornby_openr",
@@ -131,6 +131,16 @@ def _cols(table):
     return names, a[:, 0], a[:, 1], a[:, 2], a[:, 3]
 
 
+#: the unit of every Table I / II parameter (the tables' comments above; "1": a ratio)
+HORNBY_UNITS: dict[str, str] = {
+    "body_center_x": "mm", "body_center_z": "mm", "body_pitch": "deg", "posture_center_x": "mm",
+    "all_legs_y": "mm", "front_legs_z": "mm", "rear_legs_z": "mm", "step_length": "mm", "swing_height": "mm",
+    "swing_height_front": "mm", "swing_height_rear": "mm", "swing_time": "ms", "swing_mult": "1",
+    "switch_time": "ms", "ampl_body_x": "mm", "ampl_body_y": "mm", "ampl_body_z": "mm", "ampl_yaw": "deg",
+    "ampl_pitch": "deg", "ampl_roll": "deg", "min_gain": "of 255", "shift": "deg of leg phase",
+    "length": "deg of leg phase", "lr": "cycle fraction", "fh": "cycle fraction",
+}
+
 (HORNBY_OPENR_NAMES, HORNBY_OPENR_INIT_LOWER, HORNBY_OPENR_INIT_UPPER, HORNBY_OPENR_LOWER,
  HORNBY_OPENR_UPPER) = _cols(_OPENR_TABLE)
 (HORNBY_ERS110_NAMES, HORNBY_ERS110_INIT_LOWER, HORNBY_ERS110_INIT_UPPER, HORNBY_ERS110_LOWER,
@@ -150,9 +160,15 @@ OPEN-R, "ampl. body y" the lateral sway a pace needs). In the torso frame (x for
 * timing: a leg swings for ``swing_time`` ms and stands for ``swing_mult x swing_time``, the period is
   ``T = swing_time (1 + swing_mult)`` (duty factor ``swing_mult / (1 + swing_mult)``: 0.6-0.71 on the
   OPEN-R, 0.75-0.83 on the ERS-110); ``step_length`` is the stride in mm, the body's advance per
-  cycle without slip. Evidence for this reading: the paper's best trot (152 mm, T = 0.421 x 3.4 =
-  1.43 s) and best ERS-110 gait (124 mm, T = 2.01 s) predict 106 and 62 mm/s, against the measured
-  108 mm/s (650 cm/min) and 65 mm/s (387 cm/min); leg ``i`` starts its swing at ``start_i * T``
+  cycle without slip. The reading against all three of the paper's gaits (predicted stride / T vs
+  measured; ``scripts/hornby2005_openr_sizing.py``): trot 152 mm / 1.43 s = 637 cm/min (measured 650,
+  ratio 1.02), pace 182 mm / 0.60 s = 1822 cm/min (measured 1020, ratio 0.56), ERS-110 124 mm / 2.01 s =
+  371 cm/min (Table VI regular carpet 387, 1.04). So the trot and the ERS-110 gait walk as predicted and
+  the pace only at 56 % of it (slip, or the reading is wrong for the pace). An alternative reading fits
+  all three about as well (stride = step length / 2, period = switch time: 571 / 885 / 383 cm/min,
+  ratios 1.14 / 1.15 / 1.01) but leaves swing mult. without a role and gives the ERS-110 gait a duty
+  factor of 0.48 where the paper calls it halfway between a crawl (>= 0.75) and a trot; we keep ours.
+  leg ``i`` starts its swing at ``start_i * T``
   (:func:`hornby_leg_phases`; fixed trot/pace patterns on the OPEN-R, L-R and F-H evolved on the
   ERS-110). The leg phase of eq. 1 runs 0-180 deg over the swing (forward and up) and 180-360 deg
   over the stance (backward);
@@ -177,9 +193,9 @@ g / HORNBY_GAIN_MAX``.
 Bounds. The initial ranges are the paper's; the search bounds (``HORNBY_*_LOWER/UPPER``) are wider,
 from the mechanism: torso height up to the leg reach plus the paw radius, strides up to twice the
 horizontal reach, swing times of at least 10 control periods, duty factors 0.33-0.89 and gains from
-2 % of kp. Note: on our OPEN-R model (estimated legs, l1 + l2 = 105 mm) the horizontal reach at the
-paper's 89 mm body height is about +-68 mm, so strides above ~136 mm (the paper's best trot and pace:
-152 and 182) are projected by the IK: the model's legs are probably shorter than the prototype's.
+2 % of kp. The OPEN-R model's legs (l1 = l2 = 74 mm, knee up to 150 deg) are sized so that the paper's
+best trot and pace are reachable under this reading (their paw paths need 129 / 142 mm from the hip and
+fold the knee to 143 deg: ``scripts/hornby2005_openr_sizing.py``, ``models/README.md``).
 """
 
 

@@ -77,7 +77,11 @@ class Budget:
       openr_trials / ers_trials: trials per evaluation (§II-C: 3).
       openr_population / ers_population: EA population (§II-D: 30).
       openr_batch / ers_batch: EA steps per iteration (1 = the paper's sequence).
-      only: the experiments to (re)run (short names of :data:`SHORT`), the others kept from the stored
+      cmp_seeds / cmp_evaluations / cmp_duration / cmp_switch_s / cmp_trials / cmp_batch: the batch
+        comparison (:func:`batch_runs`): ERS-110 regular carpet at batch 1 (the paper's sequence)
+        and at ``cmp_batch``, both on the noisy §II-C fitness with re-evaluation at age 4;
+        ``cmp_seeds = 0``: not run.
+      only: the experiments to (re)run (short names of :data:`SHORT`, or ``"batch"``), the others kept from the stored
         runs file (a long budget can run in parts); ``None``: all five. The Table VI analogue is
         recomputed whenever ``ers110`` or ``ers110-obstructed`` runs.
     """
@@ -96,6 +100,13 @@ class Budget:
     ers_trials: int = 3
     ers_population: int = 30
     ers_batch: int = 10
+    openr_gain_dip: bool = True
+    cmp_seeds: int = 0
+    cmp_evaluations: int = 150
+    cmp_duration: float = 4.0
+    cmp_switch_s: float = 1.0
+    cmp_trials: int = 3
+    cmp_batch: int = 10
     only: tuple[str, ...] | None = None
 
     def __post_init__(self):
@@ -103,7 +114,9 @@ class Budget:
             for f in ("seeds", "evaluations", "trials", "population", "batch"):
                 if int(getattr(self, f"{robot}_{f}")) < 1:
                     raise ValueError(f"hornby2005 Budget.{robot}_{f} must be >= 1, got {getattr(self, f'{robot}_{f}')!r}")
-        if self.only is not None and (not self.only or set(self.only) - set(SHORT.values())):
+        if int(self.cmp_seeds) < 0 or int(self.cmp_evaluations) < 1 or int(self.cmp_trials) < 1 or int(self.cmp_batch) < 1:
+            raise ValueError("hornby2005 Budget.cmp_* must be >= 1 (cmp_seeds >= 0)")
+        if self.only is not None and (not self.only or set(self.only) - set(SHORT.values()) - {"batch"}):
             raise ValueError(f"hornby2005 Budget.only must name experiments of {list(SHORT.values())}, got {self.only!r}")
 
     def part(self, experiment: str) -> dict:
@@ -115,21 +128,44 @@ class Budget:
         """The experiments (names of :data:`EXPS`) a run simulates, in :data:`EXPS`' order."""
         return tuple(e for e in EXPS if self.only is None or SHORT[e] in self.only)
 
+    def runs_batch(self) -> bool:
+        """Whether a run simulates the batch comparison (:func:`batch_runs`)."""
+        return int(self.cmp_seeds) > 0 and (self.only is None or "batch" in self.only)
+
 
 BUDGETS: dict[str, Budget] = {
-    "paper": Budget(),
+    "paper": Budget(openr_seeds=5, openr_evaluations=200, openr_duration=7.0, openr_switch_s=1.0, openr_trials=3,
+                    openr_population=30, openr_batch=10, openr_gain_dip=False),
     "full": Budget(openr_seeds=100, openr_evaluations=500, openr_duration=7.0, openr_switch_s=1.0, openr_trials=3,
                    openr_population=30, openr_batch=10, ers_seeds=10),
+    "gpu": Budget(openr_seeds=100, openr_evaluations=500, openr_duration=7.0, openr_switch_s=1.0, openr_trials=3,
+                  openr_population=30, openr_batch=10, ers_seeds=10, cmp_seeds=20, cmp_evaluations=150),
+    "gpu330": Budget(openr_seeds=50, openr_evaluations=330, openr_duration=7.0, openr_switch_s=1.0, openr_trials=3,
+                     openr_population=30, openr_batch=10, ers_seeds=10, cmp_seeds=20, cmp_evaluations=150),
+    "cpu": Budget(openr_seeds=5, openr_evaluations=200, openr_duration=7.0, openr_switch_s=1.0, openr_trials=3,
+                  openr_population=30, openr_batch=10, openr_gain_dip=False, ers_seeds=4, ers_evaluations=300),
+    "tiny": Budget(openr_seeds=2, openr_evaluations=8, openr_duration=0.3, openr_switch_s=0.2, openr_trials=1,
+                   openr_population=6, openr_batch=2, ers_seeds=2, ers_evaluations=8, ers_duration=0.3,
+                   ers_switch_s=0.2, ers_trials=1, ers_population=6, ers_batch=2, cmp_seeds=2, cmp_evaluations=8,
+                   cmp_duration=0.3, cmp_switch_s=0.2, cmp_trials=2, cmp_batch=2),
     "smoke": Budget(openr_seeds=2, openr_evaluations=8, openr_duration=0.3, openr_switch_s=0.2, openr_trials=1,
                     openr_population=6, openr_batch=2, ers_seeds=2, ers_evaluations=8, ers_duration=0.3,
                     ers_switch_s=0.2, ers_trials=1, ers_population=6, ers_batch=2, only=("ers110-seeded",)),
 }
-"""``paper``: the budget the committed runs file holds (OPEN-R: 4 seeds x 40 evaluations, 1 trial of
-0.5 s switch + 1 s walk, population 12, batch 4 -- a CPU smoke budget; ERS-110: 3 seeds x 500
-evaluations, 3 trials of 1 s + 7 s, population 30, batch 10 -- the paper's budget per run); ``full``: the
+"""``paper``: the budget the committed runs file holds (OPEN-R: 5 seeds x 200 evaluations, 3 trials of
+1 s + 7 s, population 30, batch 10, without the eq. 1 gain dip -- the 2-core CPU run of issue 24 when no
+GPU came, native MuJoCo; ERS-110: 3 seeds x 500 evaluations, 3 trials of 1 s + 7 s, population 30, batch
+10 -- runs from before issue 24's trial); ``full``: the
 notebook's former environment defaults (OPEN-R 100 seeds, ERS-110 10 seeds, the paper's numbers
 everywhere: a GPU job); ``smoke``: the tiny budget of tests/test_notebooks.py (only ``ers110-seeded``
-re-runs, the other experiments are kept from the runs file)."""
+re-runs, the other experiments are kept from the runs file); ``gpu``: the issue-24 GPU job (OPEN-R pace
+and trot 100 seeds x 500 evaluations, ERS-110 regular / obstructed / seeded 10 seeds x 500, the batch
+comparison 20 seeds x 150 evaluations of 1 s + 4 s walks at batch 1 and 10); ``gpu330``: what fits the
+330 s of GPU time issue 24 had: the OPEN-R pace and trot at 50 seeds x 330 evaluations (§III: the pace
+reached 1020 cm/min after 330), the rest as ``gpu``; ``cpu``: what the 2-core CPU finished when no GPU came (OPEN-R 5 seeds x 200
+evaluations *without* the eq. 1 gain dip, so that native MuJoCo can run it; ERS-110 4 seeds x 300 per arm;
+no batch comparison); ``tiny``: every part at a
+CPU test budget (tests/test_hornby2005_study.py)."""
 
 
 def budget(name: str | None = None) -> Budget:
@@ -150,8 +186,11 @@ def iterations_for(evaluations: int, population: int, batch: int) -> int:
 def overrides(budget_: Budget, experiment: str) -> dict:
     """The config overrides of ``experiment`` (a name of :data:`EXPS`) at ``budget_``."""
     p = budget_.part(experiment)
-    return dict(duration=p["duration"], switch_s=p["switch_s"], trials=p["trials"], population=p["population"],
-                batch=p["batch"], iterations=iterations_for(p["evaluations"], p["population"], p["batch"]))
+    out = dict(duration=p["duration"], switch_s=p["switch_s"], trials=p["trials"], population=p["population"],
+               batch=p["batch"], iterations=iterations_for(p["evaluations"], p["population"], p["batch"]))
+    if "openr" in experiment and not budget_.openr_gain_dip:
+        out["gain_dip"] = False
+    return out
 
 
 def budget_line(budget_: Budget) -> str:
@@ -159,11 +198,15 @@ def budget_line(budget_: Budget) -> str:
     o, e = budget_.part("openr"), budget_.part("ers110")
     return (f"budget: OPEN-R {o['seeds']} seeds x {o['evaluations']} evaluations "
             f"({iterations_for(o['evaluations'], o['population'], o['batch'])} iterations), {o['trials']} trials x "
-            f"({o['switch_s']} s switch + {o['duration']} s walk), population {o['population']}, batch {o['batch']}; "
+            f"({o['switch_s']} s switch + {o['duration']} s walk), population {o['population']}, batch {o['batch']}"
+            f"{'' if budget_.openr_gain_dip else ', no eq. 1 gain dip'}; "
             f"ERS-110 {e['seeds']} seeds x {e['evaluations']} evaluations "
             f"({iterations_for(e['evaluations'], e['population'], e['batch'])} iterations), {e['trials']} trials x "
             f"({e['switch_s']} s switch + {e['duration']} s walk), population {e['population']}, batch {e['batch']}; "
-            f"experiments: {'all' if budget_.only is None else ', '.join(budget_.only)}")
+            f"experiments: {'all' if budget_.only is None else ', '.join(budget_.only)}"
+            + (f"; batch comparison {budget_.cmp_seeds} seeds x {budget_.cmp_evaluations} evaluations, batch 1 vs "
+               f"{budget_.cmp_batch}, {budget_.cmp_trials} trials x ({budget_.cmp_switch_s} s switch + {budget_.cmp_duration} s walk)"
+               if budget_.runs_batch() else ""))
 
 
 def run_experiment(name: str, budget_: Budget, key: jax.Array, rescore_key: jax.Array) -> tuple[dict, str]:
@@ -194,11 +237,15 @@ def run_experiment(name: str, budget_: Budget, key: jax.Array, rescore_key: jax.
            "evaluations_budget": np.int64(p["evaluations"]), "backend": np.array(exp.simulator.resolved_backend),
            "names": np.array(exp.problem.space.search_names), "lower": exp.problem.space.lower,
            "upper": exp.problem.space.upper, "init_lower": exp.problem.space.init_lower,
-           "init_upper": exp.problem.space.init_upper, "iterations": np.int64(exp.iterations)}
+           "init_upper": exp.problem.space.init_upper, "iterations": np.int64(exp.iterations),
+           "d_start_cm": np.array([exp.config.d_start_min_cm, exp.config.d_start_max_cm]),
+           "walk_noise": np.array([exp.config.servo_noise_deg, exp.config.friction_jitter]),
+           "gain_dip": np.bool_(exp.config.gain_dip)}
     if name.startswith("hornby2005-openr"):  # every seed's best re-simulated on the flat carpet
         a = assess(exp.config, exp.simulator, rescore_key, res.best_x)
         rec.update({"best_speed": a["speed"], "best_heading_deg": a["heading_deg"], "best_fallen": a["fallen"],
-                    "best_rescore": a["score"], "best_straightness": a["straightness"]})
+                    "best_rescore": a["score"], "best_straightness": a["straightness"],
+                    "best_foot_contact": a["foot_contact"]})
     line = (f"{name}: {p['seeds']} seeds x {exp.iterations} iterations in {wall:.1f} s wall "
             f"({int(np.asarray(h.evaluations)[:, -1].sum())} evaluations x {p['trials']} trials; backend "
             f"{exp.simulator.resolved_backend}, compilation included)")
@@ -226,6 +273,40 @@ def table6_runs(key: jax.Array, gaits, budget_: Budget, reps: int = 3) -> dict:
     return {k: np.asarray(out[k]).reshape(shape) for k in ("score", "speed", "fallen")}
 
 
+def batch_runs(budget_: Budget, key: jax.Array, rescore_key: jax.Array, reps: int = 6) -> tuple[dict, str]:
+    """Batch 1 vs batch ``cmp_batch`` (§II-D's sequence vs our parallel steps) on the noisy §II-C
+    fitness with re-evaluation at age 4 (every due parent re-evaluated: ``reeval_slots`` = 2 batch),
+    ERS-110 on the regular carpet, ``cmp_seeds`` seeds x ``cmp_evaluations`` evaluations each (ONE
+    ``run_seeds`` call per batch size, the same seed keys). Each seed's final best is then re-scored
+    on ``reps`` fresh trials (``rescore_key``): its stored fitness is a noisy maximum, biased upward.
+
+    Returns ``({"<label>/<field>": array}, printed line)`` with labels ``batch1`` and ``batchB``."""
+    from mjxgait import experiments
+
+    out, lines = {}, []
+    n, evals = int(budget_.cmp_seeds), int(budget_.cmp_evaluations)
+    for label, b in (("batch1", 1), ("batchB", int(budget_.cmp_batch))):
+        iters = iterations_for(evals, 30, b)
+        exp = experiments.get("hornby2005-ers110", duration=budget_.cmp_duration, switch_s=budget_.cmp_switch_s,
+                              trials=budget_.cmp_trials, population=30, batch=b, reeval_slots=2 * b, iterations=iters)
+        t0 = time.perf_counter()
+        res = exp.run(seeds=n, key=key)
+        jax.block_until_ready(res.best_f)
+        wall = time.perf_counter() - t0
+        full = jnp.repeat(jnp.asarray(res.best_x, jnp.float32), reps, axis=0)
+        a = assess(exp.config, exp.simulator, rescore_key, full)
+        h = res.history
+        out.update({f"{label}/{k}": v for k, v in {
+            "best": np.asarray(h.best), "evaluations": np.asarray(h.evaluations), "best_f": np.asarray(res.best_f),
+            "best_x": np.asarray(res.best_x), "rescore": np.asarray(a["score"]).reshape(n, reps),
+            "rescore_speed": np.asarray(a["speed"]).reshape(n, reps), "batch": np.int64(b), "iterations": np.int64(iters),
+            "evaluations_budget": np.int64(evals), "duration": np.float64(budget_.cmp_duration),
+            "switch_s": np.float64(budget_.cmp_switch_s), "trials": np.int64(budget_.cmp_trials), "wall_s": np.float64(wall),
+            "device": np.array(device())}.items()})
+        lines.append(f"{label} (batch {b}): {n} seeds x {iters} iterations in {wall:.1f} s wall")
+    return out, "; ".join(lines)
+
+
 def run(budget_: Budget, previous: dict | None = None, key: jax.Array | None = None, log=print) -> dict:
     """Every experiment of ``budget_.todo()``, then (when ``ers110`` or ``ers110-obstructed`` ran) the
     Table VI analogue of every seed's best regular and obstructed gait plus the paper's Table II gait.
@@ -239,9 +320,10 @@ def run(budget_: Budget, previous: dict | None = None, key: jax.Array | None = N
     """
     key = jax.random.PRNGKey(KEY_SEED) if key is None else key
     todo = budget_.todo()
-    if set(todo) != set(EXPS) and previous is None:
+    partial = set(todo) != set(EXPS) or (int(budget_.cmp_seeds) > 0 and not budget_.runs_batch())
+    if partial and previous is None:
         raise ValueError(f"Budget.only={budget_.only!r} keeps the other experiments from the stored runs: pass previous")
-    record = dict(previous) if set(todo) != set(EXPS) else {}
+    record = dict(previous) if partial else {}
     o, e = budget_.part("openr"), budget_.part("ers110")
     record.update(dict(device=np.array(device()), seeds=np.int64(o["seeds"]), ers_seeds=np.int64(e["seeds"]),
                        evaluations_budget=np.int64(o["evaluations"]), ers_evaluations_budget=np.int64(e["evaluations"]),
@@ -259,6 +341,10 @@ def run(budget_: Budget, previous: dict | None = None, key: jax.Array | None = N
         t0 = time.perf_counter()
         record.update({"table6/" + k: v for k, v in table6_runs(jax.random.PRNGKey(6), gaits, budget_).items()})
         record["table6/wall_s"] = np.float64(time.perf_counter() - t0)
+    if budget_.runs_batch():
+        rec, line = batch_runs(budget_, jax.random.fold_in(key, 50), jax.random.fold_in(key, 150))
+        record.update(rec)
+        log(line)
     return record
 
 
@@ -443,14 +529,18 @@ def diff_ci(a, b, seed: int = 0, boot: int = BOOT) -> tuple[float, float, float]
     return float(np.median(a) - np.median(b)), *map(float, np.percentile(d, [2.5, 97.5]))
 
 
-def verdict(med: float, lo: float, p: float, alpha: float = ALPHA) -> str:
+def verdict(med: float, lo: float, p: float, alpha: float = ALPHA, hi: float = np.inf, p_rev: float = np.nan) -> str:
     """"holds" if the difference ``med`` > 0, its interval's lower end ``lo`` > 0 and p < ``alpha``;
-    "partly" if ``med`` > 0 and one of the two; else "not reproduced"."""
+    "partly" if ``med`` > 0 and one of the two; "not reproduced" if the reverse holds (``med`` < 0,
+    the interval's upper end ``hi`` < 0 and the reverse one-sided p ``p_rev`` < ``alpha``);
+    otherwise "inconclusive" (the budget cannot decide)."""
     if med > 0 and lo > 0 and p < alpha:
         return "holds"
     if med > 0 and (lo > 0 or p < alpha):
         return "partly"
-    return "not reproduced"
+    if med < 0 and hi < 0 and p_rev < alpha:
+        return "not reproduced"
+    return "inconclusive"
 
 
 def fmt(p: float) -> str:
@@ -494,7 +584,7 @@ def compare(a, b) -> Comparison:
     a, b = np.asarray(a), np.asarray(b)
     med, lo, hi = diff_ci(a, b)
     p = mwu(a, b)
-    return Comparison(a, b, med, lo, hi, p, verdict(med, lo, p))
+    return Comparison(a, b, med, lo, hi, p, verdict(med, lo, p, hi=hi, p_rev=mwu(b, a)))
 
 
 def claim1(exps: dict) -> Comparison:
@@ -517,7 +607,7 @@ def claim1_text(exps: dict, c: Comparison) -> str:
 Statistic: each seed's best score (cm/min) after {b_openr} evaluations (the best so far at the first iteration
 that reaches them); difference of medians pace − trot with bootstrap 95 % CI,
 one-sided Mann–Whitney p. Rule: **holds** if the difference is > 0, its CI excludes 0 and p < 0.05;
-**partly** if one of the two; else **not reproduced**.
+**partly** if one of the two; **not reproduced** if the reverse holds (difference < 0, CI below 0, reverse p < 0.05); else **inconclusive**.
 
 - scores: pace median **{np.median(pa):.0f}** cm/min (IQR {np.percentile(pa, 25):.0f}–{np.percentile(pa, 75):.0f}), trot **{np.median(ta):.0f}** ({np.percentile(ta, 25):.0f}–{np.percentile(ta, 75):.0f}); at the end of the runs ({np.median(pace['evaluations'][:, -1]):.0f} / {np.median(trot['evaluations'][:, -1]):.0f} evaluations) {np.median(pace['best_f']):.0f} / {np.median(trot['best_f']):.0f}; paper (one run each) 1020 / 650 (fitness 630 for the trot)
 - difference **{c.diff:+.0f}** cm/min [{c.lo:+.0f}, {c.hi:+.0f}], p = {fmt(c.p)}
@@ -536,10 +626,13 @@ def claim2(t: Table6) -> list[Comparison]:
 
 
 def claim2_verdict(per_surface: list[Comparison]) -> str:
-    """"holds" if claim 1's rule holds on every surface, "partly" if it holds or partly holds on some."""
+    """"holds" if claim 1's rule holds on every surface, "partly" if it holds or partly holds on some,
+    "not reproduced" if it is reversed on every surface, else "inconclusive"."""
     if all(c.verdict == "holds" for c in per_surface):
         return "holds"
-    return "partly" if any(c.verdict in ("holds", "partly") for c in per_surface) else "not reproduced"
+    if any(c.verdict in ("holds", "partly") for c in per_surface):
+        return "partly"
+    return "not reproduced" if all(c.verdict == "not reproduced" for c in per_surface) else "inconclusive"
 
 
 def claim2_text(per_surface: list[Comparison]) -> str:
@@ -554,7 +647,7 @@ def claim2_text(per_surface: list[Comparison]) -> str:
 Statistic: per seed's best gait, its mean forward speed over the three robot variants on each surface;
 obstructed-run seeds vs regular-run seeds, difference of medians with bootstrap CI and one-sided
 Mann–Whitney p per surface. Rule: **holds** if the per-surface rule of claim 1 holds on all four surfaces;
-**partly** if it holds or partly holds on some; else **not reproduced**.
+**partly** if it holds or partly holds on some; **not reproduced** if reversed on all four; else **inconclusive**.
 
 | surface | obstructed − regular (cm/min) | p | per surface |
 |---|---|---|---|
@@ -579,7 +672,7 @@ Statistic: best score on the obstructed carpet after {int(exps["ers110-seeded"][
 of the paper's Table II gait) vs the unseeded obstructed run; same rule as claim 1.
 
 - seeded median **{np.median(c.a):.0f}** cm/min, unseeded **{np.median(c.b):.0f}**; difference {c.diff:+.0f} [{c.lo:+.0f}, {c.hi:+.0f}], p = {fmt(c.p)} (paper: 900 cm/min seeded)
-- control: the seed gait itself walks {np.median(t.paper_gait):.0f} cm/min on the flat floors (median over the four surfaces of Table VI)
+- control: the seed gait itself walks {np.median(t.paper_gait):.0f} cm/min on the flat floors (median over the four surfaces of Table VI); on the rods the seeded run's initial population (the seed and its perturbations) scores a median best of {np.nanmedian(initial_best(exps["ers110-seeded"])):.0f} cm/min when it first stands complete, so the seeded run improved it by {np.median(c.a) - np.nanmedian(initial_best(exps["ers110-seeded"])):+.0f}
 
 Verdict: **{c.verdict}**.'''
 
@@ -596,18 +689,351 @@ def speed_ratios(exps: dict, t: Table6) -> dict:
             "ERS-110 seeded (score)": float(np.median(exps["ers110-seeded"]["best_f"])) / PAPER["ers110_seeded_cm_min"]}
 
 
-def summary(verdicts: tuple[str, str, str], ratios: dict, exps: dict, device_: str) -> str:
-    """The notebook's summary (Markdown): the three verdicts, the speed ratios and those outside
-    0.5-2x, the device and wall times of the stored runs."""
-    v1, v2, v3 = verdicts
+# ---- the other claims of the paper (issue 24): one statistic and verdict each ----
+
+@dataclasses.dataclass(frozen=True)
+class OneSample:
+    """Per-seed values ``a`` against a reference ``ref``: median with its bootstrap 95 % interval,
+    one-sided Wilcoxon signed-rank p of ``a`` > ``ref`` (and of ``a`` < ``ref``), the share above
+    ``ref`` and the :func:`verdict` of ``median - ref``."""
+
+    a: np.ndarray
+    ref: float
+    med: float
+    lo: float
+    hi: float
+    p: float
+    p_rev: float
+    share: float
+    verdict: str
+
+
+def one_sample(a, ref: float, seed: int = 0, boot: int = BOOT) -> OneSample:
+    """:class:`OneSample` of ``a`` (per-seed values) against ``ref``."""
+    from scipy import stats
+
+    a = np.asarray(a, float)
+    rng = np.random.default_rng(seed)
+    meds = np.median(a[rng.integers(0, len(a), (boot, len(a)))], axis=1)
+    lo, hi = np.percentile(meds, [2.5, 97.5])
+    d = a - ref
+    ok = len(a) >= 2 and np.any(d != 0)
+    p = float(stats.wilcoxon(d, alternative="greater").pvalue) if ok else np.nan
+    p_rev = float(stats.wilcoxon(d, alternative="less").pvalue) if ok else np.nan
+    med = float(np.median(a))
+    return OneSample(a, float(ref), med, float(lo), float(hi), p, p_rev, float(np.mean(a > ref)),
+                     verdict(med - ref, lo - ref, p, hi=hi - ref, p_rev=p_rev))
+
+
+def claim_over_10m(exps: dict) -> OneSample:
+    """§III / abstract: "the robot moves at over 10 m/min". Statistic: each pace seed's best, its
+    forward speed re-simulated (one trial's walk, no measurement noise) against 1000 cm/min."""
+    return one_sample(exps["openr-pace"]["best_speed"], 1000.0)
+
+
+def claim_hand_built(exps: dict) -> dict[str, OneSample]:
+    """§I / §III: the evolved gaits beat the hand-built ones (crawl 500-600 cm/min). Statistic: each
+    seed's best re-simulated forward speed, pace and trot, against the upper end 600 cm/min."""
+    hi = PAPER["hand_crawl_cm_min"][1]
+    return {g: one_sample(exps[f"openr-{g}"]["best_speed"], hi) for g in ("pace", "trot")}
+
+
+def claim_draws(exps: dict) -> Comparison:
+    """§II-D: random pace draws fall more often (84 draws for 30 standing pace gaits). Statistic: the
+    initial draws each seed needed to fill its population, pace vs trot."""
+    return compare(exps["openr-pace"]["draws"].astype(float), exps["openr-trot"]["draws"].astype(float))
+
+
+def swing_heights(d: dict) -> np.ndarray:
+    """Per seed, the mean of the best gait's front and rear swing heights (mm, Table II)."""
+    names = list(d["names"])
+    return 0.5 * (d["best_x"][:, names.index("swing_height_front")] + d["best_x"][:, names.index("swing_height_rear")])
+
+
+def claim_higher_steps(exps: dict) -> Comparison:
+    """§IV: on the obstructed carpet the evolved steps are higher. Statistic: :func:`swing_heights`
+    of the obstructed-run bests vs the regular-run bests."""
+    return compare(swing_heights(exps["ers110-obstructed"]), swing_heights(exps["ers110"]))
+
+
+#: the crawl-trot box (L-R, F-H): F-H strictly between the trot's 0.5 and the crawl's 0.75 (Table IV)
+HYBRID_LR, HYBRID_FH = (0.4, 0.6), (0.55, 0.70)
+
+
+def hybrid_share_prior(init_lower, init_upper, names) -> float:
+    """The share of the crawl-trot box under the initial draw (uniform on Table II's initial ranges)."""
+    names = list(names)
+    share = 1.0
+    for n, (a, b) in (("lr", HYBRID_LR), ("fh", HYBRID_FH)):
+        lo, hi = float(init_lower[names.index(n)]), float(init_upper[names.index(n)])
+        share *= max(0.0, min(hi, b) - max(lo, a)) / (hi - lo)
+    return share
+
+
+@dataclasses.dataclass(frozen=True)
+class Share:
+    """``k`` of ``n`` seeds with a property against a reference share ``ref`` (one-sided binomial p)."""
+
+    k: int
+    n: int
+    ref: float
+    p: float
+    verdict: str
+
+
+def claim_hybrid(exps: dict) -> Share:
+    """§IV: the gaits evolved on the regular carpet are "halfway between a crawl and a trot".
+    Statistic: the share of regular-run bests with L-R and F-H (mod 1) in the crawl-trot box
+    (:data:`HYBRID_LR`, :data:`HYBRID_FH`) against its share under the initial draw, one-sided binomial
+    p. "holds" if the share exceeds one half and p < 0.05, "partly" if one of the two, "not
+    reproduced" if the share is significantly below the prior, else "inconclusive"."""
+    from scipy import stats
+
+    d = exps["ers110"]
+    names = list(d["names"])
+    lr, fh = np.mod(d["best_x"][:, names.index("lr")], 1.0), np.mod(d["best_x"][:, names.index("fh")], 1.0)
+    inside = (lr >= HYBRID_LR[0]) & (lr <= HYBRID_LR[1]) & (fh > HYBRID_FH[0]) & (fh < HYBRID_FH[1])
+    k, n = int(inside.sum()), int(inside.size)
+    ref = hybrid_share_prior(d["init_lower"], d["init_upper"], names)
+    p = float(stats.binomtest(k, n, ref, alternative="greater").pvalue)
+    p_rev = float(stats.binomtest(k, n, ref, alternative="less").pvalue)
+    v = ("holds" if k / n > 0.5 and p < ALPHA else "partly" if k / n > 0.5 or p < ALPHA
+         else "not reproduced" if p_rev < ALPHA else "inconclusive")
+    return Share(k, n, ref, p, v)
+
+
+#: a paw that touches the ground this share of the trial's control steps or more is dragged
+DRAG_CONTACT = 0.9
+
+
+def claim_drag(exps: dict) -> tuple[Share, Share, float]:
+    """§III: "the evolved trot gaits dragged a third leg along the ground" (the pace did not).
+    Statistic: per seed's best (re-simulated), whether any paw touched the ground in at least
+    :data:`DRAG_CONTACT` of the control steps (a trot's paws should be up for a third of the walk);
+    trot seeds vs pace seeds, one-sided Fisher exact p. Returns (trot, pace, p); the trot's
+    :class:`Share` carries the verdict ("holds" if most trot bests drag and more than the pace's,
+    p < 0.05)."""
+    from scipy import stats
+
+    t = exps["openr-trot"].get("best_foot_contact")
+    pc = exps["openr-pace"].get("best_foot_contact")
+    if t is None or pc is None:
+        na = Share(0, 0, np.nan, np.nan, "inconclusive")
+        return na, na, np.nan
+    kt, kp = int((t.max(1) >= DRAG_CONTACT).sum()), int((pc.max(1) >= DRAG_CONTACT).sum())
+    nt, npace = len(t), len(pc)
+    p = float(stats.fisher_exact([[kt, nt - kt], [kp, npace - kp]], alternative="greater")[1])
+    p_rev = float(stats.fisher_exact([[kt, nt - kt], [kp, npace - kp]], alternative="less")[1])
+    v = ("holds" if kt / nt > 0.5 and p < ALPHA else "partly" if kt / nt > 0.5 or p < ALPHA
+         else "not reproduced" if p_rev < ALPHA or kt == 0 and nt >= 10 else "inconclusive")
+    return Share(kt, nt, kp / npace, p, v), Share(kp, npace, np.nan, np.nan, ""), p
+
+
+@dataclasses.dataclass(frozen=True)
+class Equivalence:
+    """Batch B vs batch 1 (per-seed re-scored final bests): difference of medians B - 1 with its
+    bootstrap interval, the margin (10 % of batch 1's median), two-sided Mann–Whitney p, verdict."""
+
+    b1: np.ndarray
+    bb: np.ndarray
+    diff: float
+    lo: float
+    hi: float
+    margin: float
+    p: float
+    verdict: str
+
+
+def claim_batch(runs: dict) -> Equivalence | None:
+    """Ours (not the paper's): batch B reaches the quality of the paper's batch 1 at equal evaluations
+    on the noisy fitness with re-evaluation. Statistic: each seed's final best re-scored on fresh
+    trials (mean), batch B vs batch 1. "holds" (equivalent) if the 95 % interval of the difference
+    lies within +-10 % of batch 1's median; "not reproduced" if it lies wholly below -10 %; else
+    "inconclusive". ``None`` when the runs file has no batch comparison."""
+    if "batch1/rescore" not in runs:
+        return None
+    from scipy import stats
+
+    b1, bb = runs["batch1/rescore"].mean(1), runs["batchB/rescore"].mean(1)
+    med, lo, hi = diff_ci(bb, b1)
+    margin = 0.1 * abs(float(np.median(b1)))
+    p = float(stats.mannwhitneyu(bb, b1, alternative="two-sided").pvalue)
+    v = "holds" if -margin < lo and hi < margin else "not reproduced" if hi < -margin else "inconclusive"
+    return Equivalence(b1, bb, med, lo, hi, margin, p, v)
+
+
+def mwu_power(n_a: int, n_b: int, effect_sd: float, alpha: float = ALPHA, sims: int = 2000, seed: int = 0) -> float:
+    """Power of the one-sided Mann–Whitney test at ``alpha`` with ``n_a`` vs ``n_b`` seeds against a
+    normal shift of ``effect_sd`` standard deviations (simulated, ``sims`` draws)."""
+    from scipy import stats
+
+    rng = np.random.default_rng(seed)
+    a = rng.standard_normal((sims, n_a)) + effect_sd
+    b = rng.standard_normal((sims, n_b))
+    return float(np.mean(stats.mannwhitneyu(a, b, alternative="greater", axis=1).pvalue < alpha))
+
+
+def power_text(exps: dict) -> str:
+    """The power of the seed comparisons at the stored runs' seeds (Markdown line)."""
+    n_o, n_e = exps["openr-pace"]["best"].shape[0], exps["ers110"]["best"].shape[0]
+    cells = ", ".join(f"{d:g} SD {mwu_power(n_e, n_e, d):.2f}" for d in (0.5, 1.0, 1.5))
+    return (f"Power of the one-sided Mann–Whitney test at p < 0.05 (simulated, normal shift): ERS-110 {n_e} vs {n_e} seeds: "
+            f"{cells}; OPEN-R {n_o} vs {n_o} seeds: 0.5 SD {mwu_power(n_o, n_o, 0.5):.2f}. The smallest attainable "
+            f"one-sided p at {n_e} vs {n_e} is {1 / math.comb(2 * n_e, n_e):.2g}.")
+
+
+def _os(o: OneSample, unit: str = "cm/min") -> str:
+    return (f"median {o.med:.0f} {unit} [{o.lo:.0f}, {o.hi:.0f}] vs {o.ref:.0f}, {100 * o.share:.0f} % of seeds above, "
+            f"Wilcoxon p = {fmt(o.p)} (reverse {fmt(o.p_rev)})")
+
+
+def other_claims_text(exps: dict, runs: dict) -> str:
+    """The other claims' sections (Markdown): 10 m/min, the hand-built gaits, the initial draws, higher
+    steps on the rods, crawl-trot hybrids, the trot's dragged leg, batch 1 vs batch B."""
+    c10, hand, dr, steps, hyb = (claim_over_10m(exps), claim_hand_built(exps), claim_draws(exps),
+                                 claim_higher_steps(exps), claim_hybrid(exps))
+    drag_t, drag_p, _ = claim_drag(exps)
+    eq = claim_batch(runs)
+    pace, trot = exps["openr-pace"], exps["openr-trot"]
+    lines = [
+        "### (4) Over 10 m/min (§III, abstract)",
+        f"Statistic: each pace seed's best, re-simulated forward speed: {_os(c10)}; fastest seed {pace['best_speed'].max():.0f} cm/min "
+        f"(trot {trot['best_speed'].max():.0f}). Verdict: **{c10.verdict}**.",
+        "### (5) Better than the hand-built gaits (crawl 500–600 cm/min)",
+        f"Statistic: each seed's best re-simulated speed against 600 cm/min. Pace: {_os(hand['pace'])} — **{hand['pace'].verdict}**; "
+        f"trot: {_os(hand['trot'])} — **{hand['trot'].verdict}**.",
+        "### (6) Random pace draws fall more often (§II-D: 84 draws for 30 standing paces)",
+        f"Statistic: initial draws per seed to fill the population, pace vs trot: pace median {np.median(dr.a):.0f}, trot "
+        f"{np.median(dr.b):.0f}; difference {dr.diff:+.0f} [{dr.lo:+.0f}, {dr.hi:+.0f}], Mann–Whitney p = {fmt(dr.p)}. "
+        f"Verdict: **{dr.verdict}**.",
+        "### (7) Higher steps on the obstructed carpet (§IV)",
+        f"Statistic: mean of front and rear swing height of each seed's best, obstructed vs regular: {np.median(steps.a):.1f} vs "
+        f"{np.median(steps.b):.1f} mm, difference {steps.diff:+.1f} [{steps.lo:+.1f}, {steps.hi:+.1f}] mm, p = {fmt(steps.p)}. "
+        f"Verdict: **{steps.verdict}**.",
+        "### (8) Regular-carpet gaits halfway between a crawl and a trot (§IV)",
+        f"Statistic: regular-run bests with L-R in [{HYBRID_LR[0]}, {HYBRID_LR[1]}] and F-H in ({HYBRID_FH[0]}, {HYBRID_FH[1]}) "
+        f"(trot 0.5 / 0.5, crawl 0.5 / 0.75): {hyb.k} of {hyb.n}, against {100 * hyb.ref:.0f} % under the initial draw; "
+        f"binomial p = {fmt(hyb.p)}. Verdict: **{hyb.verdict}**.",
+        "### (9) The evolved trot drags a third leg (§III)",
+        (f"Statistic: bests with a paw on the ground in >= {100 * DRAG_CONTACT:.0f} % of the control steps: trot {drag_t.k} of "
+         f"{drag_t.n}, pace {drag_p.k} of {drag_p.n}; Fisher p = {fmt(drag_t.p)}. Verdict: **{drag_t.verdict}**."
+         if drag_t.n else "Statistic: not stored in these runs (no `best_foot_contact`). Verdict: **inconclusive**."),
+        "### (10) Batch B vs batch 1 on the noisy fitness (ours: §II-D's sequence vs parallel steps)",
+        (f"Statistic: each seed's final best re-scored on {runs['batch1/rescore'].shape[1]} fresh trials (mean), "
+         f"{len(eq.b1)} seeds x {int(runs['batch1/evaluations_budget'])} evaluations each, batch {int(runs['batchB/batch'])} vs 1: "
+         f"{np.median(eq.bb):.0f} vs {np.median(eq.b1):.0f} cm/min, difference {eq.diff:+.0f} [{eq.lo:+.0f}, {eq.hi:+.0f}] "
+         f"(margin +-{eq.margin:.0f}), two-sided p = {fmt(eq.p)}. Verdict (equivalent within 10 %): **{eq.verdict}**."
+         if eq is not None else "Not in these runs (`Budget.cmp_seeds = 0`; the GPU budget runs it). Verdict: **inconclusive**."),
+    ]
+    return "\n\n".join(lines)
+
+
+def all_verdicts(exps: dict, runs: dict, t6: "Table6") -> dict[str, str]:
+    """Every claim's verdict by name, in the summary's order."""
+    eq = claim_batch(runs)
+    hand = claim_hand_built(exps)
+    return {"(1) pace faster than trot on the OPEN-R": claim1(exps).verdict,
+            "(2) obstructed-carpet gait more robust on every surface": claim2_verdict(claim2(t6)),
+            "(3) the seeded run faster still": claim3(exps).verdict,
+            "(4) over 10 m/min": claim_over_10m(exps).verdict,
+            "(5) better than the hand-built crawl (pace / trot)": f"{hand['pace'].verdict} / {hand['trot'].verdict}",
+            "(6) random pace draws fall more often": claim_draws(exps).verdict,
+            "(7) higher steps on the obstructed carpet": claim_higher_steps(exps).verdict,
+            "(8) regular-carpet gaits crawl-trot hybrids": claim_hybrid(exps).verdict,
+            "(9) the trot drags a third leg": claim_drag(exps)[0].verdict,
+            "(10) batch B as good as batch 1 (ours)": eq.verdict if eq is not None else "inconclusive"}
+
+
+def claims_table(exps: dict, runs: dict, t6: "Table6") -> str:
+    """Every claim with its statistic and verdict in one Markdown table (cm/min), from the runs."""
+    c1, c2, c3 = claim1(exps), claim2(t6), claim3(exps)
+    c10, hand, dr, steps, hyb = (claim_over_10m(exps), claim_hand_built(exps), claim_draws(exps),
+                                 claim_higher_steps(exps), claim_hybrid(exps))
+    drag, drag_p, _ = claim_drag(exps)
+    eq = claim_batch(runs)
+    office = c2[0]
+    rows = [
+        ("(1) pace faster than trot (OPEN-R)", f"best score at budget, pace − trot {c1.diff:+.0f} [{c1.lo:+.0f}, {c1.hi:+.0f}], p = {fmt(c1.p)}", c1.verdict),
+        ("(2) obstructed gait more robust, every surface", "obstructed − regular speed, office carpet " f"{office.diff:+.0f} [{office.lo:+.0f}, {office.hi:+.0f}]; "
+         + ", ".join(f"{s.split('_')[0]} {c.verdict}" for s, c in zip(SURFACES, c2)), claim2_verdict(c2)),
+        ("(3) seeded run faster still", f"seeded − obstructed {c3.diff:+.0f} [{c3.lo:+.0f}, {c3.hi:+.0f}], p = {fmt(c3.p)}", c3.verdict),
+        ("(4) over 10 m/min", f"pace bests' speed median {c10.med:.0f} [{c10.lo:.0f}, {c10.hi:.0f}], fastest {np.max(c10.a):.0f}", c10.verdict),
+        ("(5) beats the hand-built crawl (600)", f"median pace {hand['pace'].med:.0f}, trot {hand['trot'].med:.0f}", f"{hand['pace'].verdict} / {hand['trot'].verdict}"),
+        ("(6) pace draws fall more often", f"initial draws pace − trot {dr.diff:+.0f} [{dr.lo:+.0f}, {dr.hi:+.0f}], p = {fmt(dr.p)}", dr.verdict),
+        ("(7) higher steps on the rods", f"swing height obstructed − regular {steps.diff:+.1f} [{steps.lo:+.1f}, {steps.hi:+.1f}] mm, p = {fmt(steps.p)}", steps.verdict),
+        ("(8) crawl–trot hybrids on the regular carpet", f"{hyb.k} of {hyb.n} in the box vs {100 * hyb.ref:.0f} % prior, p = {fmt(hyb.p)}", hyb.verdict),
+        ("(9) the trot drags a third leg", (f"trot {drag.k} of {drag.n}, pace {drag_p.k} of {drag_p.n} bests, p = {fmt(drag.p)}" if drag.n else "not stored"), drag.verdict),
+        ("(10) batch B as good as batch 1 (ours)", (f"B − 1 {eq.diff:+.0f} [{eq.lo:+.0f}, {eq.hi:+.0f}] (margin ±{eq.margin:.0f})" if eq is not None else "not run"),
+         eq.verdict if eq is not None else "inconclusive"),
+    ]
+    return "| claim | statistic (cm/min unless stated; [bootstrap 95 % CI]) | verdict |\n|---|---|---|\n" + "\n".join(
+        f"| {a} | {b} | **{c}** |" for a, b, c in rows)
+
+
+def readme_text(runs: dict) -> str:
+    """The README's hornby2005 results block, generated from the stored runs (tests/test_hornby2005_study.py
+    checks that README.md holds it): one line per stored experiment's budget, then :func:`claims_table`."""
+    exps = experiment_runs(runs)
+    t6 = table6_stats(runs, exps["ers110"]["best"].shape[0], exps["ers110-obstructed"]["best"].shape[0])
+    budgets = "\n".join(
+        f"- `{n}`: {d['best'].shape[0]} seeds × {int(d['evaluations_budget'])} evaluations, {int(d['trials'])} trials × "
+        f"({float(d['switch_s']):g} s + {float(d['duration']):g} s)"
+        f"{', start 40–80 cm, own walk per trial' if 'd_start_cm' in d else ', start 150 cm, one walk per trial (before issue 24)'}"
+        f"{', no eq. 1 gain dip' if 'gain_dip' in d and not bool(d['gain_dip']) else ''}, "
+        f"{float(d['wall_s']):.0f} s on {d.get('device', runs['device'])}"
+        for n, d in exps.items())
+    if "batch1/rescore" in runs:
+        budgets += (f"\n- batch comparison: {runs['batch1/rescore'].shape[0]} seeds × {int(runs['batch1/evaluations_budget'])} evaluations, "
+                    f"batch 1 ({float(runs['batch1/wall_s']):.0f} s) vs {int(runs['batchB/batch'])} ({float(runs['batchB/wall_s']):.0f} s)")
+    return f"Stored runs (`notebooks/hornby2005_runs.npz`):\n\n{budgets}\n\n{claims_table(exps, runs, t6)}"
+
+
+def summary(verdicts: dict, ratios: dict, exps: dict, device_: str) -> str:
+    """The notebook's summary (Markdown): every claim's verdict (:func:`all_verdicts`), the speed
+    ratios and those outside 0.5-2x, the device and wall times of the stored runs."""
+    rows = "\n".join(f"| {k} | **{v}** |" for k, v in verdicts.items())
     return f'''### Summary
 
 | claim | verdict |
 |---|---|
-| (1) pace faster than trot on the OPEN-R | **{v1}** |
-| (2) obstructed-carpet gait more robust on every surface | **{v2}** |
-| (3) the seeded run faster still | **{v3}** |
+{rows}
 
 Speeds against the paper's robots (simulated / real; the 0.5–2× check): {", ".join(f"{k} {v:.2f}" for k, v in ratios.items())}.
 Out of range: {", ".join(k for k, v in ratios.items() if not 0.5 <= v <= 2) or "none"}.
 Device of the stored runs: {device_}; wall times (compilation included): {", ".join(f"{n} {float(d['wall_s']):.0f} s" for n, d in exps.items())}.'''
+
+
+def main(argv=None) -> int:
+    """``python -m mjxgait.papers.hornby2005.study --budget gpu --out DIR/hornby2005_runs.npz
+    [--only openr-pace,openr-trot] [--previous FILE]``: run the study at a :data:`BUDGETS` preset and
+    write its runs file (the notebook reads it with ``MJXGAIT_RUN=0 MJXGAIT_RUNS=FILE``). ``--only``
+    runs some parts (short names of :data:`SHORT` or ``batch``) and keeps the others from
+    ``--previous`` (default: ``--out`` when it exists, else the committed runs file)."""
+    import argparse
+    import pathlib
+
+    ap = argparse.ArgumentParser(prog="python -m mjxgait.papers.hornby2005.study", description=main.__doc__)
+    ap.add_argument("--budget", default="paper", help=f"one of {sorted(BUDGETS)}")
+    ap.add_argument("--out", required=True, help="runs file to write (.npz)")
+    ap.add_argument("--only", default=None, help="comma-separated parts to run; the others are kept from --previous")
+    ap.add_argument("--previous", default=None, help="runs file the parts not run are kept from")
+    a = ap.parse_args(argv)
+    try:
+        b = budget(a.budget)
+        if a.only:
+            b = dataclasses.replace(b, only=tuple(x.strip() for x in a.only.split(",") if x.strip()))
+    except ValueError as e:
+        print(f"error: {e}")
+        return 2
+    out = pathlib.Path(a.out)
+    prev_path = a.previous or (out if out.exists() else pathlib.Path(__file__).resolve().parents[3] / "notebooks" / "hornby2005_runs.npz")
+    previous = read_runs(prev_path) if b.only is not None and pathlib.Path(prev_path).exists() else None
+    print(budget_line(b), flush=True)
+    runs = run(b, previous=previous, log=lambda line: print(line, flush=True))
+    write_runs(out, runs)
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
