@@ -6,8 +6,10 @@
   mjxgait run --from FOLDER/config.toml      the same run again (same numbers on the same device)
   mjxgait run --resume FOLDER                finish an interrupted run from its checkpoint
   mjxgait sweep SWEEP.toml                   a grid of config values x seeds, one result folder per cell
+                                             (cells differing only in optimizer params: one compiled call)
   mjxgait sweep SWEEP.toml --ray [ADDRESS]   the same, one Ray task per cell (mjxgait[cluster])
-  mjxgait compare [--problems a,b] [--budget N] every optimizer on every problem at equal budgets
+  mjxgait compare [--problems a,b] [--budget N] every optimizer on every problem at exactly equal budgets,
+                                             paired Wilcoxon tests, per-seed CSV ([--method NAME]...)
   mjxgait report FOLDER                      plots and tables again from a result folder
   mjxgait render FOLDER                      a video of the best candidate of a result folder
   mjxgait --module PKG.MOD COMMAND ...       the same with your own experiments (PKG.MOD defines ENTRIES)
@@ -38,6 +40,25 @@ def _parse_overrides(pairs: list[str]) -> dict:
         except json.JSONDecodeError:
             out[k] = v
     return out
+
+
+def split_names(text: str) -> list[str]:
+    """A comma-separated list of names where ``\\,`` is a comma inside a name (``\\\\``: a backslash)."""
+    names, cur, i = [], [], 0
+    while i < len(text):
+        ch = text[i]
+        if ch == "\\" and i + 1 < len(text) and text[i + 1] in ",\\":
+            cur.append(text[i + 1])
+            i += 2
+            continue
+        if ch == ",":
+            names.append("".join(cur).strip())
+            cur = []
+        else:
+            cur.append(ch)
+        i += 1
+    names.append("".join(cur).strip())
+    return [n for n in names if n]
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -72,6 +93,8 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--video", action="store_true", help="render each cell's best candidate")
     s.add_argument("--quiet", action="store_true", help="no progress bars")
     s.add_argument("--force", action="store_true", help=f"run a grid of more than {runs.MAX_CELLS} cells")
+    s.add_argument("--no-fuse", action="store_true", help="one compiled run per cell (default: cells that differ "
+                   "only in optimizer params are one compiled run_sweep)")
     s.add_argument("--ray", nargs="?", const="", default=None, metavar="ADDRESS",
                    help="run the cells as Ray tasks, one per cell (pip install 'mjxgait[cluster]'): on the "
                         "cluster at ADDRESS ('auto': the one this node belongs to; alone: $RAY_ADDRESS, else a "
@@ -85,7 +108,12 @@ def _parser() -> argparse.ArgumentParser:
                    help="comma-separated: benchmarks with their dimension (rastrigin10) or experiment names")
     c.add_argument("--budget", type=int, default=2000, help="counted evaluations per run (default 2000)")
     c.add_argument("--seeds", type=int, default=100, help="paired seeds per method and problem (default 100)")
-    c.add_argument("--methods", default=None, help="comma-separated subset of the methods (default all)")
+    c.add_argument("--methods", default=None, help="comma-separated subset of the methods (default all); a comma "
+                   "inside a name is written \\, (e.g. 'PSO (gbest\\, w=0.7\\, c=1.5)')")
+    c.add_argument("--method", action="append", default=[], metavar="NAME",
+                   help="one method by its exact name, repeatable (with --methods: both sets)")
+    c.add_argument("--reference", default=None, metavar="NAME",
+                   help="the method every other is tested against (paired Wilcoxon; default CMA-ES (evosax))")
     c.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override for experiments")
     c.add_argument("--out", type=pathlib.Path, default=None, help="folder (default results/compare-TIMESTAMP)")
     c.add_argument("--quiet", action="store_true", help="no progress bars")
@@ -136,7 +164,7 @@ def _sweep_command(args) -> None:
     if args.ray is None:
         if (args.gpus_per_cell, args.cpus_per_cell) != (0, 1):
             raise ConfigError("--gpus-per-cell and --cpus-per-cell go with --ray")
-        runs.sweep(args.file, video=args.video, progress=not args.quiet, force=args.force)
+        runs.sweep(args.file, video=args.video, progress=not args.quiet, force=args.force, fuse=not args.no_fuse)
         return
     if args.gpus_per_cell < 0 or args.cpus_per_cell < 0:
         raise ConfigError(f"--gpus-per-cell and --cpus-per-cell must be >= 0, got {args.gpus_per_cell} and "
@@ -170,10 +198,10 @@ def main(argv: list[str] | None = None) -> int:
         elif args.cmd == "compare":
             if args.budget < 1 or args.seeds < 1:
                 raise ConfigError(f"--budget and --seeds must be >= 1, got {args.budget} and {args.seeds}")
+            methods = (split_names(args.methods) if args.methods else []) + list(args.method)
             runs.compare([p for p in args.problems.split(",") if p], budget=args.budget, seeds=args.seeds, out=args.out,
-                    overrides=_parse_overrides(args.set),
-                    methods=[m for m in args.methods.split(",") if m] if args.methods else None,
-                    progress=not args.quiet)
+                         overrides=_parse_overrides(args.set), methods=methods or None, progress=not args.quiet,
+                         reference=args.reference)
         elif args.cmd == "report":
             print(runs.report(args.folder))
         elif args.cmd == "render":

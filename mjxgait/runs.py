@@ -136,10 +136,10 @@ def _run_into(exp, name, out, folder, *, seeds, key, checkpoint_every, resume, p
         raise ConfigError(str(e)) from None
     wall = time.perf_counter() - t0
     summary = results.write(exp, result, out, wall_s=wall, seeds=seeds, key=key, video=video)
-    unit = f" {exp.fitness_unit}" if exp.fitness_unit else ""
-    print(f"best {exp.fitness_label} {summary['best_fitness']:.5g}{unit} (median over seeds "
-          f"{summary['median_best_fitness']:.5g}{unit}; median over seeds of the best initial candidate "
-          f"{summary['initial_median_fitness']:.5g}{unit}) in {wall:.1f} s")
+    fmt = lambda v: results.format_fitness(v, exp.fitness_unit)  # noqa: E731
+    print(f"best {exp.fitness_label} {fmt(summary['best_fitness'])} (median over seeds "
+          f"{fmt(summary['median_best_fitness'])}); first iteration: best {fmt(summary['initial_best_fitness'])}, "
+          f"median over seeds {fmt(summary['initial_median_fitness'])}; in {wall:.1f} s")
     print(f"results written to {out.resolve()}")
     return summary
 
@@ -255,10 +255,124 @@ def write_sweep_table(root: pathlib.Path) -> pathlib.Path:
     return root / "sweep.csv"
 
 
-def sweep(path: pathlib.Path, *, video: bool = False, progress: bool = True, force: bool = False) -> pathlib.Path:
-    """Run every cell of a sweep file (see the README) one after another in this process; a
-    finished cell is skipped, an interrupted one resumed. Returns the sweep folder (one result
-    folder per cell, and ``sweep.csv``). :func:`mjxgait.cluster.ray_sweep` runs the cells as Ray tasks."""
+def _x0_key(x0):
+    return None if x0 is None else (np.asarray(x0).dtype.str, np.asarray(x0).shape, np.asarray(x0).tobytes())
+
+
+def fusable_groups(plan: SweepPlan, *, log=print) -> list[list[dict]]:
+    """The cells of ``plan`` grouped into compiled calls: cells that differ only in the optimizer's
+    hyperparameters (its params pytree) are one group, run as one :func:`mjxgait.run_sweep`.
+
+    A grid axis is *problem-neutral* when changing it (from the first cell, each of its values)
+    leaves the problem the same function (:func:`mjxgait.studies.signature` of ``evaluate``: its
+    jaxpr and constants, traced, not compiled) with the same space, iteration count and warm
+    start. Cells fuse when they agree on every other axis and their optimizers have the same
+    static structure (:func:`mjxgait.studies.optimizer_signature`) and params shapes. A problem
+    whose jaxpr holds a host callback (the native backend) cannot be shown to be the same: its
+    cells run one by one. Complete cells and cells with a checkpoint (resumed) are groups of one."""
+    fresh = [c for c in plan.cells if not results.is_complete(plan.folder(c))
+             and not (plan.folder(c) / "checkpoint.npz").exists()]
+    if len(fresh) < 2:
+        return [[c] for c in plan.cells]
+    exps = {cell_name(c): experiments.get(plan.experiment, **plan.overrides(c)) for c in fresh}
+    base = fresh[0]
+    e0 = exps[cell_name(base)]
+    x = e0.problem.space.sample(jax.random.PRNGKey(0), 2)
+
+    def problem_key(e):
+        return (studies.signature(e.problem.evaluate, jax.random.PRNGKey(0), x), tuple(e.problem.space.names),
+                np.asarray(e.problem.space.full_lower).tobytes(), np.asarray(e.problem.space.full_upper).tobytes(),
+                e.iterations, _x0_key(e.x0), e.problem.invalid_fitness)
+
+    k0 = problem_key(e0)
+    if k0[0] is None:
+        log("sweep: the problem runs a host callback (native backend): cells are not fused")
+        return [[c] for c in plan.cells]
+    neutral = set()
+    for axis in base:  # each value of the axis, the other axes at the first fresh cell's values
+        values = list(dict.fromkeys(repr(c[axis]) for c in fresh if c[axis] != base[axis]))
+        same = True
+        for v in values:
+            probe = {**base, axis: next(c[axis] for c in fresh if repr(c[axis]) == v)}
+            e = exps.get(cell_name(probe)) or experiments.get(plan.experiment, **plan.overrides(probe))
+            if problem_key(e) != k0:
+                same = False
+                break
+        if same:
+            neutral.add(axis)
+
+    def key_of(c):
+        e = exps[cell_name(c)]
+        sig = studies.optimizer_signature(e.optimizer, e.problem.space)
+        if sig is None:
+            return None
+        rest = tuple((k, repr(v)) for k, v in c.items() if k not in neutral)
+        return rest, sig, studies._params_shape(e.optimizer.default_params), e.iterations, _x0_key(e.x0)
+
+    by_name = {cell_name(c): c for c in fresh}
+    groups = studies.fuse_groups(by_name, key_of)
+    out = [[by_name[n] for n in g] for g in groups]
+    done = {cell_name(c) for c in fresh}
+    out += [[c] for c in plan.cells if cell_name(c) not in done]
+    order = {cell_name(c): i for i, c in enumerate(plan.cells)}
+    return sorted(out, key=lambda g: order[cell_name(g[0])])
+
+
+def run_fused(plan: SweepPlan, cells: list[dict], *, video: bool = False, progress: bool = True) -> list[dict]:
+    """Run cells that differ only in optimizer hyperparameters as one compiled
+    :func:`mjxgait.run_sweep` over their stacked params (the same PRNG keys as each cell's own run),
+    and write each cell's result folder as :func:`run_experiment` would. The group is checkpointed
+    in ``ROOT/.fused-HASH.npz`` (an interrupted group resumes when the sweep is run again)."""
+    import contextlib
+    import hashlib
+
+    from mjxgait import loop
+
+    folder = cache.enable()
+    exps = [experiments.get(plan.experiment, **plan.overrides(c)) for c in cells]
+    rep = exps[0]
+    params = studies.stack_params([e.optimizer.default_params for e in exps])
+    names = [cell_name(c) for c in cells]
+    ck = plan.root / f".fused-{hashlib.sha1('|'.join(names).encode()).hexdigest()[:12]}.npz"
+    with contextlib.ExitStack() as stack:
+        outs = []
+        for c, e in zip(cells, exps):
+            out = plan.folder(c)
+            out.mkdir(parents=True, exist_ok=True)
+            stack.enter_context(FolderLock(out))
+            results.write_config(out, e, seeds=plan.seeds, key=plan.key, checkpoint_every=plan.checkpoint_every)
+            outs.append(out)
+        print(f"fused {len(cells)} cells into one compiled call (they differ only in optimizer params; compile cache "
+              f"{folder}): {', '.join(names)}", flush=True)
+        t0 = time.perf_counter()
+        try:
+            result = loop.run_sweep(rep.problem, rep.optimizer, params, seeds=plan.seeds, iterations=rep.iterations,
+                                    key=jax.random.PRNGKey(plan.key), x0=rep.x0, progress=progress,
+                                    checkpoint=None if plan.checkpoint_every is None else ck,
+                                    checkpoint_every=plan.checkpoint_every)
+        except CheckpointError as err:
+            raise ConfigError(str(err)) from None
+        wall = time.perf_counter() - t0
+        summaries = []
+        for i, (c, e, out) in enumerate(zip(cells, exps, outs)):
+            r = jax.tree.map(lambda a, i=i: a[i], result)
+            s = results.write(e, r, out, wall_s=wall, seeds=plan.seeds, key=plan.key, video=video)
+            fmt = lambda v: results.format_fitness(v, e.fitness_unit)  # noqa: E731
+            print(f"  {names[i]}: best {e.fitness_label} {fmt(s['best_fitness'])} (median over seeds "
+                  f"{fmt(s['median_best_fitness'])}) -> {out}", flush=True)
+            summaries.append(s)
+    ck.unlink(missing_ok=True)
+    print(f"  {len(cells)} fused cells in {wall:.1f} s", flush=True)
+    return summaries
+
+
+def sweep(path: pathlib.Path, *, video: bool = False, progress: bool = True, force: bool = False,
+          fuse: bool = True) -> pathlib.Path:
+    """Run every cell of a sweep file (see the README) in this process; a finished cell is skipped,
+    an interrupted one resumed. Cells that differ only in optimizer hyperparameters are fused into
+    one compiled call (:func:`fusable_groups`, :func:`run_fused`; ``fuse=False``: one run per
+    cell). Returns the sweep folder (one result folder per cell, and ``sweep.csv``).
+    :func:`mjxgait.cluster.ray_sweep` runs the cells as Ray tasks."""
     plan = plan_sweep(path, force=force, progress=progress)
     print(f"sweep {path}: {len(plan.cells)} cell(s) of {plan.experiment} x {plan.seeds} seed(s) -> {plan.root}",
           flush=True)
@@ -266,18 +380,33 @@ def sweep(path: pathlib.Path, *, video: bool = False, progress: bool = True, for
         plan.root.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise ConfigError(f"cannot create the sweep folder {plan.root}: {e.strerror or e}") from None
-    for i, cell in enumerate(plan.cells):
-        print(f"[{i + 1}/{len(plan.cells)}] {plan.folder(cell).name}", flush=True)
-        run_cell(plan, cell, video=video, progress=progress)
+    groups = fusable_groups(plan) if fuse else [[c] for c in plan.cells]
+    i = 0
+    for group in groups:
+        if len(group) > 1:
+            print(f"[{i + 1}-{i + len(group)}/{len(plan.cells)}] fused: {', '.join(plan.folder(c).name for c in group)}",
+                  flush=True)
+            run_fused(plan, group, video=video, progress=progress)
+        else:
+            print(f"[{i + 1}/{len(plan.cells)}] {plan.folder(group[0]).name}", flush=True)
+            run_cell(plan, group[0], video=video, progress=progress)
+        i += len(group)
     write_sweep_table(plan.root)
     return plan.root
 
 
 # --- compare -------------------------------------------------------------------------------------
 def compare(problems: list[str], *, budget: int, seeds: int, out: pathlib.Path | None, overrides: dict,
-            methods: list[str] | None = None, progress: bool = True) -> pathlib.Path:
-    """Every method of :func:`mjxgait.studies.default_methods` on every named problem at an equal
-    evaluation budget; writes comparison.csv / .md / .png and compare.json into ``out``."""
+            methods: list[str] | None = None, progress: bool = True, reference: str | None = None) -> pathlib.Path:
+    """Every method of :func:`mjxgait.studies.default_methods` (or the named ``methods``) on every
+    named problem at exactly ``budget`` counted evaluations over ``seeds`` paired seeds
+    (:func:`mjxgait.studies.compare`: methods of one family are one compiled call, paired Wilcoxon
+    tests against ``reference``). Writes into ``out``: ``comparison.csv`` / ``.md`` (a row per
+    problem x method), ``seeds.csv`` (a row per problem x method x seed), ``comparison.png`` and
+    ``compare.json``. The persistent compilation cache (:mod:`mjxgait.cache`) is on."""
+    check_count("budget", budget)
+    check_count("seeds", seeds)
+    folder = cache.enable()
     try:
         probs = {name: resolve_problem(name, overrides) for name in problems}
     except ValueError as e:
@@ -286,21 +415,35 @@ def compare(problems: list[str], *, budget: int, seeds: int, out: pathlib.Path |
     if methods:
         unknown = [m for m in methods if m not in table]
         if unknown:
-            raise ConfigError(f"unknown method(s) {unknown}; choose from {sorted(table)}")
-        table = {m: table[m] for m in methods}
+            raise ConfigError(f"unknown method(s) {unknown}; choose from {sorted(table)} (a comma inside a name: "
+                              "write it \\, in --methods, or give the name with --method NAME)")
+        table = {m: table[m] for m in dict.fromkeys(methods)}
+    if reference is not None and reference not in table:
+        raise ConfigError(f"--reference {reference!r} is not among the methods compared ({', '.join(table)})")
     out = out or fresh_folder("compare")
     out.mkdir(parents=True, exist_ok=True)
+    print(f"compare: {len(probs)} problem(s) x {len(table)} method(s) x {seeds} seed(s) at {budget} evaluations "
+          f"(compile cache {folder}) -> {out}", flush=True)
     t0 = time.perf_counter()
-    rows, curves = studies.compare(probs, table, evaluations=budget, seeds=seeds, key=jax.random.PRNGKey(0),
-                                   progress=progress)
+    try:
+        rows, curves, seed_rows = studies.compare(probs, table, evaluations=budget, seeds=seeds,
+                                                  key=jax.random.PRNGKey(0), progress=progress, reference=reference,
+                                                  return_seeds=True, log=lambda s: print(s, flush=True))
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
+    if not rows:
+        raise ConfigError("no method applies to the problem(s)")
     studies.write_rows(rows, out / "comparison.csv")
+    studies.write_rows(seed_rows, out / "seeds.csv")
     results.atomic_write(out / "comparison.md", studies.comparison_markdown(rows) + "\n")
     studies.plot_comparison(curves, out / "comparison.png")
+    fused = sorted({r["method"] + ";" + r["fused_with"] for r in rows if r["fused_with"]})
     results.atomic_write(out / "compare.json", json.dumps(
         {"problems": problems, "budget": budget, "seeds": seeds, "overrides": overrides, "methods": list(table),
-         "wall_s": time.perf_counter() - t0, "provenance": results.provenance()}, indent=2, default=str))
+         "reference": rows[0]["reference"], "fused": fused, "wall_s": time.perf_counter() - t0,
+         "provenance": results.provenance()}, indent=2, default=str))
     print(studies.comparison_markdown(rows))
-    print(f"comparison written to {out.resolve()}")
+    print(f"comparison written to {out.resolve()} in {time.perf_counter() - t0:.1f} s")
     return out
 
 
@@ -320,9 +463,10 @@ def report(folder: pathlib.Path) -> str:
                             fields=tuple(curves), title=f"{cfg['experiment']}: median and IQR of {cfg['seeds']} seeds")
     final = h["best"][:, -1]
     q1, med, q3 = np.percentile(final, [25, 50, 75])
+    fmt = lambda v: results.format_fitness(v, best.get("fitness_unit") or "")  # noqa: E731
     lines = [f"# {cfg['experiment']} ({cfg['seeds']} seeds x {cfg['iterations']} iterations)", "",
              f"device: {cfg['provenance'].get('device')}; commit: {cfg['provenance'].get('commit')}", "",
-             f"best {best['fitness_label']}: median {med:.3f} (IQR {q1:.3f} - {q3:.3f}), best {final.max():.3f} "
+             f"best {best['fitness_label']}: median {fmt(med)} (IQR {fmt(q1)} - {fmt(q3)}), best {fmt(final.max())} "
              f"(seed {best['seed']}); evaluations per seed: {int(h['evaluations'][0, -1])}", "",
              "| parameter | value | unit | bounds |", "|:--|--:|:--|--:|"]
     lines += [f"| {n} | {v:.4g} | {best['units'].get(n, '')} | {best['bounds'][n][0]:.4g} - {best['bounds'][n][1]:.4g} |"

@@ -13,14 +13,21 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import math
 import pathlib
 from collections.abc import Iterable
+from typing import Any
 
+import chex
+import jax
+import jax.numpy as jnp
 import numpy as np
 
 from mjxgait import results
+from mjxgait.optim import wrappers
+from mjxgait.optim.base import check_composable, check_int
 
 __all__ = ["best_at_budget", "compare", "comparison_markdown", "evaluations_to_reach", "load", "median_ci",
            "plot_comparison", "seed_statistics", "write_table", "should_run", "write_runs", "read_runs", "device"]
@@ -133,63 +140,280 @@ def evaluations_to_reach(history, threshold: float) -> np.ndarray:
     return np.where(hit.any(axis=1), ev[np.arange(ev.shape[0]), first], np.nan)
 
 
+@chex.dataclass(frozen=True)
+class BudgetState(wrappers._Reads):
+    inner: Any
+    used: jax.Array  # () int32 counted evaluations so far (never above the budget)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Budget(wrappers.Wrapper):
+    """``inner`` stopped at exactly ``budget`` counted evaluations (see :func:`with_budget`)."""
+
+    inner: Any
+    budget: int
+
+    def init(self, key, space, params, x0=None) -> BudgetState:
+        return BudgetState(inner=self.inner.init(key, space, params, x0), used=jnp.zeros((), jnp.int32))
+
+    def ask(self, key, state, params):
+        ask, inner = self.inner.ask(key, state.inner, params)
+        # candidates count in index order: those past the budget are evaluated but not counted
+        within = jnp.cumsum(ask.mask.astype(jnp.int32)) <= self.budget - state.used
+        return ask.replace(mask=ask.mask & within), state.replace(inner=inner)
+
+    def tell(self, key, state, ask, fitness, params):
+        inner, metrics = self.inner.tell(key, state.inner, ask, fitness, params)
+        return state.replace(inner=inner, used=state.used + jnp.sum(ask.mask).astype(jnp.int32)), metrics
+
+    def done(self, state, params):
+        return (state.used >= self.budget) | self.inner.done(state.inner, params)
+
+
+def with_budget(inner, budget: int):
+    """``inner`` that counts at most ``budget`` evaluations and is done when it has: candidates are
+    counted in the order asked, so the loop's best-ever record is the best of exactly the first
+    ``budget`` counted evaluations (a population that crosses the budget has its tail evaluated but
+    neither counted nor able to become the best). What :func:`compare` scores every method with."""
+    check_composable(inner)
+    return Budget(inner, check_int("budget", budget, 1))
+
+
+def signature(fn, *args) -> tuple:
+    """What ``fn(*args)`` computes, as a comparable value: its jaxpr text and constants (traced, not
+    compiled). Two functions with equal signatures compute the same thing of their arguments;
+    ``None`` where the jaxpr holds a host callback (its closure is invisible to the jaxpr, so the
+    sameness cannot be shown)."""
+    closed = jax.make_jaxpr(fn)(*args)
+    text = str(closed.jaxpr)
+    if "callback" in text:
+        return None
+    return text, tuple((np.asarray(c).dtype.str, np.asarray(c).shape, np.asarray(c).tobytes()) for c in closed.consts)
+
+
+def optimizer_signature(opt, space) -> tuple | None:
+    """:func:`signature` of one ``init -> ask -> tell -> done`` of ``opt`` on ``space`` as a function
+    of its params: optimizers with equal signatures differ only in their params, so their runs are
+    one :func:`mjxgait.run_sweep` over the stacked params."""
+    def step(key, params):
+        state = opt.init(key, space, params)
+        ask, state = opt.ask(key, state, params)
+        state, metrics = opt.tell(key, state, ask, jnp.sum(ask.x, axis=-1), params)
+        return state, metrics, opt.done(state, params), opt.best(state)
+
+    return signature(step, jax.random.PRNGKey(0), opt.default_params)
+
+
+def stack_params(params: list):
+    """Params of one family (same structure and shapes) stacked on a leading axis of settings."""
+    return jax.tree.map(lambda *a: jnp.stack([jnp.asarray(x) for x in a]), *params)
+
+
+def fuse_groups(items: dict, key_of) -> list[list]:
+    """Names of ``items`` grouped by ``key_of(item)`` (None: a group of its own), in first-seen order."""
+    groups: dict = {}
+    out: list[list] = []
+    for name, item in items.items():
+        k = key_of(item)
+        if k is None:
+            out.append([name])
+        elif k in groups:
+            groups[k].append(name)
+        else:
+            groups[k] = [name]
+            out.append(groups[k])
+    return out
+
+
+def _params_shape(params):
+    return jax.tree.structure(params), tuple((np.shape(a), np.asarray(a).dtype.str) for a in jax.tree.leaves(params))
+
+
+def _as_method(made):
+    """A factory's result as ``(optimizer, params)`` (params None: the optimizer's defaults)."""
+    if made is None:
+        return None
+    if isinstance(made, tuple):
+        opt, params = made
+        return opt, (opt.default_params if params is None else params)
+    return made, made.default_params
+
+
+def paired_tests(values: dict, reference: str, level: float = 0.95) -> dict:
+    """Each method's per-seed values against ``reference``'s on the same seeds (paired).
+
+    Returns ``{method: {"median_diff", "diff_ci_low", "diff_ci_high", "p_wilcoxon", "p_holm"}}``:
+    the median of the per-seed differences (method - reference; positive: better, fitness is
+    maximised) with its distribution-free confidence interval (:func:`median_ci` of the
+    differences), the two-sided Wilcoxon signed-rank p-value (scipy; zero differences dropped, 1.0
+    when every difference is zero) and Holm's step-down adjustment of those p-values over the
+    methods compared (family-wise error over one problem's table). The reference's own entry is NaN.
+    """
+    from scipy import stats
+
+    ref = np.asarray(values[reference], np.float64)
+    out, ps = {}, {}
+    for m, v in values.items():
+        if m == reference:
+            continue
+        v = np.asarray(v, np.float64)
+        if v.shape != ref.shape:
+            raise ValueError(f"{m} has {v.shape} values, the reference {reference} {ref.shape}: not paired")
+        d = v - ref
+        lo, hi = median_ci(d, level)
+        ok = np.isfinite(d)
+        if not ok.any() or np.all(d[ok] == 0):
+            p = 1.0 if ok.any() else float("nan")
+        else:
+            p = float(stats.wilcoxon(d[ok], zero_method="wilcox", alternative="two-sided").pvalue)
+        out[m] = {"median_diff": float(np.median(d)), "diff_ci_low": lo, "diff_ci_high": hi, "p_wilcoxon": p}
+        ps[m] = p
+    finite = sorted((p, m) for m, p in ps.items() if np.isfinite(p))  # Holm: the i-th smallest p times (k - i)
+    k, running = len(finite), 0.0
+    for i, (p, m) in enumerate(finite):
+        running = max(running, min(1.0, (k - i) * p))
+        out[m]["p_holm"] = running
+    for m in out:
+        out[m].setdefault("p_holm", float("nan"))
+    nan = float("nan")
+    out[reference] = {"median_diff": nan, "diff_ci_low": nan, "diff_ci_high": nan, "p_wilcoxon": nan, "p_holm": nan}
+    return out
+
+
+def _run_group(problem, members: dict, *, evaluations, seeds, key, progress, max_doublings: int = 5):
+    """One compiled call for methods of one family (``{name: (optimizer, params)}`` with equal
+    optimizer signatures): :func:`mjxgait.run_sweep` over their stacked params, every one stopped at
+    the budget. Iterations start at ``ceil(budget / population)``; while some seed has counted fewer
+    evaluations and is not done (a family that counts less than its population per iteration: a
+    hill climber's revisits, a steady-state EA's initial phase) the group runs again (a new compile)
+    with iterations scaled by the slowest seed's counting rate (x 1.25, at least doubled)."""
+    from mjxgait import loop
+
+    names = list(members)
+    opt = with_budget(members[names[0]][0], evaluations)
+    iterations = -(-int(evaluations) // opt.population_size)
+    for _ in range(max_doublings + 1):
+        if len(names) == 1:
+            r = loop.run_seeds(problem, opt, seeds=seeds, iterations=iterations, key=key,
+                               params=members[names[0]][1], progress=progress)
+            per = {names[0]: r}
+        else:
+            r = loop.run_sweep(problem, opt, stack_params([members[n][1] for n in names]), seeds=seeds,
+                               iterations=iterations, key=key, progress=progress)
+            per = {n: jax.tree.map(lambda a, i=i: a[i], r) for i, n in enumerate(names)}
+        used = [np.asarray(x.history.evaluations)[:, -1][(np.asarray(x.history.evaluations)[:, -1] < evaluations)
+                                                        & ~np.asarray(x.history.done)[:, -1]] for x in per.values()]
+        used = np.concatenate(used)
+        if used.size == 0:
+            break
+        # the slowest-counting seed sets the length of the next (and usually last) try
+        iterations = max(2 * iterations, -(-int(1.25 * iterations * evaluations) // max(int(used.min()), 1)))
+    return per, iterations
+
+
 def compare(problems: dict, methods: dict, *, evaluations: int, seeds: int = 100, key=None,
-            progress: bool = False) -> tuple[list[dict], dict]:
-    """Every method on every problem at an equal budget of counted evaluations.
+            progress: bool = False, reference: str | None = None, return_seeds: bool = False, log=None):
+    """Every method on every problem at exactly equal budgets of counted evaluations.
 
     Args:
       problems: ``{name: Problem}``.
-      methods: ``{name: factory}`` where ``factory(problem)`` returns an optimizer for that problem
-        (its dimension, its space), or None where the method does not apply.
-      evaluations: the budget per run; each method runs ``ceil(budget / population)`` iterations
-        and is scored by its best after at most ``budget`` counted evaluations
-        (:func:`best_at_budget`; an optimizer that stops early keeps its best).
-      seeds: runs per (problem, method), one compiled :func:`mjxgait.run_seeds` call each, the
-        same keys for every method (paired seeds).
+      methods: ``{name: factory}`` where ``factory(problem)`` returns an optimizer for that problem,
+        ``(optimizer, params)`` (a family's optimizer with other hyperparameters), or None where
+        the method does not apply.
+      evaluations: the budget per run. Every method runs under :func:`with_budget`: it counts
+        candidates in the order asked and stops at exactly ``evaluations``, so its score (the best
+        of its history, :func:`best_at_budget`) is the best of exactly its first ``evaluations``
+        counted evaluations, whatever its population size; one that converges earlier keeps its best.
+      seeds: runs per (problem, method), the same PRNG keys for every method (paired seeds).
+      reference: the method the paired tests compare every other method with (default:
+        ``"CMA-ES (evosax)"`` where it ran, else the first method).
+      return_seeds: also return one row per (problem, method, seed).
+      log: ``log(text)`` for what is fused and run (default: nothing).
+
+    Methods whose optimizers have equal :func:`optimizer_signature` (one family, one static
+    structure, other params) run as **one** compiled :func:`mjxgait.run_sweep`.
 
     Returns:
-      ``(rows, curves)``: a row per (problem, method) with :func:`seed_statistics` of the best at
-      the budget and ``evals_to_90``, the median over seeds of the evaluations until the best
-      reaches 90 % of the way from the problem's median initial best to the best median final
-      value of all methods (NaN when fewer than half the seeds get there); ``curves[problem]
-      [method] = (evaluations (iterations,), best (seeds, iterations))`` for plots.
+      ``(rows, curves)`` (``(rows, curves, seed_rows)`` with ``return_seeds``): a row per
+      (problem, method) with :func:`seed_statistics` of the score, ``budget_reached`` (fraction of
+      seeds that used the whole budget), ``evals_to_90`` (median over seeds of the counted
+      evaluations after which the best first reached 90 % of the way from the problem's median
+      first-iteration best to the best median score of all methods; per-iteration resolution, never
+      above the budget; NaN when fewer than half the seeds get there), the paired tests against
+      the reference (:func:`paired_tests`) and ``fused_with`` (the methods of the same compiled
+      call); ``curves[problem][method] = (evaluations (iterations,), best (seeds, iterations))``.
     """
-    import jax
-
-    from mjxgait import loop
 
     key = jax.random.PRNGKey(0) if key is None else key
-    rows, curves, finals = [], {}, {}
+    log = log or (lambda text: None)
+    rows, curves, seed_rows = [], {}, []
     for pname, problem in problems.items():
-        curves[pname], runs = {}, {}
+        made = {}
         for mname, factory in methods.items():
-            opt = factory(problem)
-            if opt is None:
-                continue
-            iterations = -(-int(evaluations) // opt.population_size)
-            r = loop.run_seeds(problem, opt, seeds=seeds, iterations=iterations, key=key, progress=progress)
-            runs[mname] = (r.history, best_at_budget(r.history, evaluations))
-            curves[pname][mname] = (np.median(np.asarray(r.history.evaluations), axis=0), np.asarray(r.history.best))
-        start = np.median([np.median(np.asarray(h.iteration_best)[:, 0]) for h, _ in runs.values()])
-        top = max(np.median(b) for _, b in runs.values())
+            m = _as_method(factory(problem))
+            if m is not None:
+                made[mname] = m
+        if not made:
+            continue
+
+        def group_key(m):
+            opt, params = m
+            sig = optimizer_signature(opt, problem.space)
+            return None if sig is None else (sig, _params_shape(params))
+
+        groups = fuse_groups(made, group_key)
+        runs = {}
+        for g in groups:
+            if len(g) > 1:
+                log(f"{pname}: fused into one compiled call: {', '.join(g)}")
+            per, iters = _run_group(problem, {n: made[n] for n in g}, evaluations=evaluations, seeds=seeds,
+                                    key=key, progress=progress)
+            for n in g:
+                runs[n] = (per[n].history, best_at_budget(per[n].history, evaluations), g)
+        curves[pname] = {n: (np.median(np.asarray(h.evaluations), axis=0), np.asarray(h.best))
+                         for n, (h, _, _) in runs.items()}
+        start = np.median([np.median(np.asarray(h.iteration_best)[:, 0]) for h, _, _ in runs.values()])
+        top = max(np.median(b) for _, b, _ in runs.values())
         threshold = start + 0.9 * (top - start)
-        finals[pname] = (start, top)
-        for mname, (h, b) in runs.items():
+        ref = reference if reference is not None else ("CMA-ES (evosax)" if "CMA-ES (evosax)" in runs else next(iter(runs)))
+        if ref not in runs:
+            raise ValueError(f"reference method {ref!r} did not run on {pname}; ran: {', '.join(runs)}")
+        tests = paired_tests({n: b for n, (_, b, _) in runs.items()}, ref)
+        for mname, (h, b, g) in runs.items():
             reach = evaluations_to_reach(h, threshold)
-            rows.append({"problem": pname, "method": mname, "evaluations": int(evaluations),
-                         **seed_statistics(b),
-                         "evals_to_90": float(np.nanmedian(reach)) if np.mean(np.isfinite(reach)) >= 0.5 else float("nan")})
-    return rows, curves
+            ev = np.asarray(h.evaluations)[:, -1]
+            rows.append({"problem": pname, "method": mname, "evaluations": int(evaluations), **seed_statistics(b),
+                         "budget_reached": float(np.mean(ev >= evaluations)),
+                         "evals_to_90": float(np.nanmedian(reach)) if np.mean(np.isfinite(reach)) >= 0.5 else float("nan"),
+                         "reference": ref, **tests[mname], "fused_with": ";".join(x for x in g if x != mname)})
+            for s in range(b.shape[0]):
+                seed_rows.append({"problem": pname, "method": mname, "seed": s, "score": float(b[s]),
+                                  "evaluations": int(ev[s]), "done_early": bool(ev[s] < evaluations),
+                                  "evals_to_90": float(reach[s])})
+    return (rows, curves, seed_rows) if return_seeds else (rows, curves)
 
 
 def comparison_markdown(rows: list[dict]) -> str:
-    """The rows of :func:`compare` as a Markdown table."""
-    lines = ["| problem | method | median best | IQR | 95 % CI of the median | evaluations to 90 % |",
-             "|:--|:--|--:|--:|--:|--:|"]
+    """The rows of :func:`compare` as a Markdown table (with the paired test against the reference
+    where the rows have one)."""
+    paired = any("p_wilcoxon" in r for r in rows)
+    head = "| problem | method | median best | IQR | 95 % CI of the median | evaluations to 90 % |"
+    rule = "|:--|:--|--:|--:|--:|--:|"
+    if paired:
+        head += " median diff. vs reference (95 % CI) | Wilcoxon p (Holm) |"
+        rule += "--:|--:|"
+    lines = [head, rule]
     for r in rows:
         ev = "—" if not np.isfinite(r["evals_to_90"]) else f"{r['evals_to_90']:.0f}"
-        lines.append(f"| {r['problem']} | {r['method']} | {r['median']:.4g} | {r['q1']:.4g} – {r['q3']:.4g} | "
-                     f"{r['ci_low']:.4g} – {r['ci_high']:.4g} | {ev} |")
+        line = (f"| {r['problem']} | {r['method']} | {r['median']:.4g} | {r['q1']:.4g} – {r['q3']:.4g} | "
+                f"{r['ci_low']:.4g} – {r['ci_high']:.4g} | {ev} |")
+        if paired:
+            if r.get("method") == r.get("reference") or not np.isfinite(r.get("p_wilcoxon", np.nan)):
+                line += " reference | — |" if r.get("method") == r.get("reference") else " — | — |"
+            else:
+                line += (f" {r['median_diff']:+.4g} ({r['diff_ci_low']:+.4g} – {r['diff_ci_high']:+.4g}) | "
+                         f"{r['p_wilcoxon']:.2g} ({r['p_holm']:.2g}) |")
+        lines.append(line)
     return "\n".join(lines)
 
 
@@ -220,8 +444,22 @@ def plot_comparison(curves: dict, path=None):
 
 
 def default_methods(evaluations: int = 2000) -> dict:
-    """The methods of ``mjxgait compare``: each family with its published defaults, sized for the
-    problem (``factory(problem) -> optimizer``); annealing schedules span ``evaluations``."""
+    """The methods of ``mjxgait compare``: every optimizer family on a continuous box, each with its
+    published defaults, sized for the problem (``factory(problem) -> optimizer`` or ``(optimizer,
+    params)``); annealing schedules span ``evaluations``.
+
+    * PSO: SPSO-2006 with the full (gbest) and the k-random topology, SPSO-2007, and a gbest PSO
+      with ``w = 0.7, c1 = c2 = 1.5`` on SPSO-2006's structure (swarm ``10 + 2 sqrt(D)``, no velocity
+      clamp): the same static structure as "SPSO-2006 (full)", so the two are one compiled call;
+    * CMA-ES through evosax (population ``4 + 3 ln D``; skipped without evosax);
+    * simulated annealing (16 chains) and stretched SA (16 chains, four outer iterations over the
+      budget, the stretched neighbourhood 5 % of the box diagonal);
+    * the steady-state EA (population 30, 10 steps per iteration);
+    * lattice hill climbing over the 2 D axis neighbours, step 5 % of the range, restarted at a
+      random point whenever it is stuck (only where every coordinate has the same range: its
+      step is one number);
+    * Kohl & Stone's finite-difference policy gradient (15 perturbations of 5 % of the range).
+    """
     from mjxgait import optim
 
     def cma(p):
@@ -229,18 +467,40 @@ def default_methods(evaluations: int = 2000) -> dict:
             from evosax.algorithms import CMA_ES
         except ImportError:  # evosax is optional: the comparison goes on without it
             return None
-        import jax.numpy as jnp
-
         return optim.from_evosax(CMA_ES(population_size=4 + int(3 * np.log(p.space.dim)),
                                         solution=jnp.zeros(p.space.dim)))
 
+    def gbest(p):
+        opt = optim.PSO.spso2006(dim=p.space.dim, topology="full")
+        pr = opt.default_params
+        return opt, pr.replace(inertia_w=jnp.full_like(pr.inertia_w, 0.7), c1=jnp.asarray(1.5, jnp.float32),
+                               c2=jnp.asarray(1.5, jnp.float32))
+
+    def hill(p):
+        b = p.space.bounds()
+        width = np.asarray(b.upper - b.lower)
+        if not np.allclose(width, width[0]):
+            return None
+        return optim.restarts(optim.HillClimb(dim=p.space.dim, neighbourhood="axis", step=0.05 * float(width[0]),
+                                              memory=max(1024, 2 * p.space.dim + 1)))
+
+    def ssa(p):
+        b = p.space.bounds()
+        diag = float(np.sqrt(np.sum(np.square(np.asarray(b.upper - b.lower)))))
+        return optim.StretchedSA(chains=16, steps=max(1, evaluations // (16 * 4)), max_solutions=4, patience=4,
+                                 epsilon=0.05 * diag)
+
     return {
-        "PSO (gbest, w=0.7)": lambda p: optim.PSO(swarm_size=20, inertia=0.7, c1=1.5, c2=1.5, topology="full"),
-        "SPSO-2006 (k-random)": lambda p: optim.PSO.spso2006(dim=p.space.dim),
         "SPSO-2006 (full)": lambda p: optim.PSO.spso2006(dim=p.space.dim, topology="full"),
+        "PSO (gbest, w=0.7, c=1.5)": gbest,
+        "SPSO-2006 (k-random)": lambda p: optim.PSO.spso2006(dim=p.space.dim),
         "SPSO-2007": lambda p: optim.PSO.spso2007(dim=p.space.dim),
         "CMA-ES (evosax)": cma,
         "SA (16 chains)": lambda p: optim.SimulatedAnnealing(chains=16, steps=max(1, evaluations // 16)),
+        "StretchedSA (16 chains)": ssa,
+        "SteadyStateEA (P=30)": lambda p: optim.SteadyStateEA(population=30, batch=10),
+        "HillClimb (axis, restarts)": hill,
+        "PolicyGradient (Kohl-Stone)": lambda p: optim.PolicyGradient(perturbations=15, epsilon=0.05, eta=0.1),
     }
 
 
@@ -273,6 +533,8 @@ def write_runs(path, runs: dict) -> pathlib.Path:
     import os
     import tempfile
 
+    from mjxgait.checkpoint import replace_durably
+
     path = pathlib.Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
@@ -280,9 +542,9 @@ def write_runs(path, runs: dict) -> pathlib.Path:
         with os.fdopen(fd, "wb") as f:
             np.savez_compressed(f, **runs)
         os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
+        replace_durably(pathlib.Path(tmp), path)
     except BaseException:
-        os.unlink(tmp)
+        pathlib.Path(tmp).unlink(missing_ok=True)
         raise
     return path
 

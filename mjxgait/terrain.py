@@ -60,17 +60,28 @@ def _surface(name: str) -> Surface:
 
 
 def _floor_id(model: mujoco.MjModel) -> int:
+    """The floor: the geom named ``floor``, else the one plane geom of the worldbody (a robot of
+    one's own, :func:`mjxgait.robots.from_mjcf`)."""
     gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
-    if gid < 0:
-        raise ValueError("the model has no geom named 'floor'")
-    return gid
+    if gid >= 0:
+        return gid
+    planes = [g for g in range(model.ngeom) if model.geom_bodyid[g] == 0 and model.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE]
+    if len(planes) != 1:
+        raise ValueError(f"the model has no geom named 'floor' and {len(planes)} plane geoms in its worldbody "
+                         f"(a surface needs one floor: name it 'floor')")
+    return planes[0]
 
 
 def _spec_floor(spec: mujoco.MjSpec):
+    """The floor geom of a spec (as :func:`_floor_id`)."""
     floor = spec.geom("floor")
-    if floor is None:
-        raise ValueError("the model has no geom named 'floor'")
-    return floor
+    if floor is not None:
+        return floor
+    planes = [g for g in spec.worldbody.geoms if g.type == mujoco.mjtGeom.mjGEOM_PLANE]
+    if len(planes) != 1:
+        raise ValueError(f"the model has no geom named 'floor' and {len(planes)} plane geoms in its worldbody "
+                         f"(a surface needs one floor: name it 'floor')")
+    return planes[0]
 
 
 def surface_edit(surface: str) -> robots_lib.Edit:
@@ -84,6 +95,10 @@ def _set_surface(s: Surface, spec: mujoco.MjSpec) -> None:
     floor = _spec_floor(spec)
     floor.friction = [s.friction, floor.friction[1], floor.friction[2]]
     floor.solref = [s.timeconst, s.dampratio]
+    # the floor's friction and softness are the contact's only if it outranks the robot's geoms in
+    # priority (the shipped floors have 2; a robot of one's own may have none)
+    robot_priority = max((int(g.priority) for b in spec.bodies[1:] for g in b.geoms), default=0)
+    floor.priority = max(int(floor.priority), 1 + robot_priority)
 
 
 def on_surface(robot: Robot, surface: str) -> Robot:

@@ -12,7 +12,8 @@ is needed (``ax=None``), so importing this module has no plotting side effects.
 * :func:`param_table` / :func:`param_table_markdown` -- one parameter vector as an aligned table.
 * :func:`save_learning_curve` -- :func:`plot_learning_curves` written to a PNG file.
 * :func:`render_frames`, :func:`save_gif`, :func:`render_gait_gif` -- a video of one gait, with the
-  torso's ground track drawn.
+  torso's ground track drawn; :func:`ensure_headless_gl` makes them work without a display in
+  either import order of mujoco and mjxgait.
 
 x is the iteration index as in :mod:`mjxgait.loop`: iteration 0 evaluates the initial swarm.
 """
@@ -26,6 +27,7 @@ __all__ = [
     "COLORS",
     "FIELD_LABELS",
     "curve_stats",
+    "ensure_headless_gl",
     "param_table",
     "param_table_markdown",
     "plot_learning_curves",
@@ -253,15 +255,79 @@ def _add_trace(scene, points, rgba=(0.9, 0.2, 0.1, 1.0), radius=0.004):
         scene.ngeom += 1
 
 
+def ensure_headless_gl() -> str | None:
+    """Make MuJoCo's renderer work without a display, whatever the import order.
+
+    MuJoCo picks its OpenGL backend once, when ``mujoco`` is first imported, from ``MUJOCO_GL``;
+    unset, it picks GLFW, which needs a display. :mod:`mjxgait` sets ``MUJOCO_GL=egl`` at import
+    where it is unset and there is no display, but that is too late when ``mujoco`` was imported
+    first. On Linux without ``DISPLAY``/``WAYLAND_DISPLAY``, if mujoco chose GLFW because
+    ``MUJOCO_GL`` was unset, this switches its renderer to EGL (or OSMesa where only that exists).
+    A ``MUJOCO_GL`` the user set is left alone.
+
+    Returns:
+      The backend switched to (``"egl"``, ``"osmesa"``) or None (nothing to do).
+
+    Raises:
+      RuntimeError: without a display and with neither an EGL nor an OSMesa library (what to
+        install or set is in the message), or where MuJoCo's rendering is disabled.
+    """
+    import ctypes.util
+    import os
+    import sys
+
+    if not sys.platform.startswith("linux") or os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"):
+        return None
+    try:
+        from mujoco.rendering.classic import gl_context
+    except ImportError:  # an older mujoco
+        from mujoco import gl_context
+    ctx = getattr(gl_context, "GLContext", None)
+    seen = str(getattr(gl_context, "_MUJOCO_GL", os.environ.get("MUJOCO_GL", ""))).lower().strip()
+    if ctx is None:
+        raise RuntimeError(f"MuJoCo's rendering is disabled (MUJOCO_GL={seen!r} when mujoco was imported): set "
+                           f"MUJOCO_GL=egl (or osmesa) before importing mujoco")
+    if not ctx.__module__.startswith("mujoco.glfw") or seen not in ("", "glfw"):
+        return None  # EGL or OSMesa already, or a choice of the user's
+    if seen == "glfw":
+        raise RuntimeError("MUJOCO_GL=glfw needs a display, and there is none (no DISPLAY): set MUJOCO_GL=egl "
+                           "(or osmesa) before importing mujoco")
+    for backend, lib in (("egl", "EGL"), ("osmesa", "OSMesa")):
+        if not ctypes.util.find_library(lib):
+            continue
+        try:
+            if backend == "egl":
+                from mujoco.egl import GLContext
+            else:
+                from mujoco.osmesa import GLContext
+        except (ImportError, OSError, RuntimeError) as e:
+            raise RuntimeError(f"mujoco was imported before mjxgait without MUJOCO_GL and there is no display, so it "
+                               f"chose GLFW; switching to {backend} failed ({e}): set MUJOCO_GL={backend} before "
+                               f"importing mujoco") from None
+        gl_context.GLContext = GLContext
+        import mujoco
+
+        if hasattr(mujoco, "gl_context"):
+            mujoco.gl_context.GLContext = GLContext
+        os.environ["MUJOCO_GL"] = backend
+        return backend
+    raise RuntimeError("no display (DISPLAY unset) and no EGL or OSMesa library for headless rendering: install "
+                       "one (e.g. apt-get install libegl1 or libosmesa6) and set MUJOCO_GL=egl or osmesa before "
+                       "importing mujoco")
+
+
 def render_frames(robot, qpos, *, width: int = 480, height: int = 320, camera: str | None = None, every: int = 1,
                   trace: bool = True):
     """RGB frames (T, height, width, 3) uint8 of a recorded trajectory ``qpos`` (T, nq), e.g. from
     :meth:`mjxgait.sim.Simulator.record_qpos`, seen from ``camera`` (default: the model's
     ``track`` camera, else a camera tracking the torso), with the torso's ground track drawn
-    (``trace``). Needs an OpenGL context: set ``MUJOCO_GL=egl`` (GPU or Mesa) or ``osmesa``
-    before importing mujoco on a machine without a display."""
+    (``trace``). Needs an OpenGL context: on a machine without a display, EGL (GPU or Mesa) or
+    OSMesa, chosen by ``MUJOCO_GL``, which :mod:`mjxgait` sets to ``egl`` where it is unset; if
+    mujoco was imported first (and so chose GLFW, which needs a display) it is switched here
+    (:func:`ensure_headless_gl`)."""
     import mujoco
 
+    ensure_headless_gl()
     model = robot.model
     data = mujoco.MjData(model)
     renderer = mujoco.Renderer(model, height, width)

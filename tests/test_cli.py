@@ -101,6 +101,9 @@ def test_compare_writes_the_table_and_the_plot(tmp_path):
     lines = (out / "comparison.csv").read_text().splitlines()
     assert len(lines) == 3 and lines[0].startswith("problem,method,evaluations,n,median")
     assert (out / "comparison.png").stat().st_size > 1000 and "| sphere3 | CMA-ES (evosax) |" in (out / "comparison.md").read_text()
+    seeds = list(csv.DictReader((out / "seeds.csv").open()))
+    assert len(seeds) == 12 and {int(r["evaluations"]) for r in seeds} <= set(range(61))
+    assert "p_wilcoxon" in lines[0] and json.loads((out / "compare.json").read_text())["reference"] == "CMA-ES (evosax)"
     assert cli.main(["compare", "--problems", "nothing7", "--out", str(out)]) == 2
 
 @pytest.mark.parametrize("name", __import__("mjxgait").experiments.available())
@@ -148,3 +151,86 @@ def test_a_result_folder_is_locked_while_a_run_owns_it(tmp_path):
     with runs.FolderLock(tmp_path):  # released: the folder can be taken again
         pass
     assert not (tmp_path / ".lock").exists()
+
+
+# --- a benchmark experiment: sweeps and compares without physics (cheap compiles) ------------------
+import dataclasses as _dc
+
+from mjxgait import experiments as _experiments
+from mjxgait.config import BaseConfig, param
+
+
+@_dc.dataclass(frozen=True)
+class BenchConfig(BaseConfig):
+    iterations: int = 6
+    robot: str = "aibo_ers7"  # unused: a table problem
+    dim: int = param(3, ge=1)
+    swarm_size: int = param(6, ge=2)
+    c1: float = param(1.5, ge=0.0)
+    inertia: float = param(0.7, ge=0.0)
+    shift: float = param(0.0)  # moves the optimum: another problem in the same box
+
+
+def _bench(config):
+    mg = __import__("mjxgait")
+    base = mg.benchmarks.rastrigin(config.dim)
+    problem = mg.Problem(base.space, lambda k, x: base.evaluate(k, x - config.shift), name="shifted rastrigin")
+    opt = __import__("mjxgait").optim.PSO(swarm_size=config.swarm_size, inertia=config.inertia, c1=config.c1, c2=1.5)
+    return _experiments.Experiment("test-bench-pso", config, problem, opt, config.iterations,
+                                   fitness_label="negated rastrigin")
+
+
+@pytest.fixture
+def bench_experiment():
+    entry = _experiments.Entry("test-bench-pso", BenchConfig, _bench, "PSO on rastrigin (a test)")
+    _experiments.register(entry)
+    yield entry.name
+    _experiments._REGISTRY.pop(entry.name, None)
+
+
+def test_sweep_fuses_cells_that_differ_only_in_optimizer_params(bench_experiment, tmp_path, capsys):
+    head = f'experiment = "{bench_experiment}"\nseeds = 4\nkey = 3\ncheckpoint_every = 0\n'
+    (tmp_path / "fused.toml").write_text(f'out = "{tmp_path / "fused"}"\n' + head +
+                                         '[grid]\nc1 = [1.0, 2.0]\ninertia = [0.4, 0.7]\nswarm_size = [4, 6]\n')
+    assert cli.main(["sweep", str(tmp_path / "fused.toml"), "--quiet"]) == 0
+    out = capsys.readouterr().out
+    # c1 and inertia are optimizer params: two groups of four (swarm_size is the static structure)
+    fused = [line for line in out.splitlines() if "] fused: " in line]
+    assert len(fused) == 2 and all(line.count("c1=") == 4 for line in fused), out
+    assert "swarm_size=6" not in fused[0] and "swarm_size=4" not in fused[1]
+    # cells of both groups run one by one: identical results
+    (tmp_path / "alone.toml").write_text(f'out = "{tmp_path / "alone"}"\n' + head +
+                                         '[grid]\nc1 = [1.0, 2.0]\ninertia = [0.4]\nswarm_size = [4, 6]\n')
+    runs.sweep(tmp_path / "alone.toml", progress=False, fuse=False)
+    cells = sorted(p.name for p in (tmp_path / "alone").iterdir() if p.is_dir())
+    assert len(cells) == 4
+    for name in cells:
+        a, b = tmp_path / "fused" / name, tmp_path / "alone" / name
+        sa, sb = (json.loads((f / "summary.json").read_text()) for f in (a, b))
+        assert sa["best_fitness_per_seed"] == sb["best_fitness_per_seed"], name
+        ha, hb = results.load_history(a), results.load_history(b)
+        for k in hb:
+            np.testing.assert_array_equal(ha[k], hb[k], err_msg=f"{name}: {k}")
+        assert (a / "bests.csv").read_text() == (b / "bests.csv").read_text()
+        assert results.read_config(a)["config"] == results.read_config(b)["config"]
+    assert len((tmp_path / "fused" / "sweep.csv").read_text().splitlines()) == 9
+    assert not list((tmp_path / "fused").glob(".fused-*"))  # the group checkpoint is removed
+
+
+def test_sweep_does_not_fuse_cells_whose_problems_differ(bench_experiment, tmp_path):
+    # shift changes the problem, not the box or the optimizer: only the problem's jaxpr tells
+    (tmp_path / "s.toml").write_text(f'out = "{tmp_path / "s"}"\nexperiment = "{bench_experiment}"\n'
+                                     '[grid]\nc1 = [1.0, 2.0]\nshift = [0.0, 1.0]\n')
+    groups = runs.fusable_groups(runs.plan_sweep(tmp_path / "s.toml"), log=lambda s: None)  # traced, not run
+    assert sorted(sorted(c["c1"] for c in g) + [g[0]["shift"]] for g in groups) == [[1.0, 2.0, 0.0], [1.0, 2.0, 1.0]]
+
+
+def test_methods_with_commas_are_selectable(tmp_path, capsys):
+    assert cli.split_names(r"PSO (gbest\, w=0.7\, c=1.5),SA (16 chains)") == ["PSO (gbest, w=0.7, c=1.5)",
+                                                                             "SA (16 chains)"]
+    assert cli.main(["compare", "--problems", "sphere2", "--methods", "PSO (gbest, w=0.7, c=1.5)",
+                     "--out", str(tmp_path / "x")]) == 2
+    assert "write it \\, in --methods" in capsys.readouterr().err
+    assert cli.main(["compare", "--problems", "sphere2", "--method", "SA (16 chains)", "--reference", "nothing",
+                     "--out", str(tmp_path / "y")]) == 2
+    assert "--reference 'nothing'" in capsys.readouterr().err

@@ -2,6 +2,8 @@
 
 import types
 
+import pytest
+
 import jax.numpy as jnp
 import numpy as np
 from evosax.algorithms import CMA_ES
@@ -43,3 +45,77 @@ def test_compare_at_equal_budgets():
     text = studies.comparison_markdown(rows)
     assert text.count("\n") == 3 and "| sphere4 | CMA-ES |" in text
     assert studies.plot_comparison(curves) is not None
+
+
+def test_with_budget_counts_exactly_the_budget_in_the_order_asked():
+    import jax
+
+    opt = studies.with_budget(mg.optim.PSO(swarm_size=8), 20)
+    space = mg.benchmarks.sphere(2).space
+    params = opt.default_params
+
+    @jax.jit
+    def three_iterations(key):
+        state = opt.init(key, space, params)
+        masks = []
+        for i in range(3):
+            ask, state = opt.ask(jax.random.fold_in(key, i), state, params)
+            masks.append(ask.mask)
+            state, _ = opt.tell(key, state, ask, -jnp.sum(ask.x ** 2, axis=1), params)
+        return jnp.stack(masks), state.used, state.evaluations, opt.done(state, params)
+
+    masks, used, evaluations, done = jax.device_get(three_iterations(jax.random.PRNGKey(0)))
+    assert masks.sum(axis=1).tolist() == [8, 8, 4] and masks[2][:4].all()  # the first four of the third swarm
+    assert int(used) == 20 and int(evaluations) == 20 and bool(done)
+
+
+def test_paired_tests_wilcoxon_median_difference_and_holm():
+    ref = np.zeros(20)
+    values = {"ref": ref, "better": np.arange(1.0, 21.0), "same": ref.copy(), "noise": np.tile([-1.0, 1.0], 10)}
+    t = studies.paired_tests(values, "ref")
+    assert t["better"]["median_diff"] == 10.5 and t["better"]["diff_ci_low"] <= 10.5 <= t["better"]["diff_ci_high"]
+    assert t["better"]["p_wilcoxon"] < 1e-3 and t["same"]["p_wilcoxon"] == 1.0 and t["noise"]["p_wilcoxon"] > 0.5
+    assert t["better"]["p_holm"] == pytest.approx(min(1.0, 3 * t["better"]["p_wilcoxon"]))  # smallest of 3: x3
+    assert all(t[m]["p_holm"] >= t[m]["p_wilcoxon"] for m in ("better", "same", "noise"))
+    assert np.isnan(t["ref"]["p_wilcoxon"])
+    with pytest.raises(ValueError, match="not paired"):
+        studies.paired_tests({"ref": ref, "short": ref[:5]}, "ref")
+
+
+def test_compare_fuses_one_family_scores_at_the_exact_budget_and_reports_seeds():
+    problems = {"sphere3": mg.benchmarks.sphere(3)}
+    spso = lambda p: mg.optim.PSO.spso2006(dim=3, topology="full")  # noqa: E731 (swarm 13)
+
+    def gbest(p):
+        opt = spso(p)
+        return opt, opt.default_params.replace(c1=jnp.asarray(1.5, jnp.float32), c2=jnp.asarray(1.5, jnp.float32))
+
+    methods = {"SPSO": spso, "gbest": gbest, "SA": lambda p: mg.optim.SimulatedAnnealing(chains=7, steps=5)}
+    logged = []
+    rows, curves, seed_rows = studies.compare(problems, methods, evaluations=30, seeds=6, return_seeds=True,
+                                              log=logged.append)
+    assert logged == ["sphere3: fused into one compiled call: SPSO, gbest"]
+    by = {r["method"]: r for r in rows}
+    assert by["SPSO"]["fused_with"] == "gbest" and by["SA"]["fused_with"] == ""
+    assert by["SPSO"]["reference"] == "SPSO" and np.isnan(by["SPSO"]["p_wilcoxon"]) and "p_holm" in by["SA"]
+    for m, (ev, best) in curves["sphere3"].items():  # 13 and 7 do not divide 30: scored at exactly 30
+        assert ev[-1] == 30, m
+        assert by[m]["budget_reached"] == 1.0 and (by[m]["evals_to_90"] <= 30 or np.isnan(by[m]["evals_to_90"]))
+    assert len(seed_rows) == 18 and {r["evaluations"] for r in seed_rows} == {30}
+    # the fused run of "gbest" is the run it gets alone
+    alone, _ = studies.compare(problems, {"gbest": gbest}, evaluations=30, seeds=6)
+    assert alone[0]["median"] == by["gbest"]["median"] and alone[0]["mean"] == by["gbest"]["mean"]
+    scores = [r["score"] for r in seed_rows if r["method"] == "SPSO"]
+    assert np.median(scores) == by["SPSO"]["median"]
+
+
+def test_should_run_follows_mjxgait_run(tmp_path):
+    """Every study notebook's MJXGAIT_RUN (the paper study modules re-export studies.should_run)."""
+    path = tmp_path / "runs.npz"
+    assert studies.should_run(path, None) and studies.should_run(path, "") and studies.should_run(path, "1")
+    with pytest.raises(FileNotFoundError):
+        studies.should_run(path, "0")
+    path.write_bytes(b"")
+    assert not studies.should_run(path, None) and not studies.should_run(path, "0") and studies.should_run(path, "1")
+    with pytest.raises(ValueError, match="MJXGAIT_RUN"):
+        studies.should_run(path, "yes")

@@ -18,7 +18,19 @@ adapter does for you (what a plain evosax strategy lacks):
   ``init`` needs an *evaluated* population): the first ask is an initial population uniform in the
   initial range (``x0``, if given, replaces member 0), and the strategy is initialised from it and
   its fitness at the first tell; distribution-based strategies (CMA-ES, ...) start from the mean
-  ``x0`` (or the centre of the initial range);
+  ``x0`` or, without one, from a point drawn uniformly in the initial range with the run's key
+  (each seed of :func:`mjxgait.run_seeds` its own start, as a population method's seeds start
+  from their own random populations);
+* **metrics** — :class:`EvosaxMetrics`: the population statistics of every family, the
+  strategy's step size ``sigma`` (its state's ``std``, mean over coordinates; CMA-ES's sigma) and
+  ``spread`` (the largest per-coordinate search std, ``std * sqrt(diag C)`` where the state has a
+  covariance ``C``), both in units of the box width (NaN for a strategy without ``std``), and
+  evosax's own metrics dict as ``metrics.evosax`` (as evosax computes it: of ``-fitness``,
+  solutions in the unit box); :func:`mjxgait.run` stacks them per iteration (the sigma trace);
+* **convergence** — ``done`` is true once ``spread < spread_tol`` (default ``1e-7`` of the box
+  width: below float32's resolution of the unit box no sample moves; Hansen's TolX criterion for
+  CMA-ES) or the spread is no longer finite; the loop then stops counting evaluations. A
+  strategy without ``std`` (DE, GAs) never reports done;
 * **records** — the evaluation count and the best candidate ever evaluated (the base's).
 
 ``default_params`` are the strategy's own params (a pytree: a sweep over, e.g., ``std_init`` is a
@@ -47,6 +59,27 @@ class EvosaxState(Record):
     iteration: jax.Array  # () int32
 
 
+@chex.dataclass(frozen=True)
+class EvosaxMetrics(PopulationMetrics):
+    sigma: jax.Array  # () the strategy's std after this tell (mean over coordinates), box widths; NaN: none
+    spread: jax.Array  # () largest per-coordinate search std (std * sqrt(diag C)), box widths; NaN: none
+    evosax: Any  # the strategy's own metrics dict (evosax's values: of -fitness, in the unit box)
+
+
+def _sigma_spread(inner, dtype) -> tuple[jax.Array, jax.Array]:
+    """(sigma, spread) of an evosax state: its ``std`` (mean) and the largest per-coordinate std."""
+    std = getattr(inner, "std", None)
+    if std is None:
+        nan = jnp.asarray(jnp.nan, dtype)
+        return nan, nan
+    std = jnp.asarray(std, dtype)
+    per = std
+    cov = getattr(inner, "C", None)
+    if cov is not None and jnp.ndim(cov) == 2:
+        per = std * jnp.sqrt(jnp.maximum(jnp.diagonal(jnp.asarray(cov, dtype)), 0.0))
+    return jnp.mean(std), jnp.max(per)
+
+
 def _population_based(strategy) -> bool:
     """Whether ``strategy.init`` takes an evaluated population (evosax's population-based family)."""
     try:
@@ -61,8 +94,9 @@ class EvosaxAdapter(Strategy):
 
     strategy: Any
     std_init: float | None = 0.3
+    spread_tol: float | None = 1e-7
 
-    Metrics = PopulationMetrics
+    Metrics = EvosaxMetrics
 
     def __post_init__(self):
         for name in ("init", "ask", "tell", "default_params", "population_size"):
@@ -71,6 +105,8 @@ class EvosaxAdapter(Strategy):
                                 f"got {type(self.strategy).__name__}")
         if self.std_init is not None:
             check_positive("from_evosax std_init", self.std_init)
+        if self.spread_tol is not None:
+            check_positive("from_evosax spread_tol", self.spread_tol)
 
     @property
     def population_based(self) -> bool:
@@ -98,7 +134,11 @@ class EvosaxAdapter(Strategy):
     def _init(self, key, b, params, x0) -> EvosaxState:
         n, d = self.population_size, b.lower.shape[0]
         dtype = b.lower.dtype
-        start = 0.5 * (b.init_lower + b.init_upper) if x0 is None else jnp.clip(x0.astype(dtype), b.lower, b.upper)
+        k_start, key = jax.random.split(key)
+        if x0 is None:  # a start of this run's own, uniform in the initial range
+            start = jax.random.uniform(k_start, (d,), dtype, minval=b.init_lower, maxval=b.init_upper)
+        else:
+            start = jnp.clip(x0.astype(dtype), b.lower, b.upper)
         if self.population_based:
             k_pop, k_init = jax.random.split(key)
             pop = jax.random.uniform(k_pop, (n, d), dtype, minval=b.init_lower, maxval=b.init_upper)
@@ -128,15 +168,25 @@ class EvosaxAdapter(Strategy):
         worst = jnp.max(jnp.where(ok, -fitness, -jnp.inf))
         loss = jnp.where(ok, -fitness, jnp.where(jnp.isfinite(worst), worst + 1.0, 1.0))
         u = self._to_u(ask.x.astype(state.bounds.lower.dtype), state.bounds)  # the evaluated points
-        inner, _ = self.strategy.tell(key, u, loss, state.inner, params)
+        inner, metrics = self.strategy.tell(key, u, loss, state.inner, params)
         if self.population_based:
             started = self.strategy.init(key, u, loss, params)
             inner = jax.tree.map(lambda a, c: jnp.where(state.iteration == 0, a, c), started, inner)
-        return state.replace(inner=inner, iteration=state.iteration + 1), {}
+        sigma, spread = _sigma_spread(inner, state.best_f.dtype)
+        return (state.replace(inner=inner, iteration=state.iteration + 1),
+                {"sigma": sigma, "spread": spread, "evosax": metrics})
+
+    def done(self, state: EvosaxState, params) -> jax.Array:
+        """Converged: the search spread fell below ``spread_tol`` box widths, or is not finite."""
+        del params
+        if self.spread_tol is None or getattr(state.inner, "std", None) is None:
+            return jnp.zeros((), bool)
+        _, spread = _sigma_spread(state.inner, state.best_f.dtype)
+        return (state.iteration > 0) & ((spread < self.spread_tol) | ~jnp.isfinite(spread))
 
 
-def from_evosax(strategy, *, std_init: float | None = 0.3) -> EvosaxAdapter:
-    """Wrap an evosax strategy instance, e.g.
+def from_evosax(strategy, *, std_init: float | None = 0.3, spread_tol: float | None = 1e-7) -> EvosaxAdapter:
+    """Wrap an evosax strategy instance (``spread_tol=None``: never report convergence), e.g.
     ``from_evosax(evosax.algorithms.CMA_ES(population_size=16, solution=jnp.zeros(D)))`` or
     ``from_evosax(evosax.algorithms.DifferentialEvolution(population_size=8, solution=jnp.zeros(D)))``."""
-    return EvosaxAdapter(strategy, std_init)
+    return EvosaxAdapter(strategy, std_init, spread_tol)
