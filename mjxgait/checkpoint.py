@@ -49,6 +49,20 @@ def fingerprint(problem, opt, iterations: int, chunk: int, args) -> str:
     return h.hexdigest()
 
 
+def replace_durably(tmp: pathlib.Path, path: pathlib.Path) -> None:
+    """Move the written file ``tmp`` onto ``path`` so that a power cut leaves the old or the new file:
+    the data is flushed to disk before the rename, and the folder's entry after it."""
+    with open(tmp, "rb+") as f:
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+    if hasattr(os, "O_DIRECTORY"):  # POSIX: make the rename itself durable
+        fd = os.open(path.parent, os.O_RDONLY | os.O_DIRECTORY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
 class Checkpoint:
     """One run's checkpoint file (see the module docstring)."""
 
@@ -67,9 +81,7 @@ class Checkpoint:
         tmp = self.path.with_name(f".{self.path.name}.tmp")
         with open(tmp, "wb") as f:
             np.savez(f, digest=np.asarray(self.digest), done=np.asarray(done), **arrays)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, self.path)
+        replace_durably(tmp, self.path)
 
     def load(self, carry_template, history_template):
         """``(carry, history, done)`` from the file, or None when there is none yet.

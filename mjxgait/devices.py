@@ -10,6 +10,9 @@ and the padding is cut off afterwards: never silently left unsharded.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -59,3 +62,26 @@ def shard(tree):
         return jax.device_put(a, jax.sharding.NamedSharding(m, spec))
 
     return jax.tree.map(put, tree)
+
+
+_OUTER_RUNS = contextvars.ContextVar("mjxgait_outer_runs", default=1)
+
+
+@contextlib.contextmanager
+def outer_runs(n: int):
+    """Declare, while a batch of ``n`` runs is traced, that everything inside is vmapped ``n`` times.
+
+    :func:`mjxgait.run_seeds` (every compiled run) traces its program inside this context, so a
+    rollout traced there knows how many worlds its batched call really simulates (MuJoCo Warp sizes
+    its shared contact buffer from it). The value is a function of the traced shapes (the run
+    axis), so a compiled program never outlives the size it was traced for."""
+    token = _OUTER_RUNS.set(_OUTER_RUNS.get() * int(n))
+    try:
+        yield
+    finally:
+        _OUTER_RUNS.reset(token)
+
+
+def outer_run_count() -> int:
+    """The product of the enclosing :func:`outer_runs` sizes (1 outside any)."""
+    return _OUTER_RUNS.get()

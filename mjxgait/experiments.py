@@ -134,6 +134,17 @@ class Experiment:
                               checkpoint=checkpoint, checkpoint_every=checkpoint_every)
 
 
+    def rescore_alone(self, x: jax.Array, key: jax.Array | None = None) -> np.ndarray:
+        """(n,) the fitness of each search vector of ``x`` (n, D) simulated **alone**: one candidate
+        per batched call (a ``lax.map`` over the points), the canonical batch against which an
+        in-batch score is compared (GPU kernels may round a candidate differently at another batch
+        position or size). Noisy problems draw their noise from ``key`` (default ``PRNGKey(0)``)."""
+        key = jax.random.PRNGKey(0) if key is None else key
+        x = jnp.atleast_2d(jnp.asarray(x, self.problem.space.bounds().lower.dtype))
+        f = jax.jit(lambda xs: jax.lax.map(lambda xi: self.problem.sanitized(key, xi[None])[0][0], xs))(x)
+        return np.asarray(f)
+
+
 @dataclasses.dataclass(frozen=True)
 class Entry:
     """One experiment of the registry.

@@ -215,13 +215,28 @@ def check_run(problem, opt, iterations) -> int:
     return check_int("iterations", iterations, 1)
 
 
+def raw_key(key) -> jax.Array:
+    """A PRNG key (or keys) as raw ``uint32`` words (..., 2): a legacy ``PRNGKey`` as it is, a typed
+    ``jax.random.key`` through ``key_data`` (the threefry implementation; another is refused)."""
+    if isinstance(key, jax.Array) and jax.dtypes.issubdtype(key.dtype, jax.dtypes.prng_key):
+        data = jax.random.key_data(key)
+        if data.shape[-1:] != (2,):
+            raise ValueError(f"typed PRNG keys of {jax.random.key_impl(key)} are not supported: use "
+                             "jax.random.key(seed) (threefry) or jax.random.PRNGKey(seed)")
+        return data
+    return jnp.asarray(key)
+
+
 def as_keys(seeds, key) -> jax.Array:
-    """(n, 2) PRNG keys: ``seeds`` keys split from ``key`` (default ``PRNGKey(0)``), or ``seeds`` itself."""
+    """(n, 2) PRNG keys: ``seeds`` keys split from ``key`` (default ``PRNGKey(0)``), or ``seeds`` itself
+    (raw (n, 2) ``uint32`` keys or typed keys (n,))."""
     if isinstance(seeds, (int, np.integer)) and not isinstance(seeds, bool):
         n = check_int("seeds", seeds, 1)
-        base = jax.random.PRNGKey(0) if key is None else jnp.asarray(key)
+        base = jax.random.PRNGKey(0) if key is None else raw_key(key)
+        if base.shape != (2,):
+            raise ValueError(f"key must be one PRNG key, got shape {base.shape}")
         return jax.random.split(base, n)
-    keys = jnp.asarray(seeds)
+    keys = raw_key(seeds)
     if keys.ndim != 2 or keys.shape[1] != 2 or keys.dtype != jnp.uint32:
         raise ValueError(f"seeds must be an int or an array of PRNG keys (n, 2) uint32, got {keys.shape} {keys.dtype}")
     return keys
@@ -278,12 +293,18 @@ def _execute(problem, opt, iterations, keys, params, x0, progress, checkpoint=No
     n = keys.shape[0]
     args = (keys, params) if x0 is None else (keys, params, x0)
     args = devices.shard(devices.pad(args, n))
+    with devices.outer_runs(args[0].shape[0]):  # rollouts traced inside know their batch's run count
+        return _execute_padded(problem, opt, iterations, args, n, x0 is not None, progress, checkpoint,
+                               checkpoint_every)
+
+
+def _execute_padded(problem, opt, iterations, args, n, has_x0, progress, checkpoint, checkpoint_every):
     if checkpoint is None and not progress:
-        return devices.unpad(jax.block_until_ready(_compiled(problem, opt, iterations, x0 is not None, None)(*args)), n)
+        return devices.unpad(jax.block_until_ready(_compiled(problem, opt, iterations, has_x0, None)(*args)), n)
     if checkpoint_every is None:
         checkpoint_every = -(-iterations // 10) if checkpoint is None else 10
     chunk = min(check_int("checkpoint_every", checkpoint_every, 1), iterations)
-    init, scan = _compiled(problem, opt, iterations, x0 is not None, chunk)
+    init, scan = _compiled(problem, opt, iterations, has_x0, chunk)
     carry, last, step_keys = init(*args)
     n_chunks = -(-iterations // chunk)
     index = jnp.arange(n_chunks * chunk).reshape(n_chunks, chunk)
@@ -335,7 +356,9 @@ def run(problem: Problem, opt, *, key: jax.Array | None = None, iterations: int 
     Returns a :class:`Result` whose history has shape (iterations,).
     """
     iterations = check_run(problem, opt, iterations)
-    key = jax.random.PRNGKey(0) if key is None else jnp.asarray(key)
+    key = jax.random.PRNGKey(0) if key is None else raw_key(key)
+    if key.shape != (2,) or key.dtype != jnp.uint32:
+        raise ValueError(f"key must be one PRNG key (jax.random.PRNGKey or jax.random.key), got {key.shape} {key.dtype}")
     params, _ = check_params(opt, params, 1)
     out = _execute(problem, opt, iterations, key[None], params, check_x0(problem, x0, 1), progress,
                    checkpoint, checkpoint_every)

@@ -16,12 +16,17 @@ and at the end, from :func:`write`:
 * ``best.json`` — the best parameter set by name, with units, bounds, its fitness and seed;
 * ``bests.csv`` — every seed's best candidate (seed, fitness, every parameter with its unit);
 * ``best_params.md`` — the same as a table;
-* ``summary.csv`` — one row per seed: best fitness, evaluations, invalid candidates, the best of
-  the initial population;
+* ``summary.csv`` — one row per seed: best fitness, evaluations, invalid candidates and
+  ``initial_best``, that seed's best counted candidate of the first iteration (for a population
+  method, the best of its random initial population);
 * ``learning_curve.png`` and, where the experiment has a simulator and OpenGL is available,
   ``best_gait.gif`` (real time);
 * ``summary.json`` — written **last**: best fitness per seed, wall time, the experiment's report on
-  the best candidate. A folder without it is incomplete (:func:`is_complete`).
+  the best candidate, ``units`` of every parameter and the names of those without one
+  (``params_without_unit``). A folder without it is incomplete (:func:`is_complete`).
+
+Fitness values are printed with :func:`format_fitness` (five significant digits and the unit: a
+distance of 0.0123 m reads ``0.0123 m``, never ``-0.01``); files keep the full float.
 
 Every file is written to a temporary name and renamed, so an interrupted run never leaves a
 half-written file that looks complete.
@@ -37,7 +42,6 @@ import importlib.metadata
 import io
 import json
 import math
-import os
 import pathlib
 import subprocess
 import tomllib
@@ -46,18 +50,23 @@ import jax
 import numpy as np
 
 def atomic_write(path: pathlib.Path, data: str | bytes) -> None:
+    """Write ``path`` whole or not at all (a temporary file, fsynced, renamed into place)."""
+    from mjxgait.checkpoint import replace_durably
+
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_bytes(data if isinstance(data, bytes) else data.encode())
-    os.replace(tmp, path)
+    replace_durably(tmp, path)
 
 
 @contextlib.contextmanager
 def _atomic_path(path: pathlib.Path):
     """A temporary path to write ``path`` through (renamed into place on success)."""
+    from mjxgait.checkpoint import replace_durably
+
     tmp = path.with_name(f".tmp-{path.name}")
     try:
         yield tmp
-        os.replace(tmp, path)
+        replace_durably(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
 
@@ -148,14 +157,48 @@ def is_complete(folder) -> bool:
 def _history_arrays(history) -> dict[str, np.ndarray]:
     h = jax.tree.map(np.asarray, history)
     out = {f: getattr(h, f) for f in ("best", "iteration_best", "evaluations", "invalid", "done")}
-    m = h.metrics
-    if m is not None and dataclasses.is_dataclass(m):
-        out.update({f"metrics.{f.name}": np.asarray(getattr(m, f.name)) for f in dataclasses.fields(m)})
+    out.update(_flatten_metrics("metrics", h.metrics))
     return out
 
 
+def _flatten_metrics(prefix: str, m) -> dict[str, np.ndarray]:
+    """Metrics (a dataclass of arrays, possibly holding dicts or dataclasses) as ``prefix.a.b`` arrays."""
+    if m is None:
+        return {}
+    if dataclasses.is_dataclass(m) and not isinstance(m, type):
+        items = [(f.name, getattr(m, f.name)) for f in dataclasses.fields(m)]
+    elif isinstance(m, dict):
+        items = list(m.items())
+    else:
+        return {prefix: np.asarray(m)}
+    out = {}
+    for k, v in items:
+        out.update(_flatten_metrics(f"{prefix}.{k}", v))
+    return out
+
+
+def format_fitness(value, unit: str = "", digits: int = 5) -> str:
+    """A fitness for a printed line or table: ``digits`` significant digits (``-0.012346 m``,
+    ``1020.4 cm/min``) and the unit after a space; ``inf`` / ``nan`` as such."""
+    v = float(value)
+    text = f"{v:.{digits}g}" if math.isfinite(v) else str(v)
+    return f"{text} {unit}" if unit else text
+
+
+def units_of(space) -> dict[str, str]:
+    """Every parameter of ``space`` (constants included) with its unit; ``""`` where the space
+    gives none (see ``summary.json["params_without_unit"]``)."""
+    return {n: str(space.units.get(n, "")) for n in space.names}
+
+
 def load_history(folder) -> dict[str, np.ndarray]:
-    """``history.npz`` of a result folder: ``{name: (seeds, iterations, ...) array}``."""
+    """``history.npz`` of a result folder as ``{name: array}``, every array shaped (seeds,
+    iterations, ...): ``best`` (best fitness ever evaluated, never decreasing), ``iteration_best``
+    (best counted candidate of that iteration), ``evaluations`` (cumulative counted evaluations),
+    ``invalid`` (candidates whose simulation blew up that iteration), ``done`` (the optimizer had
+    converged) and ``metrics.NAME`` for each of the optimizer's metrics (``metrics.mean``,
+    ``metrics.best_half_mean`` for every family; e.g. ``metrics.inertia`` for PSO,
+    ``metrics.evosax.std`` for CMA-ES through the evosax adapter)."""
     with np.load(pathlib.Path(folder) / "history.npz") as z:
         return {k: z[k] for k in z.files}
 
@@ -176,7 +219,7 @@ def _bests_csv(space, best_x: np.ndarray, best_f: np.ndarray) -> str:
     from the folder alone."""
     buf = io.StringIO()
     w = csv.writer(buf)
-    w.writerow(["seed", "fitness"] + [f"{n} [{space.units[n]}]" if space.units.get(n) else n for n in space.names])
+    w.writerow(["seed", "fitness"] + [f"{n} [{u}]" if u else n for n, u in units_of(space).items()])
     full = np.asarray(space.expand(best_x.reshape(-1, space.dim)))
     for s, (f, row) in enumerate(zip(best_f.reshape(-1), full)):
         w.writerow([s, repr(float(f))] + [repr(float(v)) for v in row])
@@ -204,20 +247,28 @@ def write(exp, result, out: pathlib.Path, *, wall_s: float, seeds: int, key: int
     params = space.to_dict(best_x)
     lo, hi = dict(zip(space.names, space.full_lower.tolist())), dict(zip(space.names, space.full_upper.tolist()))
     best = {"experiment": exp.name, "fitness": float(best_f[best_seed]), "fitness_label": exp.fitness_label,
-            "fitness_unit": exp.fitness_unit, "seed": best_seed, "seeds": seeds, "params": params, "units": {n: space.units.get(n, "") for n in params},
+            "fitness_unit": exp.fitness_unit, "seed": best_seed, "seeds": seeds, "params": params, "units": units_of(space),
             "bounds": {n: [lo[n], hi[n]] for n in params}, "search_vector": best_x.tolist()}
+    # the best re-simulated alone (one candidate per call): its in-batch score may differ on a GPU
+    # (batch position and size change kernel rounding; noisy problems also draw other noise)
+    best["fitness_alone"] = float(exp.rescore_alone(best_x[None])[0])
     atomic_write(out / "best.json", json.dumps(best, indent=2))
     atomic_write(out / "best_params.md",
                   f"# Best parameters ({exp.name}, seed {best_seed} of {seeds}, {exp.fitness_label} "
-                  f"{best_f[best_seed]:.3f})\n\n" + viz.param_table(space, best_x, markdown=True) + "\n")
+                  f"{format_fitness(best_f[best_seed], exp.fitness_unit)})\n\n" + viz.param_table(space, best_x, markdown=True) + "\n")
     atomic_write(out / "summary.csv", _summary_csv(h, evaluations))
     atomic_write(out / "bests.csv", _bests_csv(space, np.asarray(result.best_x), best_f))
     summary = {
-        "best_fitness": float(best_f[best_seed]), "best_seed": best_seed, "fitness_label": exp.fitness_label,
+        "best_fitness": float(best_f[best_seed]), "best_fitness_alone": best["fitness_alone"],
+        "best_seed": best_seed, "fitness_label": exp.fitness_label,
         "fitness_unit": exp.fitness_unit,
         "best_fitness_per_seed": best_f.tolist(), "median_best_fitness": float(np.median(best_f)),
+        # the first iteration's best counted candidate per seed (a population method: the best of its
+        # random initial population): the best of them over seeds, and their median
+        "initial_best_fitness": float(np.max(h["iteration_best"][:, 0])),
         "initial_median_fitness": float(np.median(h["iteration_best"][:, 0])),
         "evaluations_per_seed": evaluations.tolist(), "wall_s": wall_s, "best_params": params,
+        "units": units_of(space), "params_without_unit": [n for n, u in units_of(space).items() if not u],
     }
     with _atomic_path(out / "learning_curve.png") as tmp:
         viz.save_learning_curve(result.history, tmp, ylabel=exp.fitness_label,

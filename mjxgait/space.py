@@ -152,6 +152,9 @@ class ParamSpace:
         for n in integer:
             if n not in seen:
                 raise ValueError(f"ParamSpace: integer parameter {n!r} is not one of the names")
+            i = names.index(n)
+            if n not in constants and np.ceil(lo[i]) > np.floor(hi[i]):
+                raise ValueError(f"ParamSpace: integer parameter {n!r} has no integer in its bounds [{lo[i]}, {hi[i]}]")
         for g in tied:
             kinds = {n in integer for n in g}
             if len(kinds) > 1:
@@ -273,9 +276,10 @@ class ParamSpace:
     # --- operations ---------------------------------------------------------------------------
     def clip(self, z: jax.Array) -> jax.Array:
         """Clip search vectors (..., D) into the bounds and round integer coordinates."""
-        z = jnp.clip(z, jnp.asarray(self.lower, z.dtype), jnp.asarray(self.upper, z.dtype))
-        if self.integer:
-            z = jnp.where(jnp.asarray(self.integer_mask), jnp.round(z), z)
+        lo, hi = jnp.asarray(self.lower, z.dtype), jnp.asarray(self.upper, z.dtype)
+        z = jnp.clip(z, lo, hi)
+        if self.integer:  # the nearest integer inside the bounds (bounds [0.4, 1.6] hold only 1)
+            z = jnp.where(jnp.asarray(self.integer_mask), jnp.clip(jnp.round(z), jnp.ceil(lo), jnp.floor(hi)), z)
         return z
 
     def sample(self, key: jax.Array, n: int) -> jax.Array:

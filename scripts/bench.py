@@ -104,6 +104,12 @@ def _hornby_duration(d: float) -> dict:
     return {"switch_s": switch, "duration": d - switch}
 
 
+def _lima_duration(d: float) -> dict:
+    """lima refuses a walk shorter than one keyframe interval (0.4 s): a shorter rollout gets an
+    interval of its own length (the physics of a step is the same)."""
+    return {"duration": d, "interval": min(d, 0.4)}
+
+
 def _kawai_duration(d: float) -> dict:
     return {"duration": max(d, KAWAI_MIN_DURATION)}
 
@@ -123,8 +129,8 @@ ROBOT_EXPERIMENT: dict[str, BenchExperiment] = {
     "sony_openr": BenchExperiment("hornby2005-openr-trot", {}, _hornby_duration),
     "sony_ers110": BenchExperiment("hornby2005-ers110", {}, _hornby_duration),
     "kondo_khr1": BenchExperiment("niehaus2007", {}, _duration),
-    "simtwo_humanoid10": BenchExperiment("lima", {}, _duration),
-    "simtwo_humanoid10_mipsd": BenchExperiment("lima", {"robot": "simtwo_humanoid10_mipsd"}, _duration),
+    "simtwo_humanoid10": BenchExperiment("lima", {"robot": "simtwo_humanoid10"}, _lima_duration),
+    "simtwo_humanoid10_mipsd": BenchExperiment("lima", {"robot": "simtwo_humanoid10_mipsd"}, _lima_duration),
     "vision4g_throw": BenchExperiment("kawai", {}, _kawai_duration),
 }
 
@@ -279,8 +285,10 @@ def measure(robot_name: str, batch: int, backend: str, duration: float, iteratio
 
     if backend in ("mjx_raw", "warp_raw"):
         impl = "warp" if warp else "jax"
-        mx = mjx.put_model(robot.model, impl=impl)
-        d = mjx.make_data(robot.model, impl=impl)
+        mx = simulator.warp_model if warp else mjx.put_model(robot.model, impl=impl)
+        # MuJoCo Warp's contact buffer is shared by all worlds: sized for the batch, as the simulator does
+        d = (mjx.make_data(robot.model, impl=impl, naconmax=simulator.warp_contacts_per_world * batch) if warp
+             else mjx.make_data(robot.model, impl=impl))
         d = d.replace(qpos=jnp.asarray(robot.qpos0, d.qpos.dtype), ctrl=jnp.asarray(robot.default_pose, d.ctrl.dtype))
         batched = jax.vmap(lambda _: d)(jnp.arange(batch))  # (MuJoCo Warp's data: batched through its own vmap rule)
 
@@ -288,20 +296,28 @@ def measure(robot_name: str, batch: int, backend: str, duration: float, iteratio
             return jax.lax.scan(lambda dd, _: (mjx.step(mx, dd), None), d, None, length=steps)[0]
 
         fn = jax.jit(jax.vmap(scan))
-        first, warm, _ = _timed(fn, batched, repeats=repeats)
+        first, warm, out = _timed(fn, batched, repeats=repeats)
         total = batch * steps
+        if warp:  # worlds whose contacts or constraints overflowed: their steps are not valid physics
+            from mjxgait.sim.mjx_backend import lost_physics_mask
+
+            row["invalid_fraction"] = float(jnp.mean((out._impl.overflow & lost_physics_mask()) != 0))
+        else:
+            row["invalid_fraction"] = float(jnp.mean(~jnp.all(jnp.isfinite(out.qpos), axis=-1)))
     elif backend in ("mjx_rollout", "mujoco_native", "warp_rollout"):
         fn = jax.jit(simulator.rollout)
-        first, warm, _ = _timed(fn, _candidates(space, batch), repeats=repeats)
+        first, warm, out = _timed(fn, _candidates(space, batch), repeats=repeats)
         total = batch * steps
+        row["invalid_fraction"] = float(jnp.mean(out.unstable))
     elif backend in ("loop", "loop_native", "warp_loop"):
         pop = exp.optimizer.population_size
         trials = rollouts_per_candidate(exp)
         seeds = max(batch // (pop * trials), 1)
         fn = lambda: mg.run_seeds(exp.problem, exp.optimizer, seeds=seeds, iterations=iterations, x0=exp.x0)  # noqa: E731
-        first, warm, _ = _timed(fn, repeats=repeats)
+        first, warm, out = _timed(fn, repeats=repeats)
         row.update(seeds=seeds, population_size=pop, trials=trials, iterations=iterations,
-                   rollouts_per_iteration=seeds * pop * trials)
+                   rollouts_per_iteration=seeds * pop * trials,
+                   invalid_fraction=float(jnp.sum(out.history.invalid) / jnp.maximum(out.evaluations.sum(), 1)))
         total = seeds * pop * trials * iterations * steps
     else:  # naive
         n = min(batch, NAIVE_MEASURED)
@@ -390,7 +406,8 @@ def print_table(rows: list[dict]) -> None:
         src = {"device": "", "rss": " rss"}.get(r.get("peak_source"), "")
         print(f"{r['robot']:<{w}} {r['batch']:>6} {r['backend']:<14} {_fmt(r['steps_per_s'], '12,.0f')} "
               f"{_fmt(r.get('sim_s_per_s'), '9,.1f')} {_fmt(r['compile_s'], '9.1f')} {_fmt(peak, '9.0f')}{src:<4} "
-              f"{r.get('device') or ''}" + (f"  SKIPPED: {r['skipped'][:120]}" if r.get("skipped") else ""))
+              f"{r.get('device') or ''}" + (f"  SKIPPED: {r['skipped'][:120]}" if r.get("skipped") else "")
+              + (f"  INVALID: {r['invalid_fraction']:.1%}" if (r.get("invalid_fraction") or 0) > 0.01 else ""))
     print("sim s/s: simulated seconds per wall second (steps/s x the robot's timestep). "
           "peak MB: accelerator peak_bytes_in_use, or the process's max RSS where marked 'rss'.")
     speed = {(r["robot"], r["batch"], r["backend"]): r["steps_per_s"] for r in rows if r.get("steps_per_s")}
@@ -442,7 +459,10 @@ def markdown_table(rows: list[dict], command: str = "") -> str:
         r = by.get((robot, batch, backend))
         if r is None:
             return "–"
-        return "skipped" if r.get("skipped") else _si(r["steps_per_s"])
+        if r.get("skipped"):
+            return "skipped"
+        bad = r.get("invalid_fraction") or 0.0  # rollouts flagged unstable (MuJoCo Warp: buffers overflowed)
+        return _si(r["steps_per_s"]) + (f" ({bad:.0%} invalid)" if bad > 0.01 else "")
 
     def ratio(a, b):
         return "–" if a is None or b is None else f"{a / b:.2f}"

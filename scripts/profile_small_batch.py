@@ -179,7 +179,8 @@ def latency_row(batch: int, solver_loop: str, flags: str, duration: float) -> di
             "compile_s": compile_s, "device": _device()}
 
 
-def study_row(mode: str, seeds: int, iterations: int, duration: float, repeat_warm: bool, flags: str = "default") -> dict:
+def study_row(mode: str, seeds: int, iterations: int, duration: float, repeat_warm: bool, flags: str = "default",
+              backend: str = "mjx") -> dict:
     import jax
     import jax.numpy as jnp
 
@@ -188,7 +189,7 @@ def study_row(mode: str, seeds: int, iterations: int, duration: float, repeat_wa
     from mjxgait.papers import rong2009
 
     t_start = time.perf_counter()
-    exp = experiments.get("rong2009", schedule="eq7", iterations=iterations, duration=duration, backend="mjx")
+    exp = experiments.get("rong2009", schedule="eq7", iterations=iterations, duration=duration, backend=backend)
     problem, simulator = exp.problem, exp.simulator
     key = jax.random.PRNGKey(0)
     eq7 = tuple(mg.papers.rong2009.INERTIA_KNOTS["eq7"]) + ((max(60.0, iterations), 0.0),)  # 4 knots, same polyline
@@ -218,7 +219,9 @@ def study_row(mode: str, seeds: int, iterations: int, duration: float, repeat_wa
     walks = 2 * seeds * 10 * iterations
     steps = walks * simulator.physics_steps
     best = jnp.stack(out) if isinstance(out, list) else out
-    return {"mode": mode, "seeds": seeds, "iterations": iterations, "duration": duration, "flags": flags,
+    invalid = float(jnp.mean(~jnp.isfinite(best)))  # a run whose every candidate was invalid has no finite best
+    return {"mode": mode, "backend": backend, "seeds": seeds, "iterations": iterations, "duration": duration,
+            "flags": flags, "runs_without_a_valid_best": invalid,
             "first_call_s": first, "warm_s": warm, "process_s": time.perf_counter() - t_start,
             "steps_per_s_warm": steps / warm if warm else None, "physics_steps": steps,
             "median_best": [float(jnp.median(b)) for b in best], "device": _device()}
@@ -272,7 +275,7 @@ def latency(a) -> list[dict]:
 
 def study(a) -> list[dict]:
     rows = []
-    base = {"seeds": a.seeds, "iterations": a.iterations, "duration": a.duration}
+    base = {"seeds": a.seeds, "iterations": a.iterations, "duration": a.duration, "backend": a.backend}
     shared = tempfile.mkdtemp(prefix="jaxcache-")  # "after" fills it, "after, second process" reads it
     for mode in a.modes:
         flag = "default" if mode == "before" else a.flags[0]
@@ -310,6 +313,7 @@ def main(argv=None) -> None:
                    "(latency: every one; study: the first, for the 'after' modes)")
     p.add_argument("--modes", type=strs, default=["before", "after", "second", "big"],
                    help="study: before, after, second (after, in a new process with after's cache), big")
+    p.add_argument("--backend", default="mjx", choices=("mjx", "warp"), help="study: the simulator backend")
     p.add_argument("--tag", default=None, help="study: the key of this run's rows in the JSON file")
     p.add_argument("--out", type=pathlib.Path, default=pathlib.Path("results/bench"))
     a = p.parse_args(argv)

@@ -55,6 +55,14 @@ SLOW_TESTS: set[str] = {
     "tests/test_lima.py::test_ssa_improves_on_x0_in_one_compiled_run",
     "tests/test_hillclimb.py::test_freeze_and_release_counts_each_distinct_point_once",
     "tests/test_niehaus2007.py::test_no_foot_jumps_in_the_acceleration_walk",
+    "tests/test_niehaus2007.py::test_feet_measure_is_the_sole_midpoint",
+    "tests/test_niehaus2007.py::test_table2_forward_walks_over_a_metre_in_the_acceleration_walk",
+    "tests/test_lima.py::test_x0_walks_without_falling_on_the_mipsd_model",
+    "tests/test_lima.py::test_the_rigid_model_is_a_labelled_control_not_the_default",
+    "tests/test_cli.py::test_sweep_fuses_cells_that_differ_only_in_optimizer_params",
+    "tests/test_studies.py::test_compare_fuses_one_family_scores_at_the_exact_budget_and_reports_seeds",
+    "tests/test_hornby2005.py::test_two_trials_of_one_gait_walk_differently",
+    "tests/test_hornby2005.py::test_openr_without_the_gain_dip_runs_on_the_native_backend",
 }
 
 

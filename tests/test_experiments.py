@@ -79,6 +79,8 @@ def test_results_folder(short_rong2009, tmp_path):
     best = json.loads((tmp_path / "best.json").read_text())
     assert best["units"]["step_length"] == "x 8 ms" and best["units"]["fore_height"] == "mm"
     assert best["fitness"] == pytest.approx(float(np.max(r.best_f)))
+    # the best re-simulated alone beside its in-batch score (the same on a CPU; issue 27 item 10)
+    assert best["fitness_alone"] == summary["best_fitness_alone"] == pytest.approx(best["fitness"], abs=1e-3)
     assert best["params"] == pytest.approx(exp.problem.space.to_dict(np.asarray(best["search_vector"])))
     assert "| fore_height |" in (tmp_path / "best_params.md").read_text()
     cfg = results.read_config(tmp_path)
@@ -105,3 +107,19 @@ def test_runs_started_in_the_same_second_get_their_own_folders(tmp_path, monkeyp
     monkeypatch.chdir(tmp_path)
     a, b = runs.fresh_folder("rong2009"), runs.fresh_folder("rong2009")
     assert a != b and a.is_dir() and b.is_dir()
+
+
+#: experiments whose parameter spaces give no unit yet (issue 28 item 4; their paper packages own the
+#: spaces): strict xfails, so the test turns into a failure to remove from here once units are added
+@pytest.mark.parametrize("name", experiments.available())
+def test_every_parameter_of_every_experiment_has_a_unit(name):
+    exp = experiments.get(name)
+    missing = [n for n, u in results.units_of(exp.problem.space).items() if not u]
+    assert not missing, f"{name}: no unit for {', '.join(missing)}"
+    assert exp.fitness_unit or exp.fitness_label != "fitness"
+
+
+def test_fitness_is_printed_with_its_unit_and_enough_digits():
+    assert results.format_fitness(-0.0123456, "m") == "-0.012346 m"  # lima's distances, not "-0.01 m"
+    assert results.format_fitness(1020.37, "cm/min") == "1020.4 cm/min"
+    assert results.format_fitness(float("-inf")) == "-inf"

@@ -151,3 +151,46 @@ def test_a_warm_start_with_nan_is_refused():
     with pytest.raises(ValueError, match="x0 holds NaN"):
         mg.run(mg.benchmarks.sphere(2), mg.optim.PSO(swarm_size=4), key=jax.random.PRNGKey(0), iterations=1,
                x0=jnp.array([0.0, jnp.nan]))
+
+
+def test_an_integer_parameter_stays_an_integer_inside_its_bounds():
+    """Issue 27 item 9: bounds holding no integer are refused; rounding never leaves the bounds
+    (before, [0.4, 1.6] clipped 0.45 to 0.45 and rounded it to 0, outside the box)."""
+    with pytest.raises(ValueError, match="no integer in its bounds"):
+        mg.ParamSpace(["n"], [0.2], [0.8], integer=["n"])
+    s = mg.ParamSpace(["n", "r"], [0.4, 0.4], [1.6, 1.6], integer=["n"])
+    z = np.asarray(s.clip(jnp.array([[0.45, 0.45], [1.59, 1.59], [-3.0, 9.0]])))
+    np.testing.assert_array_equal(z[:, 0], [1.0, 1.0, 1.0])
+    np.testing.assert_allclose(z[:, 1], [0.45, 1.59, 1.6])
+
+
+def test_typed_prng_keys_run_like_legacy_keys(tmp_path):
+    """Issue 27 item 9: jax.random.key works in run, run_seeds and a checkpointed run, with the
+    numbers of the legacy PRNGKey of the same seed."""
+    space = mg.ParamSpace(["a", "b"], [-1, -1], [1, 1])
+    p = mg.Problem(space, lambda k, x: -jnp.sum(x**2, axis=1))
+    opt = mg.optim.PSO(swarm_size=4)
+    legacy = mg.run_seeds(p, opt, seeds=3, iterations=2, key=jax.random.PRNGKey(5))
+    typed = mg.run_seeds(p, opt, seeds=3, iterations=2, key=jax.random.key(5))
+    np.testing.assert_array_equal(legacy.best_f, typed.best_f)
+    keys = jax.random.split(jax.random.key(5), 3)
+    np.testing.assert_array_equal(mg.run_seeds(p, opt, seeds=keys, iterations=2).best_f, legacy.best_f)
+    one = mg.run(p, opt, key=jax.random.key(7), iterations=2, checkpoint=tmp_path / "c.npz", checkpoint_every=1)
+    assert one.best_f == mg.run(p, opt, key=jax.random.PRNGKey(7), iterations=2).best_f
+    with pytest.raises(ValueError, match="one PRNG key"):
+        mg.run(p, opt, key=keys, iterations=2)
+
+
+def test_a_candidate_rescored_alone_matches_its_in_batch_score_on_the_cpu():
+    """Issue 27 item 10: ``Experiment.rescore_alone`` simulates one candidate per call (the canonical
+    batch against which in-batch scores are compared). On a CPU the arithmetic is the same at every
+    batch position, so it must equal the batched score (to float rounding of the fitness's
+    vectorised arithmetic); the GPU spread is measured by
+    scripts/batch_position.py (README, Performance)."""
+    exp = mg.experiments.get("rong2009", duration=0.2, backend="native")
+    x = exp.problem.space.sample(jax.random.PRNGKey(3), 3)
+    batch = np.asarray(exp.problem.sanitized(jax.random.PRNGKey(0), jnp.concatenate([x, x[::-1]]))[0])
+    alone = exp.rescore_alone(x)
+    np.testing.assert_allclose(alone, batch[:3], atol=1e-4)
+    np.testing.assert_allclose(alone[::-1], batch[3:], atol=1e-4)
+    assert len(set(alone.round(4))) == 3  # three different gaits, not one repeated

@@ -128,15 +128,13 @@ def test_niehaus2007_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
     nb = _execute_copy(path, work, monkeypatch, {"MJXGAIT_BUDGET": "smoke", "MJXGAIT_RUN": "1", "MJXGAIT_RUNS": str(runs)})
 
     with np.load(runs) as z:
-        assert z["dir0_best"].shape == z["dir0_mean"].shape == (1, 2)
-        assert z["dir0_best_x"].shape == (1, 22) and z["dir0_rerun"].shape == (2,)
-        assert float(z["dir0_duration"]) == 3.0 and "study_cells" not in z.files  # the study's 4 compilations: too slow here
-        assert z["robust0_rerun"].shape == (2,) and int(z["robust0_trials"]) == 2
+        assert z["dir0_best"].shape == (1, 2) and z["eval_rerun_0"].shape == (2,)
+        assert float(z["duration"]) == 1.0 and z["study_full-12_best"].shape == (2, 2)
     after = _mtime(stored)
     assert after == before, "the notebook overwrote notebooks/niehaus2007_runs.npz"
     assert not list(work.glob("*.npz")) and not list(tmp_path.glob("*.tmp")), "stray runs files"
     text = _markdown(nb)
-    assert "### Summary" in text and "Claim 2" in text and "Claim 3" in text and "Control for claim 3" in text
+    assert "Claim 1" in text and "Claim 3" in text and "Omni-directional" in text
 
 
 KAWAI = ROOT / "notebooks" / "kawai.ipynb"

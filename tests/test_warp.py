@@ -75,3 +75,26 @@ def test_a_large_batch_keeps_every_worlds_contacts():
         v[b] = np.asarray(mg.fitness.forward_speed(exp.simulator.rollout(x)))
     assert np.abs(v["warp"] - v["native"]).max() < 0.1
     assert np.allclose(v["warp"].reshape(8, 8), v["warp"][:8], atol=1e-3)
+
+
+def test_run_seeds_sizes_the_contact_buffer_for_every_run():
+    """run_seeds vmaps the swarm's rollout over its seeds: MuJoCo Warp's shared contact buffer must
+    hold seeds x particles worlds (before, it held one seed's and the other seeds lost contacts).
+    The first iteration (the same random swarm on both backends) must score as native MuJoCo."""
+    out = {}
+    for b in ("warp", "native"):
+        exp = _on(b, "rong2009", duration=0.5, swarm_size=2, iterations=1)
+        out[b] = exp.run(seeds=16)  # 32 worlds: one seed's buffer (2 x 48 contacts) holds 96 of their ~130
+    assert int(np.sum(out["warp"].history.invalid)) == 0
+    np.testing.assert_allclose(out["warp"].history.iteration_best[:, 0], out["native"].history.iteration_best[:, 0], atol=0.2)
+
+
+def test_contacts_beyond_the_buffer_flag_the_rollout_unstable():
+    """A contact buffer too small for the batch (one contact for 4 worlds) drops contacts: the
+    rollouts must come back unstable (invalid), not scored as if the feet had no contact."""
+    exp = _on("warp", "rong2009", duration=0.2)
+    sim = mg.sim.Simulator(exp.simulator.robot, exp.simulator.controller, duration=0.2, backend="warp")
+    sim.__dict__["warp_contacts_per_world"] = 1  # (a cached property) 4 contacts for 4 worlds on 4 feet each
+    x = jnp.asarray(exp.problem.space.expand(exp.problem.space.sample(jax.random.PRNGKey(0), 4)))
+    assert bool(np.all(np.asarray(sim.rollout(x).unstable)))
+    assert not bool(np.any(np.asarray(exp.simulator.rollout(x).unstable)))

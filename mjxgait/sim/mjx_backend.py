@@ -10,6 +10,7 @@ vmapped with them (``in_axes`` 0 on the varied fields only).
 from __future__ import annotations
 
 import contextlib
+import functools
 import io
 from collections.abc import Mapping
 
@@ -19,9 +20,20 @@ import jax.numpy as jnp
 with contextlib.redirect_stdout(io.StringIO()):
     from mujoco import mjx
 
+from mjxgait import devices
 from mjxgait.sim import commands
 from mjxgait.sim.channels import Layout
 from mjxgait.sim.state import initial_state
+
+
+
+@functools.cache
+def lost_physics_mask() -> int:
+    """MuJoCo Warp's overflow bits that mean contacts or constraints were dropped: all but the
+    solver's iteration limits (this project's normal case). Imports MuJoCo Warp (warp backend only)."""
+    from mujoco.mjx.third_party.mujoco_warp._src.types import OverflowType
+
+    return int(OverflowType(~0) & ~OverflowType.ITERATIONS & ~OverflowType.LS_ITERATIONS)
 
 
 def frames(sim, params: jax.Array, ctrl_offset: jax.Array, variants: Mapping[str, jax.Array],
@@ -46,8 +58,10 @@ def frames(sim, params: jax.Array, ctrl_offset: jax.Array, variants: Mapping[str
     substeps, times = robot.substeps, sim.times()
     n, chunk = params.shape[0], sim.max_batch
     # MuJoCo Warp shares one contact buffer among all vmapped worlds: size it for this call's rollouts
-    # (an outer vmap, e.g. run_seeds' seed axis, multiplies the worlds: Simulator.warp_worlds covers it)
-    naconmax = None if impl == "jax" else sim.warp_contacts_per_world * min(n, chunk or n) * sim.warp_worlds
+    # (an outer vmap multiplies the worlds: every run of mjxgait.run_seeds declares its run count,
+    # mjxgait.devices.outer_runs; Simulator.warp_worlds covers a user's own vmap)
+    worlds = min(n, chunk or n) * sim.warp_worlds * devices.outer_run_count()
+    naconmax = None if impl == "jax" else sim.warp_contacts_per_world * worlds
 
     def one(mx, p, off, v0):
         d0 = initial_state(robot, mx, v0, naconmax=naconmax)
@@ -68,6 +82,8 @@ def frames(sim, params: jax.Array, ctrl_offset: jax.Array, variants: Mapping[str
                 gainprm, biasprm = commands.with_gain(mx.actuator_gainprm, mx.actuator_biasprm, cmd.gain)
                 m_t = mx.replace(actuator_gainprm=gainprm, actuator_biasprm=biasprm)
             d = jax.lax.fori_loop(0, substeps, lambda _, dd: mjx.step(m_t, dd), d)
+            if impl == "warp":  # contacts or constraints beyond MuJoCo Warp's buffers: physics lost -> unstable
+                ok = ok & ((d._impl.overflow & lost_physics_mask()) == 0)
             return d, layout.gather(d.qpos, d.sensordata, ok)
 
         _, fr = jax.lax.scan(control_step, d0, times)

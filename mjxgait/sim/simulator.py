@@ -116,10 +116,12 @@ class Simulator:
       native_threads: threads for the native backend (default: all cores).
       observe: ``observe(data: mjx.Data) -> obs`` for closed-loop controllers, or None.
       measures: extra per-problem :class:`~mjxgait.sim.measures.Measure` s, in ``Summary.measures``.
-      warp_worlds: MuJoCo Warp only: the factor by which outer ``vmap`` s multiply a rollout's
-        candidates (e.g. the seeds of ``run_seeds``): MuJoCo Warp shares one contact buffer among
-        all worlds of a batched call, sized here as one world's capacity x candidates x
-        ``warp_worlds``; a batch beyond it overflows (MuJoCo Warp prints a contact-overflow warning).
+      warp_worlds: MuJoCo Warp only: the factor by which a user's own outer ``vmap`` s multiply a
+        rollout's candidates. MuJoCo Warp shares one contact buffer among all worlds of a batched
+        call, sized as one world's capacity x candidates x ``warp_worlds`` x the run count of an
+        enclosing :func:`mjxgait.run_seeds` / ``run_sweep`` (which declares it itself,
+        :func:`mjxgait.devices.outer_runs`). A rollout whose contacts or constraints overflowed
+        MuJoCo Warp's buffers is flagged ``unstable`` (invalid), never scored.
       max_batch: the most rollouts the MJX backend simulates at once; a larger batch runs as
         sequential chunks of this size (``lax.map``) with the same result, so population x trials x
         variants beyond device memory still runs (None: all at once).

@@ -21,9 +21,7 @@ runs file, unset: run only when the runs file is missing).
 from __future__ import annotations
 
 import dataclasses
-import os
 import pathlib
-import tempfile
 import time
 
 import jax
@@ -34,7 +32,7 @@ from mjxgait import experiments, viz
 from mjxgait import fitness as measures
 from mjxgait.loop import run_sweep
 from mjxgait.papers.rong2009.experiment import INERTIA, INERTIA_KNOTS
-from mjxgait.studies import device, should_run  # noqa: F401  (the study's runs-file helpers)
+from mjxgait.studies import device, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
 
 __all__ = ["ALPHA", "ARMS", "ARM_COLOR", "ARM_LABEL", "BOOT", "BUDGETS", "BestGait", "Bounds", "Budget", "Claim",
            "FIELDS", "KEY", "K_MIN", "K_ZERO", "NEAR", "Runs", "STALL", "W0", "W1", "W_CONTROL", "arm_inertia",
@@ -213,20 +211,8 @@ def run_arms(budget_: Budget, *, key: jax.Array | int = KEY, arms=None, **overri
 
 
 def save_runs(path, record: dict) -> pathlib.Path:
-    """Write ``record`` to ``path`` (.npz) atomically: a temporary file beside it, then
-    ``os.replace``; nothing is left behind if writing fails. Returns the path."""
-    path = pathlib.Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez(f, **record)
-        os.chmod(tmp, 0o644)  # mkstemp makes it private
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
-    return path
+    """Write ``record`` to ``path`` (.npz) atomically (:func:`mjxgait.studies.write_runs`). Returns the path."""
+    return write_runs(path, record)
 
 
 def sweep_text(record: dict, path) -> str:
