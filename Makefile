@@ -21,11 +21,15 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q -m "not slow" tests
 
-# two processes: the fast tier, then the slow one (one process for all of it grew past what a 2-core,
-# 24 GB machine holds: compiled programs and simulators of every experiment accumulate)
+# three processes: the fast tier, then the slow one in two halves (one process for all of it grew past
+# what a 2-core, 24 GB machine holds: compiled programs and simulators of every experiment accumulate,
+# and the slow tier alone crashed after ~400 tests in one process)
+SLOW_FIRST := $(wildcard tests/test_[a-r]*.py)
+SLOW_SECOND := $(wildcard tests/test_[s-z]*.py)
 test-all: $(STAMP)
 	$(BIN)/python -m pytest -q -m "not slow" tests
-	$(BIN)/python -m pytest -q -m slow tests
+	$(BIN)/python -m pytest -q -m slow $(SLOW_FIRST)
+	$(BIN)/python -m pytest -q -m slow $(SLOW_SECOND)
 
 bench: $(STAMP)
 	$(BIN)/python scripts/bench.py --quick

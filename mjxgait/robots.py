@@ -448,13 +448,16 @@ def _leg_geometry(model: mujoco.MjModel, torso_id: int) -> LegGeometry | None:
 
 
 def _limits(model: mujoco.MjModel, joint_ids: list[int], actuator_ids: list[int], label) -> tuple[np.ndarray, np.ndarray]:
-    """(nu,) lower and upper limit of each actuated joint: its range, else its actuator's ctrlrange."""
+    """(nu,) lower and upper limit of each actuated joint: its range, else its actuator's ctrlrange,
+    else (an unlimited hinge) one full turn, [-pi, pi]."""
     lower, upper = [], []
     for j, a in zip(joint_ids, actuator_ids, strict=True):
         if model.jnt_limited[j]:
             lo, hi = model.jnt_range[j]
         elif model.actuator_ctrllimited[a]:
             lo, hi = model.actuator_ctrlrange[a]
+        elif model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE:
+            lo, hi = -np.pi, np.pi
         else:
             raise ValueError(f"{label}: joint {_name(model, mujoco.mjtObj.mjOBJ_JOINT, j)!r} has no range and its actuator "
                              f"no ctrlrange: give it one (the gaits' parameter bounds come from the joint ranges)")
