@@ -48,23 +48,13 @@ import os
 import mujoco
 import numpy as np
 
+from mjxgait.papers.lima.gait import LIMA_X0
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 MIPSD_XML = os.path.join(ROOT, "models", "simtwo_humanoid10_mipsd.xml")
 PAPER_F_X0 = 0.089202
 
-X0 = np.array([
-    [-26, 15, 0, -25, 15, 0, 10, 0, 10, 0],
-    [-26, 15, -10, -55, 25, -10, 10, 10, 35, 10],
-    [-26, 15, -10, -30, -10, -10, 10, 10, 45, 10],
-    [-26, 25, 10, -30, 0, 10, 10, -10, 45, -10],
-    [-40, 40, 10, -15, 5, 10, 15, -10, 25, -10],
-    [-55, 25, 10, -15, 5, 10, 45, -10, 25, -10],
-    [-30, -10, 10, -15, 5, 10, 45, -10, 15, -10],
-    [-30, -10, 10, -40, 30, 10, 45, -10, 15, -10],
-    [-30, -5, -10, -40, 30, -10, 40, 10, 15, 10],
-    [-30, 0, -10, -45, 33, -10, 35, 10, 20, 10],
-    [-30, 0, -10, -55, 10, -10, 35, 10, 50, 10],
-], dtype=np.float64)
+X0 = LIMA_X0  # eq. 3 as printed (11 instants x 10 joints, degrees)
 
 #: candidate readings of eq. 3's columns: joint of each column (sign +1 unless prefixed "-")
 READINGS = {
