@@ -7,8 +7,9 @@ Every row runs ``seeds`` independent swarms on the negated Rastrigin function (d
 seed (ms) and per iteration (us):
 
 * ``mg.run_seeds``          — the whole loop: best-ever records, evaluation counts, History with
-                               the swarm mean and best-half mean (a sort) every iteration;
-* ``mg.run_seeds, no sort``  — the same with the best-half mean dropped (metrics = mean only);
+                               the swarm mean and best-half mean (pairwise ranks) every iteration;
+* ``mg.run_seeds, best half by sort`` — the same with the best half found by a sort (before);
+* ``mg.run_seeds, no best half`` — the same with the best-half mean dropped (metrics = mean only);
 * ``ask/tell only``          — our PSO's ``ask`` and ``tell`` in a bare scan (no loop records);
 * ``ask/tell, r per particle`` — the same with evosax's rule for the random coefficients: one
                                r1 and one r2 per particle, shared by its D dimensions (ours, as
@@ -36,7 +37,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import mjxgait as mg
-from mjxgait.optim import base, pso
+from mjxgait.optim import base
 
 
 def _time(fn, *args, repeats=3):
@@ -69,11 +70,16 @@ def main(argv=None):
         m = jnp.sum(jnp.where(ok, fitness, 0.0)) / jnp.maximum(jnp.sum(ok), 1)
         return base.PopulationMetrics(mean=m, best_half_mean=m)
 
-    with mock.patch.object(pso, "population_metrics", mean_only):
-        opt2 = mg.optim.PSO(swarm_size=a.swarm, inertia=0.7213, c1=1.1931, c2=1.1931, topology="full",
-                            vmax_fraction=0.999999)  # another optimizer object: compiled afresh
-        rows["mg.run_seeds, no sort"] = _time(lambda: mg.run_seeds(problem, opt2, seeds=keys,
-                                                                    iterations=a.iterations).best_f)
+    fresh = iter(1.0 - 1e-7 * np.arange(1, 10))  # another optimizer object per row: compiled afresh
+    again = lambda: dataclasses.replace(opt, vmax_fraction=float(next(fresh)))
+    with mock.patch.object(base, "_PAIRWISE_RANK_MAX", 0):
+        opt_sorted = again()
+        rows["mg.run_seeds, best half by sort"] = _time(lambda: mg.run_seeds(problem, opt_sorted, seeds=keys,
+                                                                              iterations=a.iterations).best_f)
+    with mock.patch.object(base, "population_metrics", mean_only):
+        opt2 = again()
+        rows["mg.run_seeds, no best half"] = _time(lambda: mg.run_seeds(problem, opt2, seeds=keys,
+                                                                         iterations=a.iterations).best_f)
 
     f = problem.evaluate
     b = problem.space.bounds()
@@ -82,7 +88,7 @@ def main(argv=None):
     def make_ours():  # a new function object per row: jit's trace cache is keyed on it
         def ours(keys):
             def one(key):
-                state = opt.init(key, b, params)
+                state = opt.init(key, problem.space, params)
 
                 def step(state, k):
                     k1, k2, k3 = jax.random.split(k, 3)
@@ -106,7 +112,7 @@ def main(argv=None):
     with mock.patch.object(jax.random, "uniform", per_particle):  # only while this row is traced
         shared_r = jax.jit(make_ours()).lower(keys).compile()
     rows["ask/tell, r per particle"] = _time(shared_r, keys)
-    opt3 = dataclasses.replace(opt, vmax_fraction=0.9999998)  # another optimizer object: compiled afresh
+    opt3 = again()
     with mock.patch.object(jax.random, "uniform", per_particle):
         rows["mg.run_seeds, r per particle"] = _time(lambda: mg.run_seeds(problem, opt3, seeds=keys,
                                                                             iterations=a.iterations).best_f)

@@ -119,9 +119,12 @@ def test_trial_score_straight_turned_early_stop_and_fall():
     fast = _summary(np.stack([20.0 * t, 0 * t], 1), 0 * t)
     score = float(mg.papers.hornby2005.fitness.hornby_trial(k, fast, d_start_cm=100.0, **EXACT))
     assert score == pytest.approx(60 * 20.0, rel=0.02)
-    # with a 1 s gait switch before the walk: v = 35 cm / 6 s
+    # a 1 s gait switch before the timed walk: distance and time both count from its end (30 cm / 6 s),
+    # also when the stop rule ends the trial (60 cm / 3 s, not the 80 cm walked since t = 0)
     assert float(mg.papers.hornby2005.fitness.hornby_trial(k, straight, d_start_cm=100.0, start_time=1.0, **EXACT)) == \
-        pytest.approx(60 * 35.0 / 6.0, rel=1e-4)
+        pytest.approx(300.0, rel=1e-4)
+    assert float(mg.papers.hornby2005.fitness.hornby_trial(k, fast, d_start_cm=100.0, start_time=1.0, **EXACT)) == \
+        pytest.approx(60 * 20.0, rel=0.02)
     fell = _summary(np.stack([5.0 * t, 0 * t], 1), 0 * t, fallen=True)
     assert float(mg.papers.hornby2005.fitness.hornby_trial(k, fell, d_start_cm=100.0, **EXACT)) == 0.0
     lost = _summary(np.stack([5.0 * t, 0 * t], 1), np.where(t > 6.9, 120.0, 0.0))

@@ -197,7 +197,7 @@ def test_restarts_start_the_inner_optimizer_afresh_until_the_budget_is_used():
     assert int(r.state.inner.inner.iteration) == 3  # the last inner run started from scratch
 
 
-@pytest.mark.parametrize("n", [8, 11])
+@pytest.mark.parametrize("n", [8, 11, 70])  # 70: past the pairwise-rank size, the sort path
 def test_population_metrics_better_half_of_the_counted_finite_entries(n):
     """mean and better-half mean count only masked-in finite entries; ties, NaN and -inf handled."""
     base = np.array([3.0, 1.0, 3.0, np.nan, 5.0, -np.inf, 2.0, 7.0], np.float32)

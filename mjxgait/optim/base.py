@@ -188,15 +188,30 @@ def masked_best(x: jax.Array, fitness: jax.Array, mask: jax.Array) -> tuple[jax.
     return x[i], f[i]
 
 
+_PAIRWISE_RANK_MAX = 64
+"""Largest batch whose better half :func:`population_metrics` finds by pairwise ranks (n^2 compares)
+instead of a sort."""
+
+
 def population_metrics(fitness: jax.Array, mask: jax.Array | None = None) -> PopulationMetrics:
     """Mean and better-half mean of the counted, finite entries of ``fitness`` (n,)."""
     ok = jnp.isfinite(fitness) if mask is None else mask & jnp.isfinite(fitness)
     count = jnp.sum(ok)
     mean = jnp.sum(jnp.where(ok, fitness, 0.0)) / jnp.maximum(count, 1)
-    ranked = jnp.sort(jnp.where(ok, fitness, -jnp.inf))[::-1]
     half = jnp.maximum(count // 2, 1)
-    top = jnp.arange(fitness.shape[0]) < half
-    best_half = jnp.sum(jnp.where(top & jnp.isfinite(ranked), ranked, 0.0)) / half
+    g = jnp.where(ok, fitness, -jnp.inf)
+    n = fitness.shape[0]
+    if n <= _PAIRWISE_RANK_MAX:
+        # rank by pairwise comparison (ties broken by index): elementwise work that fuses into the
+        # step's other kernels, where a sort is its own launch every iteration (scripts/bench_pso_overhead.py)
+        idx = jnp.arange(n)
+        ahead = (g[None, :] > g[:, None]) | ((g[None, :] == g[:, None]) & (idx[None, :] < idx[:, None]))
+        top = ok & (jnp.sum(ahead, axis=1) < half)
+        best_half = jnp.sum(jnp.where(top, fitness, 0.0)) / half
+    else:
+        ranked = jnp.sort(g)[::-1]
+        top = jnp.arange(n) < half
+        best_half = jnp.sum(jnp.where(top & jnp.isfinite(ranked), ranked, 0.0)) / half
     nan = jnp.asarray(jnp.nan, fitness.dtype)
     return PopulationMetrics(mean=jnp.where(count > 0, mean, nan), best_half_mean=jnp.where(count > 0, best_half, nan))
 

@@ -130,18 +130,17 @@ def assess(config: Hornby2005Config, simulator: sim.Simulator, key: jax.Array, p
     """One trial per row (:func:`trial_scores`' walk variation and noise): its trial score (cm/min),
     the forward speed of that walk after the switch (cm/min, no measurement noise), the heading change
     over the walk (deg), whether it fell, each paw's contact share ``foot_contact`` (n, 4) and the
-    noiseless straightness of eq. 4 at the end of the walk for a strip ``d_start_max_cm`` ahead."""
+    noiseless straightness of eq. 4 where a trial towards a strip ``d_start_max_cm`` straight ahead stops."""
     k_w, k_t = jax.random.split(key)
     s = trial_rollout(config, simulator, k_w, params_full, variants)
     out = walk_outcome(simulator, s, config.switch_s)
     out["score"] = np.asarray(_trials(config, simulator, k_t, s))
     out["foot_contact"] = np.asarray(s.foot_contact)  # (n, 4) share of control steps each paw touched something
-    # noiseless straightness s(theta, d_stop) of eq. 4 at the end of the walk (strip d_start_max ahead)
-    yaw = s.start_yaw
-    target = s.torso_xyz[:, 0, :2] * 100.0 + config.d_start_max_cm * jnp.stack([jnp.cos(yaw), jnp.sin(yaw)], -1)
-    to_t = target - s.final_xyz[:, :2] * 100.0
-    theta = jnp.rad2deg(jnp.angle(jnp.exp(1j * (jnp.arctan2(to_t[:, 1], to_t[:, 0]) - s.torso_rpy[:, -1, 2]))))
-    out["straightness"] = np.asarray(fitness.hornby_straightness(theta, jnp.linalg.norm(to_t, axis=-1)))
+    # noiseless straightness s(theta, d_stop) of eq. 4 where the trial stops (strip d_start_max ahead, centred)
+    dt = simulator.robot.control_period * simulator.record_every
+    geometry = lambda one: fitness.trial_geometry(one, config.d_start_max_cm, 0.0, record_dt=dt, start_time=config.switch_s)
+    _, d_stop, _, theta = jax.vmap(geometry)(s)
+    out["straightness"] = np.asarray(fitness.hornby_straightness(theta, d_stop))
     return out
 
 

@@ -96,7 +96,8 @@ def hornby_trial(key, summary, *, d_start_cm=80.0, stop_cm: float = 20.0, record
     robot turns until the strip lies within +-6 deg of the image centre). It measures that distance,
     then spends ``start_time`` s switching into the gait (§III: "the robot spends one second switching
     gait parameters ... it would often turn slightly": the switch is simulated, so is any turn it
-    causes) and walks; the walk time of eq. 3 is the time after ``start_time``.
+    causes) and walks; the walk time and distance of eq. 3 both count from the end of the switch
+    (:func:`trial_geometry`).
     The trial ends at the end of the walk or as soon as the torso comes within ``stop_cm`` of the strip
     (the wall, §II-C: 20 cm): the stop rule. Measurements: start and stop distances are the true ones
     plus the mean of ``psd_readings`` PSD readings' noise ``N(0, psd_noise_cm)`` (the paper averages
@@ -115,26 +116,41 @@ def hornby_trial(key, summary, *, d_start_cm=80.0, stop_cm: float = 20.0, record
       () score in cm/min.
     """
     k_b, k_d0, k_d1, k_th = jax.random.split(key, 4)
-    xy = summary.torso_xyz[:, :2] * 100.0  # (R, 2) cm
-    p0, yaw0 = xy[0], summary.start_yaw
-    bearing = yaw0 + jnp.deg2rad(start_heading_deg) * jax.random.uniform(k_b, minval=-1.0, maxval=1.0)
-    target = p0 + d_start_cm * jnp.stack([jnp.cos(bearing), jnp.sin(bearing)])
-    dist = jnp.linalg.norm(target - xy, axis=-1)  # (R,)
-    close = dist < stop_cm
-    early = jnp.any(close)
-    k = jnp.argmax(close)
-    end_xy = jnp.where(early, xy[k], summary.final_xyz[:2] * 100.0)
-    end_yaw = jnp.where(early, summary.torso_rpy[k, 2], summary.torso_rpy[-1, 2])
-    time = jnp.maximum(jnp.where(early, k * record_dt, summary.duration) - start_time, record_dt)
-    to_t = target - end_xy
-    d_stop = jnp.linalg.norm(to_t)
-    theta = jnp.rad2deg(jnp.angle(jnp.exp(1j * (jnp.arctan2(to_t[1], to_t[0]) - end_yaw))))
+    off = jnp.deg2rad(start_heading_deg) * jax.random.uniform(k_b, minval=-1.0, maxval=1.0)
+    d_start, d_stop, time, theta = trial_geometry(summary, d_start_cm, off, stop_cm=stop_cm, record_dt=record_dt,
+                                                  start_time=start_time)
     sd = psd_noise_cm / jnp.sqrt(float(psd_readings))
-    d_start_m = d_start_cm + sd * jax.random.normal(k_d0)
+    d_start_m = d_start + sd * jax.random.normal(k_d0)
     d_stop_m = d_stop + sd * jax.random.normal(k_d1)
     theta_m = theta + heading_noise_deg * jax.random.normal(k_th)
     fallen = summary.fallen | summary.unstable
     return 60.0 * hornby_score(d_start_m, d_stop_m, time, theta_m, fallen=fallen, target_lost=jnp.abs(theta_m) > 90.0)
+
+
+def trial_geometry(summary, d_start_cm, bearing_offset, *, stop_cm: float = 20.0, record_dt: float = 0.04,
+                   start_time: float = 0.0):
+    """True (noiseless) quantities of eq. 3-4 for one §II-C trial: ``(d_start, d_stop, time, theta)``.
+
+    The strip lies ``d_start_cm`` from the start position (t = 0), along the start heading turned by
+    ``bearing_offset`` (rad). The timed walk begins after the ``start_time`` s switch, so ``d_start``
+    is the distance at that instant and ``time`` counts from it: distance and time cover the same
+    interval (a gait that already moves during its switch gains nothing from it). The walk stops at
+    its end or at the first record, from the switch on, within ``stop_cm`` of the strip.
+    """
+    xy = summary.torso_xyz[:, :2] * 100.0  # (R, 2) cm, record k at t = k * record_dt
+    i0 = min(int(round(start_time / record_dt)), xy.shape[0] - 1)
+    bearing = summary.start_yaw + bearing_offset
+    target = xy[0] + d_start_cm * jnp.stack([jnp.cos(bearing), jnp.sin(bearing)])
+    dist = jnp.linalg.norm(target - xy, axis=-1)  # (R,)
+    close = (dist < stop_cm) & (jnp.arange(xy.shape[0]) >= i0)
+    early = jnp.any(close)
+    k = jnp.argmax(close)
+    end_xy = jnp.where(early, xy[k], summary.final_xyz[:2] * 100.0)
+    end_yaw = jnp.where(early, summary.torso_rpy[k, 2], summary.torso_rpy[-1, 2])
+    time = jnp.maximum(jnp.where(early, k * record_dt, summary.duration) - i0 * record_dt, record_dt)
+    to_t = target - end_xy
+    theta = jnp.rad2deg(jnp.angle(jnp.exp(1j * (jnp.arctan2(to_t[1], to_t[0]) - end_yaw))))
+    return dist[i0], jnp.linalg.norm(to_t), time, theta
 
 
 # --------------------------------------------------------------------------------------------

@@ -135,7 +135,7 @@ class Budget:
 
 BUDGETS: dict[str, Budget] = {
     "paper": Budget(openr_seeds=5, openr_evaluations=200, openr_duration=7.0, openr_switch_s=1.0, openr_trials=3,
-                    openr_population=30, openr_batch=10, openr_gain_dip=False),
+                    openr_population=30, openr_batch=10, openr_gain_dip=False, ers_seeds=4, ers_evaluations=300),
     "full": Budget(openr_seeds=100, openr_evaluations=500, openr_duration=7.0, openr_switch_s=1.0, openr_trials=3,
                    openr_population=30, openr_batch=10, ers_seeds=10),
     "gpu": Budget(openr_seeds=100, openr_evaluations=500, openr_duration=7.0, openr_switch_s=1.0, openr_trials=3,
@@ -153,9 +153,9 @@ BUDGETS: dict[str, Budget] = {
                     ers_switch_s=0.2, ers_trials=1, ers_population=6, ers_batch=2, only=("ers110-seeded",)),
 }
 """``paper``: the budget the committed runs file holds (OPEN-R: 5 seeds x 200 evaluations, 3 trials of
-1 s + 7 s, population 30, batch 10, without the eq. 1 gain dip -- the 2-core CPU run of issue 24 when no
-GPU came, native MuJoCo; ERS-110: 3 seeds x 500 evaluations, 3 trials of 1 s + 7 s, population 30, batch
-10 -- runs from before issue 24's trial); ``full``: the
+1 s + 7 s, population 30, batch 10, without the eq. 1 gain dip; ERS-110: 4 seeds x 300 evaluations, 3
+trials of 1 s + 7 s, population 30, batch 10 -- the 2-core CPU run of issue 24 when no GPU came, native
+MuJoCo: the ``cpu`` preset); ``full``: the
 notebook's former environment defaults (OPEN-R 100 seeds, ERS-110 10 seeds, the paper's numbers
 everywhere: a GPU job); ``smoke``: the tiny budget of tests/test_notebooks.py (only ``ers110-seeded``
 re-runs, the other experiments are kept from the runs file); ``gpu``: the issue-24 GPU job (OPEN-R pace

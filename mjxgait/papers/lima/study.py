@@ -95,12 +95,14 @@ class Budget:
 #: (start transition + one cycle at the identified 0.4 s interval); "smoke": the tiny one of
 #: tests/test_notebooks.py; "cpu": the paper's 46 steps with 16 chains, 2 seeds (14 min natively on 2 busy cores);
 #: "cpu6": 46 steps with 8 chains, 6 seeds (the fewest the paired tests take; 4 min on 2 idle cores);
-#: "cpu8": 46 steps with 16 chains, 8 seeds (about 12 min there)
+#: "cpu8": 46 steps with 16 chains, 8 seeds (about 12 min there); "paper8": the paper's 2944 walks per seed
+#: at 8 seeds (the paired tests' smallest p is 1/128; a 2-core CPU job of about 40 min)
 BUDGETS = {
     "paper": Budget(),
     "cpu": Budget(seeds=2, chains=16, iterations=46, noise_trials=4),
     "cpu6": Budget(seeds=6, chains=8, iterations=46, noise_trials=4),
     "cpu8": Budget(seeds=8, chains=16, iterations=46, noise_trials=4),
+    "paper8": Budget(seeds=8),
     "smoke": Budget(seeds=2, chains=4, iterations=3, steps=2, duration=0.5, noise_trials=2),
 }
 
