@@ -79,6 +79,7 @@ import os
 import pathlib
 import resource
 import subprocess
+import threading
 import sys
 import time
 from collections.abc import Callable
@@ -364,19 +365,76 @@ def _skipped(robot, batch, backend, error) -> dict:
 
 
 # --- the driver ---------------------------------------------------------------------------------
+def _cpu_seconds(pid: int) -> float:
+    """User + system CPU time of a live process (Linux /proc; 0 where unreadable)."""
+    try:
+        fields = pathlib.Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return 0.0
+
+
+def _run_watched(cmd, timeout: float, stall_s: float | None) -> tuple[int | None, str, str, str | None]:
+    """Run ``cmd``; ``(returncode, stdout, stderr, why it was killed or None)``. A process whose CPU
+    time stops advancing for ``stall_s`` s is deadlocked, not slow: on a small CPU, XLA's intra-op
+    thread pool can wedge with every worker inside jaxlib's batched LAPACK potrf (MJX's Newton
+    solver), each waiting for sub-tasks no free worker will run (README, Performance)."""
+    with subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as proc:
+        # read both pipes in threads so that a chatty row cannot block on a full pipe
+        out: dict[str, str] = {}
+        readers = [threading.Thread(target=lambda k, f: out.__setitem__(k, f.read()), args=(k, f), daemon=True)
+                   for k, f in (("stdout", proc.stdout), ("stderr", proc.stderr))]
+        for t in readers:
+            t.start()
+        start = last_change = time.monotonic()
+        last_cpu, why = -1.0, None
+        while proc.poll() is None:
+            time.sleep(2.0)
+            now, cpu = time.monotonic(), _cpu_seconds(proc.pid)
+            if cpu > last_cpu + 0.05:
+                last_cpu, last_change = cpu, now
+            if now - start > timeout:
+                why = f"timeout after {timeout:g} s"
+            elif stall_s is not None and now - last_change > stall_s:
+                why = f"stalled: no CPU progress for {stall_s:g} s (deadlocked)"
+            if why:
+                proc.kill()
+                break
+        proc.wait()
+        for t in readers:
+            t.join(timeout=10)
+        return proc.returncode, out.get("stdout", ""), out.get("stderr", ""), why
+
+
 def run_row(robot, batch, backend, args) -> dict:
     cmd = [sys.executable, __file__, "--_row", f"{robot},{batch},{backend}", "--fidelity", args.fidelity,
            "--duration", str(args.duration),
            "--iterations", str(args.iterations), "--repeats", str(args.repeats)] + (["--cache"] if args.cache else [])
-    try:
-        p = subprocess.run(cmd, capture_output=True, text=True, timeout=args.row_timeout)
-    except subprocess.TimeoutExpired:
-        return _skipped(robot, batch, backend, f"timeout after {args.row_timeout} s")
-    for line in p.stdout.splitlines():
+    # an accelerator row may wait on its device without host CPU time: stall detection on the CPU only
+    stall_s = args.stall_s if (args.stall_s and _host_only()) else None
+    stalls = []
+    for _ in range(1 + args.stall_retries):
+        code, stdout, stderr, why = _run_watched(cmd, args.row_timeout, stall_s)
+        if why is None or not why.startswith("stalled"):
+            break
+        stalls.append(why)
+    if why is not None:
+        return _skipped(robot, batch, backend, why + (f" ({len(stalls)} stalled attempts)" if stalls else ""))
+    for line in stdout.splitlines():
         if line.startswith("BENCHROW "):
-            return json.loads(line[len("BENCHROW "):])
-    tail = " | ".join((p.stderr or p.stdout).strip().splitlines()[-3:])
-    return _skipped(robot, batch, backend, f"exit {p.returncode}: {tail}"[:500])
+            row = json.loads(line[len("BENCHROW "):])
+            if stalls:
+                row["stalled_attempts"] = len(stalls)
+            return row
+    tail = " | ".join((stderr or stdout).strip().splitlines()[-3:])
+    return _skipped(robot, batch, backend, f"exit {code}: {tail}"[:500])
+
+
+def _host_only() -> bool:
+    """No accelerator in this process's JAX (the rows then run on the host's cores)."""
+    import jax
+
+    return jax.default_backend() == "cpu"
 
 
 def plan(args) -> list[tuple[str, int, str]]:
@@ -513,6 +571,9 @@ def main(argv=None) -> None:
                    help="physics setting: shipped | fast | reference (rong2009's aibo_ers7 only; others shipped)")
     p.add_argument("--repeats", type=int, default=1, help="warm calls per row (the fastest counts)")
     p.add_argument("--row-timeout", type=float, default=1800)
+    p.add_argument("--stall-s", type=float, default=90.0,
+                   help="on a CPU-only machine: a row with no CPU progress for this long is killed and retried (0: off)")
+    p.add_argument("--stall-retries", type=int, default=2, help="retries of a stalled row")
     p.add_argument("--cache", action="store_true", help="use the persistent compile cache (mjxgait.cache)")
     p.add_argument("--markdown", action="store_true",
                    help="also print (and write DIR/bench.md) the per-robot README table")

@@ -90,3 +90,16 @@ def test_tiny_bench_of_a_humanoid_and_a_quadruped(bench, tmp_path):
     table = [line for line in md.splitlines() if line.startswith("| `")]
     assert [line.split("`")[1] for line in table] == ["sony_ers110", "kondo_khr1"]  # ROBOT_EXPERIMENT order
     assert "cpu (" in md.splitlines()[0]  # the caption names the device
+
+
+def test_a_row_without_cpu_progress_is_killed_as_stalled_and_a_busy_one_is_not(bench):
+    """The deadlock guard: a process that only waits (the wedged XLA pool) is killed after stall_s; one
+    that computes runs to its end; the wall-clock timeout still applies."""
+    asleep = [sys.executable, "-c", "import time; time.sleep(60)"]
+    code, _, _, why = bench._run_watched(asleep, timeout=60, stall_s=3)
+    assert why.startswith("stalled") and code != 0
+    busy = [sys.executable, "-c", "import time; t = time.time()\nwhile time.time() - t < 5: pass\nprint('BENCHROW {}')"]
+    code, out, _, why = bench._run_watched(busy, timeout=60, stall_s=3)
+    assert why is None and code == 0 and "BENCHROW" in out
+    _, _, _, why = bench._run_watched(asleep, timeout=2, stall_s=None)
+    assert why == "timeout after 2 s"

@@ -234,8 +234,8 @@ def test_cli_refuses_bad_input_and_runs_a_part_into_its_file(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_cli_tiny_budget_runs_the_seeded_arm_and_the_batch_comparison(tmp_path):
-    """The GPU command at the "tiny" budget on the CPU (native backend: no MJX compilation), two
-    parts; the others are kept from the stored runs."""
+    """The GPU command at the "tiny" budget on the CPU (native backend), two parts; the others are
+    kept from the stored runs; every best of the part run is walked alone on MJX too (the transfer)."""
     out = tmp_path / "runs.npz"
     assert study.main(["--budget", "tiny", "--only", "ers110-seeded,batch", "--out", str(out), "--previous", str(STORED)]) == 0
     runs = study.read_runs(out)
@@ -246,6 +246,9 @@ def test_cli_tiny_budget_runs_the_seeded_arm_and_the_batch_comparison(tmp_path):
     assert int(runs["batch1/iterations"]) > int(runs["batchB/iterations"])
     assert np.all(runs["batch1/evaluations"][:, -1] >= 8) and np.all(runs["batchB/evaluations"][:, -1] >= 8)
     assert list(runs["ers110-seeded/d_start_cm"]) == [40.0, 80.0]
+    assert str(runs["ers110-seeded/backend"]) == "native" and str(runs["ers110-seeded/transfer_backend"]) == "mjx"
+    assert runs["ers110-seeded/transfer_speed"].shape == (2,) and np.isfinite(runs["ers110-seeded/transfer_speed"]).all()
+    assert "`ers110-seeded`: mjx − native per best median" in study.transfer_text(study.experiment_runs(runs))
 
 
 def test_readme_section_holds_the_stored_runs_results():

@@ -50,7 +50,8 @@ def _runs(seeds=3, iterations=4, chains=2, n_solutions=(1, 2, 2), sa=True, f_x0=
     g = np.concatenate([[f_x0]] + [out[f"{a}_best_f"] for a in arms_]).astype(np.float32)
     out.update(resim_f=g + 0.001, resim_fallen=np.zeros(len(g), bool), resim_fall_time=np.full(len(g), 0.5, np.float32),
                resim_support=g, resim_torso=g + 0.001, noisy_f=np.tile(0.9 * g, (k, 1)),
-               noisy_fallen=np.zeros((k, len(g)), bool), rigid_f=0.8 * g, rigid_fallen=np.zeros(len(g), bool))
+               noisy_fallen=np.zeros((k, len(g)), bool), rigid_f=0.8 * g, rigid_fallen=np.zeros(len(g), bool),
+               transfer_f=g - 0.002, transfer_fallen=np.zeros(len(g), bool), transfer_backend=np.array("mjx"))
     return out
 
 
@@ -188,7 +189,9 @@ def test_tables_and_summary_on_hand_made_runs():
     assert falls[0] == "x0: does not fall in the 0.5 s walk; feet 0.080 m, torso 0.081 m"
     assert falls[1] == "SSA bests: 0 of 3 fall; torso - feet distance median +1.0 mm [+1.0, +1.0]"
     tr = study.transfer_text(runs).splitlines()
-    assert tr[0].startswith("SSA: native - native per best median +1.0 mm") and "on the rigid-joint control +50 %" in tr[0]
+    assert tr[0].startswith("SSA: mjx - native per best median -2.0 mm") and "on the rigid-joint control +50 %" in tr[0]
+    old = {k: v for k, v in runs.items() if not k.startswith("transfer_")}  # a file from before: re-walked natively
+    assert study.transfer_text(old).startswith("SSA: native - native per best median +1.0 mm")
     ssa_only = study.summary(_runs(sa=False, n_solutions=(1, 1, 1)))
     assert "plain SA" not in ssa_only and "one solution: holds" in ssa_only
     lines = study.runs_text(runs, "r.npz").splitlines()

@@ -223,6 +223,10 @@ def test_robustness_and_omni_verdicts():
     rob = study.robustness(runs)
     assert rob[0.0]["collapse"] == pytest.approx(0.4) and rob[0.0]["median"] == 90.0
     assert "0° 40 %" in study.robustness_verdict(rob, 0.01)
+    table = study.robustness_markdown(rob, ("mjx", {0.0: 88.5})).splitlines()
+    assert "alone (mjx)" in table[0] and "| 88.5 |" in table[2]
+    assert study.run_backend({"eval_device": np.array("1 x cpu (jax backend cpu), 2 CPU cores")}) == "native"
+    assert study.run_backend({"eval_device": np.array("1 x H100 (jax backend gpu)"), "eval_backend": np.array("mjx")}) == "mjx"
     om = {"eval_omni": np.array([22.5]), "eval_omni_22.5": np.full(5, 50.0) + np.arange(5),
           "eval_omninear_22.5": np.full(5, 10.0) + np.arange(5)}
     res = study.omni(om)

@@ -16,6 +16,7 @@ import numpy as np
 
 from mjxgait import robots, terrain
 from mjxgait.papers.hornby2005.experiment import assess
+from mjxgait.papers.hornby2005.fitness import walk_stats
 from mjxgait.papers.hornby2005.gait import BEST_ERS110
 from mjxgait.studies import device, read_runs, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
 
@@ -246,10 +247,50 @@ def run_experiment(name: str, budget_: Budget, key: jax.Array, rescore_key: jax.
         rec.update({"best_speed": a["speed"], "best_heading_deg": a["heading_deg"], "best_fallen": a["fallen"],
                     "best_rescore": a["score"], "best_straightness": a["straightness"],
                     "best_foot_contact": a["foot_contact"]})
+    rec.update(transfer(exp, res.best_x))
     line = (f"{name}: {p['seeds']} seeds x {exp.iterations} iterations in {wall:.1f} s wall "
             f"({int(np.asarray(h.evaluations)[:, -1].sum())} evaluations x {p['trials']} trials; backend "
             f"{exp.simulator.resolved_backend}, compilation included)")
     return rec, line
+
+
+def transfer(exp, best_x) -> dict:
+    """Every seed's best walked **alone** (one rollout per call), noiseless, on the run's backend and on
+    the other one (MJX after a native run, native after an MJX run): ``own_speed`` / ``transfer_speed``
+    (seeds,) cm/min after the switch, ``transfer_fallen`` and ``transfer_backend``. The native backend
+    cannot send eq. 1's per-step servo gains: after an MJX run with the gain dip its speeds are NaN
+    and ``transfer_backend`` says why."""
+    own = exp.simulator.resolved_backend
+    other = "mjx" if own == "native" else "native"
+    full = np.asarray(exp.problem.space.expand(jnp.asarray(best_x)), np.float32)
+    walk = lambda sim: [walk_stats(sim, row[None], switch_s=exp.config.switch_s) for row in full]
+    own_w = walk(exp.simulator)
+    out = {"own_speed": np.array([w["speed"][0] for w in own_w])}
+    if other == "native" and getattr(exp.config, "gain_dip", False):
+        nan = np.full(len(full), np.nan)
+        return {**out, "transfer_speed": nan, "transfer_fallen": np.zeros(len(full), bool),
+                "transfer_backend": np.array("native (not run: it cannot send eq. 1's per-step servo gains)")}
+    other_w = walk(dataclasses.replace(exp.simulator, backend=other))
+    return {**out, "transfer_speed": np.array([w["speed"][0] for w in other_w]),
+            "transfer_fallen": np.array([bool(w["fallen"][0]) for w in other_w]), "transfer_backend": np.array(other)}
+
+
+def transfer_text(exps: dict) -> str:
+    """One line per stored experiment: its bests' noiseless speed alone on the run's backend and on the
+    other one (:func:`transfer`), median difference and range."""
+    lines = []
+    for n, d in exps.items():
+        if "transfer_speed" not in d:
+            lines.append(f"- `{n}`: not re-simulated on the other backend (stored before the transfer check)")
+            continue
+        diff = np.asarray(d["transfer_speed"]) - np.asarray(d["own_speed"])
+        if not np.isfinite(diff).any():
+            lines.append(f"- `{n}`: {d['transfer_backend']}")
+            continue
+        lines.append(f"- `{n}`: {d['transfer_backend']} − {d['backend']} per best median {np.nanmedian(diff):+.1f} cm/min "
+                     f"[{np.nanmin(diff):+.1f}, {np.nanmax(diff):+.1f}] (alone on {d['backend']}: median "
+                     f"{np.median(d['own_speed']):.0f}); {int(np.sum(d['transfer_fallen']))} of {len(diff)} fall there")
+    return "\n".join(lines)
 
 
 def table6_runs(key: jax.Array, gaits, budget_: Budget, reps: int = 3) -> dict:
@@ -985,7 +1026,8 @@ def readme_text(runs: dict) -> str:
     if "batch1/rescore" in runs:
         budgets += (f"\n- batch comparison: {runs['batch1/rescore'].shape[0]} seeds × {int(runs['batch1/evaluations_budget'])} evaluations, "
                     f"batch 1 ({float(runs['batch1/wall_s']):.0f} s) vs {int(runs['batchB/batch'])} ({float(runs['batchB/wall_s']):.0f} s)")
-    return f"Stored runs (`notebooks/hornby2005_runs.npz`):\n\n{budgets}\n\n{claims_table(exps, runs, t6)}"
+    return (f"Stored runs (`notebooks/hornby2005_runs.npz`):\n\n{budgets}\n\n{claims_table(exps, runs, t6)}\n\n"
+            f"Every seed's best walked alone on both backends (noiseless speed after the switch):\n\n{transfer_text(exps)}")
 
 
 def summary(verdicts: dict, ratios: dict, exps: dict, device_: str) -> str:

@@ -150,6 +150,17 @@ def _walks(sim, x_full, offsets=None, backend=None):
                 torso=np.asarray(s.final_xyz[:, 0] - s.torso_xyz[:, 0, 0]))
 
 
+def transfer_walks(simulator, x_full, run_backend: str) -> dict:
+    """The gaits (n, 100) each walked **alone** (one rollout per call) on the backend the run did not
+    use (MJX after a native run, native after an MJX run): ``transfer_f``/``transfer_fallen`` (n,) and
+    ``transfer_backend``."""
+    other = "mjx" if run_backend == "native" else "native"
+    sim = dataclasses.replace(simulator, backend=other)
+    walks = [_walks(sim, row[None]) for row in np.asarray(x_full)]
+    return dict(transfer_f=np.concatenate([w["f"] for w in walks]),
+                transfer_fallen=np.concatenate([w["fallen"] for w in walks]), transfer_backend=np.array(other))
+
+
 def run(budget_: Budget, key: jax.Array | None = None, partial=None) -> dict:
     """Every run of the notebook at ``budget_``: f(x0), then one compiled :func:`mjxgait.run_seeds`
     call per arm ("ssa", with ``control`` also "sa"), ``budget_.seeds`` runs each, all warm-started
@@ -174,7 +185,8 @@ def run(budget_: Budget, key: jax.Array | None = None, partial=None) -> dict:
     rule had fired by the end;
     the re-simulations ``resim_<field>`` (1 + arms x seeds,) for field in f, fallen, fall_time,
     support, torso (native), ``noisy_f``/``noisy_fallen`` (noise_trials, 1 + arms x seeds), ``rigid_f`` and
-    ``rigid_fallen`` (1 + arms x seeds,); and ``report`` (the repr of ``{"x0": ..., "best": ...}``, native).
+    ``rigid_fallen`` (1 + arms x seeds,), ``transfer_f``/``transfer_fallen``/``transfer_backend``
+    (:func:`transfer_walks`); and ``report`` (the repr of ``{"x0": ..., "best": ...}``, native).
     """
     key = jax.random.PRNGKey(KEY_SEED) if key is None else key
     exp = experiments.get("lima", **overrides(budget_))
@@ -221,6 +233,7 @@ def run(budget_: Budget, key: jax.Array | None = None, partial=None) -> dict:
     record.update({f"resim_{f}": v[:n] for f, v in both.items()})
     record["noisy_f"] = both["f"][n:].reshape(k, n)
     record["noisy_fallen"] = both["fallen"][n:].reshape(k, n)
+    record.update(transfer_walks(exp.simulator, full, str(record["backend"])))
     rigid = experiments.get("lima", robot=RIGID_ROBOT, backend="native", duration=budget_.duration).simulator
     rw = _walks(rigid, full)
     record.update(rigid_f=rw["f"], rigid_fallen=rw["fallen"])
@@ -511,15 +524,16 @@ def falls_text(runs: dict) -> str:
 
 
 def transfer_text(runs: dict) -> str:
-    """The bests re-walked on the native backend against their scores in the run (the transfer
-    between backends), and on the rigid-joint control model."""
+    """The bests re-walked on the other backend (:func:`transfer_walks`; files without it: natively)
+    against their scores in the run (the transfer between backends), and on the rigid-joint control model."""
     lines = []
+    field, other = ("transfer_f", str(runs["transfer_backend"])) if "transfer_f" in runs else ("resim_f", "native")
     for a in arms(runs):
-        d = resim(runs, "resim_f", a) - runs[f"{a}_best_f"]
-        imp_n = improvement(resim(runs, "resim_f", a), resim(runs, "resim_f"))
+        d = resim(runs, field, a) - runs[f"{a}_best_f"]
+        imp_n = improvement(resim(runs, field, a), resim(runs, field))
         imp_r = improvement(resim(runs, "rigid_f", a), resim(runs, "rigid_f"))
-        lines.append(f"{a.upper()}: native - {runs['backend']} per best median {1000 * np.median(d):+.1f} mm "
-                     f"[{1000 * d.min():+.1f}, {1000 * d.max():+.1f}]; improvement on native +{np.median(imp_n):.0f} %; "
+        lines.append(f"{a.upper()}: {other} - {runs['backend']} per best median {1000 * np.median(d):+.1f} mm "
+                     f"[{1000 * d.min():+.1f}, {1000 * d.max():+.1f}]; improvement on {other} +{np.median(imp_n):.0f} %; "
                      f"on the rigid-joint control {np.median(imp_r):+.0f} % (x0 {resim(runs, 'rigid_f'):.3f} m, "
                      f"{int(resim(runs, 'rigid_fallen', a).sum())} bests fall)")
     return "\n".join(lines)

@@ -411,6 +411,7 @@ def evaluate_part(b: Budget, runs: dict, key, device: str, log: Callable[[str], 
     rec = {f"eval_{name}": f[s] for name, s in groups.items()}
     rec.update({f"evalx_{name}": walks[s] for name, s in groups.items() if name.startswith("perturb_")})
     rec.update(eval_wall_s=np.float64(wall), eval_device=np.array(device), eval_walks=np.int64(len(walks)),
+               eval_backend=np.array(simulator.resolved_backend),
                eval_curve_levels=np.array(b.noise_levels, np.float64), eval_reruns=np.int64(b.reruns),
                eval_perturb_frac=np.float64(b.perturb_frac), eval_omni=np.array(b.omni_directions, np.float64))
     log(f"evaluate: {len(walks)} walks in one batch in {wall:.1f} s on {device}")
@@ -773,25 +774,36 @@ def robustness(runs: dict) -> dict:
     return out
 
 
-def robustness_markdown(rob: dict, alone_native: dict | None = None) -> str:
-    rows = ["| direction | best (optimisation, noisy) | re-run mean (noisy) | noise-free in the batch | alone (native) | "
+def robustness_markdown(rob: dict, alone: tuple[str, dict] | None = None) -> str:
+    """The robustness table; ``alone``: :func:`alone_other_backend`'s ``(backend, {direction: fitness})``."""
+    backend, walks = alone if alone else ("other backend", {})
+    rows = [f"| direction | best (optimisation, noisy) | re-run mean (noisy) | noise-free in the batch | alone ({backend}) | "
             "perturbed, noise-free: median | IQR | min–max | share < half the re-run mean |",
             "|---|---|---|---|---|---|---|---|---|"]
     for d, r in rob.items():
-        a = "" if not alone_native or d not in alone_native else f"{alone_native[d]:.1f}"
+        a = f"{walks[d]:.1f}" if d in walks else ""
         rows.append(f"| {d:g}° | {r['optimised']:.1f} | {r['ref']:.1f} | {r['base']:.1f} | {a} | {r['median']:.1f} | "
                     f"{r['q1']:.0f}–{r['q3']:.0f} | {r['min']:.0f}–{r['max']:.0f} | {100 * r['collapse']:.0f} % |")
     return "\n".join(rows)
 
 
-def alone_native(runs: dict) -> dict:
-    """Each direction's best walked alone, noise-free, on native MuJoCo (one walk each; simulates on the CPU)."""
-    sim_ = walk_simulator(robots.load("kondo_khr1"), float(runs["duration"]), "native")
+def run_backend(runs: dict) -> str:
+    """The backend the evaluate part ran on (files before ``eval_backend``: native on a CPU-only host)."""
+    if "eval_backend" in runs:
+        return str(runs["eval_backend"])
+    return "native" if "jax backend cpu" in str(runs.get("eval_device", runs.get("optimise_device", ""))) else "mjx"
+
+
+def alone_other_backend(runs: dict) -> tuple[str, dict]:
+    """Each direction's best walked alone (one rollout per call), noise-free, on the backend the study did
+    not use (MJX after a native run, native after an MJX run): ``(backend, {direction: fitness})``."""
+    other = "mjx" if run_backend(runs) == "native" else "native"
+    sim_ = walk_simulator(robots.load("kondo_khr1"), float(runs["duration"]), other)
     out = {}
     for d in stored_directions(runs):
         x = runs[f"dir{d:g}_best_x"][int(np.argmax(runs[f"dir{d:g}_best_f"]))]
         out[d] = float(np.asarray(walk_evaluate(sim_, jax.random.PRNGKey(0), walk_vector(x[None], d), 0.0))[0])
-    return out
+    return other, out
 
 
 def robustness_verdict(rob: dict, frac: float) -> str:
