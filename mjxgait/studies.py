@@ -555,6 +555,12 @@ def read_runs(path) -> dict:
         return {k: z[k] for k in z.files}
 
 
+def other_backend(backend: str) -> str:
+    """The backend a study re-simulates its optima on: MJX after a native run, native after an MJX
+    (or MuJoCo Warp) run."""
+    return "mjx" if backend == "native" else "native"
+
+
 def device() -> str:
     """This machine in words (recorded in a runs file)."""
     import os

@@ -12,7 +12,7 @@
   <!-- foot's pitch relative to the torso is hip + knee + ankle; every roll joint turns about +x (a positive hip roll -->
   <!-- moves the foot to the robot's left). -->
   <compiler angle="degree" autolimits="true"/>
-  <option timestep="0.002" integrator="implicitfast" solver="Newton" iterations="4" ls_iterations="8" cone="pyramidal">
+  <option timestep="0.002" integrator="implicitfast" solver="Newton" iterations="8" ls_iterations="16" cone="pyramidal">
     <flag eulerdamp="disable"/>
   </option>
   <size memory="1M"/>

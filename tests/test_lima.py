@@ -137,9 +137,21 @@ def test_x0_walks_without_falling_on_the_mipsd_model(x0_walk):
     f = float(lima.fitness.walk_distance(s)[0])
     assert not bool(s.fallen[0]) and not bool(long.fallen[0])
     assert float(long.max_tilt[0]) < np.deg2rad(30)
-    assert 0.06 < f < 0.15  # paper 0.089 m; ours 0.116 m
+    assert 0.06 < f < 0.15  # paper 0.089 m; ours 0.115 m
     assert float(lima.fitness.walk_distance(long)[0]) > 2.5 * f  # it keeps walking: each cycle moves it on
     assert abs(float(long.final_xyz[0, 1])) < 0.1  # and does not veer off
+
+
+@pytest.mark.slow
+def test_x0_walks_the_same_on_mjx_as_natively(x0_walk):
+    """The headline model's solver settings are converged enough that MJX and native MuJoCo walk x0 alike
+    (at 4 Newton / 8 line-search iterations x0 fell on MJX at 1.7 s while it walked natively, and the
+    optimised bests' gains were the unconverged solver's)."""
+    exp, s, _ = x0_walk["simtwo_humanoid10_mipsd"]
+    x = exp.problem.space.expand(jnp.asarray(lima.x0())[None])
+    m = exp.simulator.rollout(x, backend="mjx")
+    assert not bool(m.fallen[0])
+    assert float(lima.fitness.walk_distance(m)[0]) == pytest.approx(float(lima.fitness.walk_distance(s)[0]), abs=2e-3)
 
 
 def test_the_rigid_model_is_a_labelled_control_not_the_default(x0_walk):

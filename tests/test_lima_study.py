@@ -132,8 +132,10 @@ def test_on_bound_counts_coordinates_within_the_tolerance():
 
 
 def test_verdict_thresholds():
-    assert [study.claim1_verdict(m) for m in (95, 80, 79.9, 25, 24.9)] == ["holds", "holds", "partly", "partly",
-                                                                           "not reproduced"]
+    far, short = np.array([90, 96, 100, 110, 94, 120.0]), np.array([20, 30, 25, 28, 35, 40.0])
+    assert study.claim1_verdict(far) == "holds" and study.claim1_verdict(short) == "not reproduced"
+    assert study.claim1_verdict(np.array([60, 130, 70, 120, 80, 90.0])) == "inconclusive"  # median 85, not significantly below
+    assert study.claim1_verdict(short[:5]).startswith("inconclusive (too few seeds")
     assert study.claim2_verdict(np.array([1, 1, 2, 0])) == ("holds", 0.5)
     assert study.claim2_verdict(np.array([1, 2, 2])) == ("partly", pytest.approx(1 / 3))
     assert study.claim2_verdict(np.array([2, 2, 0]))[0] == "not reproduced"
@@ -177,7 +179,7 @@ def test_tables_and_summary_on_hand_made_runs():
     assert speed[1] == "median seed reaches +25 % after 6 evaluations"  # 0.08, 0.093, 0.107, 0.12
     text = study.summary(runs)
     assert "**f(x0) = 0.080 m** (paper 0.089 m) on the simtwo_humanoid10_mipsd model, without falling" in text
-    assert "improves x0 by 95 % (2942 iterations): partly** at this budget. Median over 3 seeds of best / f(x0) - 1 = +50 %" in text
+    assert "improves x0 by 95 % (2942 iterations): inconclusive (too few seeds for a test)** at this budget. Median over 3 seeds of best / f(x0) - 1 = +50 %" in text
     assert "**SSA vs plain SA at equal walks (paired by seed): not tested (too few seeds).**" in text
     assert "SSA − SA per seed median +20.0 mm (too few seeds for a test)." in text
     assert "**Claim 2, one solution: partly** (33 % of seeds found exactly one; counts [0, 1, 2]; stopping rule fired in 1 of 3 runs)" in text

@@ -18,7 +18,7 @@ from mjxgait import robots, terrain
 from mjxgait.papers.hornby2005.experiment import assess
 from mjxgait.papers.hornby2005.fitness import walk_stats
 from mjxgait.papers.hornby2005.gait import BEST_ERS110
-from mjxgait.studies import device, read_runs, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
+from mjxgait.studies import device, other_backend, read_runs, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
 
 #: Paper numbers, cm/min: §III and Table VI (evolved on regular / obstructed carpet).
 PAPER = {
@@ -261,7 +261,7 @@ def transfer(exp, best_x) -> dict:
     cannot send eq. 1's per-step servo gains: after an MJX run with the gain dip its speeds are NaN
     and ``transfer_backend`` says why."""
     own = exp.simulator.resolved_backend
-    other = "mjx" if own == "native" else "native"
+    other = other_backend(own)
     full = np.asarray(exp.problem.space.expand(jnp.asarray(best_x)), np.float32)
     walk = lambda sim: [walk_stats(sim, row[None], switch_s=exp.config.switch_s) for row in full]
     own_w = walk(exp.simulator)

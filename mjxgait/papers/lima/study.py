@@ -31,7 +31,7 @@ from mjxgait.optim import SimulatedAnnealing
 from mjxgait.papers.lima import fitness
 from mjxgait.papers.lima.config import RIGID_ROBOT, LimaConfig
 from mjxgait.papers.lima.gait import JOINTS, LIMA_COLUMNS, x0 as lima_x0
-from mjxgait.studies import device, read_runs, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
+from mjxgait.studies import device, other_backend, read_runs, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
 
 PAPER_F_X0 = 0.089202  # m, f(x0) (§4)
 PAPER_BEST = 0.174153  # m, the SSA optimum (§4)
@@ -96,13 +96,15 @@ class Budget:
 #: tests/test_notebooks.py; "cpu": the paper's 46 steps with 16 chains, 2 seeds (14 min natively on 2 busy cores);
 #: "cpu6": 46 steps with 8 chains, 6 seeds (the fewest the paired tests take; 4 min on 2 idle cores);
 #: "cpu8": 46 steps with 16 chains, 8 seeds (about 12 min there); "paper8": the paper's 2944 walks per seed
-#: at 8 seeds (the paired tests' smallest p is 1/128; a 2-core CPU job of about 40 min)
+#: at 8 seeds (the paired tests' smallest p is 1/128; a 2-core CPU job of about 55 min); "paper6": the same at
+#: 6 seeds (the fewest the tests take)
 BUDGETS = {
     "paper": Budget(),
     "cpu": Budget(seeds=2, chains=16, iterations=46, noise_trials=4),
     "cpu6": Budget(seeds=6, chains=8, iterations=46, noise_trials=4),
     "cpu8": Budget(seeds=8, chains=16, iterations=46, noise_trials=4),
     "paper8": Budget(seeds=8),
+    "paper6": Budget(seeds=6),
     "smoke": Budget(seeds=2, chains=4, iterations=3, steps=2, duration=0.5, noise_trials=2),
 }
 
@@ -154,7 +156,7 @@ def transfer_walks(simulator, x_full, run_backend: str) -> dict:
     """The gaits (n, 100) each walked **alone** (one rollout per call) on the backend the run did not
     use (MJX after a native run, native after an MJX run): ``transfer_f``/``transfer_fallen`` (n,) and
     ``transfer_backend``."""
-    other = "mjx" if run_backend == "native" else "native"
+    other = other_backend(run_backend)
     sim = dataclasses.replace(simulator, backend=other)
     walks = [_walks(sim, row[None]) for row in np.asarray(x_full)]
     return dict(transfer_f=np.concatenate([w["f"] for w in walks]),
@@ -429,9 +431,21 @@ def median_ci(values: np.ndarray, level: float = 0.95, resamples: int = 2000, se
     return float(np.quantile(med, a)), float(np.quantile(med, 1 - a))
 
 
-def claim1_verdict(median_improvement: float) -> str:
-    """Claim 1 (§4: +95 %): "holds" from +80 %, "partly" from +25 %, else "not reproduced"."""
-    return "holds" if median_improvement >= 80 else ("partly" if median_improvement >= 25 else "not reproduced")
+PAPER_IMPROVEMENT = 95.0
+"""§4: SSA's best walks 95 % further than x0 (0.174 against 0.089 m)."""
+
+
+def claim1_verdict(improvement: np.ndarray) -> str:
+    """Claim 1 (§4: +95 %) from the seeds' improvements (%): "not reproduced" when they lie below
+    +95 % (one-sided Wilcoxon signed-rank test of improvement - 95, p < 0.05), "holds" when they do
+    not and their median reaches +95 %, else "inconclusive" (also with fewer than 6 seeds)."""
+    imp = np.asarray(improvement, np.float64)
+    p = _wilcoxon(imp - PAPER_IMPROVEMENT, alternative="less")
+    if p is None:
+        return "inconclusive (too few seeds for a test)"
+    if p < 0.05:
+        return "not reproduced"
+    return "holds" if np.median(imp) >= PAPER_IMPROVEMENT else "inconclusive"
 
 
 def claim2_verdict(n_solutions: np.ndarray) -> tuple[str, float]:
@@ -551,8 +565,10 @@ def summary(runs: dict) -> str:
     lines = ["### Summary",
              f"- **f(x0) = {f_x0:.3f} m** (paper 0.089 m) on the {runs['robot']} model, "
              f"{'falling' if resim(runs, 'resim_fallen') else 'without falling'} in the {float(runs['duration'])} s walk.",
-             f"- **Claim 1, SSA improves x0 by 95 % (2942 iterations): {claim1_verdict(mi)}** at this budget. Median over {len(imp['ssa'])} seeds of "
-             f"best / f(x0) - 1 = +{mi:.0f} % (95 % CI {lo:+.0f} … {hi:+.0f} %, range {imp['ssa'].min():+.0f} … {imp['ssa'].max():+.0f} %) with "
+             f"- **Claim 1, SSA improves x0 by 95 % (2942 iterations): {claim1_verdict(imp['ssa'])}** at this budget. Median over {len(imp['ssa'])} seeds of "
+             f"best / f(x0) - 1 = +{mi:.0f} % (95 % CI {lo:+.0f} … {hi:+.0f} %, range {imp['ssa'].min():+.0f} … {imp['ssa'].max():+.0f} %"
+             + (f"; below +95 %: Wilcoxon p = {p1:.2g}" if (p1 := _wilcoxon(imp['ssa'] - PAPER_IMPROVEMENT, alternative="less")) is not None else "")
+             + ") with "
              f"{int(np.median(runs['ssa_evaluations'][:, -1]))} walks per seed; best walk {runs['ssa_best_f'].max():.3f} m. "
              + (f"The median seed is +25 % after {ev25} walks." if ev25 is not None else "The median seed never reaches +25 %.")]
     if "sa" in imp:

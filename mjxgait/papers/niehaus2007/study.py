@@ -31,7 +31,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjxgait import robots
-from mjxgait.studies import read_runs, write_runs
+from mjxgait.studies import other_backend, read_runs, write_runs
 from mjxgait.papers.niehaus2007 import gait
 from mjxgait.papers.niehaus2007.config import DIRECTIONS, MARGIN_MM
 from mjxgait.papers.niehaus2007.experiment import (NOISE_DEG, space, spso, table2, walk_evaluate, walk_simulator,
@@ -797,7 +797,7 @@ def run_backend(runs: dict) -> str:
 def alone_other_backend(runs: dict) -> tuple[str, dict]:
     """Each direction's best walked alone (one rollout per call), noise-free, on the backend the study did
     not use (MJX after a native run, native after an MJX run): ``(backend, {direction: fitness})``."""
-    other = "mjx" if run_backend(runs) == "native" else "native"
+    other = other_backend(run_backend(runs))
     sim_ = walk_simulator(robots.load("kondo_khr1"), float(runs["duration"]), other)
     out = {}
     for d in stored_directions(runs):
