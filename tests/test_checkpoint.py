@@ -47,8 +47,16 @@ print("FINISHED")
 
 
 def _same(a, b):
-    for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b), strict=True):
-        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+    """The trajectory (states, fitness, counters) bit for bit; the optimizer's diagnostic metrics to float32
+    rounding, since they are reductions whose summation order XLA picks per compiled program (a chunk
+    is another program) and nothing downstream of them feeds back into the run."""
+    paths = jax.tree_util.tree_leaves_with_path(a)
+    for (path, x), y in zip(paths, jax.tree.leaves(b), strict=True):
+        name, x, y = jax.tree_util.keystr(path), np.asarray(x), np.asarray(y)
+        if ".history.metrics." in name:
+            np.testing.assert_allclose(x, y, rtol=1e-6, atol=0, err_msg=name)
+        else:
+            np.testing.assert_array_equal(x, y, err_msg=name)
 
 
 @pytest.fixture(scope="module")
