@@ -108,6 +108,16 @@ def test_runs_file_round_trip_is_atomic(tmp_path, monkeypatch):
     assert list(study.read_runs(path)) == list(runs)  # the old file is intact
 
 
+def test_a_partial_file_is_resumed_only_by_its_own_run():
+    part = {k: v for k, v in _runs().items() if not k.startswith("sa_")}  # cut short after the SSA arm
+    this = {f: part[f] for f in study.RESUME_FIELDS}
+    assert study._resumed_arms(part, this, ["ssa", "sa"]) == ["ssa"]
+    assert study._resumed_arms(None, this, ["ssa", "sa"]) == []
+    for f, other in (("seeds", np.int64(4)), ("key", np.array([0, 13], np.uint32)), ("backend", np.array("mjx"))):
+        with pytest.raises(ValueError, match=f"belongs to another run: its {f}"):
+            study._resumed_arms(part, {**this, f: other}, ["ssa", "sa"])
+
+
 def test_improvement_and_evaluations_to_gain():
     # §4: 0.089202 -> 0.174153 m is the paper's +95 %
     assert study.improvement(np.float32(study.PAPER_BEST), study.PAPER_F_X0) == pytest.approx(95.2, abs=0.05)

@@ -163,7 +163,24 @@ def transfer_walks(simulator, x_full, run_backend: str) -> dict:
                 transfer_fallen=np.concatenate([w["fallen"] for w in walks]), transfer_backend=np.array(other))
 
 
-def run(budget_: Budget, key: jax.Array | None = None, partial=None) -> dict:
+#: the record fields a resumed study must share with its partial file (:func:`run`'s ``resume``)
+RESUME_FIELDS = ("seeds", "chains", "iterations", "steps", "duration", "key", "x0", "backend")
+
+
+def _resumed_arms(resume: dict | None, record: dict, arm_names) -> list[str]:
+    """The arms of ``resume`` (a partial record) that :func:`run` keeps: all of its arms, after checking
+    that it is this run's (same budget, key, x0 and backend; else ``ValueError``)."""
+    if resume is None:
+        return []
+    for f in RESUME_FIELDS:
+        if f not in resume or not np.array_equal(np.asarray(resume[f]), np.asarray(record[f])):
+            got = resume.get(f, "missing")
+            raise ValueError(f"the partial lima runs file belongs to another run: its {f} is {got!r}, this run's "
+                             f"{record[f]!r} (delete it, or run with that budget on that backend)")
+    return [a for a in arm_names if f"{a}_best_x" in resume]
+
+
+def run(budget_: Budget, key: jax.Array | None = None, partial=None, resume: dict | None = None) -> dict:
     """Every run of the notebook at ``budget_``: f(x0), then one compiled :func:`mjxgait.run_seeds`
     call per arm ("ssa", with ``control`` also "sa"), ``budget_.seeds`` runs each, all warm-started
     at x0 (iteration 0 evaluates x0, so ``<arm>_best[:, 0]`` is f(x0)); wall times include
@@ -173,6 +190,8 @@ def run(budget_: Budget, key: jax.Array | None = None, partial=None) -> dict:
     (:data:`NOISE_DEG`), and on the rigid-joint control model.
 
     ``partial``: a path to write the record to after each arm (a study cut short keeps its arms).
+    ``resume``: such a partial record (:func:`read_runs`); its arms are kept, not run again (it must be
+    this run's: same budget, key, x0 and backend), and the study goes on from there.
 
     Returns the runs file's contents, a flat dict of numpy arrays: the budget (``seeds``, ``chains``,
     ``iterations``, ``steps``, ``duration``, ``noise_trials``), ``f_x0``, ``x0`` (100,),
@@ -202,7 +221,12 @@ def run(budget_: Budget, key: jax.Array | None = None, partial=None) -> dict:
                   duration=np.float64(budget_.duration), noise_trials=np.int64(budget_.noise_trials),
                   device=np.array(device()), backend=np.array(exp.simulator.resolved_backend),
                   robot=np.array(exp.config.robot), key=np.asarray(key), arms=np.array(list(arms_)))
+    kept = _resumed_arms(resume, record, arms_)
     for name, opt in arms_.items():
+        if name in kept:
+            record.update({k: v for k, v in resume.items() if k.startswith(f"{name}_")})
+            record["f_x0"], record["device"] = resume["f_x0"], resume["device"]
+            continue
         t0 = time.perf_counter()
         res = loop.run_seeds(exp.problem, opt, seeds=budget_.seeds, iterations=budget_.iterations, key=key, x0=x0)
         jax.block_until_ready(res)
@@ -664,7 +688,12 @@ def main(argv=None):
     import pathlib
 
     out = pathlib.Path(a.out)
-    path = write_runs(out, run(budget(a.budget), partial=out.with_suffix(".partial.npz")))
+    partial = out.with_suffix(".partial.npz")
+    resume = read_runs(partial) if partial.exists() else None  # a study cut short goes on from its arms
+    if resume is not None:
+        print(f"resuming from {partial}: arms {[a for a in ('ssa', 'sa') if f'{a}_best_x' in resume]} kept")
+    path = write_runs(out, run(budget(a.budget), partial=partial, resume=resume))
+    partial.unlink(missing_ok=True)  # everything is in the runs file now
     runs = read_runs(path)
     print(runs_text(runs, path))
     print(numbers_table(runs))
