@@ -110,12 +110,28 @@ def test_runs_file_round_trip_is_atomic(tmp_path, monkeypatch):
 
 def test_a_partial_file_is_resumed_only_by_its_own_run():
     part = {k: v for k, v in _runs().items() if not k.startswith("sa_")}  # cut short after the SSA arm
-    this = {f: part[f] for f in study.RESUME_FIELDS}
+    this = {f: part[f] for f in study.RESUME_FIELDS + ("backend",)}
     assert study._resumed_arms(part, this, ["ssa", "sa"]) == ["ssa"]
     assert study._resumed_arms(None, this, ["ssa", "sa"]) == []
     for f, other in (("seeds", np.int64(4)), ("key", np.array([0, 13], np.uint32)), ("backend", np.array("mjx"))):
         with pytest.raises(ValueError, match=f"belongs to another run: its {f}"):
             study._resumed_arms(part, {**this, f: other}, ["ssa", "sa"])
+    # every arm done (the re-simulations are left): another backend may finish it
+    assert study._resumed_arms(part, {**this, "backend": np.array("mjx")}, ["ssa"]) == ["ssa"]
+
+
+@pytest.mark.slow
+def test_a_study_cut_short_after_its_arm_goes_on_without_running_it_again(tmp_path, monkeypatch):
+    b = dataclasses.replace(study.budget("smoke"), control=False)
+    part = tmp_path / "runs.partial.npz"
+    whole = study.run(b, partial=part)
+    kept = study.read_runs(part)
+    assert study.arms(kept) == ["ssa"] and "resim_f" not in kept and not list(tmp_path.glob("*.ckpt.npz"))
+    monkeypatch.setattr(study.loop, "run_seeds", lambda *a, **k: pytest.fail("a kept arm ran again"))
+    again = study.run(b, resume=kept)
+    assert list(again) == list(whole)
+    for k in whole:
+        np.testing.assert_array_equal(np.asarray(again[k]), np.asarray(whole[k]), err_msg=k)
 
 
 def test_improvement_and_evaluations_to_gain():

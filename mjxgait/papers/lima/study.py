@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import ast
 import dataclasses
+import pathlib
 import time
 
 import jax
@@ -97,7 +98,7 @@ class Budget:
 #: "cpu6": 46 steps with 8 chains, 6 seeds (the fewest the paired tests take; 4 min on 2 idle cores);
 #: "cpu8": 46 steps with 16 chains, 8 seeds (about 12 min there); "paper8": the paper's 2944 walks per seed
 #: at 8 seeds (the paired tests' smallest p is 1/128; a 2-core CPU job of about 55 min); "paper6": the same at
-#: 6 seeds (the fewest the tests take)
+#: 6 seeds (the fewest the tests take); "paper-ssa": "paper" without the SA control (one GPU call's worth)
 BUDGETS = {
     "paper": Budget(),
     "cpu": Budget(seeds=2, chains=16, iterations=46, noise_trials=4),
@@ -105,6 +106,7 @@ BUDGETS = {
     "cpu8": Budget(seeds=8, chains=16, iterations=46, noise_trials=4),
     "paper8": Budget(seeds=8),
     "paper6": Budget(seeds=6),
+    "paper-ssa": Budget(control=False),
     "smoke": Budget(seeds=2, chains=4, iterations=3, steps=2, duration=0.5, noise_trials=2),
 }
 
@@ -164,23 +166,30 @@ def transfer_walks(simulator, x_full, run_backend: str) -> dict:
 
 
 #: the record fields a resumed study must share with its partial file (:func:`run`'s ``resume``)
-RESUME_FIELDS = ("seeds", "chains", "iterations", "steps", "duration", "key", "x0", "backend")
+RESUME_FIELDS = ("seeds", "chains", "iterations", "steps", "duration", "key", "x0")
 
 
 def _resumed_arms(resume: dict | None, record: dict, arm_names) -> list[str]:
     """The arms of ``resume`` (a partial record) that :func:`run` keeps: all of its arms, after checking
-    that it is this run's (same budget, key, x0 and backend; else ``ValueError``)."""
+    that it is this run's (same budget, key and x0, and the same backend where an arm is still to run;
+    else ``ValueError``)."""
     if resume is None:
         return []
-    for f in RESUME_FIELDS:
+    kept = [a for a in arm_names if f"{a}_best_x" in resume]
+    for f in RESUME_FIELDS + (("backend",) if len(kept) < len(arm_names) else ()):
         if f not in resume or not np.array_equal(np.asarray(resume[f]), np.asarray(record[f])):
             got = resume.get(f, "missing")
             raise ValueError(f"the partial lima runs file belongs to another run: its {f} is {got!r}, this run's "
                              f"{record[f]!r} (delete it, or run with that budget on that backend)")
-    return [a for a in arm_names if f"{a}_best_x" in resume]
+    return kept
 
 
-def run(budget_: Budget, key: jax.Array | None = None, partial=None, resume: dict | None = None) -> dict:
+#: iterations between an arm's checkpoints (:func:`run` with ``partial``)
+CHECKPOINT_EVERY = 5
+
+
+def run(budget_: Budget, key: jax.Array | None = None, partial=None, resume: dict | None = None,
+        progress: bool = False) -> dict:
     """Every run of the notebook at ``budget_``: f(x0), then one compiled :func:`mjxgait.run_seeds`
     call per arm ("ssa", with ``control`` also "sa"), ``budget_.seeds`` runs each, all warm-started
     at x0 (iteration 0 evaluates x0, so ``<arm>_best[:, 0]`` is f(x0)); wall times include
@@ -189,9 +198,13 @@ def run(budget_: Budget, key: jax.Array | None = None, partial=None, resume: dic
     run's own scores the transfer between backends), with ``noise_trials`` noisy copies each
     (:data:`NOISE_DEG`), and on the rigid-joint control model.
 
-    ``partial``: a path to write the record to after each arm (a study cut short keeps its arms).
+    ``partial``: a path to write the record to before the first arm and after each (a study cut short
+    keeps its arms); each arm then checkpoints beside it every :data:`CHECKPOINT_EVERY` iterations, so
+    that a study cut short mid-arm goes on from the last checkpoint (its wall time is then the rest's).
+    ``progress``: a progress bar per arm.
     ``resume``: such a partial record (:func:`read_runs`); its arms are kept, not run again (it must be
-    this run's: same budget, key, x0 and backend), and the study goes on from there.
+    this run's: same budget, key and x0, and the same backend if an arm is still to run), and the study
+    goes on from there (the re-simulations run on this machine).
 
     Returns the runs file's contents, a flat dict of numpy arrays: the budget (``seeds``, ``chains``,
     ``iterations``, ``steps``, ``duration``, ``noise_trials``), ``f_x0``, ``x0`` (100,),
@@ -222,13 +235,19 @@ def run(budget_: Budget, key: jax.Array | None = None, partial=None, resume: dic
                   device=np.array(device()), backend=np.array(exp.simulator.resolved_backend),
                   robot=np.array(exp.config.robot), key=np.asarray(key), arms=np.array(list(arms_)))
     kept = _resumed_arms(resume, record, arms_)
+    if partial is not None and not kept:  # the run's budget, key and backend, before the first arm
+        write_runs(partial, record)
     for name, opt in arms_.items():
         if name in kept:
             record.update({k: v for k, v in resume.items() if k.startswith(f"{name}_")})
-            record["f_x0"], record["device"] = resume["f_x0"], resume["device"]
+            record.update({f: resume[f] for f in ("f_x0", "device", "backend")})
             continue
+        # beside a partial file, the arm checkpoints every CHECKPOINT_EVERY iterations: a run cut short
+        # mid-arm goes on from there (the same numbers as one call; the checkpoint knows its run)
+        ckpt = None if partial is None else pathlib.Path(partial).with_suffix(f".{name}.ckpt.npz")
         t0 = time.perf_counter()
-        res = loop.run_seeds(exp.problem, opt, seeds=budget_.seeds, iterations=budget_.iterations, key=key, x0=x0)
+        res = loop.run_seeds(exp.problem, opt, seeds=budget_.seeds, iterations=budget_.iterations, key=key, x0=x0,
+                             progress=progress, checkpoint=ckpt, checkpoint_every=CHECKPOINT_EVERY if ckpt else None)
         jax.block_until_ready(res)
         wall = time.perf_counter() - t0
         h = jax.tree.map(np.asarray, res.history)
@@ -246,6 +265,7 @@ def run(budget_: Budget, key: jax.Array | None = None, partial=None, resume: dic
             record["f_x0"] = np.float64(h.best[0, 0])
         if partial is not None:  # what finished so far, should a time limit end the study
             write_runs(partial, record)
+            ckpt.unlink(missing_ok=True)  # the arm is in the partial file now
     # every best re-walked on the native backend (the host's cores; no further GPU compile), as
     # [x0, ssa bests, sa bests]: noiseless (falls, feet vs torso; against the run's scores: the
     # transfer between backends), with noise_trials noisy copies each, and on the rigid-joint control
@@ -685,14 +705,12 @@ def main(argv=None):
     ap.add_argument("--out", default="notebooks/lima_runs.npz")
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
-    import pathlib
-
     out = pathlib.Path(a.out)
     partial = out.with_suffix(".partial.npz")
     resume = read_runs(partial) if partial.exists() else None  # a study cut short goes on from its arms
     if resume is not None:
         print(f"resuming from {partial}: arms {[a for a in ('ssa', 'sa') if f'{a}_best_x' in resume]} kept")
-    path = write_runs(out, run(budget(a.budget), partial=partial, resume=resume))
+    path = write_runs(out, run(budget(a.budget), partial=partial, resume=resume, progress=True))
     partial.unlink(missing_ok=True)  # everything is in the runs file now
     runs = read_runs(path)
     print(runs_text(runs, path))
