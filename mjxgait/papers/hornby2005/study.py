@@ -135,19 +135,15 @@ class Budget:
 
 
 BUDGETS: dict[str, Budget] = {
-    "paper": Budget(openr_seeds=5, openr_evaluations=200, openr_duration=7.0, openr_switch_s=1.0, openr_trials=3,
-                    openr_population=30, openr_batch=10, openr_gain_dip=False, ers_seeds=4, ers_evaluations=300),
+    "paper": Budget(openr_seeds=20, openr_evaluations=200, openr_duration=7.0, openr_switch_s=1.0, openr_trials=3,
+                    openr_population=30, openr_batch=10, openr_gain_dip=False, ers_seeds=10, ers_evaluations=300,
+                    cmp_seeds=20, cmp_evaluations=150),
     "full": Budget(openr_seeds=100, openr_evaluations=500, openr_duration=7.0, openr_switch_s=1.0, openr_trials=3,
                    openr_population=30, openr_batch=10, ers_seeds=10),
     "gpu": Budget(openr_seeds=100, openr_evaluations=500, openr_duration=7.0, openr_switch_s=1.0, openr_trials=3,
                   openr_population=30, openr_batch=10, ers_seeds=10, cmp_seeds=20, cmp_evaluations=150),
     "gpu330": Budget(openr_seeds=50, openr_evaluations=330, openr_duration=7.0, openr_switch_s=1.0, openr_trials=3,
                      openr_population=30, openr_batch=10, ers_seeds=10, cmp_seeds=20, cmp_evaluations=150),
-    "cpu": Budget(openr_seeds=5, openr_evaluations=200, openr_duration=7.0, openr_switch_s=1.0, openr_trials=3,
-                  openr_population=30, openr_batch=10, openr_gain_dip=False, ers_seeds=4, ers_evaluations=300),
-    "cpu20": Budget(openr_seeds=20, openr_evaluations=200, openr_duration=7.0, openr_switch_s=1.0, openr_trials=3,
-                    openr_population=30, openr_batch=10, openr_gain_dip=False, ers_seeds=10, ers_evaluations=300,
-                    cmp_seeds=20, cmp_evaluations=150),
     "tiny": Budget(openr_seeds=2, openr_evaluations=8, openr_duration=0.3, openr_switch_s=0.2, openr_trials=1,
                    openr_population=6, openr_batch=2, ers_seeds=2, ers_evaluations=8, ers_duration=0.3,
                    ers_switch_s=0.2, ers_trials=1, ers_population=6, ers_batch=2, cmp_seeds=2, cmp_evaluations=8,
@@ -156,20 +152,19 @@ BUDGETS: dict[str, Budget] = {
                     openr_population=6, openr_batch=2, ers_seeds=2, ers_evaluations=8, ers_duration=0.3,
                     ers_switch_s=0.2, ers_trials=1, ers_population=6, ers_batch=2, only=("ers110-seeded",)),
 }
-"""``paper``: the budget the committed runs file holds (OPEN-R: 5 seeds x 200 evaluations, 3 trials of
-1 s + 7 s, population 30, batch 10, without the eq. 1 gain dip; ERS-110: 4 seeds x 300 evaluations, 3
-trials of 1 s + 7 s, population 30, batch 10 -- the 2-core CPU run of issue 24 when no GPU came, native
-MuJoCo: the ``cpu`` preset); ``full``: the
+"""``paper``: the budget the committed runs file holds (OPEN-R: 20 seeds x 200 evaluations, 3 trials of
+1 s + 7 s, population 30, batch 10, without the eq. 1 gain dip; ERS-110: 10 seeds x 300 evaluations, 3
+trials of 1 s + 7 s, population 30, batch 10; the batch comparison 20 seeds x 150 evaluations -- the 2-core
+CPU run of issue 24 when no GPU came, native MuJoCo, about 1 h 30 min on 2 shared cores); ``full``: the
 notebook's former environment defaults (OPEN-R 100 seeds, ERS-110 10 seeds, the paper's numbers
 everywhere: a GPU job); ``smoke``: the tiny budget of tests/test_notebooks.py (only ``ers110-seeded``
 re-runs, the other experiments are kept from the runs file); ``gpu``: the issue-24 GPU job (OPEN-R pace
 and trot 100 seeds x 500 evaluations, ERS-110 regular / obstructed / seeded 10 seeds x 500, the batch
 comparison 20 seeds x 150 evaluations of 1 s + 4 s walks at batch 1 and 10); ``gpu330``: what fits the
 330 s of GPU time issue 24 had: the OPEN-R pace and trot at 50 seeds x 330 evaluations (§III: the pace
-reached 1020 cm/min after 330), the rest as ``gpu``; ``cpu``: what the 2-core CPU finished when no GPU came (OPEN-R 5 seeds x 200
-evaluations *without* the eq. 1 gain dip, so that native MuJoCo can run it; ERS-110 4 seeds x 300 per arm;
-no batch comparison); ``tiny``: every part at a
+reached 1020 cm/min after 330), the rest as ``gpu``; ``tiny``: every part at a
 CPU test budget (tests/test_hornby2005_study.py)."""
+
 
 
 def budget(name: str | None = None) -> Budget:

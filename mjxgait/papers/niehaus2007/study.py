@@ -98,12 +98,14 @@ class Budget:
 BUDGETS: dict[str, Budget] = {
     "paper": Budget(),
     "cpu": Budget(seeds=4, study_seeds=0, noise_levels=(0.05, 0.1, 0.2, 0.5)),
+    "cpu10": Budget(seeds=10, study_seeds=0, noise_levels=(0.05, 0.1, 0.2, 0.5)),
     "smoke": Budget(seeds=1, iterations=2, duration=1.0, study_seeds=2, study_iterations=2,
                     reruns=2, noise_levels=(0.0, 0.5), perturbations=2, omni_directions=(22.5,)),
 }
 """``paper``: the stored runs (20 s walks; 2 x 2 study 30 seeds x 25 iterations per cell; five directions 10 seeds x
 25 iterations; 30 re-runs); ``cpu``: what a 2-core CPU does in about 15 min (native MuJoCo: one seed per direction, no
-2 x 2 study, a shorter noise curve; 4 seeds per direction); ``smoke``: the tiny budget of the CPU tests (1 s walks)."""
+2 x 2 study, a shorter noise curve; 4 seeds per direction); ``cpu10``: the same at the paper budget's 10 seeds per
+direction (about an hour there); ``smoke``: the tiny budget of the CPU tests (1 s walks)."""
 
 
 def budget(name: str | None = None) -> Budget:
