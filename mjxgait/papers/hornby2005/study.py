@@ -166,7 +166,6 @@ reached 1020 cm/min after 330), the rest as ``gpu``; ``tiny``: every part at a
 CPU test budget (tests/test_hornby2005_study.py)."""
 
 
-
 def budget(name: str | None = None) -> Budget:
     """The preset ``name`` of :data:`BUDGETS` (``None`` or empty: ``"paper"``)."""
     name = name or "paper"

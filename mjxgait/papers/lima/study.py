@@ -98,7 +98,7 @@ class Budget:
 #: "cpu6": 46 steps with 8 chains, 6 seeds (the fewest the paired tests take; 4 min on 2 idle cores);
 #: "cpu8": 46 steps with 16 chains, 8 seeds (about 12 min there); "paper8": the paper's 2944 walks per seed
 #: at 8 seeds (the paired tests' smallest p is 1/128; a 2-core CPU job of about 55 min); "paper6": the same at
-#: 6 seeds (the fewest the tests take); "paper-ssa": "paper" without the SA control (one GPU call's worth)
+#: 6 seeds (the fewest the tests take); "paper-ssa": "paper" without the SA control (the SSA arm alone)
 BUDGETS = {
     "paper": Budget(),
     "cpu": Budget(seeds=2, chains=16, iterations=46, noise_trials=4),
