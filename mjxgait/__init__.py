@@ -15,7 +15,7 @@ if "MUJOCO_GL" not in _os.environ and not _os.environ.get("DISPLAY") and _ctypes
     _os.environ["MUJOCO_GL"] = "egl"
 
 from mjxgait import benchmarks, devices, optim
-from mjxgait import experiments, fitness, gaits, kinematics, landscape, papers, robots, sim, studies, terrain, viz
+from mjxgait import experiments, fitness, gaits, kinematics, landscape, papers, robots, sim, study, terrain, viz
 from mjxgait.config import ConfigError
 from mjxgait.loop import History, Result, run, run_seeds, run_sweep
 from mjxgait.problem import Problem
@@ -25,5 +25,5 @@ __version__ = "0.1.0"
 
 __all__ = [
     "ConfigError", "History", "ParamSpace", "Problem", "Result", "benchmarks", "devices", "experiments", "fitness",
-    "gaits", "kinematics", "landscape", "optim", "papers", "robots", "run", "run_seeds", "run_sweep", "sim", "studies", "terrain", "viz",
+    "gaits", "kinematics", "landscape", "optim", "papers", "robots", "run", "run_seeds", "run_sweep", "sim", "study", "terrain", "viz",
 ]

@@ -14,6 +14,7 @@ the same result as an uninterrupted one. A file from a different run is refused,
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import pathlib
@@ -22,29 +23,118 @@ import re
 import jax
 import numpy as np
 
-FORMAT = 2
+FORMAT = 3
 
 
 class CheckpointError(ValueError):
     """A checkpoint file that cannot be read or belongs to another run (the message names it)."""
 
 
-def _function_name(f) -> str:
-    f = getattr(f, "func", f)  # a functools.partial: its function
-    return f"{getattr(f, '__module__', '')}.{getattr(f, '__qualname__', type(f).__qualname__)}"
+class TimeBudgetReached(RuntimeError):
+    """A run stopped at its deadline after a chunk, its checkpoint saved: the same call again goes on."""
+
+    def __init__(self, path, done: int, chunks: int):
+        super().__init__(f"time budget reached after chunk {done} of {chunks}; the checkpoint {path} holds the run "
+                         "so far (the same call again goes on from it)")
+        self.path, self.done, self.chunks = pathlib.Path(path), done, chunks
+
+
+_ADDRESS = re.compile(r" at 0x[0-9a-fA-F]+")
+
+
+def _hash_value(h, v, depth: int, seen: set) -> None:
+    """Feed what a value computes with into ``h``: arrays by dtype, shape and bytes; functions by
+    :func:`_hash_function`; containers element by element; anything else by its type and its repr
+    without memory addresses (the same in every process)."""
+    if isinstance(v, (jax.Array, np.ndarray, np.generic)):
+        a = np.asarray(v)
+        h.update(f"array{a.dtype.str}{a.shape}".encode())
+        h.update(np.ascontiguousarray(a).tobytes())
+    elif callable(v) and (hasattr(v, "__code__") or isinstance(v, functools.partial) or hasattr(v, "__func__")):
+        _hash_function(h, v, depth, seen)
+    elif isinstance(v, (list, tuple)):
+        h.update(f"{type(v).__name__}{len(v)}".encode())
+        for a in v:
+            _hash_value(h, a, depth, seen)
+    elif isinstance(v, dict):
+        h.update(f"dict{len(v)}".encode())
+        for k in sorted(v, key=repr):
+            h.update(repr(k).encode())
+            _hash_value(h, v[k], depth, seen)
+    else:
+        h.update(f"{type(v).__module__}.{type(v).__qualname__}:".encode())
+        h.update(_ADDRESS.sub("", repr(v)).encode())
+
+
+def _hash_code(h, code) -> None:
+    h.update(code.co_code)
+    h.update(repr(code.co_names).encode())
+    for c in code.co_consts:
+        if hasattr(c, "co_code"):  # a nested function's code
+            _hash_code(h, c)
+        else:
+            h.update(_ADDRESS.sub("", repr(c)).encode())
+
+
+def _hash_function(h, f, depth: int = 0, seen: set | None = None) -> None:
+    """Feed a function into ``h``: its qualified name, bytecode and constants, defaults, and the values
+    its closure holds (functions among them recursively, down to a depth of 8); a ``functools.partial``
+    by its function and bound arguments, a bound method by its function and the repr of its object.
+    Two closures of one factory (the same name, other captured values) differ."""
+    seen = set() if seen is None else seen
+    if id(f) in seen or depth > 8:
+        h.update(b"<seen>")
+        return
+    seen.add(id(f))
+    if isinstance(f, functools.partial):
+        h.update(b"partial")
+        _hash_function(h, f.func, depth + 1, seen)
+        _hash_value(h, f.args, depth + 1, seen)
+        _hash_value(h, dict(f.keywords), depth + 1, seen)
+        return
+    if hasattr(f, "__func__"):  # a bound method
+        _hash_value(h, f.__self__, depth + 1, seen)
+        f = f.__func__
+    h.update(f"{getattr(f, '__module__', '')}.{getattr(f, '__qualname__', type(f).__qualname__)}".encode())
+    code = getattr(f, "__code__", None)
+    if code is None:  # a callable object: its type and repr
+        _hash_value(h, repr(f), depth + 1, seen)
+        return
+    _hash_code(h, code)
+    _hash_value(h, getattr(f, "__defaults__", None) or (), depth + 1, seen)
+    _hash_value(h, getattr(f, "__kwdefaults__", None) or {}, depth + 1, seen)
+    for cell in getattr(f, "__closure__", None) or ():
+        try:
+            value = cell.cell_contents
+        except ValueError:  # an empty cell
+            h.update(b"<empty>")
+            continue
+        _hash_value(h, value, depth + 1, seen)
 
 
 def fingerprint(problem, opt, iterations: int, chunk: int, args) -> str:
-    """A digest of what a run computes: the same digest means a checkpoint can be resumed."""
+    """A digest of what a run computes: the same digest means a checkpoint can be resumed. It covers
+    the problem (name, definition, space, invalid score and its evaluate function's code, constants and
+    closure values: :func:`_hash_function`), the optimizer, iterations, chunk length and every argument
+    array (keys, params, warm starts)."""
     h = hashlib.sha256()
     space = problem.space
-    text = repr((FORMAT, problem.name, getattr(problem, "definition", ""), _function_name(problem.evaluate),
-                 problem.invalid_fitness, space.names, space.full_lower.tolist(), space.full_upper.tolist(),
-                 re.sub(r" at 0x[0-9a-f]+", "", repr(opt)), iterations, chunk))
+    text = repr((FORMAT, problem.name, getattr(problem, "definition", ""), problem.invalid_fitness, space.names,
+                 space.full_lower.tolist(), space.full_upper.tolist(), _ADDRESS.sub("", repr(opt)), iterations, chunk))
     h.update(text.encode())
+    _hash_function(h, problem.evaluate)
     for leaf in jax.tree.leaves(args):
         a = np.asarray(leaf)
         h.update(str((a.shape, a.dtype)).encode())
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()
+
+
+def _content_digest(arrays: dict) -> str:
+    h = hashlib.sha256()
+    for k in sorted(arrays):
+        a = np.asarray(arrays[k])
+        h.update(f"{k}{a.dtype.str}{a.shape}".encode())
         h.update(np.ascontiguousarray(a).tobytes())
     return h.hexdigest()
 
@@ -80,26 +170,54 @@ class Checkpoint:
         arrays.update({f"h{i}": np.asarray(a) for i, a in enumerate(jax.tree.leaves(history))})
         tmp = self.path.with_name(f".{self.path.name}.tmp")
         with open(tmp, "wb") as f:
-            np.savez(f, digest=np.asarray(self.digest), done=np.asarray(done), **arrays)
+            np.savez(f, digest=np.asarray(self.digest), done=np.asarray(done), content=np.asarray(_content_digest(arrays)),
+                     **arrays)
         replace_durably(tmp, self.path)
 
-    def load(self, carry_template, history_template):
+    def load(self, carry_template, history_template, *, chunks: int | None = None):
         """``(carry, history, done)`` from the file, or None when there is none yet.
 
-        Raises ValueError when the file belongs to another run or cannot be read."""
+        Raises :class:`CheckpointError` when the file belongs to another run, cannot be read, fails its
+        content digest, holds a chunk count outside ``[1, chunks]`` or leaves whose shapes or dtypes
+        differ from the templates'."""
         if not self.path.exists():
             return None
+        c_templates, h_templates = jax.tree.leaves(carry_template), jax.tree.leaves(history_template)
         try:
             with np.load(self.path) as z:
                 digest, done = str(z["digest"]), int(z["done"])
-                c_leaves = [z[f"c{i}"] for i in range(len(jax.tree.leaves(carry_template)))]
-                h_leaves = [z[f"h{i}"] for i in range(len(jax.tree.leaves(history_template)))]
+                content = str(z["content"]) if "content" in z.files else None
+                arrays = {k: z[k] for k in z.files if k[0] in "ch" and k[1:].isdigit()}
         except Exception as e:  # noqa: BLE001  (a truncated or foreign file)
             raise CheckpointError(f"checkpoint {self.path} cannot be read ({type(e).__name__}: {e}); "
-                             "delete it to start afresh") from None
+                                  "delete it to start afresh") from None
         if digest != self.digest:
-            raise CheckpointError(f"checkpoint {self.path} belongs to another run (problem or its config, optimizer, "
-                             "iterations, checkpoint_every, seeds, params or x0 differ); delete it or choose another path")
-        carry = jax.tree.unflatten(jax.tree.structure(carry_template), c_leaves)
-        history = jax.tree.unflatten(jax.tree.structure(history_template), h_leaves)
+            raise CheckpointError(f"checkpoint {self.path} belongs to another run (problem or its config or code, "
+                                  "optimizer, iterations, checkpoint_every, seeds, params or x0 differ); delete it or "
+                                  "choose another path")
+        if content is None or content != _content_digest(arrays):
+            raise CheckpointError(f"checkpoint {self.path} is damaged (its content digest does not match); delete it "
+                                  "to start afresh")
+        if done < 1 or (chunks is not None and done > chunks):
+            raise CheckpointError(f"checkpoint {self.path} says {done} chunks are done, outside 1 ... {chunks}; "
+                                  "delete it to start afresh")
+        leaves = {}
+        for prefix, templates in (("c", c_templates), ("h", h_templates)):
+            got = [arrays.get(f"{prefix}{i}") for i in range(len(templates))]
+            for i, (a, t) in enumerate(zip(got, templates)):
+                # a history leaf is the template record (runs, ...) with an iteration axis after the first
+                want_shape = tuple(t.shape) if prefix == "c" else (tuple(t.shape[:1]), tuple(t.shape[1:]))
+                got_shape = None if a is None else (
+                    tuple(a.shape) if prefix == "c" else (tuple(a.shape[:1]), tuple(a.shape[2:])))
+                if a is None or got_shape != want_shape or np.dtype(a.dtype) != np.dtype(t.dtype):
+                    raise CheckpointError(
+                        f"checkpoint {self.path}: leaf {prefix}{i} is "
+                        f"{'missing' if a is None else f'{a.dtype}{tuple(a.shape)}'}, the run expects "
+                        f"{np.dtype(t.dtype)}{tuple(t.shape)}; delete it to start afresh")
+            leaves[prefix] = got
+        if len(arrays) != len(c_templates) + len(h_templates):
+            raise CheckpointError(f"checkpoint {self.path} holds {len(arrays)} arrays, the run has "
+                                  f"{len(c_templates) + len(h_templates)}; delete it to start afresh")
+        carry = jax.tree.unflatten(jax.tree.structure(carry_template), leaves["c"])
+        history = jax.tree.unflatten(jax.tree.structure(history_template), leaves["h"])
         return carry, history, done

@@ -10,6 +10,8 @@
   mjxgait sweep SWEEP.toml --ray [ADDRESS]   the same, one Ray task per cell (mjxgait[cluster])
   mjxgait compare [--problems a,b] [--budget N] every optimizer on every problem at exactly equal budgets,
                                              paired Wilcoxon tests, per-seed CSV ([--method NAME]...)
+  mjxgait study PAPER [--budget B] [--resume] a paper's study: its arms into result folders, resumable
+  mjxgait study --list                       the studies, their budgets, walks and measured wall times
   mjxgait report FOLDER                      plots and tables again from a result folder
   mjxgait render FOLDER                      a video of the best candidate of a result folder
   mjxgait --module PKG.MOD COMMAND ...       the same with your own experiments (PKG.MOD defines ENTRIES)
@@ -117,6 +119,17 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override for experiments")
     c.add_argument("--out", type=pathlib.Path, default=None, help="folder (default results/compare-TIMESTAMP)")
     c.add_argument("--quiet", action="store_true", help="no progress bars")
+    st = sub.add_parser("study", help="a paper's study: its arms into one result folder each, resumable")
+    st.add_argument("paper", nargs="?", help="the paper (mjxgait study --list)")
+    st.add_argument("--list", action="store_true", help="the studies, their budgets, walks and wall times")
+    st.add_argument("--budget", default=None, help="a budget preset of the study (default: its default)")
+    st.add_argument("--out", type=pathlib.Path, default=None, help="study folder (default results/PAPER-BUDGET)")
+    st.add_argument("--resume", action="store_true", help="go on with the study already in --out")
+    st.add_argument("--time-budget", type=float, default=None, metavar="S",
+                    help="stop after S seconds at the next checkpoint (exit status 3; --resume goes on)")
+    st.add_argument("--backend", choices=("auto", "mjx", "warp", "native"), default=None,
+                    help="physics backend of every arm (default: each arm's config)")
+    st.add_argument("--quiet", action="store_true", help="no progress bars")
     rp = sub.add_parser("report", help="plots and tables again from a result folder")
     rp.add_argument("folder", type=pathlib.Path)
     rn = sub.add_parser("render", help="a GIF of the best candidate of a result folder")
@@ -202,6 +215,19 @@ def main(argv: list[str] | None = None) -> int:
             runs.compare([p for p in args.problems.split(",") if p], budget=args.budget, seeds=args.seeds, out=args.out,
                          overrides=_parse_overrides(args.set), methods=methods or None, progress=not args.quiet,
                          reference=args.reference)
+        elif args.cmd == "study":
+            from mjxgait.study import paper
+
+            if args.list:
+                if args.paper:
+                    raise ConfigError("--list takes no paper")
+                print(paper.list_text())
+            elif not args.paper:
+                raise ConfigError("name a paper (mjxgait study --list)")
+            elif not paper.command(args.paper, budget=args.budget, out=args.out, resume=args.resume,
+                                   time_budget_s=args.time_budget, backend=args.backend,
+                                   progress=not args.quiet).complete:
+                return 3
         elif args.cmd == "report":
             print(runs.report(args.folder))
         elif args.cmd == "render":

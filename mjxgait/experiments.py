@@ -39,7 +39,7 @@ from mjxgait.config import ConfigError, make_config
 from mjxgait.problem import Problem
 from mjxgait.space import ParamSpace
 
-__all__ = ["ConfigError", "Entry", "Experiment", "available", "describe", "entries", "gait_problem", "gait_report",
+__all__ = ["ConfigError", "Entry", "Experiment", "available", "build", "describe", "entries", "gait_problem", "gait_report",
            "get", "load_robot", "register", "register_module"]
 
 PAPERS_PACKAGE = "mjxgait.papers"
@@ -234,7 +234,13 @@ def get(name: str, **overrides) -> Experiment:
     table = entries()
     if name not in table:
         raise ConfigError(f"unknown experiment {name!r}; choose from {', '.join(table)}")
-    entry = table[name]
+    return build(table[name], **overrides)
+
+
+def build(entry: Entry, **overrides) -> Experiment:
+    """The experiment of ``entry`` with config overrides, checked as :func:`get` checks them (what a
+    study's arms use: a paper holds its own entries and needs no lookup of itself by name)."""
+    name = entry.name
     fixed = sorted(k for k in entry.preset if k in overrides and overrides[k] != entry.preset[k])
     if fixed:
         raise ConfigError(f"experiment {name} fixes {', '.join(fixed)} "

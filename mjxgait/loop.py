@@ -18,6 +18,7 @@ remaining (static) iterations of the scan and its history repeats the last recor
 from __future__ import annotations
 
 import functools
+import time
 from typing import Any
 
 import chex
@@ -286,7 +287,8 @@ def _concat(histories):
     return jax.tree.map(lambda *a: np.concatenate(a, axis=1), *histories)
 
 
-def _execute(problem, opt, iterations, keys, params, x0, progress, checkpoint=None, checkpoint_every=None):
+def _execute(problem, opt, iterations, keys, params, x0, progress, checkpoint=None, checkpoint_every=None,
+             deadline=None):
     """Run a batch: one compiled call, or (with a progress bar or a checkpoint file) chunks of
     ``checkpoint_every`` iterations, one compiled scan each, the state carried on the device from
     one to the next (the same random numbers and results as one call)."""
@@ -295,10 +297,10 @@ def _execute(problem, opt, iterations, keys, params, x0, progress, checkpoint=No
     args = devices.shard(devices.pad(args, n))
     with devices.outer_runs(args[0].shape[0]):  # rollouts traced inside know their batch's run count
         return _execute_padded(problem, opt, iterations, args, n, x0 is not None, progress, checkpoint,
-                               checkpoint_every)
+                               checkpoint_every, deadline)
 
 
-def _execute_padded(problem, opt, iterations, args, n, has_x0, progress, checkpoint, checkpoint_every):
+def _execute_padded(problem, opt, iterations, args, n, has_x0, progress, checkpoint, checkpoint_every, deadline=None):
     if checkpoint is None and not progress:
         return devices.unpad(jax.block_until_ready(_compiled(problem, opt, iterations, has_x0, None)(*args)), n)
     if checkpoint_every is None:
@@ -314,7 +316,7 @@ def _execute_padded(problem, opt, iterations, args, n, has_x0, progress, checkpo
     if checkpoint is not None:
         ck = _checkpoint.Checkpoint(checkpoint, _checkpoint.fingerprint(
             problem, opt, iterations, chunk, jax.device_get(args)))
-        restored = ck.load((carry, last), last)
+        restored = ck.load((carry, last), last, chunks=n_chunks)
         if restored is not None:
             (carry, last), history, done = restored
             carry, last = devices.shard(jax.tree.map(jnp.asarray, (carry, last)))
@@ -330,6 +332,8 @@ def _execute_padded(problem, opt, iterations, args, n, has_x0, progress, checkpo
             chunks = [_concat(chunks + [jax.device_get(hist)])]
             if ck is not None:
                 ck.save((carry, last), chunks[0], c + 1)
+                if deadline is not None and c + 1 < n_chunks and time.monotonic() >= deadline:
+                    raise _checkpoint.TimeBudgetReached(ck.path, c + 1, n_chunks)
             if bar is not None:
                 bar.update(min((c + 1) * chunk, iterations) - bar.n)
                 bar.set_postfix(best=f"{float(jnp.max(carry.best_f)):.4g}")
@@ -367,7 +371,8 @@ def run(problem: Problem, opt, *, key: jax.Array | None = None, iterations: int 
 
 def run_seeds(problem: Problem, opt, *, seeds: int | jax.Array = 100, iterations: int = 30,
               key: jax.Array | None = None, params=None, x0: jax.Array | None = None,
-              progress: bool = False, checkpoint=None, checkpoint_every: int | None = None) -> Result:
+              progress: bool = False, checkpoint=None, checkpoint_every: int | None = None,
+              deadline: float | None = None) -> Result:
     """Many independent runs at once: a ``vmap`` of :func:`run` over PRNG keys.
 
     Args:
@@ -375,6 +380,9 @@ def run_seeds(problem: Problem, opt, *, seeds: int | jax.Array = 100, iterations
       params: hyperparameters shared by all seeds, or one set per seed (a leading seed axis).
       x0: (D,) warm start for every seed or (seeds, D), one per seed.
       progress, checkpoint, checkpoint_every: as for :func:`run`.
+      deadline: with a checkpoint, a ``time.monotonic()`` instant after which the run stops at the
+        end of the chunk in progress, its checkpoint saved, raising
+        :class:`mjxgait.checkpoint.TimeBudgetReached` (the same call again goes on from there).
 
     Returns a :class:`Result` whose every field has a leading seed axis. The seed axis is spread
     over all local devices (:mod:`mjxgait.devices`).
@@ -386,12 +394,12 @@ def run_seeds(problem: Problem, opt, *, seeds: int | jax.Array = 100, iterations
     if size is not None and size != n:
         raise ValueError(f"params have a leading axis of {size} for {n} seeds (use run_sweep for a grid)")
     return _execute(problem, opt, iterations, keys, params, check_x0(problem, x0, n), progress,
-                    checkpoint, checkpoint_every)
+                    checkpoint, checkpoint_every, deadline)
 
 
 def run_sweep(problem: Problem, opt, params, *, seeds: int | jax.Array = 100, iterations: int = 30,
               key: jax.Array | None = None, x0: jax.Array | None = None, progress: bool = False,
-              checkpoint=None, checkpoint_every: int | None = None) -> Result:
+              checkpoint=None, checkpoint_every: int | None = None, deadline: float | None = None) -> Result:
     """A grid of hyperparameter settings x seeds as **one** compiled call.
 
     Args:
@@ -399,7 +407,7 @@ def run_sweep(problem: Problem, opt, params, *, seeds: int | jax.Array = 100, it
         ``opt.default_params.replace(inertia_w=jnp.linspace(0.4, 0.9, 6)[:, None])``).
       seeds: runs per setting; every setting uses the same keys (a paired design: seed i of every
         setting starts from the same random numbers).
-      progress, checkpoint, checkpoint_every: as for :func:`run`.
+      progress, checkpoint, checkpoint_every, deadline: as for :func:`run_seeds`.
 
     Returns a :class:`Result` whose fields have leading axes (P, seeds).
     """
@@ -413,5 +421,6 @@ def run_sweep(problem: Problem, opt, params, *, seeds: int | jax.Array = 100, it
     flat_keys = jnp.tile(keys, (p, 1))
     if x0 is not None:
         x0 = jnp.tile(check_x0(problem, x0, s), (p, 1))
-    out = _execute(problem, opt, iterations, flat_keys, flat_params, x0, progress, checkpoint, checkpoint_every)
+    out = _execute(problem, opt, iterations, flat_keys, flat_params, x0, progress, checkpoint, checkpoint_every,
+                   deadline)
     return jax.tree.map(lambda a: a.reshape((p, s) + a.shape[1:]), out)

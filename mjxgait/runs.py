@@ -21,7 +21,8 @@ import tomllib
 import jax
 import numpy as np
 
-from mjxgait import benchmarks, cache, experiments, optim, results, robots, studies, viz
+from mjxgait import benchmarks, cache, experiments, optim, results, robots, viz
+from mjxgait.study import comparison as studies
 from mjxgait.checkpoint import CheckpointError
 from mjxgait.config import ConfigError
 
@@ -248,7 +249,7 @@ def run_cell(plan: SweepPlan, cell: dict, *, video: bool = False, progress: bool
 
 
 def write_sweep_table(root: pathlib.Path) -> pathlib.Path:
-    """``sweep.csv`` of a sweep folder: one row per finished cell (:func:`mjxgait.studies.write_table`)."""
+    """``sweep.csv`` of a sweep folder: one row per finished cell (:func:`mjxgait.study.write_table`)."""
     table = studies.load(sorted(root.glob("*/summary.json")), as_frame=False)
     studies.write_table(table, root / "sweep.csv")
     print(f"sweep table written to {(root / 'sweep.csv').resolve()}")
@@ -264,10 +265,10 @@ def fusable_groups(plan: SweepPlan, *, log=print) -> list[list[dict]]:
     hyperparameters (its params pytree) are one group, run as one :func:`mjxgait.run_sweep`.
 
     A grid axis is *problem-neutral* when changing it (from the first cell, each of its values)
-    leaves the problem the same function (:func:`mjxgait.studies.signature` of ``evaluate``: its
+    leaves the problem the same function (:func:`mjxgait.study.signature` of ``evaluate``: its
     jaxpr and constants, traced, not compiled) with the same space, iteration count and warm
     start. Cells fuse when they agree on every other axis and their optimizers have the same
-    static structure (:func:`mjxgait.studies.optimizer_signature`) and params shapes. A problem
+    static structure (:func:`mjxgait.study.optimizer_signature`) and params shapes. A problem
     whose jaxpr holds a host callback (the native backend) cannot be shown to be the same: its
     cells run one by one. Complete cells and cells with a checkpoint (resumed) are groups of one."""
     fresh = [c for c in plan.cells if not results.is_complete(plan.folder(c))
@@ -307,7 +308,7 @@ def fusable_groups(plan: SweepPlan, *, log=print) -> list[list[dict]]:
         if sig is None:
             return None
         rest = tuple((k, repr(v)) for k, v in c.items() if k not in neutral)
-        return rest, sig, studies._params_shape(e.optimizer.default_params), e.iterations, _x0_key(e.x0)
+        return rest, sig, studies.params_shape(e.optimizer.default_params), e.iterations, _x0_key(e.x0)
 
     by_name = {cell_name(c): c for c in fresh}
     groups = studies.fuse_groups(by_name, key_of)
@@ -321,48 +322,31 @@ def fusable_groups(plan: SweepPlan, *, log=print) -> list[list[dict]]:
 def run_fused(plan: SweepPlan, cells: list[dict], *, video: bool = False, progress: bool = True) -> list[dict]:
     """Run cells that differ only in optimizer hyperparameters as one compiled
     :func:`mjxgait.run_sweep` over their stacked params (the same PRNG keys as each cell's own run),
-    and write each cell's result folder as :func:`run_experiment` would. The group is checkpointed
-    in ``ROOT/.fused-HASH.npz`` (an interrupted group resumes when the sweep is run again)."""
+    and write each cell's result folder as :func:`run_experiment` would
+    (:func:`mjxgait.study.arms.run_group`, what a study's fused arms run through too). The group is
+    checkpointed in ``ROOT/.fused-HASH.npz`` (an interrupted group resumes when the sweep is run again)."""
     import contextlib
     import hashlib
 
-    from mjxgait import loop
+    from mjxgait.study.arms import run_group
 
     folder = cache.enable()
     exps = [experiments.get(plan.experiment, **plan.overrides(c)) for c in cells]
-    rep = exps[0]
-    params = studies.stack_params([e.optimizer.default_params for e in exps])
     names = [cell_name(c) for c in cells]
     ck = plan.root / f".fused-{hashlib.sha1('|'.join(names).encode()).hexdigest()[:12]}.npz"
+    outs = [plan.folder(c) for c in cells]
     with contextlib.ExitStack() as stack:
-        outs = []
-        for c, e in zip(cells, exps):
-            out = plan.folder(c)
+        for out in outs:
             out.mkdir(parents=True, exist_ok=True)
             stack.enter_context(FolderLock(out))
-            results.write_config(out, e, seeds=plan.seeds, key=plan.key, checkpoint_every=plan.checkpoint_every)
-            outs.append(out)
         print(f"fused {len(cells)} cells into one compiled call (they differ only in optimizer params; compile cache "
               f"{folder}): {', '.join(names)}", flush=True)
         t0 = time.perf_counter()
-        try:
-            result = loop.run_sweep(rep.problem, rep.optimizer, params, seeds=plan.seeds, iterations=rep.iterations,
-                                    key=jax.random.PRNGKey(plan.key), x0=rep.x0, progress=progress,
-                                    checkpoint=None if plan.checkpoint_every is None else ck,
-                                    checkpoint_every=plan.checkpoint_every)
-        except CheckpointError as err:
-            raise ConfigError(str(err)) from None
-        wall = time.perf_counter() - t0
-        summaries = []
-        for i, (c, e, out) in enumerate(zip(cells, exps, outs)):
-            r = jax.tree.map(lambda a, i=i: a[i], result)
-            s = results.write(e, r, out, wall_s=wall, seeds=plan.seeds, key=plan.key, video=video)
-            fmt = lambda v: results.format_fitness(v, e.fitness_unit)  # noqa: E731
-            print(f"  {names[i]}: best {e.fitness_label} {fmt(s['best_fitness'])} (median over seeds "
-                  f"{fmt(s['median_best_fitness'])}) -> {out}", flush=True)
-            summaries.append(s)
-    ck.unlink(missing_ok=True)
-    print(f"  {len(cells)} fused cells in {wall:.1f} s", flush=True)
+        summaries = run_group(exps, [e.optimizer.default_params for e in exps], outs, seeds=plan.seeds, key=plan.key,
+                              checkpoint=None if plan.checkpoint_every is None else ck,
+                              checkpoint_every=plan.checkpoint_every, progress=progress, video=video,
+                              log=lambda s: print(s, flush=True))
+    print(f"  {len(cells)} fused cells in {time.perf_counter() - t0:.1f} s", flush=True)
     return summaries
 
 
@@ -398,9 +382,9 @@ def sweep(path: pathlib.Path, *, video: bool = False, progress: bool = True, for
 # --- compare -------------------------------------------------------------------------------------
 def compare(problems: list[str], *, budget: int, seeds: int, out: pathlib.Path | None, overrides: dict,
             methods: list[str] | None = None, progress: bool = True, reference: str | None = None) -> pathlib.Path:
-    """Every method of :func:`mjxgait.studies.default_methods` (or the named ``methods``) on every
+    """Every method of :func:`mjxgait.study.default_methods` (or the named ``methods``) on every
     named problem at exactly ``budget`` counted evaluations over ``seeds`` paired seeds
-    (:func:`mjxgait.studies.compare`: methods of one family are one compiled call, paired Wilcoxon
+    (:func:`mjxgait.study.compare`: methods of one family are one compiled call, paired Wilcoxon
     tests against ``reference``). Writes into ``out``: ``comparison.csv`` / ``.md`` (a row per
     problem x method), ``seeds.csv`` (a row per problem x method x seed), ``comparison.png`` and
     ``compare.json``. The persistent compilation cache (:mod:`mjxgait.cache`) is on."""

@@ -40,7 +40,7 @@ SLOW_TESTS: set[str] = {
     "tests/test_cli.py::test_resume_finishes_an_interrupted_run",
     "tests/test_cli.py::test_rerun_from_config_toml_gives_the_same_numbers",
     "tests/test_cli.py::test_report_redraws_from_the_folder",
-    "tests/test_studies.py::test_compare_at_equal_budgets",
+    "tests/test_comparison.py::test_compare_at_equal_budgets",
     "tests/test_experiments.py::test_rong2009_optimises_beats_random_search_and_its_best_is_reproducible",
     "tests/test_experiments.py::test_results_folder",
     "tests/test_hornby2005.py::test_a_tiny_ers110_evolution_runs",
@@ -60,7 +60,7 @@ SLOW_TESTS: set[str] = {
     "tests/test_lima.py::test_x0_walks_without_falling_on_the_mipsd_model",
     "tests/test_lima.py::test_the_rigid_model_is_a_labelled_control_not_the_default",
     "tests/test_cli.py::test_sweep_fuses_cells_that_differ_only_in_optimizer_params",
-    "tests/test_studies.py::test_compare_fuses_one_family_scores_at_the_exact_budget_and_reports_seeds",
+    "tests/test_comparison.py::test_compare_fuses_one_family_scores_at_the_exact_budget_and_reports_seeds",
     "tests/test_hornby2005.py::test_two_trials_of_one_gait_walk_differently",
     "tests/test_hornby2005.py::test_openr_without_the_gain_dip_runs_on_the_native_backend",
 }

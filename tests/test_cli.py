@@ -6,7 +6,8 @@ import json
 import numpy as np
 import pytest
 
-from mjxgait import cli, runs, results, studies
+from mjxgait import cli, runs, results
+from mjxgait.study import comparison as studies
 
 TINY = ["--set", "duration=0.1", "--set", "swarm_size=3", "--iterations", "2", "--no-video", "--quiet"]
 

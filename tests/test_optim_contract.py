@@ -21,7 +21,7 @@ from evosax.algorithms import CMA_ES, PSO as EvosaxPSO, DifferentialEvolution, S
 
 import mjxgait as mg
 from mjxgait.optim import (PSO, HillClimb, PolicyGradient, SimulatedAnnealing, SteadyStateEA, StretchedSA,
-                           freeze_and_release, from_evosax, restarts, with_memory, with_patience)
+                           freeze_and_release, from_evosax, restarts, with_budget, with_memory, with_patience)
 from mjxgait.space import Bounds
 
 SPACE = mg.ParamSpace(["a", "b", "c"], [-2.0, -1.0, 0.0], [2.0, 3.0, 5.0])
@@ -58,6 +58,7 @@ WRAPPERS = {
     "with_patience": lambda o: with_patience(o, 2),
     "restarts": lambda o: restarts(with_patience(o, 1), from_best=True),
     "with_memory": lambda o: with_memory(o, 64),
+    "with_budget": lambda o: with_budget(o, 40),
     "freeze_and_release": lambda o: freeze_and_release(o, GROUPS, ORDER, stage_iterations=2),
 }
 _HC = lambda: HillClimb(dim=DIM, neighbourhood="axis", step=0.5, memory=0)  # noqa: E731 (memory from the wrapper)

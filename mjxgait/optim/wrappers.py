@@ -459,3 +459,44 @@ def freeze_and_release(inner, groups: Sequence[Sequence[Coordinate]], order: Seq
     if start not in ("solution", "best"):
         raise ValueError(f"freeze_and_release start must be 'solution' or 'best', got {start!r}")
     return FreezeRelease(inner, groups, order, stage_iterations, start)
+
+
+# --- an evaluation budget ----------------------------------------------------------------------
+@chex.dataclass(frozen=True)
+class BudgetState(_Reads):
+    inner: Any
+    used: jax.Array  # () int32 counted evaluations so far (never above the budget)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Budget(Wrapper):
+    """See :func:`with_budget`."""
+
+    inner: Any
+    budget: int
+
+    def init(self, key, space, params, x0=None) -> BudgetState:
+        return BudgetState(inner=self.inner.init(key, space, params, x0), used=jnp.zeros((), jnp.int32))
+
+    def ask(self, key, state, params):
+        ask, inner = self.inner.ask(key, state.inner, params)
+        # candidates count in index order: those past the budget are evaluated but not counted
+        within = jnp.cumsum(ask.mask.astype(jnp.int32)) <= self.budget - state.used
+        return ask.replace(mask=ask.mask & within), state.replace(inner=inner)
+
+    def tell(self, key, state, ask, fitness, params):
+        inner, metrics = self.inner.tell(key, state.inner, ask, fitness, params)
+        return state.replace(inner=inner, used=state.used + jnp.sum(ask.mask).astype(jnp.int32)), metrics
+
+    def done(self, state, params):
+        return (state.used >= self.budget) | self.inner.done(state.inner, params)
+
+
+def with_budget(inner, budget: int) -> Budget:
+    """``inner`` that counts at most ``budget`` evaluations and is done when it has: candidates are
+    counted in the order asked, so the loop's best-ever record is the best of exactly the first
+    ``budget`` counted evaluations (a population that crosses the budget has its tail evaluated but
+    neither counted nor able to become the best). What :func:`mjxgait.study.compare` scores every
+    method with."""
+    check_composable(inner)
+    return Budget(inner, check_int("budget", budget, 1))

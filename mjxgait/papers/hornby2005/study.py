@@ -18,7 +18,7 @@ from mjxgait import robots, terrain
 from mjxgait.papers.hornby2005.experiment import assess
 from mjxgait.papers.hornby2005.fitness import walk_stats
 from mjxgait.papers.hornby2005.gait import BEST_ERS110
-from mjxgait.studies import device, other_backend, read_runs, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
+from mjxgait.study.runs_file import device, other_backend, read_runs, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
 
 #: Paper numbers, cm/min: §III and Table VI (evolved on regular / obstructed carpet).
 PAPER = {

@@ -26,7 +26,7 @@ from mjxgait.papers.kawai import fitness, gait
 from mjxgait.papers.kawai.config import KawaiConfig
 from mjxgait.papers.kawai.experiment import (NAMES, PAPER_OPTIMUM, PAPER_OPTIMUM_CM, RELEASE_ORDERS, optimizer,
                                              problem, pso, simulator, space)
-from mjxgait.studies import device, read_runs, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
+from mjxgait.study.runs_file import device, read_runs, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
 
 
 def landscape(config: KawaiConfig | None = None, key: jax.Array | None = None) -> Landscape:
@@ -901,7 +901,7 @@ def main(argv=None) -> None:
     [--backend native]`` (also ``scripts/kawai_study.py``)."""
     import argparse
 
-    from mjxgait.studies import read_runs as _read, write_runs as _write
+    from mjxgait.study.runs_file import read_runs as _read, write_runs as _write
 
     ap = argparse.ArgumentParser(prog="python -m mjxgait.papers.kawai.study", description=main.__doc__)
     ap.add_argument("--budget", default="paper", choices=sorted(BUDGETS))

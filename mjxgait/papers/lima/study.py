@@ -32,7 +32,7 @@ from mjxgait.optim import SimulatedAnnealing
 from mjxgait.papers.lima import fitness
 from mjxgait.papers.lima.config import RIGID_ROBOT, LimaConfig
 from mjxgait.papers.lima.gait import JOINTS, LIMA_COLUMNS, x0 as lima_x0
-from mjxgait.studies import device, other_backend, read_runs, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
+from mjxgait.study.runs_file import device, other_backend, read_runs, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
 
 PAPER_F_X0 = 0.089202  # m, f(x0) (§4)
 PAPER_BEST = 0.174153  # m, the SSA optimum (§4)

@@ -31,7 +31,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjxgait import robots
-from mjxgait.studies import other_backend, read_runs, write_runs
+from mjxgait.study.runs_file import other_backend, read_runs, write_runs
 from mjxgait.papers.niehaus2007 import gait
 from mjxgait.papers.niehaus2007.config import DIRECTIONS, MARGIN_MM
 from mjxgait.papers.niehaus2007.experiment import (NOISE_DEG, space, spso, table2, walk_evaluate, walk_simulator,

@@ -13,7 +13,7 @@ import jax.numpy as jnp
 
 from mjxgait import robots, sim
 from mjxgait.config import ConfigError
-from mjxgait.experiments import Experiment, gait_problem, gait_report, load_robot
+from mjxgait.experiments import Entry, Experiment, gait_problem, gait_report, load_robot
 from mjxgait.optim import PSO
 from mjxgait.papers.rong2009 import fitness
 from mjxgait.papers.rong2009 import gait
@@ -86,3 +86,9 @@ def experiment(config: Rong2009Config) -> Experiment:
     return Experiment("rong2009", config, problem, apso(config.schedule, config.swarm_size), config.iterations,
                       simulator, fitness_label=fitness.LABEL, fitness_unit=fitness.UNIT,
                       report=lambda p: gait_report(simulator, p))
+
+
+ENTRY = Entry("rong2009", Rong2009Config, experiment, "APSO trot on the Aibo ERS-7 (Rong et al. 2009)",
+              demo={"schedule": "eq8"})
+"""The registry's entry (``mjxgait run rong2009``); the study's arms hold it, so the paper never looks
+itself up by name."""

@@ -9,13 +9,14 @@ import numpy as np
 from evosax.algorithms import CMA_ES
 
 import mjxgait as mg
-from mjxgait import studies
+from mjxgait.study import comparison as studies
+from mjxgait.study import runs_file, stats
 
 
 def test_median_ci_is_the_binomial_order_statistics():
-    assert studies.median_ci(np.arange(1, 101)) == (40.0, 61.0)  # the textbook ranks for n = 100
-    assert studies.median_ci(np.arange(1, 7)) == (1.0, 6.0)
-    assert np.isnan(studies.median_ci(np.arange(5))[0])
+    assert stats.median_ci(np.arange(1, 101)) == (40.0, 61.0)  # the textbook ranks for n = 100
+    assert stats.median_ci(np.arange(1, 7)) == (1.0, 6.0)
+    assert np.isnan(stats.median_ci(np.arange(5))[0])
     st = studies.seed_statistics([1.0, 2.0, 3.0, 4.0, 100.0])
     assert (st["median"], st["q1"], st["q3"], st["best"], st["n"]) == (3.0, 2.0, 4.0, 100.0, 5)
 
@@ -50,7 +51,7 @@ def test_compare_at_equal_budgets():
 def test_with_budget_counts_exactly_the_budget_in_the_order_asked():
     import jax
 
-    opt = studies.with_budget(mg.optim.PSO(swarm_size=8), 20)
+    opt = mg.optim.with_budget(mg.optim.PSO(swarm_size=8), 20)
     space = mg.benchmarks.sphere(2).space
     params = opt.default_params
 
@@ -112,10 +113,10 @@ def test_compare_fuses_one_family_scores_at_the_exact_budget_and_reports_seeds()
 def test_should_run_follows_mjxgait_run(tmp_path):
     """Every study notebook's MJXGAIT_RUN (the paper study modules re-export studies.should_run)."""
     path = tmp_path / "runs.npz"
-    assert studies.should_run(path, None) and studies.should_run(path, "") and studies.should_run(path, "1")
+    assert runs_file.should_run(path, None) and runs_file.should_run(path, "") and runs_file.should_run(path, "1")
     with pytest.raises(FileNotFoundError):
-        studies.should_run(path, "0")
+        runs_file.should_run(path, "0")
     path.write_bytes(b"")
-    assert not studies.should_run(path, None) and not studies.should_run(path, "0") and studies.should_run(path, "1")
+    assert not runs_file.should_run(path, None) and not runs_file.should_run(path, "0") and runs_file.should_run(path, "1")
     with pytest.raises(ValueError, match="MJXGAIT_RUN"):
-        studies.should_run(path, "yes")
+        runs_file.should_run(path, "yes")

@@ -1,4 +1,4 @@
-"""Seed-statistics studies over result folders.
+"""Seed statistics over result folders and the every-method comparison (``mjxgait compare``).
 
 * :func:`load` gathers any number of result folders (:mod:`mjxgait.results`) into one table, a
   row per seed x folder, with the folder's config values as ``config.KEY`` columns — a pandas
@@ -26,11 +26,12 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjxgait import results
-from mjxgait.optim import wrappers
-from mjxgait.optim.base import check_composable, check_int
+from mjxgait.optim.wrappers import with_budget
+from mjxgait.study.stats import holm, median_ci, median_ci_reason, wilcoxon
 
-__all__ = ["best_at_budget", "compare", "comparison_markdown", "evaluations_to_reach", "load", "median_ci",
-           "plot_comparison", "seed_statistics", "write_table", "should_run", "write_runs", "read_runs", "device"]
+__all__ = ["best_at_budget", "compare", "comparison_markdown", "default_methods", "evaluations_to_reach", "fuse_groups",
+           "load", "optimizer_signature", "paired_tests", "params_shape", "plot_comparison", "seed_statistics",
+           "signature", "stack_params", "write_rows", "write_table"]
 
 
 def _folders(paths) -> list[pathlib.Path]:
@@ -72,22 +73,6 @@ def load(paths: str | pathlib.Path | Iterable, *, as_frame: bool = True):
         raise ImportError("studies.load(as_frame=True) needs pandas: pip install 'mjxgait[studies]' "
                           "(or pass as_frame=False for a list of dicts)") from None
     return pd.DataFrame(rows)
-
-
-def median_ci(values, level: float = 0.95) -> tuple[float, float]:
-    """Distribution-free confidence interval of the median: the order statistics ``x_(j)`` and
-    ``x_(n+1-j)`` with the largest ``j`` such that ``P(B < j) <= (1 - level) / 2`` for
-    ``B ~ binomial(n, 1/2)``, so the coverage ``1 - 2 P(B < j)`` is at least ``level`` (n = 100:
-    the 40th and 61st sorted values, 96.5 %). NaN for fewer than 6 values (no such interval at 95 %)."""
-    x = np.sort(np.asarray(values, dtype=np.float64).reshape(-1))
-    n = x.shape[0]
-    cdf = np.cumsum([math.comb(n, i) for i in range(n + 1)]) / 2.0**n
-    alpha = (1.0 - level) / 2.0
-    j = int(np.searchsorted(cdf, alpha, side="right"))  # P(B < j) <= alpha
-    k = n + 1 - j
-    if j < 1 or j >= k:
-        return float("nan"), float("nan")
-    return float(x[j - 1]), float(x[k - 1])
 
 
 def seed_statistics(values, level: float = 0.95) -> dict:
@@ -140,45 +125,6 @@ def evaluations_to_reach(history, threshold: float) -> np.ndarray:
     return np.where(hit.any(axis=1), ev[np.arange(ev.shape[0]), first], np.nan)
 
 
-@chex.dataclass(frozen=True)
-class BudgetState(wrappers._Reads):
-    inner: Any
-    used: jax.Array  # () int32 counted evaluations so far (never above the budget)
-
-
-@dataclasses.dataclass(frozen=True, eq=False)
-class Budget(wrappers.Wrapper):
-    """``inner`` stopped at exactly ``budget`` counted evaluations (see :func:`with_budget`)."""
-
-    inner: Any
-    budget: int
-
-    def init(self, key, space, params, x0=None) -> BudgetState:
-        return BudgetState(inner=self.inner.init(key, space, params, x0), used=jnp.zeros((), jnp.int32))
-
-    def ask(self, key, state, params):
-        ask, inner = self.inner.ask(key, state.inner, params)
-        # candidates count in index order: those past the budget are evaluated but not counted
-        within = jnp.cumsum(ask.mask.astype(jnp.int32)) <= self.budget - state.used
-        return ask.replace(mask=ask.mask & within), state.replace(inner=inner)
-
-    def tell(self, key, state, ask, fitness, params):
-        inner, metrics = self.inner.tell(key, state.inner, ask, fitness, params)
-        return state.replace(inner=inner, used=state.used + jnp.sum(ask.mask).astype(jnp.int32)), metrics
-
-    def done(self, state, params):
-        return (state.used >= self.budget) | self.inner.done(state.inner, params)
-
-
-def with_budget(inner, budget: int):
-    """``inner`` that counts at most ``budget`` evaluations and is done when it has: candidates are
-    counted in the order asked, so the loop's best-ever record is the best of exactly the first
-    ``budget`` counted evaluations (a population that crosses the budget has its tail evaluated but
-    neither counted nor able to become the best). What :func:`compare` scores every method with."""
-    check_composable(inner)
-    return Budget(inner, check_int("budget", budget, 1))
-
-
 def signature(fn, *args) -> tuple:
     """What ``fn(*args)`` computes, as a comparable value: its jaxpr text and constants (traced, not
     compiled). Two functions with equal signatures compute the same thing of their arguments;
@@ -225,7 +171,8 @@ def fuse_groups(items: dict, key_of) -> list[list]:
     return out
 
 
-def _params_shape(params):
+def params_shape(params):
+    """A params pytree's structure and its leaves' shapes and dtypes (what must agree to stack them)."""
     return jax.tree.structure(params), tuple((np.shape(a), np.asarray(a).dtype.str) for a in jax.tree.leaves(params))
 
 
@@ -249,8 +196,6 @@ def paired_tests(values: dict, reference: str, level: float = 0.95) -> dict:
     when every difference is zero) and Holm's step-down adjustment of those p-values over the
     methods compared (family-wise error over one problem's table). The reference's own entry is NaN.
     """
-    from scipy import stats
-
     ref = np.asarray(values[reference], np.float64)
     out, ps = {}, {}
     for m, v in values.items():
@@ -265,18 +210,15 @@ def paired_tests(values: dict, reference: str, level: float = 0.95) -> dict:
         if not ok.any() or np.all(d[ok] == 0):
             p = 1.0 if ok.any() else float("nan")
         else:
-            p = float(stats.wilcoxon(d[ok], zero_method="wilcox", alternative="two-sided").pvalue)
-        out[m] = {"median_diff": float(np.median(d)), "diff_ci_low": lo, "diff_ci_high": hi, "p_wilcoxon": p}
+            p = wilcoxon(d[ok]).p
+        out[m] = {"median_diff": float(np.median(d)), "diff_ci_low": lo, "diff_ci_high": hi, "p_wilcoxon": p,
+                  "ci_note": median_ci_reason(d.size, level) or ""}
         ps[m] = p
-    finite = sorted((p, m) for m, p in ps.items() if np.isfinite(p))  # Holm: the i-th smallest p times (k - i)
-    k, running = len(finite), 0.0
-    for i, (p, m) in enumerate(finite):
-        running = max(running, min(1.0, (k - i) * p))
-        out[m]["p_holm"] = running
-    for m in out:
-        out[m].setdefault("p_holm", float("nan"))
+    for m, p in holm(ps).items():
+        out[m]["p_holm"] = p
     nan = float("nan")
-    out[reference] = {"median_diff": nan, "diff_ci_low": nan, "diff_ci_high": nan, "p_wilcoxon": nan, "p_holm": nan}
+    out[reference] = {"median_diff": nan, "diff_ci_low": nan, "diff_ci_high": nan, "p_wilcoxon": nan, "p_holm": nan,
+                      "ci_note": ""}
     return out
 
 
@@ -359,7 +301,7 @@ def compare(problems: dict, methods: dict, *, evaluations: int, seeds: int = 100
         def group_key(m):
             opt, params = m
             sig = optimizer_signature(opt, problem.space)
-            return None if sig is None else (sig, _params_shape(params))
+            return None if sig is None else (sig, params_shape(params))
 
         groups = fuse_groups(made, group_key)
         runs = {}
@@ -511,61 +453,3 @@ def write_rows(rows: list[dict], path) -> None:
     w.writeheader()
     w.writerows(rows)
     results.atomic_write(pathlib.Path(path), buf.getvalue())
-
-
-# --- runs files of a study (what a notebook stores and recomputes from) ---------------------------
-def should_run(path, flag: str | None) -> bool:
-    """A study notebook's ``MJXGAIT_RUN``: ``"1"`` run and write the runs file ``path``, ``"0"``
-    recompute everything from it (it must exist), unset or empty: run only when it is missing."""
-    path = pathlib.Path(path)
-    if flag in (None, ""):
-        return not path.exists()
-    if flag not in ("0", "1"):
-        raise ValueError(f"MJXGAIT_RUN must be 0, 1 or unset, got {flag!r}")
-    if flag == "0" and not path.exists():
-        raise FileNotFoundError(f"MJXGAIT_RUN=0 recomputes from {path}, which does not exist")
-    return flag == "1"
-
-
-def write_runs(path, runs: dict) -> pathlib.Path:
-    """Write ``runs`` (name -> array) to ``path`` atomically: a temporary file in the same folder,
-    then a rename (an interrupted run leaves the stored runs as they were)."""
-    import os
-    import tempfile
-
-    from mjxgait.checkpoint import replace_durably
-
-    path = pathlib.Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez_compressed(f, **runs)
-        os.chmod(tmp, 0o644)
-        replace_durably(pathlib.Path(tmp), path)
-    except BaseException:
-        pathlib.Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
-
-
-def read_runs(path) -> dict:
-    """The runs file ``path`` as a dict of numpy arrays, in the order it was written."""
-    with np.load(pathlib.Path(path)) as z:
-        return {k: z[k] for k in z.files}
-
-
-def other_backend(backend: str) -> str:
-    """The backend a study re-simulates its optima on: MJX after a native run, native after an MJX
-    (or MuJoCo Warp) run."""
-    return "mjx" if backend == "native" else "native"
-
-
-def device() -> str:
-    """This machine in words (recorded in a runs file)."""
-    import os
-
-    import jax
-
-    return (f"{jax.device_count()} x {jax.devices()[0].device_kind} (jax backend {jax.default_backend()}), "
-            f"{os.cpu_count()} CPU cores")

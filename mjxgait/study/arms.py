@@ -1,0 +1,345 @@
+"""A study's arms run into standard result folders, resumable, fused where only optimizer params differ.
+
+An :class:`Arm` is data: an experiment (a registry name or the paper's own :class:`~mjxgait.experiments.Entry`),
+config overrides, replacements of the optimizer's params, seeds and a base key. :func:`run` gives every
+arm **one standard result folder** (``OUT/ARM/``: what ``mjxgait run`` writes, so ``mjxgait report`` reads
+it) and writes ``OUT/study.toml`` (the arms, the budget, the device) first. Arms of one experiment
+config, seeds and key that differ only in their optimizer params are **one** compiled
+:func:`mjxgait.run_sweep` over the stacked params (paired: seed *i* of every arm starts from the same
+random numbers); the group is checkpointed (``OUT/.checkpoint-HASH.npz``) every ``checkpoint_every``
+iterations, so a study cut at any instant — a kill, or its ``time_budget_s`` — goes on from its last
+checkpoint or finished arm when it is run again, with the same numbers as one uninterrupted call.
+:func:`load` reads the folders back (:class:`ArmRun`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import dataclasses
+import hashlib
+import json
+import pathlib
+import re
+import time
+import tomllib
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from mjxgait import cache, experiments, loop, results
+from mjxgait.checkpoint import CheckpointError, TimeBudgetReached
+from mjxgait.config import ConfigError
+from mjxgait.study.comparison import stack_params
+from mjxgait.study.runs_file import device
+
+__all__ = ["Arm", "ArmRun", "StudyRun", "fuse", "load", "run", "run_group"]
+
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}")
+
+
+def _plain(v):
+    """A value as TOML/JSON-able plain data (arrays as nested lists)."""
+    if isinstance(v, (jax.Array, np.ndarray, np.generic)):
+        return np.asarray(v).tolist()
+    if isinstance(v, (list, tuple)):
+        return [_plain(a) for a in v]
+    if isinstance(v, Mapping):
+        return {str(k): _plain(a) for k, a in v.items()}
+    return v
+
+
+@dataclasses.dataclass(frozen=True)
+class Arm:
+    """One arm of a study.
+
+    Attributes:
+      name: its folder name (letters, digits, ``_.+-``; at most 64 characters).
+      entry: the experiment: a registry name or an :class:`mjxgait.experiments.Entry`.
+      overrides: config overrides (``experiments.get(entry, **overrides)``).
+      params: optimizer params to replace, ``{field: value}`` (arrays or nested lists of the default's
+        shape), e.g. a PSO's ``inertia_k`` / ``inertia_w`` knots.
+      seeds: runs of this arm; key: the base PRNG seed (arms with equal seeds and key are paired).
+      label: how figures and tables name it (default: ``name``).
+    """
+
+    name: str
+    entry: Any
+    overrides: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+    params: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+    seeds: int = 1
+    key: int = 0
+    label: str = ""
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not _NAME.fullmatch(self.name):
+            raise ConfigError(f"arm name {self.name!r} must be 1-64 letters, digits or _.+- (it names a folder)")
+        for f in ("seeds", "key"):
+            v = getattr(self, f)
+            if isinstance(v, bool) or not isinstance(v, int) or v < (1 if f == "seeds" else 0):
+                raise ConfigError(f"arm {self.name}: {f} must be an integer >= {1 if f == 'seeds' else 0}, got {v!r}")
+
+    @property
+    def entry_name(self) -> str:
+        return self.entry if isinstance(self.entry, str) else self.entry.name
+
+    def experiment(self) -> experiments.Experiment:
+        ov = dict(self.overrides)
+        return experiments.get(self.entry, **ov) if isinstance(self.entry, str) else experiments.build(self.entry, **ov)
+
+    def optimizer_params(self, opt):
+        """``opt.default_params`` with :attr:`params` replaced, each of the default's shape and dtype."""
+        base = opt.default_params
+        new = {}
+        for k, v in self.params.items():
+            if not hasattr(base, k):
+                raise ConfigError(f"arm {self.name}: the optimizer has no param {k!r}")
+            old = jnp.asarray(getattr(base, k))
+            a = jnp.asarray(v, old.dtype)
+            if a.shape != old.shape:
+                raise ConfigError(f"arm {self.name}: param {k} has shape {a.shape}, the optimizer's {old.shape}")
+            new[k] = a
+        return base.replace(**new) if new else base
+
+    def spec(self) -> dict:
+        """What the arm is, as plain data (``study.toml``)."""
+        return {"entry": self.entry_name, "seeds": self.seeds, "key": self.key, "label": self.label or self.name,
+                "overrides": _plain(dict(self.overrides)), "params": _plain(dict(self.params))}
+
+    def group_key(self) -> str:
+        """Arms with equal keys are one compiled sweep: one experiment config, seeds and key."""
+        return json.dumps([self.entry_name, _plain(dict(self.overrides)), self.seeds, self.key], sort_keys=True)
+
+
+def fuse(arms: Sequence[Arm]) -> list[list[Arm]]:
+    """The arms grouped into compiled calls (:meth:`Arm.group_key`), in first-seen order."""
+    groups: dict[str, list[Arm]] = {}
+    for a in arms:
+        groups.setdefault(a.group_key(), []).append(a)
+    return list(groups.values())
+
+
+def _checkpoint_path(out: pathlib.Path, group: Sequence[Arm]) -> pathlib.Path:
+    digest = hashlib.sha1(json.dumps([[a.name, a.spec()] for a in group], sort_keys=True).encode()).hexdigest()
+    return out / f".checkpoint-{digest[:12]}.npz"
+
+
+def run_group(exps: list, params: list, folders: list[pathlib.Path], *, seeds: int, key: int, checkpoint=None,
+              checkpoint_every: int | None = 10, deadline: float | None = None, progress: bool = True,
+              video: bool = False, log=print) -> list[dict]:
+    """One problem under several optimizer params as **one** compiled call, each setting's runs
+    written to its own result folder (``results.write`` with that setting's experiment ``exps[i]``;
+    ``config.toml`` first). ``exps`` share one problem and optimizer structure (the first one's is
+    run); one setting is a :func:`mjxgait.run_seeds`, several a :func:`mjxgait.run_sweep` with the
+    same keys. What both ``mjxgait sweep`` (fused cells) and :func:`run` use. Returns the summaries."""
+    exp = exps[0]
+    for e, out in zip(exps, folders):
+        out.mkdir(parents=True, exist_ok=True)
+        if not (out / "config.toml").exists():
+            results.write_config(out, e, seeds=seeds, key=key, checkpoint_every=checkpoint_every)
+    common = dict(seeds=seeds, iterations=exp.iterations, key=jax.random.PRNGKey(key), x0=exp.x0, progress=progress,
+                  checkpoint=checkpoint, checkpoint_every=checkpoint_every if checkpoint is not None else None,
+                  deadline=deadline)
+    t0 = time.perf_counter()
+    try:
+        if len(params) == 1:
+            per = [loop.run_seeds(exp.problem, exp.optimizer, params=params[0], **common)]
+        else:
+            r = loop.run_sweep(exp.problem, exp.optimizer, stack_params(params), **common)
+            per = [jax.tree.map(lambda a, i=i: a[i], r) for i in range(len(params))]
+    except CheckpointError as e:
+        raise ConfigError(str(e)) from None
+    wall = time.perf_counter() - t0
+    summaries = []
+    for e, r, out in zip(exps, per, folders):
+        s = results.write(e, r, out, wall_s=wall, seeds=seeds, key=key, video=video)
+        log(f"  {out.name}: best {results.format_fitness(s['best_fitness'], e.fitness_unit)} "
+            f"(median over seeds {results.format_fitness(s['median_best_fitness'], e.fitness_unit)}) -> {out}")
+        summaries.append(s)
+    if checkpoint is not None:
+        pathlib.Path(checkpoint).unlink(missing_ok=True)
+    return summaries
+
+
+@dataclasses.dataclass(frozen=True)
+class StudyRun:
+    """What :func:`run` did: ``complete`` (every arm's folder finished), the arms run now, the arms
+    already complete, the arms left when the time budget ran out, the wall time."""
+
+    out: pathlib.Path
+    complete: bool
+    ran: tuple[str, ...]
+    skipped: tuple[str, ...]
+    left: tuple[str, ...]
+    wall_s: float
+
+
+def _toml(d: Mapping, prefix: str = "") -> list[str]:
+    """``d`` (nested tables of scalars and lists) as TOML lines: scalars first, then ``[table]`` blocks."""
+    lines = [f"{json.dumps(k) if not re.fullmatch(r'[A-Za-z0-9_-]+', k) else k} = {results._toml_value(v)}"
+             for k, v in d.items() if not isinstance(v, Mapping)]
+    for k, v in d.items():
+        if isinstance(v, Mapping):
+            name = f"{prefix}.{k}" if prefix else k
+            lines += ["", f"[{name}]"] + _toml(v, name)
+    return lines
+
+
+def _study_toml(arms: Sequence[Arm], meta: Mapping) -> str:
+    return "\n".join(_toml({"study": dict(meta), "arm": {a.name: a.spec() for a in arms}})) + "\n"
+
+
+def read_spec(out) -> dict:
+    """``OUT/study.toml`` as a dict (``study``: name, budget, device; ``arm``: each arm's spec)."""
+    path = pathlib.Path(out) / "study.toml"
+    try:
+        return tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"{out} holds no study (no study.toml)") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
+        raise ConfigError(f"{path} is damaged ({e})") from None
+
+
+def _check_same_arms(out: pathlib.Path, arms: Sequence[Arm]) -> None:
+    stored = read_spec(out).get("arm", {})
+    now = json.loads(json.dumps({a.name: a.spec() for a in arms}))
+    if stored != now:
+        diff = sorted(set(stored) ^ set(now)) or [n for n in now if stored.get(n) != now[n]]
+        raise ConfigError(f"{out} holds a study with other arms (differing: {', '.join(diff)}); choose another --out "
+                          "or remove the folder")
+
+
+def run(arms: Sequence[Arm], out, *, resume: bool = True, time_budget_s: float | None = None,
+        checkpoint_every: int = 10, progress: bool = True, video: bool = False, meta: Mapping | None = None,
+        log=print) -> StudyRun:
+    """Run every arm into ``out/ARM/`` (see the module docstring).
+
+    Args:
+      arms: the arms (unique names).
+      out: the study folder; ``study.toml`` there names the arms. An existing study folder is gone on
+        with when ``resume`` (its arms must be the same: else :class:`ConfigError`), refused otherwise.
+      time_budget_s: stop at the end of the first checkpoint chunk after this many seconds (a group
+        already started finishes its chunk); ``StudyRun.complete`` says whether everything ran.
+      checkpoint_every: iterations per checkpoint chunk.
+      meta: what ``study.toml``'s ``[study]`` table records besides the device (name, budget, ...).
+    """
+    out = pathlib.Path(out)
+    names = [a.name for a in arms]
+    if len(set(names)) != len(names):
+        raise ConfigError(f"arm names repeat: {', '.join(sorted({n for n in names if names.count(n) > 1}))}")
+    if not arms:
+        raise ConfigError("a study needs at least one arm")
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"{out} is a file, not a study folder")
+    if (out / "study.toml").exists():
+        if not resume:
+            raise ConfigError(f"{out} already holds a study; go on with --resume, or choose another --out")
+        _check_same_arms(out, arms)
+    else:
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise ConfigError(f"cannot create the study folder {out}: {e.strerror or e}") from None
+        results.atomic_write(out / "study.toml", _study_toml(arms, {**dict(meta or {}), "device": device()}))
+    cache.enable()
+    t0 = time.perf_counter()
+    deadline = None if time_budget_s is None else time.monotonic() + float(time_budget_s)
+    ran, skipped, left = [], [], []
+    from mjxgait.runs import FolderLock
+
+    with FolderLock(out):
+        for group in fuse(arms):
+            folders = [out / a.name for a in group]
+            if all(results.is_complete(f) for f in folders):
+                skipped += [a.name for a in group]
+                log(f"{', '.join(a.name for a in group)}: complete")
+                continue
+            if deadline is not None and time.monotonic() >= deadline:
+                left += [a.name for a in group]
+                continue
+            exp = group[0].experiment()
+            params = [a.optimizer_params(exp.optimizer) for a in group]
+            log(f"{', '.join(a.name for a in group)}: {exp.name}, {group[0].seeds} seeds x {exp.iterations} "
+                f"iterations" + (" (one compiled call)" if len(group) > 1 else ""))
+            with contextlib.ExitStack() as stack:
+                for f in folders:
+                    f.mkdir(parents=True, exist_ok=True)
+                    stack.enter_context(FolderLock(f))
+                try:
+                    run_group([exp] * len(group), params, folders, seeds=group[0].seeds, key=group[0].key,
+                              checkpoint=_checkpoint_path(out, group), checkpoint_every=checkpoint_every,
+                              deadline=deadline, progress=progress, video=video, log=log)
+                except TimeBudgetReached as e:
+                    log(f"{', '.join(a.name for a in group)}: {e}")
+                    left += [a.name for a in group]
+                    continue
+            for f, a in zip(folders, group):
+                results.atomic_write(f / "arm.toml", "\n".join(_toml({"arm": {a.name: a.spec()}})) + "\n")
+            ran += [a.name for a in group]
+    wall = time.perf_counter() - t0
+    return StudyRun(out=out, complete=not left, ran=tuple(ran), skipped=tuple(skipped), left=tuple(left), wall_s=wall)
+
+
+@dataclasses.dataclass(frozen=True)
+class ArmRun:
+    """One arm's result folder as the analysis reads it (every array float64, seeds first).
+
+    Attributes:
+      name, label, spec: the arm (``study.toml``); folder: its result folder.
+      history: ``{field: (seeds, iterations)}`` from ``history.npz`` (``best``, ``iteration_best``,
+        ``evaluations``, ``invalid``, ``done``; the optimizer's metrics without their ``metrics.`` prefix).
+      best_f: (seeds,) each seed's best fitness; best_x: (seeds, D) its search vector (``bests.csv``).
+      names: the D search parameters; config: ``config.toml``; summary: ``summary.json``.
+    """
+
+    name: str
+    label: str
+    spec: dict
+    folder: pathlib.Path
+    history: dict
+    best_f: np.ndarray
+    best_x: np.ndarray
+    names: tuple[str, ...]
+    config: dict
+    summary: dict
+
+    @property
+    def seeds(self) -> int:
+        return int(self.best_f.shape[0])
+
+    @property
+    def iterations(self) -> int:
+        return int(self.history["best"].shape[1])
+
+
+def _load_arm(folder: pathlib.Path, name: str, spec: dict, search_names) -> ArmRun:
+    if not results.is_complete(folder):
+        raise ConfigError(f"{folder} holds no finished run (no summary.json): run the study again to finish it")
+    try:
+        h = {k.removeprefix("metrics."): np.asarray(v, np.float64) for k, v in results.load_history(folder).items()}
+        summary = json.loads((folder / "summary.json").read_text())
+        with open(folder / "bests.csv", newline="") as f:
+            rows = list(csv.reader(f))
+    except (OSError, ValueError) as e:
+        raise ConfigError(f"{folder} is damaged ({type(e).__name__}: {e})") from None
+    head = [c.split(" [")[0] for c in rows[0]]
+    body = np.asarray([[float(v) for v in r] for r in rows[1:]], np.float64)
+    names = tuple(search_names) if search_names is not None else tuple(head[2:])
+    missing = [n for n in names if n not in head]
+    if missing:
+        raise ConfigError(f"{folder}/bests.csv lacks the parameters {', '.join(missing)}")
+    best_x = body[:, [head.index(n) for n in names]]
+    return ArmRun(name=name, label=spec.get("label", name), spec=spec, folder=folder, history=h,
+                  best_f=body[:, 1], best_x=best_x, names=names, config=results.read_config(folder), summary=summary)
+
+
+def load(out, *, search_names: Sequence[str] | None = None) -> dict[str, ArmRun]:
+    """Every arm of the study folder ``out`` (:class:`ArmRun`, in ``study.toml``'s order); raises
+    :class:`ConfigError` naming an arm whose folder is missing, unfinished or damaged. ``search_names``
+    picks the search parameters out of ``bests.csv`` (default: every parameter)."""
+    out = pathlib.Path(out)
+    spec = read_spec(out)
+    return {name: _load_arm(out / name, name, s, search_names) for name, s in spec.get("arm", {}).items()}
