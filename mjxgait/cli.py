@@ -129,6 +129,8 @@ def _parser() -> argparse.ArgumentParser:
                     help="stop after S seconds at the next checkpoint (exit status 3; --resume goes on)")
     st.add_argument("--backend", choices=("auto", "mjx", "warp", "native"), default=None,
                     help="physics backend of every arm (default: each arm's config)")
+    st.add_argument("--checkpoint-every", type=int, default=10, metavar="K",
+                    help="checkpoint every K iterations (default 10)")
     st.add_argument("--quiet", action="store_true", help="no progress bars")
     rp = sub.add_parser("report", help="plots and tables again from a result folder")
     rp.add_argument("folder", type=pathlib.Path)
@@ -226,7 +228,7 @@ def main(argv: list[str] | None = None) -> int:
                 raise ConfigError("name a paper (mjxgait study --list)")
             elif not paper.command(args.paper, budget=args.budget, out=args.out, resume=args.resume,
                                    time_budget_s=args.time_budget, backend=args.backend,
-                                   progress=not args.quiet).complete:
+                                   checkpoint_every=args.checkpoint_every, progress=not args.quiet).complete:
                 return 3
         elif args.cmd == "report":
             print(runs.report(args.folder))

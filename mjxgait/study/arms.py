@@ -221,8 +221,8 @@ def run(arms: Sequence[Arm], out, *, resume: bool = True, time_budget_s: float |
       arms: the arms (unique names).
       out: the study folder; ``study.toml`` there names the arms. An existing study folder is gone on
         with when ``resume`` (its arms must be the same: else :class:`ConfigError`), refused otherwise.
-      time_budget_s: stop at the end of the first checkpoint chunk after this many seconds (a group
-        already started finishes its chunk); ``StudyRun.complete`` says whether everything ran.
+      time_budget_s: stop at the end of the first checkpoint chunk after this many seconds (every call
+        advances at least one chunk); ``StudyRun.complete`` says whether everything ran.
       checkpoint_every: iterations per checkpoint chunk.
       meta: what ``study.toml``'s ``[study]`` table records besides the device (name, budget, ...).
     """
@@ -257,8 +257,8 @@ def run(arms: Sequence[Arm], out, *, resume: bool = True, time_budget_s: float |
                 skipped += [a.name for a in group]
                 log(f"{', '.join(a.name for a in group)}: complete")
                 continue
-            if deadline is not None and time.monotonic() >= deadline:
-                left += [a.name for a in group]
+            if deadline is not None and time.monotonic() >= deadline and (ran or left):
+                left += [a.name for a in group]  # every call advances at least one chunk of one group
                 continue
             exp = group[0].experiment()
             params = [a.optimizer_params(exp.optimizer) for a in group]

@@ -62,11 +62,13 @@ class Study:
         return total
 
     def run(self, budget: str | None, out, *, backend: str | None = None, resume: bool = True,
-            time_budget_s: float | None = None, progress: bool = True, log=print) -> arms_.StudyRun:
+            time_budget_s: float | None = None, checkpoint_every: int = 10, progress: bool = True,
+            log=print) -> arms_.StudyRun:
         """Run the budget's arms into ``out`` (:func:`mjxgait.study.arms.run`)."""
         name = budget or self.default
         return arms_.run(self.arms_of(name, backend=backend), out, resume=resume, time_budget_s=time_budget_s,
-                         progress=progress, meta={"name": self.name, "budget": name}, log=log)
+                         checkpoint_every=checkpoint_every, progress=progress, meta={"name": self.name, "budget": name},
+                         log=log)
 
 
 def studies() -> dict[str, Study]:
@@ -110,7 +112,7 @@ def list_text() -> str:
 
 
 def command(paper: str, *, budget: str | None, out, resume: bool, time_budget_s: float | None,
-            backend: str | None, progress: bool = True) -> arms_.StudyRun:
+            backend: str | None, checkpoint_every: int = 10, progress: bool = True) -> arms_.StudyRun:
     """``mjxgait study PAPER``: run (or go on with) a budget of the paper's study into ``out`` (default
     ``results/PAPER-BUDGET``) and say what is left."""
     import pathlib
@@ -120,9 +122,12 @@ def command(paper: str, *, budget: str | None, out, resume: bool, time_budget_s:
     s.budget(name)  # an unknown budget is refused before anything is built
     if time_budget_s is not None and not time_budget_s > 0:
         raise ConfigError(f"--time-budget must be > 0 seconds, got {time_budget_s}")
+    if checkpoint_every < 1:
+        raise ConfigError(f"--checkpoint-every must be >= 1, got {checkpoint_every}")
     out = pathlib.Path(out) if out is not None else pathlib.Path("results") / f"{s.name}-{name}"
     print(f"study {s.name}, budget {name}: {s.walks(name):,} walks -> {out}", flush=True)
-    r = s.run(name, out, backend=backend, resume=resume, time_budget_s=time_budget_s, progress=progress,
+    r = s.run(name, out, backend=backend, resume=resume, time_budget_s=time_budget_s,
+              checkpoint_every=checkpoint_every, progress=progress,
               log=lambda text: print(text, flush=True))
     if r.complete:
         print(f"study complete in {out.resolve()} ({r.wall_s:.1f} s; arms run now: {', '.join(r.ran) or 'none'})")

@@ -26,14 +26,12 @@ import numpy as np
 from mjxgait import viz
 from mjxgait import fitness as measures
 from mjxgait.config import param
-from mjxgait.papers.rong2009.experiment import ENTRY, INERTIA, INERTIA_KNOTS
-from mjxgait.papers.rong2009.experiment import space as trot_space
+from mjxgait.papers.rong2009.experiment import ENTRY, INERTIA, INERTIA_KNOTS, space as trot_space
 from mjxgait.study import Arm, Claim, Study, StudyBudget, judge, load, markdown, not_testable, presets, stats
 from mjxgait.study.arms import read_spec
 from mjxgait.study.runs_file import should_run  # noqa: F401  (the notebook's MJXGAIT_RUN)
 
-W_CONTROL = 0.5
-"""The control's constant inertia: the mean of eq. 7 and eq. 8 over their first 25 moves."""
+W_CONTROL = 0.5  # the control's constant inertia: the mean of eq. 7 and eq. 8 over their first 25 moves
 K_ZERO = 25  # the iteration at which eq. 7 and eq. 8 reach w = 0
 KEY = 7  # the study's base PRNG seed
 #: Every arm's inertia as four (k, w) knots, so the three stack as one sweep's params (eq. 7 gets an
@@ -84,7 +82,7 @@ def mean_inertia(moves: int = K_ZERO) -> dict[str, float]:
     return {a: float(w[a][1:].mean()) for a in ("eq7", "eq8")}
 
 
-def inertia_text() -> str:
+def inertia_text() -> str:  # the control's w beside the schedules' mean w
     w = mean_inertia()
     return (f"mean w over moves 1-{K_ZERO}: eq. 7 {w['eq7']:.3f}, eq. 8 {w['eq8']:.3f}, "
             f"both {np.mean(list(w.values())):.3f} -> control w = {W_CONTROL}")
@@ -166,8 +164,7 @@ def pairing(runs: Runs) -> dict:
     return dict(median=float(np.median(d0)), max=float(d0.max()), share=float(np.mean(d0 > 0.01)))
 
 
-def initial_swarm(runs: Runs) -> dict:
-    """The random initial particles (iteration 0, the same for every arm): median swarm mean and best."""
+def initial_swarm(runs: Runs) -> dict:  # the random initial particles (iteration 0, the same for every arm)
     h = runs.history[runs.arms[0]]
     return {"mean": float(np.median(h["mean"][:, 0])), "best": float(np.median(h["iteration_best"][:, 0]))}
 
@@ -325,8 +322,7 @@ def bounds(runs: Runs, margin: float = 0.01) -> tuple[dict, str]:
 
 @dataclasses.dataclass(frozen=True)
 class BestGait:
-    """The best run of all arms walked once more alone, on the stored runs' walk duration, and on the
-    other backend (native <-> mjx)."""
+    """The best run of all arms walked once more alone (the runs' walk duration) on both backends."""
 
     arm: str
     seed: int
@@ -400,9 +396,3 @@ def summary_markdown(runs: Runs, vs: list, g: BestGait) -> str:
                  f"{'fell' if g.fell else 'did not fall'} (world check best_walks_alone: {g.walks_alone}).")
     return "\n".join(lines)
 
-
-__all__ = ["ARMS", "ARM_COLOR", "ARM_LABEL", "BUDGETS", "BestGait", "Budget", "CLAIMS", "KEY", "K_ZERO", "Runs",
-           "STUDY", "W_CONTROL", "arm_inertia", "arms", "best_gait", "best_gait_text", "bounds", "details_markdown",
-           "final_table_markdown", "inertia_text", "initial_swarm", "knots", "load_runs", "markdown", "mean_inertia",
-           "pairing", "plateau", "plot_arm_inertia", "plot_iteration_best", "plot_learning_curves", "plot_schedules",
-           "roughness", "runs_text", "should_run", "summary_markdown", "verdicts"]

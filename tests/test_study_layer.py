@@ -1,0 +1,194 @@
+"""The study layer (mjxgait/study/): arms into result folders, fused and resumable; budgets; claims and
+verdicts; checkpoints that resume only their own run; the `mjxgait study` command. Fast except the
+subprocess kill test (slow)."""
+
+import dataclasses
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import time
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import mjxgait as mg
+from mjxgait import cli, experiments, results
+from mjxgait.checkpoint import CheckpointError, TimeBudgetReached
+from mjxgait.config import ConfigError, param
+from mjxgait.study import Arm, Claim, arms as arms_, judge, markdown
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+
+
+@dataclasses.dataclass(frozen=True)
+class SphereConfig:
+    iterations: int = param(6, ge=1)
+    dim: int = param(3, ge=1)
+
+    def check(self):
+        pass
+
+
+def _sphere(config):
+    problem = mg.benchmarks.sphere(config.dim)
+    return experiments.Experiment("sphere-study", config, problem, mg.optim.PSO(swarm_size=4), config.iterations)
+
+
+SPHERE = experiments.Entry("sphere-study", SphereConfig, _sphere, "a sphere for the study-layer tests")
+W = {"lo": [0.3], "hi": [0.9]}
+
+
+def _arms(seeds=3):
+    return [Arm(n, SPHERE, {"iterations": 6}, {"inertia_w": w}, seeds, 5) for n, w in W.items()] + [
+        Arm("long", SPHERE, {"iterations": 8}, {}, seeds, 5)]
+
+
+@pytest.fixture(scope="module")
+def study_folder(tmp_path_factory):
+    out = tmp_path_factory.mktemp("study") / "s"
+    return out, arms_.run(_arms(), out, checkpoint_every=2, progress=False, log=lambda s: None)
+
+
+def test_arms_that_differ_in_optimizer_params_are_one_compiled_call(study_folder):
+    out, r = study_folder
+    assert [[a.name for a in g] for g in arms_.fuse(_arms())] == [["lo", "hi"], ["long"]]
+    assert r.complete and r.ran == ("lo", "hi", "long")
+    runs = arms_.load(out)
+    assert list(runs) == ["lo", "hi", "long"] and runs["long"].iterations == 8
+    assert not np.array_equal(runs["lo"].history["best"], runs["hi"].history["best"])  # other inertia
+    # the same keys: seed i of both arms starts from the same swarm
+    np.testing.assert_array_equal(runs["lo"].history["iteration_best"][:, 0], runs["hi"].history["iteration_best"][:, 0])
+    # each arm equals its own run
+    exp = arms_.Arm("x", SPHERE, {"iterations": 6}).experiment()
+    own = mg.run_seeds(exp.problem, exp.optimizer, seeds=3, iterations=6, key=jax.random.PRNGKey(5),
+                       params=exp.optimizer.default_params.replace(inertia_w=jnp.asarray(W["hi"], jnp.float32)))
+    np.testing.assert_allclose(runs["hi"].best_f, np.asarray(own.best_f), rtol=1e-6)
+    from mjxgait import runs as app
+
+    assert "sphere-study (3 seeds x 6 iterations)" in app.report(out / "hi")
+
+
+def test_a_study_cut_by_its_time_budget_goes_on_with_the_same_numbers(tmp_path, study_folder):
+    out, _ = study_folder
+    cut = tmp_path / "cut"
+    r = arms_.run(_arms(), cut, time_budget_s=1e-9, checkpoint_every=2, progress=False, log=lambda s: None)
+    assert not r.complete and r.left == ("lo", "hi", "long") and list(cut.glob(".checkpoint-*.npz"))
+    r = arms_.run(_arms(), cut, checkpoint_every=2, progress=False, log=lambda s: None)
+    assert r.complete and not list(cut.glob(".checkpoint-*.npz"))
+    again = arms_.run(_arms(), cut, progress=False, log=lambda s: None)
+    assert again.skipped == ("lo", "hi", "long") and again.ran == ()
+    for name in ("lo", "hi", "long"):
+        a, b = results.load_history(out / name), results.load_history(cut / name)
+        for k in a:
+            np.testing.assert_array_equal(a[k], b[k], err_msg=f"{name}: {k}")
+
+
+def test_a_study_folder_holds_one_study(tmp_path, study_folder):
+    out, _ = study_folder
+    with pytest.raises(ConfigError, match="already holds a study"):
+        arms_.run(_arms(), out, resume=False, log=lambda s: None)
+    with pytest.raises(ConfigError, match="other arms"):
+        arms_.run(_arms(seeds=4), out, log=lambda s: None)
+    with pytest.raises(ConfigError, match="arm names repeat"):
+        arms_.run(_arms() + _arms()[:1], tmp_path / "x", log=lambda s: None)
+    with pytest.raises(ConfigError, match="arm name"):
+        Arm("a/b", SPHERE)
+    with pytest.raises(ConfigError, match="no param 'nope'"):
+        Arm("a", SPHERE, params={"nope": 1.0}).optimizer_params(mg.optim.PSO(swarm_size=4))
+
+
+# --- checkpoints resume only their own run ------------------------------------------------------
+def _scaled(scale):
+    def evaluate(key, x):
+        return -scale * jnp.sum(x**2, axis=-1)
+
+    return mg.Problem(mg.ParamSpace(["a", "b"], [-1.0, -1.0], [1.0, 1.0]), evaluate, name="scaled")
+
+
+def test_another_closure_of_the_same_factory_is_refused(tmp_path):
+    ck = tmp_path / "run.npz"
+    opt = mg.optim.PSO(swarm_size=4)
+    mg.run(_scaled(1.0), opt, key=jax.random.PRNGKey(0), iterations=4, checkpoint=ck, checkpoint_every=2)
+    with pytest.raises(CheckpointError, match="belongs to another run"):  # same name, other closure value
+        mg.run(_scaled(2.0), opt, key=jax.random.PRNGKey(0), iterations=4, checkpoint=ck, checkpoint_every=2)
+    mg.run(_scaled(1.0), opt, key=jax.random.PRNGKey(0), iterations=4, checkpoint=ck, checkpoint_every=2)
+
+
+def test_a_damaged_or_out_of_range_checkpoint_is_refused(tmp_path):
+    ck = tmp_path / "run.npz"
+    opt, problem = mg.optim.PSO(swarm_size=4), _scaled(1.0)
+    with pytest.raises(TimeBudgetReached):
+        mg.run_seeds(problem, opt, seeds=2, iterations=6, checkpoint=ck, checkpoint_every=2, deadline=0.0)
+    with np.load(ck) as z:
+        arrays = {k: z[k] for k in z.files}
+    for name, change in (("content digest", {"c0": arrays["c0"] + 1}), ("outside 1", {"done": np.asarray(9)})):
+        with open(ck, "wb") as f:
+            np.savez(f, **{**arrays, **change})
+        with pytest.raises(CheckpointError, match=name):
+            mg.run_seeds(problem, opt, seeds=2, iterations=6, checkpoint=ck, checkpoint_every=2)
+
+
+# --- claims ---------------------------------------------------------------------------------------
+def test_judge_gives_the_four_verdicts_by_the_rules():
+    rng = np.random.default_rng(0)
+    c = Claim("1", "x beats y", "x - y", "wilcoxon", "greater", effect=0.5)
+    y = rng.normal(0, 1, 30)
+    assert judge(c, y + 1.0 + rng.normal(0, 0.2, 30), y).verdict == "holds"
+    assert judge(c, y - 1.0 + rng.normal(0, 0.2, 30), y).verdict == "fails"
+    v = judge(c, y + rng.normal(0, 1, 30), y)
+    assert v.verdict in ("inconclusive", "holds", "fails")
+    tiny = judge(c, [1.0, 2.0], [0.5, 2.5])
+    assert tiny.verdict == "inconclusive" and tiny.n == 2
+    assert judge(dataclasses.replace(c, requires=("x0_walks",)), y + 1, y, checks={"x0_walks": False}).verdict == \
+        "not testable"
+    assert "not run" in judge(dataclasses.replace(c, requires=("x0_walks",)), y + 1, y).why
+    margin = Claim("2", "x exceeds 5", "x", "wilcoxon", "greater", margin=5.0)
+    assert judge(margin, rng.normal(4.0, 0.3, 30)).verdict == "fails"  # above 0, significantly below the margin
+    with pytest.raises(ValueError, match="alternative"):
+        Claim("3", "", "", "wilcoxon", "sideways")
+    assert "| 1 | x beats y |" in markdown([judge(c, y + 1.0, y)])
+
+
+# --- the command ----------------------------------------------------------------------------------
+def test_the_study_command_lists_and_refuses_by_name(capsys):
+    assert cli.main(["study", "--list"]) == 0
+    out = capsys.readouterr().out
+    assert "rong2009:" in out and "--budget paper (default): 180,000 walks" in out
+    assert cli.main(["study", "nope"]) == 2
+    assert "no study 'nope'" in capsys.readouterr().err
+    assert cli.main(["study", "rong2009", "--budget", "huge"]) == 2
+    assert "choose one of paper, smoke" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_the_study_command_resumes_after_a_kill_with_the_same_numbers(tmp_path):
+    """`mjxgait study rong2009 --budget smoke` killed (SIGKILL) after its first checkpoint, then resumed,
+    writes the folders of one uninterrupted run; `mjxgait report` reads them."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    cmd = [sys.executable, "-m", "mjxgait.cli", "study", "rong2009", "--budget", "smoke", "--backend", "native",
+           "--checkpoint-every", "1", "--quiet"]
+    whole = subprocess.run(cmd + ["--out", str(tmp_path / "whole")], env=env, capture_output=True, text=True,
+                           timeout=900)
+    assert whole.returncode == 0, whole.stderr[-2000:]
+    cut = tmp_path / "cut"
+    p = subprocess.Popen(cmd + ["--out", str(cut)], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    t0 = time.time()
+    while not list(cut.glob(".checkpoint-*.npz")) and time.time() - t0 < 600 and p.poll() is None:
+        time.sleep(0.05)
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    assert not results.is_complete(cut / "eq7")
+    again = subprocess.run(cmd + ["--out", str(cut), "--resume"], env=env, capture_output=True, text=True, timeout=900)
+    assert again.returncode == 0, again.stderr[-2000:]
+    for arm in ("eq7", "eq8", "control"):
+        a, b = results.load_history(tmp_path / "whole" / arm), results.load_history(cut / arm)
+        assert a.keys() == b.keys()
+        for k in a:
+            np.testing.assert_array_equal(a[k], b[k], err_msg=f"{arm}: {k}")
+    report = subprocess.run([sys.executable, "-m", "mjxgait.cli", "report", str(cut / "eq8")], env=env,
+                            capture_output=True, text=True, timeout=300)
+    assert report.returncode == 0 and "rong2009 (2 seeds x 3 iterations)" in report.stdout
