@@ -62,24 +62,22 @@ def test_notebook_was_executed_without_errors(path):
 
 @pytest.mark.slow
 def test_rong2009_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
-    stored = ROOT / "notebooks" / "rong2009_runs.npz"
+    stored = ROOT / "notebooks" / "rong2009" / "study.toml"
     before = _mtime(stored)
-    runs = tmp_path / "runs.npz"
+    runs = tmp_path / "runs"
     work = tmp_path / "notebooks"  # a temporary copy: the committed notebook is not touched
     nb = _execute_copy(RONG2009, work, monkeypatch, {"MJXGAIT_BUDGET": "smoke", "MJXGAIT_RUN": "1",
                                                      "MJXGAIT_RUNS": str(runs)})
+    from mjxgait.papers.rong2009 import study
 
-    with np.load(runs) as z:  # the smoke budget: 2 seeds x 3 iterations x 0.5 s walks
-        assert [str(a) for a in z["arms"]] == ["eq7", "eq8", "control"]
-        assert z["best"].shape == z["mean"].shape == z["evaluations"].shape == (3, 2, 3)
-        assert z["best_x"].shape[:2] == z["best_f"].shape == (3, 2)
-        assert int(z["iterations"]) == 3 and float(z["duration"]) == 0.5
-    after = _mtime(stored)
-    assert after == before, "the notebook overwrote notebooks/rong2009_runs.npz"
-    assert not list(work.glob("*.npz")) and not list(tmp_path.glob("*.tmp")), "stray runs files"
+    r = study.load_runs(runs)  # the smoke budget: 2 seeds x 3 iterations x 0.5 s walks, a result folder per arm
+    assert r.arms == ("eq7", "eq8", "control") and r.seeds == 2 and r.iterations == 3 and r.duration == 0.5
+    assert r.best_x["eq7"].shape == (2, 17)
+    assert _mtime(stored) == before, "the notebook overwrote notebooks/rong2009"
+    assert not list(work.iterdir()) or {p.name for p in work.iterdir()} == {"rong2009.ipynb"}, "stray files"
     text = _markdown(nb)
-    assert "### Summary" in text and "eq. 8 ends better than eq. 7" in text
-    assert "when w reaches 0: not testable" in text  # 3 iterations: claims 2 and 3 say so instead of a verdict
+    assert "| 1 | eq. 8 ends with a better gait than eq. 7 |" in text
+    assert text.count("**not testable**") == 4  # 3 iterations: claims 2 and 3 say so instead of a verdict
 
 
 @pytest.mark.slow
