@@ -21,7 +21,7 @@ import tomllib
 import jax
 import numpy as np
 
-from mjxgait import benchmarks, cache, experiments, optim, results, robots, viz
+from mjxgait import benchmarks, cache, experiments, loop, optim, results, robots, viz
 from mjxgait.study import comparison as studies
 from mjxgait.checkpoint import CheckpointError
 from mjxgait.config import ConfigError
@@ -319,16 +319,51 @@ def fusable_groups(plan: SweepPlan, *, log=print) -> list[list[dict]]:
     return sorted(out, key=lambda g: order[cell_name(g[0])])
 
 
+def run_group(exps: list, params: list, folders: list[pathlib.Path], *, seeds: int, key: int, checkpoint=None,
+              checkpoint_every: int | None = 10, deadline: float | None = None, progress: bool = True,
+              video: bool = False, log=print) -> list[dict]:
+    """One problem under several optimizer params as **one** compiled call, each setting's runs
+    written to its own result folder (``results.write`` with that setting's experiment ``exps[i]``;
+    ``config.toml`` first). ``exps`` share one problem and optimizer structure (the first one's is
+    run); one setting is a :func:`mjxgait.run_seeds`, several a :func:`mjxgait.run_sweep` with the
+    same keys. What both ``mjxgait sweep`` (fused cells) and :func:`run` use. Returns the summaries."""
+    exp = exps[0]
+    for e, out in zip(exps, folders):
+        out.mkdir(parents=True, exist_ok=True)
+        if not (out / "config.toml").exists():
+            results.write_config(out, e, seeds=seeds, key=key, checkpoint_every=checkpoint_every)
+    common = dict(seeds=seeds, iterations=exp.iterations, key=jax.random.PRNGKey(key), x0=exp.x0, progress=progress,
+                  checkpoint=checkpoint, checkpoint_every=checkpoint_every if checkpoint is not None else None,
+                  deadline=deadline)
+    t0 = time.perf_counter()
+    try:
+        if len(params) == 1:
+            per = [loop.run_seeds(exp.problem, exp.optimizer, params=params[0], **common)]
+        else:
+            r = loop.run_sweep(exp.problem, exp.optimizer, studies.stack_params(params), **common)
+            per = [jax.tree.map(lambda a, i=i: a[i], r) for i in range(len(params))]
+    except CheckpointError as e:
+        raise ConfigError(str(e)) from None
+    wall = time.perf_counter() - t0
+    summaries = []
+    for e, r, out in zip(exps, per, folders):
+        s = results.write(e, r, out, wall_s=wall, seeds=seeds, key=key, video=video)
+        log(f"  {out.name}: best {results.format_fitness(s['best_fitness'], e.fitness_unit)} "
+            f"(median over seeds {results.format_fitness(s['median_best_fitness'], e.fitness_unit)}) -> {out}")
+        summaries.append(s)
+    if checkpoint is not None:
+        pathlib.Path(checkpoint).unlink(missing_ok=True)
+    return summaries
+
+
 def run_fused(plan: SweepPlan, cells: list[dict], *, video: bool = False, progress: bool = True) -> list[dict]:
     """Run cells that differ only in optimizer hyperparameters as one compiled
     :func:`mjxgait.run_sweep` over their stacked params (the same PRNG keys as each cell's own run),
     and write each cell's result folder as :func:`run_experiment` would
-    (:func:`mjxgait.study.arms.run_group`, what a study's fused arms run through too). The group is
+    (:func:`run_group`, what a study's fused arms run through too). The group is
     checkpointed in ``ROOT/.fused-HASH.npz`` (an interrupted group resumes when the sweep is run again)."""
     import contextlib
     import hashlib
-
-    from mjxgait.study.arms import run_group
 
     folder = cache.enable()
     exps = [experiments.get(plan.experiment, **plan.overrides(c)) for c in cells]

@@ -6,7 +6,7 @@ arm **one standard result folder** (``OUT/ARM/``: what ``mjxgait run`` writes, s
 it) and writes ``OUT/study.toml`` (the arms, the budget, the device) first. Arms of one experiment
 config, seeds and key that differ only in their optimizer params are **one** compiled
 :func:`mjxgait.run_sweep` over the stacked params (paired: seed *i* of every arm starts from the same
-random numbers); the group is checkpointed (``OUT/.checkpoint-HASH.npz``) every ``checkpoint_every``
+random numbers; :func:`mjxgait.runs.run_group`); the group is checkpointed (``OUT/.checkpoint-HASH.npz``) every ``checkpoint_every``
 iterations, so a study cut at any instant — a kill, or its ``time_budget_s`` — goes on from its last
 checkpoint or finished arm when it is run again, with the same numbers as one uninterrupted call.
 :func:`load` reads the folders back (:class:`ArmRun`).
@@ -30,13 +30,13 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from mjxgait import cache, experiments, loop, results
-from mjxgait.checkpoint import CheckpointError, TimeBudgetReached
+from mjxgait import cache, experiments, results
+from mjxgait.checkpoint import TimeBudgetReached
 from mjxgait.config import ConfigError
-from mjxgait.study.comparison import stack_params
+from mjxgait.runs import FolderLock, run_group
 from mjxgait.study.runs_file import device
 
-__all__ = ["Arm", "ArmRun", "StudyRun", "fuse", "load", "run", "run_group"]
+__all__ = ["Arm", "ArmRun", "StudyRun", "fuse", "load", "read_spec", "run"]
 
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}")
 
@@ -127,43 +127,6 @@ def _checkpoint_path(out: pathlib.Path, group: Sequence[Arm]) -> pathlib.Path:
     return out / f".checkpoint-{digest[:12]}.npz"
 
 
-def run_group(exps: list, params: list, folders: list[pathlib.Path], *, seeds: int, key: int, checkpoint=None,
-              checkpoint_every: int | None = 10, deadline: float | None = None, progress: bool = True,
-              video: bool = False, log=print) -> list[dict]:
-    """One problem under several optimizer params as **one** compiled call, each setting's runs
-    written to its own result folder (``results.write`` with that setting's experiment ``exps[i]``;
-    ``config.toml`` first). ``exps`` share one problem and optimizer structure (the first one's is
-    run); one setting is a :func:`mjxgait.run_seeds`, several a :func:`mjxgait.run_sweep` with the
-    same keys. What both ``mjxgait sweep`` (fused cells) and :func:`run` use. Returns the summaries."""
-    exp = exps[0]
-    for e, out in zip(exps, folders):
-        out.mkdir(parents=True, exist_ok=True)
-        if not (out / "config.toml").exists():
-            results.write_config(out, e, seeds=seeds, key=key, checkpoint_every=checkpoint_every)
-    common = dict(seeds=seeds, iterations=exp.iterations, key=jax.random.PRNGKey(key), x0=exp.x0, progress=progress,
-                  checkpoint=checkpoint, checkpoint_every=checkpoint_every if checkpoint is not None else None,
-                  deadline=deadline)
-    t0 = time.perf_counter()
-    try:
-        if len(params) == 1:
-            per = [loop.run_seeds(exp.problem, exp.optimizer, params=params[0], **common)]
-        else:
-            r = loop.run_sweep(exp.problem, exp.optimizer, stack_params(params), **common)
-            per = [jax.tree.map(lambda a, i=i: a[i], r) for i in range(len(params))]
-    except CheckpointError as e:
-        raise ConfigError(str(e)) from None
-    wall = time.perf_counter() - t0
-    summaries = []
-    for e, r, out in zip(exps, per, folders):
-        s = results.write(e, r, out, wall_s=wall, seeds=seeds, key=key, video=video)
-        log(f"  {out.name}: best {results.format_fitness(s['best_fitness'], e.fitness_unit)} "
-            f"(median over seeds {results.format_fitness(s['median_best_fitness'], e.fitness_unit)}) -> {out}")
-        summaries.append(s)
-    if checkpoint is not None:
-        pathlib.Path(checkpoint).unlink(missing_ok=True)
-    return summaries
-
-
 @dataclasses.dataclass(frozen=True)
 class StudyRun:
     """What :func:`run` did: ``complete`` (every arm's folder finished), the arms run now, the arms
@@ -248,8 +211,6 @@ def run(arms: Sequence[Arm], out, *, resume: bool = True, time_budget_s: float |
     t0 = time.perf_counter()
     deadline = None if time_budget_s is None else time.monotonic() + float(time_budget_s)
     ran, skipped, left = [], [], []
-    from mjxgait.runs import FolderLock
-
     with FolderLock(out):
         for group in fuse(arms):
             folders = [out / a.name for a in group]

@@ -1,6 +1,6 @@
-"""The ``.npz`` runs files of the paper studies that have not moved onto result folders yet
-(hornby2005, niehaus2007, lima, kawai): what their notebooks store and recompute from. A migrated
-study (rong2009) writes one standard result folder per arm instead (:mod:`mjxgait.study.arms`)."""
+"""The ``.npz`` runs files of the paper studies that have not moved onto result folders yet: what their
+notebooks store and recompute from. A study on the layer writes one standard result folder per arm
+instead (:mod:`mjxgait.study.arms`)."""
 
 from __future__ import annotations
 
