@@ -169,3 +169,18 @@ def test_a_users_module_registers_experiments_like_a_paper(tmp_path, monkeypatch
     with pytest.raises(config.ConfigError, match="cannot import experiment module"):
         experiments.register_module("no_such_module_here")
     sys.modules.pop("my_sphere", None)
+
+
+def test_no_paper_looks_itself_up_in_the_registry():
+    """A paper builds its experiments from its own entries (``build(ENTRY, ...)``); a lookup by name
+    (``experiments.get("lima")``) is the registry calling back into the package it is loading."""
+    calls = []
+    for name, path in _modules().items():
+        if not name.startswith("mjxgait.papers."):
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
+                    and node.func.attr in ("get", "entries", "available")
+                    and isinstance(node.func.value, ast.Name) and node.func.value.id in ("experiments", "registry")):
+                calls.append(f"{path.relative_to(PACKAGE.parent)}:{node.lineno}: {node.func.value.id}.{node.func.attr}")
+    assert not calls, "\n".join(calls)

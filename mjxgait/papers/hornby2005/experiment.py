@@ -23,16 +23,18 @@ target (which the paper would have kept): a documented deviation, since the fitn
 
 from __future__ import annotations
 
+import functools
+
 import jax
 import jax.numpy as jnp
 import numpy as np
 
 from mjxgait import fitness as fitness_lib
 from mjxgait import robots, sim, terrain
-from mjxgait.experiments import Experiment
+from mjxgait.experiments import Entry, Experiment
 from mjxgait.optim import SteadyStateEA
 from mjxgait.papers.hornby2005 import fitness, gait
-from mjxgait.papers.hornby2005.config import Hornby2005Config
+from mjxgait.papers.hornby2005.config import PRESETS, Hornby2005Config
 from mjxgait.papers.hornby2005.gait import BEST_ERS110
 from mjxgait.papers.hornby2005.fitness import walk_outcome, walk_stats
 from mjxgait.problem import Problem
@@ -184,3 +186,9 @@ def experiment(config: Hornby2005Config, name: str = "hornby2005") -> Experiment
                       report=report, x0=x0)
 
 
+ENTRIES = tuple(Entry(name, Hornby2005Config, functools.partial(experiment, name=name),
+                      f"steady-state EA, {name.split('-', 1)[1]} (Hornby et al. 2005)", preset)
+                for name, preset in PRESETS.items())
+ENTRY = {e.name: e for e in ENTRIES}
+"""The registry's entries by name; the study builds from them (``build(ENTRY[name], ...)``), so the paper
+never looks itself up in the registry."""

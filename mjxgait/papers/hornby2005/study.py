@@ -15,7 +15,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjxgait import robots, terrain
-from mjxgait.papers.hornby2005.experiment import assess
+from mjxgait.experiments import build
+from mjxgait.papers.hornby2005.experiment import ENTRY, assess
 from mjxgait.papers.hornby2005.fitness import walk_stats
 from mjxgait.papers.hornby2005.gait import BEST_ERS110
 from mjxgait.study.runs_file import device, other_backend, read_runs, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
@@ -216,10 +217,8 @@ def run_experiment(name: str, budget_: Budget, key: jax.Array, rescore_key: jax.
     far), "pop_best", "pop_mean" (the population's best and mean stored fitness), "evaluations",
     "invalid", "filled_t" -- the final state, the budget and the search space.
     """
-    from mjxgait import experiments
-
     p = budget_.part(name)
-    exp = experiments.get(name, **overrides(budget_, name))
+    exp = build(ENTRY[name], **overrides(budget_, name))
     dev = device()
     t0 = time.perf_counter()
     res = exp.run(seeds=p["seeds"], key=key)  # ONE run_seeds call
@@ -298,10 +297,8 @@ def table6_runs(key: jax.Array, gaits, budget_: Budget, reps: int = 3) -> dict:
     Returns ``{"score", "speed", "fallen"}``, each (G, surfaces, robots, reps): trial score (cm/min),
     noiseless forward speed (cm/min), fallen.
     """
-    from mjxgait import experiments
-
     p = budget_.part("ers110")
-    flat = experiments.get("hornby2005-ers110", duration=p["duration"], switch_s=p["switch_s"])
+    flat = build(ENTRY["hornby2005-ers110"], duration=p["duration"], switch_s=p["switch_s"])
     var, labels = table6_variants(flat.simulator.robot, jax.random.PRNGKey(61))
     n_cond, g = len(labels), gaits.shape[0]
     full = jnp.repeat(jnp.asarray(gaits, jnp.float32), n_cond * reps, axis=0)
@@ -319,13 +316,11 @@ def batch_runs(budget_: Budget, key: jax.Array, rescore_key: jax.Array, reps: in
     on ``reps`` fresh trials (``rescore_key``): its stored fitness is a noisy maximum, biased upward.
 
     Returns ``({"<label>/<field>": array}, printed line)`` with labels ``batch1`` and ``batchB``."""
-    from mjxgait import experiments
-
     out, lines = {}, []
     n, evals = int(budget_.cmp_seeds), int(budget_.cmp_evaluations)
     for label, b in (("batch1", 1), ("batchB", int(budget_.cmp_batch))):
         iters = iterations_for(evals, 30, b)
-        exp = experiments.get("hornby2005-ers110", duration=budget_.cmp_duration, switch_s=budget_.cmp_switch_s,
+        exp = build(ENTRY["hornby2005-ers110"], duration=budget_.cmp_duration, switch_s=budget_.cmp_switch_s,
                               trials=budget_.cmp_trials, population=30, batch=b, reeval_slots=2 * b, iterations=iters)
         t0 = time.perf_counter()
         res = exp.run(seeds=n, key=key)

@@ -2,16 +2,14 @@
 of Freedom" (RoboCup 2012): freeze-and-release search for a humanoid's two-hand throw
 (:mod:`.experiment`; the throw in :mod:`.gait`, the landscape and Fig. 6 in :mod:`.study`)."""
 
-from mjxgait.experiments import Entry
 from mjxgait.papers.kawai import config, fitness, gait, study
 from mjxgait.papers.kawai.config import KawaiConfig
-from mjxgait.papers.kawai.experiment import (METHODS, NAMES, PAPER_OPTIMUM, PAPER_OPTIMUM_CM, RELEASE_ORDERS,
+from mjxgait.papers.kawai.experiment import (ENTRY, METHODS, NAMES, PAPER_OPTIMUM, PAPER_OPTIMUM_CM, RELEASE_ORDERS,
                                              experiment, optimizer, problem, pso, report, simulator, space)
 from mjxgait.papers.kawai.study import BUDGETS, FIG6_BARS, Budget, fig6, initial_values, landscape, table
 
-ENTRIES = (Entry("kawai", KawaiConfig, experiment,
-                 "freeze-and-release throw timing on a VisiON 4G-class humanoid (Kawai et al. 2012)"),)
+ENTRIES = (ENTRY,)
 
-__all__ = ["BUDGETS", "Budget", "ENTRIES", "FIG6_BARS", "KawaiConfig", "METHODS", "NAMES", "PAPER_OPTIMUM", "PAPER_OPTIMUM_CM",
+__all__ = ["BUDGETS", "Budget", "ENTRIES", "ENTRY", "FIG6_BARS", "KawaiConfig", "METHODS", "NAMES", "PAPER_OPTIMUM", "PAPER_OPTIMUM_CM",
            "RELEASE_ORDERS", "config", "experiment", "fig6", "fitness", "gait", "initial_values", "landscape",
            "optimizer", "problem", "pso", "report", "simulator", "space", "study", "table"]

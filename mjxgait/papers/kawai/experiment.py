@@ -33,7 +33,7 @@ import numpy as np
 from mjxgait import fitness as fitness_lib
 from mjxgait import sim
 from mjxgait.config import ConfigError
-from mjxgait.experiments import Experiment, gait_problem, load_robot
+from mjxgait.experiments import Entry, Experiment, gait_problem, load_robot
 from mjxgait.optim import PSO, HillClimb, freeze_and_release, wrappers
 from mjxgait.optim import memory as mem_
 from mjxgait.optim.base import Ask, check_composable
@@ -181,3 +181,6 @@ def experiment(config: KawaiConfig) -> Experiment:
                       report=lambda p: report(s, p))
 
 
+ENTRY = Entry("kawai", KawaiConfig, experiment,
+              "freeze-and-release throw timing on a VisiON 4G-class humanoid (Kawai et al. 2012)")
+"""The registry's entry (the paper never looks itself up by name)."""

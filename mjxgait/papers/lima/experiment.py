@@ -30,7 +30,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjxgait import sim
-from mjxgait.experiments import Experiment, gait_problem, gait_report, load_robot
+from mjxgait.experiments import Entry, Experiment, gait_problem, gait_report, load_robot
 from mjxgait.optim import StretchedSA
 from mjxgait.papers.lima import fitness
 from mjxgait.papers.lima.config import LimaConfig
@@ -76,3 +76,7 @@ def experiment(config: LimaConfig) -> Experiment:
 
     return Experiment("lima", config, problem, ssa(config), config.iterations, simulator,
                       fitness_label="distance walked (m)", fitness_unit=fitness.UNIT, report=report)
+
+
+ENTRY = Entry("lima", LimaConfig, experiment, "SSA keyframe gait on a 10-joint humanoid (Lima et al.)")
+"""The registry's entry; the study builds from it (the paper never looks itself up by name)."""

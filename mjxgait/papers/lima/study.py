@@ -27,10 +27,12 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from mjxgait import experiments, loop
+from mjxgait import loop
+from mjxgait.experiments import build, gait_report
 from mjxgait.optim import SimulatedAnnealing
 from mjxgait.papers.lima import fitness
 from mjxgait.papers.lima.config import RIGID_ROBOT, LimaConfig
+from mjxgait.papers.lima.experiment import ENTRY
 from mjxgait.papers.lima.gait import JOINTS, LIMA_COLUMNS, x0 as lima_x0
 from mjxgait.study.runs_file import device, other_backend, read_runs, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
 
@@ -119,7 +121,7 @@ def budget(name: str = "paper") -> Budget:
 
 
 def overrides(budget_: Budget) -> dict:
-    """The lima experiment's config overrides at ``budget_`` (``experiments.get("lima", **...)``)."""
+    """The lima experiment's config overrides at ``budget_`` (``build(ENTRY, **...)``)."""
     return {"chains": budget_.chains, "iterations": budget_.iterations, "steps": budget_.steps,
             "duration": budget_.duration}
 
@@ -223,7 +225,7 @@ def run(budget_: Budget, key: jax.Array | None = None, partial=None, resume: dic
     (:func:`transfer_walks`); and ``report`` (the repr of ``{"x0": ..., "best": ...}``, native).
     """
     key = jax.random.PRNGKey(KEY_SEED) if key is None else key
-    exp = experiments.get("lima", **overrides(budget_))
+    exp = build(ENTRY, **overrides(budget_))
     x0 = jnp.asarray(lima_x0())
     arms_ = {"ssa": exp.optimizer}
     if budget_.control:
@@ -280,7 +282,7 @@ def run(budget_: Budget, key: jax.Array | None = None, partial=None, resume: dic
     record["noisy_f"] = both["f"][n:].reshape(k, n)
     record["noisy_fallen"] = both["fallen"][n:].reshape(k, n)
     record.update(transfer_walks(exp.simulator, full, str(record["backend"])))
-    rigid = experiments.get("lima", robot=RIGID_ROBOT, backend="native", duration=budget_.duration).simulator
+    rigid = build(ENTRY, robot=RIGID_ROBOT, backend="native", duration=budget_.duration).simulator
     rw = _walks(rigid, full)
     record.update(rigid_f=rw["f"], rigid_fallen=rw["fallen"])
     # the best gait of the best seed: does it fall? (native)
@@ -291,7 +293,7 @@ def run(budget_: Budget, key: jax.Array | None = None, partial=None, resume: dic
 
 def _report(sim, p_full) -> dict:
     """:func:`mjxgait.experiments.gait_report` of one gait plus its fitness and its feet's and torso's distance."""
-    out = experiments.gait_report(sim, p_full)
+    out = gait_report(sim, p_full)
     w = _walks(sim, np.asarray(p_full)[None])
     out.update(walk_distance_m=float(w["f"][0]), support_m=float(w["support"][0]), torso_m=float(w["torso"][0]))
     return out

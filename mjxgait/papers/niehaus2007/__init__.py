@@ -2,19 +2,17 @@
 optimization": SPSO-2006 on the Kondo KHR-1 (:mod:`.experiment`; the walking engine in :mod:`.gait`,
 the acceleration walk in :mod:`.fitness`, the studies in :mod:`.study`)."""
 
-from mjxgait.experiments import Entry
 from mjxgait.papers.niehaus2007 import config, fitness, gait, study
 from mjxgait.papers.niehaus2007.config import DIRECTIONS, MARGIN_MM, Niehaus2007Config
-from mjxgait.papers.niehaus2007.experiment import (N_WALK, NOISE_DEG, RAMP_S, WALK_EXTRA, acceleration_command,
+from mjxgait.papers.niehaus2007.experiment import (ENTRY, N_WALK, NOISE_DEG, RAMP_S, WALK_EXTRA, acceleration_command,
                                                    controller, experiment, geometry, omni_controller, report,
                                                    servo_offsets, space, spso, table2, walk_controller, walk_evaluate,
                                                    walk_fitness, walk_problem, walk_simulator, walk_vector)
 from mjxgait.papers.niehaus2007.study import BUDGETS, STUDY_CELLS, Budget
 
-ENTRIES = (Entry("niehaus2007", Niehaus2007Config, experiment,
-                 "SPSO-2006 acceleration walk on the Kondo KHR-1 (Niehaus et al. 2007)"),)
+ENTRIES = (ENTRY,)
 
-__all__ = ["BUDGETS", "Budget", "DIRECTIONS", "ENTRIES", "MARGIN_MM", "N_WALK", "NOISE_DEG", "Niehaus2007Config",
+__all__ = ["BUDGETS", "Budget", "DIRECTIONS", "ENTRIES", "ENTRY", "MARGIN_MM", "N_WALK", "NOISE_DEG", "Niehaus2007Config",
            "RAMP_S", "STUDY_CELLS", "WALK_EXTRA", "acceleration_command", "config", "controller", "experiment",
            "fitness", "gait", "geometry", "omni_controller", "report", "servo_offsets", "space", "spso", "study",
            "table2", "walk_controller", "walk_evaluate", "walk_fitness", "walk_problem", "walk_simulator",

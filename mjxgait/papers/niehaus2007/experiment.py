@@ -24,7 +24,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjxgait import robots, sim
-from mjxgait.experiments import Experiment, load_robot
+from mjxgait.experiments import Entry, Experiment, load_robot
 from mjxgait.optim import PSO
 from mjxgait.papers.niehaus2007 import fitness, gait
 from mjxgait.papers.niehaus2007.config import MARGIN_MM, Niehaus2007Config
@@ -245,3 +245,8 @@ def omni_controller(robot: robots.Robot, omni: gait.OmniWalk, commands, cycles: 
         return default + a * (target - default)
 
     return control, float(starts[-1])
+
+
+ENTRY = Entry("niehaus2007", Niehaus2007Config, experiment,
+              "SPSO-2006 acceleration walk on the Kondo KHR-1 (Niehaus et al. 2007)")
+"""The registry's entry (the paper never looks itself up by name)."""
