@@ -208,7 +208,8 @@ def test_one_sample_interval_is_the_set_of_locations_the_signed_rank_test_keeps(
     assert stats.wilcoxon(d, mu=lo + eps).p > 0.05 and stats.wilcoxon(d, mu=lo - eps).p <= 0.05
     assert stats.wilcoxon(d, mu=hi - eps).p > 0.05 and stats.wilcoxon(d, mu=hi + eps).p <= 0.05
     assert all(math.isnan(v) for v in stats.hodges_lehmann(d[:5])[1:])  # no 95 % interval below n = 6
-    assert stats.hodges_lehmann(d[:6])[1:] == (((d[:6][:, None] + d[:6]) / 2).min(), ((d[:6][:, None] + d[:6]) / 2).max())
+    walsh6 = (d[:6][:, None] + d[:6]) / 2
+    assert stats.hodges_lehmann(d[:6])[1:] == (walsh6.min(), walsh6.max())  # n = 6: the extreme Walsh averages
 
 
 # --- equivalence ----------------------------------------------------------------------------------
@@ -236,7 +237,8 @@ def test_noninferiority_is_one_sided_against_the_margin():
     assert stats.noninferiority(d, margin=1.0).p < 0.001
     assert stats.noninferiority(d, margin=1.0).p == stats.wilcoxon(d, mu=-1.0, alternative="greater").p
     assert stats.noninferiority(d - 2.0, margin=1.0).p > 0.99
-    assert stats.noninferiority(d, margin=1.0, alternative="less").p == stats.wilcoxon(d, mu=1.0, alternative="less").p
+    less = stats.noninferiority(d, margin=1.0, alternative="less")
+    assert less.p == stats.wilcoxon(d, mu=1.0, alternative="less").p
 
 
 # --- binomial, sign test, Holm --------------------------------------------------------------------
@@ -251,6 +253,18 @@ def test_binomial_equals_scipy_binomtest():
                 ci = scipy.stats.binomtest(k, n, p0).proportion_ci(0.95)  # Clopper-Pearson, two-sided
                 assert stats.binomial(k, n, p0).ci == pytest.approx((ci.low, ci.high), rel=1e-9, abs=1e-12)
     assert math.isnan(stats.binomial(0, 0).p)
+
+
+def test_fisher_exact_equals_scipy():
+    tables = [[[7, 3], [2, 8]], [[0, 10], [4, 6]], [[12, 8], [9, 11]], [[1, 0], [0, 1]], [[3, 17], [15, 5]],
+              [[20, 0], [3, 17]], [[5, 5], [5, 5]]]
+    for t in tables:
+        for alt in ALTS:
+            ref = scipy.stats.fisher_exact(t, alt).pvalue
+            assert stats.fisher_exact(t, alt).p == pytest.approx(ref, rel=1e-12), (t, alt)
+    assert math.isnan(stats.fisher_exact([[0, 0], [3, 4]]).p)
+    with pytest.raises(ValueError):
+        stats.fisher_exact([[1, 2, 3], [4, 5, 6]])
 
 
 def test_sign_test_counts_positive_nonzero_differences():
@@ -291,7 +305,8 @@ def test_median_ci_is_the_order_statistic_interval_it_was():
     assert stats.median_ci(np.arange(100.0)) == (39.0, 60.0)  # the 40th and 61st values
     assert stats.median_ci(np.arange(6.0), level=1 - 2 / 64) == (0.0, 5.0)  # coverage exactly the level
     assert stats.median_ci_reason(3) == "n = 3: no 95 % interval below n = 6"
-    assert stats.median_ci_reason(6) is None and stats.median_ci_reason(7, 0.99) == "n = 7: no 99 % interval below n = 8"
+    assert stats.median_ci_reason(6) is None
+    assert stats.median_ci_reason(7, 0.99) == "n = 7: no 99 % interval below n = 8"
 
 
 def test_bootstrap_is_bit_identical_to_rong2009s():
@@ -337,7 +352,8 @@ def test_detectable_effect_is_where_power_reaches_the_target():
     assert stats.power("mann_whitney", 10, e, sims=1000) >= 0.8 > stats.power("mann_whitney", 10, e - 0.01, sims=1000)
     # niehaus2007's detectable_effect(n): the asymptotic formula
     for n in (5, 10, 40):
-        want = (scipy.stats.norm.ppf(0.975) + scipy.stats.norm.ppf(0.8)) * math.sqrt(2.0 / n) / math.sqrt(3.0 / math.pi)
+        z = scipy.stats.norm.ppf(0.975) + scipy.stats.norm.ppf(0.8)
+        want = z * math.sqrt(2.0 / n) / math.sqrt(3.0 / math.pi)
         assert stats.detectable_effect("mann_whitney", n, method="asymptotic") == pytest.approx(want, rel=1e-12)
     assert math.isnan(stats.detectable_effect("wilcoxon", 5, sims=200))  # n = 5 never reaches p < 0.05 two-sided
 

@@ -11,6 +11,7 @@ unknown alternative, a level outside (0, 1), paired samples of different lengths
   §3.1 and §4.1 "ties"; Streitberg & Röhmel 1986), the normal approximation with the tie-corrected
   variance (no continuity correction unless asked) above a size limit;
 * :func:`sign_test`, :func:`binomial` — exact binomial tests (scipy's two-sided convention);
+  :func:`fisher_exact` — Fisher's exact test of a 2 x 2 table;
 * :func:`hodges_lehmann` — the Hodges-Lehmann location (Walsh averages) or shift estimate with
   its distribution-free interval (Hollander & Wolfe §3.2 / §4.3, Moses' interval);
 * :func:`equivalence` (TOST, Schuirmann 1987) and :func:`noninferiority` — against a margin fixed
@@ -39,7 +40,8 @@ import scipy.special
 import scipy.stats
 
 __all__ = ["Test", "ALTERNATIVES", "median_ci", "median_ci_reason", "bootstrap_median_ci", "wilcoxon",
-           "mann_whitney", "hodges_lehmann", "equivalence", "noninferiority", "sign_test", "binomial", "holm",
+           "mann_whitney", "hodges_lehmann", "equivalence", "noninferiority", "sign_test", "binomial", "fisher_exact",
+           "holm",
            "power", "seeds_for_power", "detectable_effect", "ties", "rank_groups"]
 
 ALTERNATIVES = ("two-sided", "greater", "less")
@@ -153,7 +155,8 @@ def median_ci_reason(n: int, level: float = 0.95) -> str | None:
     return f"n = {n}: no {_pct(level)} interval below n = {smallest}"
 
 
-def bootstrap_median_ci(values, resamples: int = 10_000, level: float = 0.95, seed: int = 0) -> tuple[float, float, float]:
+def bootstrap_median_ci(values, resamples: int = 10_000, level: float = 0.95,
+                        seed: int = 0) -> tuple[float, float, float]:
     """The median of ``values`` and its percentile-bootstrap interval: ``(median, lo, hi)`` from
     ``resamples`` resamples of the values (``numpy.random.default_rng(seed).integers``), the
     ``(1 - level) / 2`` and ``(1 + level) / 2`` percentiles of the resampled medians (Efron &
@@ -568,8 +571,54 @@ def sign_test(x, y=None, *, mu: float = 0.0, alternative: str = "two-sided", lev
     b = binomial(k, n, 0.5, alternative, level)
     zeros = d.size - n
     return Test("sign test", float(k), b.p, n, alternative, estimate, ci,
-                _join(note, f"{zeros} zero differences dropped" if zeros else "", median_ci_reason(d.size, level) or ""),
+                _join(note, f"{zeros} zero differences dropped" if zeros else "",
+                      median_ci_reason(d.size, level) or ""),
                 "exact")
+
+
+def fisher_exact(table, alternative: str = "two-sided", level: float = 0.95) -> Test:
+    """Fisher's exact test of a 2 x 2 table ``[[a, b], [c, d]]`` (rows: the two groups, columns:
+    with / without the property): the count ``a`` against the hypergeometric distribution given the
+    margins (``"greater"``: the first row's share is larger). Two-sided: the probability of every
+    table no more likely than the observed one (relative tolerance 1e-14), scipy.stats.fisher_exact's
+    convention. ``estimate`` and ``ci``: the conditional maximum-likelihood odds ratio and its exact
+    interval (``scipy.stats.contingency.odds_ratio``). NaN (with a note) when a margin is 0."""
+    alternative, level = _check_alternative(alternative), _check_level(level)
+    c = np.asarray(table)
+    if c.shape != (2, 2) or np.any(c < 0) or np.any(c != np.round(c)):
+        raise ValueError(f"fisher_exact needs a 2 x 2 table of counts >= 0, got {c.tolist()}")
+    c = c.astype(np.int64)
+    name = "Fisher exact"
+    if 0 in c.sum(axis=0) or 0 in c.sum(axis=1):
+        return Test(name, float(c[0, 0]), NAN, int(c.sum()), alternative, NAN, (NAN, NAN),
+                    f"a margin of the table {c.tolist()} is 0", "")
+    n1, n2, n = int(c[0].sum()), int(c[1].sum()), int(c[:, 0].sum())
+    dist = scipy.stats.hypergeom(n1 + n2, n1, n)
+    k = int(c[0, 0])
+    if alternative == "less":
+        p = float(dist.cdf(k))
+    elif alternative == "greater":
+        p = float(dist.sf(k - 1))
+    else:
+        lo_k, hi_k = max(0, n - n2), min(n, n1)
+        outcomes = np.arange(lo_k, hi_k + 1)
+        pmf = dist.pmf(outcomes)
+        mode = int(outcomes[np.argmax(pmf)])
+        observed = dist.pmf(k)
+        unlikely = pmf <= observed * (1 + 1e-14)
+        if abs(observed - pmf.max()) <= 1e-14 * pmf.max():
+            p = 1.0
+        elif k < mode:
+            other = outcomes[(outcomes > mode) & unlikely]
+            p = float(dist.cdf(k) + (dist.sf(other.min() - 1) if other.size else 0.0))
+        else:
+            other = outcomes[(outcomes < mode) & unlikely]
+            p = float(dist.sf(k - 1) + (dist.cdf(other.max()) if other.size else 0.0))
+        p = min(1.0, p)
+    odds = scipy.stats.contingency.odds_ratio(c, kind="conditional")
+    ci = odds.confidence_interval(level)
+    return Test(name, float(k), p, int(c.sum()), alternative, float(odds.statistic), (float(ci.low), float(ci.high)),
+                "", "exact")
 
 
 # --- multiple comparisons -------------------------------------------------------------------------
