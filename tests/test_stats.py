@@ -229,6 +229,8 @@ def test_tost_finds_clear_equivalence_and_rejects_a_clear_difference():
     assert stats.equivalence(same, same * 0, margin=0.5).p == eq.p  # paired: x - y
     # the interval is the 90 % one at level 0.95
     assert eq.ci == stats.hodges_lehmann(same, level=0.90)[1:]
+    dropped = stats.equivalence(np.r_[same, np.nan], margin=0.5)
+    assert dropped.p == eq.p and dropped.note.count("1 non-finite differences dropped") == 1
 
 
 def test_noninferiority_is_one_sided_against_the_margin():
@@ -370,3 +372,5 @@ def test_ties_returns_every_tied_key():
     assert stats.rank_groups({"a": 1, "b": 3, "c": 3, "d": 2}) == [["b", "c"], ["d"], ["a"]]
     with pytest.raises(ValueError):
         stats.ties(v, best="first")
+    with pytest.raises(ValueError):
+        stats.rank_groups(v, tol=-1.0)

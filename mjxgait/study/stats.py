@@ -41,8 +41,7 @@ import scipy.stats
 
 __all__ = ["Test", "ALTERNATIVES", "median_ci", "median_ci_reason", "bootstrap_median_ci", "wilcoxon",
            "mann_whitney", "hodges_lehmann", "equivalence", "noninferiority", "sign_test", "binomial", "fisher_exact",
-           "holm",
-           "power", "seeds_for_power", "detectable_effect", "ties", "rank_groups"]
+           "holm", "power", "seeds_for_power", "detectable_effect", "ties", "rank_groups"]
 
 ALTERNATIVES = ("two-sided", "greater", "less")
 
@@ -112,7 +111,9 @@ def _vector(name: str, values) -> np.ndarray:
 
 
 def _join(*notes: str) -> str:
-    return "; ".join(n for n in notes if n)
+    """The non-empty notes, each once, joined by "; "."""
+    parts = [p for n in notes if n for p in n.split("; ")]
+    return "; ".join(dict.fromkeys(parts))
 
 
 def _pct(level: float) -> str:
@@ -293,7 +294,9 @@ def wilcoxon(x, y=None, *, alternative: str = "two-sided", mu: float = 0.0, leve
     as scipy counts them), else the normal approximation with the tie-corrected variance
     ``(n(n+1)(2n+1) - sum(t^3 - t)/2) / 24`` and, unless ``continuity``, no continuity correction.
     Without ties or zeros this is ``scipy.stats.wilcoxon(d - mu, alternative=...)`` (its default,
-    exact up to 50, approximate above); above 50 with ties too.
+    exact up to 50, approximate above); above 50 with ties and zeros too; with ties or zeros at up to
+    13 values scipy's default enumerates every sign flip (the same exact numbers), from 14 to 50 it
+    switches to the normal approximation where this test stays exact.
 
     ``estimate``: the median of the differences ``x - y`` (or of ``x``; not shifted by ``mu``);
     ``ci``: :func:`median_ci` of them at ``level``. Non-finite differences are dropped with a note;
@@ -341,7 +344,10 @@ def mann_whitney(x, y, *, alternative: str = "two-sided", level: float = 0.95, m
     ``n_x n_y / 12 ((N + 1) - sum(t^3 - t) / (N (N - 1)))``, without a continuity correction unless
     ``continuity``. Without ties the exact p is ``scipy.stats.mannwhitneyu(..., method="exact")``,
     the approximation ``method="asymptotic", use_continuity=False`` (scipy's default
-    ``use_continuity=True`` is ``continuity=True``).
+    ``use_continuity=True`` is ``continuity=True``). scipy's default ``method="auto"`` is exact only
+    when a sample has at most 8 values and nothing is tied, else continuity-corrected normal: its
+    p-values differ from these at 10 x 10 to 50 x 50 (most with heavy ties, where the
+    approximation is poor).
 
     ``estimate``: the Hodges-Lehmann shift, the median of every ``x_i - y_j``; ``ci``: Moses'
     distribution-free interval at ``level`` (:func:`hodges_lehmann`). Non-finite values are dropped
@@ -387,7 +393,8 @@ def _order_interval(sorted_values: np.ndarray, k: int) -> tuple[float, float]:
 
 def _critical_rank(cdf: np.ndarray | None, mean: float, sd: float, level: float) -> int:
     """The largest k with P(T <= k - 1) <= (1 - level) / 2 for the null cdf (exact), or its normal
-    approximation ``floor(mean + 1/2 - z sd)`` (continuity-corrected)."""
+    approximation ``floor(mean + 1/2 - z sd)`` (continuity-corrected; at 95 % the exact k or one
+    below it, a slightly wider interval: signed rank n = 30, 50; rank sum 50 x 50, 20 x 80)."""
     tail = (1.0 - level) / 2.0
     if cdf is not None:
         return int(np.searchsorted(cdf, tail * (1 + 1e-12), side="right"))
@@ -752,9 +759,11 @@ def detectable_effect(test: str, n: int, power: float = 0.8, alpha: float = 0.05
 
 
 # --- ties are ties --------------------------------------------------------------------------------
-def _check_best(best: str) -> float:
+def _check_best(best: str, tol: float) -> float:
     if best not in ("max", "min"):
         raise ValueError(f"best must be 'max' or 'min', got {best!r}")
+    if not tol >= 0:
+        raise ValueError(f"tol must be >= 0, got {tol}")
     return 1.0 if best == "max" else -1.0
 
 
@@ -762,7 +771,7 @@ def ties(values: dict, *, best: str = "max", tol: float = 0.0) -> list[str]:
     """Every key whose value is within ``tol`` of the best (``best="max"`` or ``"min"``), in the
     dict's order: ties are ties (rule 5), a winner is never picked by order. NaN values never win
     (an empty list when all are NaN); -inf is a valid, lowest value."""
-    sign = _check_best(best)
+    sign = _check_best(best, tol)
     scored = {k: sign * float(v) for k, v in values.items() if not math.isnan(float(v))}
     if not scored:
         return []
@@ -773,7 +782,7 @@ def ties(values: dict, *, best: str = "max", tol: float = 0.0) -> list[str]:
 def rank_groups(values: dict, *, best: str = "max", tol: float = 0.0) -> list[list[str]]:
     """The keys grouped by tied value, best group first: a group holds the keys within ``tol`` of
     its best member (keys in the dict's order inside a group); NaN values form a last group."""
-    sign = _check_best(best)
+    sign = _check_best(best, tol)
     scored = {k: sign * float(v) for k, v in values.items() if not math.isnan(float(v))}
     order = sorted(set(scored.values()), reverse=True)
     groups: list[list[str]] = []
