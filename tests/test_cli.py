@@ -158,6 +158,7 @@ def test_a_result_folder_is_locked_while_a_run_owns_it(tmp_path):
 import dataclasses as _dc
 
 from mjxgait import experiments as _experiments
+from mjxgait import registry as _registry
 from mjxgait.config import BaseConfig, param
 
 
@@ -186,7 +187,7 @@ def bench_experiment():
     entry = _experiments.Entry("test-bench-pso", BenchConfig, _bench, "PSO on rastrigin (a test)")
     _experiments.register(entry)
     yield entry.name
-    _experiments._REGISTRY.pop(entry.name, None)
+    _registry._REGISTRY.pop(entry.name, None)
 
 
 def test_sweep_fuses_cells_that_differ_only_in_optimizer_params(bench_experiment, tmp_path, capsys):

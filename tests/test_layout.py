@@ -12,7 +12,7 @@ import textwrap
 import pytest
 
 import mjxgait as mg
-from mjxgait import config, experiments
+from mjxgait import config, experiments, registry
 
 PACKAGE = pathlib.Path(mg.__file__).resolve().parent
 PAPERS = sorted(p.name for p in (PACKAGE / "papers").iterdir() if (p / "__init__.py").exists())
@@ -160,7 +160,7 @@ def test_a_users_module_registers_experiments_like_a_paper(tmp_path, monkeypatch
         ENTRIES = (Entry("my-sphere", SphereConfig, build, "a user's sphere"),)
     '''))
     monkeypatch.syspath_prepend(str(tmp_path))
-    monkeypatch.setattr(experiments, "_REGISTRY", dict(experiments.entries()))
+    monkeypatch.setattr(registry, "_REGISTRY", dict(experiments.entries()))
     assert experiments.register_module("my_sphere") == ("my-sphere",)
     exp = experiments.get("my-sphere", dim=3)
     assert exp.problem.space.dim == 3 and dataclasses.asdict(exp.config)["dim"] == 3
@@ -184,3 +184,37 @@ def test_no_paper_looks_itself_up_in_the_registry():
                     and isinstance(node.func.value, ast.Name) and node.func.value.id in ("experiments", "registry")):
                 calls.append(f"{path.relative_to(PACKAGE.parent)}:{node.lineno}: {node.func.value.id}.{node.func.attr}")
     assert not calls, "\n".join(calls)
+
+
+def test_papers_import_the_experiment_module_not_the_registry():
+    """Only the registry loads papers: a paper importing it (or the ``experiments`` facade over it)
+    would be imported by what it imports."""
+    mods = _modules()
+    known = set(mods)
+    bad = [f"{m}: {d}" for m, p in mods.items() if m.startswith("mjxgait.papers.")
+           for d in _imports(p, m, known) if d in ("mjxgait.registry", "mjxgait.experiments")]
+    assert not bad, "\n".join(bad)
+
+
+def test_a_broken_entry_point_is_named_and_skipped(monkeypatch, capsys):
+    """A third-party plugin that fails to import leaves every other experiment (and `mjxgait run`'s
+    lookup) working, with a warning naming it."""
+    import importlib.metadata
+
+    from mjxgait import cli
+
+    class Broken:
+        name, value, group = "broken_plugin", "no_such_module_xyz", registry.ENTRY_POINT_GROUP
+
+        def load(self):
+            raise ImportError("No module named 'no_such_module_xyz'")
+
+    monkeypatch.setattr(registry, "_REGISTRY", {})
+    monkeypatch.setattr(registry, "_SKIPPED", {})
+    monkeypatch.setattr(registry, "_DISCOVERED", False)
+    monkeypatch.setattr(importlib.metadata, "entry_points", lambda group=None: [Broken()])
+    with pytest.warns(RuntimeWarning, match="entry point 'broken_plugin' is skipped"):
+        assert "rong2009" in registry.available()
+    assert "no_such_module_xyz" in registry.skipped()["broken_plugin"]
+    assert registry.get("rong2009", iterations=2).iterations == 2
+    assert cli.main(["list"]) == 0 and "rong2009" in capsys.readouterr().out

@@ -1,4 +1,4 @@
-"""The paper reproductions, one package each, found by :mod:`mjxgait.experiments`:
+"""The paper reproductions, one package each, found by :mod:`mjxgait.registry`:
 
 * ``rong2009`` — Rong et al. (2009), adaptive PSO for an Aibo ERS-7 trot;
 * ``niehaus2007`` — Niehaus et al. (2007), SPSO-2006 for a Kondo KHR-1 humanoid walk;
@@ -9,9 +9,9 @@
 * ``kawai`` — Kawai et al. (RoboCup 2012), freeze-and-release search for a two-hand throw.
 
 Each package holds ``config.py`` (its config dataclass), ``gait.py``, ``fitness.py``,
-``experiment.py`` (builds the :class:`mjxgait.experiments.Experiment`) and ``study.py`` (the
+``experiment.py`` (builds the :class:`mjxgait.experiment.Experiment`) and ``study.py`` (the
 paper's studies: budgets, statistics, verdicts), and its ``__init__`` defines ``ENTRIES`` (a tuple of
-:class:`mjxgait.experiments.Entry`). A new paper is one new package here plus its MJCF in ``models/``.
+:class:`mjxgait.experiment.Entry`). A new paper is one new package here plus its MJCF in ``models/``.
 """
 
 import importlib as _importlib

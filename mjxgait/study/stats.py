@@ -161,14 +161,14 @@ def bootstrap_median_ci(values, resamples: int = 10_000, level: float = 0.95,
     """The median of ``values`` and its percentile-bootstrap interval: ``(median, lo, hi)`` from
     ``resamples`` resamples of the values (``numpy.random.default_rng(seed).integers``), the
     ``(1 - level) / 2`` and ``(1 + level) / 2`` percentiles of the resampled medians (Efron &
-    Tibshirani 1993, §13.3). The numbers of rong2009's former ``bootstrap_median_ci`` bit for bit.
+    Tibshirani 1993, §13.3).
     NaN for no values."""
     level = _check_level(level)
     d = np.asarray(values, np.float64).reshape(-1)
     if d.size == 0:
         return NAN, NAN, NAN
     idx = np.random.default_rng(seed).integers(0, len(d), size=(int(resamples), len(d)))
-    tail = round(50.0 * (1.0 - level), 12)  # 2.5 exactly at level 0.95 (rong2009's percentiles)
+    tail = round(50.0 * (1.0 - level), 12)  # 2.5 exactly at level 0.95
     lo, hi = np.percentile(np.median(d[idx], axis=1), [tail, 100.0 - tail])
     return float(np.median(d)), float(lo), float(hi)
 
@@ -680,8 +680,8 @@ def power(test: str, n: int, effect: float, *, alpha: float = 0.05, alternative:
     :func:`mann_whitney` (``n`` against ``n_y`` values, default ``n_y = n``) at level ``alpha``
     against a shift of ``effect`` standard deviations of normal data (``"greater"``: the shift is
     positive): the share of ``sims`` seeded Monte Carlo draws with ``p < alpha``. Deterministic;
-    the same seed's draws for every effect, so the power grows with the effect. Two-sample draws
-    are those of hornby2005's former ``mwu_power`` (``x`` first, then ``y``)."""
+    the same seed's draws for every effect, so the power grows with the effect (two samples: ``x``
+    drawn first, then ``y``)."""
     return _power(test, n, effect, alpha, alternative, n_y, sims, seed)
 
 
@@ -730,7 +730,7 @@ def detectable_effect(test: str, n: int, power: float = 0.8, alpha: float = 0.05
     :func:`power` (seeded, monotone in the effect) to ``tol``; ``"asymptotic"``: the t test's normal
     formula divided by sqrt(3 / pi), the rank tests' asymptotic relative efficiency 0.955 against it
     (two samples ``(z_{1-a} + z_power) sqrt(1/n + 1/n_y)``, one sample ``(z_{1-a} + z_power) /
-    sqrt(n)``, a = alpha / 2 two-sided) — niehaus2007's former ``detectable_effect``. NaN when
+    sqrt(n)``, a = alpha / 2 two-sided). NaN when
     even 20 SD is not detected (n too small for any p below alpha)."""
     _check_power_args(test, alternative, alpha)
     target = float(power)

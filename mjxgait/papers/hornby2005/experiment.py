@@ -31,7 +31,7 @@ import numpy as np
 
 from mjxgait import fitness as fitness_lib
 from mjxgait import robots, sim, terrain
-from mjxgait.experiments import Entry, Experiment
+from mjxgait.experiment import Entry, Experiment
 from mjxgait.optim import SteadyStateEA
 from mjxgait.papers.hornby2005 import fitness, gait
 from mjxgait.papers.hornby2005.config import PRESETS, Hornby2005Config

@@ -15,7 +15,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjxgait import robots, terrain
-from mjxgait.experiments import build
+from mjxgait.experiment import build
 from mjxgait.papers.hornby2005.experiment import ENTRY, assess
 from mjxgait.papers.hornby2005.fitness import walk_stats
 from mjxgait.papers.hornby2005.gait import BEST_ERS110

@@ -33,7 +33,7 @@ import numpy as np
 from mjxgait import fitness as fitness_lib
 from mjxgait import sim
 from mjxgait.config import ConfigError
-from mjxgait.experiments import Entry, Experiment, gait_problem, load_robot
+from mjxgait.experiment import Entry, Experiment, gait_problem, load_robot
 from mjxgait.optim import PSO, HillClimb, freeze_and_release, wrappers
 from mjxgait.optim import memory as mem_
 from mjxgait.optim.base import Ask, check_composable

@@ -19,7 +19,7 @@ def throw_distance(summary, measure: str = "ball_landing") -> jnp.ndarray:
     distance is **signed** along the throwing direction (+x): a ball landing behind the toe scores
     negative (issue 25; clipping it to 0 made a flat plateau of equal scores). A ball that has not
     landed by the end of the rollout, or an unstable simulation, scores ``FALL_SCORE`` (0). The
-    paper's objective is the mean of 2 trials: :func:`mjxgait.experiments.gait_problem` with
+    paper's objective is the mean of 2 trials: :func:`mjxgait.experiment.gait_problem` with
     ``trials=2``.
     """
     m = summary.measures[measure]

@@ -30,7 +30,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjxgait import sim
-from mjxgait.experiments import Entry, Experiment, gait_problem, gait_report, load_robot
+from mjxgait.experiment import Entry, Experiment, gait_problem, gait_report, load_robot
 from mjxgait.optim import StretchedSA
 from mjxgait.papers.lima import fitness
 from mjxgait.papers.lima.config import LimaConfig

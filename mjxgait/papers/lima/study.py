@@ -28,7 +28,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjxgait import loop
-from mjxgait.experiments import build, gait_report
+from mjxgait.experiment import build, gait_report
 from mjxgait.optim import SimulatedAnnealing
 from mjxgait.papers.lima import fitness
 from mjxgait.papers.lima.config import RIGID_ROBOT, LimaConfig
@@ -292,7 +292,7 @@ def run(budget_: Budget, key: jax.Array | None = None, partial=None, resume: dic
 
 
 def _report(sim, p_full) -> dict:
-    """:func:`mjxgait.experiments.gait_report` of one gait plus its fitness and its feet's and torso's distance."""
+    """:func:`mjxgait.experiment.gait_report` of one gait plus its fitness and its feet's and torso's distance."""
     out = gait_report(sim, p_full)
     w = _walks(sim, np.asarray(p_full)[None])
     out.update(walk_distance_m=float(w["f"][0]), support_m=float(w["support"][0]), torso_m=float(w["torso"][0]))

@@ -24,7 +24,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjxgait import robots, sim
-from mjxgait.experiments import Entry, Experiment, load_robot
+from mjxgait.experiment import Entry, Experiment, load_robot
 from mjxgait.optim import PSO
 from mjxgait.papers.niehaus2007 import fitness, gait
 from mjxgait.papers.niehaus2007.config import MARGIN_MM, Niehaus2007Config

@@ -13,7 +13,7 @@ import jax.numpy as jnp
 
 from mjxgait import robots, sim
 from mjxgait.config import ConfigError
-from mjxgait.experiments import Entry, Experiment, gait_problem, gait_report, load_robot
+from mjxgait.experiment import Entry, Experiment, gait_problem, gait_report, load_robot
 from mjxgait.optim import PSO
 from mjxgait.papers.rong2009 import fitness
 from mjxgait.papers.rong2009 import gait

@@ -349,7 +349,7 @@ class BestGait:
 
 def best_gait(runs: Runs, **overrides) -> BestGait:
     """The best run of all arms walked once more (``overrides`` go to the rong2009 experiment)."""
-    from mjxgait.experiments import build
+    from mjxgait.experiment import build
 
     flat = np.stack([runs.best_f[a] for a in runs.arms])
     p, seed = np.unravel_index(int(np.argmax(flat)), flat.shape)

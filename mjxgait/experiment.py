@@ -1,0 +1,164 @@
+"""What an experiment is: the :class:`Experiment` a paper (or a user) builds, its registry record
+:class:`Entry`, and the builders papers use (:func:`gait_problem`, :func:`gait_report`,
+:func:`load_robot`, :func:`build`). Papers import this module; only :mod:`mjxgait.registry` finds
+and loads the papers, so nothing here imports a paper.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import numbers
+from collections.abc import Callable
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from mjxgait import fitness as fitness_lib
+from mjxgait import loop, robots, sim, terrain
+from mjxgait.config import ConfigError, make_config
+from mjxgait.problem import Problem
+from mjxgait.space import ParamSpace
+
+__all__ = ["Entry", "Experiment", "build", "gait_problem", "gait_report", "load_robot"]
+
+
+def gait_problem(space: ParamSpace, simulator: sim.Simulator, fitness: Callable, *, trials: int = 1,
+                 sample_variants: Callable | None = None, name: str = "gait",
+                 invalid_fitness: float = fitness_lib.FALL_SCORE) -> Problem:
+    """A :class:`Problem` whose fitness is ``fitness(summary)`` of a simulated rollout.
+
+    Every candidate is simulated ``trials`` times (with variants drawn by
+    ``sample_variants(key, n_rollouts)`` if given) and scores the mean over its trials, all in one
+    batched rollout of ``n * trials`` candidates. A candidate with an unstable trial (NaN/Inf
+    state) is *invalid*: it is counted in ``history.invalid`` and scores ``invalid_fitness``
+    (default the fall score, so it ranks with a fall; pass ``-inf`` to rank it below every
+    candidate that simulated). Falls score what ``fitness`` gives them.
+    """
+    if isinstance(trials, bool) or not isinstance(trials, numbers.Integral) or int(trials) < 1:
+        raise ConfigError(f"trials must be an integer >= 1, got {trials!r}")
+    trials = int(trials)
+
+    def evaluate(key: jax.Array, x: jax.Array) -> jax.Array:
+        n = x.shape[0]
+        params = jnp.repeat(space.expand(x), trials, axis=0)
+        variants = sample_variants(key, n * trials) if sample_variants is not None else None
+        summary = simulator.rollout(params, variants=variants)
+        f = jnp.where(summary.unstable, jnp.nan, fitness(summary))  # -> invalid in Problem.sanitized
+        return jnp.mean(f.reshape(n, trials), axis=1)
+
+    return Problem(space, evaluate, invalid_fitness=invalid_fitness, name=name)
+
+
+def gait_report(simulator: sim.Simulator, params_full: np.ndarray) -> dict:
+    """Re-simulate one gait (full parameter vector) and say whether it fell, drifted or turned."""
+    s = simulator.rollout(jnp.asarray(params_full, jnp.float32)[None])
+    return {
+        "fallen": bool(s.fallen[0]),
+        "forward_speed_cm_s": float(fitness_lib.forward_speed(s)[0]),
+        "lateral_drift_m": float(s.final_xyz[0, 1] - s.torso_xyz[0, 0, 1]),
+        "heading_change_deg": float(np.rad2deg(s.torso_rpy[0, -1, 2] - s.start_yaw[0])),
+        "foot_contact": np.asarray(s.foot_contact[0]).round(3).tolist(),
+    }
+
+
+def load_robot(config) -> robots.Robot:
+    """The config's robot (``config.robot``) under its physics setting (``config.fidelity``, where
+    the config has one) on its surface (``config.surface``, where set)."""
+    r = robots.load(config.robot)
+    fidelity = getattr(config, "fidelity", None)
+    if fidelity is not None:
+        r = robots.with_fidelity(r, fidelity)
+    if getattr(config, "surface", None) is not None:
+        r = terrain.on_surface(r, config.surface)
+    return r
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Experiment:
+    """A reproduction (or a user's experiment): what it fixes, ready to run.
+
+    Attributes:
+      name: registry name.
+      config: the experiment's config dataclass (what result folders record; re-running
+        ``experiments.get(name, **dataclasses.asdict(config))`` rebuilds the same experiment).
+      problem, optimizer, iterations: what :func:`mjxgait.run_seeds` gets.
+      simulator: the simulator behind the problem, for reports and videos (None for table problems).
+      fitness_label: axis label with its unit, e.g. ``"forward speed (cm/s)"``.
+      fitness_unit: the fitness's unit alone (``"cm/s"``), for tables and the run line.
+      report: ``report(params_full) -> dict``: what a results folder says about the best candidate.
+      x0: (D,) the experiment's own warm start (e.g. a seeded run), used by :meth:`run` when no
+        ``x0`` is passed; None for none.
+    """
+
+    name: str
+    config: Any
+    problem: Problem
+    optimizer: Any
+    iterations: int
+    simulator: sim.Simulator | None = None
+    fitness_label: str = "fitness"
+    fitness_unit: str = ""
+    report: Callable[[np.ndarray], dict] | None = None
+    x0: np.ndarray | None = None
+
+    def run(self, seeds: int | jax.Array = 1, *, key: jax.Array | None = None, params=None, x0=None,
+            progress: bool = False, checkpoint=None, checkpoint_every: int | None = None) -> loop.Result:
+        """Run the experiment; ``seeds`` independent runs at once (a leading seed axis). The other
+        arguments are those of :func:`mjxgait.run_seeds`."""
+        return loop.run_seeds(self.problem, self.optimizer, seeds=seeds, iterations=self.iterations,
+                              key=key, params=params, x0=self.x0 if x0 is None else x0, progress=progress,
+                              checkpoint=checkpoint, checkpoint_every=checkpoint_every)
+
+
+    def rescore_alone(self, x: jax.Array, key: jax.Array | None = None) -> np.ndarray:
+        """(n,) the fitness of each search vector of ``x`` (n, D) simulated **alone**: one candidate
+        per batched call (a ``lax.map`` over the points), the canonical batch against which an
+        in-batch score is compared (GPU kernels may round a candidate differently at another batch
+        position or size). Noisy problems draw their noise from ``key`` (default ``PRNGKey(0)``)."""
+        key = jax.random.PRNGKey(0) if key is None else key
+        x = jnp.atleast_2d(jnp.asarray(x, self.problem.space.bounds().lower.dtype))
+        f = jax.jit(lambda xs: jax.lax.map(lambda xi: self.problem.sanitized(key, xi[None])[0][0], xs))(x)
+        return np.asarray(f)
+
+
+@dataclasses.dataclass(frozen=True)
+class Entry:
+    """One experiment of the registry.
+
+    Attributes:
+      name: the name ``get`` and the command line take.
+      config: the config dataclass (a :class:`mjxgait.config.BaseConfig`).
+      build: ``config -> Experiment``.
+      description: one line for ``mjxgait list``.
+      preset: config values this entry fixes (e.g. one of a paper's experiments); overrides may not
+        change them.
+      demo: the overrides of ``mjxgait demo`` if this entry is the demo (a small real run, about a
+        minute on a CPU), else None.
+    """
+
+    name: str
+    config: type
+    build: Callable
+    description: str
+    preset: dict = dataclasses.field(default_factory=dict)
+    demo: dict | None = None
+
+
+def build(entry: Entry, **overrides) -> Experiment:
+    """The experiment of ``entry`` with config overrides, checked as :func:`get` checks them (what a
+    study's arms use: a paper holds its own entries and needs no lookup of itself by name)."""
+    name = entry.name
+    fixed = sorted(k for k in entry.preset if k in overrides and overrides[k] != entry.preset[k])
+    if fixed:
+        raise ConfigError(f"experiment {name} fixes {', '.join(fixed)} "
+                          f"({', '.join(f'{k}={entry.preset[k]!r}' for k in fixed)})")
+    config = make_config(entry.config, {**overrides, **entry.preset})
+    try:
+        exp = entry.build(config)
+    except (ValueError, KeyError) as e:  # a config the robot or gait cannot take (e.g. a walk shorter than one control period)
+        raise ConfigError(f"{name}: {e}") from e
+    # the checkpoint fingerprint then covers the whole config (robot, walk time, surface, ...)
+    problem = dataclasses.replace(exp.problem, definition=f"{name}: {config!r}")
+    return dataclasses.replace(exp, problem=problem)
