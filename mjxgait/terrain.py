@@ -59,7 +59,7 @@ def _surface(name: str) -> Surface:
     return SURFACES[name]
 
 
-def _floor_id(model: mujoco.MjModel) -> int:
+def floor_id(model: mujoco.MjModel) -> int:
     """The floor: the geom named ``floor``, else the one plane geom of the worldbody (a robot of
     one's own, :func:`mjxgait.robots.from_mjcf`)."""
     gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
@@ -73,7 +73,7 @@ def _floor_id(model: mujoco.MjModel) -> int:
 
 
 def _spec_floor(spec: mujoco.MjSpec):
-    """The floor geom of a spec (as :func:`_floor_id`)."""
+    """The floor geom of a spec (as :func:`floor_id`)."""
     floor = spec.geom("floor")
     if floor is not None:
         return floor
@@ -111,7 +111,7 @@ def surface_variants(robot: Robot, surfaces: list[str]) -> dict[str, jax.Array]:
     """Model-field variants, one row per entry of ``surfaces``: ``geom_friction`` and
     ``geom_solref`` with the floor set to that surface."""
     m = robot.model
-    fid = _floor_id(m)
+    fid = floor_id(m)
     friction = np.repeat(m.geom_friction[None], len(surfaces), axis=0).astype(np.float32)
     solref = np.repeat(m.geom_solref[None], len(surfaces), axis=0).astype(np.float32)
     for i, name in enumerate(surfaces):

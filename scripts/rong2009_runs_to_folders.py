@@ -38,7 +38,7 @@ def main(src: str, out: str) -> None:
     out.mkdir(parents=True, exist_ok=False)
     meta = {"name": "rong2009", "budget": "paper", "device": str(r["device"]), "backend": str(r["backend"]),
             "converted_from": pathlib.Path(src).name}
-    results.atomic_write(out / "study.toml", arms_._study_toml(arms, meta))
+    results.atomic_write(out / "study.toml", arms_.spec_toml(arms, meta))
     for p, arm in enumerate(arms):
         exp = arm.experiment()
         s = budget.seeds
@@ -56,7 +56,7 @@ def main(src: str, out: str) -> None:
         cfg["provenance"]["converted_from"] = pathlib.Path(src).name
         results.atomic_write(folder / "config.toml", results.to_toml(cfg))
         results.write(exp, result, folder, wall_s=float(r["wall_s"]), seeds=s, key=study.KEY, video=False)
-        results.atomic_write(folder / "arm.toml", "\n".join(arms_._toml({"arm": {arm.name: arm.spec()}})) + "\n")
+        results.atomic_write(folder / "arm.toml", arms_.spec_toml([arm]))
         print(f"{folder}: {s} seeds, best {float(r['best_f'][p].max()):.2f} cm/s")
 
 

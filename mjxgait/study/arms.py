@@ -36,9 +36,9 @@ from mjxgait.config import ConfigError
 from mjxgait.runs import FolderLock, run_group
 from mjxgait.study.runs_file import device
 
-__all__ = ["Arm", "ArmRun", "StudyRun", "fuse", "load", "read_spec", "run"]
+__all__ = ["Arm", "ArmRun", "StudyRun", "fuse", "load", "read_spec", "run", "spec_toml"]
 
-_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}")
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]{0,63}")
 
 
 def _plain(v):
@@ -57,7 +57,7 @@ class Arm:
     """One arm of a study.
 
     Attributes:
-      name: its folder name (letters, digits, ``_.+-``; at most 64 characters).
+      name: its folder name (letters, digits, ``_`` and ``-``; at most 64 characters).
       entry: the experiment: a registry name or an :class:`mjxgait.experiments.Entry`.
       overrides: config overrides (``experiments.get(entry, **overrides)``).
       params: optimizer params to replace, ``{field: value}`` (arrays or nested lists of the default's
@@ -76,7 +76,7 @@ class Arm:
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not _NAME.fullmatch(self.name):
-            raise ConfigError(f"arm name {self.name!r} must be 1-64 letters, digits or _.+- (it names a folder)")
+            raise ConfigError(f"arm name {self.name!r} must be 1-64 letters, digits, _ or - (it names a folder and a TOML table)")
         for f in ("seeds", "key"):
             v = getattr(self, f)
             if isinstance(v, bool) or not isinstance(v, int) or v < (1 if f == "seeds" else 0):
@@ -140,19 +140,11 @@ class StudyRun:
     wall_s: float
 
 
-def _toml(d: Mapping, prefix: str = "") -> list[str]:
-    """``d`` (nested tables of scalars and lists) as TOML lines: scalars first, then ``[table]`` blocks."""
-    lines = [f"{json.dumps(k) if not re.fullmatch(r'[A-Za-z0-9_-]+', k) else k} = {results._toml_value(v)}"
-             for k, v in d.items() if not isinstance(v, Mapping)]
-    for k, v in d.items():
-        if isinstance(v, Mapping):
-            name = f"{prefix}.{k}" if prefix else k
-            lines += ["", f"[{name}]"] + _toml(v, name)
-    return lines
-
-
-def _study_toml(arms: Sequence[Arm], meta: Mapping) -> str:
-    return "\n".join(_toml({"study": dict(meta), "arm": {a.name: a.spec() for a in arms}})) + "\n"
+def spec_toml(arms: Sequence[Arm], meta: Mapping | None = None) -> str:
+    """``study.toml``'s text: a ``[study]`` table of ``meta`` (name, budget, device, ...) and an
+    ``[arm.NAME]`` table per arm (:meth:`Arm.spec`); without ``meta``, the arms alone (``arm.toml``)."""
+    tables = {"study": dict(meta)} if meta is not None else {}
+    return results.to_toml({**tables, **{f"arm.{a.name}": a.spec() for a in arms}})
 
 
 def read_spec(out) -> dict:
@@ -168,7 +160,7 @@ def read_spec(out) -> dict:
 
 def _check_same_arms(out: pathlib.Path, arms: Sequence[Arm]) -> None:
     stored = read_spec(out).get("arm", {})
-    now = json.loads(json.dumps({a.name: a.spec() for a in arms}))
+    now = tomllib.loads(spec_toml(arms)).get("arm", {})  # through the same TOML as the stored file
     if stored != now:
         diff = sorted(set(stored) ^ set(now)) or [n for n in now if stored.get(n) != now[n]]
         raise ConfigError(f"{out} holds a study with other arms (differing: {', '.join(diff)}); choose another --out "
@@ -206,7 +198,7 @@ def run(arms: Sequence[Arm], out, *, resume: bool = True, time_budget_s: float |
             out.mkdir(parents=True, exist_ok=True)
         except OSError as e:
             raise ConfigError(f"cannot create the study folder {out}: {e.strerror or e}") from None
-        results.atomic_write(out / "study.toml", _study_toml(arms, {**dict(meta or {}), "device": device()}))
+        results.atomic_write(out / "study.toml", spec_toml(arms, {**dict(meta or {}), "device": device()}))
     cache.enable()
     t0 = time.perf_counter()
     deadline = None if time_budget_s is None else time.monotonic() + float(time_budget_s)
@@ -238,7 +230,7 @@ def run(arms: Sequence[Arm], out, *, resume: bool = True, time_budget_s: float |
                     left += [a.name for a in group]
                     continue
             for f, a in zip(folders, group):
-                results.atomic_write(f / "arm.toml", "\n".join(_toml({"arm": {a.name: a.spec()}})) + "\n")
+                results.atomic_write(f / "arm.toml", spec_toml([a]))
             ran += [a.name for a in group]
     wall = time.perf_counter() - t0
     return StudyRun(out=out, complete=not left, ran=tuple(ran), skipped=tuple(skipped), left=tuple(left), wall_s=wall)

@@ -92,7 +92,7 @@ def trial_variants(key: jax.Array, robot: robots.Robot, n: int, config: Hornby20
     off = jnp.deg2rad(config.servo_noise_deg) * jax.random.uniform(k_s, (n, m.nu), minval=-1.0, maxval=1.0)
     out["ctrl_offset"] = off + (out["ctrl_offset"] if "ctrl_offset" in out else 0.0)
     if config.friction_jitter > 0:
-        fid = terrain._floor_id(m)
+        fid = terrain.floor_id(m)
         fr = out.get("geom_friction", jnp.broadcast_to(jnp.asarray(m.geom_friction, jnp.float32), (n,) + m.geom_friction.shape))
         scale = jax.random.uniform(k_f, (n,), minval=1 - config.friction_jitter, maxval=1 + config.friction_jitter)
         out["geom_friction"] = jnp.asarray(fr, jnp.float32).at[:, fid, 0].multiply(scale)

@@ -45,7 +45,7 @@ FALL_ONSET_TILT_DEG = 20.0
 """The fall onset: the last sample before the fall with the torso within this tilt of upright (ours)."""
 
 
-def _tilt(rpy):
+def torso_tilt(rpy):
     """(..., R, 3) roll, pitch, yaw -> (..., R) angle of the torso's up axis from the vertical, rad."""
     return jnp.arccos(jnp.clip(jnp.cos(rpy[..., 0]) * jnp.cos(rpy[..., 1]), -1.0, 1.0))
 
@@ -124,7 +124,7 @@ def acceleration_walk_score(feet_xy, torso_rpy, sample_dt, direction_deg, period
     feet_xy = jnp.asarray(feet_xy, jnp.float32)
     rpy = jnp.asarray(torso_rpy, jnp.float32)
     unit = desired_unit(rpy[..., 0, 2], direction_deg)  # (..., 2)
-    end = fall_onset_index(_tilt(rpy), fallen, fall_time, sample_dt, onset_tilt_deg)
+    end = fall_onset_index(torso_tilt(rpy), fallen, fall_time, sample_dt, onset_tilt_deg)
     p_end = jnp.take_along_axis(feet_xy, end[..., None, None], axis=-2)[..., 0, :]
     d_end = 100.0 * jnp.sum((p_end - feet_xy[..., 0, :]) * unit, axis=-1)  # cm
     fallen = jnp.asarray(fallen, bool)

@@ -616,7 +616,7 @@ def forward_speed(best0: np.ndarray, duration: float = 20.0, backend: str = "nat
     s = sim_.rollout(w)
     dt = sim_.record_every * sim_.robot.control_period
     feet = np.asarray(s.measures[fit.FEET_MEASURE][0])
-    end = int(fit.fall_onset_index(fit._tilt(s.torso_rpy), s.fallen, s.fall_time, dt)[0])
+    end = int(fit.fall_onset_index(fit.torso_tilt(s.torso_rpy), s.fallen, s.fall_time, dt)[0])
     T = float(np.asarray(best0)[0]) / 1000
     win = max(1, int(round(2 * T / dt)))
     start = max(end - win, 0)
