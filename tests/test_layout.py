@@ -218,3 +218,29 @@ def test_a_broken_entry_point_is_named_and_skipped(monkeypatch, capsys):
     assert "no_such_module_xyz" in registry.skipped()["broken_plugin"]
     assert registry.get("rong2009", iterations=2).iterations == 2
     assert cli.main(["list"]) == 0 and "rong2009" in capsys.readouterr().out
+
+
+def test_no_private_name_crosses_a_module():
+    """``module._name`` of another mjxgait module is a private name used across modules: make it public
+    or keep it at home."""
+    mods = _modules()
+    known = set(mods)
+    offenders = []
+    for name, path in mods.items():
+        tree = ast.parse(path.read_text())
+        aliases = {}
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("mjxgait"):
+                for a in node.names:
+                    if f"{node.module}.{a.name}" in known:
+                        aliases[a.asname or a.name] = f"{node.module}.{a.name}"
+            elif isinstance(node, ast.Import):
+                for a in node.names:
+                    if a.name in known and a.asname:
+                        aliases[a.asname] = a.name
+        for node in ast.walk(tree):
+            if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in aliases
+                    and node.attr.startswith("_") and not node.attr.startswith("__")
+                    and aliases[node.value.id] != name):
+                offenders.append(f"{path.relative_to(PACKAGE.parent)}:{node.lineno}: {node.value.id}.{node.attr}")
+    assert not offenders, "\n".join(offenders)
