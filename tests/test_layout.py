@@ -228,12 +228,15 @@ def test_no_private_name_crosses_a_module():
     offenders = []
     for name, path in mods.items():
         tree = ast.parse(path.read_text())
-        aliases = {}
+        aliases: dict[str, str] = {}
         for node in ast.walk(tree):
             if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("mjxgait"):
                 for a in node.names:
                     if f"{node.module}.{a.name}" in known:
                         aliases[a.asname or a.name] = f"{node.module}.{a.name}"
+                    elif a.name.startswith("_") and not a.name.startswith("__") and node.module != name:
+                        offenders.append(f"{path.relative_to(PACKAGE.parent)}:{node.lineno}: from {node.module} "
+                                         f"import {a.name}")
             elif isinstance(node, ast.Import):
                 for a in node.names:
                     if a.name in known and a.asname:

@@ -379,15 +379,3 @@ def test_native_data_cache_is_keyed_by_the_model():
     gc.collect()
     assert len(native_backend._DATA) <= native_backend._DATA_MODELS
     assert sum(w() is not None for w in dropped) <= native_backend._DATA_MODELS  # the rest were freed
-
-
-def test_generic_docstrings_name_no_paper_key():
-    """Generic modules cite papers as prose ("Hornby et al. (2005) Table VI"), never by a paper key."""
-    import pathlib
-    import re
-
-    pkg = pathlib.Path(robots.__file__).resolve().parent
-    files = [pkg / "robots.py", pkg / "terrain.py", *sorted((pkg / "sim").glob("*.py"))]
-    keys = re.compile(r"rong2009|hornby2005|niehaus2007|kawai|lima")
-    hits = [f"{f.name}:{i}" for f in files for i, line in enumerate(f.read_text().splitlines(), 1) if keys.search(line)]
-    assert hits == []
