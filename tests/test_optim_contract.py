@@ -287,3 +287,11 @@ def test_counting_is_the_bases_and_only_the_bases():
         assert int(state.evaluations) == 3 * i
         assert float(opt.best(state)[1]) == 3.0 and np.asarray(opt.best(state)[0]).tolist() == [2.0, 0.0]
         assert float(m.mean) == 2.0 and float(m.best_half_mean) == 3.0
+
+
+def test_every_wrapper_state_is_a_public_record_of_its_inner_state():
+    for name, make in WRAPPERS.items():
+        opt = make(FAMILIES["pso"]())
+        state = opt.init(jax.random.PRNGKey(0), SPACE, opt.default_params)
+        assert isinstance(state, mg.optim.WrapperState), name
+        assert state.inner_state is state.inner and int(state.evaluations) == 0, name

@@ -13,14 +13,14 @@ from mjxgait.optim.hillclimb import HillClimb, HillClimbMetrics, HillClimbParams
 from mjxgait.optim.policy_gradient import PolicyGradient, PolicyGradientMetrics, PolicyGradientParams, PolicyGradientState
 from mjxgait.optim.pso import PSO, PSOMetrics, PSOParams, PSOState
 from mjxgait.optim.ssea import SSEAMetrics, SSEAParams, SSEAState, SteadyStateEA
-from mjxgait.optim.wrappers import Wrapper, freeze_and_release, restarts, with_budget, with_memory, with_patience
+from mjxgait.optim.wrappers import Wrapper, WrapperState, freeze_and_release, restarts, with_budget, with_memory, with_patience
 
 #: Every optimizer family, by name (the contract tests run each).
 OPTIMIZERS = {"PSO": PSO, "SteadyStateEA": SteadyStateEA, "SimulatedAnnealing": SimulatedAnnealing,
               "StretchedSA": StretchedSA, "HillClimb": HillClimb, "PolicyGradient": PolicyGradient,
               "from_evosax": from_evosax}
 
-__all__ = ["Ask", "EvosaxAdapter", "Record", "Strategy", "Wrapper", "check_composable", "memory", "with_memory", "HillClimb", "HillClimbMetrics", "HillClimbParams", "HillClimbState", "OPTIMIZERS",
+__all__ = ["Ask", "EvosaxAdapter", "Record", "Strategy", "Wrapper", "WrapperState", "check_composable", "memory", "with_memory", "HillClimb", "HillClimbMetrics", "HillClimbParams", "HillClimbState", "OPTIMIZERS",
            "Optimizer", "PSO", "PSOMetrics", "PSOParams", "PSOState", "PolicyGradient", "PolicyGradientMetrics",
            "PolicyGradientParams", "PolicyGradientState", "PopulationMetrics", "SAMetrics", "SAParams", "SAState",
            "SSAMetrics", "SSAParams", "SSAState", "SSEAMetrics", "SSEAParams", "SSEAState", "SimulatedAnnealing",

@@ -46,8 +46,15 @@ def _select(pred, a, b):
     return jax.tree.map(lambda u, v: jnp.where(pred, u, v), a, b)
 
 
-class _Reads:
-    """A wrapper state's read-through of the record its innermost family keeps."""
+class WrapperState:
+    """The base of every wrapper's state (as optax's ``ApplyIfFiniteState``): its ``inner`` field holds
+    the wrapped optimizer's state, and the record the innermost family keeps (evaluations, best) reads
+    through it. Public, so code of one's own can walk a nested state: ``state.inner_state``."""
+
+    @property
+    def inner_state(self):
+        """The wrapped optimizer's state (``state.inner``)."""
+        return self.inner
 
     @property
     def evaluations(self) -> jax.Array:
@@ -104,7 +111,7 @@ class Wrapper:
 
 # --- patience ---------------------------------------------------------------------------------
 @chex.dataclass(frozen=True)
-class PatienceState(_Reads):
+class PatienceState(WrapperState):
     inner: Any
     run_best: jax.Array  # () best fitness seen since the last (re)start
     stall: jax.Array  # () int32, consecutive tells without improving run_best
@@ -145,7 +152,7 @@ def with_patience(inner, n: int) -> Patience:
 
 # --- restarts ---------------------------------------------------------------------------------
 @chex.dataclass(frozen=True)
-class RestartState(_Reads):
+class RestartState(WrapperState):
     inner: Any
     restart: jax.Array  # () int32, restarts made so far
 
@@ -192,7 +199,7 @@ def restarts(inner, max_restarts: int | None = None, *, from_best: bool = False)
 
 # --- memory -----------------------------------------------------------------------------------
 @chex.dataclass(frozen=True)
-class MemoryState(_Reads):
+class MemoryState(WrapperState):
     inner: Any
     memory: mem_.Memory  # the points evaluated so far, with their first score
     tol: jax.Array  # (D,) two points are equal when every coordinate differs by less
@@ -248,7 +255,7 @@ def with_memory(inner, capacity: int = 1024, *, tolerance: float = 1e-6) -> With
 
 # --- freeze and release -----------------------------------------------------------------------
 @chex.dataclass(frozen=True)
-class FreezeReleaseState(_Reads):
+class FreezeReleaseState(WrapperState):
     inner: Any
     bounds: Bounds  # (stages, D) each: the box of every stage (a tied group lives in its members' intersection)
     maps: jax.Array  # (stages, D) int32 tie map of every stage
@@ -463,7 +470,7 @@ def freeze_and_release(inner, groups: Sequence[Sequence[Coordinate]], order: Seq
 
 # --- an evaluation budget ----------------------------------------------------------------------
 @chex.dataclass(frozen=True)
-class BudgetState(_Reads):
+class BudgetState(WrapperState):
     inner: Any
     used: jax.Array  # () int32 counted evaluations so far (never above the budget)
 
