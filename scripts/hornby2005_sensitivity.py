@@ -1,7 +1,9 @@
 """Sensitivity of hornby2005 headline speeds to estimated constants (models/README.md, hornby2005 section):
 the paper's Table II gait on the ERS-110 under scaled servo torque and kp, and the paper's best OPEN-R
 trot under two readings of the eq. 1 gain scale. Runs in about 20 s on a 2-core CPU."""
-import jax.numpy as jnp, numpy as np, mjxgait as mg
+import jax.numpy as jnp
+import numpy as np
+import mjxgait as mg
 from mjxgait.papers import hornby2005 as H
 exp = mg.experiments.get("hornby2005-ers110")
 m = exp.simulator.robot.model
@@ -20,4 +22,5 @@ b[1, N.index("min_gain")] = 103 * 255 / 200   # gain scale 200 instead of 255
 b[2, N.index("min_gain")] = 255               # no dip
 sp = H.speed_cm_min(tr.simulator, b, switch_s=1.0)
 rows += [("OPEN-R trot, gain scale 255 (ours)", sp[0]), ("OPEN-R trot, gain scale 200", sp[1]), ("OPEN-R trot, no gain dip", sp[2])]
-for r in rows: print(f"{r[0]}: {r[1]:.0f} cm/min")
+for r in rows:
+    print(f"{r[0]}: {r[1]:.0f} cm/min")

@@ -155,11 +155,11 @@ def test_a_result_folder_is_locked_while_a_run_owns_it(tmp_path):
 
 
 # --- a benchmark experiment: sweeps and compares without physics (cheap compiles) ------------------
-import dataclasses as _dc
+import dataclasses as _dc  # noqa: E402
 
-from mjxgait import experiments as _experiments
-from mjxgait import registry as _registry
-from mjxgait.config import BaseConfig, param
+from mjxgait import experiments as _experiments  # noqa: E402
+from mjxgait import registry as _registry  # noqa: E402
+from mjxgait.config import BaseConfig, param  # noqa: E402
 
 
 @_dc.dataclass(frozen=True)

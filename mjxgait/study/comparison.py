@@ -13,14 +13,10 @@
 from __future__ import annotations
 
 import csv
-import dataclasses
 import io
-import math
 import pathlib
 from collections.abc import Iterable
-from typing import Any
 
-import chex
 import jax
 import jax.numpy as jnp
 import numpy as np

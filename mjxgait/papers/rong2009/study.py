@@ -27,7 +27,7 @@ from mjxgait import viz
 from mjxgait import fitness as measures
 from mjxgait.config import param
 from mjxgait.papers.rong2009.experiment import ENTRY, INERTIA, INERTIA_KNOTS, space as trot_space
-from mjxgait.study import Arm, Claim, Study, StudyBudget, judge, load, markdown, not_testable, presets, stats
+from mjxgait.study import Arm, Claim, Study, StudyBudget, judge, load, markdown, not_testable, presets, stats  # noqa: F401  (markdown: the notebook's verdict table)
 from mjxgait.study.arms import read_spec
 from mjxgait.study.runs_file import should_run  # noqa: F401  (the notebook's MJXGAIT_RUN)
 
