@@ -136,6 +136,8 @@ class Entry:
         change them.
       demo: the overrides of ``mjxgait demo`` if this entry is the demo (a small real run, about a
         minute on a CPU), else None.
+      smoke: the overrides of the registry-wide smoke test (``tests/test_registry_smoke.py``): one
+        iteration of the cheapest run that still builds everything (default ``{"iterations": 1}``).
     """
 
     name: str
@@ -144,6 +146,7 @@ class Entry:
     description: str
     preset: dict = dataclasses.field(default_factory=dict)
     demo: dict | None = None
+    smoke: dict = dataclasses.field(default_factory=lambda: {"iterations": 1})
 
 
 def build(entry: Entry, **overrides) -> Experiment:

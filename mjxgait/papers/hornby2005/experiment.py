@@ -187,7 +187,8 @@ def experiment(config: Hornby2005Config, name: str = "hornby2005") -> Experiment
 
 
 ENTRIES = tuple(Entry(name, Hornby2005Config, functools.partial(experiment, name=name),
-                      f"steady-state EA, {name.split('-', 1)[1]} (Hornby et al. 2005)", preset)
+                      f"steady-state EA, {name.split('-', 1)[1]} (Hornby et al. 2005)", preset,
+                      smoke={"iterations": 1, "duration": 0.5, "switch_s": 0.2, "trials": 1, "gain_dip": False})
                 for name, preset in PRESETS.items())
 ENTRY = {e.name: e for e in ENTRIES}
 """The registry's entries by name; the study builds from them (``build(ENTRY[name], ...)``), so the paper

@@ -182,5 +182,6 @@ def experiment(config: KawaiConfig) -> Experiment:
 
 
 ENTRY = Entry("kawai", KawaiConfig, experiment,
-              "freeze-and-release throw timing on a VisiON 4G-class humanoid (Kawai et al. 2012)")
+              "freeze-and-release throw timing on a VisiON 4G-class humanoid (Kawai et al. 2012)",
+              smoke={"iterations": 1, "duration": 0.8})
 """The registry's entry (the paper never looks itself up by name)."""

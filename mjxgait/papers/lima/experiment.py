@@ -78,5 +78,6 @@ def experiment(config: LimaConfig) -> Experiment:
                       fitness_label="distance walked (m)", fitness_unit=fitness.UNIT, report=report)
 
 
-ENTRY = Entry("lima", LimaConfig, experiment, "SSA keyframe gait on a 10-joint humanoid (Lima et al.)")
+ENTRY = Entry("lima", LimaConfig, experiment, "SSA keyframe gait on a 10-joint humanoid (Lima et al.)",
+              smoke={"iterations": 1, "chains": 4, "duration": 1.0})
 """The registry's entry; the study builds from it (the paper never looks itself up by name)."""

@@ -248,5 +248,6 @@ def omni_controller(robot: robots.Robot, omni: gait.OmniWalk, commands, cycles: 
 
 
 ENTRY = Entry("niehaus2007", Niehaus2007Config, experiment,
-              "SPSO-2006 acceleration walk on the Kondo KHR-1 (Niehaus et al. 2007)")
+              "SPSO-2006 acceleration walk on the Kondo KHR-1 (Niehaus et al. 2007)",
+              smoke={"iterations": 1, "duration": 2.0})
 """The registry's entry (the paper never looks itself up by name)."""

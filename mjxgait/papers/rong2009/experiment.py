@@ -89,6 +89,6 @@ def experiment(config: Rong2009Config) -> Experiment:
 
 
 ENTRY = Entry("rong2009", Rong2009Config, experiment, "APSO trot on the Aibo ERS-7 (Rong et al. 2009)",
-              demo={"schedule": "eq8"})
+              demo={"schedule": "eq8"}, smoke={"iterations": 1, "duration": 0.5})
 """The registry's entry (``mjxgait run rong2009``); the study's arms hold it, so the paper never looks
 itself up by name."""
