@@ -1,6 +1,6 @@
 """What an experiment is: the :class:`Experiment` a paper (or a user) builds, its registry record
 :class:`Entry`, and the builders papers use (:func:`gait_problem`, :func:`gait_report`,
-:func:`load_robot`, :func:`build`). Papers import this module; only :mod:`mjxgait.registry` finds
+:func:`load_robot`, :func:`build`; :func:`walk_problem`, the generic gait problem of one's own robot). Papers import this module; only :mod:`mjxgait.registry` finds
 and loads the papers, so nothing here imports a paper.
 """
 
@@ -21,7 +21,7 @@ from mjxgait.config import ConfigError, make_config
 from mjxgait.problem import Problem
 from mjxgait.space import ParamSpace
 
-__all__ = ["Entry", "Experiment", "build", "gait_problem", "gait_report", "load_robot"]
+__all__ = ["Entry", "Experiment", "build", "gait_problem", "gait_report", "load_robot", "walk_problem"]
 
 
 def gait_problem(space: ParamSpace, simulator: sim.Simulator, fitness: Callable, *, trials: int = 1,
@@ -49,6 +49,31 @@ def gait_problem(space: ParamSpace, simulator: sim.Simulator, fitness: Callable,
         return jnp.mean(f.reshape(n, trials), axis=1)
 
     return Problem(space, evaluate, invalid_fitness=invalid_fitness, name=name)
+
+
+def walk_problem(space: ParamSpace, simulator: sim.Simulator, *, settle: float = fitness_lib.GENERIC_SETTLE_S,
+                 fall_tilt_deg: float = fitness_lib.GENERIC_FALL_TILT_DEG,
+                 fall_height: float = fitness_lib.GENERIC_FALL_HEIGHT, trials: int = 1,
+                 sample_variants: Callable | None = None, name: str = "walk",
+                 invalid_fitness: float = fitness_lib.FALL_SCORE) -> Problem:
+    """The generic gait problem of one's own robot (``../shared/STUDY_RULES.md`` rule 7): maximise the
+    forward speed over ``simulator.duration`` s (the window, cm/s), a fall scoring
+    :data:`~mjxgait.fitness.FALL_SCORE`.
+
+    The fall rule is the generic one, documented in :mod:`mjxgait.fitness`: the torso tilts more
+    than ``fall_tilt_deg`` (45 degrees) or sinks below ``fall_height`` x its standing height, at any
+    instant of the window **or of** ``settle`` s past it, the gait still running
+    (:func:`~mjxgait.fitness.settled_forward_speed`). A gait timed to fall just after the window is
+    a fall. The rollout runs ``duration + settle`` s; the optimizer sees the window's speed. Blown-up
+    rollouts are invalid (:func:`gait_problem`; the loop never reports one as the best)."""
+    if not (isinstance(settle, numbers.Real) and settle >= 0):
+        raise ConfigError(f"settle must be a number of seconds >= 0, got {settle!r}")
+    window = simulator.duration
+    walk = dataclasses.replace(simulator, duration=window + float(settle), fall_tilt_deg=float(fall_tilt_deg),
+                               fall_height=float(fall_height),
+                               measures=tuple(simulator.measures) + (fitness_lib.window_speed(window),))
+    return gait_problem(space, walk, fitness_lib.settled_forward_speed, trials=trials,
+                        sample_variants=sample_variants, name=name, invalid_fitness=invalid_fitness)
 
 
 def gait_report(simulator: sim.Simulator, params_full: np.ndarray) -> dict:

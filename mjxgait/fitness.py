@@ -2,7 +2,12 @@
 
 * :func:`forward_speed` — displacement along the initial heading over the walk time, cm/s (the
   objective of Rong et al. 2009, §4.2), a fall scoring :data:`FALL_SCORE`;
-* :func:`ball_landing` — a :class:`~mjxgait.sim.Measure` of a thrown ball's first landing point.
+* :func:`ball_landing` — a :class:`~mjxgait.sim.Measure` of a thrown ball's first landing point;
+* the generic gait fitness of one's own robot (:func:`mjxgait.experiments.walk_problem`):
+  :func:`settled_forward_speed`, the forward speed over the window (:func:`window_speed`) under the
+  generic fall rule (:data:`GENERIC_FALL_TILT_DEG`, :data:`GENERIC_FALL_HEIGHT`) checked over the
+  window *and* :data:`GENERIC_SETTLE_S` past it (STUDY_RULES rule 7), so a gait that falls just after
+  the window (a forward fall timed to the window's edge) scores as fallen.
 
 A paper's own fitness (an acceleration walk, a trial score, a throw distance) lives in its
 package, ``mjxgait/papers/<paper>/fitness.py``.
@@ -12,7 +17,8 @@ from __future__ import annotations
 
 import jax.numpy as jnp
 
-__all__ = ["FALL_SCORE", "ball_landing", "forward_speed"]
+__all__ = ["FALL_SCORE", "GENERIC_FALL_HEIGHT", "GENERIC_FALL_TILT_DEG", "GENERIC_SETTLE_S", "ball_landing",
+           "forward_speed", "settled_forward_speed", "window_speed"]
 
 
 # --------------------------------------------------------------------------------------------
@@ -63,3 +69,54 @@ def ball_landing(ball_pos: str = "ball_pos", ball_floor: str = "ball_floor", toe
         return jnp.stack([jnp.where(landed, d, 0.0), landed.astype(d.dtype), jnp.where(landed, i * dt, 0.0)])
 
     return Measure(name, (ball_pos, ball_floor, toe_pos), reduce)
+
+
+# --------------------------------------------------------------------------------------------
+# The generic gait fitness: the window's speed, the fall rule checked past the window
+# --------------------------------------------------------------------------------------------
+
+GENERIC_FALL_TILT_DEG = 45.0
+"""Generic fall rule, tilt: fallen when the torso's up axis tilts more than 45 degrees from the vertical
+at any instant of the window or the settle period (a rearing or pitching gait is no walk; each paper
+keeps its own rule, the simulator's default is 60 degrees)."""
+
+GENERIC_FALL_HEIGHT = 0.5
+"""Generic fall rule, height: fallen when the torso is lower than half its standing height."""
+
+GENERIC_SETTLE_S = 1.0
+"""Generic settle check: the gait keeps running this long past the window; a fall there is a fall."""
+
+WINDOW_SPEED = "window_speed"
+
+
+def window_speed(window_s: float, name: str = WINDOW_SPEED):
+    """A :class:`~mjxgait.sim.Measure` of the forward speed over the first ``window_s`` s of a
+    rollout, cm/s: the torso's displacement along its heading at t = 0, from t = 0 to the frame at
+    ``window_s``, over ``window_s`` (:func:`forward_speed` of a walk that ends there), read from the
+    ``torso_pos`` and ``torso_quat`` channels. The rollout may run on (the settle period)."""
+    from mjxgait.sim.measures import Measure
+
+    if not window_s > 0:
+        raise ValueError(f"window_s must be positive, got {window_s}")
+
+    def reduce(ch, dt):
+        from mjxgait.sim.simulator import quat_to_rpy
+
+        k = int(round(window_s / dt))
+        pos, quat = ch["torso_pos"], ch["torso_quat"]
+        if k >= pos.shape[0]:
+            raise ValueError(f"window_speed: a {window_s} s window is longer than the rollout")
+        q0 = quat[0] / jnp.maximum(jnp.linalg.norm(quat[0]), 1e-9)
+        yaw = quat_to_rpy(q0)[2]
+        heading = jnp.stack([jnp.cos(yaw), jnp.sin(yaw)])
+        return 100.0 * jnp.dot(pos[k, :2] - pos[0, :2], heading) / (k * dt)
+
+    return Measure(name, ("torso_pos", "torso_quat"), reduce)
+
+
+def settled_forward_speed(summary, name: str = WINDOW_SPEED) -> jnp.ndarray:
+    """The generic gait fitness, cm/s: the window's forward speed (``summary.measures[name]``, see
+    :func:`window_speed`), :data:`FALL_SCORE` when the robot fell (the simulator's tilt/height rule)
+    at any instant of the whole rollout, window and settle period, or the simulation is unstable."""
+    v = summary.measures[name]
+    return jnp.where(summary.fallen | summary.unstable, FALL_SCORE, v)

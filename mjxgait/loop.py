@@ -8,8 +8,9 @@ batched call. ``run(problem, opt, key=k)`` follows the same random numbers as ro
 (XLA may order a reduction differently for another batch shape), and over hundreds of iterations a
 swarm can amplify that rounding into a different trajectory.
 
-The loop keeps its own records, independent of the optimizer's view: the best candidate ever
-evaluated (an optimizer that re-evaluates may lower its own best; this one never decreases), the
+The loop keeps its own records, independent of the optimizer's view: the best valid candidate ever
+evaluated (an optimizer that re-evaluates may lower its own best; this one never decreases; an
+invalid candidate, NaN/Inf fitness, never becomes it: see :class:`Result`), the
 number of counted evaluations (``ask.mask``), and the optimizer's metrics stacked per iteration.
 An optimizer that reports ``done`` stops: its state, best and evaluation count stay frozen for the
 remaining (static) iterations of the scan and its history repeats the last record.
@@ -36,8 +37,8 @@ from mjxgait.problem import Problem
 class History:
     """Per-iteration records, shape (iterations,) (with leading seed / sweep axes when batched)."""
 
-    best: jax.Array  # best fitness ever evaluated (never decreases)
-    iteration_best: jax.Array  # best fitness among this iteration's counted candidates (Rong et al. 2009, Fig. 4)
+    best: jax.Array  # best fitness of a valid candidate ever evaluated (never decreases; -inf before one)
+    iteration_best: jax.Array  # best fitness among this iteration's counted valid candidates (Rong et al. 2009, Fig. 4)
     evaluations: jax.Array  # cumulative counted evaluations
     invalid: jax.Array  # counted candidates of this iteration whose fitness was NaN/Inf (sanitised)
     done: jax.Array  # the optimizer had converged before this iteration
@@ -63,11 +64,18 @@ class History:
 
 @chex.dataclass(frozen=True)
 class Result:
+    """A run's outcome. The best is ranked on validity first (STUDY_RULES rule 8): a candidate whose
+    evaluation was invalid (NaN/Inf fitness: a blown-up rollout) never becomes the best, whatever
+    score ``Problem.invalid_fitness`` gives it for the optimizer; a real fall is valid and keeps
+    its fall score. ``best_valid`` False means no valid candidate was ever evaluated: ``best_f`` is
+    then ``-inf`` and ``best_x`` the first point evaluated."""
+
     history: History
-    best_x: jax.Array  # (D,) best search vector ever evaluated
-    best_f: jax.Array  # () its fitness
+    best_x: jax.Array  # (D,) best valid search vector ever evaluated
+    best_f: jax.Array  # () its fitness (-inf when best_valid is False)
     evaluations: jax.Array  # () total counted evaluations
     state: Any  # final optimizer state
+    best_valid: jax.Array  # () bool: some valid candidate was evaluated (best_x is one)
 
 
 @chex.dataclass(frozen=True)
@@ -102,7 +110,8 @@ def _one_step(problem, opt, carry: _Carry, key, params):
     told, metrics = opt.tell(k_tell, asked, ask, f, params)
     state = jax.tree.map(lambda old, nw: jnp.where(done, old, nw), state, told)
     counted = ask.mask & ~done
-    fc = jnp.where(counted, f, -jnp.inf).astype(carry.best_f.dtype)
+    # validity first: an invalid candidate (its sanitised score is only for the optimizer) ranks -inf
+    fc = jnp.where(counted & ~bad, f, -jnp.inf).astype(carry.best_f.dtype)
     i = jnp.argmax(fc)
     better = fc[i] > carry.best_f
     # until a finite candidate is found, the best point is the first counted one (evaluated, in the box)
@@ -187,7 +196,7 @@ def unpack_tree(packed: dict, template):
 
 def _result(carry, history) -> Result:
     return Result(history=history, best_x=carry.best_x, best_f=carry.best_f, evaluations=carry.evaluations,
-                  state=carry.state)
+                  state=carry.state, best_valid=jnp.isfinite(carry.best_f))  # only a valid candidate is finite there
 
 
 def _batched_run(problem, opt, iterations, keys, params, x0):

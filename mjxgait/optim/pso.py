@@ -109,7 +109,8 @@ class PSO(Strategy):
     Args:
       swarm_size: particles N (>= 2).
       inertia: a number ``w``, knots ``[(k0, w0), (k1, w1), ...]`` of a piecewise-linear schedule,
-        or a callable ``k -> w`` (not sweepable: it is part of the static structure).
+        or a callable ``k -> w`` (e.g. an inertia schedule of a paper; not sweepable: it is part of the
+        static structure, and ``default_params.inertia_k`` / ``inertia_w`` are then unused zeros).
       c1, c2: cognitive and social acceleration factors (>= 0).
       vmax_fraction: ``|v_d| <= vmax_fraction * (upper_d - lower_d)`` (Rong et al. 2009, §4.1: 1/4);
         ``None`` for no velocity clamp (SPSO).
@@ -189,7 +190,9 @@ class PSO(Strategy):
 
     @property
     def default_params(self) -> PSOParams:
-        ks, ws = (np.zeros(1), np.full(1, np.nan)) if callable(self.inertia) else _knots(self.inertia)
+        # a callable inertia is part of the static structure: the knots are then unused placeholders
+        # (finite, so that the params pass check_param_values and a checkpoint's fingerprint)
+        ks, ws = (np.zeros(1), np.zeros(1)) if callable(self.inertia) else _knots(self.inertia)
         f = jnp.asarray
         vmax = np.inf if self.vmax_fraction is None else self.vmax_fraction
         return PSOParams(inertia_k=f(ks, jnp.float32), inertia_w=f(ws, jnp.float32), c1=f(self.c1, jnp.float32),

@@ -70,11 +70,17 @@ class Summary:
     fallen: jax.Array  # () bool: torso too low or tilted beyond the threshold at some instant
     fall_time: jax.Array  # () first time fallen, = duration if never
     min_height: jax.Array  # () lowest torso height
-    max_tilt: jax.Array  # () largest angle between the torso's up axis and the vertical
+    max_tilt: jax.Array  # () largest angle between the torso's up axis and the vertical, rad (max_tilt_deg: degrees)
     foot_contact: jax.Array  # (n_feet,) fraction of control steps each foot touched something
     unstable: jax.Array  # () bool: the simulation produced NaN/Inf (or exploded)
     duration: jax.Array  # () s
     measures: dict  # name -> array: the Simulator's measures (Measure.reduce outputs)
+
+    @property
+    def max_tilt_deg(self) -> jax.Array:
+        """``max_tilt`` in degrees, the unit of the fall rule (``Simulator.fall_tilt_deg``), the README
+        and every result folder (``max_tilt`` itself stays in rad, as every angle of a Summary)."""
+        return jnp.rad2deg(self.max_tilt)
 
 
 def quat_to_rpy(q: jax.Array) -> jax.Array:

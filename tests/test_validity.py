@@ -1,0 +1,112 @@
+"""Trust the best (issue 45): the loop ranks on validity first in every optimizer family, callable
+inertia runs like its knots and checkpoints, and the generic fall rule is checked past the window."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from test_optim_contract import FAMILIES
+
+import mjxgait as mg
+from mjxgait import fitness, sim
+from mjxgait.experiments import gait_problem, walk_problem
+from mjxgait.papers.rong2009 import INERTIA_KNOTS, inertia_eq7
+
+GAIN_LIMIT = 0.45  # a "servo gain" above this blows the stand-in rollout up
+
+
+class _GainStudy:
+    """A stand-in simulator of a gain study: parameter 0 scales the servo gain, and a rollout whose
+    gain exceeds GAIN_LIMIT blows up (unstable); the others walk backwards, so that under the fall
+    score 0 a blown-up rollout would outscore every valid one."""
+
+    def rollout(self, params, variants=None):
+        return type("S", (), {"unstable": params[:, 0] > GAIN_LIMIT,
+                              "speed": -1.0 - jnp.sum((params - 0.3) ** 2, axis=1)})()
+
+
+SPACE = mg.ParamSpace(["gain", "b", "c"], [0.0, 0.0, 0.0], [1.0, 1.0, 1.0])
+
+
+@pytest.mark.parametrize("family", sorted(FAMILIES))
+def test_no_family_reports_a_blown_up_best(family):
+    """Under the default invalid score (the fall score 0) a blow-up was every family's best with a
+    finite score 0.0; now the loop ranks valid candidates first: a valid best is never a blow-up,
+    and a seed without a valid candidate reports -inf with best_valid False."""
+    problem = gait_problem(SPACE, _GainStudy(), lambda s: s.speed)  # invalid_fitness: the fall score
+    assert problem.invalid_fitness == fitness.FALL_SCORE
+    # warm-started on a blow-up (gain 0.5), as a study starting from a hand-made gait would
+    r = mg.run_seeds(problem, FAMILIES[family](), seeds=3, iterations=4, key=jax.random.PRNGKey(1),
+                     x0=jnp.array([0.5, 0.5, 0.5]))
+    assert int(np.sum(r.history.invalid)) > 0, "the study must blow some rollouts up"
+    valid, best_f, gain = np.asarray(r.best_valid), np.asarray(r.best_f), np.asarray(r.best_x)[:, 0]
+    assert valid.any()
+    assert np.all(gain[valid] <= GAIN_LIMIT) and np.all(best_f[valid] < 0)  # walks backwards: a real score
+    assert np.all(best_f[~valid] == -np.inf)  # never an unstable best with a finite score
+    assert np.all(np.asarray(r.history.best)[valid] < 0) and np.all(np.asarray(r.history.iteration_best) <= 0)
+
+
+def test_a_run_that_only_blows_up_has_no_valid_best():
+    problem = gait_problem(SPACE, _GainStudy(), lambda s: s.speed)
+    x0 = jnp.array([0.9, 0.5, 0.5])
+    r = mg.run(problem, mg.optim.HillClimb(dim=3, neighbourhood="axis", step=0.01), x0=x0, iterations=2)
+    assert not bool(r.best_valid) and float(r.best_f) == -np.inf
+    assert int(np.sum(r.history.invalid)) > 0
+
+
+def test_callable_inertia_equals_its_knots():
+    """PSO(inertia=rong2009.inertia_eq7) failed with "params.inertia_w holds NaN"; it runs the same
+    swarm as the knots of eq. 7 (float32 rounding of the two formulas apart)."""
+    problem = mg.benchmarks.sphere(4)
+    runs = [mg.run_seeds(problem, mg.optim.PSO(swarm_size=8, inertia=w), seeds=3, iterations=30)
+            for w in (inertia_eq7, INERTIA_KNOTS["eq7"])]
+    a, b = runs
+    np.testing.assert_allclose(a.history.metrics.inertia, b.history.metrics.inertia, rtol=1e-6, atol=1e-7)
+    np.testing.assert_allclose(a.history.best, b.history.best, rtol=1e-4, atol=1e-6)
+    np.testing.assert_allclose(a.best_x, b.best_x, rtol=1e-3, atol=1e-5)
+
+
+def test_callable_inertia_checkpoints_and_resumes(tmp_path):
+    problem = mg.benchmarks.sphere(3)
+    opt = mg.optim.PSO(swarm_size=6, inertia=inertia_eq7)
+    plain = mg.run(problem, opt, iterations=8)
+    ck = tmp_path / "run.npz"
+    first = mg.run(problem, opt, iterations=8, checkpoint=ck, checkpoint_every=3)
+    assert ck.is_file()
+    again = mg.run(problem, opt, iterations=8, checkpoint=ck, checkpoint_every=3)  # resumed from the file
+    for r in (first, again):
+        np.testing.assert_array_equal(r.history.best, plain.history.best)
+        np.testing.assert_array_equal(r.best_x, plain.best_x)
+
+
+def _collapse(robot):
+    """A controller that stands until t = p[0], then drives every servo to its lower limit (the Aibo
+    folds and sinks below half its standing height some 0.3 s later)."""
+    pose, lo = jnp.asarray(robot.default_pose, jnp.float32), jnp.asarray(robot.joint_lower, jnp.float32)
+    return lambda p, t: jnp.where(t >= p[0], lo, pose)
+
+
+def test_a_fall_in_the_settle_period_scores_as_fallen():
+    """Generic fitness (STUDY_RULES rule 7): a robot that starts to fall at the window's edge stands
+    in the window (its speed is a score) but falls in the settle period: walk_problem scores it as
+    fallen; one that keeps standing keeps its score."""
+    robot = mg.robots.load("aibo_ers7")
+    space = mg.ParamSpace(["collapse_at"], [0.0], [10.0])
+    window = sim.Simulator(robot, _collapse(robot), duration=0.5, backend="native")
+    x = jnp.array([[0.45], [5.0]])  # collapses at the window's edge; stands throughout
+    key = jax.random.PRNGKey(0)
+    in_window, _ = gait_problem(space, window, fitness.forward_speed).sanitized(key, x)
+    settled, _ = walk_problem(space, window, settle=0.5).sanitized(key, x)
+    assert np.all(np.asarray(in_window) != fitness.FALL_SCORE)  # the window alone does not see the fall
+    assert float(settled[0]) == fitness.FALL_SCORE and float(settled[1]) != fitness.FALL_SCORE
+    assert float(settled[1]) == pytest.approx(float(in_window[1]), abs=1e-4)  # the window's speed, cm/s
+    s = dataclasses_replace(window, duration=1.0).rollout(x)
+    np.testing.assert_allclose(np.asarray(s.max_tilt_deg), np.rad2deg(np.asarray(s.max_tilt)), rtol=1e-6)
+    with pytest.raises(mg.ConfigError, match="settle"):
+        walk_problem(space, window, settle=-1.0)
+
+
+def dataclasses_replace(obj, **kw):
+    import dataclasses
+
+    return dataclasses.replace(obj, **kw)
