@@ -13,7 +13,11 @@ and at the end, from :func:`write`:
 * ``history.npz`` — every per-iteration record of every seed, shape (seeds, iterations): ``best``,
   ``iteration_best``, ``evaluations``, ``invalid``, ``done`` and the optimizer's metrics as
   ``metrics.NAME`` (:func:`load_history` reads it back);
-* ``best.json`` — the best parameter set by name, with units, bounds, its fitness and seed;
+* ``best.json`` — the best parameter set by name, with units, bounds, its fitness and seed,
+  ``best_valid`` (False: no seed evaluated a valid candidate, the fitness is ``-inf``) and, where the
+  experiment has a simulator, ``walk``: the best walked again alone for twice the duration
+  (:func:`mjxgait.sim.measures.walk_check`: fallen, max tilt in degrees, min height and the gait
+  measures, duty factor, swing clearance, slip and cost of transport, of the window and the re-walk);
 * ``bests.csv`` — every seed's best candidate (seed, fitness, every parameter with its unit);
 * ``best_params.md`` — the same as a table;
 * ``summary.csv`` — one row per seed: best fitness, evaluations, invalid candidates and
@@ -214,8 +218,9 @@ def _summary_csv(h: dict, evaluations: np.ndarray) -> str:
 
 
 def _bests_csv(space, best_x: np.ndarray, best_f: np.ndarray) -> str:
-    """Every seed's best candidate: seed, fitness, then each parameter (full vector, with its unit
-    in the header: ``name [unit]``), so where the bests of all seeds sit in the box can be read
+    """Every seed's best candidate: seed, fitness (``-inf`` for a seed that never evaluated a valid
+    candidate: ``summary.json["best_valid_per_seed"]``), then each parameter (full vector, with its
+    unit in the header: ``name [unit]``), so where the bests of all seeds sit in the box can be read
     from the folder alone."""
     buf = io.StringIO()
     w = csv.writer(buf)
@@ -224,6 +229,12 @@ def _bests_csv(space, best_x: np.ndarray, best_f: np.ndarray) -> str:
     for s, (f, row) in enumerate(zip(best_f.reshape(-1), full)):
         w.writerow([s, repr(float(f))] + [repr(float(v)) for v in row])
     return buf.getvalue()
+
+
+def _walk_lines(walk: dict) -> dict:
+    """The best's walk check without the per-foot gait tables (for ``summary.json``)."""
+    keys = ("duration_s", "fallen", "fall_time_s", "unstable", "max_tilt_deg", "min_height_m")
+    return {label: ({k: w[k] for k in keys} if isinstance(w, dict) else w) for label, w in walk.items()}
 
 
 def write(exp, result, out: pathlib.Path, *, wall_s: float, seeds: int, key: int, video: bool = True) -> dict:
@@ -236,6 +247,8 @@ def write(exp, result, out: pathlib.Path, *, wall_s: float, seeds: int, key: int
     if not (out / "config.toml").exists():
         write_config(out, exp, seeds=seeds, key=key)
     best_f = np.asarray(result.best_f)
+    # validity first (STUDY_RULES rule 8): an invalid best is -inf, so it never outranks a valid one
+    valid = np.asarray(getattr(result, "best_valid", np.isfinite(best_f)), bool).reshape(best_f.shape)
     best_seed = int(np.argmax(best_f))
     best_x = np.asarray(result.best_x)[best_seed]
     space = exp.problem.space
@@ -247,11 +260,20 @@ def write(exp, result, out: pathlib.Path, *, wall_s: float, seeds: int, key: int
     params = space.to_dict(best_x)
     lo, hi = dict(zip(space.names, space.full_lower.tolist())), dict(zip(space.names, space.full_upper.tolist()))
     best = {"experiment": exp.name, "fitness": float(best_f[best_seed]), "fitness_label": exp.fitness_label,
-            "fitness_unit": exp.fitness_unit, "seed": best_seed, "seeds": seeds, "params": params, "units": units_of(space),
+            "fitness_unit": exp.fitness_unit, "seed": best_seed, "seeds": seeds, "best_valid": bool(valid[best_seed]),
+            "params": params, "units": units_of(space),
             "bounds": {n: [lo[n], hi[n]] for n in params}, "search_vector": best_x.tolist()}
     # the best re-simulated alone (one candidate per call): its in-batch score may differ on a GPU
     # (batch position and size change kernel rounding; noisy problems also draw other noise)
     best["fitness_alone"] = float(exp.rescore_alone(best_x[None])[0])
+    if exp.simulator is not None:  # walked again alone for twice the duration: tilt, height, gait measures
+        from mjxgait.sim import measures
+
+        try:
+            best["walk"] = measures.walk_check(exp.simulator, np.asarray(space.expand(best_x)))
+        except Exception as e:  # noqa: BLE001  (keep every other result; the folder says why)
+            best["walk"] = {"skipped": f"{type(e).__name__}: {e}"}
+            print(f"walk check of the best candidate skipped ({type(e).__name__}: {e})")
     atomic_write(out / "best.json", json.dumps(best, indent=2))
     atomic_write(out / "best_params.md",
                   f"# Best parameters ({exp.name}, seed {best_seed} of {seeds}, {exp.fitness_label} "
@@ -260,9 +282,12 @@ def write(exp, result, out: pathlib.Path, *, wall_s: float, seeds: int, key: int
     atomic_write(out / "bests.csv", _bests_csv(space, np.asarray(result.best_x), best_f))
     summary = {
         "best_fitness": float(best_f[best_seed]), "best_fitness_alone": best["fitness_alone"],
-        "best_seed": best_seed, "fitness_label": exp.fitness_label,
+        "best_seed": best_seed, "best_valid": best["best_valid"], "fitness_label": exp.fitness_label,
         "fitness_unit": exp.fitness_unit,
-        "best_fitness_per_seed": best_f.tolist(), "median_best_fitness": float(np.median(best_f)),
+        # statistics over the valid bests only; the seeds without one are counted (STUDY_RULES rule 8)
+        "best_fitness_per_seed": best_f.tolist(), "best_valid_per_seed": valid.tolist(),
+        "invalid_best_seeds": int(np.sum(~valid)),
+        "median_best_fitness": float(np.median(best_f[valid])) if valid.any() else -math.inf,
         # the first iteration's best counted candidate per seed (a population method: the best of its
         # random initial population): the best of them over seeds, and their median
         "initial_best_fitness": float(np.max(h["iteration_best"][:, 0])),
@@ -274,6 +299,8 @@ def write(exp, result, out: pathlib.Path, *, wall_s: float, seeds: int, key: int
         viz.save_learning_curve(result.history, tmp, ylabel=exp.fitness_label,
                                 title=f"{exp.name}: median and IQR of {seeds} seeds")
     full = np.asarray(space.expand(best_x))
+    if "walk" in best:
+        summary["best_walk"] = _walk_lines(best["walk"])
     if exp.report is not None:
         summary["best_candidate"] = exp.report(full)
     if video and exp.simulator is not None:

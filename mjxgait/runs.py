@@ -490,9 +490,52 @@ def report(folder: pathlib.Path) -> str:
              "| parameter | value | unit | bounds |", "|:--|--:|:--|--:|"]
     lines += [f"| {n} | {v:.4g} | {best['units'].get(n, '')} | {best['bounds'][n][0]:.4g} - {best['bounds'][n][1]:.4g} |"
               for n, v in best["params"].items()]
+    lines += walk_report_lines(folder, cfg, best)
     text = "\n".join(lines) + "\n"
     results.atomic_write(folder / "report.md", text)
     return text
+
+
+def walk_report_lines(folder: pathlib.Path, cfg: dict, best: dict) -> list[str]:
+    """The report's walk check of the best (``best.json["walk"]``, :func:`mjxgait.sim.measures.walk_check`):
+    fallen, max tilt (degrees) and min height of the window and of the re-walk at twice the
+    duration, and per foot the gait measures (duty factor, swing clearance, slip while loaded) with
+    the cost of transport. A folder written before walk checks existed is walked again from its
+    config (a registered experiment); one that cannot be rebuilt says so."""
+    from mjxgait.sim import measures
+
+    walk = best.get("walk")
+    if walk is None:
+        try:
+            exp = experiments.get(cfg["experiment"], **cfg["config"])
+        except ConfigError as e:
+            return ["", f"walk check: none in best.json, and the experiment cannot be rebuilt ({e})"]
+        if exp.simulator is None:
+            return ["", "walk check: none (the experiment has no simulator)"]
+        x = np.asarray(best["search_vector"], np.float32)
+        walk = measures.walk_check(exp.simulator, np.asarray(exp.problem.space.expand(x)))
+    if "skipped" in walk:
+        return ["", f"walk check: skipped ({walk['skipped']})"]
+    lines = ["", "## The best walked again (alone, noise-free)", "",
+             "| walk | duration | fallen | max tilt | min height | travel | cost of transport |", "|:--|--:|:--|--:|--:|--:|--:|"]
+    for label, w in walk.items():
+        g = w["gait"] if isinstance(w["gait"], dict) else {}
+        travel = f"{100 * g['travel_m']:.1f} cm" if g else "-"
+        cot = f"{g['cost_of_transport']:.3g}" if g else "-"
+        fell = f"yes, at {w['fall_time_s']:.2f} s" if w["fallen"] else "no"
+        lines.append(f"| {label} | {w['duration_s']:.3g} s | {fell}{' (unstable)' if w['unstable'] else ''} | "
+                     f"{w['max_tilt_deg']:.1f} deg | {100 * w['min_height_m']:.1f} cm | {travel} | {cot} |")
+    for label, w in walk.items():
+        g = w["gait"]
+        if not isinstance(g, dict):
+            lines += ["", f"gait measures ({label}): {g}"]
+            continue
+        lines += ["", f"gait measures, {label} ({w['duration_s']:.3g} s): duty factor, swing clearance (peak foot "
+                  "height above its loaded height, median over swing phases), slip while loaded", "",
+                  "| foot | duty factor | swing clearance | slip | slip / travel |", "|:--|--:|--:|--:|--:|"]
+        lines += [f"| {foot} | {g['duty_factor'][foot]:.2f} | {1000 * g['swing_clearance_m'][foot]:.1f} mm | "
+                  f"{1000 * g['slip_m'][foot]:.1f} mm | {100 * g['slip_fraction'][foot]:.0f} % |" for foot in g["duty_factor"]]
+    return lines
 
 
 def render(folder: pathlib.Path, out: pathlib.Path | None = None) -> pathlib.Path:

@@ -89,6 +89,16 @@ def test_results_folder(short_rong2009, tmp_path):
     assert experiments.get("rong2009", **cfg["config"]).config == exp.config
     assert cfg["provenance"]["versions"]["mujoco"] and cfg["provenance"]["device"]
     assert "forward_speed_cm_s" in summary["best_candidate"]
+    # validity first, and the best walked again at twice the duration (issue 45)
+    assert best["best_valid"] is summary["best_valid"] is True and summary["invalid_best_seeds"] == 0
+    assert summary["best_valid_per_seed"] == [True, True]
+    walk = best["walk"]
+    assert walk["window"]["duration_s"] == pytest.approx(1.0) and walk["rewalk"]["duration_s"] == pytest.approx(2.0)
+    assert 0 <= walk["window"]["max_tilt_deg"] <= walk["rewalk"]["max_tilt_deg"] < 180  # degrees
+    assert set(walk["rewalk"]["gait"]["duty_factor"]) == set(exp.simulator.robot.foot_geoms)
+    assert summary["best_walk"]["rewalk"]["min_height_m"] == walk["rewalk"]["min_height_m"]
+    text = runs.report(tmp_path)
+    assert "| rewalk | 2 s |" in text and "| foot | duty factor | swing clearance | slip | slip / travel |" in text
 
 
 @pytest.mark.parametrize("argv,needle", [

@@ -16,7 +16,11 @@ Channels:
   something (floor, rods, ...);
 * ``"ctrl_ok"`` (1,) 1 where the control step's command was finite, else 0;
 * ``"qpos"`` (nq,) the whole configuration, only when asked (rendering);
-* any MuJoCo sensor by its name, its ``sensor_dim`` columns.
+* any MuJoCo sensor by its name, its ``sensor_dim`` columns; :func:`with_gait_sensors` adds the
+  sensors the standard gait measures read (:func:`mjxgait.sim.measures.gait_measure`): per foot geom
+  ``{foot}_gait_pos`` (``framepos``, its centre in the world, m), per actuator ``{actuator}_gait_frc``
+  (``actuatorfrc``, N or N m) and ``{actuator}_gait_vel`` (``actuatorvel``, m/s or rad/s). Sensors
+  do not act on the physics, and both backends record them as any other.
 
 Sensor values follow MuJoCo's timing: a frame after a control step holds the state at its end
 and the sensors computed in the last physics step's forward pass (one physics step earlier).
@@ -25,6 +29,7 @@ and the sensors computed in the last physics step's forward pass (one physics st
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Mapping, Sequence
 
 import jax
@@ -40,6 +45,60 @@ BUILTIN = ("torso_pos", "torso_quat", "foot_contact", "ctrl_ok", "qpos")
 def contact_sensor_name(foot_geom: str) -> str:
     """Name of the ``contact`` sensor that reports ``foot_geom``'s contacts."""
     return f"{foot_geom}_contact"
+
+
+def foot_pos_sensor_name(foot_geom: str) -> str:
+    """Name of the ``framepos`` sensor :func:`with_gait_sensors` adds on ``foot_geom``."""
+    return f"{foot_geom}_gait_pos"
+
+
+def actuator_force_sensor_name(actuator: str) -> str:
+    """Name of the ``actuatorfrc`` sensor :func:`with_gait_sensors` adds on ``actuator``."""
+    return f"{actuator}_gait_frc"
+
+
+def actuator_velocity_sensor_name(actuator: str) -> str:
+    """Name of the ``actuatorvel`` sensor :func:`with_gait_sensors` adds on ``actuator``."""
+    return f"{actuator}_gait_vel"
+
+
+def _add_gait_sensors(foot_geoms: tuple[str, ...], spec: mujoco.MjSpec) -> None:
+    for g in foot_geoms:
+        spec.add_sensor(name=foot_pos_sensor_name(g), type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
+                        objtype=mujoco.mjtObj.mjOBJ_GEOM, objname=g)
+    for i, a in enumerate(spec.actuators):
+        if not a.name:
+            a.name = f"actuator{i}"
+        for name, kind in ((actuator_force_sensor_name(a.name), mujoco.mjtSensor.mjSENS_ACTUATORFRC),
+                           (actuator_velocity_sensor_name(a.name), mujoco.mjtSensor.mjSENS_ACTUATORVEL)):
+            spec.add_sensor(name=name, type=kind, objtype=mujoco.mjtObj.mjOBJ_ACTUATOR, objname=a.name)
+
+
+def has_gait_sensors(robot: Robot) -> bool:
+    """Whether ``robot`` has every sensor :func:`gait_channels` names."""
+    m = robot.model
+    return all(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, n) >= 0 for n in gait_channels(robot))
+
+
+def with_gait_sensors(robot: Robot) -> Robot:
+    """``robot`` with the sensors of the standard gait measures (the module docstring lists them), as
+    the edit ``gaitsensors`` (a new compiled model; the physics is the same). ``robot`` itself if
+    it has them; ValueError if it cannot be rebuilt (its model was swapped in memory)."""
+    from mjxgait import robots
+
+    if has_gait_sensors(robot):
+        return robot
+    return robots.with_edits(robot, robots.Edit("gaitsensors", functools.partial(_add_gait_sensors,
+                                                                                 tuple(robot.foot_geoms))))
+
+
+def gait_channels(robot: Robot) -> tuple[str, ...]:
+    """The sensor names of :func:`with_gait_sensors`: foot positions (foot order), then each
+    actuator's force and velocity (actuator order)."""
+    m = robot.model
+    acts = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i) or f"actuator{i}" for i in range(m.nu)]
+    return (tuple(foot_pos_sensor_name(g) for g in robot.foot_geoms)
+            + tuple(actuator_force_sensor_name(a) for a in acts) + tuple(actuator_velocity_sensor_name(a) for a in acts))
 
 
 def _sensor_columns(model: mujoco.MjModel, name: str) -> np.ndarray:
