@@ -110,3 +110,48 @@ def dataclasses_replace(obj, **kw):
     import dataclasses
 
     return dataclasses.replace(obj, **kw)
+
+
+@pytest.fixture(scope="module")
+def gain_study():
+    """A real gain study on the Aibo (native MuJoCo, 0.2 s walks): search vector (log10 servo gain
+    scale, fore / hind step height as fractions of their range) over one fixed random trot. Scaling
+    the servo gain and force range by 1e4 or more blows the simulation up (the native backend flags
+    it, test_faults::test_native_blow_ups_are_flagged_not_silently_reset). The score is the forward
+    speed minus 100 cm/s, so every valid walk scores below the fall score 0 that a blow-up gets."""
+    exp = mg.experiments.get("rong2009", backend="native", duration=0.2)
+    sp, simulator = exp.problem.space, exp.simulator
+    m = simulator.robot.model
+    base = jnp.asarray(sp.expand(sp.sample(jax.random.PRNGKey(0), 1))[0])
+    i_f, i_h = sp.names.index("fore_step_height"), sp.names.index("hind_step_height")
+    lo, hi = jnp.asarray(sp.full_lower), jnp.asarray(sp.full_upper)
+    gp, bp, fr = (jnp.asarray(a) for a in (m.actuator_gainprm, m.actuator_biasprm, m.actuator_forcerange))
+
+    def evaluate(key, x):
+        n = x.shape[0]
+        full = jnp.broadcast_to(base, (n, base.shape[0]))
+        for col, i in ((1, i_f), (2, i_h)):
+            full = full.at[:, i].set(lo[i] + x[:, col] * (hi[i] - lo[i]))
+        g = 10.0 ** x[:, 0]
+        variants = {"actuator_gainprm": jnp.broadcast_to(gp, (n,) + gp.shape).at[:, :, 0].multiply(g[:, None]),
+                    "actuator_biasprm": jnp.broadcast_to(bp, (n,) + bp.shape).at[:, :, 1].multiply(g[:, None]),
+                    "actuator_forcerange": jnp.broadcast_to(fr, (n,) + fr.shape) * g[:, None, None]}
+        s = simulator.rollout(full, variants=variants)
+        return jnp.where(s.unstable, jnp.nan, fitness.forward_speed(s) - 100.0)
+
+    space = mg.ParamSpace(["log10_gain", "fore_step", "hind_step"], [0.0, 0.0, 0.0], [8.0, 1.0, 1.0])
+    return mg.Problem(space, evaluate, invalid_fitness=fitness.FALL_SCORE, name="aibo_gain_study")
+
+
+@pytest.mark.slow  # a native rollout inside each family's compiled loop
+@pytest.mark.parametrize("family", sorted(FAMILIES))
+def test_a_real_gain_study_reports_no_unstable_best(gain_study, family):
+    r = mg.run_seeds(gain_study, FAMILIES[family](), seeds=2, iterations=3, key=jax.random.PRNGKey(2),
+                     x0=jnp.array([6.0, 0.5, 0.5]))  # warm-started on a blow-up
+    assert int(np.sum(r.history.invalid)) > 0
+    valid, best_f = np.asarray(r.best_valid), np.asarray(r.best_f)
+    assert np.all(best_f[~valid] == -np.inf)
+    assert np.all(best_f[valid] < 0)  # a walk's score, never the blow-up's 0
+    if valid.any():  # the reported bests walk again without blowing up
+        again, bad = gain_study.sanitized(jax.random.PRNGKey(0), jnp.asarray(r.best_x)[valid])
+        assert not bool(jnp.any(bad)) and np.allclose(np.asarray(again), best_f[valid], atol=1e-3)
