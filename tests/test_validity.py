@@ -1,6 +1,10 @@
 """Trust the best (issue 45): the loop ranks on validity first in every optimizer family, callable
 inertia runs like its knots and checkpoints, and the generic fall rule is checked past the window."""
 
+import dataclasses
+import json
+import pathlib
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -100,16 +104,10 @@ def test_a_fall_in_the_settle_period_scores_as_fallen():
     assert np.all(np.asarray(in_window) != fitness.FALL_SCORE)  # the window alone does not see the fall
     assert float(settled[0]) == fitness.FALL_SCORE and float(settled[1]) != fitness.FALL_SCORE
     assert float(settled[1]) == pytest.approx(float(in_window[1]), abs=1e-4)  # the window's speed, cm/s
-    s = dataclasses_replace(window, duration=1.0).rollout(x)
+    s = dataclasses.replace(window, duration=1.0).rollout(x)
     np.testing.assert_allclose(np.asarray(s.max_tilt_deg), np.rad2deg(np.asarray(s.max_tilt)), rtol=1e-6)
     with pytest.raises(mg.ConfigError, match="settle"):
         walk_problem(space, window, settle=-1.0)
-
-
-def dataclasses_replace(obj, **kw):
-    import dataclasses
-
-    return dataclasses.replace(obj, **kw)
 
 
 @pytest.fixture(scope="module")
@@ -155,3 +153,35 @@ def test_a_real_gain_study_reports_no_unstable_best(gain_study, family):
     if valid.any():  # the reported bests walk again without blowing up
         again, bad = gain_study.sanitized(jax.random.PRNGKey(0), jnp.asarray(r.best_x)[valid])
         assert not bool(jnp.any(bad)) and np.allclose(np.asarray(again), best_f[valid], atol=1e-3)
+
+
+@pytest.mark.slow  # a native loop and a result folder of one's own robot
+def test_an_own_robot_folder_walks_its_best_again(tmp_path):
+    """The own-robot path (README, Your own robot) with the generic problem: the result folder
+    records the best walked again at twice the duration, its tilt in degrees and the gait measures,
+    and `report` shows them."""
+    import warnings
+
+    from mjxgait import results, runs
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", mg.robots.MjcfWarning)
+        robot = mg.robots.from_mjcf(pathlib.Path(__file__).parent / "data" / "user_quadruped.xml")
+    gait = mg.gaits.cpg_gait(robot, "trot")
+    simulator = gait.simulator(duration=0.5)
+    problem = walk_problem(gait.space, simulator, settle=0.3, name="user_trot")
+    opt = mg.optim.PSO.spso2006(swarm_size=4)
+    res = mg.run_seeds(problem, opt, seeds=2, iterations=2)
+
+    @dataclasses.dataclass(frozen=True)
+    class UserTrot:
+        robot: str = "user_quadruped.xml"
+
+    exp = mg.experiments.Experiment(name="user_trot", config=UserTrot(), problem=problem, optimizer=opt, iterations=2,
+                                    simulator=simulator, fitness_label="forward speed (cm/s)", fitness_unit="cm/s")
+    summary = results.write(exp, res, tmp_path, wall_s=1.0, seeds=2, key=0, video=False)
+    walk = json.loads((tmp_path / "best.json").read_text())["walk"]
+    assert walk["rewalk"]["duration_s"] == pytest.approx(1.0) and summary["best_valid"] is True
+    assert set(walk["window"]["gait"]["swing_clearance_m"]) == set(robot.foot_geoms)
+    text = runs.report(tmp_path)
+    assert "| window | 0.5 s |" in text and "| FR_calf_foot |" in text
