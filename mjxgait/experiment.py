@@ -1,6 +1,7 @@
 """What an experiment is: the :class:`Experiment` a paper (or a user) builds, its registry record
 :class:`Entry`, and the builders papers use (:func:`gait_problem`, :func:`gait_report`,
-:func:`load_robot`, :func:`build`; :func:`walk_problem`, the generic gait problem of one's own robot). Papers import this module; only :mod:`mjxgait.registry` finds
+:func:`load_robot`, :func:`build`; :func:`walk_problem`, the generic gait problem of one's own
+robot). Papers import this module; only :mod:`mjxgait.registry` finds
 and loads the papers, so nothing here imports a paper.
 """
 

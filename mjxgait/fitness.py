@@ -6,7 +6,7 @@
 * the generic gait fitness of one's own robot (:func:`mjxgait.experiments.walk_problem`):
   :func:`settled_forward_speed`, the forward speed over the window (:func:`window_speed`) under the
   generic fall rule (:data:`GENERIC_FALL_TILT_DEG`, :data:`GENERIC_FALL_HEIGHT`) checked over the
-  window *and* :data:`GENERIC_SETTLE_S` past it (STUDY_RULES rule 7), so a gait that falls just after
+  window *and* :data:`GENERIC_SETTLE_S` past it (``../shared/STUDY_RULES.md`` rule 7), so a gait that falls just after
   the window (a forward fall timed to the window's edge) scores as fallen.
 
 A paper's own fitness (an acceleration walk, a trial score, a throw distance) lives in its

@@ -64,7 +64,7 @@ class History:
 
 @chex.dataclass(frozen=True)
 class Result:
-    """A run's outcome. The best is ranked on validity first (STUDY_RULES rule 8): a candidate whose
+    """A run's outcome. The best is ranked on validity first (``../shared/STUDY_RULES.md`` rule 8): a candidate whose
     evaluation was invalid (NaN/Inf fitness: a blown-up rollout) never becomes the best, whatever
     score ``Problem.invalid_fitness`` gives it for the optimizer; a real fall is valid and keeps
     its fall score. ``best_valid`` False means no valid candidate was ever evaluated: ``best_f`` is

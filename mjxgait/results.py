@@ -247,7 +247,7 @@ def write(exp, result, out: pathlib.Path, *, wall_s: float, seeds: int, key: int
     if not (out / "config.toml").exists():
         write_config(out, exp, seeds=seeds, key=key)
     best_f = np.asarray(result.best_f)
-    # validity first (STUDY_RULES rule 8): an invalid best is -inf, so it never outranks a valid one
+    # validity first (``../shared/STUDY_RULES.md`` rule 8): an invalid best is -inf, so it never outranks a valid one
     valid = np.asarray(getattr(result, "best_valid", np.isfinite(best_f)), bool).reshape(best_f.shape)
     best_seed = int(np.argmax(best_f))
     best_x = np.asarray(result.best_x)[best_seed]
@@ -284,7 +284,7 @@ def write(exp, result, out: pathlib.Path, *, wall_s: float, seeds: int, key: int
         "best_fitness": float(best_f[best_seed]), "best_fitness_alone": best["fitness_alone"],
         "best_seed": best_seed, "best_valid": best["best_valid"], "fitness_label": exp.fitness_label,
         "fitness_unit": exp.fitness_unit,
-        # statistics over the valid bests only; the seeds without one are counted (STUDY_RULES rule 8)
+        # statistics over the valid bests only; the seeds without one are counted (``../shared/STUDY_RULES.md`` rule 8)
         "best_fitness_per_seed": best_f.tolist(), "best_valid_per_seed": valid.tolist(),
         "invalid_best_seeds": int(np.sum(~valid)),
         "median_best_fitness": float(np.median(best_f[valid])) if valid.any() else -math.inf,

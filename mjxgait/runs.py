@@ -517,7 +517,8 @@ def walk_report_lines(folder: pathlib.Path, cfg: dict, best: dict) -> list[str]:
     if "skipped" in walk:
         return ["", f"walk check: skipped ({walk['skipped']})"]
     lines = ["", "## The best walked again (alone, noise-free)", "",
-             "| walk | duration | fallen | max tilt | min height | travel | cost of transport |", "|:--|--:|:--|--:|--:|--:|--:|"]
+             "| walk | duration | fallen | max tilt | min height | travel | cost of transport |",
+             "|:--|--:|:--|--:|--:|--:|--:|"]
     for label, w in walk.items():
         g = w["gait"] if isinstance(w["gait"], dict) else {}
         travel = f"{100 * g['travel_m']:.1f} cm" if g else "-"
@@ -534,7 +535,8 @@ def walk_report_lines(folder: pathlib.Path, cfg: dict, best: dict) -> list[str]:
                   "height above its loaded height, median over swing phases), slip while loaded", "",
                   "| foot | duty factor | swing clearance | slip | slip / travel |", "|:--|--:|--:|--:|--:|"]
         lines += [f"| {foot} | {g['duty_factor'][foot]:.2f} | {1000 * g['swing_clearance_m'][foot]:.1f} mm | "
-                  f"{1000 * g['slip_m'][foot]:.1f} mm | {100 * g['slip_fraction'][foot]:.0f} % |" for foot in g["duty_factor"]]
+                  f"{1000 * g['slip_m'][foot]:.1f} mm | {100 * g['slip_fraction'][foot]:.0f} % |"
+                  for foot in g["duty_factor"]]
     return lines
 
 

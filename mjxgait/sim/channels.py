@@ -98,7 +98,8 @@ def gait_channels(robot: Robot) -> tuple[str, ...]:
     m = robot.model
     acts = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i) or f"actuator{i}" for i in range(m.nu)]
     return (tuple(foot_pos_sensor_name(g) for g in robot.foot_geoms)
-            + tuple(actuator_force_sensor_name(a) for a in acts) + tuple(actuator_velocity_sensor_name(a) for a in acts))
+            + tuple(actuator_force_sensor_name(a) for a in acts)
+            + tuple(actuator_velocity_sensor_name(a) for a in acts))
 
 
 def _sensor_columns(model: mujoco.MjModel, name: str) -> np.ndarray:

@@ -132,7 +132,9 @@ def gait_measure(robot, name: str = "gait") -> Measure:
 
     def reduce(ch, dt):
         foot_pos = jnp.stack([ch[f] for f in feet], axis=1)
-        power = jnp.sum(jnp.abs(jnp.concatenate([ch[f] for f in frc], -1) * jnp.concatenate([ch[v] for v in vel], -1)), -1)
+        force = jnp.concatenate([ch[f] for f in frc], -1)  # (T + 1, nu)
+        velocity = jnp.concatenate([ch[v] for v in vel], -1)
+        power = jnp.sum(jnp.abs(force * velocity), -1)
         s = gait_stats(foot_pos, ch["foot_contact"] > 0.5, ch["torso_pos"], power, mass, gravity, dt)
         return jnp.concatenate([jnp.ravel(s[k]) for k in GAIT_FIELDS])
 
@@ -162,7 +164,7 @@ def walk_check(simulator, params_full, *, factor: float = 2.0) -> dict:
     ``duration_s``, ``fallen``, ``fall_time_s``, ``unstable``, ``max_tilt_deg`` (degrees),
     ``min_height_m`` and, where the robot can be rebuilt with the gait sensors, the
     :func:`gait_stats` fields (``gait``; feet named by their geoms). A gait that stands in its window
-    and falls in the re-walk shows it here (STUDY_RULES rule 6: reported optima are walked again)."""
+    and falls in the re-walk shows it here (``../shared/STUDY_RULES.md`` rule 6)."""
     import dataclasses
 
     from mjxgait.sim import channels as channels_lib
