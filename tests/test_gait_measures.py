@@ -112,3 +112,17 @@ def test_the_gait_measure_reads_named_channels_on_both_backends():
     np.testing.assert_allclose(list(out["mjx"]["slip_m"].values()), list(out["native"]["slip_m"].values()), atol=5e-4)
     with pytest.raises(ValueError, match="gait sensors"):
         measures.gait_measure(mg.robots.load("aibo_ers7"))
+
+
+@pytest.mark.slow  # walks the stored best again (native, 10 s)
+def test_report_walks_again_a_stored_folder_written_before_walk_checks(tmp_path):
+    """A folder without best.json["walk"] (the stored rong2009 arms) is walked again from its config."""
+    import pathlib
+    import shutil
+
+    stored = pathlib.Path(__file__).resolve().parent.parent / "notebooks" / "rong2009" / "eq7"
+    folder = tmp_path / "eq7"
+    shutil.copytree(stored, folder)
+    assert "walk" not in json.loads((folder / "best.json").read_text())
+    text = runs.report(folder)
+    assert "| rewalk | 10 s | no |" in text and "| rf_paw |" in text
