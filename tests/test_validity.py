@@ -71,16 +71,23 @@ def test_callable_inertia_equals_its_knots():
 
 
 def test_callable_inertia_checkpoints_and_resumes(tmp_path):
+    """A run with a callable inertia stopped after its first chunk (a past deadline) and run again
+    goes on from its checkpoint to the uninterrupted result."""
+    import time
+
+    from mjxgait.checkpoint import TimeBudgetReached
+
     problem = mg.benchmarks.sphere(3)
     opt = mg.optim.PSO(swarm_size=6, inertia=inertia_eq7)
-    plain = mg.run(problem, opt, iterations=8)
+    plain = mg.run_seeds(problem, opt, seeds=2, iterations=8)
     ck = tmp_path / "run.npz"
-    first = mg.run(problem, opt, iterations=8, checkpoint=ck, checkpoint_every=3)
+    with pytest.raises(TimeBudgetReached):
+        mg.run_seeds(problem, opt, seeds=2, iterations=8, checkpoint=ck, checkpoint_every=3, deadline=time.monotonic())
     assert ck.is_file()
-    again = mg.run(problem, opt, iterations=8, checkpoint=ck, checkpoint_every=3)  # resumed from the file
-    for r in (first, again):
-        np.testing.assert_array_equal(r.history.best, plain.history.best)
-        np.testing.assert_array_equal(r.best_x, plain.best_x)
+    resumed = mg.run_seeds(problem, opt, seeds=2, iterations=8, checkpoint=ck, checkpoint_every=3)
+    np.testing.assert_array_equal(resumed.history.best, plain.history.best)
+    np.testing.assert_array_equal(resumed.history.metrics.inertia, plain.history.metrics.inertia)
+    np.testing.assert_array_equal(resumed.best_x, plain.best_x)
 
 
 def _collapse(robot):
