@@ -13,14 +13,29 @@ constant ``actuator_gainprm`` / ``actuator_biasprm`` variant.
 Determinism: each rollout starts from an explicit warm start (``qacc_warmstart`` of the initial
 state), so a candidate's result does not depend on what its thread simulated before. With variants
 one ``MjModel`` copy per candidate is made on the host (a Python loop over models, not over steps).
+
+Early stop (``Simulator.early_stop``, STUDY_RULES rules 7, 9, 11): each candidate is simulated in
+chunks of :data:`EARLY_STOP_CHUNK_S` (a whole number of control periods), one ``mujoco.rollout``
+call per chunk on a pool of ``native_threads`` workers that take the next candidate as soon as one
+is done, so the threads stay busy while the batch thins out. After each chunk a candidate that has
+fallen (the simulator's fall rule, checked with a safety margin so that a stop is never earlier
+than :meth:`Simulator.summarize` would see the fall) is not carried into the next chunk. A chunk
+continues from the previous chunk's full physics state and its ``qacc_warmstart`` read back from
+the worker's ``MjData``, and a MuJoCo warning (which makes ``mujoco.rollout`` hold the state for
+the rest of a rollout) holds it for the rest of the walk as well, so every simulated frame is bit
+for bit the frame of the one-call rollout. The frames after the last simulated chunk are filled
+with its last frame; the simulator then freezes every fallen record at its fall
+(:meth:`Simulator.freeze_at_fall`), which overwrites them.
 """
 
 from __future__ import annotations
 
 import collections
+import concurrent.futures
 import copy
 import functools
 import os
+import queue
 import threading
 
 import jax
@@ -31,6 +46,12 @@ import numpy as np
 from mjxgait.sim import commands
 from mjxgait.sim.channels import Layout
 from mjxgait.sim.state import initial_state
+
+EARLY_STOP_CHUNK_S = 0.5
+"""Simulated seconds per early-stop chunk (rounded to whole control periods, at least one): a fallen
+candidate costs at most this much simulation after its fall; shorter chunks cost more Python calls."""
+_EARLY_STOP_HEIGHT_MARGIN = 1e-5  # m: the host stops a candidate only when it is this far below the fall height
+_EARLY_STOP_TILT_MARGIN = 1e-4  # rad: ... or tilted this far beyond the fall tilt (float32 rounding is ~1e-7)
 
 _DATA_MODELS = 8  # models whose thread-local MjData are kept (least recently used dropped first)
 _DATA: collections.OrderedDict[mujoco.MjModel, list[mujoco.MjData]] = collections.OrderedDict()
@@ -92,16 +113,16 @@ def frames(sim, params: jax.Array, ctrl_offset: jax.Array | None, variants, qvel
     out = jax.ShapeDtypeStruct((n, sim.steps + 1, layout.width), jnp.float32)
     eq = () if cmd.eq_active is None else (cmd.eq_active.astype(jnp.float32),)
     fr = jax.pure_callback(
-        functools.partial(_host_rollout, sim, layout, names, bool(eq)), out, cmd.ctrl, *eq, qvel0,
+        functools.partial(_host_rollout, sim, layout, names, bool(eq), bool(sim.early_stop)), out, cmd.ctrl, *eq, qvel0,
         *[variants[k] for k in names], vmap_method="expand_dims",
     )
     ok = jnp.concatenate([jnp.ones(ok.shape[:-1] + (1,), bool), ok], axis=-1)
     return layout.set_ctrl_ok(fr, ok)
 
 
-def _host_rollout(sim, layout: Layout, variant_names, has_eq: bool, ctrl, *rest):
+def _host_rollout(sim, layout: Layout, variant_names, has_eq: bool, early_stop: bool, ctrl, *rest):
     """Host side: ctrl (..., steps, nu), [eq_active (..., steps, neq)], qvel0 (..., nv), variants
-    -> frames (..., steps + 1, width) float32."""
+    -> frames (..., steps + 1, width) float32 (with ``early_stop``: see the module docstring)."""
     from mujoco import rollout as mj_rollout
 
     m, robot = sim.robot.model, sim.robot
@@ -155,10 +176,84 @@ def _host_rollout(sim, layout: Layout, variant_names, has_eq: bool, ctrl, *rest)
         control_spec = control_spec | mujoco.mjtState.mjSTATE_EQ_ACTIVE
         controls = np.concatenate([ctrl, rows(eq, 2)], axis=-1)  # state order: ctrl, then eq_active
     controls = np.repeat(controls, robot.substeps, axis=1)
-    # the warm start is given explicitly: otherwise each thread's last rollout would leak into the next
-    state, sensordata = mj_rollout.rollout(models, datas, initial, controls, control_spec=int(control_spec),
-                                           persistent_pool=True, initial_warmstart=warmstart)
-    idx = np.arange(robot.substeps - 1, state.shape[1], robot.substeps)
-    fr = layout.gather(state[:, idx, 1: 1 + m.nq], sensordata[:, idx], 1.0)
+    if early_stop:
+        fell = functools.partial(_host_fell, layout, sim.fall_height * robot.stand_height,
+                                 float(np.deg2rad(sim.fall_tilt_deg)))
+        chunk = max(1, int(round(EARLY_STOP_CHUNK_S / robot.control_period)))
+        fr = _rollout_until_fallen(models, datas, initial, warmstart, controls, int(control_spec), robot.substeps,
+                                   chunk, layout, fell)
+    else:
+        # the warm start is given explicitly: otherwise each thread's last rollout would leak into the next
+        state, sensordata = mj_rollout.rollout(models, datas, initial, controls, control_spec=int(control_spec),
+                                               persistent_pool=True, initial_warmstart=warmstart)
+        idx = np.arange(robot.substeps - 1, state.shape[1], robot.substeps)
+        fr = layout.gather(state[:, idx, 1: 1 + m.nq], sensordata[:, idx], 1.0)
     fr = np.concatenate([first[:, None], fr], axis=1).astype(np.float32)
     return fr.reshape(lead + fr.shape[1:])
+
+
+def _host_fell(layout: Layout, fall_height_m: float, fall_tilt_rad: float, frames: np.ndarray) -> bool:
+    """Whether frames (k, width) (float64, host) hold a fall by the simulator's rule
+    (:meth:`Simulator.summarize`) beyond doubt: read in float32 as the simulator reads them, a
+    non-finite or exploded (|torso| >= 1e3 m) frame, or a torso lower than ``fall_height_m`` or
+    tilted beyond ``fall_tilt_rad`` by more than a safety margin. A stop is therefore never
+    earlier than the fall the simulator finds; a fall within the margin is simulated on (harmless:
+    the record is frozen at the fall the simulator finds)."""
+    f = frames.astype(np.float32)
+    pos = layout.get(f, "torso_pos")
+    if not np.all(np.isfinite(f)) or np.any(np.abs(pos) >= 1e3):
+        return True
+    q = layout.get(f, "torso_quat").astype(np.float64)
+    q = q / np.maximum(np.linalg.norm(q, axis=-1, keepdims=True), 1e-9)
+    tilt = np.arccos(np.clip(1 - 2 * (q[:, 1] ** 2 + q[:, 2] ** 2), -1.0, 1.0))
+    return bool(np.any((pos[:, 2] < fall_height_m - _EARLY_STOP_HEIGHT_MARGIN)
+                       | (tilt > fall_tilt_rad + _EARLY_STOP_TILT_MARGIN)))
+
+
+def _rollout_until_fallen(models, datas: list[mujoco.MjData], initial: np.ndarray, warmstart: np.ndarray,
+                          controls: np.ndarray, control_spec: int, substeps: int, chunk: int, layout: Layout,
+                          fell) -> np.ndarray:
+    """Frames (n, steps, width) float64 at control steps 1..steps of n candidates, each simulated in
+    chunks of ``chunk`` control steps until ``fell(chunk frames)`` or a MuJoCo warning (see the
+    module docstring); after its stop a candidate's frames repeat its last simulated frame.
+
+    Args: models: one MjModel or n of them; datas: the worker MjData (one worker each);
+    initial: (n, nstate) full physics states; warmstart: (1 or n, nv); controls: (n, steps *
+    substeps, ncontrol).
+    """
+    from mujoco import rollout as mj_rollout
+
+    n, nphys = controls.shape[:2]
+    steps, nq = nphys // substeps, datas[0].qpos.shape[0]
+    frames = np.empty((n, steps, layout.width))
+    free = queue.SimpleQueue()  # the workers' MjData: each task takes one and gives it back
+    for d in datas:
+        free.put(d)
+    runners = threading.local()  # one pool-less Rollout per worker thread (rolls out on that thread)
+
+    def simulate(i: int) -> None:
+        model = models[i] if isinstance(models, list) else models
+        runner = getattr(runners, "rollout", None)
+        if runner is None:
+            runner = runners.rollout = mj_rollout.Rollout(nthread=0)
+        d = free.get()
+        try:
+            state, warm = initial[i: i + 1], warmstart[min(i, len(warmstart) - 1)][None]
+            for a in range(0, steps, chunk):
+                b = min(a + chunk, steps)
+                ctrl = np.ascontiguousarray(controls[i: i + 1, a * substeps: b * substeps])
+                st, sd = runner.rollout(model, d, state, ctrl, control_spec=control_spec, initial_warmstart=warm)
+                idx = np.arange(substeps - 1, st.shape[1], substeps)
+                frames[i, a:b] = layout.gather(st[0, idx, 1: 1 + nq], sd[0, idx], 1.0)
+                # a warning: mujoco.rollout holds the state from the next step on, to the end of the walk
+                held = any(w.number for w in d.warning)
+                if held or fell(frames[i, a:b]):
+                    frames[i, b:] = frames[i, b - 1]
+                    return
+                state, warm = st[:, -1], d.qacc_warmstart.copy()[None]
+        finally:
+            free.put(d)
+
+    with concurrent.futures.ThreadPoolExecutor(max_workers=len(datas)) as pool:
+        list(pool.map(simulate, range(n)))  # list(): re-raises a worker's exception here
+    return frames

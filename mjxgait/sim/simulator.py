@@ -128,6 +128,18 @@ class Simulator:
       n_params: P, the full parameter-vector length the controller takes (optional): a rollout of
         vectors of another length is refused (a search vector passed without ``space.expand``
         would otherwise be read at clamped indices); also used to probe the controller's output.
+      early_stop: freeze a fallen rollout's record at its fall (:meth:`freeze_at_fall`; the fall
+        rule is this simulator's: ``fall_height``, ``fall_tilt_deg``, or a blown-up state), and on
+        the native backend stop simulating it (chunks of
+        :data:`mjxgait.sim.native_backend.EARLY_STOP_CHUNK_S`; STUDY_RULES rules 7, 9, 11). The
+        record up to the fall is bit for bit the full rollout's, so every :class:`Summary` field that
+        reads only up to the fall (``fallen``, ``fall_time``, ``final_xyz``, ``start_yaw``,
+        ``duration``, the samples of ``torso_xyz`` / ``torso_rpy`` up to the fall) is unchanged,
+        and so is a never-fallen rollout's whole record. Fields that read past the fall
+        (``min_height``, ``max_tilt``, ``foot_contact``, the samples after the fall, ``measures``
+        and ``unstable``: a walk that blows up only after its fall is no longer unstable) read the
+        frozen record. Off by default: turn it on where the fitness reads nothing past the fall,
+        never where a measure runs past it (kawai: the ball is still in flight).
     """
 
     robot: Robot
@@ -143,6 +155,7 @@ class Simulator:
     measures: Sequence[Measure] = ()
     n_params: int | None = None
     max_batch: int | None = None
+    early_stop: bool = False
 
     def __post_init__(self):
         if isinstance(self.robot, str):  # a robot name: load it
@@ -164,6 +177,8 @@ class Simulator:
         if self.max_batch is not None and (isinstance(self.max_batch, bool) or int(self.max_batch) != self.max_batch
                                            or self.max_batch < 1):
             raise ValueError(f"max_batch must be a positive integer or None, got {self.max_batch!r}")
+        if not isinstance(self.early_stop, bool | np.bool_):
+            raise TypeError(f"early_stop must be a bool, got {self.early_stop!r}")
         if int(self.record_every) < 1:
             raise ValueError(f"record_every must be >= 1, got {self.record_every}")
         m = self.robot.model
@@ -301,10 +316,12 @@ class Simulator:
         offset = variants.pop("ctrl_offset", None)
         if backend in ("mjx", "warp"):
             off = jnp.zeros((params.shape[0], self.robot.nu)) if offset is None else offset
-            return mjx_backend.frames(self, params, off, variants, qvel0, layout, impl="jax" if backend == "mjx" else "warp")
-        if backend == "native":
-            return native_backend.frames(self, params, offset, variants, qvel0, layout)
-        raise ValueError(f"unknown backend {backend!r}; choose from {BACKENDS}")
+            fr = mjx_backend.frames(self, params, off, variants, qvel0, layout, impl="jax" if backend == "mjx" else "warp")
+        elif backend == "native":
+            fr = native_backend.frames(self, params, offset, variants, qvel0, layout)
+        else:
+            raise ValueError(f"unknown backend {backend!r}; choose from {BACKENDS}")
+        return jax.vmap(lambda f: self.freeze_at_fall(f, layout))(fr) if self.early_stop else fr
 
     def _run(self, fn, backend: str, params, variants, qvel0):
         """``fn(params, variants, qvel0)`` under the sharding policy (see the module docstring)."""
@@ -388,21 +405,38 @@ class Simulator:
         fr = self.record(params, variants=one, qvel0=q, backend=backend, qpos=True)
         return np.asarray(self._qpos_layout.get(fr, "qpos")[0])
 
-    def summarize(self, frames: jax.Array, layout: Layout | None = None) -> Summary:
-        """Frames (steps + 1, width) of one rollout in ``layout`` (default :attr:`layout`) ->
-        :class:`Summary` (pure JAX)."""
-        layout = layout or self.layout
-        dt = self.robot.control_period
+    def _fall_rule(self, frames: jax.Array, layout: Layout):
+        """The fall rule on frames (steps + 1, width) of one rollout: ``(sane, zeroed frames, xyz,
+        unit quat, tilt, fallen)``, each per frame. A frame is *sane* when finite, its command was
+        finite and the torso within 1e3 m; *fallen* when the torso is lower than ``fall_height`` x
+        ``robot.stand_height``, tilted beyond ``fall_tilt_deg``, or the frame is not sane."""
         pos = layout.get(frames, "torso_pos")
         finite = jnp.all(jnp.isfinite(frames), axis=-1) & (layout.get(frames, "ctrl_ok")[:, 0] > 0.5)
         sane = finite & jnp.all(jnp.abs(pos) < 1e3, axis=-1)
-        unstable = ~jnp.all(sane)
         frames = jnp.where(sane[:, None], frames, 0.0)
         xyz, quat = layout.get(frames, "torso_pos"), layout.get(frames, "torso_quat")
         quat = quat / jnp.maximum(jnp.linalg.norm(quat, axis=-1, keepdims=True), 1e-9)
         tilt_t = tilt(quat)
         low = xyz[:, 2] < self.fall_height * self.robot.stand_height
         fallen_t = low | (tilt_t > jnp.deg2rad(self.fall_tilt_deg)) | ~sane
+        return sane, frames, xyz, quat, tilt_t, fallen_t
+
+    def freeze_at_fall(self, frames: jax.Array, layout: Layout | None = None) -> jax.Array:
+        """Frames (steps + 1, width) of one rollout with every frame after its first fallen one
+        (:meth:`summarize`'s fall rule) replaced by that frame: the record frozen at its fall, as
+        ``early_stop`` returns it (unchanged when it never falls). Pure JAX."""
+        fallen_t = self._fall_rule(frames, layout or self.layout)[-1]
+        first = jnp.argmax(fallen_t)
+        after = jnp.any(fallen_t) & (jnp.arange(frames.shape[0]) > first)
+        return jnp.where(after[:, None], frames[first], frames)
+
+    def summarize(self, frames: jax.Array, layout: Layout | None = None) -> Summary:
+        """Frames (steps + 1, width) of one rollout in ``layout`` (default :attr:`layout`) ->
+        :class:`Summary` (pure JAX)."""
+        layout = layout or self.layout
+        dt = self.robot.control_period
+        sane, frames, xyz, quat, tilt_t, fallen_t = self._fall_rule(frames, layout)
+        unstable = ~jnp.all(sane)
         fallen = jnp.any(fallen_t)
         first = jnp.argmax(fallen_t)
         fall_time = jnp.where(fallen, first * dt, self.steps * dt)
