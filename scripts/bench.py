@@ -35,6 +35,20 @@ Backends (every rollout starts from the robot's home keyframe):
                     same experiment on the native backend);
 * ``mujoco_native`` the rollout row with ``backend="native"`` (multithreaded ``mujoco.rollout`` on all
                     the host's cores);
+* ``native_early_stop`` the same random batch with ``Simulator.early_stop`` (a fallen candidate is not
+                    simulated past its fall's 0.5 s chunk); steps_per_s counts the full-length physics
+                    steps (batch x ``physics_steps``), so it is the throughput the early stop buys. The
+                    row also times, in the same process, the full-length rollout of the same batch
+                    (``full_wall_s``) and of the *walking batch*, ``batch`` copies of the experiment's
+                    own walking gait (:attr:`BenchExperiment.walking`: niehaus2007's Table II forward
+                    set; else the experiment's ``x0``; ``walking_wall_s`` None where it has neither),
+                    and records ``cost_vs_walking`` = wall_s / walking_wall_s, ``speedup`` =
+                    full_wall_s / wall_s, the same in process CPU seconds (``cpu_s``, ``full_cpu_s``,
+                    ``walking_cpu_s``, ``cpu_cost_vs_walking``: the work, less sensitive to a loaded
+                    machine than the wall), ``fallen_fraction``, ``after_fall_fraction`` (the share of
+                    the batch's simulated time that lies after its falls) and ``scores_identical``:
+                    ``exp.problem.evaluate`` of the batch's search vectors gives the same scores bit for
+                    bit with and without the early stop;
 * ``warp_raw``, ``warp_rollout``, ``warp_loop``: the same three rows on MuJoCo Warp through MJX
                     (``mjx.put_model(m, impl="warp")``; the simulator's ``backend="warp"``), which
                     runs its kernels batched over all vmapped rollouts (needs ``mjxgait[warp]``);
@@ -85,11 +99,11 @@ import time
 from collections.abc import Callable
 from typing import NamedTuple
 
-ALL_BACKENDS = ("mjx_raw", "mjx_rollout", "loop", "loop_native", "mujoco_native", "naive",
+ALL_BACKENDS = ("mjx_raw", "mjx_rollout", "loop", "loop_native", "mujoco_native", "native_early_stop", "naive",
                 "warp_raw", "warp_rollout", "warp_loop")
 MJX_BACKENDS = ("mjx_raw", "mjx_rollout", "loop", "loop_native", "warp_raw", "warp_rollout", "warp_loop")  # rows at --batches
 WARP_BACKENDS = ("warp_raw", "warp_rollout", "warp_loop")  # MuJoCo Warp through MJX (impl="warp")
-NATIVE_BACKENDS = ("loop_native", "mujoco_native", "naive")  # rows on the native experiment
+NATIVE_BACKENDS = ("loop_native", "mujoco_native", "native_early_stop", "naive")  # rows on the native experiment
 NAIVE_MEASURED = 32
 KAWAI_MIN_DURATION = 0.8  # s: KawaiConfig.check (the ball must land)
 HORNBY_SWITCH_S = 1.0  # s: Hornby2005Config.switch_s (§III: one second)
@@ -115,13 +129,23 @@ def _kawai_duration(d: float) -> dict:
     return {"duration": max(d, KAWAI_MIN_DURATION)}
 
 
+def _niehaus2007_walking():
+    """(22,) niehaus2007's Table II forward set: a gait that walks the whole acceleration walk."""
+    import importlib
+
+    return importlib.import_module("mjxgait.papers.niehaus2007.experiment").table2(0)
+
+
 class BenchExperiment(NamedTuple):
-    """How a robot is benchmarked: the registered experiment, its fixed overrides, and
-    ``duration(s) -> overrides`` that make one rollout last ``s`` simulated seconds."""
+    """How a robot is benchmarked: the registered experiment, its fixed overrides,
+    ``duration(s) -> overrides`` that make one rollout last ``s`` simulated seconds, and
+    ``walking() -> (P,)`` the full parameter vector of a gait of the paper's that walks without
+    falling (None: the experiment's ``x0``, if any), the early-stop row's reference batch."""
 
     name: str
     overrides: dict
     duration: Callable[[float], dict]
+    walking: Callable[[], object] | None = None
 
 
 #: Every shipped robot (``mjxgait.robots.available()``) -> the paper experiment that uses it.
@@ -129,7 +153,7 @@ ROBOT_EXPERIMENT: dict[str, BenchExperiment] = {
     "aibo_ers7": BenchExperiment("rong2009", {}, _duration),
     "sony_openr": BenchExperiment("hornby2005-openr-trot", {}, _hornby_duration),
     "sony_ers110": BenchExperiment("hornby2005-ers110", {}, _hornby_duration),
-    "kondo_khr1": BenchExperiment("niehaus2007", {}, _duration),
+    "kondo_khr1": BenchExperiment("niehaus2007", {}, _duration, _niehaus2007_walking),
     "simtwo_humanoid10": BenchExperiment("lima", {"robot": "simtwo_humanoid10"}, _lima_duration),
     "simtwo_humanoid10_mipsd": BenchExperiment("lima", {"robot": "simtwo_humanoid10_mipsd"}, _lima_duration),
     "vision4g_throw": BenchExperiment("kawai", {}, _kawai_duration),
@@ -207,6 +231,59 @@ def _candidates(space, n: int, seed: int = 0):
     return space.expand(space.sample(jax.random.PRNGKey(seed), n))
 
 
+def _timed_cpu(fn, *args, repeats=1):
+    """:func:`_timed` plus the process's CPU seconds (all threads, ``time.process_time``) of the
+    fastest warm call: ``(first wall, warm wall, warm CPU s, output)``. CPU seconds count the work a
+    batch costs even where other processes share the cores (the wall then also counts waiting)."""
+    import jax
+
+    t0 = time.perf_counter()
+    out = jax.block_until_ready(fn(*args))
+    first, best = time.perf_counter() - t0, None
+    for _ in range(max(repeats, 1)):
+        t0, c0 = time.perf_counter(), time.process_time()
+        out = jax.block_until_ready(fn(*args))
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        best = (wall, cpu) if best is None or wall < best[0] else best
+    return first, best[0], best[1], out
+
+
+def _early_stop_row(robot_name: str, exp, batch: int, repeats: int) -> tuple[float, float, object, dict]:
+    """The ``native_early_stop`` row (module docstring): ``(first wall, warm wall, summaries, fields)``."""
+    import dataclasses
+
+    import jax
+    import jax.numpy as jnp
+    import numpy as np
+
+    simulator, space = exp.simulator, exp.problem.space
+    early = dataclasses.replace(simulator, early_stop=True)
+    key = jax.random.PRNGKey(0)
+    x = space.sample(key, batch)
+    params = space.expand(x)  # = _candidates(space, batch)
+    first, warm, cpu, out = _timed_cpu(jax.jit(early.rollout), params, repeats=repeats)
+    _, full_wall, full_cpu, full = _timed_cpu(jax.jit(simulator.rollout), params, repeats=repeats)
+    walking = ROBOT_EXPERIMENT[robot_name].walking
+    gait = walking() if walking is not None else (None if exp.x0 is None else space.expand(jnp.asarray(exp.x0)[None])[0])
+    walking_wall = walking_cpu = None
+    if gait is not None:
+        walk = jnp.repeat(jnp.asarray(gait, jnp.float32)[None], batch, axis=0)
+        _, walking_wall, walking_cpu, _ = _timed_cpu(jax.jit(simulator.rollout), walk, repeats=repeats)
+    scores_full = np.asarray(exp.problem.evaluate(key, x))
+    object.__setattr__(simulator, "rollout", early.rollout)  # this instance only, undone below
+    try:
+        scores_early = np.asarray(exp.problem.evaluate(key, x))
+    finally:
+        object.__delattr__(simulator, "rollout")
+    fields = {"full_wall_s": full_wall, "walking_wall_s": walking_wall,
+              "cost_vs_walking": None if walking_wall is None else warm / walking_wall,
+              "speedup": full_wall / warm, "cpu_s": cpu, "full_cpu_s": full_cpu, "walking_cpu_s": walking_cpu,
+              "cpu_cost_vs_walking": None if walking_cpu is None else cpu / walking_cpu, "fallen_fraction": float(jnp.mean(full.fallen)),
+              "after_fall_fraction": float(1 - jnp.mean(full.fall_time) / jnp.mean(full.duration)),
+              "scores_identical": bool(np.array_equal(scores_full, scores_early, equal_nan=True))}
+    return first, warm, out, fields
+
+
 def _naive(simulator, params):
     """A Python loop over candidates and control steps calling ``mujoco.mj_step``: returns the
     function to time (which returns the candidates' final qpos (n, nq)). Each control period applies
@@ -276,7 +353,8 @@ def measure(robot_name: str, batch: int, backend: str, duration: float, iteratio
     row = {"robot": robot_name, "experiment": exp.name, "batch": batch, "backend": backend,
            "duration": round(simulator.steps * robot.control_period, 9), "timestep": robot.timestep,
            "physics_steps_per_rollout": steps, "fidelity": applied}
-    if backend in ("mujoco_native", "loop_native") and simulator.command_shape(space.full_dim).gain is not None:
+    on_native = backend in ("mujoco_native", "native_early_stop", "loop_native")
+    if on_native and simulator.command_shape(space.full_dim).gain is not None:
         raise Unsupported(f"{exp.name} commands servo gains every control period (Command.gain), which the "
                           "native backend (mujoco.rollout) cannot change during a rollout")
     if warp and simulator.command_shape(space.full_dim).gain is not None:
@@ -305,6 +383,10 @@ def measure(robot_name: str, batch: int, backend: str, duration: float, iteratio
             row["invalid_fraction"] = float(jnp.mean((out._impl.overflow & lost_physics_mask()) != 0))
         else:
             row["invalid_fraction"] = float(jnp.mean(~jnp.all(jnp.isfinite(out.qpos), axis=-1)))
+    elif backend == "native_early_stop":
+        first, warm, out, fields = _early_stop_row(robot_name, exp, batch, repeats)
+        total = batch * steps  # the full-length rollout's physics steps: the throughput the early stop buys
+        row.update(fields, invalid_fraction=float(jnp.mean(out.unstable)))
     elif backend in ("mjx_rollout", "mujoco_native", "warp_rollout"):
         fn = jax.jit(simulator.rollout)
         first, warm, out = _timed(fn, _candidates(space, batch), repeats=repeats)
@@ -330,7 +412,7 @@ def measure(robot_name: str, batch: int, backend: str, duration: float, iteratio
 
     if backend != "naive":
         compile_s = max(first - warm, 0.0)
-    if backend in ("mujoco_native", "loop_native"):
+    if backend in ("mujoco_native", "native_early_stop", "loop_native"):
         device = cpu if dev.platform == "cpu" else f"{cpu} + {dev.device_kind}"
     stats = dev.memory_stats() if dev.platform != "cpu" else None
     if stats and "peak_bytes_in_use" in stats:
@@ -472,7 +554,8 @@ def print_table(rows: list[dict]) -> None:
     dev = {(r["robot"], r["batch"], r["backend"]): r.get("device") or "" for r in rows}
     ratios = [("mjx_rollout", "mjx_raw", False), ("loop", "mjx_raw", False), ("loop", "mjx_rollout", False),
               ("mujoco_native", "mjx_rollout", True), ("loop_native", "loop", True),
-              ("mujoco_native", "naive", False), ("warp_raw", "mjx_raw", False),
+              ("mujoco_native", "naive", False), ("native_early_stop", "mujoco_native", False),
+              ("warp_raw", "mjx_raw", False),
               ("warp_rollout", "mjx_rollout", False), ("warp_loop", "loop", False)]
     lines = []
     for robot, batch in sorted({(r, b) for r, b, _ in speed}):
@@ -505,7 +588,10 @@ def markdown_table(rows: list[dict], command: str = "") -> str:
     cols = [("raw MJX", "mjx_raw"), ("rollout", "mjx_rollout"), ("loop", "loop")]
     if any(r["backend"] == "loop_native" for r in rows):
         cols.append(("loop, native", "loop_native"))
-    cols += [("native (host cores)", "mujoco_native"), ("naive", "naive")]
+    cols += [("native (host cores)", "mujoco_native")]
+    if any(r["backend"] == "native_early_stop" for r in rows):
+        cols.append(("native, early stop", "native_early_stop"))
+    cols.append(("naive", "naive"))
     if any(r["backend"] in WARP_BACKENDS for r in rows):
         cols += [("raw MJWarp", "warp_raw"), ("rollout, MJWarp", "warp_rollout"), ("loop, MJWarp", "warp_loop")]
 
@@ -609,6 +695,10 @@ def main(argv=None) -> None:
         row = run_row(robot, batch, backend, args)
         rows.append(row)
         status = f"SKIPPED ({row['skipped'][:100]})" if row.get("skipped") else f"{row['steps_per_s']:,.0f} steps/s"
+        if row.get("cost_vs_walking") is not None:
+            status += (f", {row['cost_vs_walking']:.2f}x the walking batch's wall ({row['cpu_cost_vs_walking']:.2f}x "
+                       f"its CPU s), {row['speedup']:.2f}x faster than full length, scores identical: "
+                       f"{row['scores_identical']}")
         print(f"[{time.perf_counter() - t_start:6.1f} s] {robot} batch {batch} {backend}: {status} "
               f"({time.perf_counter() - t0:.1f} s)", flush=True)
         (out / "bench.json").write_text(json.dumps(rows, indent=1))  # partial results survive a kill

@@ -103,3 +103,17 @@ def test_a_row_without_cpu_progress_is_killed_as_stalled_and_a_busy_one_is_not(b
     assert why is None and code == 0 and "BENCHROW" in out
     _, _, _, why = bench._run_watched(asleep, timeout=2, stall_s=None)
     assert why == "timeout after 2 s"
+
+
+def test_native_early_stop_row_times_the_walking_batch_and_checks_the_scores(bench):
+    """The early-stop row (niehaus2007, 8 random sets walking 4 s, some of which fall): the same
+    scores as the full-length rollout, the walking batch (Table II copies) and the full-length batch
+    timed beside it, and ratios that are what they say."""
+    row = bench.measure("kondo_khr1", 8, "native_early_stop", 4.0, 1, 1)
+    assert row["scores_identical"] is True
+    assert 0 < row["fallen_fraction"] < 1 and 0 < row["after_fall_fraction"] < 1
+    assert row["cost_vs_walking"] == pytest.approx(row["wall_s"] / row["walking_wall_s"])
+    assert row["speedup"] == pytest.approx(row["full_wall_s"] / row["wall_s"])
+    assert row["cpu_cost_vs_walking"] == pytest.approx(row["cpu_s"] / row["walking_cpu_s"])
+    assert row["physics_steps"] == 8 * row["physics_steps_per_rollout"]  # counted at full length
+    assert row["device"].startswith("cpu (")
