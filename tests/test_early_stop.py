@@ -172,3 +172,44 @@ def test_the_host_never_stops_before_the_simulator_sees_the_fall(khr1_sim):
 def test_early_stop_must_be_a_bool(khr1_sim):
     with pytest.raises(TypeError, match="early_stop"):
         dataclasses.replace(khr1_sim, early_stop="yes")
+
+
+# --- MJX: the scan stops once the whole batch has fallen ------------------------------------------
+
+def test_scan_until_stops_after_the_chunk_that_met_the_rule():
+    """A counting scan: outputs equal lax.scan's up to the end of the stopping chunk, zeros after; each
+    vmapped member's carry stops with its own chunk; a rule never met runs to the end."""
+    from mjxgait.sim.mjx_backend import scan_until
+
+    step = lambda c, x: (c + 1, x * 2.0)  # noqa: E731  carry: steps run
+    xs = jnp.arange(10, dtype=jnp.float32)
+    ref = jax.lax.scan(step, 0, xs)[1]
+
+    def run(threshold):
+        return scan_until(step, 0, xs, 3, lambda y: jnp.any(y >= threshold))
+
+    c, ys = run(8.0)  # first y >= 8 at step 4: the chunk [3, 6) ends the loop
+    assert int(c) == 6
+    np.testing.assert_array_equal(np.asarray(ys[:6]), np.asarray(ref[:6]))
+    np.testing.assert_array_equal(np.asarray(ys[6:]), 0.0)
+    c, ys = run(1e9)  # never: all 4 chunks, the last one past the end (cut off)
+    assert int(c) == 12 and np.array_equal(np.asarray(ys), np.asarray(ref))
+    c, ys = jax.vmap(run)(jnp.array([0.0, 8.0, 1e9]))
+    assert np.asarray(c).tolist() == [3, 6, 12]
+
+
+@pytest.mark.slow
+def test_mjx_early_stop_record_is_the_full_record_frozen_at_each_fall():
+    """rong2009 on MJX, three Aibo walks spun onto their backs (all fall at once, so the loop stops
+    after its first chunk): the record equals the full-length one frozen at each fall, to float32
+    rounding (STUDY_RULES rule 9; bit for bit on this CPU)."""
+    exp = experiments.get("rong2009", backend="mjx", duration=2.0)
+    full = exp.simulator
+    early = dataclasses.replace(full, early_stop=True)
+    params = exp.problem.space.expand(exp.problem.space.sample(jax.random.PRNGKey(0), 3))
+    qvel0 = np.zeros((3, full.robot.model.nv), np.float32)
+    qvel0[:, 2], qvel0[:, 3] = 3.0, 60.0  # up and rolling
+    fr_full = full.record(params, qvel0=qvel0)
+    assert np.asarray(jax.vmap(full.summarize)(fr_full).fallen).all()
+    frozen = np.asarray(jax.vmap(full.freeze_at_fall)(fr_full))
+    np.testing.assert_allclose(np.asarray(early.record(params, qvel0=qvel0)), frozen, rtol=1e-6, atol=1e-6)

@@ -5,6 +5,12 @@ One candidate's rollout is a ``lax.scan`` over control steps; each step calls th
 equality switches ``eq_active``, servo gains by replacing the actuator parameters of this step's
 model) and holds it over ``substeps`` physics steps. Candidates are vmapped, model-field variants
 vmapped with them (``in_axes`` 0 on the varied fields only).
+
+With ``Simulator.early_stop`` the scan runs in chunks of
+:data:`~mjxgait.sim.native_backend.EARLY_STOP_CHUNK_S` inside a ``lax.while_loop`` that ends after
+the chunk in which the candidate fell (:func:`scan_until`). Vmapped, the loop runs while any
+candidate of the batch still stands, so a compiled rollout stops only once its whole batch has
+fallen; the frames after each fall are then frozen by the simulator (``freeze_at_fall``).
 """
 
 from __future__ import annotations
@@ -23,6 +29,7 @@ with contextlib.redirect_stdout(io.StringIO()):
 from mjxgait import devices
 from mjxgait.sim import commands
 from mjxgait.sim.channels import Layout
+from mjxgait.sim.native_backend import EARLY_STOP_CHUNK_S
 from mjxgait.sim.state import initial_state
 
 
@@ -34,6 +41,32 @@ def lost_physics_mask() -> int:
     from mujoco.mjx.third_party.mujoco_warp._src.types import OverflowType
 
     return int(OverflowType(~0) & ~OverflowType.ITERATIONS & ~OverflowType.LS_ITERATIONS)
+
+
+def scan_until(f, init, xs: jax.Array, chunk: int, stop):
+    """``lax.scan(f, init, xs)`` run in chunks of ``chunk`` steps that ends after the first chunk whose
+    outputs satisfy ``stop(ys_chunk) -> bool ()``; the outputs of the steps not run are zeros (and the
+    last chunk may run up to ``chunk - 1`` steps past the end of ``xs``, repeating its last element,
+    whose outputs are cut off). Returns ``(carry, ys)`` with ``ys`` of ``lax.scan``'s shape
+    (``len(xs)`` leading). Under ``vmap`` the loop runs while any batch member has not stopped.
+    """
+    n = xs.shape[0]
+    k = -(-n // chunk)
+    xs = jnp.concatenate([xs, jnp.repeat(xs[-1:], k * chunk - n, axis=0)], axis=0).reshape((k, chunk) + xs.shape[1:])
+    y = jax.eval_shape(lambda c, x: f(c, x)[1], init, xs[0, 0])
+    ys0 = jnp.zeros((k, chunk) + y.shape, y.dtype)
+
+    def cond(s):
+        i, _, _, done = s
+        return (i < k) & ~done
+
+    def body(s):
+        i, c, ys, _ = s
+        c, y_chunk = jax.lax.scan(f, c, xs[i])
+        return i + 1, c, ys.at[i].set(y_chunk), stop(y_chunk)
+
+    _, carry, ys, _ = jax.lax.while_loop(cond, body, (jnp.int32(0), init, ys0, jnp.bool_(False)))
+    return carry, ys.reshape((k * chunk,) + y.shape)[:n]
 
 
 def frames(sim, params: jax.Array, ctrl_offset: jax.Array, variants: Mapping[str, jax.Array],
@@ -56,6 +89,7 @@ def frames(sim, params: jax.Array, ctrl_offset: jax.Array, variants: Mapping[str
     else:
         in_axes, models = None, base
     substeps, times = robot.substeps, sim.times()
+    early_chunk = max(1, int(round(EARLY_STOP_CHUNK_S / robot.control_period)))
     n, chunk = params.shape[0], sim.max_batch
     # MuJoCo Warp shares one contact buffer among all vmapped worlds: size it for this call's rollouts
     # (an outer vmap multiplies the worlds: every run of mjxgait.run_seeds declares its run count,
@@ -86,7 +120,11 @@ def frames(sim, params: jax.Array, ctrl_offset: jax.Array, variants: Mapping[str
                 ok = ok & ((d._impl.overflow & lost_physics_mask()) == 0)
             return d, layout.gather(d.qpos, d.sensordata, ok)
 
-        _, fr = jax.lax.scan(control_step, d0, times)
+        if sim.early_stop:  # the scan ends after the chunk the candidate fell in (the simulator's rule)
+            fell = lambda fr_chunk: jnp.any(sim._fall_rule(fr_chunk, layout)[-1])  # noqa: E731
+            _, fr = scan_until(control_step, d0, times, early_chunk, fell)
+        else:
+            _, fr = jax.lax.scan(control_step, d0, times)
         first = layout.gather(d0.qpos, d0.sensordata, jnp.ones((), bool))
         return jnp.concatenate([first[None], fr], axis=0)
 

@@ -48,8 +48,9 @@ from mjxgait.sim.channels import Layout
 from mjxgait.sim.state import initial_state
 
 EARLY_STOP_CHUNK_S = 0.5
-"""Simulated seconds per early-stop chunk (rounded to whole control periods, at least one): a fallen
-candidate costs at most this much simulation after its fall; shorter chunks cost more Python calls."""
+"""Simulated seconds per early-stop chunk, on both backends (rounded to whole control periods, at
+least one): a fallen candidate costs at most this much simulation after its fall (on MJX: after
+the last fall of its batch); shorter chunks cost more calls (more loop iterations)."""
 _EARLY_STOP_HEIGHT_MARGIN = 1e-5  # m: the host stops a candidate only when it is this far below the fall height
 _EARLY_STOP_TILT_MARGIN = 1e-4  # rad: ... or tilted this far beyond the fall tilt (float32 rounding is ~1e-7)
 

@@ -129,9 +129,10 @@ class Simulator:
         vectors of another length is refused (a search vector passed without ``space.expand``
         would otherwise be read at clamped indices); also used to probe the controller's output.
       early_stop: freeze a fallen rollout's record at its fall (:meth:`freeze_at_fall`; the fall
-        rule is this simulator's: ``fall_height``, ``fall_tilt_deg``, or a blown-up state), and on
-        the native backend stop simulating it (chunks of
-        :data:`mjxgait.sim.native_backend.EARLY_STOP_CHUNK_S`; STUDY_RULES rules 7, 9, 11). The
+        rule is this simulator's: ``fall_height``, ``fall_tilt_deg``, or a blown-up state); the
+        native backend stops simulating it, MJX stops its compiled loop once the whole batch has
+        fallen (chunks of :data:`mjxgait.sim.native_backend.EARLY_STOP_CHUNK_S` on both; STUDY_RULES
+        rules 7, 9, 11). The
         record up to the fall is bit for bit the full rollout's, so every :class:`Summary` field that
         reads only up to the fall (``fallen``, ``fall_time``, ``final_xyz``, ``start_yaw``,
         ``duration``, the samples of ``torso_xyz`` / ``torso_rpy`` up to the fall) is unchanged,
