@@ -17,8 +17,7 @@ import numpy as np
 import pytest
 
 from mjxgait import experiments
-from mjxgait.sim import Simulator
-from mjxgait.sim import native_backend
+from mjxgait.sim import Simulator, native_backend
 
 niehaus = importlib.import_module("mjxgait.papers.niehaus2007.experiment")
 rong_fitness = importlib.import_module("mjxgait.papers.rong2009.fitness")
@@ -128,9 +127,9 @@ def _frames(sim: Simulator, heights, tilts_rad) -> np.ndarray:
     """Frames (k, width) of a torso at these heights (m) tilted about x by these angles (rad)."""
     lay, k = sim.layout, len(heights)
     fr = np.zeros((k, lay.width), np.float32)
-    a, b = lay.slices["torso_pos"]
+    a = lay.slices["torso_pos"][0]
     fr[:, a + 2] = heights
-    a, b = lay.slices["torso_quat"]
+    a = lay.slices["torso_quat"][0]
     fr[:, a] = np.cos(np.asarray(tilts_rad) / 2)
     fr[:, a + 1] = np.sin(np.asarray(tilts_rad) / 2)
     fr[:, lay.ctrl_ok_column] = 1.0

@@ -33,7 +33,6 @@ from mjxgait.sim.native_backend import EARLY_STOP_CHUNK_S
 from mjxgait.sim.state import initial_state
 
 
-
 @functools.cache
 def lost_physics_mask() -> int:
     """MuJoCo Warp's overflow bits that mean contacts or constraints were dropped: all but the
@@ -89,7 +88,7 @@ def frames(sim, params: jax.Array, ctrl_offset: jax.Array, variants: Mapping[str
     else:
         in_axes, models = None, base
     substeps, times = robot.substeps, sim.times()
-    early_chunk = max(1, int(round(EARLY_STOP_CHUNK_S / robot.control_period)))
+    early_chunk = max(1, round(EARLY_STOP_CHUNK_S / robot.control_period))
     n, chunk = params.shape[0], sim.max_batch
     # MuJoCo Warp shares one contact buffer among all vmapped worlds: size it for this call's rollouts
     # (an outer vmap multiplies the worlds: every run of mjxgait.run_seeds declares its run count,

@@ -180,7 +180,7 @@ def _host_rollout(sim, layout: Layout, variant_names, has_eq: bool, early_stop: 
     if early_stop:
         fell = functools.partial(_host_fell, layout, sim.fall_height * robot.stand_height,
                                  float(np.deg2rad(sim.fall_tilt_deg)))
-        chunk = max(1, int(round(EARLY_STOP_CHUNK_S / robot.control_period)))
+        chunk = max(1, round(EARLY_STOP_CHUNK_S / robot.control_period))
         fr = _rollout_until_fallen(models, datas, initial, warmstart, controls, int(control_spec), robot.substeps,
                                    chunk, layout, fell)
     else:
