@@ -333,7 +333,9 @@ def test_gain_command_zero_goes_limp_nominal_stands(aibo):
     np.testing.assert_allclose(s.min_height[1], limp.min_height[0], atol=1e-3)
     with pytest.raises(ValueError, match="gain"):
         S.rollout(jnp.array([[1.0]]), backend="native")
-    assert sim.Simulator(aibo, _stand(aibo)).resolve_backend(1) == ("native" if jax.default_backend() == "cpu" else "mjx")
+    # on a GPU: MuJoCo Warp where it runs, else MJX-JAX (tests/test_auto_backend.py checks the choice)
+    assert sim.Simulator(aibo, _stand(aibo)).resolve_backend(1) in (
+        ("native",) if jax.default_backend() == "cpu" else ("warp", "mjx"))
 
 
 # --- foot contact agrees with MuJoCo's own contact list ---------------------------------------------

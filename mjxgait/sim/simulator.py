@@ -15,9 +15,13 @@ Two backends produce frames of the same layout, from the same initial state
 * ``"native"`` (:mod:`mjxgait.sim.native_backend`) — multithreaded native MuJoCo through a
   ``jax.pure_callback``, for open-loop controllers without gain commands.
 
-``backend="auto"`` picks native MuJoCo on a CPU and MJX on a GPU/TPU, and MJX wherever the
-controller needs what native MuJoCo cannot do (``observe``; ``Command.gain``, found with
-``jax.eval_shape`` on the controller).
+``backend="auto"`` (:meth:`Simulator.resolve_backend`) picks native MuJoCo on a CPU and MuJoCo Warp
+(``"warp"``) on one GPU, and MJX-JAX (``"mjx"``) wherever the rollout needs what the chosen one cannot
+do: a closed-loop ``observe``, servo gains commanded during the rollout (``Command.gain``, found with
+``jax.eval_shape`` on the controller; hornby2005's OPEN-R gait), model-field variants (MuJoCo Warp),
+warp-lang not installed, several devices or a TPU (MuJoCo Warp is not sharded). MuJoCo Warp's CUDA
+kernels compile on first use into its kernel cache: ``$MJXGAIT_WARP_CACHE`` when set
+(:func:`warp_cache_dir`), else warp's own (``$WARP_CACHE_PATH``, else under the user's cache folder).
 
 Robot variants are batched by vmapping over MJX model fields (``variants={"body_mass": (n, nbody),
 ...}``), not by recompiling one model per variant; a ``"ctrl_offset"`` entry (n, nu) adds servo
@@ -90,6 +94,39 @@ def tilt(q: jax.Array) -> jax.Array:
     """(..., 4) unit quaternions -> (...) angle between the body z axis and the world z axis."""
     cos = 1 - 2 * (q[..., 1] ** 2 + q[..., 2] ** 2)
     return jnp.arccos(jnp.clip(cos, -1.0, 1.0))
+
+
+WARP_CACHE_ENV = "MJXGAIT_WARP_CACHE"
+
+
+@functools.cache
+def warp_available() -> bool:
+    """warp-lang imports (the ``warp`` extra): ``backend="auto"`` may pick MuJoCo Warp."""
+    import importlib.util
+
+    return importlib.util.find_spec("warp") is not None
+
+
+def warp_cache_dir() -> str | None:
+    """The folder MuJoCo Warp's compiled CUDA kernels are cached in: ``$MJXGAIT_WARP_CACHE`` when set
+    (None: warp's own default, ``$WARP_CACHE_PATH`` or under the user's cache folder)."""
+    import os
+
+    path = os.environ.get(WARP_CACHE_ENV)
+    return os.path.abspath(os.path.expanduser(path)) if path else None
+
+
+def configure_warp_cache(warp) -> None:
+    """Point warp's kernel cache at :func:`warp_cache_dir` (a no-op when unset), before or after
+    ``warp.init()``."""
+    path = warp_cache_dir()
+    if path is None:
+        return
+    warp.config.kernel_cache_dir = path
+    from warp._src import build  # warp 1.18: the cache is resolved at init; re-resolve it if already started
+
+    if getattr(build, "_resolved_kernel_cache_dir", None) is not None:
+        build.init_kernel_cache(path)
 
 
 def _is_tracer(tree) -> bool:
@@ -204,17 +241,25 @@ class Simulator:
             return Command(ctrl=jax.ShapeDtypeStruct((self.robot.nu,), jnp.float32))
         return commands_lib.as_command(jax.eval_shape(self.controller, p, t))
 
-    def resolve_backend(self, n_params: int | None = None) -> str:
-        """The backend a rollout of parameter vectors of length ``n_params`` runs on."""
+    def resolve_backend(self, n_params: int | None = None, variants: Mapping | None = None) -> str:
+        """The backend a rollout of parameter vectors of length ``n_params`` (with these
+        ``variants``) runs on: the Simulator's, or for ``"auto"`` (the module docstring) native
+        MuJoCo on a CPU, MuJoCo Warp on one GPU, MJX-JAX where the rollout needs it."""
         if self.backend != "auto":
             return self.backend
-        if self.observe is not None or jax.default_backend() != "cpu":
+        if self.observe is not None:
             return "mjx"
         try:
-            needs_mjx = self.command_shape(n_params).gain is not None
+            gains = self.command_shape(n_params).gain is not None
         except Exception:  # noqa: BLE001  (a controller that cannot take the probe length)
-            needs_mjx = False
-        return "mjx" if needs_mjx else "native"
+            gains = False
+        platform = jax.default_backend()
+        if platform == "cpu":
+            return "mjx" if gains else "native"
+        model_variants = set(variants or ()) - {"ctrl_offset"}
+        if gains or model_variants or platform != "gpu" or devices.count() > 1 or not warp_available():
+            return "mjx"
+        return "warp"
 
     @property
     def resolved_backend(self) -> str:
@@ -234,6 +279,7 @@ class Simulator:
         except ImportError:
             raise ImportError("backend='warp' needs warp-lang: pip install 'mjxgait[warp]'") from None
         warp.config.quiet = True  # no per-kernel load messages
+        configure_warp_cache(warp)
         with jax.ensure_compile_time_eval():
             mw = mjx.put_model(self.robot.model, impl="warp")
         # an iteration-limited solver step is this model's normal case (few Newton iterations by
@@ -342,7 +388,7 @@ class Simulator:
           A :class:`Summary` with leading axis n. Jittable.
         """
         params, variants, qvel0 = self._check(params, variants, qvel0)
-        backend = backend or self.resolve_backend(params.shape[1])
+        backend = backend or self.resolve_backend(params.shape[1], variants)
 
         def summaries(p, v, q):
             return jax.vmap(self.summarize)(self._frames(p, v, q, backend, self.layout))
@@ -356,7 +402,7 @@ class Simulator:
         layout :attr:`layout` (or, with ``qpos=True``, the same plus the ``qpos`` channel:
         ``self.layout_with_qpos``)."""
         params, variants, qvel0 = self._check(params, variants, qvel0)
-        backend = backend or self.resolve_backend(params.shape[1])
+        backend = backend or self.resolve_backend(params.shape[1], variants)
         layout = self._qpos_layout if qpos else self.layout
 
         def frames(p, v, q):
