@@ -81,24 +81,20 @@ def test_parts_carried_over_three_calls_are_checked_then_installed(tmp_path):
     state = json.loads((out / "entry.json").read_text())["phases"]["collect"]
     assert state["refused"] == ["bundle.part01"] and state["missing"] == ["bundle.part01"]
 
-    # call 3: the good part -> reassembled, checked, installed; the devices step sees the packages
+    # call 3: the good part -> reassembled, checked, installed (no steps: the slow test runs them)
     call3 = tmp_path / "call3"
     prepare.stage(call3, parts, which=[1])
-    r = _entry(call3, "--parts", call3 / "parts", "--stage", stage, "--out", out, "--steps", "devices",
-               "--deadline", 200)
+    r = _entry(call3, "--parts", call3 / "parts", "--stage", stage, "--out", out, "--steps", "", "--deadline", 200)
     assert r.returncode == 0, r.stdout + r.stderr
     rec = json.loads((out / "entry.json").read_text())
     assert rec["phases"]["install"]["installed"] == sorted(manifest["wheels"])
-    assert rec["steps"]["devices"]["result"]["rc"] == 0
     site = stage / "site"
     assert (site / "gpu_entry_fake_a" / "__init__.py").read_text().startswith("VALUE = 1")
     assert (site / "gpu_entry_fake_b" / "__init__.py").read_text().startswith("VALUE = 2")
-    devices = json.loads((out / "devices.json").read_text())
-    assert devices["default_backend"] == "cpu" and devices["devices"]
     assert rec["warp_kernel_cache"] == str(stage / "warp-kernels")
 
     # a fourth call installs nothing again
-    r = _entry(call3, "--parts", call3 / "parts", "--stage", stage, "--out", out)
+    r = _entry(call3, "--parts", call3 / "parts", "--stage", stage, "--out", out, "--steps", "")
     assert r.returncode == 0 and json.loads((out / "entry.json").read_text())["phases"]["install"]["installed"] == "already"
 
 
@@ -159,5 +155,7 @@ def test_the_entry_runs_bench_and_pso_steps_on_the_cpu(tmp_path):
     assert by["agreement"]["finite"] and by["agreement"]["max_abs_joint_rad"] < 1e-2
     assert "| `aibo_ers7` | 2 |" in (out / "bench.md").read_text()
     assert json.loads((out / "pso.json").read_text())
+    devices = json.loads((out / "devices.json").read_text())
+    assert devices["default_backend"] == "cpu" and devices["devices"] and devices["mujoco_mjx"] == "importable"
     rec = json.loads((out / "entry.json").read_text())
     assert all(s["result"]["rc"] == 0 for s in rec["steps"].values())

@@ -489,6 +489,9 @@ def main(argv=None) -> int:
     ap.add_argument("--_bench", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--_agreement", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    for name in ("parts", "stage", "out", "keep", "done"):  # the steps run from SRC: absolute paths
+        if getattr(args, name) is not None:
+            setattr(args, name, getattr(args, name).resolve())
     if args._agreement:
         print("AGREEMENT " + json.dumps(agreement(args._agreement, steps=args.agreement_steps)), flush=True)
         return 0
