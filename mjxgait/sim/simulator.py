@@ -18,7 +18,7 @@ Two backends produce frames of the same layout, from the same initial state
 ``backend="auto"`` (:meth:`Simulator.resolve_backend`) picks native MuJoCo on a CPU and MuJoCo Warp
 (``"warp"``) on one GPU, and MJX-JAX (``"mjx"``) wherever the rollout needs what the chosen one cannot
 do: a closed-loop ``observe``, servo gains commanded during the rollout (``Command.gain``, found with
-``jax.eval_shape`` on the controller; hornby2005's OPEN-R gait), model-field variants (MuJoCo Warp),
+``jax.eval_shape`` on the controller; Hornby et al.'s OPEN-R gait), model-field variants (MuJoCo Warp),
 warp-lang not installed, several devices or a TPU (MuJoCo Warp is not sharded). MuJoCo Warp's CUDA
 kernels compile on first use into its kernel cache: ``$MJXGAIT_WARP_CACHE`` when set
 (:func:`warp_cache_dir`), else warp's own (``$WARP_CACHE_PATH``, else under the user's cache folder).
@@ -183,7 +183,7 @@ class Simulator:
         (``min_height``, ``max_tilt``, ``foot_contact``, the samples after the fall, ``measures``
         and ``unstable``: a walk that blows up only after its fall is no longer unstable) read the
         frozen record. Off by default: turn it on where the fitness reads nothing past the fall,
-        never where a measure runs past it (kawai: the ball is still in flight).
+        never where a measure runs past it (a thrown ball still in flight).
     """
 
     robot: Robot
