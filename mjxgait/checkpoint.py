@@ -10,15 +10,20 @@ SIGKILL, even while writing — leaves the previous complete checkpoint. Passing
 ``checkpoint=`` path again resumes after the last finished chunk; because the per-iteration keys
 are derived from the run's keys alone, the resumed run follows the same random numbers and gives
 the same result as an uninterrupted one. A file from a different run is refused, naming the path.
+While a run uses a checkpoint path it holds an exclusive lock on it (:class:`PathLock`, the file
+``.NAME.lock`` beside it): a second run given the same path at the same time is refused.
 """
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import os
 import pathlib
 import re
+import threading
+import weakref
 
 import jax
 import numpy as np
@@ -153,8 +158,126 @@ def replace_durably(tmp: pathlib.Path, path: pathlib.Path) -> None:
             os.close(fd)
 
 
+def temp_path(path: pathlib.Path) -> pathlib.Path:
+    """The temporary name ``path`` is written through: hidden, this process's own (two processes
+    never share one) and ending in ``path``'s own name (a writer that picks a format by the
+    extension, e.g. matplotlib, still sees it)."""
+    return path.with_name(f".tmp-{os.getpid()}-{path.name}")
+
+
+@contextlib.contextmanager
+def atomic_path(path):
+    """A temporary path (:func:`temp_path`) to write ``path`` through: renamed onto ``path``
+    (:func:`replace_durably`) when the block ends, removed when anything fails (a full disk, a
+    read-only folder, an interrupt), so a failed write leaves the old file or none, never a part.
+    An ``OSError`` of the write or the rename is raised naming ``path``, not the temporary name."""
+    path = pathlib.Path(path)
+    tmp = temp_path(path)
+    try:
+        yield tmp
+        replace_durably(tmp, path)
+    except OSError as e:
+        raise OSError(e.errno, e.strerror or str(e), str(path)) from e
+    finally:
+        with contextlib.suppress(OSError):
+            tmp.unlink(missing_ok=True)
+
+
+class PathLockedError(RuntimeError):
+    """The lock of a path is held by another run (the message names the path)."""
+
+
+class PathLock:
+    """An exclusive, non-blocking ``flock`` on ``lock_file`` while a run owns what it guards (a
+    result folder, a checkpoint file). A second lock of the same file, from this process or
+    another, raises :class:`PathLockedError` (``what`` names the guarded thing in its message).
+
+    The lock file holds the owner's process id and is removed on release; removing it never
+    raises (a read-only or vanished folder), so the error that ended the run is the one reported.
+    A lock whose file was removed and re-created while it was being taken is taken again on the
+    new file, so two owners never hold locks on two different files of one name."""
+
+    def __init__(self, lock_file, what: str):
+        self.path = pathlib.Path(lock_file)
+        self.what = what
+        self._fd = None
+
+    def acquire(self) -> "PathLock":
+        import fcntl
+
+        while True:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                os.close(fd)
+                raise PathLockedError(f"{self.what} is in use by another run (its lock {self.path} is held)") from None
+            except BaseException:
+                os.close(fd)
+                raise
+            try:
+                same = os.path.samestat(os.fstat(fd), os.stat(self.path))
+            except FileNotFoundError:
+                same = False
+            if same:
+                break
+            os.close(fd)  # the previous owner removed the file between our open and our lock: again
+        self._fd = fd
+        with contextlib.suppress(OSError):  # the pid is for people; the flock is the lock
+            os.ftruncate(fd, 0)
+            os.write(fd, str(os.getpid()).encode())
+        return self
+
+    def release(self) -> None:
+        fd, self._fd = self._fd, None
+        if fd is None:
+            return
+        with contextlib.suppress(OSError):
+            self.path.unlink(missing_ok=True)  # while still held: nobody can lock the removed file
+        with contextlib.suppress(OSError):
+            os.close(fd)  # closing the file releases the flock
+
+    def __enter__(self):
+        return self.acquire()
+
+    def __exit__(self, *exc):
+        self.release()
+
+
+_HELD: dict[str, list] = {}  # lock file -> [PathLock, number of this process's Checkpoints using it]
+_HELD_GUARD = threading.Lock()
+
+
+def _hold(lock_file: pathlib.Path, what: str) -> str:
+    """Take (or share, within this process) the lock of a checkpoint path; returns its key."""
+    key = str(lock_file.resolve())
+    with _HELD_GUARD:
+        if key in _HELD:
+            _HELD[key][1] += 1
+        else:
+            _HELD[key] = [PathLock(lock_file, what).acquire(), 1]
+    return key
+
+
+def _unhold(key: str) -> None:
+    with _HELD_GUARD:
+        entry = _HELD.get(key)
+        if entry is None:
+            return
+        entry[1] -= 1
+        if entry[1] == 0:
+            del _HELD[key]
+            entry[0].release()
+
+
 class Checkpoint:
-    """One run's checkpoint file (see the module docstring)."""
+    """One run's checkpoint file (see the module docstring). Made, it holds the path's lock
+    (:class:`PathLock` on ``.NAME.lock`` beside it) until :meth:`close` or until it is no longer
+    referenced (the run returned, or the error it raised was dropped); a path that a run in
+    another process holds is refused with :class:`CheckpointError`. Within one process the lock
+    is shared (a notebook that re-runs a cell after an interrupt resumes even while the old
+    traceback still holds the first run's checkpoint), so runs in threads of one process must
+    not share a path."""
 
     def __init__(self, path, digest: str):
         self.path = pathlib.Path(path)
@@ -163,16 +286,23 @@ class Checkpoint:
         if not self.path.parent.is_dir():
             raise ValueError(f"checkpoint folder {self.path.parent} does not exist")
         self.digest = digest
+        try:
+            key = _hold(self.path.with_name(f".{self.path.name}.lock"), f"checkpoint {self.path}")
+        except PathLockedError as e:
+            raise CheckpointError(f"{e}; give each concurrent run its own checkpoint path") from None
+        self._release = weakref.finalize(self, _unhold, key)
+
+    def close(self) -> None:
+        """Release the path's lock (also done when the checkpoint is garbage collected)."""
+        self._release()
 
     def save(self, carry, history, done: int) -> None:
         """Write ``carry`` (a pytree), ``history`` (the records so far) and ``done`` chunks atomically."""
         arrays = {f"c{i}": np.asarray(a) for i, a in enumerate(jax.tree.leaves(jax.device_get(carry)))}
         arrays.update({f"h{i}": np.asarray(a) for i, a in enumerate(jax.tree.leaves(history))})
-        tmp = self.path.with_name(f".{self.path.name}.tmp")
-        with open(tmp, "wb") as f:
+        with atomic_path(self.path) as tmp, open(tmp, "wb") as f:
             np.savez(f, digest=np.asarray(self.digest), done=np.asarray(done), content=np.asarray(_content_digest(arrays)),
                      **arrays)
-        replace_durably(tmp, self.path)
 
     def load(self, carry_template, history_template, *, chunks: int | None = None):
         """``(carry, history, done)`` from the file, or None when there is none yet.

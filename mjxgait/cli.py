@@ -17,7 +17,9 @@
   mjxgait --module PKG.MOD COMMAND ...       the same with your own experiments (PKG.MOD defines ENTRIES)
 
 This module only parses arguments; what each command does is a function of :mod:`mjxgait.runs`.
-Bad names, keys, values or files print one line naming what is wrong and exit with status 2.
+Bad names, keys, values or files, a file that cannot be written or read (a full disk, a read-only
+folder: any ``OSError``) and a damaged result file print one line, ``mjxgait: error: ...`` naming
+what is wrong (the file), and exit with status 2; every other exception keeps its traceback (a bug).
 """
 
 from __future__ import annotations
@@ -25,18 +27,26 @@ from __future__ import annotations
 import argparse
 import json
 import pathlib
+import re
 import sys
+import zipfile
 
 from mjxgait import experiments, runs
-from mjxgait.config import ConfigError
+from mjxgait.checkpoint import CheckpointError
+from mjxgait.config import ConfigError, short
+
+MAX_WORD = 200
+"""An error line's words longer than this are cut (:func:`error_line`)."""
 
 
 def _parse_overrides(pairs: list[str]) -> dict:
     out = {}
     for pair in pairs:
         if "=" not in pair:
-            raise ConfigError(f"--set takes key=value, got {pair!r}")
+            raise ConfigError(f"--set takes key=value, got {short(pair)}")
         k, v = pair.split("=", 1)
+        if k in out:
+            raise ConfigError(f"--set {short(k, as_repr=False)} is given twice; give each key once")
         try:
             out[k] = json.loads(v)
         except json.JSONDecodeError:
@@ -160,9 +170,12 @@ def _run_command(args) -> None:
         name = args.name
     else:
         raise ConfigError("name an experiment (mjxgait list), or give --from or --resume")
-    overrides.update(_parse_overrides(args.set))
+    given = _parse_overrides(args.set)
+    overrides.update(given)
     for flag, field in ((args.iterations, "iterations"), (args.backend, "backend")):
         if flag is not None:
+            if field in given:
+                raise ConfigError(f"--set {field}=... and --{field} both given; give one")
             overrides[field] = flag
     seeds = seeds if args.seeds is None else args.seeds
     key = key if args.key is None else args.key
@@ -191,8 +204,29 @@ def _sweep_command(args) -> None:
         cluster.require_ray()
     except ImportError as e:
         raise ConfigError(str(e)) from None
+    for cell in plan.cells:  # a cell whose config changed in the sweep file runs again
+        runs.retire_stale_cell(plan, cell)
     cluster.ray_sweep(plan, address=args.ray or None, num_gpus_per_cell=args.gpus_per_cell,
                       num_cpus_per_cell=args.cpus_per_cell, video=args.video)
+
+
+def error_line(error: BaseException) -> str:
+    """The one line ``mjxgait: error: ...`` for an error: an ``OSError`` as ``PATH: reason`` (the
+    file it concerns, its ``strerror``), anything else as its message; line breaks joined with
+    `` | `` and words over :data:`MAX_WORD` characters cut, so one line stays readable."""
+    if isinstance(error, OSError) and error.filename is not None:
+        text = f"{error.filename}: {error.strerror or error}"
+        if error.filename2 is not None:
+            text += f" ({error.filename2})"
+    elif isinstance(error, OSError):
+        text = error.strerror or str(error) or type(error).__name__
+    elif isinstance(error, (json.JSONDecodeError, zipfile.BadZipFile, UnicodeDecodeError)):
+        text = f"a damaged file ({type(error).__name__}: {error})"
+    else:
+        text = str(error)
+    text = re.sub(r"\s*\n\s*", " | ", text.strip())
+    text = re.sub(r"\S{%d,}" % (MAX_WORD + 1), lambda m: short(m.group(0), MAX_WORD, as_repr=False), text)
+    return f"mjxgait: error: {text}"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -234,8 +268,12 @@ def main(argv: list[str] | None = None) -> int:
             print(runs.report(args.folder))
         elif args.cmd == "render":
             print(f"video written to {runs.render(args.folder, args.out)}")
-    except ConfigError as e:  # a bad name, key, value or file: one line, exit 2 (bugs keep their traceback)
-        print(f"mjxgait: error: {e}", file=sys.stderr)
+    # a bad name, key, value or file, a file that cannot be written or read, a damaged file: one
+    # line naming it, exit 2 (a file is written whole or not at all, so the run resumes once the
+    # cause is gone); bugs keep their traceback
+    except (ConfigError, CheckpointError, OSError, json.JSONDecodeError, zipfile.BadZipFile,
+            UnicodeDecodeError) as e:
+        print(error_line(e), file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("mjxgait: interrupted; the last checkpoint is kept (mjxgait run --resume FOLDER)", file=sys.stderr)

@@ -18,11 +18,22 @@ import types
 import typing
 from collections.abc import Callable, Iterable
 
-__all__ = ["BaseConfig", "ConfigError", "coerce", "make_config", "param"]
+__all__ = ["BaseConfig", "ConfigError", "coerce", "make_config", "param", "short"]
+
+SHORT = 60
+"""The most characters of one value an error message shows (:func:`short`)."""
 
 
 class ConfigError(ValueError):
     """A bad experiment name, config key or value (the message names it)."""
+
+
+def short(value, limit: int = SHORT, *, as_repr: bool = True) -> str:
+    """``repr(value)`` (``str`` with ``as_repr=False``) for an error message, cut to ``limit``
+    characters with the full length said (a 10 000-character ``--set`` value gives one readable
+    line, not a screenful)."""
+    text = repr(value) if as_repr else str(value)
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(text)} characters)"
 
 
 def param(default, *, ge: float | None = None, gt: float | None = None, le: float | None = None,
@@ -130,20 +141,20 @@ def coerce(config_cls, key: str, value):
         value = _convert(types_, value)
     except TypeError:
         names = "/".join(t.__name__ for t in types_) + (" or None" if optional else "")
-        raise ConfigError(f"{where} must be {names}, got {value!r}") from None
+        raise ConfigError(f"{where} must be {names}, got {short(value)}") from None
     meta = _metadata(config_cls, key)
     choices = literal if literal is not None else meta.get("choices")
     if callable(choices):
         choices = tuple(choices())
     if choices is not None and value not in tuple(choices):
-        raise ConfigError(f"{where} must be one of {tuple(choices)}, got {value!r}")
+        raise ConfigError(f"{where} must be one of {tuple(choices)}, got {short(value)}")
     if isinstance(value, float) and (math.isnan(value) or (math.isinf(value) and not meta.get("inf"))):
-        raise ConfigError(f"{where} must be a finite number, got {value!r}")
+        raise ConfigError(f"{where} must be a finite number, got {short(value)}")
     for bound, ok, text in (("ge", lambda v, b: v >= b, ">="), ("gt", lambda v, b: v > b, ">"),
                             ("le", lambda v, b: v <= b, "<=")):
         b = meta.get(bound)
         if b is not None and not ok(value, b):
-            raise ConfigError(f"{where} must be {text} {b:g}, got {value!r}")
+            raise ConfigError(f"{where} must be {text} {b:g}, got {short(value)}")
     return value
 
 
@@ -153,7 +164,7 @@ def make_config(config_cls, overrides: dict):
     fields = [f.name for f in dataclasses.fields(config_cls)]
     unknown = sorted(set(overrides) - set(fields))
     if unknown:
-        raise ConfigError(f"unknown {config_cls.__name__} key(s) {', '.join(unknown)}; "
+        raise ConfigError(f"unknown {config_cls.__name__} key(s) {', '.join(short(k, as_repr=False) for k in unknown)}; "
                           f"valid keys: {', '.join(sorted(fields))}")
     defaults = {f.name: f.default for f in dataclasses.fields(config_cls)}
     cfg = config_cls(**{k: coerce(config_cls, k, overrides.get(k, defaults[k])) for k in fields})

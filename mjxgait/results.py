@@ -28,8 +28,11 @@ and at the end, from :func:`write`:
 Fitness values are printed with :func:`format_fitness` (five significant digits and the unit: a
 distance of 0.0123 m reads ``0.0123 m``, never ``-0.01``); files keep the full float.
 
-Every file is written to a temporary name and renamed, so an interrupted run never leaves a
-half-written file that looks complete.
+Every file is written to a temporary name of this process's own and renamed
+(:func:`mjxgait.checkpoint.atomic_path`), so an interrupted or failed run (a full disk, a
+read-only folder) never leaves a half-written file that looks complete, nor the temporary file.
+A damaged file read back (truncated JSON, a broken ``.npz``, TOML that is not text) raises
+:class:`~mjxgait.config.ConfigError` naming it.
 """
 
 from __future__ import annotations
@@ -45,30 +48,66 @@ import math
 import pathlib
 import subprocess
 import tomllib
+import zipfile
 
 import jax
 import numpy as np
 
+from mjxgait.checkpoint import atomic_path, temp_path
+from mjxgait.config import ConfigError
+
+DAMAGED = (ValueError, EOFError, KeyError, zipfile.BadZipFile)
+"""What reading a damaged file raises (``json.JSONDecodeError``, ``UnicodeDecodeError`` and a
+TOML error are ValueErrors; a truncated ``.npz`` gives ``BadZipFile``, ``EOFError`` or a missing key)."""
+
+
 def atomic_write(path: pathlib.Path, data: str | bytes) -> None:
-    """Write ``path`` whole or not at all (a temporary file, fsynced, renamed into place)."""
-    from mjxgait.checkpoint import replace_durably
-
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_bytes(data if isinstance(data, bytes) else data.encode())
-    replace_durably(tmp, path)
+    """Write ``path`` whole or not at all (a temporary file, fsynced, renamed into place; removed
+    when the write fails: :func:`mjxgait.checkpoint.atomic_path`)."""
+    with atomic_path(pathlib.Path(path)) as tmp:
+        tmp.write_bytes(data if isinstance(data, bytes) else data.encode())
 
 
-@contextlib.contextmanager
-def _atomic_path(path: pathlib.Path):
-    """A temporary path to write ``path`` through (renamed into place on success)."""
-    from mjxgait.checkpoint import replace_durably
+def check_writable(folder: pathlib.Path) -> None:
+    """Raise ``OSError`` naming ``folder`` unless a file can be written, synced and removed there
+    (checked before a run compiles anything, so a read-only folder fails in a second, not after
+    the run)."""
+    import os
 
-    tmp = path.with_name(f".tmp-{path.name}")
+    folder = pathlib.Path(folder)
+    probe = temp_path(folder / "write-probe")
     try:
-        yield tmp
-        replace_durably(tmp, path)
+        with open(probe, "wb") as f:
+            f.write(b"mjxgait")
+            f.flush()
+            os.fsync(f.fileno())
+    except OSError as e:
+        raise OSError(e.errno, f"cannot write into the folder ({e.strerror or e})", str(folder)) from e
     finally:
-        tmp.unlink(missing_ok=True)
+        with contextlib.suppress(OSError):
+            probe.unlink(missing_ok=True)
+
+
+def damaged(path, error: BaseException, hint: str = "") -> ConfigError:
+    """The error for a file that cannot be read back as what it should be (it names the file)."""
+    text = str(error).splitlines()[0] if str(error) else ""
+    return ConfigError(f"{path} is damaged ({type(error).__name__}{': ' + text if text else ''})"
+                       + (f"; {hint}" if hint else ""))
+
+
+def read_json(path) -> dict:
+    """A result file holding one JSON object (``best.json``, ``summary.json``); a damaged one raises
+    :class:`~mjxgait.config.ConfigError` naming it."""
+    path = pathlib.Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise
+    except (ValueError, IsADirectoryError) as e:
+        raise damaged(path, e) from None
+    if not isinstance(data, dict):
+        raise damaged(path, ValueError(f"a JSON {type(data).__name__}, not an object"))
+    return data
 
 
 def provenance() -> dict:
@@ -140,9 +179,13 @@ def read_config(path) -> dict:
         cfg = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as e:
         raise ValueError(f"{path}: not valid TOML ({e})") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"{path}: not a text (UTF-8) file") from None
     for k in ("experiment", "seeds", "key", "config"):
         if k not in cfg:
             raise ValueError(f"{path}: missing {k!r}")
+    if not isinstance(cfg["config"], dict):
+        raise ValueError(f"{path}: 'config' must be a table, got {type(cfg['config']).__name__}")
     cfg["config"] = {k: (None if v == "none" else v) for k, v in cfg["config"].items()}
     if cfg.get("checkpoint_every") == "none":
         cfg["checkpoint_every"] = None
@@ -150,8 +193,14 @@ def read_config(path) -> dict:
 
 
 def is_complete(folder) -> bool:
-    """Whether a result folder holds a finished run (its last file, ``summary.json``, is there)."""
-    return (pathlib.Path(folder) / "summary.json").is_file()
+    """Whether a result folder holds a finished run: its last file, ``summary.json``, is there and
+    reads as a JSON object (a damaged one, e.g. cut short by a full disk, means unfinished: the
+    run is resumed or re-run, never skipped)."""
+    try:
+        read_json(pathlib.Path(folder) / "summary.json")
+    except (OSError, ConfigError):
+        return False
+    return True
 
 
 def _history_arrays(history) -> dict[str, np.ndarray]:
@@ -199,8 +248,14 @@ def load_history(folder) -> dict[str, np.ndarray]:
     converged) and ``metrics.NAME`` for each of the optimizer's metrics (``metrics.mean``,
     ``metrics.best_half_mean`` for every family; e.g. ``metrics.inertia`` for PSO,
     ``metrics.evosax.std`` for CMA-ES through the evosax adapter)."""
-    with np.load(pathlib.Path(folder) / "history.npz") as z:
-        return {k: z[k] for k in z.files}
+    path = pathlib.Path(folder) / "history.npz"
+    try:
+        with np.load(path) as z:
+            return {k: z[k] for k in z.files}
+    except FileNotFoundError:
+        raise
+    except (*DAMAGED, IsADirectoryError) as e:
+        raise damaged(path, e) from None
 
 
 def _summary_csv(h: dict, evaluations: np.ndarray) -> str:
@@ -241,7 +296,7 @@ def write(exp, result, out: pathlib.Path, *, wall_s: float, seeds: int, key: int
     space = exp.problem.space
     h = _history_arrays(result.history)
     evaluations = np.asarray(result.evaluations).reshape(-1)
-    with _atomic_path(out / "history.npz") as tmp:
+    with atomic_path(out / "history.npz") as tmp:
         with open(tmp, "wb") as f:
             np.savez_compressed(f, **h)
     params = space.to_dict(best_x)
@@ -270,7 +325,7 @@ def write(exp, result, out: pathlib.Path, *, wall_s: float, seeds: int, key: int
         "evaluations_per_seed": evaluations.tolist(), "wall_s": wall_s, "best_params": params,
         "units": units_of(space), "params_without_unit": [n for n, u in units_of(space).items() if not u],
     }
-    with _atomic_path(out / "learning_curve.png") as tmp:
+    with atomic_path(out / "learning_curve.png") as tmp:
         viz.save_learning_curve(result.history, tmp, ylabel=exp.fitness_label,
                                 title=f"{exp.name}: median and IQR of {seeds} seeds")
     full = np.asarray(space.expand(best_x))
@@ -278,9 +333,14 @@ def write(exp, result, out: pathlib.Path, *, wall_s: float, seeds: int, key: int
         summary["best_candidate"] = exp.report(full)
     if video and exp.simulator is not None:
         try:
-            with _atomic_path(out / "best_gait.gif") as tmp:
+            with atomic_path(out / "best_gait.gif") as tmp:
                 viz.render_gait_gif(exp.simulator, full, tmp)
             summary["video"] = "best_gait.gif"
+        except OSError as e:
+            if e.filename == str(out / "best_gait.gif"):
+                raise  # the folder cannot take the file (a full disk): the run's error, not a skipped video
+            summary["video"] = f"skipped: {type(e).__name__}: {e}"
+            print(f"video of the best candidate skipped ({type(e).__name__}: {e}); set MUJOCO_GL=egl or osmesa")
         except Exception as e:  # no OpenGL here: say so, keep every other result
             summary["video"] = f"skipped: {type(e).__name__}: {e}"
             print(f"video of the best candidate skipped ({type(e).__name__}: {e}); set MUJOCO_GL=egl or osmesa")

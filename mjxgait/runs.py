@@ -23,13 +23,36 @@ import numpy as np
 
 from mjxgait import benchmarks, cache, experiments, loop, optim, results, robots, viz
 from mjxgait.study import comparison as studies
-from mjxgait.checkpoint import CheckpointError
-from mjxgait.config import ConfigError
+from mjxgait.checkpoint import CheckpointError, PathLock, PathLockedError
+from mjxgait.config import ConfigError, short
+
+MAX_NAME = 120
+"""The most bytes of a folder name made from an experiment name or a sweep cell (:func:`safe_name`)."""
+
+
+def safe_name(text: str, limit: int = MAX_NAME) -> str:
+    """``text`` (an experiment name, a sweep cell ``robot=aibo_ers7,duration=0.1``) as one folder
+    name: a path separator, a control character or a leading dot (``..``, a hidden name) becomes
+    ``_``, and a name longer than ``limit`` bytes is cut and ends in a hash of the whole text (two
+    long names stay two folders). Other characters are kept, so ordinary names are unchanged."""
+    import hashlib
+
+    name = re.sub(r"[/\\\x00-\x1f\x7f]", "_", str(text))
+    name = re.sub(r"^\.", "_", name) or "_"
+    if len(name.encode()) > limit:
+        digest = hashlib.sha1(str(text).encode()).hexdigest()[:12]
+        cut = name
+        while len(cut.encode()) > limit - len(digest) - 1:
+            cut = cut[:-1]
+        name = f"{cut}-{digest}"
+    return name
+
 
 def fresh_folder(name: str) -> pathlib.Path:
-    """results/NAME-YYYYmmdd-HHMMSS[-k]: never an existing folder (two runs in one second)."""
+    """results/NAME-YYYYmmdd-HHMMSS[-k]: never an existing folder (two runs in one second); NAME
+    made safe as a folder name (:func:`safe_name`)."""
     stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-    base = pathlib.Path("results") / f"{name}-{stamp}"
+    base = pathlib.Path("results") / f"{safe_name(name, MAX_NAME - 20)}-{stamp}"
     folder, k = base, 1
     while True:
         try:
@@ -48,7 +71,7 @@ MAX_CELLS = 10_000
 def check_count(name: str, value, minimum: int = 1, maximum: int | None = None) -> int:
     """An integer option (seeds, a key, a checkpoint interval) or a :class:`ConfigError` naming it."""
     if isinstance(value, bool) or not isinstance(value, int):
-        raise ConfigError(f"{name} must be an integer, got {value!r}")
+        raise ConfigError(f"{name} must be an integer, got {short(value)}")
     if value < minimum or (maximum is not None and value > maximum):
         bound = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum}]"
         raise ConfigError(f"{name} must be {bound}, got {value}")
@@ -56,8 +79,12 @@ def check_count(name: str, value, minimum: int = 1, maximum: int | None = None) 
 
 
 def out_folder(out: pathlib.Path | None, name: str, resume: bool) -> pathlib.Path:
+    """The run's result folder, made, and checked to be writable (``OSError`` naming it) before
+    anything is compiled."""
     if out is None:
-        return fresh_folder(name)
+        out = fresh_folder(name)
+        results.check_writable(out)
+        return out
     if out.exists() and not out.is_dir():
         raise ConfigError(f"--out {out} is a file, not a folder")
     if results.is_complete(out):
@@ -68,41 +95,23 @@ def out_folder(out: pathlib.Path | None, name: str, resume: bool) -> pathlib.Pat
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise ConfigError(f"cannot create the result folder {out}: {e.strerror or e}") from None
+    results.check_writable(out)
     return out
 
 
-class FolderLock:
-    """An exclusive lock on a result folder while a run owns it (``FOLDER/.lock``, an ``flock``):
-    a second run or ``--resume`` of the same folder is refused instead of racing the first."""
+class FolderLock(PathLock):
+    """An exclusive lock on a result folder while a run owns it (``FOLDER/.lock``, an ``flock``:
+    :class:`mjxgait.checkpoint.PathLock`): a second run or ``--resume`` of the same folder is
+    refused instead of racing the first. Removing the lock file never hides the run's own error."""
 
     def __init__(self, folder: pathlib.Path):
-        self.path = pathlib.Path(folder) / ".lock"
-        self._fd = None
+        super().__init__(pathlib.Path(folder) / ".lock", str(folder))
 
     def __enter__(self):
-        import fcntl
-        import os
-
-        self._fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
         try:
-            fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            os.close(self._fd)
-            self._fd = None
-            raise ConfigError(f"{self.path.parent} is in use by another run (its .lock is held)") from None
-        os.ftruncate(self._fd, 0)
-        os.write(self._fd, str(os.getpid()).encode())
-        return self
-
-    def __exit__(self, *exc):
-        import fcntl
-        import os
-
-        if self._fd is not None:
-            fcntl.flock(self._fd, fcntl.LOCK_UN)
-            os.close(self._fd)
-            self._fd = None
-        self.path.unlink(missing_ok=True)
+            return self.acquire()
+        except PathLockedError as e:
+            raise ConfigError(f"{self.path.parent} is in use by another run (its .lock is held)") from e
 
 
 def run_experiment(name: str, *, seeds: int, overrides: dict, out: pathlib.Path | None, key: int = 0,
@@ -166,13 +175,15 @@ def resume(folder: pathlib.Path, **kw) -> dict | None:
 def grid_cells(grid: dict) -> list[dict]:
     for k, v in grid.items():
         if not isinstance(v, list) or not v:
-            raise ConfigError(f"sweep [grid] {k} must be a non-empty list of values, got {v!r}")
+            raise ConfigError(f"sweep [grid] {k} must be a non-empty list of values, got {short(v)}")
     keys = list(grid)
     return [dict(zip(keys, values)) for values in itertools.product(*(grid[k] for k in keys))]
 
 
 def cell_name(cell: dict) -> str:
-    return ",".join(f"{k}={v}" for k, v in cell.items()) or "base"
+    """The folder name of a sweep cell: ``key=value,...`` (``base`` for none), made safe as one
+    folder name (:func:`safe_name`: a value with ``/`` or a leading dot never leaves the sweep folder)."""
+    return safe_name(",".join(f"{k}={v}" for k, v in cell.items()) or "base")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -198,22 +209,21 @@ class SweepPlan:
 def plan_sweep(path: pathlib.Path, *, force: bool = False, progress: bool = False) -> SweepPlan:
     """Read and check a sweep file (see the README): unknown keys, a missing experiment, an empty
     grid axis and every cell's config are refused (:class:`ConfigError`) before anything runs."""
-    try:
-        spec = tomllib.loads(pathlib.Path(path).read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"no sweep file {path}") from None
-    except tomllib.TOMLDecodeError as e:
-        raise ConfigError(f"{path}: not valid TOML ({e})") from None
+    spec = read_sweep_file(path)
     unknown = set(spec) - {"experiment", "seeds", "key", "out", "checkpoint_every", "set", "grid"}
     if unknown:
-        raise ConfigError(f"{path}: unknown sweep key(s) {', '.join(sorted(unknown))}")
+        raise ConfigError(f"{path}: unknown sweep key(s) {', '.join(short(k, as_repr=False) for k in sorted(unknown))}")
     if "experiment" not in spec:
         raise ConfigError(f"{path}: missing 'experiment'")
+    if not isinstance(spec["experiment"], str) or not spec["experiment"]:
+        raise ConfigError(f"{path}: experiment must be an experiment's name (a string), got {short(spec['experiment'])}")
+    if "out" in spec and (not isinstance(spec["out"], str) or not spec["out"].strip()):
+        raise ConfigError(f"{path}: out must be a non-empty folder path (a string), got {short(spec['out'])}")
     for table in ("set", "grid"):
         if not isinstance(spec.get(table, {}), dict):
-            raise ConfigError(f"{path}: [{table}] must be a table of key = value, got {spec[table]!r}")
+            raise ConfigError(f"{path}: [{table}] must be a table of key = value, got {short(spec[table])}")
     every = spec.get("checkpoint_every", 10)
-    every = None if every == 0 else check_count(f"{path}: checkpoint_every", every)
+    every = None if (every == 0 and type(every) is int) else check_count(f"{path}: checkpoint_every", every)
     grid = dict(spec.get("grid", {}))
     n_cells = math.prod(len(v) if isinstance(v, list) else 1 for v in grid.values())
     if n_cells > MAX_CELLS and not force:
@@ -226,19 +236,96 @@ def plan_sweep(path: pathlib.Path, *, force: bool = False, progress: bool = Fals
     for i, cell in enumerate(plan.cells):  # every cell's config is checked before anything runs
         if progress and len(plan.cells) > 100 and i % 100 == 0:
             print(f"checking cell {i + 1} of {len(plan.cells)}", flush=True)
-        cfg = dataclasses.asdict(experiments.get(plan.experiment, **plan.overrides(cell)).config)
+        overrides = plan.overrides(cell)
+        cfg = dataclasses.asdict(experiments.get(plan.experiment, **overrides).config)
+        for k, v in overrides.items():  # TOML has numbers and booleans: "0.1" in a file is a mistake
+            if isinstance(v, str) and cfg.get(k) is not None and not isinstance(cfg[k], str):
+                raise ConfigError(f"{path}: {k} = {short(v)} is a string; write the "
+                                  f"{type(cfg[k]).__name__} without quotes ({k} = {short(v, as_repr=False)})")
         name = plan.folder(cell).name
-        if name in folders or cfg in folders.values():
-            other = name if name in folders else next(n for n, c in folders.items() if c == cfg)
+        if cfg in folders.values():
+            other = next(n for n, c in folders.items() if c == cfg)
             raise ConfigError(f"{path}: cells {other!r} and {name!r} are the same run (a repeated grid value)")
+        if name in folders:
+            raise ConfigError(f"{path}: two cells have the folder name {name!r} (their values differ only in "
+                              "characters a folder name cannot hold)")
         folders[name] = cfg
     return plan
 
 
-def run_cell(plan: SweepPlan, cell: dict, *, video: bool = False, progress: bool = True) -> dict | None:
-    """Run one cell of a sweep into its folder: skipped if complete (returns None), resumed if
-    started, else run from the start. Returns the summary dict of the run."""
+def read_sweep_file(path) -> dict:
+    """A sweep file's TOML as a dict; a missing file, a folder, a binary file or bad TOML raise a
+    :class:`ConfigError` naming it (other ``OSError``, e.g. no permission, propagate naming it)."""
+    path = pathlib.Path(path)
+    try:
+        return tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"no sweep file {path}") from None
+    except IsADirectoryError:
+        raise ConfigError(f"{path} is a folder, not a sweep file") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: not a text (UTF-8) file, not a sweep file") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError(f"{path}: not valid TOML ({e})") from None
+
+
+def _comparable(cfg: dict) -> dict:
+    """A config dict as ``config.toml`` reads it back (tuples as lists, None as "none" -> None)."""
+    back = tomllib.loads(results.to_toml({"config": cfg}))["config"]
+    return {k: (None if v == "none" else v) for k, v in back.items()}
+
+
+def stale_reason(plan: SweepPlan, cell: dict) -> str | None:
+    """Why the run already in a cell's folder is not the run the sweep file now asks for (its
+    ``config.toml`` differs from the plan: another experiment, seeds, key or config value; for an
+    unfinished run also the checkpoint interval), or None when it is the same run or nothing is
+    there. An unreadable ``config.toml`` is a reason."""
     folder = plan.folder(cell)
+    if not (folder / "config.toml").exists():
+        return None
+    try:
+        have = results.read_config(folder)
+    except (OSError, ValueError) as e:
+        return f"its config.toml cannot be read ({short(str(e), as_repr=False)})"
+    want = _comparable(dataclasses.asdict(experiments.get(plan.experiment, **plan.overrides(cell)).config))
+    diffs = [f"{k} {short(have.get(k), 30)} -> {short(v, 30)}" for k, v in
+             (("experiment", plan.experiment), ("seeds", plan.seeds), ("key", plan.key)) if have.get(k) != v]
+    got = have["config"]
+    diffs += [f"{k} {short(got.get(k), 30)} -> {short(want.get(k), 30)}" for k in sorted(set(got) | set(want))
+              if got.get(k) != want.get(k)]
+    if not results.is_complete(folder) and have.get("checkpoint_every") != plan.checkpoint_every:
+        diffs.append(f"checkpoint_every {have.get('checkpoint_every')} -> {plan.checkpoint_every}")
+    return "; ".join(diffs) or None
+
+
+def retire_stale_cell(plan: SweepPlan, cell: dict) -> pathlib.Path | None:
+    """Move a cell folder whose run is not the one the sweep file asks for (:func:`stale_reason`)
+    to ``ROOT/.stale/CELL-TIMESTAMP`` (kept, never deleted; out of ``sweep.csv``), so the cell runs
+    again from the start. Returns where it went, or None. A folder in use by a run is refused."""
+    reason = stale_reason(plan, cell)
+    if reason is None:
+        return None
+    folder = plan.folder(cell)
+    with FolderLock(folder):  # refused while another run owns the folder
+        pass
+    stale = plan.root / ".stale"
+    stale.mkdir(exist_ok=True)
+    target = stale / f"{folder.name}-{_dt.datetime.now().strftime('%Y%m%d-%H%M%S-%f')}"
+    folder.rename(target)
+    print(f"  {folder.name}: the run there differs from the sweep file ({reason}); moved to {target}, run again",
+          flush=True)
+    return target
+
+
+def run_cell(plan: SweepPlan, cell: dict, *, video: bool = False, progress: bool = True,
+             check_stale: bool = True) -> dict | None:
+    """Run one cell of a sweep into its folder: skipped if complete (returns None), resumed if
+    started, else run from the start; a folder holding another run than the plan's (its config
+    changed in the sweep file) is moved aside first (:func:`retire_stale_cell`; ``check_stale=False``:
+    the caller did). Returns the summary dict of the run."""
+    folder = plan.folder(cell)
+    if check_stale:
+        retire_stale_cell(plan, cell)
     if results.is_complete(folder):
         print("  complete: skipped")
         return None
@@ -399,6 +486,9 @@ def sweep(path: pathlib.Path, *, video: bool = False, progress: bool = True, for
         plan.root.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise ConfigError(f"cannot create the sweep folder {plan.root}: {e.strerror or e}") from None
+    results.check_writable(plan.root)
+    for cell in plan.cells:  # a cell whose config changed in the sweep file runs again
+        retire_stale_cell(plan, cell)
     groups = fusable_groups(plan) if fuse else [[c] for c in plan.cells]
     i = 0
     for group in groups:
@@ -408,7 +498,7 @@ def sweep(path: pathlib.Path, *, video: bool = False, progress: bool = True, for
             run_fused(plan, group, video=video, progress=progress)
         else:
             print(f"[{i + 1}/{len(plan.cells)}] {plan.folder(group[0]).name}", flush=True)
-            run_cell(plan, group[0], video=video, progress=progress)
+            run_cell(plan, group[0], video=video, progress=progress, check_stale=False)
         i += len(group)
     write_sweep_table(plan.root)
     return plan.root
@@ -440,7 +530,11 @@ def compare(problems: list[str], *, budget: int, seeds: int, out: pathlib.Path |
     if reference is not None and reference not in table:
         raise ConfigError(f"--reference {reference!r} is not among the methods compared ({', '.join(table)})")
     out = out or fresh_folder("compare")
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ConfigError(f"cannot create the comparison folder {out}: {e.strerror or e}") from None
+    results.check_writable(out)
     print(f"compare: {len(probs)} problem(s) x {len(table)} method(s) x {seeds} seed(s) at {budget} evaluations "
           f"(compile cache {folder}) -> {out}", flush=True)
     t0 = time.perf_counter()
@@ -470,16 +564,18 @@ def compare(problems: list[str], *, budget: int, seeds: int, out: pathlib.Path |
 def report(folder: pathlib.Path) -> str:
     """Re-draw ``learning_curve.png`` and write ``report.md`` from a finished result folder."""
     if not results.is_complete(folder):
-        raise ConfigError(f"{folder} holds no finished run (no summary.json)")
+        raise ConfigError(f"{folder} holds no finished run (no summary.json, or a damaged one)")
+    results.check_writable(folder)  # a read-only folder: one line naming it, before anything is drawn
     cfg = read_config(folder)
     h = results.load_history(folder)
     curves = {"best": h["best"]}
     for f in ("mean", "best_half_mean"):
         if f"metrics.{f}" in h:
             curves[f] = h[f"metrics.{f}"]
-    best = json.loads((folder / "best.json").read_text())
-    viz.save_learning_curve(curves, folder / "learning_curve.png", ylabel=best["fitness_label"],
-                            fields=tuple(curves), title=f"{cfg['experiment']}: median and IQR of {cfg['seeds']} seeds")
+    best = results.read_json(folder / "best.json")
+    with results.atomic_path(folder / "learning_curve.png") as tmp:
+        viz.save_learning_curve(curves, tmp, ylabel=best["fitness_label"], fields=tuple(curves),
+                                title=f"{cfg['experiment']}: median and IQR of {cfg['seeds']} seeds")
     final = h["best"][:, -1]
     q1, med, q3 = np.percentile(final, [25, 50, 75])
     fmt = lambda v: results.format_fitness(v, best.get("fitness_unit") or "")  # noqa: E731
@@ -504,9 +600,14 @@ def render(folder: pathlib.Path, out: pathlib.Path | None = None) -> pathlib.Pat
     exp = experiments.get(cfg["experiment"], **cfg["config"])
     if exp.simulator is None:
         raise ConfigError(f"experiment {cfg['experiment']} has no simulator to render")
-    x = np.asarray(json.loads(best_file.read_text())["search_vector"], np.float32)
-    out = out or folder / "best_gait.gif"
-    viz.render_gait_gif(exp.simulator, np.asarray(exp.problem.space.expand(x)), out)
+    best = results.read_json(best_file)
+    if "search_vector" not in best:
+        raise results.damaged(best_file, KeyError("search_vector"))
+    x = np.asarray(best["search_vector"], np.float32)
+    out = pathlib.Path(out or folder / "best_gait.gif")
+    results.check_writable(out.parent)
+    with results.atomic_path(out) as tmp:
+        viz.render_gait_gif(exp.simulator, np.asarray(exp.problem.space.expand(x)), tmp)
     return out
 
 
