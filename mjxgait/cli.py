@@ -49,7 +49,7 @@ def _parse_overrides(pairs: list[str]) -> dict:
             raise ConfigError(f"--set {short(k, as_repr=False)} is given twice; give each key once")
         try:
             out[k] = json.loads(v)
-        except json.JSONDecodeError:
+        except ValueError:  # not JSON (a word), or an integer of more digits than Python converts
             out[k] = v
     return out
 
