@@ -165,6 +165,18 @@ def temp_path(path: pathlib.Path) -> pathlib.Path:
     return path.with_name(f".tmp-{os.getpid()}-{path.name}")
 
 
+def remove_temp_files(folder, name: str = "*") -> None:
+    """Remove the temporary files (:func:`temp_path`) of ``name`` (default: of every file) in
+    ``folder``: those of a process killed while writing (SIGKILL, a power cut). Called only by the
+    owner of the lock that guards them (a result folder's, a checkpoint path's), so no other
+    process is writing them."""
+    pattern = re.compile(r"\.tmp-\d+-" + (".+" if name == "*" else re.escape(name)))
+    for tmp in pathlib.Path(folder).glob(".tmp-*"):
+        if pattern.fullmatch(tmp.name):
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+
+
 @contextlib.contextmanager
 def atomic_path(path):
     """A temporary path (:func:`temp_path`) to write ``path`` through: renamed onto ``path``
@@ -291,6 +303,7 @@ class Checkpoint:
         except PathLockedError as e:
             raise CheckpointError(f"{e}; give each concurrent run its own checkpoint path") from None
         self._release = weakref.finalize(self, _unhold, key)
+        remove_temp_files(self.path.parent, self.path.name)  # a killed run's partial write
 
     def close(self) -> None:
         """Release the path's lock (also done when the checkpoint is garbage collected)."""

@@ -23,7 +23,7 @@ import numpy as np
 
 from mjxgait import benchmarks, cache, experiments, loop, optim, results, robots, viz
 from mjxgait.study import comparison as studies
-from mjxgait.checkpoint import CheckpointError, PathLock, PathLockedError
+from mjxgait.checkpoint import CheckpointError, PathLock, PathLockedError, remove_temp_files
 from mjxgait.config import ConfigError, short
 
 MAX_NAME = 120
@@ -109,9 +109,11 @@ class FolderLock(PathLock):
 
     def __enter__(self):
         try:
-            return self.acquire()
+            self.acquire()
         except PathLockedError as e:
             raise ConfigError(f"{self.path.parent} is in use by another run (its .lock is held)") from e
+        remove_temp_files(self.path.parent)  # a killed run's partial writes: this run owns the folder now
+        return self
 
 
 def run_experiment(name: str, *, seeds: int, overrides: dict, out: pathlib.Path | None, key: int = 0,

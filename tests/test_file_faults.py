@@ -150,6 +150,22 @@ def test_a_failed_write_removes_its_temp_file_and_temp_names_are_per_process(tmp
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json"] and (tmp_path / "a.json").read_text() == "old"
 
 
+def test_the_temp_files_of_a_killed_run_are_removed_by_the_next_owner(tmp_path):
+    """Per-process temporary names are never reused: a run killed mid-write (SIGKILL) leaves one,
+    and the next run that takes the folder's or the checkpoint path's lock removes it."""
+    for name in (".tmp-4194999-history.npz", ".tmp-4194998-checkpoint.npz"):
+        (tmp_path / name).write_bytes(b"part")
+    (tmp_path / ".tmp-notes").write_text("not ours")
+    with runs.FolderLock(tmp_path):
+        pass
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".tmp-notes"]
+    (tmp_path / ".tmp-4194999-c.npz").write_bytes(b"part")
+    (tmp_path / ".tmp-4194999-d.npz").write_bytes(b"part")
+    (tmp_path / ".tmp-4194999-old-c.npz").write_bytes(b"part")  # old-c.npz's, not c.npz's
+    checkpoint.Checkpoint(tmp_path / "c.npz", "x").close()
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".tmp-4194999-d.npz", ".tmp-4194999-old-c.npz", ".tmp-notes"]
+
+
 # --- a read-only folder ---------------------------------------------------------------------------
 def test_a_read_only_result_folder_is_refused_before_anything_compiles(bench, tmp_path, capsys, monkeypatch):
     out = tmp_path / "ro"
