@@ -182,13 +182,17 @@ def atomic_path(path):
     """A temporary path (:func:`temp_path`) to write ``path`` through: renamed onto ``path``
     (:func:`replace_durably`) when the block ends, removed when anything fails (a full disk, a
     read-only folder, an interrupt), so a failed write leaves the old file or none, never a part.
-    An ``OSError`` of the write or the rename is raised naming ``path``, not the temporary name."""
+    A file-system error of the write or the rename (an ``OSError`` with an errno, about the
+    temporary file or no file) is raised naming ``path``, not the temporary name; any other error
+    (e.g. a library that cannot be loaded while the file is drawn) propagates as it is."""
     path = pathlib.Path(path)
     tmp = temp_path(path)
     try:
         yield tmp
         replace_durably(tmp, path)
     except OSError as e:
+        if e.errno is None or e.filename not in (None, str(tmp), tmp):
+            raise
         raise OSError(e.errno, e.strerror or str(e), str(path)) from e
     finally:
         with contextlib.suppress(OSError):

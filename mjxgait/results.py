@@ -336,12 +336,9 @@ def write(exp, result, out: pathlib.Path, *, wall_s: float, seeds: int, key: int
             with atomic_path(out / "best_gait.gif") as tmp:
                 viz.render_gait_gif(exp.simulator, full, tmp)
             summary["video"] = "best_gait.gif"
-        except OSError as e:
-            if e.filename == str(out / "best_gait.gif"):
-                raise  # the folder cannot take the file (a full disk): the run's error, not a skipped video
-            summary["video"] = f"skipped: {type(e).__name__}: {e}"
-            print(f"video of the best candidate skipped ({type(e).__name__}: {e}); set MUJOCO_GL=egl or osmesa")
         except Exception as e:  # no OpenGL here: say so, keep every other result
+            if isinstance(e, OSError) and e.filename == str(out / "best_gait.gif"):
+                raise  # the folder cannot take the file (a full disk): the run's error, not a skipped video
             summary["video"] = f"skipped: {type(e).__name__}: {e}"
             print(f"video of the best candidate skipped ({type(e).__name__}: {e}); set MUJOCO_GL=egl or osmesa")
     atomic_write(out / "summary.json", json.dumps(summary, indent=2))

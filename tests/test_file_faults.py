@@ -166,6 +166,18 @@ def test_the_temp_files_of_a_killed_run_are_removed_by_the_next_owner(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == [".tmp-4194999-d.npz", ".tmp-4194999-old-c.npz", ".tmp-notes"]
 
 
+def test_an_error_that_is_not_the_files_keeps_its_own_name(tmp_path):
+    """A library failing while the file is drawn (ctypes: OSError without errno) is not a full disk,
+    and a file-system error about another file keeps that file's name."""
+    with pytest.raises(OSError, match="libEGL") as e, checkpoint.atomic_path(tmp_path / "a.gif"):
+        raise OSError("libEGL.so.1: cannot open shared object file")
+    assert e.value.filename is None
+    with pytest.raises(OSError) as e, checkpoint.atomic_path(tmp_path / "a.gif"):
+        open(tmp_path / "missing" / "asset.png")
+    assert e.value.filename == str(tmp_path / "missing" / "asset.png")
+    assert list(tmp_path.iterdir()) == []
+
+
 # --- a read-only folder ---------------------------------------------------------------------------
 def test_a_read_only_result_folder_is_refused_before_anything_compiles(bench, tmp_path, capsys, monkeypatch):
     out = tmp_path / "ro"
