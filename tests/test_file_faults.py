@@ -120,6 +120,7 @@ def test_a_full_disk_at_any_file_is_one_line_leaves_no_temp_file_and_resumes(tar
     assert temp_files(out) == [] and not (out / "checkpoint.npz").exists()
 
 
+@pytest.mark.slow  # a new Python process importing jax (and compiling, for the first)
 def test_a_full_disk_in_a_new_process_prints_one_line_and_nothing_else(tmp_path):
     """The whole stderr of ``python -m mjxgait.cli`` (no traceback of any thread, no warning)."""
     out = tmp_path / "run"
@@ -318,6 +319,7 @@ def test_a_finished_sweep_cell_runs_again_when_its_config_changed(bench, tmp_pat
 
 
 # --- checkpoint paths -------------------------------------------------------------------------------
+@pytest.mark.slow  # a new Python process importing jax (and compiling, for the first)
 def test_two_runs_in_two_processes_cannot_share_a_checkpoint_path(tmp_path):
     path = tmp_path / "shared.npz"
     holder = subprocess.Popen([sys.executable, "-c", "import sys; from mjxgait.checkpoint import Checkpoint\n"
