@@ -56,6 +56,8 @@ import numpy as np
 from mjxgait.checkpoint import atomic_path, temp_path
 from mjxgait.config import ConfigError
 
+_atomic_path = atomic_path  # the name write() has always used
+
 DAMAGED = (ValueError, EOFError, KeyError, zipfile.BadZipFile)
 """What reading a damaged file raises (``json.JSONDecodeError``, ``UnicodeDecodeError`` and a
 TOML error are ValueErrors; a truncated ``.npz`` gives ``BadZipFile``, ``EOFError`` or a missing key)."""
@@ -296,7 +298,7 @@ def write(exp, result, out: pathlib.Path, *, wall_s: float, seeds: int, key: int
     space = exp.problem.space
     h = _history_arrays(result.history)
     evaluations = np.asarray(result.evaluations).reshape(-1)
-    with atomic_path(out / "history.npz") as tmp:
+    with _atomic_path(out / "history.npz") as tmp:
         with open(tmp, "wb") as f:
             np.savez_compressed(f, **h)
     params = space.to_dict(best_x)
@@ -325,7 +327,7 @@ def write(exp, result, out: pathlib.Path, *, wall_s: float, seeds: int, key: int
         "evaluations_per_seed": evaluations.tolist(), "wall_s": wall_s, "best_params": params,
         "units": units_of(space), "params_without_unit": [n for n, u in units_of(space).items() if not u],
     }
-    with atomic_path(out / "learning_curve.png") as tmp:
+    with _atomic_path(out / "learning_curve.png") as tmp:
         viz.save_learning_curve(result.history, tmp, ylabel=exp.fitness_label,
                                 title=f"{exp.name}: median and IQR of {seeds} seeds")
     full = np.asarray(space.expand(best_x))
@@ -333,7 +335,7 @@ def write(exp, result, out: pathlib.Path, *, wall_s: float, seeds: int, key: int
         summary["best_candidate"] = exp.report(full)
     if video and exp.simulator is not None:
         try:
-            with atomic_path(out / "best_gait.gif") as tmp:
+            with _atomic_path(out / "best_gait.gif") as tmp:
                 viz.render_gait_gif(exp.simulator, full, tmp)
             summary["video"] = "best_gait.gif"
         except Exception as e:  # no OpenGL here: say so, keep every other result
