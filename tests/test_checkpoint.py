@@ -115,7 +115,7 @@ def test_sigkill_then_resume_gives_the_uninterrupted_result(setup, tmp_path):
     resumed = mg.run_seeds(m.problem, m.opt, seeds=m.SEEDS, iterations=m.ITERATIONS, checkpoint=ck,
                            checkpoint_every=2)
     _same(mg.run_seeds(m.problem, m.opt, seeds=m.SEEDS, iterations=m.ITERATIONS), resumed)
-    assert not list(tmp_path.glob(".*.tmp"))
+    assert not list(tmp_path.glob(".*.tmp")) and not list(tmp_path.glob(".tmp-*"))  # no temp file of any writer
 
 
 def test_a_checkpoint_of_a_differently_configured_problem_is_refused(tmp_path):

@@ -46,7 +46,8 @@ def test_search_vector_without_expand_is_refused():
 
 def test_malformed_mjcf_names_the_file(tmp_path, monkeypatch):
     (tmp_path / "broken.xml").write_text("<mujoco><worldbody><geom type='sphere'/></worldbody>")
-    monkeypatch.setattr(mg.robots, "models_dir", lambda: tmp_path)
+    for module in (mg.robots.model, mg.robots.discover):  # where available() and load() look the folder up
+        monkeypatch.setattr(module, "models_dir", lambda: tmp_path)
     mg.robots.load.cache_clear()
     try:
         with pytest.raises(ValueError, match=r"robot 'broken': MuJoCo cannot load .*broken.xml"):
