@@ -204,8 +204,6 @@ def _sweep_command(args) -> None:
         cluster.require_ray()
     except ImportError as e:
         raise ConfigError(str(e)) from None
-    for cell in plan.cells:  # a cell whose config changed in the sweep file runs again
-        runs.retire_stale_cell(plan, cell)
     cluster.ray_sweep(plan, address=args.ray or None, num_gpus_per_cell=args.gpus_per_cell,
                       num_cpus_per_cell=args.cpus_per_cell, video=args.video)
 

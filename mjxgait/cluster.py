@@ -214,6 +214,8 @@ def ray_sweep(path: str | os.PathLike | runs.SweepPlan, *, address: str | None =
         except ConnectionError as e:  # e.g. "auto" where no Ray runs: a bad address, said in one line
             raise ConfigError(f"cannot connect to Ray at {address!r}: {e}") from None
     plan.root.mkdir(parents=True, exist_ok=True)
+    for cell in plan.cells:  # a finished cell whose config differs from the sweep file runs again
+        runs.retire_stale_cell(plan, cell)
     try:
         failed = _run_cells(ray, plan, ray.remote(num_cpus=num_cpus_per_cell, num_gpus=num_gpus_per_cell)(_cell_task),
                             video)

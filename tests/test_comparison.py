@@ -19,6 +19,9 @@ def test_median_ci_is_the_binomial_order_statistics():
     assert np.isnan(stats.median_ci(np.arange(5))[0])
     st = studies.seed_statistics([1.0, 2.0, 3.0, 4.0, 100.0])
     assert (st["median"], st["q1"], st["q3"], st["best"], st["n"]) == (3.0, 2.0, 4.0, 100.0, 5)
+    st = studies.seed_statistics([1.0, 2.0, -np.inf, 3.0, np.nan])  # blown-up seeds: counted, not in the median
+    assert (st["median"], st["n"], st["invalid"]) == (2.0, 3, 2)
+    assert np.isnan(studies.seed_statistics([-np.inf])["median"])
 
 
 def test_best_at_budget_and_evaluations_to_reach():

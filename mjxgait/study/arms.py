@@ -264,6 +264,12 @@ class ArmRun:
         return int(self.best_f.shape[0])
 
     @property
+    def valid(self) -> np.ndarray:
+        """(seeds,) bool: the seed's best is a valid (finite) score; a seed whose every candidate blew up
+        has none (-inf). Statistics use the valid seeds and report the others' count."""
+        return np.isfinite(self.best_f)
+
+    @property
     def iterations(self) -> int:
         return int(self.history["best"].shape[1])
 

@@ -72,12 +72,19 @@ def load(paths: str | pathlib.Path | Iterable, *, as_frame: bool = True):
 
 
 def seed_statistics(values, level: float = 0.95) -> dict:
-    """Median, quartiles, the median's confidence interval, mean, best and n of per-seed values."""
+    """Median, quartiles, the median's confidence interval, mean, best and n of the valid (finite)
+    per-seed values, and ``invalid``, the count of the others (a seed with no valid best: study rule 8).
+    NaN statistics when no seed is valid."""
     v = np.asarray(values, dtype=np.float64).reshape(-1)
-    q1, med, q3 = np.percentile(v, [25, 50, 75])
-    lo, hi = median_ci(v, level)
-    return {"n": int(v.size), "median": float(med), "q1": float(q1), "q3": float(q3), "ci_low": lo, "ci_high": hi,
-            "mean": float(v.mean()), "best": float(v.max())}
+    ok = v[np.isfinite(v)]
+    nan = float("nan")
+    if ok.size == 0:
+        return {"n": 0, "invalid": int(v.size), "median": nan, "q1": nan, "q3": nan, "ci_low": nan, "ci_high": nan,
+                "mean": nan, "best": nan}
+    q1, med, q3 = np.percentile(ok, [25, 50, 75])
+    lo, hi = median_ci(ok, level)
+    return {"n": int(ok.size), "invalid": int(v.size - ok.size), "median": float(med), "q1": float(q1),
+            "q3": float(q3), "ci_low": lo, "ci_high": hi, "mean": float(ok.mean()), "best": float(ok.max())}
 
 
 def write_table(rows, path) -> str:
@@ -91,7 +98,7 @@ def write_table(rows, path) -> str:
     config_cols = sorted({k for r in rows for k in r if k.startswith("config.")})
     buf = io.StringIO()
     w = csv.writer(buf)
-    stats_cols = ["n", "median", "q1", "q3", "ci_low", "ci_high", "mean", "best"]
+    stats_cols = ["n", "invalid", "median", "q1", "q3", "ci_low", "ci_high", "mean", "best"]
     w.writerow(["folder", "experiment", *config_cols, *stats_cols])
     for folder, rs in by_folder.items():
         st = seed_statistics([r["best_fitness"] for r in rs])
