@@ -14,6 +14,9 @@ import pytest
 
 from mjxgait import experiments, robots
 
+pytestmark = pytest.mark.slow  # the whole file is `make test-all` only
+
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "scripts" / "bench.py"
 TINY = ["--batches", "4", "--native-batches", "4", "--duration", "0.1", "--iterations", "1", "--cache"]

@@ -69,6 +69,7 @@ def setup(tmp_path_factory):
     return d, mod
 
 
+@pytest.mark.slow
 def test_chunked_runs_equal_one_compiled_call(setup, tmp_path):
     _, m = setup
     whole = mg.run_seeds(m.problem, m.opt, seeds=m.SEEDS, iterations=m.ITERATIONS)
@@ -87,6 +88,7 @@ def test_chunked_runs_equal_one_compiled_call(setup, tmp_path):
         mg.run(m.problem, m.opt, iterations=3, checkpoint=tmp_path)
 
 
+@pytest.mark.slow
 def test_sigkill_then_resume_gives_the_uninterrupted_result(setup, tmp_path):
     d, m = setup
     ck = tmp_path / "killed.npz"

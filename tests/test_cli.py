@@ -28,6 +28,7 @@ def test_run_help_lists_the_experiments_and_their_keys(capsys):
     text = capsys.readouterr().out
     assert "rong2009: APSO" in text and "swarm_size" in text and "--checkpoint-every" in text
 
+@pytest.mark.slow
 def test_run_writes_a_complete_folder(first_run):
     assert results.is_complete(first_run) and not (first_run / "checkpoint.npz").exists()
     cfg = results.read_config(first_run)
@@ -42,6 +43,7 @@ def test_run_writes_a_complete_folder(first_run):
     assert float(rows[best["seed"]]["fore_height [mm]"]) == pytest.approx(best["params"]["fore_height"])
 
 
+@pytest.mark.slow
 def test_rerun_from_config_toml_gives_the_same_numbers(first_run, tmp_path):
     again = tmp_path / "again"
     assert cli.main(["run", "--from", str(first_run / "config.toml"), "--out", str(again), "--quiet",
@@ -50,6 +52,7 @@ def test_rerun_from_config_toml_gives_the_same_numbers(first_run, tmp_path):
     b = json.loads((again / "summary.json").read_text())["best_fitness_per_seed"]
     assert a == b
 
+@pytest.mark.slow
 def test_resume_finishes_an_interrupted_run(first_run, tmp_path, monkeypatch):
     out = tmp_path / "interrupted"
     real_write = results.write
@@ -67,6 +70,7 @@ def test_resume_finishes_an_interrupted_run(first_run, tmp_path, monkeypatch):
     a = json.loads((first_run / "summary.json").read_text())["best_fitness_per_seed"]
     assert json.loads((out / "summary.json").read_text())["best_fitness_per_seed"] == a
 
+@pytest.mark.slow
 def test_sweep_runs_each_cell_once_and_tabulates(tmp_path, capsys):
     spec = tmp_path / "grid.toml"
     spec.write_text(f'experiment = "rong2009"\nseeds = 6\nout = "{tmp_path / "sweep"}"\n'
@@ -79,6 +83,7 @@ def test_sweep_runs_each_cell_once_and_tabulates(tmp_path, capsys):
     table = (tmp_path / "sweep" / "sweep.csv").read_text().splitlines()
     assert len(table) == 3 and "config.schedule" in table[0] and "ci_low" in table[0]
 
+@pytest.mark.slow
 def test_report_redraws_from_the_folder(first_run):
     text = runs.report(first_run)
     assert "| step_length |" in text and "x 8 ms" in text and (first_run / "report.md").exists()
@@ -95,6 +100,7 @@ def test_bad_commands_are_one_line_and_exit_2(argv, needle, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and needle in err[0]
 
+@pytest.mark.slow
 def test_compare_writes_the_table_and_the_plot(tmp_path):
     out = tmp_path / "cmp"
     assert cli.main(["compare", "--problems", "sphere3", "--budget", "60", "--seeds", "6", "--quiet",
@@ -190,6 +196,7 @@ def bench_experiment():
     _registry._REGISTRY.pop(entry.name, None)
 
 
+@pytest.mark.slow
 def test_sweep_fuses_cells_that_differ_only_in_optimizer_params(bench_experiment, tmp_path, capsys):
     head = f'experiment = "{bench_experiment}"\nseeds = 4\nkey = 3\ncheckpoint_every = 0\n'
     (tmp_path / "fused.toml").write_text(f'out = "{tmp_path / "fused"}"\n' + head +

@@ -17,6 +17,9 @@ import pytest
 import mjxgait as mg
 from mjxgait import cli, runs, cluster, results
 
+pytestmark = pytest.mark.slow  # the whole file is `make test-all` only
+
+
 GRID = '[set]\nduration = 0.1\nswarm_size = 3\niterations = 2\nbackend = "native"\n[grid]\nschedule = ["eq7", "eq8"]\n'
 
 

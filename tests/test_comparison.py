@@ -33,6 +33,7 @@ def test_best_at_budget_and_evaluations_to_reach():
     assert np.isnan(studies.evaluations_to_reach(h, 7.0)[0])
 
 
+@pytest.mark.slow
 def test_compare_at_equal_budgets():
     problems = {"sphere4": mg.benchmarks.sphere(4)}
     methods = {"PSO": lambda p: mg.optim.PSO(swarm_size=8),
@@ -86,6 +87,7 @@ def test_paired_tests_wilcoxon_median_difference_and_holm():
         studies.paired_tests({"ref": ref, "short": ref[:5]}, "ref")
 
 
+@pytest.mark.slow
 def test_compare_fuses_one_family_scores_at_the_exact_budget_and_reports_seeds():
     problems = {"sphere3": mg.benchmarks.sphere(3)}
     spso = lambda p: mg.optim.PSO.spso2006(dim=3, topology="full")  # noqa: E731 (swarm 13)

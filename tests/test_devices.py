@@ -8,8 +8,11 @@ import sys
 
 import jax.numpy as jnp
 import numpy as np
+import pytest
 
 import mjxgait as mg
+
+pytestmark = pytest.mark.slow  # the whole file is `make test-all` only
 
 SCRIPT = r"""
 import json, re, jax, jax.numpy as jnp, numpy as np
@@ -23,6 +26,7 @@ args = mg.devices.shard((keys, params))
 hlo = loop._compiled(exp.problem, exp.optimizer, 2, False, None).lower(*args).compile().as_text()
 counts = {op: len(re.findall(op + r"(-start)?\(", hlo)) for op in ("all-gather", "all-to-all", "all-reduce", "collective-permute")}
 odd = mg.run_seeds(mg.benchmarks.sphere(3), mg.optim.PSO(swarm_size=4), seeds=3, iterations=5, key=jax.random.PRNGKey(1))
+
 import os, tempfile
 ck = mg.run_seeds(mg.benchmarks.sphere(3), mg.optim.PSO(swarm_size=4), seeds=3, iterations=5, key=jax.random.PRNGKey(1),
                   checkpoint=os.path.join(tempfile.mkdtemp(), "ck.npz"), checkpoint_every=2)  # padded, chunked

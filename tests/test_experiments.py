@@ -50,6 +50,7 @@ def test_config_round_trip_rebuilds_the_same_experiment():
     assert again.config == exp.config
 
 
+@pytest.mark.slow
 def test_rong2009_optimises_beats_random_search_and_its_best_is_reproducible(short_rong2009):
     exp, r = short_rong2009
     h = r.history
@@ -63,6 +64,7 @@ def test_rong2009_optimises_beats_random_search_and_its_best_is_reproducible(sho
     np.testing.assert_allclose(again, r.best_f, rtol=1e-6)
 
 
+@pytest.mark.slow
 def test_results_folder(short_rong2009, tmp_path):
     exp, r = short_rong2009
     summary = results.write(exp, r, tmp_path, wall_s=1.0, seeds=2, key=3, video=False)

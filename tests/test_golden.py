@@ -10,6 +10,9 @@ import pytest
 
 from mjxgait import experiments
 
+pytestmark = pytest.mark.slow  # the whole file is `make test-all` only
+
+
 GOLDEN = {
     # backend: (walk s, iterations, best so far per iteration, cm/s)
     "native": (1.0, 3, [25.388, 28.833, 34.918]),

@@ -75,6 +75,7 @@ def _manual(opt, problem, x0, iterations=40):
     return np.concatenate(asked), np.concatenate(counted), state
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("order", [["t_s", "t_w"], ["t_w", "t_k"], ["t_k", "t_s"]])
 def test_freeze_and_release_counts_each_distinct_point_once(order):
     problem = table_problem(SPACE_3D, TABLE_3D)

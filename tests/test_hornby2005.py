@@ -78,6 +78,7 @@ def test_stance_paw_moves_back_one_stride_and_the_ramp_starts_at_home():
     assert sw.tolist() == [True, False, False, True]
 
 
+@pytest.mark.slow
 def test_openr_controller_commands_eq1_gains():
     exp = mg.experiments.get("hornby2005-openr-trot", duration=0.8, switch_s=0.0)
     cmd = exp.simulator.commands(jnp.asarray(H.BEST_OPENR_TROT)[None])
@@ -131,6 +132,7 @@ def test_trial_score_straight_turned_early_stop_and_fall():
     assert float(mg.papers.hornby2005.fitness.hornby_trial(k, lost, d_start_cm=100.0, **EXACT)) == 0.0
 
 
+@pytest.mark.slow
 def test_trial_noise_is_unbiased_with_the_stated_spread():
     t = np.arange(176) * 0.04
     straight = _summary(np.stack([5.0 * t, 0 * t], 1), 0 * t)
@@ -168,6 +170,7 @@ def ers110_short():
                               start_heading_deg=0.0)
 
 
+@pytest.mark.slow
 def test_paper_best_ers110_gait_walks_at_the_papers_speed(ers110_short):
     exp = ers110_short
     v = H.speed_cm_min(exp.simulator, H.BEST_ERS110[None], switch_s=exp.config.switch_s)[0]
@@ -177,6 +180,7 @@ def test_paper_best_ers110_gait_walks_at_the_papers_speed(ers110_short):
     assert 0.8 * v < f < 1.2 * v  # straight: the score is close to the forward speed
 
 
+@pytest.mark.slow
 def test_a_tiny_ers110_evolution_runs(ers110_short):
     exp = mg.experiments.get("hornby2005-ers110", duration=0.4, switch_s=0.2, population=6, batch=2, iterations=2,
                               trials=1)
@@ -185,6 +189,7 @@ def test_a_tiny_ers110_evolution_runs(ers110_short):
     assert (np.asarray(r.state.draws) >= np.minimum(np.asarray(r.state.filled), 6)).all()
 
 
+@pytest.mark.slow
 def test_assess_straightness_of_the_papers_ers110_gait(ers110_short):
     a = H.assess(ers110_short.config, ers110_short.simulator, jax.random.PRNGKey(0), H.BEST_ERS110[None])
     assert a["speed"][0] > 0 and not a["fallen"][0]
@@ -223,6 +228,7 @@ def test_trial_variants_vary_the_walk_per_trial_and_keep_given_variants():
         mg.experiments.get("hornby2005-ers110", d_start_max_cm=120.0)  # beyond the PSD's 80 cm
 
 
+@pytest.mark.slow
 def test_two_trials_of_one_gait_walk_differently():
     """Two §II-C trials of the paper's Table II gait (native MuJoCo): different walks (not one walk
     measured twice); the same key repeats a trial exactly."""
@@ -239,6 +245,7 @@ def test_two_trials_of_one_gait_walk_differently():
     assert f[0] != f[1] and np.all(f > 0)
 
 
+@pytest.mark.slow
 def test_openr_without_the_gain_dip_runs_on_the_native_backend():
     """``gain_dip=False`` (the CPU budget's deviation): the OPEN-R controller sends joint targets only,
     the same targets as with the dip, so native MuJoCo can run it; the default keeps eq. 1's gains."""

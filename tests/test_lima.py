@@ -129,6 +129,7 @@ def x0_walk():
     return out
 
 
+@pytest.mark.slow
 def test_x0_walks_without_falling_on_the_mipsd_model(x0_walk):
     """§2.3 "fully open-loop stable walking motion", §4 f(x0) = 0.089 m: on the identified MIPSD
     robot x0 walks forward at the feet, about the paper's distance, and does not fall in the walk
@@ -154,6 +155,7 @@ def test_x0_walks_the_same_on_mjx_as_natively(x0_walk):
     assert float(lima.fitness.walk_distance(m)[0]) == pytest.approx(float(lima.fitness.walk_distance(s)[0]), abs=2e-3)
 
 
+@pytest.mark.slow
 def test_the_rigid_model_is_a_labelled_control_not_the_default(x0_walk):
     assert mg.papers.lima.LimaConfig().robot == "simtwo_humanoid10_mipsd"
     exp, s, _ = x0_walk["simtwo_humanoid10_mipsd"]
@@ -271,11 +273,13 @@ def short_lima():
     return exp, exp.run(seeds=2, key=jax.random.PRNGKey(5), x0=x0), float(exp.problem.evaluate(jax.random.PRNGKey(0), x0[None])[0])
 
 
+@pytest.mark.slow
 def test_x0_walks_forward_like_the_paper(short_lima):
     _, _, f_x0 = short_lima
     assert 0.06 < f_x0 < 0.15  # paper: 0.089 m; ours 0.116 m at the feet, without a fall (4.4 s walk)
 
 
+@pytest.mark.slow
 def test_ssa_improves_on_x0_in_one_compiled_run(short_lima):
     exp, r, f_x0 = short_lima
     assert (np.asarray(r.history.best[:, 0]) == pytest.approx(f_x0, abs=1e-6))  # iteration 0 evaluates x0

@@ -66,6 +66,7 @@ def test_nan_fitness_is_sanitised_and_counted():
     assert float(r.best_x[0]) <= 0.0 and np.isfinite(float(r.best_f))
 
 
+@pytest.mark.slow
 def test_small_spso2006_parity_on_rastrigin():
     """A small version of scripts/parity_spso2006.py: D = 10, 5000 evaluations, 16 seeds.
     SPSO-2006 reaches a mean rastrigin error of a few units here (about 5-15 in the published
@@ -76,6 +77,7 @@ def test_small_spso2006_parity_on_rastrigin():
     assert 1.0 < err.mean() < 20.0
 
 
+@pytest.mark.slow
 def test_sweep_over_inertia_is_one_compiled_call_and_matches_separate_runs():
     problem = mg.benchmarks.sphere(3)
     opt = PSO(swarm_size=5)

@@ -143,6 +143,7 @@ def test_stance_foot_moves_back_one_step_per_half_cycle():
     assert left.max() / -left.min() == pytest.approx(1.703, rel=0.01)
 
 
+@pytest.mark.slow
 def test_no_foot_jumps_in_the_acceleration_walk():
     x = jnp.asarray(nh.table2(0))
     cmd = nh.acceleration_command(0.0, 1.39952, 20.0)
@@ -260,6 +261,7 @@ def test_distance_is_relative_to_the_start_heading_and_unstable_scores_zero():
     assert _score(xy, yaw=np.full(101, np.pi / 2), unstable=True) == 0.0
 
 
+@pytest.mark.slow
 def test_feet_measure_is_the_sole_midpoint(khr1):
     """The distance is measured at the feet: the midpoint of the two sole sites, sampled with the torso track."""
     sim_ = nh.walk_simulator(khr1, 0.6, "native")
@@ -295,6 +297,7 @@ def test_config_errors_name_the_field(overrides, field):
         mg.experiments.get("niehaus2007", **overrides)
 
 
+@pytest.mark.slow
 def test_table2_forward_walks_over_a_metre_in_the_acceleration_walk():
     """The paper's best forward set (Table II, 150 cm on the real robot) in our simulation, 20 s, native MuJoCo."""
     exp = mg.experiments.get("niehaus2007", backend="native")

@@ -8,6 +8,9 @@ import nbformat
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.slow  # the whole file is `make test-all` only
+
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 RONG2009 = ROOT / "notebooks" / "rong2009.ipynb"

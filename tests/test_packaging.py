@@ -8,6 +8,9 @@ import tomllib
 
 import pytest
 
+pytestmark = pytest.mark.slow  # the whole file is `make test-all` only
+
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
 

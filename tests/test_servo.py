@@ -14,6 +14,9 @@ import pytest
 
 from mjxgait import robots
 
+pytestmark = pytest.mark.slow  # the whole file is `make test-all` only
+
+
 # Published no-load speeds (Sony's recommended maximum joint speeds, via Tekkotsu's ERS7Info.h /
 # ERS210Info.h) and our stall-torque estimates; models/README.md gives the sources.
 SERVO = {

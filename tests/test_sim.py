@@ -19,6 +19,8 @@ import mjxgait as mg
 from mjxgait import fitness, robots, sim, terrain
 from mjxgait.papers.rong2009 import gait as rong
 
+pytestmark = pytest.mark.slow  # the whole file is `make test-all` only
+
 
 @pytest.fixture(scope="module")
 def aibo():

@@ -153,6 +153,7 @@ def _best_at(result, budget):
     return best[np.arange(len(i)), i]
 
 
+@pytest.mark.slow
 def test_batch_one_and_batch_ten_reach_the_same_quality_per_evaluation():
     problem = mg.benchmarks.sphere(4)
     budget, seeds = 600, 64
