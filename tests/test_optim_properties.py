@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 
 import jax
 
-from test_optim_contract import COMPOSITIONS, DIM, tiered, trajectory
+from optim_cases import COMPOSITIONS, DIM, tiered, trajectory
 
 #: (anchor, widths, offsets, where, seed): coordinate d spans [anchor - offset_d width_d, + width_d], so
 #: every box contains the anchor and a tied group (freeze-and-release) has a non-empty intersection

@@ -9,7 +9,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-from test_optim_contract import FAMILIES
+from optim_cases import FAMILIES
 
 import mjxgait as mg
 from mjxgait import fitness, sim
