@@ -392,7 +392,9 @@ def test_headless_rendering_after_importing_mujoco_first(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], check=False, env=env, capture_output=True, text=True, timeout=300)
     lines = [ln for ln in out.stdout.splitlines() if ln.startswith(("OK", "ERR"))]
     assert lines, out.stdout + out.stderr
-    if lines[0].startswith("ERR"):  # no EGL or OSMesa here: the message says what to do
-        assert "MUJOCO_GL" in lines[0]
-    else:
+    import ctypes.util
+
+    if not (ctypes.util.find_library("EGL") or ctypes.util.find_library("OSMesa")):  # no OpenGL at all here
+        assert lines[0].startswith("ERR") and "MUJOCO_GL" in lines[0], lines[0]  # the message says what to do
+    else:  # a machine that can render must render: a message is a failure
         assert lines[0].startswith("OK (1, 24, 32, 3)") and float(lines[0].split()[-1]) > 1.0, lines[0]

@@ -90,6 +90,16 @@ def test_param_table_has_every_name_and_rounded_value():
     assert text.splitlines()[2].split()[-1] == "mm"
 
 
+def _skip_only_without_opengl(error):
+    """A machine with an OpenGL library (EGL or OSMesa) must render: its failure fails the test; only a
+    machine without any skips."""
+    import ctypes.util
+
+    if ctypes.util.find_library("EGL") or ctypes.util.find_library("OSMesa"):
+        raise error
+    pytest.skip(f"no OpenGL library: {error}")
+
+
 def test_render_frames_of_a_gait(tmp_path):
     """Two frames of the standing Aibo, off-screen (EGL: Mesa on a CPU). The robot is in view: the
     frame is not a uniform image, and the GIF is written."""
@@ -102,7 +112,7 @@ def test_render_frames_of_a_gait(tmp_path):
     try:
         frames = viz.render_frames(robot, qpos, width=64, height=48)
     except mujoco.FatalError as e:  # pragma: no cover - machines without any OpenGL
-        pytest.skip(f"no OpenGL context: {e}")
+        _skip_only_without_opengl(e)
     assert frames.shape == (2, 48, 64, 3) and frames.dtype == np.uint8
     assert frames[0].std() > 5.0
     path = viz.save_gif(frames, tmp_path / "g.gif", fps=10)
@@ -137,7 +147,7 @@ def test_torso_trace_and_a_model_without_a_track_camera():
     try:
         with_trace = viz.render_frames(robot, qpos, width=64, height=48)
     except mujoco.FatalError as e:  # pragma: no cover - machines without any OpenGL
-        pytest.skip(f"no OpenGL context: {e}")
+        _skip_only_without_opengl(e)
     without = viz.render_frames(robot, qpos, width=64, height=48, trace=False)
     assert np.abs(with_trace[-1].astype(int) - without[-1]).sum() > 0
     bare = mujoco.MjModel.from_xml_string(
