@@ -88,8 +88,14 @@ def _subtree(model: mujoco.MjModel, root: int) -> list[int]:
     return [b for b in range(model.nbody) if in_subtree(model, b, root) is not None and b != root] + [root]
 
 
-def _collides(model: mujoco.MjModel, g: int) -> bool:
-    return bool(model.geom_contype[g] or model.geom_conaffinity[g])
+def _pair_geoms(model: mujoco.MjModel) -> set[int]:
+    """Geoms named in an explicit ``<contact><pair>`` (they collide whatever their contype/conaffinity)."""
+    return {int(g) for g in np.concatenate([model.pair_geom1, model.pair_geom2])}
+
+
+def _collides(model: mujoco.MjModel, g: int, paired: set[int] = frozenset()) -> bool:
+    """Whether geom ``g`` can touch anything: a nonzero contype/conaffinity or an explicit ``<pair>``."""
+    return bool(model.geom_contype[g] or model.geom_conaffinity[g]) or g in paired
 
 
 def _find_torso(model: mujoco.MjModel, torso: str | None, label: str) -> int:
@@ -173,7 +179,8 @@ def from_mjcf(source, *, torso: str | None = None, feet: Sequence[str] | None = 
       says so). A robot that does not stand (tilts beyond 30°, sinks to a third of its height, or
       touches the floor with its trunk) is refused: give ``home``;
     * **feet** — ``feet``: geom or body names; None: the bodies of the trunk's subtree that touch
-      the floor in the standing pose and have no touching descendant (the leaf ends of the legs),
+      the floor in the standing pose (through their contype/conaffinity or an explicit
+      ``<contact><pair>``, as models that collide only through pairs, e.g. a collection's G1, do) and have no touching descendant (the leaf ends of the legs),
       each with its touching geom (unnamed geoms are named ``{body}_foot``);
     * **legs** — :attr:`Robot.chains`: per foot, the actuated joints on the chain from the trunk,
       labelled ``rf, lf, rh, lh`` for a quadruped, ``r, l`` for a biped;
@@ -244,9 +251,11 @@ def from_mjcf(source, *, torso: str | None = None, feet: Sequence[str] | None = 
     free_adr = int(model.jnt_qposadr[model.body_jntadr[torso_id]])
     floor = _floor_geoms(model, label)
     body_set = set(_subtree(model, torso_id))
-    robot_geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] in body_set and _collides(model, g)]
+    paired = _pair_geoms(model)
+    robot_geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] in body_set and _collides(model, g, paired)]
     if not robot_geoms:
-        raise ValueError(f"{label}: no geom of the robot collides (contype/conaffinity 0): it cannot stand")
+        raise ValueError(f"{label}: no geom of the robot collides (contype/conaffinity 0 and no <contact><pair> names "
+                         f"one): it cannot stand")
     act_joints = [int(model.actuator_trnid[a, 0]) for a in range(model.nu)]
     act_qadr = np.array([model.jnt_qposadr[j] for j in act_joints], dtype=np.int64)
     lower, upper = joint_limits(model, act_joints, list(range(model.nu)), label)
