@@ -13,7 +13,7 @@ pytestmark = pytest.mark.filterwarnings("ignore::mjxgait.robots.MjcfWarning")
 
 # a quadruped of the G1's contact structure: every geom contype=conaffinity=0 (the class defaults of
 # a collection's model), the feet touching the floor only through explicit <pair> elements
-_PAIR_ONLY = """<mujoco><default><geom contype="0" conaffinity="0" mass=".05"/><joint damping=".1" armature=".002"/></default>
+_PAIR_ONLY = """<mujoco><compiler angle="radian"/><default><geom contype="0" conaffinity="0" mass=".05"/><joint damping=".1" armature=".002"/></default>
 <worldbody><geom name="floor" type="plane" size="1 1 .1"/>
 <body name="pelvis" pos="0 0 {z}"><freejoint/><geom type="box" size=".1 .05 .02" mass="{mass}"/>
 {legs}</body></worldbody>
@@ -26,16 +26,19 @@ _LEG = """<body name="leg{i}" pos="{x} {y} 0"><joint name="j{i}" axis="0 1 0" ra
 _CORNERS = [(0.08, -0.05), (0.08, 0.05), (-0.08, -0.05), (-0.08, 0.05)]
 
 
-def pair_only(*, pairs=True, kp=5.0, mass=1.0, key=False):
+def pair_only(*, pairs=True, kp=5.0, mass=1.0, key=False, bend=0.0):
+    """The pair-only quadruped; ``key``: with a ``home`` keyframe, hips at ``bend`` and knees at
+    ``-2 bend`` rad (a crouch the servos must hold against gravity), its feet on the floor."""
     legs = "".join(_LEG.format(x=x, y=y, i=i) for i, (x, y) in enumerate(_CORNERS))
     pair = "".join(f'<pair geom1="foot{i}" geom2="floor"/>' for i in range(4)) if pairs else ""
-    act = "".join(f'<position joint="{j}{i}" name="{j}{i}" kp="{kp}" kv="{0.05 * kp}"/>'
+    act = "".join(f'<position joint="{j}{i}" name="{j}{i}" kp="{kp}" kv="{0.05 * kp}" ctrlrange="-1 1"/>'
                   for i in range(4) for j in "jk")
-    z = 0.165 + 0.0005
+    z = 0.15 * np.cos(bend) + 0.015 + 0.0005
     home = ""
     if key:
-        q = " ".join(map(str, [0, 0, z, 1, 0, 0, 0] + [0.0] * 8))
-        home = f'<keyframe><key name="home" qpos="{q}" ctrl="{" ".join(["0"] * 8)}"/></keyframe>'
+        angles = [bend, -2 * bend] * 4
+        q = " ".join(map(str, [0, 0, z, 1, 0, 0, 0] + angles))
+        home = f'<keyframe><key name="home" qpos="{q}" ctrl="{" ".join(map(str, angles))}"/></keyframe>'
     return _PAIR_ONLY.format(z=z, mass=mass, legs=legs, pairs=pair, act=act, key=home)
 
 
@@ -63,3 +66,32 @@ def test_feet_are_found_through_explicit_pairs():
 def test_without_pairs_the_refusal_names_them():
     with pytest.raises(ValueError, match="no <contact><pair>"):
         _load(pair_only(pairs=False))
+
+
+def test_a_home_pose_the_servos_cannot_hold_is_refused_with_the_gain_that_holds_it():
+    """A crouch under servos too weak for the trunk: after a brief native settle the trunk has fallen
+    by the generic rule; the refusal gives the measured height and tilt and the gain factor (found on
+    a copy: x2 and x4 tried, x4 holds), which servo_gain= applies."""
+    weak = pair_only(kp=0.2, key=True, bend=0.45)
+    with pytest.raises(ValueError, match=r"sank to -?\d\.\d{3} m \(from 0\.151 m.*tilted up to \d+ degrees.*"
+                                         r"servo gains x4: pass servo_gain=4"):
+        _load(weak)
+    with pytest.warns(robots.MjcfWarning, match=r"servo kp and kv x4"):
+        r = robots.from_mjcf(weak, servo_gain=4)
+    np.testing.assert_allclose(r.model.actuator_gainprm[:, 0], 0.8)
+    np.testing.assert_allclose(r.model.actuator_biasprm[:, 1:3], np.tile([-0.8, -0.04], (8, 1)))
+    assert r.rebuildable and robots.with_edits(r).model.actuator_gainprm[0, 0] == pytest.approx(0.8)
+    assert _load(pair_only(kp=5.0, key=True, bend=0.45)).stand_height == pytest.approx(0.1506, abs=1e-4)
+
+
+def test_a_home_pose_no_gain_holds_is_refused():
+    with pytest.raises(ValueError, match=r"not even servo gains x16 hold it"):
+        _load(pair_only(kp=0.01, mass=3.0, key=True, bend=0.45))
+
+
+def test_the_home_check_uses_the_generic_fall_rule():
+    from mjxgait import fitness
+    from mjxgait.robots import discover
+
+    assert (discover.GENERIC_FALL_TILT_DEG, discover.GENERIC_FALL_HEIGHT) == (fitness.GENERIC_FALL_TILT_DEG,
+                                                                               fitness.GENERIC_FALL_HEIGHT)

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import contextlib
+import copy
 import functools
 import os
 import pathlib
@@ -22,6 +23,15 @@ from mjxgait.robots.model import (Edit, MjcfWarning, Origin, Robot, available, b
 DEFAULT_CONTROL_PERIOD = 0.01
 #: Seconds a robot without a standing pose is let settle under its servos (:func:`from_mjcf`).
 SETTLE_SECONDS = 2.0
+#: Seconds a given home pose must hold under the model's own servos (:func:`from_mjcf`), judged by
+#: the generic fall rule: the values of :data:`mjxgait.fitness.GENERIC_FALL_TILT_DEG` and
+#: ``GENERIC_FALL_HEIGHT`` (restated here: :mod:`mjxgait.fitness` imports the simulator, which
+#: imports the robots; tests/test_own_robot_contacts.py checks they are equal).
+HOME_CHECK_SECONDS = 1.5
+GENERIC_FALL_TILT_DEG = 45.0
+GENERIC_FALL_HEIGHT = 0.5
+#: Servo gain factors tried, in order, on a copy of a model whose home pose does not hold.
+GAIN_FACTORS = (2.0, 4.0, 8.0, 16.0)
 
 
 def _read_mjcf(source) -> tuple[mujoco.MjSpec, pathlib.Path | None, str | None, str]:
@@ -138,15 +148,50 @@ def _bottom(model: mujoco.MjModel, d: mujoco.MjData, geoms: list[int]) -> float:
     return float(low)
 
 
-def _settle(model: mujoco.MjModel, qpos: np.ndarray, ctrl: np.ndarray, seconds: float) -> mujoco.MjData:
+def _tilt_deg(d: mujoco.MjData, body: int) -> float:
+    up = d.xmat[body].reshape(3, 3)[:, 2]
+    return float(np.degrees(np.arccos(np.clip(up[2], -1.0, 1.0))))
+
+
+def _settle(model: mujoco.MjModel, qpos: np.ndarray, ctrl: np.ndarray, seconds: float,
+            body: int | None = None) -> tuple[mujoco.MjData, float, float]:
+    """Simulate ``seconds`` natively from ``qpos`` with the servos holding ``ctrl``: (data, the
+    lowest height and the largest tilt, degrees, of ``body`` at any step; NaN without one)."""
     d = mujoco.MjData(model)
     d.qpos[:] = qpos
     d.ctrl[:] = ctrl
     mujoco.mj_forward(model, d)
+    low, tilt = (np.inf, 0.0) if body is not None else (np.nan, np.nan)
     for _ in range(int(round(seconds / model.opt.timestep))):
         mujoco.mj_step(model, d)
+        if body is not None:
+            low, tilt = min(low, float(d.xpos[body, 2])), max(tilt, _tilt_deg(d, body))
     mujoco.mj_forward(model, d)
-    return d
+    return d, low, tilt
+
+
+def scale_servos(factor: float, spec: mujoco.MjSpec) -> None:
+    """Multiply every position servo's stiffness ``kp`` and damping ``kv`` by ``factor`` (the
+    ``servo_gain=`` edit of :func:`from_mjcf`)."""
+    for act in spec.actuators:
+        gain, bias = np.array(act.gainprm), np.array(act.biasprm)
+        gain[0] *= factor
+        bias[1:3] *= factor
+        act.gainprm, act.biasprm = gain, bias
+
+
+def _scaled_model(model: mujoco.MjModel, factor: float) -> mujoco.MjModel:
+    m = copy.deepcopy(model)
+    m.actuator_gainprm[:, 0] *= factor
+    m.actuator_biasprm[:, 1:3] *= factor
+    return m
+
+
+def _falls(low: float, tilt: float, start_height: float) -> bool:
+    """The generic fall rule (:mod:`mjxgait.fitness`) over a settle: tilted beyond
+    ``GENERIC_FALL_TILT_DEG`` or sunk below ``GENERIC_FALL_HEIGHT`` x the starting height, or blown up."""
+    return not (np.isfinite(low) and np.isfinite(tilt)) or tilt > GENERIC_FALL_TILT_DEG \
+        or low < GENERIC_FALL_HEIGHT * start_height
 
 
 def _touching(model: mujoco.MjModel, d: mujoco.MjData, floor: list[int], robot_geoms: set[int]) -> dict[int, float]:
@@ -165,7 +210,8 @@ def _warn(label: str, what: str, notes: list[str]) -> None:
 
 
 def from_mjcf(source, *, torso: str | None = None, feet: Sequence[str] | None = None, home=None,
-              control_period: float | None = None, servo_kp: float | None = None, name: str | None = None) -> Robot:
+              control_period: float | None = None, servo_kp: float | None = None, servo_gain: float | None = None,
+              name: str | None = None) -> Robot:
     """A :class:`Robot` from any MJCF: a file path, an XML string or a ``mujoco.MjSpec``.
 
     What the shipped models name by convention is found from the model instead:
@@ -177,7 +223,11 @@ def from_mjcf(source, *, torso: str | None = None, feet: Sequence[str] | None = 
       lowering the robot onto the floor from its default configuration and letting it settle for
       :data:`SETTLE_SECONDS` under its servos, which hold the start angles (a :class:`MjcfWarning`
       says so). A robot that does not stand (tilts beyond 30°, sinks to a third of its height, or
-      touches the floor with its trunk) is refused: give ``home``;
+      touches the floor with its trunk) is refused: give ``home``. A given pose (a keyframe or a
+      full ``qpos``) must hold :data:`HOME_CHECK_SECONDS` under the model's own servos by the
+      generic fall rule (:mod:`mjxgait.fitness`: tilt beyond 45°, trunk below half its start
+      height); one that falls is refused with the measured height and tilt and the servo gain
+      factor of :data:`GAIN_FACTORS` that holds it (``servo_gain=``);
     * **feet** — ``feet``: geom or body names; None: the bodies of the trunk's subtree that touch
       the floor in the standing pose (through their contype/conaffinity or an explicit
       ``<contact><pair>``, as models that collide only through pairs, e.g. a collection's G1, do) and have no touching descendant (the leaf ends of the legs),
@@ -193,14 +243,15 @@ def from_mjcf(source, *, torso: str | None = None, feet: Sequence[str] | None = 
     MJX cannot simulate (elliptic cones -> pyramidal, the PGS solver -> Newton, the implicit
     integrator -> implicitfast, noslip iterations -> 0). Actuators must be position servos
     (``<position>``: ``ctrl`` is a joint-angle target, as every mjxgait gait commands); ``servo_kp``
-    (N m/rad) turns every other joint actuator into one (with damping ``0.05 * servo_kp``).
+    (N m/rad) turns every other joint actuator into one (with damping ``0.05 * servo_kp``);
+    ``servo_gain`` multiplies every servo's kp and kv (a base edit, warned).
 
     Args:
       source: the MJCF (a path, an XML string starting with ``<``, or a ``mujoco.MjSpec``, which is
         kept as its XML, ``spec.to_xml()``: later changes to it do not reach the robot). Assets
         (meshes, textures) of a string or spec are looked up from the working directory; give the
         file's path to keep them relative to the file.
-      torso, feet, home, control_period, servo_kp: see above.
+      torso, feet, home, control_period, servo_kp, servo_gain: see above.
       name: the robot's name (default: the file stem or the model's name).
 
     Returns:
@@ -239,6 +290,12 @@ def from_mjcf(source, *, torso: str | None = None, feet: Sequence[str] | None = 
             raise ValueError(f"{label}: unnamed actuators cannot be converted to position servos: name them")
         add(Edit("servos", functools.partial(to_position_servos, names, float(servo_kp), 0.05 * float(servo_kp))))
         converted.append(f"actuators {list(names)} -> position servos kp={servo_kp:g}")
+        model = _compile(spec, label)
+    if servo_gain is not None:
+        if not (isinstance(servo_gain, int | float) and np.isfinite(servo_gain) and servo_gain > 0):
+            raise ValueError(f"{label}: servo_gain= must be a factor > 0, got {servo_gain!r}")
+        add(Edit("gain", functools.partial(scale_servos, float(servo_gain))))
+        converted.append(f"servo kp and kv x{servo_gain:g} (servo_gain=)")
         model = _compile(spec, label)
     _warn(label, "changed for MJX and mjxgait's position-servo gaits", converted)
     notes: list[str] = []
@@ -294,11 +351,12 @@ def from_mjcf(source, *, torso: str | None = None, feet: Sequence[str] | None = 
         floor_z = max(float(d.geom_xpos[g, 2]) for g in floor)
         start[free_adr + 2] += floor_z + 1e-3 - _bottom(model, d, robot_geoms)
     start_height = start[free_adr + 2]
-    settle_s = SETTLE_SECONDS if not given else 0.5
-    d = _settle(model, start, targets, settle_s)
+    settle_s = SETTLE_SECONDS if not given else HOME_CHECK_SECONDS
+    d, low, max_tilt = _settle(model, start, targets, settle_s, torso_id)
     touching = _touching(model, d, floor, set(robot_geoms))
-    up = d.xmat[torso_id].reshape(3, 3)[:, 2]
-    tilt = float(np.degrees(np.arccos(np.clip(up[2], -1.0, 1.0))))
+    tilt = _tilt_deg(d, torso_id)
+    if given and np.all(np.isfinite(d.qpos)) and _falls(low, max_tilt, start_height):
+        _refuse_weak_home(model, label, start, targets, torso_id, start_height, low, max_tilt)
     trunk_touch = [g for g in touching if model.geom_bodyid[g] == torso_id]
     problem = None
     if not np.all(np.isfinite(d.qpos)):
@@ -405,6 +463,25 @@ def from_mjcf(source, *, torso: str | None = None, feet: Sequence[str] | None = 
     robot = build(source_name, origin, ())
     _check_mjx(robot.model, label)
     return robot
+
+
+def _refuse_weak_home(model, label, start, targets, torso_id, start_height, low, tilt) -> None:
+    """Raise: the given home pose falls (generic rule) under the model's own servos within
+    :data:`HOME_CHECK_SECONDS`; the message gives the first factor of :data:`GAIN_FACTORS` whose
+    servos (kp and kv scaled, on a copy of the model) hold it, if any."""
+    holds = None
+    for factor in GAIN_FACTORS:
+        _, lo, ti = _settle(_scaled_model(model, factor), start, targets, HOME_CHECK_SECONDS, torso_id)
+        if not _falls(lo, ti, start_height):
+            holds = factor
+            break
+    measured = (f"within {HOME_CHECK_SECONDS:g} s under its own servos the trunk sank to {low:.3f} m (from "
+                f"{start_height:.3f} m; a fall below {GENERIC_FALL_HEIGHT:g} x) and tilted up to {tilt:.0f} degrees "
+                f"(a fall beyond {GENERIC_FALL_TILT_DEG:g})")
+    remedy = (f"it holds with the servo gains x{holds:g}: pass servo_gain={holds:g} (kp and kv scaled) or stiffen "
+              f"the model's <position> actuators" if holds is not None else
+              f"not even servo gains x{GAIN_FACTORS[-1]:g} hold it: give a standing pose with home=")
+    raise ValueError(f"{label}: the robot does not stand in its home pose: {measured}; {remedy}")
 
 
 def _check_mjx(model: mujoco.MjModel, label: str) -> None:
