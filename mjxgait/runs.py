@@ -8,6 +8,7 @@ while it runs, ``summary.json`` last. Bad names, keys, values or files raise
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import datetime as _dt
 import itertools
@@ -17,6 +18,7 @@ import pathlib
 import re
 import time
 import tomllib
+import warnings
 
 import jax
 import numpy as np
@@ -116,6 +118,41 @@ class FolderLock(PathLock):
         return self
 
 
+@contextlib.contextmanager
+def warnings_once():
+    """Show each warning (category and text) once inside the block — once per run, not once per
+    sweep cell or per rebuilt experiment. The warning filters are left as they are (an ``error``
+    filter still raises, an ``ignore`` still hides); only repeats of a shown warning are dropped."""
+    shown = warnings.showwarning
+    seen: set = set()
+
+    def show_once(message, category, *args, **kwargs):
+        key = (category, str(message))
+        if key not in seen:
+            seen.add(key)
+            shown(message, category, *args, **kwargs)
+
+    warnings.showwarning = show_once
+    try:
+        yield
+    finally:
+        if warnings.showwarning is show_once:
+            warnings.showwarning = shown
+
+
+def check_first_iteration(exp, result, label: str) -> None:
+    """Warn (:class:`mjxgait.study.comparison.FirstIterationWarning`, one text for every run, so
+    :func:`warnings_once` shows it once) and print the seeds where the whole first iteration scored
+    the fall or the invalid score (:func:`mjxgait.study.comparison.first_iteration_fell`)."""
+    fell = studies.first_iteration_fell(result.history, exp.problem.invalid_fitness)
+    if fell.any():
+        print(f"{label}: the whole first iteration scored the fall (or invalid) score on {int(fell.sum())} of "
+              f"{fell.size} seed(s)", flush=True)
+        warnings.warn("mjxgait run: on some seed every candidate of the first iteration fell (the fall or invalid "
+                      "score): the run started from no working gait; narrow the space's initial range around a "
+                      "standing pose or use a smaller initial step", studies.FirstIterationWarning, stacklevel=2)
+
+
 def run_experiment(name: str, *, seeds: int, overrides: dict, out: pathlib.Path | None, key: int = 0,
                    checkpoint_every: int | None = 10, resume: bool = False, progress: bool = True,
                    video: bool = True) -> dict:
@@ -126,11 +163,12 @@ def run_experiment(name: str, *, seeds: int, overrides: dict, out: pathlib.Path 
     if checkpoint_every is not None:
         check_count("checkpoint_every", checkpoint_every)
     folder = cache.enable()
-    exp = experiments.get(name, **overrides)
-    out = out_folder(out, name, resume)
-    with FolderLock(out):
-        return _run_into(exp, name, out, folder, seeds=seeds, key=key, checkpoint_every=checkpoint_every,
-                         resume=resume, progress=progress, video=video)
+    with warnings_once():
+        exp = experiments.get(name, **overrides)
+        out = out_folder(out, name, resume)
+        with FolderLock(out):
+            return _run_into(exp, name, out, folder, seeds=seeds, key=key, checkpoint_every=checkpoint_every,
+                             resume=resume, progress=progress, video=video)
 
 
 def _run_into(exp, name, out, folder, *, seeds, key, checkpoint_every, resume, progress, video) -> dict:
@@ -147,6 +185,7 @@ def _run_into(exp, name, out, folder, *, seeds, key, checkpoint_every, resume, p
     except CheckpointError as e:
         raise ConfigError(str(e)) from None
     wall = time.perf_counter() - t0
+    check_first_iteration(exp, result, name)
     summary = results.write(exp, result, out, wall_s=wall, seeds=seeds, key=key, video=video)
     fmt = lambda v: results.format_fitness(v, exp.fitness_unit)  # noqa: E731
     print(f"best {exp.fitness_label} {fmt(summary['best_fitness'])} (median over seeds "
@@ -436,6 +475,7 @@ def run_group(exps: list, params: list, folders: list[pathlib.Path], *, seeds: i
     wall = time.perf_counter() - t0
     summaries = []
     for e, r, out in zip(exps, per, folders):
+        check_first_iteration(e, r, out.name)
         s = results.write(e, r, out, wall_s=wall, seeds=seeds, key=key, video=video)
         log(f"  {out.name}: best {results.format_fitness(s['best_fitness'], e.fitness_unit)} "
             f"(median over seeds {results.format_fitness(s['median_best_fitness'], e.fitness_unit)}) -> {out}")
@@ -481,6 +521,11 @@ def sweep(path: pathlib.Path, *, video: bool = False, progress: bool = True, for
     one compiled call (:func:`fusable_groups`, :func:`run_fused`; ``fuse=False``: one run per
     cell). Returns the sweep folder (one result folder per cell, and ``sweep.csv``).
     :func:`mjxgait.cluster.ray_sweep` runs the cells as Ray tasks."""
+    with warnings_once():  # each warning once per sweep, not per cell
+        return _sweep(path, video=video, progress=progress, force=force, fuse=fuse)
+
+
+def _sweep(path, *, video, progress, force, fuse) -> pathlib.Path:
     plan = plan_sweep(path, force=force, progress=progress)
     print(f"sweep {path}: {len(plan.cells)} cell(s) of {plan.experiment} x {plan.seeds} seed(s) -> {plan.root}",
           flush=True)
@@ -541,9 +586,11 @@ def compare(problems: list[str], *, budget: int, seeds: int, out: pathlib.Path |
           f"(compile cache {folder}) -> {out}", flush=True)
     t0 = time.perf_counter()
     try:
-        rows, curves, seed_rows = studies.compare(probs, table, evaluations=budget, seeds=seeds,
-                                                  key=jax.random.PRNGKey(0), progress=progress, reference=reference,
-                                                  return_seeds=True, log=lambda s: print(s, flush=True))
+        with warnings_once():
+            rows, curves, seed_rows = studies.compare(probs, table, evaluations=budget, seeds=seeds,
+                                                      key=jax.random.PRNGKey(0), progress=progress,
+                                                      reference=reference, return_seeds=True,
+                                                      log=lambda s: print(s, flush=True))
     except ValueError as e:
         raise ConfigError(str(e)) from None
     if not rows:

@@ -17,10 +17,13 @@ adapter does for you (what a plain evosax strategy lacks):
 * **population-based strategies** (evosax's ``PopulationBasedAlgorithm``: PSO, DE, GAs, whose
   ``init`` needs an *evaluated* population): the first ask is an initial population uniform in the
   initial range (``x0``, if given, replaces member 0), and the strategy is initialised from it and
-  its fitness at the first tell; distribution-based strategies (CMA-ES, ...) start from the mean
-  ``x0`` or, without one, from a point drawn uniformly in the initial range with the run's key
-  (each seed of :func:`mjxgait.run_seeds` its own start, as a population method's seeds start
-  from their own random populations);
+  its fitness at the first tell; distribution-based strategies (CMA-ES, ...) start in the space's
+  initial box: from the mean ``x0`` or, without one, from a point drawn uniformly in the initial
+  box with the run's key (each seed of :func:`mjxgait.run_seeds` its own start, as a population
+  method's seeds start from their own random populations), with the step ``std_init`` x the
+  initial box's width (the mean over coordinates of ``init_upper - init_lower`` in box widths:
+  0.3 of it by default, about the spread of a population drawn uniformly in it; where the initial
+  box is the whole box, ``std_init`` as given);
 * **metrics** — :class:`EvosaxMetrics`: the population statistics of every family, the
   strategy's step size ``sigma`` (its state's ``std``, mean over coordinates; CMA-ES's sigma) and
   ``spread`` (the largest per-coordinate search std, ``std * sqrt(diag C)`` where the state has a
@@ -135,7 +138,8 @@ class EvosaxAdapter(Strategy):
         n, d = self.population_size, b.lower.shape[0]
         dtype = b.lower.dtype
         k_start, key = jax.random.split(key)
-        if x0 is None:  # a start of this run's own, uniform in the initial range
+        narrowed = jnp.any((b.init_lower > b.lower) | (b.init_upper < b.upper))
+        if x0 is None:  # a start of this run's own, uniform in the initial box
             start = jax.random.uniform(k_start, (d,), dtype, minval=b.init_lower, maxval=b.init_upper)
         else:
             start = jnp.clip(x0.astype(dtype), b.lower, b.upper)
@@ -149,8 +153,21 @@ class EvosaxAdapter(Strategy):
             inner = self.strategy.init(k_init, initial, jnp.zeros((n,), dtype), params)
         else:
             initial = jnp.zeros((n, d), dtype)
-            inner = self.strategy.init(key, self._to_u(start, b), params)
+            inner = self.strategy.init(key, self._to_u(start, b), self._initial_step(params, b, narrowed))
         return EvosaxState(inner=inner, initial=initial, iteration=jnp.zeros((), jnp.int32), **fresh_record(b))
+
+    @staticmethod
+    def _initial_step(params, b: Bounds, narrowed):
+        """``params`` with ``std_init`` (box widths) scaled by the initial box's width: the mean over
+        coordinates of ``(init_upper - init_lower) / (upper - lower)`` (left as given, bit for bit,
+        where the initial box is the whole box)."""
+        if not hasattr(params, "std_init"):
+            return params
+        std = jnp.asarray(params.std_init)
+        width = b.upper - b.lower
+        ratio = jnp.mean(jnp.where(width > 0, (b.init_upper - b.init_lower) / jnp.where(width > 0, width, 1), 1))
+        ratio = ratio.astype(std.dtype)
+        return params.replace(std_init=jnp.where(narrowed, std * ratio, std))
 
     def ask(self, key, state: EvosaxState, params):
         b = state.bounds

@@ -15,6 +15,7 @@ from __future__ import annotations
 import csv
 import io
 import pathlib
+import warnings
 from collections.abc import Iterable
 
 import jax
@@ -22,12 +23,46 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjxgait import results
+from mjxgait.fitness import FALL_SCORE
 from mjxgait.optim.wrappers import with_budget
 from mjxgait.study.stats import holm, median_ci, median_ci_reason, wilcoxon
 
-__all__ = ["best_at_budget", "compare", "comparison_markdown", "default_methods", "evaluations_to_reach", "fuse_groups",
+__all__ = ["FirstIterationWarning", "best_at_budget", "compare", "comparison_markdown", "default_methods", "evaluations_to_reach", "first_iteration_fell", "fuse_groups",
            "load", "optimizer_signature", "paired_tests", "params_shape", "plot_comparison", "seed_statistics",
            "signature", "stack_params", "write_rows", "write_table"]
+
+
+class FirstIterationWarning(UserWarning):
+    """A method's whole first iteration scored the fall or the invalid score (every candidate fell
+    or blew up): its start (the initial range, the step) is no gait, and what it scores after is
+    what it found from nothing; :func:`compare` and ``mjxgait run`` warn once."""
+
+
+def first_iteration_fell(history, invalid_fitness: float = FALL_SCORE) -> np.ndarray:
+    """(seeds,) bool: every counted candidate of the seed's first iteration scored the fall score
+    (:data:`mjxgait.fitness.FALL_SCORE`) or ``invalid_fitness`` (no valid candidate, or the best
+    and the mean of the valid ones both one of those scores). ``history`` has a leading seed axis
+    or none."""
+    best = np.atleast_2d(np.asarray(history.iteration_best, np.float64))[:, 0]
+    try:
+        mean = np.atleast_2d(np.asarray(history.mean, np.float64))[:, 0]
+    except (AttributeError, KeyError, TypeError):  # an optimizer without population metrics
+        mean = best
+    scores = np.array([FALL_SCORE, invalid_fitness], np.float64)
+    fell = np.isin(best, scores) & np.isin(mean, scores)
+    return ~np.isfinite(best) | fell
+
+
+def first_iteration_message(fell: dict) -> str | None:
+    """One line for ``{label: (seeds fallen, seeds)}`` of the runs whose whole first iteration
+    fell (None where none did)."""
+    hit = {k: v for k, v in fell.items() if v[0]}
+    if not hit:
+        return None
+    return ("the whole first iteration scored the fall (or invalid) score — every start candidate fell — for "
+            + "; ".join(f"{k} ({a} of {n} seeds)" for k, (a, n) in hit.items())
+            + ": those scores are found from no working gait (narrow the space's initial range around a "
+              "standing pose, or a smaller initial step)")
 
 
 def _folders(paths) -> list[pathlib.Path]:
@@ -291,7 +326,7 @@ def compare(problems: dict, methods: dict, *, evaluations: int, seeds: int = 100
 
     key = jax.random.PRNGKey(0) if key is None else key
     log = log or (lambda text: None)
-    rows, curves, seed_rows = [], {}, []
+    rows, curves, seed_rows, fell = [], {}, [], {}
     for pname, problem in problems.items():
         made = {}
         for mname, factory in methods.items():
@@ -324,6 +359,9 @@ def compare(problems: dict, methods: dict, *, evaluations: int, seeds: int = 100
         if ref not in runs:
             raise ValueError(f"reference method {ref!r} did not run on {pname}; ran: {', '.join(runs)}")
         tests = paired_tests({n: b for n, (_, b, _) in runs.items()}, ref)
+        for mname, (h, _, _) in runs.items():
+            f = first_iteration_fell(h, problem.invalid_fitness)
+            fell[f"{mname} on {pname}"] = (int(f.sum()), int(f.size))
         for mname, (h, b, g) in runs.items():
             reach = evaluations_to_reach(h, threshold)
             ev = np.asarray(h.evaluations)[:, -1]
@@ -335,6 +373,9 @@ def compare(problems: dict, methods: dict, *, evaluations: int, seeds: int = 100
                 seed_rows.append({"problem": pname, "method": mname, "seed": s, "score": float(b[s]),
                                   "evaluations": int(ev[s]), "done_early": bool(ev[s] < evaluations),
                                   "evals_to_90": float(reach[s])})
+    message = first_iteration_message(fell)
+    if message is not None:  # once per comparison
+        warnings.warn(f"compare: {message}", FirstIterationWarning, stacklevel=2)
     return (rows, curves, seed_rows) if return_seeds else (rows, curves)
 
 
@@ -351,15 +392,25 @@ def comparison_markdown(rows: list[dict]) -> str:
     for r in rows:
         ev = "—" if not np.isfinite(r["evals_to_90"]) else f"{r['evals_to_90']:.0f}"
         line = (f"| {r['problem']} | {r['method']} | {r['median']:.4g} | {r['q1']:.4g} – {r['q3']:.4g} | "
-                f"{r['ci_low']:.4g} – {r['ci_high']:.4g} | {ev} |")
+                f"{_interval(r['ci_low'], r['ci_high'], r.get('n'))} | {ev} |")
         if paired:
             if r.get("method") == r.get("reference") or not np.isfinite(r.get("p_wilcoxon", np.nan)):
                 line += " reference | — |" if r.get("method") == r.get("reference") else " — | — |"
             else:
-                line += (f" {r['median_diff']:+.4g} ({r['diff_ci_low']:+.4g} – {r['diff_ci_high']:+.4g}) | "
-                         f"{r['p_wilcoxon']:.2g} ({r['p_holm']:.2g}) |")
+                diff = (f"{r['diff_ci_low']:+.4g} – {r['diff_ci_high']:+.4g}"
+                        if np.isfinite(r["diff_ci_low"]) and np.isfinite(r["diff_ci_high"])
+                        else f"no CI: {r.get('ci_note') or 'no finite pairs'}")
+                line += f" {r['median_diff']:+.4g} ({diff}) | {r['p_wilcoxon']:.2g} ({r['p_holm']:.2g}) |"
         lines.append(line)
     return "\n".join(lines)
+
+
+def _interval(lo: float, hi: float, n) -> str:
+    """``lo – hi``, or why the interval is missing (:func:`median_ci_reason`) instead of ``nan – nan``."""
+    if np.isfinite(lo) and np.isfinite(hi):
+        return f"{lo:.4g} – {hi:.4g}"
+    reason = median_ci_reason(int(n)) if n is not None and int(n) > 0 else None
+    return f"no CI: {reason or 'no valid seed'}"
 
 
 def plot_comparison(curves: dict, path=None):
