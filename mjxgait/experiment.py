@@ -2,13 +2,18 @@
 :class:`Entry`, and the builders papers use (:func:`gait_problem`, :func:`gait_report`,
 :func:`load_robot`, :func:`build`; :func:`walk_problem`, the generic gait problem of one's own
 robot). Papers import this module; only :mod:`mjxgait.registry` finds
-and loads the papers, so nothing here imports a paper.
+and loads the papers, so nothing here imports a paper. :data:`OWN_ENTRY` is the one built-in
+experiment: a robot of one's own (any MJCF path) under a generic gait, ``mjxgait run own --set
+robot=path/scene.xml --set gait=cpg:trot``.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import numbers
+import os
+import pathlib
 from collections.abc import Callable
 from typing import Any
 
@@ -18,11 +23,12 @@ import numpy as np
 
 from mjxgait import fitness as fitness_lib
 from mjxgait import loop, robots, sim, terrain
-from mjxgait.config import ConfigError, make_config
+from mjxgait.config import BaseConfig, ConfigError, make_config, param
 from mjxgait.problem import Problem
 from mjxgait.space import ParamSpace
 
-__all__ = ["Entry", "Experiment", "build", "gait_problem", "gait_report", "load_robot", "walk_problem"]
+__all__ = ["OWN_ENTRY", "Entry", "Experiment", "OwnConfig", "build", "gait_problem", "gait_report", "gait_choices",
+           "load_robot", "own_experiment", "walk_problem"]
 
 
 def gait_problem(space: ParamSpace, simulator: sim.Simulator, fitness: Callable, *, trials: int = 1,
@@ -191,3 +197,73 @@ def build(entry: Entry, **overrides) -> Experiment:
     # the checkpoint fingerprint then covers the whole config (robot, walk time, surface, ...)
     problem = dataclasses.replace(exp.problem, definition=f"{name}: {config!r}")
     return dataclasses.replace(exp, problem=problem)
+
+
+# --- the built-in experiment: a robot of one's own ----------------------------------------------
+
+#: keyframe counts the ``own`` experiment's ``gait=keyframe:K`` takes
+KEYFRAME_COUNTS = tuple(range(2, 9))
+
+
+def gait_choices() -> tuple[str, ...]:
+    """The generic gaits of :mod:`mjxgait.gaits` by name: ``cpg:PATTERN`` (:func:`~mjxgait.gaits.cpg_gait`,
+    a quadruped; patterns of :data:`~mjxgait.gaits.PATTERNS`) and ``keyframe:K``
+    (:func:`~mjxgait.gaits.keyframe_gait`, any leg structure, K keyframes)."""
+    from mjxgait.gaits import PATTERNS
+
+    return tuple(f"cpg:{p}" for p in PATTERNS) + tuple(f"keyframe:{k}" for k in KEYFRAME_COUNTS)
+
+
+def _is_mjcf_path(robot: str) -> bool:
+    return robot.endswith(".xml") or os.path.isfile(robot)
+
+
+@dataclasses.dataclass(frozen=True)
+class OwnConfig(BaseConfig):
+    """The ``own`` experiment: forward speed of a generic gait on any robot (an MJCF path, loaded
+    by :func:`mjxgait.robots.from_mjcf`, or a shipped model's name), under the generic fall rule
+    (:func:`walk_problem`), optimised by SPSO-2006 (:meth:`mjxgait.optim.PSO.spso2006`)."""
+
+    duration: float = 4.0  # walk window, s (the rollout runs settle s longer)
+    robot: str = param("aibo_ers7")  # an MJCF path (path/scene.xml) or a models/*.xml robot
+    gait: str = param("cpg:trot", choices=gait_choices)  # cpg:trot|pace|bound|walk (a quadruped), keyframe:K
+    swarm_size: int = param(16, ge=2)  # SPSO-2006 particles (evaluations per iteration)
+    settle: float = param(fitness_lib.GENERIC_SETTLE_S, ge=0.0)  # s past the window the gait must not fall
+    fall_tilt_deg: float = param(fitness_lib.GENERIC_FALL_TILT_DEG, gt=0.0, le=180.0)  # generic fall rule
+    fall_height: float = param(fitness_lib.GENERIC_FALL_HEIGHT, gt=0.0, le=1.0)  # x the standing height
+
+    def check(self) -> None:
+        super().check()
+        if not self.robot:
+            raise ConfigError("OwnConfig.robot: give an MJCF path (--set robot=path/scene.xml) or a shipped robot")
+        if _is_mjcf_path(self.robot):
+            if not os.path.isfile(os.path.expanduser(self.robot)):
+                raise ConfigError(f"OwnConfig.robot: no such MJCF file {self.robot}")
+        elif self.robot not in robots.available():
+            raise ConfigError(f"OwnConfig.robot must be an MJCF path or one of {robots.available()}, got {self.robot!r}")
+
+
+def own_experiment(config: OwnConfig) -> Experiment:
+    """The ``own`` experiment of ``config``: the robot (an MJCF path is recorded absolute, so a result
+    folder rebuilds it from anywhere: ``mjxgait render``), the generic gait ``config.gait`` and
+    :func:`walk_problem`'s forward speed under the generic fall rule."""
+    from mjxgait import gaits, optim
+
+    if _is_mjcf_path(config.robot):
+        config = dataclasses.replace(config, robot=str(pathlib.Path(config.robot).expanduser().resolve()))
+    robot = load_robot(config)
+    kind, _, arg = config.gait.partition(":")
+    gait = gaits.cpg_gait(robot, pattern=arg) if kind == "cpg" else gaits.keyframe_gait(robot, int(arg))
+    simulator = gait.simulator(duration=config.duration, backend=config.backend, fall_tilt_deg=config.fall_tilt_deg,
+                               fall_height=config.fall_height)  # the walk's fall rule for reports and videos too
+    problem = walk_problem(gait.space, simulator, settle=config.settle, fall_tilt_deg=config.fall_tilt_deg,
+                           fall_height=config.fall_height, trials=config.trials, name=f"own {config.gait}")
+    return Experiment("own", config, problem, optim.PSO.spso2006(config.swarm_size), config.iterations, simulator,
+                      fitness_label="forward speed (cm/s)", fitness_unit="cm/s",
+                      report=functools.partial(gait_report, simulator))
+
+
+#: The built-in experiment of a robot of one's own (registered by :mod:`mjxgait.registry`).
+OWN_ENTRY = Entry("own", OwnConfig, own_experiment,
+                  "a robot of one's own (--set robot=path/scene.xml) under a generic gait (--set gait=cpg:trot)",
+                  smoke={"iterations": 1, "swarm_size": 2, "duration": 0.5, "settle": 0.2})

@@ -2,6 +2,7 @@
 
 Experiments are :class:`~mjxgait.experiment.Entry` records found the first time a name is asked for:
 
+* the built-in ``own`` (:data:`mjxgait.experiment.OWN_ENTRY`: any MJCF under a generic gait);
 * every subpackage of :mod:`mjxgait.papers` whose ``__init__`` defines ``ENTRIES`` (a sixth paper is
   one new folder there plus its MJCF);
 * every ``mjxgait.experiments`` entry point of an installed distribution, each naming a module with
@@ -28,7 +29,7 @@ import warnings
 from collections.abc import Iterable
 
 from mjxgait.config import ConfigError
-from mjxgait.experiment import Entry, Experiment, build
+from mjxgait.experiment import OWN_ENTRY, Entry, Experiment, build
 
 __all__ = ["ENTRY_POINT_GROUP", "available", "describe", "entries", "get", "register", "register_module", "skipped"]
 
@@ -77,6 +78,7 @@ def _discover() -> None:
     if _DISCOVERED:
         return
     _DISCOVERED = True
+    register(OWN_ENTRY)  # the built-in own-robot experiment (mjxgait.experiment)
     papers = importlib.import_module(PAPERS_PACKAGE)
     for info in sorted(pkgutil.iter_modules(papers.__path__), key=lambda i: i.name):
         if info.ispkg:

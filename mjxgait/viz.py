@@ -316,12 +316,29 @@ def ensure_headless_gl() -> str | None:
                        "importing mujoco")
 
 
+def scene_option(model):
+    """The ``mujoco.MjvOption`` frames are drawn with: MuJoCo's defaults (geom groups 0-2 shown),
+    and, where none of the robot's geoms (those not on the world body) is in a shown group — a
+    collision-only model, its geoms in group 3 or above, as a collection's collision meshes are —
+    every group that holds one of them, so the robot is drawn rather than an empty floor."""
+    import mujoco
+
+    option = mujoco.MjvOption()
+    groups = {int(g) for g, b in zip(model.geom_group, model.geom_bodyid, strict=True) if b != 0}
+    if groups and not any(option.geomgroup[g] for g in groups if g < len(option.geomgroup)):
+        for g in groups:
+            if g < len(option.geomgroup):
+                option.geomgroup[g] = 1
+    return option
+
+
 def render_frames(robot, qpos, *, width: int = 480, height: int = 320, camera: str | None = None, every: int = 1,
                   trace: bool = True):
     """RGB frames (T, height, width, 3) uint8 of a recorded trajectory ``qpos`` (T, nq), e.g. from
     :meth:`mjxgait.sim.Simulator.record_qpos`, seen from ``camera`` (default: the model's
     ``track`` camera, else a camera tracking the torso), with the torso's ground track drawn
-    (``trace``). Needs an OpenGL context: on a machine without a display, EGL (GPU or Mesa) or
+    (``trace``), in the geom groups of :func:`scene_option` (a collision-only model's robot is
+    drawn). Needs an OpenGL context: on a machine without a display, EGL (GPU or Mesa) or
     OSMesa, chosen by ``MUJOCO_GL``, which :mod:`mjxgait` sets to ``egl`` where it is unset; if
     mujoco was imported first (and so chose GLFW, which needs a display) it is switched here
     (:func:`ensure_headless_gl`)."""
@@ -332,13 +349,14 @@ def render_frames(robot, qpos, *, width: int = 480, height: int = 320, camera: s
     data = mujoco.MjData(model)
     renderer = mujoco.Renderer(model, height, width)
     cam = _camera(model, camera)
+    option = scene_option(model)
     qpos = np.asarray(qpos)
     try:
         frames = []
         for t in range(0, qpos.shape[0], every):
             data.qpos[:] = qpos[t]
             mujoco.mj_forward(model, data)
-            renderer.update_scene(data, camera=cam)
+            renderer.update_scene(data, camera=cam, scene_option=option)
             if trace:
                 _add_trace(renderer.scene, qpos[: t + 1 : max(1, every), :3])
             frames.append(renderer.render().copy())

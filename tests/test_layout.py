@@ -101,7 +101,8 @@ def test_registry_is_discovered_from_the_paper_packages():
     assert {"rong2009", "niehaus2007", "lima", "kawai", "hornby2005-openr-pace", "hornby2005-ers110-seeded"} <= set(names)
     for name, entry in experiments.entries().items():
         assert issubclass(entry.config, config.BaseConfig), name
-        assert entry.config.__module__.startswith("mjxgait.papers."), name
+        # a paper's package, or the one built-in entry (a robot of one's own, mjxgait.experiment)
+        assert entry.config.__module__.startswith("mjxgait.papers.") or name == "own", name
 
 
 def test_configs_check_ranges_choices_and_presets_before_building():
