@@ -95,3 +95,44 @@ def test_the_home_check_uses_the_generic_fall_rule():
 
     assert (discover.GENERIC_FALL_TILT_DEG, discover.GENERIC_FALL_HEIGHT) == (fitness.GENERIC_FALL_TILT_DEG,
                                                                                fitness.GENERIC_FALL_HEIGHT)
+
+
+# --- a pair-only humanoid of the G1's structure (no network here: the public G1 cannot be fetched) ---
+
+_G1_LEG = """<body name="{s}_hip" pos="0 {y} -.05"><joint name="{s}_hip_pitch" axis="0 1 0" range="-1 1"/>
+<geom type="capsule" size=".02" fromto="0 0 0 0 0 -.2" mass=".5"/>
+<body name="{s}_knee" pos="0 0 -.2"><joint name="{s}_knee" axis="0 1 0" range="-1 1"/>
+<geom type="capsule" size=".02" fromto="0 0 0 0 0 -.2" mass=".4"/>
+<body name="{s}_ankle_roll_link" pos="0 0 -.2"><joint name="{s}_ankle_pitch" axis="0 1 0" range="-1 1"/>
+<geom type="box" size=".07 .03 .01" pos=".02 0 -.02" mass=".2"/>
+{spheres}</body></body></body>"""
+_G1_SPHERE = '<geom name="{s}_foot{k}" type="sphere" size=".005" pos="{x} {y} -.03"/>'
+def g1_like(kp=60.0, bend=0.3):
+    """A biped of the G1's contact structure: every geom contype=conaffinity=0, four small spheres
+    under each foot paired with the floor (<contact><pair>), a pelvis trunk, a crouched ``home``
+    keyframe (hips -bend, knees 2 bend, ankles -bend) the servos of stiffness ``kp`` must hold."""
+    legs, pairs = "", ""
+    for s, y in (("left", .08), ("right", -.08)):
+        sp = "".join(_G1_SPHERE.format(s=s, k=k, x=x, y=yy) for k, (x, yy) in enumerate([(.08, .025), (.08, -.025), (-.04, .025), (-.04, -.025)]))
+        legs += _G1_LEG.format(s=s, y=y, spheres=sp)
+        pairs += "".join(f'<pair geom1="{s}_foot{k}" geom2="floor"/>' for k in range(4))
+    acts = "".join(f'<position joint="{s}_{j}" name="{s}_{j}" kp="{kp}" kv="{kp/20}" ctrlrange="-1 1"/>' for s in ("left", "right") for j in ("hip_pitch", "knee", "ankle_pitch"))
+    z = .05 + .4 * np.cos(bend) + .0305
+    angles = [-bend, 2 * bend, -bend] * 2
+    q = " ".join(map(str, [0, 0, z, 1, 0, 0, 0] + angles))
+    return f"""<mujoco model="g1_like"><compiler angle="radian"/><option timestep="0.002"/>
+<default><geom contype="0" conaffinity="0"/><joint damping="1" armature=".01"/></default>
+<worldbody><geom name="floor" type="plane" size="2 2 .1"/><body name="pelvis" pos="0 0 {z}"><freejoint/>
+<geom type="box" size=".06 .1 .05" mass="5"/><body name="torso_link" pos="0 0 .1"><geom type="box" size=".05 .1 .1" mass="5"/></body>
+{legs}</body></worldbody><contact>{pairs}</contact><actuator>{acts}</actuator>
+<keyframe><key name="home" qpos="{q}" ctrl="{' '.join(map(str, angles))}"/></keyframe></mujoco>"""
+
+
+def test_a_pair_only_biped_of_the_g1s_structure_loads_and_its_weak_home_names_the_gain():
+    r = _load(g1_like(kp=60.0))
+    assert [c.name for c in r.chains] == ["r", "l"] and r.torso_body == "pelvis" and r.model.npair == 8
+    assert {g.rsplit("_", 1)[0] for g in r.foot_geoms} == {"right", "left"}  # a sphere of each foot's pairs
+    assert r.chains[0].joints == ("right_hip_pitch", "right_knee", "right_ankle_pitch")
+    with pytest.raises(ValueError, match=r"does not stand in its home pose.*servo gains x16: pass servo_gain=16"):
+        _load(g1_like(kp=5.0))
+    assert _load(g1_like(kp=5.0), servo_gain=16).model.actuator_gainprm[0, 0] == pytest.approx(80.0)
