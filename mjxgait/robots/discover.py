@@ -351,12 +351,14 @@ def from_mjcf(source, *, torso: str | None = None, feet: Sequence[str] | None = 
         floor_z = max(float(d.geom_xpos[g, 2]) for g in floor)
         start[free_adr + 2] += floor_z + 1e-3 - _bottom(model, d, robot_geoms)
     start_height = start[free_adr + 2]
-    settle_s = SETTLE_SECONDS if not given else HOME_CHECK_SECONDS
-    d, low, max_tilt = _settle(model, start, targets, settle_s, torso_id)
+    settle_s = SETTLE_SECONDS if not given else 0.5
+    d, _, _ = _settle(model, start, targets, settle_s)  # the feet are those touching the floor after settle_s
     touching = _touching(model, d, floor, set(robot_geoms))
     tilt = _tilt_deg(d, torso_id)
-    if given and np.all(np.isfinite(d.qpos)) and _falls(low, max_tilt, start_height):
-        _refuse_weak_home(model, label, start, targets, torso_id, start_height, low, max_tilt)
+    if given and np.all(np.isfinite(d.qpos)):  # a given pose must hold HOME_CHECK_SECONDS (generic fall rule)
+        _, low, max_tilt = _settle(model, start, targets, HOME_CHECK_SECONDS, torso_id)
+        if _falls(low, max_tilt, start_height):
+            _refuse_weak_home(model, label, start, targets, torso_id, start_height, low, max_tilt)
     trunk_touch = [g for g in touching if model.geom_bodyid[g] == torso_id]
     problem = None
     if not np.all(np.isfinite(d.qpos)):
