@@ -69,3 +69,15 @@ def test_warnings_once_shows_each_warning_once_and_keeps_the_filters():
         warnings.simplefilter("error")
         with runs.warnings_once(), pytest.raises(UserWarning):
             warnings.warn("still an error", UserWarning)
+
+
+def test_a_run_whose_first_iteration_fell_warns_and_says_on_how_many_seeds(capsys):
+    problem, opt = _flat(mg.fitness.FALL_SCORE), mg.optim.PSO(swarm_size=4)
+    exp = mg.experiments.Experiment("flat", None, problem, opt, 2)
+    with pytest.warns(FirstIterationWarning, match="every candidate of the first iteration fell"):
+        runs.check_first_iteration(exp, exp.run(seeds=2), "flat")
+    assert "on 2 of 2 seed(s)" in capsys.readouterr().out
+    ok = mg.experiments.Experiment("ok", None, _flat(1.0), opt, 2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", FirstIterationWarning)
+        runs.check_first_iteration(ok, ok.run(seeds=2), "ok")
