@@ -691,6 +691,11 @@ def render(folder: pathlib.Path, out: pathlib.Path | None = None) -> pathlib.Pat
     best_file = folder / "best.json"
     if not best_file.exists():
         raise ConfigError(f"{folder} has no best.json (the run did not finish)")
+    if cfg["experiment"] not in experiments.available():
+        raise ConfigError(f"{folder}: experiment {cfg['experiment']!r} is not registered, so its simulator cannot be "
+                          f"rebuilt from config.toml: render it in Python (viz.render_gait_gif(exp.simulator, "
+                          f"exp.problem.space.expand(best_x), path)), register it (mjxgait --module PKG.MOD), or run "
+                          f"a robot of your own as the built-in 'own' (mjxgait run own --set robot=path/scene.xml)")
     exp = experiments.get(cfg["experiment"], **cfg["config"])
     if exp.simulator is None:
         raise ConfigError(f"experiment {cfg['experiment']} has no simulator to render")

@@ -100,3 +100,10 @@ def test_run_sweep_and_render_from_the_cli(tiny_xml, tmp_path, capsys):
     frame = np.asarray(Image.open(gif).convert("RGB")).astype(int)
     red = frame[..., 0] - np.maximum(frame[..., 1], frame[..., 2])
     assert (red > 100).sum() > 50  # the red trunk (a group-3 geom) is drawn, not only the grey floor
+
+
+def test_render_of_an_unregistered_folder_says_how(tmp_path):
+    (tmp_path / "config.toml").write_text('experiment = "my_trot"\nseeds = 1\nkey = 0\n[config]\nrobot = "x.xml"\n')
+    (tmp_path / "best.json").write_text("{}")
+    with pytest.raises(ConfigError, match="'my_trot' is not registered.*mjxgait run own"):
+        mg.runs.render(tmp_path)
