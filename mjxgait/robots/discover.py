@@ -230,8 +230,9 @@ def from_mjcf(source, *, torso: str | None = None, feet: Sequence[str] | None = 
       factor of :data:`GAIN_FACTORS` that holds it (``servo_gain=``);
     * **feet** — ``feet``: geom or body names; None: the bodies of the trunk's subtree that touch
       the floor in the standing pose (through their contype/conaffinity or an explicit
-      ``<contact><pair>``, as models that collide only through pairs, e.g. a collection's G1, do) and have no touching descendant (the leaf ends of the legs),
-      each with its touching geom (unnamed geoms are named ``{body}_foot``);
+      ``<contact><pair>``, as models that collide only through pairs, e.g. a collection's G1, do)
+      and have no touching descendant (the leaf ends of the legs), each with its touching geom
+      (unnamed geoms are named ``{body}_foot``);
     * **legs** — :attr:`Robot.chains`: per foot, the actuated joints on the chain from the trunk,
       labelled ``rf, lf, rh, lh`` for a quadruped, ``r, l`` for a biped;
     * **control period** — ``control_period``, else the model's ``control_period`` numeric, else
@@ -292,7 +293,8 @@ def from_mjcf(source, *, torso: str | None = None, feet: Sequence[str] | None = 
         converted.append(f"actuators {list(names)} -> position servos kp={servo_kp:g}")
         model = _compile(spec, label)
     if servo_gain is not None:
-        if not (isinstance(servo_gain, int | float) and np.isfinite(servo_gain) and servo_gain > 0):
+        if isinstance(servo_gain, bool) or not (isinstance(servo_gain, int | float) and np.isfinite(servo_gain)
+                                                 and servo_gain > 0):
             raise ValueError(f"{label}: servo_gain= must be a factor > 0, got {servo_gain!r}")
         add(Edit("gain", functools.partial(scale_servos, float(servo_gain))))
         converted.append(f"servo kp and kv x{servo_gain:g} (servo_gain=)")
