@@ -152,6 +152,22 @@ def simulator(config: KawaiConfig) -> sim.Simulator:
                          backend=config.backend, n_params=3)
 
 
+def world_simulator(config: KawaiConfig) -> sim.Simulator:
+    """A simulator whose parameter vector carries the world's constants after the timings (13,):
+    :func:`.gait.throw_command`, so one batch throws many worlds (``scripts/identify_kawai.py``,
+    :func:`.study.world_landscapes`)."""
+    r = load_robot(config)
+    if r.model.neq < 1 or r.model.equality("grip").name != "grip":
+        raise ValueError(f"{r.name}: the throw needs the weld equality 'grip' holding the ball")
+    grip = float(r.default_pose[list(r.actuator_names).index("l_elbow")])
+
+    def controller(params, t):
+        return gait.throw_command(params, t, grip)
+
+    return sim.Simulator(r, controller, duration=config.duration, measures=[fitness_lib.ball_landing()],
+                         backend=config.backend, n_params=3 + len(gait.WORLD_FIELDS))
+
+
 def problem(config: KawaiConfig, simulator_: sim.Simulator | None = None):
     """The live problem: every candidate thrown ``config.trials`` times with servo offset noise."""
     s = simulator_ or simulator(config)

@@ -128,3 +128,59 @@ def throw_timing(params: jnp.ndarray, t: jnp.ndarray, elbow_grip: float, release
     ctrl = jnp.stack([shoulder, shoulder, elbow, elbow, waist, hip, knee, hip, hip, knee, hip])
     holding = t < release_time(release_delay)
     return Command(ctrl=ctrl.astype(jnp.float32), eq_active=jnp.reshape(holding, (1,)))
+
+
+#: The throw's unknown constants (the paper prints none of them), in the order of a world vector
+#: (:func:`throw_command`): the release delay after the elbow command (s); each DoF's motor dead time
+#: (steps of 1/30 s, shoulder / waist / knee, relative to the elbow's); each DoF's ramp length
+#: (steps); the end angles of shoulder, waist and knee (deg). ``scripts/identify_kawai.py``
+#: identifies them from Fig. 5/6 (``identified.json`` beside this module).
+WORLD_FIELDS = ("release_delay_s", "delay_s", "delay_w", "delay_k", "ramp_s", "ramp_w", "ramp_k",
+                "shoulder_end_deg", "waist_end_deg", "knee_end_deg")
+#: the world as built before identification (issue 25): release 10 deg open (its delay is the elbow
+#: servo's, :func:`opening_delay`: 29.3 ms on the shipped model), no dead time, 3-step ramps, the end
+#: angles of the module docstring
+AS_BUILT = {"release_delay_s": 0.0293, "delay_s": 0.0, "delay_w": 0.0, "delay_k": 0.0, "ramp_s": float(MOVE_STEPS),
+            "ramp_w": float(MOVE_STEPS), "ramp_k": float(MOVE_STEPS), "shoulder_end_deg": 70.0, "waist_end_deg": 30.0,
+            "knee_end_deg": 10.0}
+#: plausible bounds of each constant (estimates for a kid-size hobby-servo humanoid, not data sheets:
+#: the VisiON 4G's servo data are not published with the paper): the hands open within 150 ms of the
+#: command (the elbow servo needs ~85 ms to open fully, models/README.md); a servo's dead time up to
+#: 2 steps (67 ms, command latency of a serial servo bus at 30 Hz); a ramp of 2-5 steps (the servos'
+#: speed limit, 12 rad/s no-load, covers 130 deg in ~190 ms); end angles within the joints' ranges
+WORLD_BOUNDS = {"release_delay_s": (0.0, 0.15), "delay_s": (0.0, 2.0), "delay_w": (0.0, 2.0), "delay_k": (0.0, 2.0),
+                "ramp_s": (2.0, 5.0), "ramp_w": (2.0, 5.0), "ramp_k": (2.0, 5.0), "shoulder_end_deg": (40.0, 110.0),
+                "waist_end_deg": (-10.0, 40.0), "knee_end_deg": (0.0, 50.0)}
+
+
+def world_vector(world: dict) -> np.ndarray:
+    """A world's constants (a dict over :data:`WORLD_FIELDS`, missing ones :data:`AS_BUILT`) as the
+    (10,) vector :func:`throw_command` reads after the three timings; refuses values outside
+    :data:`WORLD_BOUNDS` (a ramp must stay >= 1 step, a delay >= 0)."""
+    unknown = set(world) - set(WORLD_FIELDS)
+    if unknown:
+        raise ValueError(f"kawai world has unknown constants {sorted(unknown)}; known: {WORLD_FIELDS}")
+    v = np.array([float(world.get(k, AS_BUILT[k])) for k in WORLD_FIELDS])
+    for k, x in zip(WORLD_FIELDS, v):
+        lo, hi = WORLD_BOUNDS[k]
+        if not (np.isfinite(x) and lo - 1e-9 <= x <= hi + 1e-9):
+            raise ValueError(f"kawai world constant {k} = {x!r} is outside its plausible bounds [{lo}, {hi}]")
+    return v
+
+
+def throw_command(params: jnp.ndarray, t: jnp.ndarray, elbow_grip: float) -> Command:
+    """:func:`throw_timing` with the world's constants in the parameter vector: ``params`` (13,) =
+    the timings (t_s, t_w, t_k) (rounded) then a :func:`world_vector`. DoF ``j`` starts its ramp at
+    step ``ELBOW_STEP + t_j + delay_j`` and takes ``ramp_j`` steps to its end angle; the elbow opens
+    over one step at ``ELBOW_STEP``; the grip lets go ``release_delay_s`` after the elbow command.
+    One batch may hold many worlds (the identification's batched search)."""
+    ts, tw, tk = (jnp.round(params[i]) for i in range(3))
+    rel, ds, dw, dk, rs, rw, rk, se, we, ke = (params[3 + i] for i in range(len(WORLD_FIELDS)))
+    shoulder = _ramp(t, ELBOW_STEP + ts + ds, rs, SHOULDER[0], jnp.deg2rad(se))
+    waist = _ramp(t, ELBOW_STEP + tw + dw, rw, WAIST[0], jnp.deg2rad(we))
+    knee = _ramp(t, ELBOW_STEP + tk + dk, rk, KNEE[0], jnp.deg2rad(ke))
+    elbow = _ramp(t, ELBOW_STEP, 1, elbow_grip, ELBOW_OPEN)
+    hip = -knee / 2
+    ctrl = jnp.stack([shoulder, shoulder, elbow, elbow, waist, hip, knee, hip, hip, knee, hip])
+    holding = t < THROW_START + ELBOW_STEP * STEP + rel
+    return Command(ctrl=ctrl.astype(jnp.float32), eq_active=jnp.reshape(holding, (1,)))

@@ -92,6 +92,30 @@ def fig6(problem_, *, iterations: int = 40, pso_runs: int = 10, random_starts: i
     return out
 
 
+def climber_centre(state) -> np.ndarray:
+    """(..., 3) the hill climber's final centre in the full timing space from a (batched) final
+    state of :func:`.experiment.optimizer` ``"hc"`` (``HillClimbState``) or ``"fr_hc"``
+    (``FreezeReleaseState`` around it: the centre through the tie map of the stage it ended in)."""
+    if hasattr(state, "maps"):
+        maps, stage = np.asarray(state.maps), np.asarray(state.stage)
+        tie = np.take_along_axis(maps, stage[..., None, None], axis=-2)[..., 0, :]
+        return np.take_along_axis(np.asarray(state.inner.centre), tie, axis=-1)
+    return np.asarray(state.centre)
+
+
+def plateau_best_x(state, best_x: np.ndarray, best_f: np.ndarray, tables: np.ndarray) -> np.ndarray:
+    """``best_x`` (L, S, 3) of hill-climbing runs with the climber's centre (:func:`climber_centre`)
+    wherever the centre scores the run's best ``best_f`` (L, S) on its table (L, 512): on a plateau of
+    tied timings the reported optimum is where the climber stands (Kawai et al. §2.2: it moves only
+    to a better neighbour), not the first tied point in ask order (issue 38)."""
+    centre = np.round(climber_centre(state))
+    lo = np.asarray(gait.THROW_LOWER)
+    n = np.asarray(gait.THROW_UPPER) - lo + 1
+    idx = np.ravel_multi_index(tuple(np.moveaxis((centre - lo).astype(int), -1, 0)), tuple(n.astype(int)))
+    at_centre = np.take_along_axis(np.asarray(tables, np.float32), idx.reshape(idx.shape[0], -1), axis=1).reshape(idx.shape)
+    return np.where((at_centre == np.asarray(best_f, np.float32))[..., None], centre, best_x)
+
+
 def fig6_tables(tables, *, iterations: int = 40, pso_runs: int = 10, random_starts: int = 80,
                 key: jax.Array | None = None, bars=FIG6_BARS) -> dict:
     """Fig. 6 on each of several recorded tables (L, 512), each bar one compilation for all tables
@@ -128,6 +152,8 @@ def fig6_tables(tables, *, iterations: int = 40, pso_runs: int = 10, random_star
             r[counted] = run_on_tables(sp, tables, opt, keys=keys, iterations=iterations, x0=x0)
         a, b = r["evaluations"], r["evaluations_all"]
         bx = np.round(np.asarray(a.best_x))
+        if method.endswith("hc"):  # on a plateau the climber stands at its centre, not the first tied point asked
+            bx = plateau_best_x(a.state, bx, np.asarray(a.best_f), tables)
         done_a, done_b = np.asarray(a.history.done), np.asarray(b.history.done)
         same = ((bx == np.round(np.asarray(b.best_x))).all(-1) & (np.asarray(a.best_f) == np.asarray(b.best_f))
                 & (done_a == done_b).all(-1))

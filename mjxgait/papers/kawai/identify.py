@@ -1,0 +1,184 @@
+"""Identifying the throw's unknown constants from what Kawai et al. print (issue 38).
+
+The paper gives the timings' grid, the optimum (t_s, t_w, t_k) = (-1, -1, 1) at 59 cm (§5.2, Fig. 5/7)
+and a real robot that made 1 024 throws; it gives no release instant, motor delay, ramp or joint
+trajectory. Those are the constants of :data:`.gait.WORLD_FIELDS` (and the hands' friction on the
+ball, :data:`HAND_FRICTION_BOUNDS`). They are **fitted** on three targets only:
+
+* the argmax within one grid step of (-1, -1, 1) in each DoF;
+* f(-1, -1, 1) = 59 ± 5 cm;
+* at most 10 % of throws falling after the ball has landed (a robot that threw 1 024 times stood).
+
+The synchronised curve's maxima (-1 and -5, §5.2, Fig. 7a) and Fig. 6's orderings are **held out**:
+never in the loss, reported as checks (:func:`held_out`).
+
+Cheap screening: a world is first thrown at :func:`screen_points` only (the 27 timings around the
+paper's optimum and a coarse 3 x 3 x 3 grid of the rest, one noiseless throw each); only the best
+screened worlds get the full 512-point landscape (:func:`targets`). Many worlds go through one
+batched rollout (their constants ride in the parameter vector, :func:`.gait.throw_command`).
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from mjxgait.landscape import grid_points
+from mjxgait.papers.kawai import fitness, gait
+
+TARGET_OPTIMUM = (-1, -1, 1)  # §5.2, Fig. 7b
+TARGET_CM = 59.0  # §5.2
+TARGET_TOL_CM = 5.0  # the issue's tolerance
+MAX_FALLS_AFTER_LANDING = 0.10
+#: the hand spheres' sliding friction on the ball (the ball-hand contact; estimate: rubber-tipped
+#: plastic hands on a felt ball, 0.3-1.5; the shipped model has 1.0)
+HAND_FRICTION_BOUNDS = (0.3, 1.5)
+HAND_FRICTION_AS_BUILT = 1.0
+#: the held-out synchronised curve's maxima (§5.2, Fig. 7a)
+PAPER_SYNC_MAXIMA = (-1, -5)
+
+
+def screen_points() -> np.ndarray:
+    """The timings a world is screened at: the 27 within one step of (-1, -1, 1) (where the argmax
+    must lie), then a coarse grid {-5, -2, 1}^3 of the rest (rivals elsewhere), without repeats."""
+    near = [tuple(TARGET_OPTIMUM[i] + d[i] for i in range(3)) for d in itertools.product((-1, 0, 1), repeat=3)]
+    far = [p for p in itertools.product((-5, -2, 1), repeat=3) if p not in near]
+    return np.asarray(near + far, np.float32)
+
+
+def near_mask(points) -> np.ndarray:
+    """Which timings lie within one grid step of (-1, -1, 1) in each DoF."""
+    return np.all(np.abs(np.asarray(points) - np.asarray(TARGET_OPTIMUM)) <= 1, axis=-1)
+
+
+def sample_worlds(key: jax.Array, n: int) -> np.ndarray:
+    """``n`` worlds drawn uniformly within :data:`.gait.WORLD_BOUNDS` and :data:`HAND_FRICTION_BOUNDS`:
+    (n, 11) = world vector then hand friction."""
+    lo = np.array([gait.WORLD_BOUNDS[k][0] for k in gait.WORLD_FIELDS] + [HAND_FRICTION_BOUNDS[0]])
+    hi = np.array([gait.WORLD_BOUNDS[k][1] for k in gait.WORLD_FIELDS] + [HAND_FRICTION_BOUNDS[1]])
+    return lo + (hi - lo) * np.asarray(jax.random.uniform(key, (n, len(lo))), np.float64)
+
+
+def perturb(key: jax.Array, centre: np.ndarray, n: int, scale: float) -> np.ndarray:
+    """``n`` worlds around ``centre`` (11,): Gaussian steps of ``scale`` x each constant's range,
+    clipped into the bounds (the local stage of the search)."""
+    lo = np.array([gait.WORLD_BOUNDS[k][0] for k in gait.WORLD_FIELDS] + [HAND_FRICTION_BOUNDS[0]])
+    hi = np.array([gait.WORLD_BOUNDS[k][1] for k in gait.WORLD_FIELDS] + [HAND_FRICTION_BOUNDS[1]])
+    step = scale * (hi - lo) * np.asarray(jax.random.normal(key, (n, len(lo))), np.float64)
+    return np.clip(centre[None] + step, lo, hi)
+
+
+def as_dict(row) -> dict:
+    """An (11,) world row as ``{constant: value}`` (the world vector's fields, then ``hand_friction``)."""
+    row = np.asarray(row, np.float64)
+    return {**{k: float(v) for k, v in zip(gait.WORLD_FIELDS, row[:len(gait.WORLD_FIELDS)])}, "hand_friction": float(row[-1])}
+
+
+def _hand_friction_variant(model, friction: np.ndarray) -> np.ndarray:
+    hands = [model.geom("l_hand").id, model.geom("r_hand").id]
+    f = np.broadcast_to(np.asarray(model.geom_friction), (len(friction),) + model.geom_friction.shape).copy()
+    f[:, hands, 0] = np.asarray(friction)[:, None]
+    return f
+
+
+def throw(simulator_, worlds: np.ndarray, points: np.ndarray, *, trials: int = 1, noise_deg: float = 0.0,
+          key: jax.Array | None = None) -> dict:
+    """Every world of ``worlds`` (W, 11) thrown at every timing of ``points`` (P, 3), ``trials``
+    times each (servo offset noise ``noise_deg`` per trial), in ONE batched rollout of
+    ``simulator_`` (:func:`.experiment.world_simulator`).
+
+    Returns ``{"distance" (cm), "fell", "fall_time", "landed", "landing_time"}``, each (W, P, trials);
+    a throw *falls after landing* when ``fell & landed & fall_time > landing_time``."""
+    worlds, points = np.atleast_2d(np.asarray(worlds, np.float64)), np.asarray(points, np.float32)
+    for w in worlds:
+        gait.world_vector(dict(zip(gait.WORLD_FIELDS, w[:-1])))  # refuses constants outside their bounds
+        if not HAND_FRICTION_BOUNDS[0] - 1e-9 <= w[-1] <= HAND_FRICTION_BOUNDS[1] + 1e-9:
+            raise ValueError(f"kawai hand friction {w[-1]!r} is outside {HAND_FRICTION_BOUNDS}")
+    n_w, n_p = len(worlds), len(points)
+    rows = np.concatenate([np.repeat(np.tile(points, (n_w, 1)), trials, 0),
+                           np.repeat(worlds[:, :-1], n_p * trials, 0)], axis=1)
+    m = simulator_.robot.model
+    variants = {"geom_friction": jnp.asarray(_hand_friction_variant(m, np.repeat(worlds[:, -1], n_p * trials)), jnp.float32)}
+    if noise_deg > 0:
+        key = jax.random.PRNGKey(0) if key is None else key
+        variants["ctrl_offset"] = np.deg2rad(noise_deg) * jax.random.normal(key, (len(rows), m.nu), jnp.float32)
+    s = simulator_.rollout(jnp.asarray(rows, jnp.float32), variants=variants)
+    ms = np.asarray(s.measures["ball_landing"])
+    shape = (n_w, n_p, trials)
+    return {"distance": np.asarray(fitness.throw_distance(s)).reshape(shape), "fell": np.asarray(s.fallen).reshape(shape),
+            "fall_time": np.asarray(s.fall_time).reshape(shape), "landed": (ms[:, 1] > 0.5).reshape(shape),
+            "landing_time": ms[:, 2].reshape(shape)}
+
+
+def falls(thrown: dict) -> dict:
+    """Per world: the share of throws in which the robot fell before / after the ball's first landing
+    (a fall with no landing counts as before)."""
+    fell, landed = np.asarray(thrown["fell"]), np.asarray(thrown["landed"])
+    after = fell & landed & (np.asarray(thrown["fall_time"]) > np.asarray(thrown["landing_time"]))
+    axes = tuple(range(1, fell.ndim))
+    return {"after": after.mean(axis=axes), "before": (fell & ~after).mean(axis=axes)}
+
+
+def loss(points: np.ndarray, distance: np.ndarray, falls_after: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The fitted targets' misfit per world: ``distance`` (W, P) mean cm at ``points``, ``falls_after``
+    (W,) shares. Terms (each 1 at the edge of its target): (f(-1,-1,1) - 59) / 5; the best timing
+    away from the optimum's neighbourhood above the best near it, / 5 cm; the fall share above 10 %,
+    / 10 %. Returns ``(loss (W,) = sum of squares, meets (W,) bool: every target met)``."""
+    points, distance = np.asarray(points), np.atleast_2d(np.asarray(distance, np.float64))
+    near = near_mask(points)
+    at = int(np.flatnonzero(np.all(points == np.asarray(TARGET_OPTIMUM), axis=1))[0])
+    e_f = (distance[:, at] - TARGET_CM) / TARGET_TOL_CM
+    gap = distance[:, ~near].max(axis=1) - distance[:, near].max(axis=1) if (~near).any() else np.zeros(len(distance))
+    e_arg = np.maximum(gap, 0.0) / TARGET_TOL_CM
+    e_fall = np.maximum(np.asarray(falls_after) - MAX_FALLS_AFTER_LANDING, 0.0) / MAX_FALLS_AFTER_LANDING
+    meets = (np.abs(e_f) <= 1.0) & (gap < 0) & (np.asarray(falls_after) <= MAX_FALLS_AFTER_LANDING)
+    return e_f ** 2 + e_arg ** 2 + e_fall ** 2, meets
+
+
+def targets(fitness_: np.ndarray, falls_after: float) -> dict:
+    """The fitted targets on a full (512,) landscape (mean distance per timing, grid order)."""
+    points = grid_points(_space())
+    i = int(np.argmax(fitness_))
+    at = int(np.flatnonzero(np.all(points == np.asarray(TARGET_OPTIMUM), axis=1))[0])
+    best = tuple(int(v) for v in points[i])
+    return {"argmax": best, "argmax_cm": float(fitness_[i]), "argmax_near": bool(near_mask(points[i])),
+            "at_optimum_cm": float(fitness_[at]), "at_optimum_ok": bool(abs(fitness_[at] - TARGET_CM) <= TARGET_TOL_CM),
+            "falls_after_landing": float(falls_after), "falls_ok": bool(falls_after <= MAX_FALLS_AFTER_LANDING),
+            "met": bool(near_mask(points[i]) and abs(fitness_[at] - TARGET_CM) <= TARGET_TOL_CM
+                        and falls_after <= MAX_FALLS_AFTER_LANDING)}
+
+
+def held_out(fitness_: np.ndarray) -> dict:
+    """The held-out synchronised-curve check on a full (512,) landscape: its local maxima (the
+    study's rule, :func:`.study.local_maxima`) against the paper's (-1, -5)."""
+    from mjxgait.papers.kawai import study
+
+    sync = study.sync_curve(study.grid(fitness_))
+    mx = study.local_maxima(sync)
+    return {"sync_curve_cm": [round(float(v), 1) for v in sync], "sync_maxima": mx,
+            "sync_maxima_match": bool(set(PAPER_SYNC_MAXIMA) <= set(mx))}
+
+
+def _space():
+    import importlib
+
+    return importlib.import_module("mjxgait.papers.kawai.experiment").space()
+
+
+def uncertainty_worlds(world: dict, release_ms: float = 10.0, ramp_steps: float = 1.0, delay_steps: float = 0.5) -> dict:
+    """The worlds that span the identified constants' uncertainty (issue 38 item 2): the identified
+    one, then the release delay ± ``release_ms``, every ramp ± ``ramp_steps`` and every dead time
+    ± ``delay_steps`` (each clipped into :data:`.gait.WORLD_BOUNDS`). Returns ``{name: (11,) row}``."""
+    def row(w):
+        v = [float(np.clip(w[k], *gait.WORLD_BOUNDS[k])) for k in gait.WORLD_FIELDS]
+        return np.array(v + [float(np.clip(w["hand_friction"], *HAND_FRICTION_BOUNDS))])
+
+    out = {"identified": row(world)}
+    for sign, tag in ((-1, "-"), (1, "+")):
+        out[f"release {tag}{release_ms:g} ms"] = row(world | {"release_delay_s": world["release_delay_s"] + sign * release_ms / 1e3})
+        out[f"ramps {tag}{ramp_steps:g} step"] = row(world | {k: world[k] + sign * ramp_steps for k in ("ramp_s", "ramp_w", "ramp_k")})
+        out[f"delays {tag}{delay_steps:g} step"] = row(world | {k: world[k] + sign * delay_steps for k in ("delay_s", "delay_w", "delay_k")})
+    return out

@@ -1,0 +1,229 @@
+"""Identify the kawai throw's unknown constants from what the paper prints (issue 38, item 1).
+
+    PYTHONPATH=. python scripts/identify_kawai.py            # every phase not done yet, in turn
+    PYTHONPATH=. python scripts/identify_kawai.py search     # one phase: search | confirm | worlds | fig6
+
+Phases (each resumable: it appends to ``build/kawai_identify/log.jsonl`` and skips what is there):
+
+* ``search``: random worlds within :data:`mjxgait.papers.kawai.gait.WORLD_BOUNDS` (and the hands'
+  friction), then local rounds around the best, each world screened at
+  :func:`~mjxgait.papers.kawai.identify.screen_points` (one noiseless throw per timing, many worlds
+  per batched rollout) and scored by :func:`~mjxgait.papers.kawai.identify.loss` (the fitted
+  targets only);
+* ``confirm``: the best screened worlds thrown at all 512 timings (noiseless): the fitted targets
+  (:func:`~mjxgait.papers.kawai.identify.targets`) and the held-out synchronised-curve check; the
+  chosen world is the confirmed one of least full-landscape loss;
+* ``worlds``: the chosen world and the worlds spanning its uncertainty
+  (:func:`~mjxgait.papers.kawai.identify.uncertainty_worlds`), each a landscape of 512 timings x 2
+  trials with 1 deg servo noise (the paper's objective), falls before/after landing per throw;
+* ``fig6``: every Fig. 6 bar on each world's landscape, and the verdicts per world.
+
+The result is ``mjxgait/papers/kawai/identified.json`` (the chosen constants, each target's and
+held-out check's value, per-world landscapes' summaries and verdicts); the landscapes themselves go
+to ``build/kawai_identify/worlds.npz``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import pathlib
+import sys
+import time
+
+import jax
+import numpy as np
+
+from mjxgait.landscape import grid_points
+from mjxgait.papers.kawai import KawaiConfig, gait, identify
+
+ex = importlib.import_module("mjxgait.papers.kawai.experiment")
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+WORK = ROOT / "build" / "kawai_identify"
+LOG = WORK / "log.jsonl"
+RESULT = ROOT / "mjxgait" / "papers" / "kawai" / "identified.json"
+PHASES = ("search", "confirm", "worlds", "fig6")
+RANDOM_WORLDS = 192  # phase search: random worlds (batches of BATCH)
+LOCAL_ROUNDS = 16  # then this many rounds of BATCH worlds around the best so far
+BATCH = 16
+LOCAL_SCALE = (0.12, 0.03)  # Gaussian step, fraction of each range, from the first round to the last
+CONFIRM = 6  # screened worlds of least loss confirmed on the full landscape
+CONFIRM_MEETING = 24  # and screened worlds that met every target, fewest screened falls first
+SEED = 38
+
+
+def log(rec: dict) -> None:
+    WORK.mkdir(parents=True, exist_ok=True)
+    with LOG.open("a") as f:
+        f.write(json.dumps(rec) + "\n")
+    print(json.dumps({k: v for k, v in rec.items() if k not in ("world", "rows")})[:300], flush=True)
+
+
+def records(kind: str) -> list[dict]:
+    if not LOG.exists():
+        return []
+    return [r for r in map(json.loads, LOG.read_text().splitlines()) if r["kind"] == kind]
+
+
+def simulator():
+    return ex.world_simulator(KawaiConfig(backend="native"))
+
+
+def phase_search() -> None:
+    sim_, pts = simulator(), identify.screen_points()
+    done = records("screen")
+    key = jax.random.PRNGKey(SEED)
+    n_random = RANDOM_WORLDS // BATCH
+    for b in range(n_random + LOCAL_ROUNDS):
+        if any(r["batch"] == b for r in done):
+            continue
+        kb = jax.random.fold_in(key, b)
+        if b < n_random:
+            worlds = identify.sample_worlds(kb, BATCH)
+        else:
+            ranked = sorted(done, key=lambda r: r["loss"])[:4]
+            frac = (b - n_random) / max(LOCAL_ROUNDS - 1, 1)
+            scale = LOCAL_SCALE[0] * (LOCAL_SCALE[1] / LOCAL_SCALE[0]) ** frac
+            worlds = np.concatenate([identify.perturb(jax.random.fold_in(kb, j), np.asarray(r["rows"]), BATCH // len(ranked), scale)
+                                     for j, r in enumerate(ranked)])
+        t0 = time.time()
+        th = identify.throw(sim_, worlds, pts)
+        d, fa = th["distance"][..., 0], identify.falls(th)["after"]
+        lo, meets = identify.loss(pts, d, fa)
+        at = int(np.flatnonzero(np.all(pts == np.asarray(identify.TARGET_OPTIMUM), axis=1))[0])
+        wall = time.time() - t0
+        for w, l_, m_, dd, f_ in zip(worlds, lo, meets, d, fa):
+            rec = {"kind": "screen", "batch": b, "loss": float(l_), "meets": bool(m_), "rows": [float(v) for v in w],
+                   "at_optimum_cm": float(dd[at]), "screen_argmax": [int(v) for v in pts[int(np.argmax(dd))]],
+                   "falls_after": float(f_), "wall_s": wall}
+            done.append(rec)
+            log(rec)
+
+
+def phase_confirm() -> None:
+    screened = sorted(records("screen"), key=lambda r: r["loss"])
+    if not screened:
+        raise SystemExit("run phase 'search' first")
+    confirmed = records("confirm")
+    have = {tuple(r["rows"]) for r in confirmed}
+    # the best by loss, then the screened worlds that met every target, fewest falls first (the
+    # screen's 53 timings under-count the falls of the full landscape)
+    meets = sorted((r for r in screened if r["meets"]), key=lambda r: (r["falls_after"], r["loss"]))
+    pick = list({tuple(r["rows"]): r for r in screened[:CONFIRM] + meets[:CONFIRM_MEETING]}.values())
+    todo = [r for r in pick if tuple(r["rows"]) not in have]
+    if todo:
+        pts = grid_points(ex.space())
+        t0 = time.time()
+        th = identify.throw(simulator(), np.array([r["rows"] for r in todo]), pts)
+        fa = identify.falls(th)
+        for r, d, a, bf in zip(todo, th["distance"][..., 0], fa["after"], fa["before"]):
+            lo, _ = identify.loss(pts, d[None], np.array([a]))
+            rec = {"kind": "confirm", "rows": r["rows"], "screen_loss": r["loss"], "loss": float(lo[0]),
+                   "targets": identify.targets(d, float(a)), "falls_before": float(bf), "held_out": identify.held_out(d),
+                   "wall_s": time.time() - t0}
+            log(rec)
+
+
+def chosen() -> dict:
+    confirmed = records("confirm")
+    if not confirmed:
+        raise SystemExit("run phase 'confirm' first")
+    return min(confirmed, key=lambda r: (not r["targets"]["met"], r["loss"]))
+
+
+def phase_worlds() -> None:
+    best = chosen()
+    worlds = identify.uncertainty_worlds(identify.as_dict(best["rows"]))
+    path = WORK / "worlds.npz"
+    if path.exists():
+        return
+    pts = grid_points(ex.space())
+    t0 = time.time()
+    th = identify.throw(simulator(), np.stack(list(worlds.values())), pts, trials=2, noise_deg=1.0,
+                        key=jax.random.PRNGKey(SEED + 1))
+    np.savez(path, names=np.array(list(worlds)), rows=np.stack(list(worlds.values())), points=pts, **th)
+    log({"kind": "worlds", "names": list(worlds), "wall_s": time.time() - t0})
+
+
+def phase_fig6() -> None:
+    from mjxgait.papers.kawai import study
+
+    if (WORK / "fig6.npz").exists():
+        return
+    w = np.load(WORK / "worlds.npz")
+    tables = w["distance"].mean(-1)
+    t0 = time.time()
+    key = jax.random.PRNGKey(study.KEY_SEED)
+    res = study.fig6_tables(tables, key=jax.random.fold_in(key, 3))
+    sync = study.run_sync_stage(tables, study.budget("paper"), jax.random.fold_in(key, 4))
+    np.savez(WORK / "fig6.npz", **{f"bars/{lab}/{f}": a for lab, v in res.items() for f, a in v.items()},
+             **{f"sync_stage/{lab}/{f}": a for lab, v in sync.items() for f, a in v.items()})
+    log({"kind": "fig6", "wall_s": time.time() - t0})
+
+
+def world_verdicts() -> dict:
+    """{world: {claim id: Verdict}} from the worlds' landscapes and Fig. 6 runs."""
+    from mjxgait.papers.kawai import claims, study
+
+    w, r = np.load(WORK / "worlds.npz"), dict(np.load(WORK / "fig6.npz"))
+    fa = identify.falls({k: w[k] for k in ("fell", "fall_time", "landed", "landing_time")})
+    bars, sync = study.group(r, "bars"), study.group(r, "sync_stage")
+    out = {}
+    for i, name in enumerate(w["names"]):
+        table = w["distance"][i].mean(-1)
+        checks = {"targets": identify.targets(table, float(fa["after"][i]))["met"],
+                  "sync_max_at_-5": -5 in study.local_maxima(study.sync_curve(study.grid(table)))}
+        out[str(name)] = claims.judge_world(table, {k: {f: a[i] for f, a in v.items()} for k, v in bars.items()}, checks,
+                                            {k: {f: a[i] for f, a in v.items()} for k, v in sync.items()})
+    return out
+
+
+def write_result() -> None:
+    out = {"source": "identified from Fig. 5/6 and §5.2 of Kawai et al. (2012) by scripts/identify_kawai.py (issue 38)",
+           "fitted_targets": {"argmax_near": list(identify.TARGET_OPTIMUM), "at_optimum_cm": [identify.TARGET_CM, identify.TARGET_TOL_CM],
+                              "max_falls_after_landing": identify.MAX_FALLS_AFTER_LANDING},
+           "held_out": {"sync_maxima": list(identify.PAPER_SYNC_MAXIMA), "fig6_orderings": "see verdicts"},
+           "bounds": {**{k: list(v) for k, v in gait.WORLD_BOUNDS.items()}, "hand_friction": list(identify.HAND_FRICTION_BOUNDS)},
+           "screened_worlds": len(records("screen")), "screened_meeting_targets": sum(r["meets"] for r in records("screen"))}
+    if records("confirm"):
+        best = chosen()
+        out |= {"constants": identify.as_dict(best["rows"]), "targets": best["targets"], "held_out_check": best["held_out"],
+                "falls_before_landing": best["falls_before"], "confirmed": [
+                    {"constants": identify.as_dict(r["rows"]), "loss": r["loss"], "targets": r["targets"]} for r in records("confirm")]}
+    if (WORK / "worlds.npz").exists():
+        w = np.load(WORK / "worlds.npz")
+        fa = identify.falls({k: w[k] for k in ("fell", "fall_time", "landed", "landing_time")})
+        out["worlds"] = {}
+        for i, name in enumerate(w["names"]):
+            f = w["distance"][i].mean(-1)
+            out["worlds"][str(name)] = {"constants": identify.as_dict(w["rows"][i]),
+                                        "targets": identify.targets(f, float(fa["after"][i])),
+                                        "falls_before_landing": float(fa["before"][i]), "held_out": identify.held_out(f)}
+    if (WORK / "fig6.npz").exists():
+        from mjxgait.papers.kawai import claims
+
+        per = world_verdicts()
+        out["verdicts"] = {name: {cid: {"verdict": v.verdict, "why": v.why} for cid, v in vs.items()} for name, vs in per.items()}
+        out["verdicts_across_worlds"] = {c.id: claims.robust([vs[c.id] for vs in per.values() if c.id in vs])
+                                         for c in claims.CLAIMS if any(c.id in vs for vs in per.values())}
+        (WORK / "verdicts.md").write_text(claims.world_table(per) + "\n")
+    RESULT.write_text(json.dumps(out, indent=1) + "\n")
+    print(f"-> {RESULT}")
+
+
+def main(argv: list[str]) -> None:
+    phases = argv or list(PHASES)
+    unknown = set(phases) - set(PHASES) - {"result"}
+    if unknown:
+        raise SystemExit(f"unknown phases {sorted(unknown)}; choose from {PHASES} (or 'result')")
+    for p in phases:
+        if p != "result":
+            t0 = time.time()
+            globals()[f"phase_{p}"]()
+            print(f"phase {p}: {time.time() - t0:.0f} s", flush=True)
+        write_result()
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
