@@ -43,7 +43,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 WORK = ROOT / "build" / "kawai_identify"
 LOG = WORK / "log.jsonl"
 RESULT = ROOT / "mjxgait" / "papers" / "kawai" / "identified.json"
-PHASES = ("search", "confirm", "worlds", "fig6")
+PHASES = ("search", "confirm", "refine", "confirm_noisy", "worlds", "fig6")
 RANDOM_WORLDS = 192  # phase search: random worlds (batches of BATCH)
 LOCAL_ROUNDS = 16  # then this many rounds of BATCH worlds around the best so far
 BATCH = 16
@@ -51,6 +51,8 @@ LOCAL_SCALE = (0.12, 0.03)  # Gaussian step, fraction of each range, from the fi
 CONFIRM = 6  # screened worlds of least loss confirmed on the full landscape
 CONFIRM_MEETING = 24  # and screened worlds that met every target, fewest screened falls first
 SEED = 38
+REFINE_ROUNDS = 10  # phase refine: rounds of BATCH worlds screened with 2 noisy trials
+CONFIRM_NOISY = 12  # refined worlds thrown at all 512 timings x 2 noisy trials
 
 
 def log(rec: dict) -> None:
@@ -101,6 +103,61 @@ def phase_search() -> None:
             log(rec)
 
 
+def phase_refine() -> None:
+    """Local rounds screened as the landscape is scored: 2 trials with 1 deg servo noise per timing
+    (the noiseless screen under-counts the falls a noisy landscape shows), around the screened worlds
+    that met every target, fewest falls first, and then around the best refined ones."""
+    sim_, pts = simulator(), identify.screen_points()
+    done = records("refine")
+    seeds = sorted((r for r in records("screen") if r["meets"]), key=lambda r: (r["falls_after"], r["loss"]))[:4]
+    if not seeds:
+        raise SystemExit("run phase 'search' first (no screened world met the targets)")
+    key = jax.random.PRNGKey(SEED + 2)
+    at = int(np.flatnonzero(np.all(pts == np.asarray(identify.TARGET_OPTIMUM), axis=1))[0])
+    for b in range(REFINE_ROUNDS):
+        if any(r["batch"] == b for r in done):
+            continue
+        kb = jax.random.fold_in(key, b)
+        ranked = (sorted(done, key=lambda r: r["loss"])[:2] + seeds[:2]) if done else seeds
+        scale = LOCAL_SCALE[1] * 2 ** (1 - 2 * b / max(REFINE_ROUNDS - 1, 1))
+        parts = [identify.perturb(jax.random.fold_in(kb, j), np.asarray(r["rows"]), BATCH // len(ranked), scale)
+                 for j, r in enumerate(ranked)]
+        if b == 0:  # the seeds themselves first, screened noisily
+            parts.insert(0, np.array([r["rows"] for r in ranked]))
+        worlds = np.concatenate(parts)[:BATCH]
+        t0 = time.time()
+        th = identify.throw(sim_, worlds, pts, trials=2, noise_deg=1.0, key=jax.random.fold_in(kb, 99))
+        d, fa = th["distance"].mean(-1), identify.falls(th)["after"]
+        lo, meets = identify.loss(pts, d, fa)
+        wall = time.time() - t0
+        for w, l_, m_, dd, f_ in zip(worlds, lo, meets, d, fa):
+            rec = {"kind": "refine", "batch": b, "loss": float(l_), "meets": bool(m_), "rows": [float(v) for v in w],
+                   "at_optimum_cm": float(dd[at]), "screen_argmax": [int(v) for v in pts[int(np.argmax(dd))]],
+                   "falls_after": float(f_), "wall_s": wall}
+            done.append(rec)
+            log(rec)
+
+
+def phase_confirm_noisy() -> None:
+    """The refined worlds that met every target (fewest falls first) on the full landscape as it is
+    scored: 512 timings x 2 trials with 1 deg servo noise."""
+    refined = sorted((r for r in records("refine") if r["meets"]), key=lambda r: (r["falls_after"], r["loss"]))
+    have = {tuple(r["rows"]) for r in records("confirm_noisy")}
+    todo = [r for r in refined[:CONFIRM_NOISY] if tuple(r["rows"]) not in have]
+    if not todo:
+        return
+    pts = grid_points(ex.space())
+    t0 = time.time()
+    th = identify.throw(simulator(), np.array([r["rows"] for r in todo]), pts, trials=2, noise_deg=1.0,
+                        key=jax.random.PRNGKey(SEED + 3))
+    fa = identify.falls(th)
+    for r, d, a, bf in zip(todo, th["distance"].mean(-1), fa["after"], fa["before"]):
+        lo, _ = identify.loss(pts, d[None], np.array([a]))
+        log({"kind": "confirm_noisy", "rows": r["rows"], "screen_loss": r["loss"], "loss": float(lo[0]),
+             "targets": identify.targets(d, float(a)), "falls_before": float(bf), "held_out": identify.held_out(d),
+             "wall_s": time.time() - t0})
+
+
 def phase_confirm() -> None:
     screened = sorted(records("screen"), key=lambda r: r["loss"])
     if not screened:
@@ -126,7 +183,7 @@ def phase_confirm() -> None:
 
 
 def chosen() -> dict:
-    confirmed = records("confirm")
+    confirmed = records("confirm_noisy") or records("confirm")
     if not confirmed:
         raise SystemExit("run phase 'confirm' first")
     return min(confirmed, key=lambda r: (not r["targets"]["met"], r["loss"]))
@@ -188,9 +245,16 @@ def write_result() -> None:
            "screened_worlds": len(records("screen")), "screened_meeting_targets": sum(r["meets"] for r in records("screen"))}
     if records("confirm"):
         best = chosen()
+        kind = "confirm_noisy" if records("confirm_noisy") else "confirm"
+        met = [r for r in records(kind) if r["targets"]["met"]] or [best]
         out |= {"constants": identify.as_dict(best["rows"]), "targets": best["targets"], "held_out_check": best["held_out"],
-                "falls_before_landing": best["falls_before"], "confirmed": [
-                    {"constants": identify.as_dict(r["rows"]), "loss": r["loss"], "targets": r["targets"]} for r in records("confirm")]}
+                "falls_before_landing": best["falls_before"],
+                "met_range": {k: [min(identify.as_dict(r["rows"])[k] for r in met), max(identify.as_dict(r["rows"])[k] for r in met)]
+                              for k in identify.as_dict(best["rows"])},
+                "confirmed_on": ("512 timings x 2 trials, 1 deg servo noise" if kind == "confirm_noisy" else "512 timings, noiseless"),
+                "refined_worlds": len(records("refine")), "refined_meeting_targets": sum(r["meets"] for r in records("refine")),
+                "confirmed_meeting_targets": len(met), "confirmed": [
+                    {"constants": identify.as_dict(r["rows"]), "loss": r["loss"], "targets": r["targets"]} for r in records(kind)]}
     if (WORK / "worlds.npz").exists():
         w = np.load(WORK / "worlds.npz")
         fa = identify.falls({k: w[k] for k in ("fell", "fall_time", "landed", "landing_time")})

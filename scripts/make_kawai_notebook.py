@@ -188,6 +188,27 @@ else:
     print("sensitivity study skipped (Budget.sensitivity is off)")
 """)
 
+md(r"""
+## Identification: a throw world grounded in the paper (issue 38)
+
+The model's release, motor dead times, ramps, end angles and the hands' friction on the ball are not
+in the paper. `scripts/identify_kawai.py` searches them within plausible bounds against three fitted
+targets only — the argmax within one step of (−1, −1, 1), f(−1, −1, 1) = 59 ± 5 cm, at most 10 % of
+throws falling after the ball has landed — and holds the synchronised curve's maxima (−1, −5) and
+Fig. 6's orderings out as checks. Its result, `mjxgait/papers/kawai/identified.json`, also gives every
+Fig. 6 claim on the identified world and on six worlds spanning its uncertainty (release ± 10 ms,
+ramps ± 1 step, dead times ± 0.5 step), each a landscape of 512 timings × 2 trials with its falls per
+throw. The verdicts on the stored as-built landscapes above follow: they need the world check
+`targets`, which the as-built world misses.
+""")
+
+code(r"""
+import json
+from mjxgait.papers.kawai import identify
+ident = json.loads((pathlib.Path(identify.__file__).parent / "identified.json").read_text())
+display(Markdown(identify.result_markdown(ident)))
+""")
+
 md("## Verdicts")
 
 code(r"""

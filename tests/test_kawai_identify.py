@@ -167,3 +167,24 @@ def test_plateau_best_x_is_the_climbers_centre():
     got = study.plateau_best_x(fr, np.zeros((1, 2, 3)), np.array([[_cone((-1, -1, 1))[0], 60.0]]), tables)
     assert got[0, 1].tolist() == [-1, -1, 1]
     assert study.climber_centre(fr)[0, 0].tolist() == [-1, -1, -1]
+
+
+def test_the_identified_config_throws_the_identified_world():
+    """KawaiConfig(world="identified") is the world identify.throw simulates from identified.json's row
+    (constants in the controller, the hands' friction as a robot edit): the same distances (to float32
+    rounding: the batched search passes the friction as a float32 model variant)."""
+    import importlib
+
+    from mjxgait.papers.kawai import KawaiConfig
+
+    ex = importlib.import_module("mjxgait.papers.kawai.experiment")
+    w = identify.identified_world()
+    pts = np.array([[-1, -1, 1], [-1, -2, 1], [-5, -5, -5]], np.float32)
+    cfg = KawaiConfig(backend="native", world="identified")
+    s = ex.simulator(cfg).rollout(jnp.asarray(pts))
+    ref = identify.throw(ex.world_simulator(cfg), np.array([list(w.values())]), pts)
+    assert list(w) == list(gait.WORLD_FIELDS) + ["hand_friction"]
+    np.testing.assert_allclose(np.asarray(study.fitness.throw_distance(s)), ref["distance"][0, :, 0], rtol=1e-5)
+    assert abs(float(study.fitness.throw_distance(s)[0]) - identify.TARGET_CM) <= identify.TARGET_TOL_CM
+    assert ex.simulator(cfg).robot.model.geom_friction[ex.simulator(cfg).robot.model.geom("l_hand").id, 0] == pytest.approx(
+        w["hand_friction"])

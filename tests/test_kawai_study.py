@@ -128,26 +128,27 @@ def _runs(fr_knee_all=(70, 70), fr_pso_ev=(20, 20)):
     return runs
 
 
-def test_verdicts_count_landscapes_and_use_both_trial_counts():
-    v = study.verdicts(_runs())
-    got = {k: (x.verdict, x.held, x.of) for k, x in v.items()}
-    assert got["optimum"] == ("partly", 1, 2)  # landscape 1 has the paper's optimum, landscape 2 not
-    assert got["fr_hc"] == ("holds", 2, 2) and got["hc_optimum"] == ("holds", 2, 2)
-    assert got["knee_fewest"] == ("holds", 2, 2)
-    # landscape 1's optimum has t_s = t_w (knee first keeps them tied), landscape 2's t_w = t_k (shoulder first)
-    assert got["tied_pair_fewest"] == ("partly", 1, 2)
-    assert got["fr_pso"] == ("holds", 2, 2) and got["fr_pso_variance"] == ("holds", 2, 2)
-    assert got["pso_fewer_than_hc"] == ("holds", 2, 2)  # FR-PSO 20 / 35 vs FR-HC 40-45 / 70-75: ratios <= 0.5
-    assert got["pso_swarm"] == ("holds", 2, 2) and "pso_trap" not in got  # no stage-1 runs
-    assert got["sync_maxima"][0] == "not reproduced"
-    # fewer distinct timings but more evaluations in all: not fewer
-    assert study.verdicts(_runs(fr_knee_all=(70, 90)))["fr_hc"].verdict == "partly"
-    assert study.verdicts(_runs(fr_knee_all=(70, 90)))["knee_fewest"].verdict == "partly"
-    assert study.verdicts(_runs(fr_pso_ev=(30, 20)))["pso_fewer_than_hc"].held == 1  # 30 / 40 = 0.75 > 2/3
-    text = study.summary(_runs())
+def test_verdicts_are_per_landscape_through_the_study_layer_and_need_the_targets():
+    runs = _runs()
+    runs.update({"falls/fell": np.zeros(512, bool), "falls/fall_time": np.full(512, 1.2), "falls/landing_time": np.full(512, 0.7),
+                 "falls/landed": np.ones(512, bool), "falls/distance": runs["landscapes"][0]})
+    per = study.verdicts(runs)
+    assert list(per) == ["landscape 1", "landscape 2"]
+    # landscape 2's optimum (0, -3, -3) misses the fitted targets: every claim is not testable there
+    assert {v.verdict for v in per["landscape 2"].values()} == {"not testable"}
+    assert "targets" in per["landscape 2"]["fr_hc_trials"].why
+    # landscape 1 (optimum (-1, -1, 1) = 60 cm, no falls) meets them: its claims are tested (2 runs a bar)
+    l1 = per["landscape 1"]
+    assert l1["fr_hc_trials"].testable and l1["fr_hc_trials"].n == 6
+    assert l1["tied_pair_fewest"].testable and l1["tied_pair_fewest"].numbers["order"] == "knee"
+    assert l1["pso_trap"].verdict == "not testable"  # no stage-1 runs
+    acr = study.across(per)
+    assert acr["fr_hc_trials"][1] == [l1["fr_hc_trials"].verdict, "not testable"]
+    text = study.summary(runs)
     assert text.startswith("### Summary (device: cpu; backend native; 2 landscapes x 512 timings x 2 trials")
-    assert "Freeze and release needs fewer trials than plain HC at equal performance (§5.1, Fig. 6a): holds** (2 of 2)" in text
-    assert "HC 50.0 (50.0–50.0) distinct / 80.0 (80.0–80.0) all" in text and "29.3 ms after the elbow command" in text
+    assert "| claim | landscape 1 | landscape 2 | across worlds |" in text and "29.3 ms after the elbow command" in text
+    # without a fall record the targets check is not run: not testable either
+    assert "not run" in study.verdicts(_runs())["landscape 1"]["fr_hc_trials"].why
 
 
 def test_bars_table_gives_both_counts_and_the_start():
@@ -171,7 +172,8 @@ def test_release_table_and_falls_text():
     assert table[3].startswith("| 10 (ours) | 29.3 | (1, -2, -2) | 85.0 | 25.0 |")
     falls = {"falls/fell": np.array([True, True, False]), "falls/fall_time": np.array([0.9, 0.5, 1.2]),
              "falls/landing_time": np.array([0.7, 0.7, 0.7])}
-    assert study.falls_text(falls).startswith("the robot falls in 2 of 3 noiseless throws within the rollout; in 1 of those after")
+    assert study.falls_text(falls).startswith("the robot falls in 2 of 3 noiseless throws within the rollout: 1 after the "
+                                              "ball's first landing (33.3 % of throws), 1 before it")
     assert study.falls_text({}).startswith("falls not recorded")
 
 
@@ -207,13 +209,8 @@ def test_fig6_tables_give_both_counts_on_one_path_per_table():
     np.testing.assert_array_equal(np.asarray(r.evaluations), hc["evaluations"][1])
 
 
-#: the stored runs' optima and verdicts (notebooks/kawai_runs.npz, 2-core CPU): (verdict, held, of)
+#: the stored runs' optima (notebooks/kawai_runs.npz, 2-core CPU, the world as built before issue 38)
 STORED_OPTIMA = [(-1, -3, -3), (-1, -3, -3), (-1, -3, -3), (-1, -3, -1), (-1, -3, -1)]
-STORED_VERDICTS = {
-    "optimum": ("not reproduced", 0, 5), "sync_maxima": ("not reproduced", 0, 5), "fr_hc": ("partly", 5, 6),
-    "hc_optimum": ("not reproduced", 0, 5), "knee_fewest": ("not reproduced", 0, 5),
-    "tied_pair_fewest": ("partly", 4, 5), "fr_pso": ("not reproduced", 0, 5), "fr_pso_variance": ("partly", 2, 5),
-    "pso_fewer_than_hc": ("not reproduced", 0, 5), "pso_swarm": ("holds", 5, 5), "pso_trap": ("not reproduced", 0, 5)}
 
 
 def test_the_stored_runs_give_the_committed_verdicts():
@@ -225,8 +222,10 @@ def test_the_stored_runs_give_the_committed_verdicts():
     assert list(bars) == [b[0] for b in study.FIG6_BARS]
     assert all(bool(v["same_path"].all()) for v in bars.values())  # both trial counts follow one path
     assert all(v["best_f"].shape[0] == len(stats) for v in bars.values())
-    got = {k: (x.verdict, x.held, x.of) for k, x in study.verdicts(runs).items()}
-    assert got == STORED_VERDICTS
+    # the as-built world misses the fitted targets (optimum (-1, -3, -3), 85 % falls after landing):
+    # every landscape claim is not testable on it (issue 38)
+    per = study.verdicts(runs)
+    assert len(per) == 5 and {v.verdict for vs in per.values() for v in vs.values()} == {"not testable"}
     live = study.group(runs, "live")
     assert set(live) == {"HC", "FR-HC knee"} and all(v["evaluations"].shape == (8,) for v in live.values())
 

@@ -19,3 +19,6 @@ class KawaiConfig(BaseConfig):
     swarm_size: int = param(8, ge=2)  # PSO particles (§4: 8; §5.1: 20)
     noise_deg: float = param(1.0, ge=0.0)  # per-trial servo calibration offset std, deg (estimate)
     release_open_deg: float = param(10.0, ge=0.0, le=55.0)  # the hands let the ball go this far open, deg (gait.py)
+    # the throw's constants: "as_built" (gait.py's choices; release from release_open_deg) or "identified"
+    # (identified from Fig. 5/6 by scripts/identify_kawai.py: identified.json; release_open_deg unused)
+    world: Literal["as_built", "identified"] = "as_built"

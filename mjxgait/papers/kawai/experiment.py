@@ -138,6 +138,11 @@ def space() -> ParamSpace:
 
 
 def simulator(config: KawaiConfig) -> sim.Simulator:
+    """The throw's simulator: ``config.world`` "as_built" (:func:`.gait.throw_timing`, release at
+    ``config.release_open_deg``) or "identified" (the constants of ``identified.json`` through
+    :func:`.gait.throw_command`, the hands' friction on the ball as a robot edit)."""
+    if config.world == "identified":
+        return _identified_simulator(config)
     r = load_robot(config)
     for n in ("grip",):
         if r.model.neq < 1 or r.model.equality(n).name != n:
@@ -147,6 +152,21 @@ def simulator(config: KawaiConfig) -> sim.Simulator:
 
     def controller(params, t):
         return gait.throw_timing(params, t, grip, delay)
+
+    return sim.Simulator(r, controller, duration=config.duration, measures=[fitness_lib.ball_landing()],
+                         backend=config.backend, n_params=3)
+
+
+def _identified_simulator(config: KawaiConfig) -> sim.Simulator:
+    from mjxgait.papers.kawai import identify
+
+    w = identify.identified_world()
+    r = identify.with_hand_friction(load_robot(config), w["hand_friction"])
+    grip = float(r.default_pose[list(r.actuator_names).index("l_elbow")])
+    vec = jnp.asarray(gait.world_vector({k: w[k] for k in gait.WORLD_FIELDS}), jnp.float32)
+
+    def controller(params, t):
+        return gait.throw_command(jnp.concatenate([params[:3], vec]), t, grip)
 
     return sim.Simulator(r, controller, duration=config.duration, measures=[fitness_lib.ball_landing()],
                          backend=config.backend, n_params=3)

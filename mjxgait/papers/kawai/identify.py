@@ -41,6 +41,40 @@ HAND_FRICTION_AS_BUILT = 1.0
 PAPER_SYNC_MAXIMA = (-1, -5)
 
 
+RESULT_FILE = "identified.json"  # beside this module, written by scripts/identify_kawai.py
+
+
+def identified_world() -> dict:
+    """The identified constants (``identified.json``: :data:`.gait.WORLD_FIELDS` and ``hand_friction``)."""
+    import json
+    import pathlib
+
+    path = pathlib.Path(__file__).with_name(RESULT_FILE)
+    if not path.exists():
+        raise FileNotFoundError(f"{path} is missing: run scripts/identify_kawai.py")
+    result = json.loads(path.read_text())
+    if "constants" not in result:
+        raise ValueError(f"{path} has no identified constants (phase 'confirm' of scripts/identify_kawai.py has not run)")
+    return result["constants"]
+
+
+def _set_hand_friction(friction: float, spec) -> None:
+    for name in ("l_hand", "r_hand"):
+        g = spec.geom(name)
+        g.friction = [friction, g.friction[1], g.friction[2]]
+
+
+def with_hand_friction(robot, friction: float):
+    """``robot`` with the hand spheres' sliding friction on the ball set to ``friction`` (a robot edit)."""
+    import functools
+
+    from mjxgait import robots
+
+    if not HAND_FRICTION_BOUNDS[0] <= friction <= HAND_FRICTION_BOUNDS[1]:
+        raise ValueError(f"kawai hand friction {friction!r} is outside {HAND_FRICTION_BOUNDS}")
+    return robots.with_edits(robot, robots.Edit(f"hands{friction:.3f}", functools.partial(_set_hand_friction, float(friction))))
+
+
 def screen_points() -> np.ndarray:
     """The timings a world is screened at: the 27 within one step of (-1, -1, 1) (where the argmax
     must lie), then a coarse grid {-5, -2, 1}^3 of the rest (rivals elsewhere), without repeats."""
@@ -182,3 +216,47 @@ def uncertainty_worlds(world: dict, release_ms: float = 10.0, ramp_steps: float 
         out[f"ramps {tag}{ramp_steps:g} step"] = row(world | {k: world[k] + sign * ramp_steps for k in ("ramp_s", "ramp_w", "ramp_k")})
         out[f"delays {tag}{delay_steps:g} step"] = row(world | {k: world[k] + sign * delay_steps for k in ("delay_s", "delay_w", "delay_k")})
     return out
+
+
+def _yes(ok: bool) -> str:
+    return "met" if ok else "**missed**"
+
+
+def result_markdown(result: dict) -> str:
+    """The README's identification block from ``identified.json`` (``scripts/identify_kawai.py``):
+    the chosen constants with their bounds, the fitted targets and the held-out check on the
+    noiseless landscape, then per world (512 timings x 2 trials, 1 deg servo noise) the targets, the
+    falls before / after landing and the synchronised curve's maxima, then the verdict x world table."""
+    c, t, h = result["constants"], result["targets"], result["held_out_check"]
+    bounds = result["bounds"]
+    lines = [f"Identified from Fig. 5/6 and §5.2 (fitted: argmax within one step of (-1, -1, 1), f(-1, -1, 1) = "
+             f"59 ± 5 cm, ≤ 10 % falls after landing; {result['screened_worlds']} worlds screened, "
+             f"{result['screened_meeting_targets']} met the targets on the screen, {len(result['confirmed'])} thrown at "
+             f"all 512 timings, {result.get('confirmed_meeting_targets', '?')} of them meeting the targets there):", "",
+             "| constant | identified | range over the confirmed worlds that met the targets | plausible bounds (estimates) |",
+             "|---|---|---|---|"]
+    rng = result.get("met_range", {})
+    for k, v in c.items():
+        r = f"{rng[k][0]:.3g} – {rng[k][1]:.3g}" if k in rng else "—"
+        lines.append(f"| {k} | {v:.3g} | {r} | {bounds[k][0]:g} – {bounds[k][1]:g} |")
+    lines += ["", f"Noiseless check of the chosen world: argmax {tuple(t['argmax'])} = {t['argmax_cm']:.1f} cm "
+              f"({_yes(t['argmax_near'])}), f(-1, -1, 1) = {t['at_optimum_cm']:.1f} cm ({_yes(t['at_optimum_ok'])}), "
+              f"falls after landing {100 * t['falls_after_landing']:.1f} % ({_yes(t['falls_ok'])}), before landing "
+              f"{100 * result['falls_before_landing']:.1f} %; held out: synchronised-curve maxima {h['sync_maxima']} "
+              f"(paper: [-1, -5]; {'match' if h['sync_maxima_match'] else 'no match'})."]
+    if "worlds" in result:
+        lines += ["", "| world (512 timings x 2 trials) | argmax | its cm | f(-1, -1, 1) cm | falls after landing | "
+                  "falls before | targets | sync maxima (held out) |", "|---|---|---|---|---|---|---|---|"]
+        for name, w in result["worlds"].items():
+            tw = w["targets"]
+            lines.append(f"| {name} | {tuple(tw['argmax'])} | {tw['argmax_cm']:.1f} | {tw['at_optimum_cm']:.1f} | "
+                         f"{100 * tw['falls_after_landing']:.1f} % | {100 * w['falls_before_landing']:.1f} % | "
+                         f"{'met' if tw['met'] else 'missed'} | {w['held_out']['sync_maxima']} |")
+    if "verdicts" in result:
+        worlds = list(result["verdicts"])
+        short = {"holds": "holds", "fails": "fails", "inconclusive": "inconcl.", "not testable": "n/t"}
+        lines += ["", "| claim | " + " | ".join(worlds) + " | across worlds |", "|:--|" + "--|" * len(worlds) + ":--|"]
+        for cid, across in result["verdicts_across_worlds"].items():
+            lines.append(f"| {cid} | " + " | ".join(short[result["verdicts"][w][cid]["verdict"]] for w in worlds)
+                         + f" | **{across}** |")
+    return "\n".join(lines)

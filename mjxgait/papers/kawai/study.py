@@ -24,7 +24,7 @@ from mjxgait.landscape import Landscape, exhaustive, grid_points, grid_shape, ru
 from mjxgait.optim import HillClimb, freeze_and_release
 from mjxgait.papers.kawai import fitness, gait
 from mjxgait.papers.kawai.config import KawaiConfig
-from mjxgait.papers.kawai.experiment import (NAMES, PAPER_OPTIMUM, PAPER_OPTIMUM_CM, RELEASE_ORDERS, optimizer,
+from mjxgait.papers.kawai.experiment import (NAMES, PAPER_OPTIMUM, PAPER_OPTIMUM_CM, optimizer,
                                              problem, pso, simulator, space)
 from mjxgait.study.runs_file import device, read_runs, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
 
@@ -598,10 +598,11 @@ def falls_text(runs: dict) -> str:
     if not f:
         return "falls not recorded (Budget.falls is off)"
     fell, ft, lt = np.asarray(f["fell"]), np.asarray(f["fall_time"]), np.asarray(f["landing_time"])
-    after = fell & (ft > lt)
-    return (f"the robot falls in {int(fell.sum())} of {len(fell)} noiseless throws within the rollout; in {int(after.sum())} "
-            f"of those after the ball's first landing (median fall {np.median(ft[fell]):.2f} s, landing "
-            f"{np.median(lt):.2f} s after the start)")
+    landed = np.asarray(f["landed"]) if "landed" in f else np.ones_like(fell)
+    after = fell & landed & (ft > lt)
+    return (f"the robot falls in {int(fell.sum())} of {len(fell)} noiseless throws within the rollout: {int(after.sum())} "
+            f"after the ball's first landing ({100 * after.mean():.1f} % of throws), {int((fell & ~after).sum())} before it "
+            f"(median fall {np.median(ft[fell]):.2f} s, landing {np.median(lt):.2f} s after the start)")
 
 
 def _mean(a) -> float:
@@ -666,166 +667,53 @@ def sensitivity_table(sens: dict) -> str:
 
 # --- verdicts -----------------------------------------------------------------------------------
 
-@dataclasses.dataclass(frozen=True)
-class Verdict:
-    """One claim's verdict: "holds" (on every landscape, and live where run), "partly" (on some) or
-    "not reproduced" (on none); ``held`` landscapes of ``of``; ``statistic`` what was compared;
-    ``numbers`` the measured values (text)."""
+def world_checks(runs: dict, table: np.ndarray) -> dict:
+    """The world checks of one recorded landscape (:mod:`.claims`): ``targets`` — the
+    identification's fitted targets (:func:`.identify.targets`) with the runs' noiseless fall record
+    (``falls/``; not recorded: the check is not run), ``sync_max_at_-5`` — a local maximum of the
+    synchronised curve at -5 (the stage-1 trap's premise)."""
+    from mjxgait.papers.kawai import identify
 
-    claim: str
-    verdict: str
-    held: int
-    of: int
-    statistic: str
-    numbers: str
-
-
-def _verdict(claim, per: list[bool], statistic: str, numbers: str) -> Verdict:
-    k, n = int(sum(per)), len(per)
-    v = "holds" if k == n else ("partly" if k else "not reproduced")
-    return Verdict(claim, v, k, n, statistic, numbers)
-
-
-def _per(bars, label, field):
-    return np.asarray(bars[label][field], np.float64).mean(axis=1)  # (L,) mean over runs per landscape
-
-
-def _fmt(a) -> str:
-    a = np.asarray(a, np.float64)
-    return f"{a.mean():.1f} ({a.min():.1f}–{a.max():.1f})"
-
-
-#: the pair that stage 2 keeps tied under each release order (the third timing is freed)
-TIED_PAIR = {"shoulder": (1, 2), "waist": (0, 2), "knee": (0, 1)}
-
-
-def verdicts(runs: dict) -> dict[str, Verdict]:
-    """Every claim of the paper, verdicted over all recorded landscapes (``bars/``, ``sync_stage/``)
-    and the live runs where they test it. A statistic is the mean over a bar's runs on one
-    landscape; a claim holds on a landscape when its comparison does; the verdict counts landscapes
-    (:class:`Verdict`). "Fewer trials" claims are judged with **both** counts (distinct timings and
-    all evaluations: :func:`fig6_tables`) and hold on a landscape only when both agree. Claims whose
-    bars were not run are absent."""
-    stats = all_stats(runs)
-    bars = group(runs, "bars")
-    sync = group(runs, "sync_stage")
-    live = group(runs, "live")
-    n_l = len(stats)
-    best = np.array([s.best_f for s in stats])
-    out = {}
-    on_paper = [s.best_x == PAPER_OPTIMUM for s in stats]
-    out["optimum"] = _verdict("The global optimum is (-1, -1, 1) (§5.2, Fig. 7b)", on_paper, "argmax of each landscape",
-                              "; ".join(f"{s.best_x} = {s.best_f:.1f} cm" for s in stats))
-    out["sync_maxima"] = _verdict("The synchronised curve has local maxima at t_init = -1 and -5 (§5.2, Fig. 7a)",
-                                  [{-1, -5} <= set(s.local_max) for s in stats], "local maxima of the diagonal",
-                                  "; ".join(str(s.local_max) for s in stats))
-    hcs = {k: f"FR-HC {k}" for k in RELEASE_ORDERS if f"FR-HC {k}" in bars}
-    if "HC" in bars and hcs:
-        per, nums = [], []
-        for l in range(n_l):
-            ok = True
-            for k, lab in hcs.items():
-                fewer = all(_per(bars, lab, c)[l] < _per(bars, "HC", c)[l] for c in ("evaluations", "evaluations_all"))
-                equal = _per(bars, lab, "best_f")[l] >= _per(bars, "HC", "best_f")[l] - EQUAL_CM
-                ok &= fewer and equal
-            per.append(ok)
-        nums.append(f"HC {_fmt(_per(bars, 'HC', 'evaluations'))} distinct / {_fmt(_per(bars, 'HC', 'evaluations_all'))} all, "
-                    f"{_fmt(_per(bars, 'HC', 'best_f'))} cm")
-        for k, lab in hcs.items():
-            nums.append(f"{k} first {_fmt(_per(bars, lab, 'evaluations'))} / {_fmt(_per(bars, lab, 'evaluations_all'))}, "
-                        f"{_fmt(_per(bars, lab, 'best_f'))} cm")
-        if "HC" in live and "FR-HC knee" in live:
-            lh, lk = live["HC"], live["FR-HC knee"]
-            per.append(_mean(lk["evaluations"]) < _mean(lh["evaluations"]) and _mean(lk["best_f"]) >= _mean(lh["best_f"]) - EQUAL_CM)
-            nums.append(f"live (distinct timings): HC {_mean(lh['evaluations']):.1f} trials {_mean(lh['best_f']):.1f} cm, "
-                        f"FR-HC knee {_mean(lk['evaluations']):.1f} trials {_mean(lk['best_f']):.1f} cm")
-        out["fr_hc"] = _verdict("Freeze and release needs fewer trials than plain HC at equal performance (§5.1, Fig. 6a)",
-                                per, f"every FR-HC order: mean trials below plain HC's in both counts and mean distance "
-                                f"within {EQUAL_CM:g} cm or better, per landscape (live: knee first, distinct timings)",
-                                "; ".join(nums) + " (mean over landscapes, range of the per-landscape means)")
-        labs = ["HC"] + list(hcs.values())
-        found = [[_mean(np.asarray(bars[lab]["best_f"])[l] >= best[l] - 1e-4) for lab in labs] for l in range(n_l)]
-        out["hc_optimum"] = _verdict("All hill-climbing results reach the global optimum (§5.1: \"equivalent to global optimum\")",
-                                     [min(f) == 1.0 for f in found], "share of HC and FR-HC runs ending at their landscape's optimum",
-                                     "; ".join(f"{lab} {np.mean([f[j] for f in found]):.0%}" for j, lab in enumerate(labs)))
-        order = [k for k in hcs]
-        fewest = []
-        for l in range(n_l):
-            t_d = {k: _per(bars, hcs[k], "evaluations")[l] for k in order}
-            t_a = {k: _per(bars, hcs[k], "evaluations_all")[l] for k in order}
-            fewest.append((min(t_d, key=t_d.get), min(t_a, key=t_a.get)))
-        if len(order) == 3:
-            out["knee_fewest"] = _verdict(
-                "Releasing the knee first (t_s, t_w tied in stage 2) gives the fewest HC trials (§5.2)",
-                [a == "knee" and b == "knee" for a, b in fewest], "FR-HC order with the fewest mean trials, both counts",
-                "; ".join(f"{a}/{b}" for a, b in fewest) + " (distinct/all per landscape)")
-            pair = []
-            for l, s in enumerate(stats):
-                x = s.best_x
-                keep = [k for k, (i, j) in TIED_PAIR.items() if x[i] == x[j]]
-                pair.append((keep, fewest[l]))
-            out["tied_pair_fewest"] = _verdict(
-                "The release order keeping the optimum's equal pair tied gives the fewest HC trials (§5.2's reason, generalised)",
-                [bool(k) and a in k and b in k for k, (a, b) in pair],
-                "order(s) whose stage-2 tied pair is equal at the landscape's optimum vs the fewest-trials order",
-                "; ".join(f"optimum {s.best_x}: tied-pair order {k or 'none (no equal pair)'}, fewest {a}/{b}"
-                          for s, (k, (a, b)) in zip(stats, pair)))
-    pss = {k: f"FR-PSO {k}" for k in RELEASE_ORDERS if f"FR-PSO {k}" in bars}
-    if "PSO N=8" in bars and pss:
-        per = []
-        for l in range(n_l):
-            per.append(all(all(_per(bars, lab, c)[l] < _per(bars, "PSO N=8", c)[l] for c in ("evaluations", "evaluations_all"))
-                           and _per(bars, lab, "best_f")[l] >= _per(bars, "PSO N=8", "best_f")[l] - EQUAL_CM
-                           for lab in pss.values()))
-        nums = [f"existing PSO N=8 {_fmt(_per(bars, 'PSO N=8', 'evaluations'))} distinct / "
-                f"{_fmt(_per(bars, 'PSO N=8', 'evaluations_all'))} all, {_fmt(_per(bars, 'PSO N=8', 'best_f'))} cm"]
-        nums += [f"FR-PSO {k} first {_fmt(_per(bars, lab, 'evaluations'))} / {_fmt(_per(bars, lab, 'evaluations_all'))}, "
-                 f"{_fmt(_per(bars, lab, 'best_f'))} cm" for k, lab in pss.items()]
-        out["fr_pso"] = _verdict("Freeze-and-release PSO needs fewer trials than the existing PSO N = 8 at equal performance (§5.1)",
-                                 per, f"every FR-PSO order: mean trials below existing PSO N = 8 in both counts and mean distance "
-                                 f"within {EQUAL_CM:g} cm or better, per landscape", "; ".join(nums))
-        sd8 = np.asarray(bars["PSO N=8"]["best_f"], np.float64).std(axis=1)
-        per = [all(np.asarray(bars[lab]["best_f"], np.float64)[l].std() < sd8[l]
-                   and _per(bars, lab, "best_f")[l] >= _per(bars, "PSO N=8", "best_f")[l] - EQUAL_CM for lab in pss.values())
-               for l in range(n_l)]
-        out["fr_pso_variance"] = _verdict(
-            "Freeze-and-release PSO has less variance and nearly the same performance as the existing PSO N = 8 (§5.1)", per,
-            f"sd of the distance over a bar's runs, per landscape, every FR-PSO order below N = 8's, mean within {EQUAL_CM:g} cm or better",
-            f"sd existing N=8 {_fmt(sd8)}; " + "; ".join(
-                f"FR-PSO {k} {_fmt(np.asarray(bars[lab]['best_f'], np.float64).std(axis=1))}" for k, lab in pss.items()))
-        if hcs:
-            per, ratios = [], []
-            for l in range(n_l):
-                r = [max(_per(bars, pss[k], c)[l] / _per(bars, hcs[k], c)[l] for c in ("evaluations", "evaluations_all"))
-                     for k in pss if k in hcs]
-                ratios.append(max(r))
-                per.append(max(r) <= MUCH_FEWER)
-            out["pso_fewer_than_hc"] = _verdict(
-                "PSO needs much fewer trials than the proposed (FR) hill climbing (§5.1)", per,
-                f"FR-PSO / FR-HC mean trials, same release order, the larger of the two counts, worst order; "
-                f"'much fewer': <= {MUCH_FEWER:.2f}", "worst ratio per landscape: " + ", ".join(f"{x:.2f}" for x in ratios))
-    if "PSO N=8" in bars and "PSO N=20" in bars and "HC" in bars:
-        p8, p20, hc = (_per(bars, k, "best_f") for k in ("PSO N=8", "PSO N=20", "HC"))
-        out["pso_swarm"] = _verdict(
-            "PSO N = 8 falls short of the global optimum; N = 20 matches hill climbing (§5.1)",
-            [p8[l] < best[l] - EQUAL_CM and p20[l] >= hc[l] - EQUAL_CM for l in range(n_l)],
-            f"existing PSO mean distance: N = 8 more than {EQUAL_CM:g} cm below the optimum, N = 20 within {EQUAL_CM:g} cm of plain HC or better",
-            f"N=8 {_fmt(p8)} cm, N=20 {_fmt(p20)} cm, HC {_fmt(hc)} cm, optimum {_fmt(best)} cm")
-    if "PSO N=8" in sync:
-        t = np.asarray(sync["PSO N=8"]["t_init"])
-        out["pso_trap"] = _verdict(
-            "Stage-1 PSO is trapped at t_init = -5 (a local maximum there), HC reaches the best t_init (§5.2)",
-            [(-5 in s.local_max) and np.mean(t[l] == -5) > 0.2 for l, s in enumerate(stats)],
-            "a local maximum at -5 and over 20 % of stage-1 PSO N = 8 runs ending there, per landscape",
-            "share ending at -5: " + ", ".join(f"{np.mean(t[l] == -5):.0%}" for l in range(n_l))
-            + "; local maxima " + "; ".join(str(s.local_max) for s in stats))
+    out = {"sync_max_at_-5": -5 in local_maxima(sync_curve(grid(table)))}
+    f = group(runs, "falls", fields=False)
+    if f:
+        th = {k: np.asarray(f[k])[None, :, None] for k in ("fell", "fall_time", "landed")}
+        th["landing_time"] = np.asarray(f["landing_time"])[None, :, None]
+        out["targets"] = identify.targets(np.asarray(table, np.float64), float(identify.falls(th)["after"][0]))["met"]
     return out
 
 
+def verdicts(runs: dict) -> dict[str, dict]:
+    """Every claim of :data:`.claims.CLAIMS` judged on every recorded landscape (:func:`.claims.judge_world`:
+    the study layer's tests, ties as ties), with :func:`world_checks`. Returns ``{landscape name:
+    {claim id: mjxgait.study.Verdict}}``; claims whose bars were not run are absent."""
+    from mjxgait.papers.kawai import claims
+
+    lands = landscapes(runs)
+    bars, sync = group(runs, "bars"), group(runs, "sync_stage")
+    out = {}
+    for l, table in enumerate(lands):
+        b = {k: {f: np.asarray(a)[l] for f, a in v.items()} for k, v in bars.items()}
+        st = {k: {f: np.asarray(a)[l] for f, a in v.items()} for k, v in sync.items()} or None
+        out[f"landscape {l + 1}"] = claims.judge_world(np.asarray(table, np.float64), b, world_checks(runs, table), st)
+    return out
+
+
+def across(per: dict) -> dict:
+    """``{claim id: (verdict across the landscapes, [verdict per landscape])}`` (:func:`.claims.robust`)."""
+    from mjxgait.papers.kawai import claims
+
+    ids = [c.id for c in claims.CLAIMS if any(c.id in v for v in per.values())]
+    return {cid: (claims.robust([v[cid] for v in per.values() if cid in v]), [v[cid].verdict for v in per.values() if cid in v])
+            for cid in ids}
+
+
 def summary(runs: dict) -> str:
-    """The notebook's closing note: one Markdown bullet per claim with its verdict, the count of
-    landscapes it held on, its statistic and numbers."""
-    v = verdicts(runs)
+    """The notebook's closing note: the verdict × landscape table, then one bullet per claim with
+    the paper's words, the statistic, the test and the first landscape's reason."""
+    from mjxgait.papers.kawai import claims
+
+    per = verdicts(runs)
     n_l = len(landscapes(runs))
     live = group(runs, "live")
     lines = [f"### Summary (device: {runs['device']}; backend {runs.get('backend', '?')}; {n_l} landscapes x 512 timings x "
@@ -834,16 +722,25 @@ def summary(runs: dict) -> str:
              + ")", "",
              f"Release model: the hands let the ball go {float(runs['release_open_deg']):g} deg open, "
              f"{1000 * float(runs['release_delay_s']):.1f} ms after the elbow command; landing distance signed (behind the toe < 0). "
-             f"Trials: *distinct timings* (each timing counted once, §4's rule) and *all evaluations* (every particle / "
-             f"neighbour evaluated, re-visits included), both for HC and PSO.", ""]
-    for k, x in v.items():
-        lines.append(f"* **{x.claim}: {x.verdict}** ({x.held} of {x.of}). Statistic: {x.statistic}. {x.numbers}.")
+             "Every claim is judged per landscape through the study layer (`mjxgait.papers.kawai.claims`: signed-rank, "
+             "rank-sum and binomial tests, ties as ties) and needs the world check `targets` (the identification's fitted "
+             "targets, `scripts/identify_kawai.py`).", "", claims.world_table(per), ""]
+    first = next(iter(per.values()))
+    for cid, (v, _) in across(per).items():
+        c = claims.BY_ID[cid]
+        lines.append(f"* **{c.paper_text}: {v}**. Statistic: {c.statistic} ({c.test}, {c.alternative}). "
+                     f"Landscape 1: {first[cid].why}.")
     return "\n".join(lines)
 
 
 def verdict_lines(runs: dict) -> list[str]:
-    """One Markdown bullet per claim: ``* <claim>: **<verdict>** (<held> of <of>)`` (the README's list)."""
-    return [f"* {x.claim}: **{x.verdict}** ({x.held} of {x.of})" for x in verdicts(runs).values()]
+    """One Markdown bullet per claim: ``* <paper text>: **<verdict across landscapes>** (<per landscape>)``."""
+    from mjxgait.papers.kawai import claims
+
+    def each_text(each):
+        return f"on all {len(each)} landscapes" if len(set(each)) == 1 else ", ".join(each)
+
+    return [f"* {claims.BY_ID[cid].paper_text}: **{v}** ({each_text(each)})" for cid, (v, each) in across(verdicts(runs)).items()]
 
 
 def readme_blocks(runs: dict) -> list[str]:
