@@ -219,8 +219,9 @@ def phase_fig6() -> None:
     log({"kind": "fig6", "wall_s": time.time() - t0})
 
 
-def world_verdicts() -> dict:
-    """{world: {claim id: Verdict}} from the worlds' landscapes and Fig. 6 runs."""
+def world_verdicts(waive_falls: bool = False) -> dict:
+    """{world: {claim id: Verdict}} from the worlds' landscapes and Fig. 6 runs; ``waive_falls``:
+    the world check ``targets`` without its fall target (a conditional table, not verdicts)."""
     from mjxgait.papers.kawai import claims, study
 
     w, r = np.load(WORK / "worlds.npz"), dict(np.load(WORK / "fig6.npz"))
@@ -229,7 +230,8 @@ def world_verdicts() -> dict:
     out = {}
     for i, name in enumerate(w["names"]):
         table = w["distance"][i].mean(-1)
-        checks = {"targets": identify.targets(table, float(fa["after"][i]))["met"],
+        tg = identify.targets(table, float(fa["after"][i]))
+        checks = {"targets": tg["argmax_near"] and tg["at_optimum_ok"] if waive_falls else tg["met"],
                   "sync_max_at_-5": -5 in study.local_maxima(study.sync_curve(study.grid(table)))}
         out[str(name)] = claims.judge_world(table, {k: {f: a[i] for f, a in v.items()} for k, v in bars.items()}, checks,
                                             {k: {f: a[i] for f, a in v.items()} for k, v in sync.items()})
@@ -253,8 +255,20 @@ def write_result() -> None:
                               for k in identify.as_dict(best["rows"])},
                 "confirmed_on": ("512 timings x 2 trials, 1 deg servo noise" if kind == "confirm_noisy" else "512 timings, noiseless"),
                 "refined_worlds": len(records("refine")), "refined_meeting_targets": sum(r["meets"] for r in records("refine")),
-                "confirmed_meeting_targets": len(met), "confirmed": [
+                "confirmed_meeting_targets": sum(r["targets"]["met"] for r in records(kind)), "confirmed": [
                     {"constants": identify.as_dict(r["rows"]), "loss": r["loss"], "targets": r["targets"]} for r in records(kind)]}
+    if records("confirm_noisy") and records("confirm"):  # the noiseless fit, beside the noisy one
+        quiet = min(records("confirm"), key=lambda r: (not r["targets"]["met"], r["loss"]))
+        out["noiseless_fit"] = {"constants": identify.as_dict(quiet["rows"]), "targets": quiet["targets"],
+                                "held_out": quiet["held_out"], "met": sum(r["targets"]["met"] for r in records("confirm")),
+                                "of": len(records("confirm"))}
+        old = WORK / "worlds_noiseless_fit.npz"  # the worlds phase once run on the noiseless fit
+        if old.exists():
+            w0 = np.load(old)
+            if np.allclose(w0["rows"][0], quiet["rows"]):
+                out["noiseless_fit"]["noisy_falls_after_landing"] = float(identify.falls(
+                    {k: w0[k][:1] for k in ("fell", "fall_time", "landed", "landing_time")})["after"][0])
+                out["noiseless_fit"]["noisy_at_optimum_cm"] = float(identify.targets(w0["distance"][0].mean(-1), 0.0)["at_optimum_cm"])
     if (WORK / "worlds.npz").exists():
         w = np.load(WORK / "worlds.npz")
         fa = identify.falls({k: w[k] for k in ("fell", "fall_time", "landed", "landing_time")})
@@ -272,6 +286,11 @@ def write_result() -> None:
         out["verdicts_across_worlds"] = {c.id: claims.robust([vs[c.id] for vs in per.values() if c.id in vs])
                                          for c in claims.CLAIMS if any(c.id in vs for vs in per.values())}
         (WORK / "verdicts.md").write_text(claims.world_table(per) + "\n")
+        cond = world_verdicts(waive_falls=True)
+        out["conditional_verdicts_falls_waived"] = {name: {cid: {"verdict": v.verdict, "why": v.why} for cid, v in vs.items()}
+                                                    for name, vs in cond.items()}
+        out["conditional_across_worlds"] = {c.id: claims.robust([vs[c.id] for vs in cond.values() if c.id in vs])
+                                            for c in claims.CLAIMS if any(c.id in vs for vs in cond.values())}
     RESULT.write_text(json.dumps(out, indent=1) + "\n")
     print(f"-> {RESULT}")
 

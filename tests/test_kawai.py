@@ -203,6 +203,8 @@ def test_experiment_config():
         mg.experiments.get("kawai", release="elbow")
     with pytest.raises(mg.ConfigError, match="noise_deg"):
         mg.experiments.get("kawai", noise_deg=-1.0)
+    with pytest.raises(mg.ConfigError, match="world"):
+        mg.experiments.get("kawai", world="paper")
     pso = kawai.optimizer("pso", swarm_size=20)
     assert pso.population_size == 20 and pso.patience == 3
 

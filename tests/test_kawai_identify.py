@@ -97,11 +97,11 @@ def test_tied_pair_orders_read_every_optimum_of_a_plateau():
     assert len(claims.optima(t2)) == 2 and claims.tied_pair_orders(t2) == []
 
 
-def _bars(knee=20, other=30, hc=40, pso=50, fr_pso=20):
+def _bars(knee=20, other=30, hc=40, pso=50, fr_pso=20, waist=None):
     r = np.arange(8.0)
     bars = {"HC": {"evaluations": hc + r, "evaluations_all": 2 * hc + r, "best_f": np.full(8, 60.0)}}
     for k in claims.ORDERS:
-        ev = (knee if k == "knee" else other) + r
+        ev = (knee if k == "knee" else (waist if k == "waist" and waist is not None else other)) + r
         bars[f"FR-HC {k}"] = {"evaluations": ev, "evaluations_all": 2 * ev, "best_f": np.full(8, 60.0)}
     rng = np.random.default_rng(0)
     bars["PSO N=8"] = {"evaluations": pso + rng.integers(0, 5, 80), "best_f": 50.0 + rng.normal(0, 5, 80)}
@@ -125,6 +125,14 @@ def test_claims_on_a_world_that_meets_the_targets():
     # ties are ties: knee equal to the others start by start is no "fewest"
     tie = claims.judge_world(_cone((-1, -1, 1)), _bars(knee=30), {"targets": True})
     assert tie["knee_fewest"].verdict == "inconclusive" and tie["tied_pair_fewest"].verdict == "inconclusive"
+    # "fewest" is against the fewer of the other two: knee between shoulder (30) and waist (45) is not the fewest
+    mid = claims.judge_world(_cone((-1, -1, 1)), _bars(knee=35, waist=45), {"targets": True})
+    assert mid["knee_fewest"].verdict == "fails"
+    # an optimum plateau whose points keep different pairs tied: the tied-pair claim is not testable
+    plateau = _cone((-1, -1, 1))
+    plateau[np.flatnonzero((POINTS == (0, -1, 1)).all(1))[0]] = 60.0
+    v = claims.judge_world(plateau, _bars(), {"targets": True})["tied_pair_fewest"]
+    assert v.verdict == "not testable" and "0 release orders" in v.why
 
 
 def test_claims_are_not_testable_on_a_world_that_misses_the_targets():
@@ -188,3 +196,17 @@ def test_the_identified_config_throws_the_identified_world():
     assert abs(float(study.fitness.throw_distance(s)[0]) - identify.TARGET_CM) <= identify.TARGET_TOL_CM
     assert ex.simulator(cfg).robot.model.geom_friction[ex.simulator(cfg).robot.model.geom("l_hand").id, 0] == pytest.approx(
         w["hand_friction"])
+
+
+def test_readme_kawai_section_has_the_identification_result():
+    """The README's kawai section reproduces identified.json (scripts/identify_kawai.py) verbatim."""
+    import json
+    import pathlib
+
+    root = pathlib.Path(__file__).resolve().parent.parent
+    result = json.loads((root / "mjxgait" / "papers" / "kawai" / "identified.json").read_text())
+    readme = (root / "README.md").read_text()
+    start = readme.index("## kawai:")
+    section = readme[start:readme.index("\n## ", start + 1)]
+    assert identify.result_markdown(result) in section
+    assert set(result["constants"]) == set(gait.WORLD_FIELDS) | {"hand_friction"} and "Fig. 5/6" in result["source"]

@@ -229,21 +229,35 @@ def result_markdown(result: dict) -> str:
     falls before / after landing and the synchronised curve's maxima, then the verdict x world table."""
     c, t, h = result["constants"], result["targets"], result["held_out_check"]
     bounds = result["bounds"]
+    n_met = result.get("confirmed_meeting_targets", 0)
+    refined = (f"; {result['refined_worlds']} refined around them with 2 noisy trials ({result['refined_meeting_targets']} met "
+               f"the targets there)" if result.get("refined_worlds") else "")
     lines = [f"Identified from Fig. 5/6 and §5.2 (fitted: argmax within one step of (-1, -1, 1), f(-1, -1, 1) = "
-             f"59 ± 5 cm, ≤ 10 % falls after landing; {result['screened_worlds']} worlds screened, "
-             f"{result['screened_meeting_targets']} met the targets on the screen, {len(result['confirmed'])} thrown at "
-             f"all 512 timings, {result.get('confirmed_meeting_targets', '?')} of them meeting the targets there):", "",
-             "| constant | identified | range over the confirmed worlds that met the targets | plausible bounds (estimates) |",
-             "|---|---|---|---|"]
+             f"59 ± 5 cm, ≤ 10 % falls after landing; {result['screened_worlds']} worlds screened at 53 timings noiseless, "
+             f"{result['screened_meeting_targets']} met the targets there{refined}; {len(result['confirmed'])} thrown at "
+             f"{result.get('confirmed_on', '512 timings')}, **{n_met}** of them meeting every target"
+             + ("" if n_met else ": no plausible constants met the targets, the constants below are the best fit") + "):", "",
+             "| constant | identified | range over the confirmed worlds that met the targets | plausible bounds (estimates) |"
+             if n_met else "| constant | best fit | plausible bounds (estimates) |", "|---|---|---|---|" if n_met else "|---|---|---|"]
     rng = result.get("met_range", {})
     for k, v in c.items():
-        r = f"{rng[k][0]:.3g} – {rng[k][1]:.3g}" if k in rng else "—"
-        lines.append(f"| {k} | {v:.3g} | {r} | {bounds[k][0]:g} – {bounds[k][1]:g} |")
-    lines += ["", f"Noiseless check of the chosen world: argmax {tuple(t['argmax'])} = {t['argmax_cm']:.1f} cm "
+        r = f" {rng[k][0]:.3g} – {rng[k][1]:.3g} |" if n_met and k in rng else ""
+        lines.append(f"| {k} | {v:.3g} |{r} {bounds[k][0]:g} – {bounds[k][1]:g} |")
+    on = result.get("confirmed_on", "512 timings, noiseless")
+    lines += ["", f"The chosen world on {on}: argmax {tuple(t['argmax'])} = {t['argmax_cm']:.1f} cm "
               f"({_yes(t['argmax_near'])}), f(-1, -1, 1) = {t['at_optimum_cm']:.1f} cm ({_yes(t['at_optimum_ok'])}), "
               f"falls after landing {100 * t['falls_after_landing']:.1f} % ({_yes(t['falls_ok'])}), before landing "
               f"{100 * result['falls_before_landing']:.1f} %; held out: synchronised-curve maxima {h['sync_maxima']} "
               f"(paper: [-1, -5]; {'match' if h['sync_maxima_match'] else 'no match'})."]
+    if "noiseless_fit" in result:
+        q = result["noiseless_fit"]
+        qt = q["targets"]
+        lines += ["", f"Noiseless (one throw per timing), {q['met']} of {q['of']} confirmed worlds met every target; the best: "
+                  f"argmax {tuple(qt['argmax'])} = {qt['argmax_cm']:.1f} cm, f(-1, -1, 1) = {qt['at_optimum_cm']:.1f} cm, "
+                  f"falls after landing {100 * qt['falls_after_landing']:.1f} %, held-out synchronised maxima "
+                  f"{q['held_out']['sync_maxima']}"
+                  + (f"; thrown as the paper scores (2 trials, 1 deg servo offsets) it falls after landing in "
+                     f"{100 * q['noisy_falls_after_landing']:.1f} % of throws" if "noisy_falls_after_landing" in q else "") + "."]
     if "worlds" in result:
         lines += ["", "| world (512 timings x 2 trials) | argmax | its cm | f(-1, -1, 1) cm | falls after landing | "
                   "falls before | targets | sync maxima (held out) |", "|---|---|---|---|---|---|---|---|"]
@@ -252,11 +266,15 @@ def result_markdown(result: dict) -> str:
             lines.append(f"| {name} | {tuple(tw['argmax'])} | {tw['argmax_cm']:.1f} | {tw['at_optimum_cm']:.1f} | "
                          f"{100 * tw['falls_after_landing']:.1f} % | {100 * w['falls_before_landing']:.1f} % | "
                          f"{'met' if tw['met'] else 'missed'} | {w['held_out']['sync_maxima']} |")
-    if "verdicts" in result:
-        worlds = list(result["verdicts"])
-        short = {"holds": "holds", "fails": "fails", "inconclusive": "inconcl.", "not testable": "n/t"}
-        lines += ["", "| claim | " + " | ".join(worlds) + " | across worlds |", "|:--|" + "--|" * len(worlds) + ":--|"]
-        for cid, across in result["verdicts_across_worlds"].items():
-            lines.append(f"| {cid} | " + " | ".join(short[result["verdicts"][w][cid]["verdict"]] for w in worlds)
-                         + f" | **{across}** |")
+    short = {"holds": "holds", "fails": "fails", "inconclusive": "inconcl.", "not testable": "n/t"}
+    for key, across_key, head in (("verdicts", "verdicts_across_worlds", "Verdicts (world check `targets`, all three fitted targets):"),
+                                  ("conditional_verdicts_falls_waived", "conditional_across_worlds",
+                                   "Conditional, **not verdicts**: the same tests with the fall target waived (the check "
+                                   "keeps the argmax and f(-1, -1, 1) targets):")):
+        if key not in result:
+            continue
+        worlds = list(result[key])
+        lines += ["", head, "", "| claim | " + " | ".join(worlds) + " | across worlds |", "|:--|" + "--|" * len(worlds) + ":--|"]
+        for cid, across in result[across_key].items():
+            lines.append(f"| {cid} | " + " | ".join(short[result[key][w][cid]["verdict"]] for w in worlds) + f" | **{across}** |")
     return "\n".join(lines)
