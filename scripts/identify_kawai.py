@@ -19,8 +19,9 @@ Phases (each resumable: it appends to ``build/kawai_identify/log.jsonl`` and ski
 * ``fig6``: every Fig. 6 bar on each world's landscape, and the verdicts per world.
 
 The result is ``mjxgait/papers/kawai/identified.json`` (the chosen constants, each target's and
-held-out check's value, per-world landscapes' summaries and verdicts); the landscapes themselves go
-to ``build/kawai_identify/worlds.npz``.
+held-out check's value, per-world landscapes' summaries and verdicts); the worlds' throws (distance,
+fell, fall time, landed, landing time per timing and trial) and Fig. 6 runs are stored in
+``notebooks/kawai_worlds.npz`` (``worlds/<field>``, ``bars/<bar>/<field>``, ``sync_stage/...``).
 """
 
 from __future__ import annotations
@@ -43,6 +44,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 WORK = ROOT / "build" / "kawai_identify"
 LOG = WORK / "log.jsonl"
 RESULT = ROOT / "mjxgait" / "papers" / "kawai" / "identified.json"
+STORED = ROOT / "notebooks" / "kawai_worlds.npz"  # the worlds' landscapes (every throw, its falls) and Fig. 6 runs
 PHASES = ("search", "confirm", "refine", "confirm_noisy", "worlds", "fig6")
 RANDOM_WORLDS = 192  # phase search: random worlds (batches of BATCH)
 LOCAL_ROUNDS = 16  # then this many rounds of BATCH worlds around the best so far
@@ -291,6 +293,10 @@ def write_result() -> None:
                                                     for name, vs in cond.items()}
         out["conditional_across_worlds"] = {c.id: claims.robust([vs[c.id] for vs in cond.values() if c.id in vs])
                                             for c in claims.CLAIMS if any(c.id in vs for vs in cond.values())}
+    if (WORK / "worlds.npz").exists() and (WORK / "fig6.npz").exists():  # the worlds' throws (falls per throw) and runs
+        np.savez_compressed(STORED, **{f"worlds/{k}": v for k, v in np.load(WORK / "worlds.npz").items()},
+                            **dict(np.load(WORK / "fig6.npz")))
+        out["stored"] = str(STORED.relative_to(ROOT))
     RESULT.write_text(json.dumps(out, indent=1) + "\n")
     print(f"-> {RESULT}")
 

@@ -210,3 +210,22 @@ def test_readme_kawai_section_has_the_identification_result():
     section = readme[start:readme.index("\n## ", start + 1)]
     assert identify.result_markdown(result) in section
     assert set(result["constants"]) == set(gait.WORLD_FIELDS) | {"hand_friction"} and "Fig. 5/6" in result["source"]
+
+
+def test_stored_worlds_give_identified_json_numbers():
+    """notebooks/kawai_worlds.npz holds every throw of every world (distance and its fall before /
+    after landing, 2 trials); the world rows of identified.json are recomputed from it."""
+    import json
+    import pathlib
+
+    root = pathlib.Path(__file__).resolve().parent.parent
+    result = json.loads((root / "mjxgait" / "papers" / "kawai" / "identified.json").read_text())
+    st = np.load(root / result["stored"])
+    names = [str(n) for n in st["worlds/names"]]
+    assert names == list(result["worlds"]) and st["worlds/distance"].shape == (len(names), 512, 2)
+    fa = identify.falls({k: st[f"worlds/{k}"] for k in ("fell", "fall_time", "landed", "landing_time")})
+    for i, n in enumerate(names):
+        t = identify.targets(st["worlds/distance"][i].mean(-1), float(fa["after"][i]))
+        assert json.loads(json.dumps(t)) == result["worlds"][n]["targets"]  # (a tuple is a JSON list)
+        assert float(fa["before"][i]) == pytest.approx(result["worlds"][n]["falls_before_landing"])
+    assert st["bars/HC/best_f"].shape == (len(names), 8)
