@@ -135,6 +135,14 @@ def test_claims_on_a_world_that_meets_the_targets():
     assert v.verdict == "not testable" and "0 release orders" in v.why
 
 
+def test_a_claim_whose_bars_did_not_run_is_listed_not_testable():
+    bars = {k: v for k, v in _bars().items() if not k.startswith("FR-PSO")}
+    v = claims.judge_world(_cone((-1, -1, 1)), bars, {"targets": True})
+    assert list(v) == [c.id for c in claims.CLAIMS]
+    assert v["fr_pso_trials"].verdict == "not testable" and "were not run" in v["fr_pso_trials"].why
+    assert v["fr_hc_trials"].verdict == "holds" and v["pso20_matches_hc"].verdict == "holds"
+
+
 def test_claims_are_not_testable_on_a_world_that_misses_the_targets():
     v = claims.judge_world(_cone((-1, -3, -3)), _bars(), {"targets": False})
     assert {x.verdict for x in v.values()} == {"not testable"}

@@ -32,30 +32,30 @@ TIED_PAIR = {"shoulder": (1, 2), "waist": (0, 2), "knee": (0, 1)}
 REQUIRES = ("targets",)
 
 CLAIMS = (
-    Claim("fr_hc_trials", "freeze and release needs fewer trials than hill climbing (§5.1, Fig. 6a)",
+    Claim("fr_hc_trials", "Freeze and release needs fewer trials than hill climbing (§5.1, Fig. 6a)",
           "FR-HC − HC distinct timings per start, the three orders pooled", "wilcoxon", "less", effect=0.5,
           requires=REQUIRES),
-    Claim("fr_hc_trials_all", "the same, every evaluation counted (26 neighbours per HC iteration, §4)",
+    Claim("fr_hc_trials_all", "The same, every evaluation counted (26 neighbours per HC iteration, §4)",
           "FR-HC − HC all evaluations per start, the three orders pooled", "wilcoxon", "less", effect=0.5,
           requires=REQUIRES),
     Claim("fr_hc_distance", "... while maintaining the high performance (§5.1)",
           "FR-HC − HC best distance per start, cm", "noninferiority", "greater", EQUAL_CM, effect=0.5, requires=REQUIRES),
-    Claim("hc_optimum", "all results of hill climbing are equivalent to the global optimum (§5.1)",
+    Claim("hc_optimum", "All results of hill climbing are equivalent to the global optimum (§5.1)",
           f"HC and FR-HC runs ending at the landscape's optimum, rate > {HC_ALL_RATE:g}", "binomial", "greater",
           HC_ALL_RATE, requires=REQUIRES),
-    Claim("knee_fewest", "releasing the knee first gives the fewest HC trials (§5.2)",
+    Claim("knee_fewest", "Releasing the knee first gives the fewest HC trials (§5.2)",
           "FR-HC knee − the fewer of FR-HC shoulder / waist distinct timings per start", "wilcoxon", "less",
           effect=0.5, requires=REQUIRES),
-    Claim("tied_pair_fewest", "the order keeping the optimum's equal pair tied gives the fewest HC trials "
+    Claim("tied_pair_fewest", "The order keeping the optimum's equal pair tied gives the fewest HC trials "
           "(§5.2's reason, generalised)", "that order's distinct timings − the fewer of the other two, per start",
           "wilcoxon", "less", effect=0.5, requires=REQUIRES, source="ours"),
-    Claim("fr_pso_trials", "freeze-and-release PSO needs fewer trials than the existing PSO N = 8 (§5.1)",
+    Claim("fr_pso_trials", "Freeze-and-release PSO needs fewer trials than the existing PSO N = 8 (§5.1)",
           "FR-PSO (three orders pooled) vs existing PSO N = 8 distinct timings per run", "mann_whitney", "less",
           effect=0.5, requires=REQUIRES),
     Claim("fr_pso_distance", "... at nearly the same performance (§5.1)",
           "FR-PSO vs existing PSO N = 8 best distance per run, cm", "mann_whitney", "greater", -EQUAL_CM,
           requires=REQUIRES),
-    Claim("fr_pso_variance", "freeze-and-release PSO has less variance than the existing PSO (§5.1)",
+    Claim("fr_pso_variance", "Freeze-and-release PSO has less variance than the existing PSO (§5.1)",
           "absolute deviation from the bar's median distance, FR-PSO vs PSO N = 8 (Brown-Forsythe by ranks)",
           "mann_whitney", "less", requires=REQUIRES),
     Claim("pso_fewer_than_hc/fr", "PSO needs much less trials than the proposed HC (§5.1) — reading A: FR-PSO vs FR-HC",
@@ -68,7 +68,7 @@ CLAIMS = (
           "PSO N = 8 best distance − the landscape's optimum, cm", "wilcoxon", "less", -EQUAL_CM, requires=REQUIRES),
     Claim("pso20_matches_hc", "PSO with N = 20 reaches hill climbing's performance (§5.1)",
           "PSO N = 20 vs HC best distance per run, cm", "mann_whitney", "greater", -EQUAL_CM, requires=REQUIRES),
-    Claim("pso_trap", "stage-1 PSO is trapped at t_init = -5 (§5.2)",
+    Claim("pso_trap", "Stage-1 PSO is trapped at t_init = -5 (§5.2)",
           f"stage-1 PSO N = 8 runs ending at t_init = -5, rate > {TRAP_RATE:g}", "binomial", "greater", TRAP_RATE,
           requires=REQUIRES + ("sync_max_at_-5",)),
 )
@@ -102,10 +102,20 @@ def judge_world(table: np.ndarray, bars: dict, checks: dict, sync_stage: dict | 
     """Every claim of :data:`CLAIMS` on one world: ``table`` (512,) its landscape, ``bars``
     ``{label: {field: (runs,) array}}`` its Fig. 6 bars, ``checks`` its world checks by name,
     ``sync_stage`` ``{label: {"t_init": (runs,)}}`` the stage-1 runs (None: the trap claim is not
-    testable). Claims whose bars did not run are absent. Returns ``{claim id: Verdict}``."""
+    testable). A claim whose bars did not run is not testable. Returns ``{claim id: Verdict}`` in
+    :data:`CLAIMS` order."""
     best = float(np.max(table))
     out = {}
     hcs = [f"FR-HC {k}" for k in ORDERS]
+    pss = [f"FR-PSO {k}" for k in ORDERS]
+    needs = {"HC": ["HC"] + hcs, "PSO": ["PSO N=8"] + pss, "both": ["PSO N=8"] + pss + hcs, "N20": ["PSO N=20", "HC"]}
+    of = {"fr_hc_trials": "HC", "fr_hc_trials_all": "HC", "fr_hc_distance": "HC", "hc_optimum": "HC", "knee_fewest": "HC",
+          "tied_pair_fewest": "HC", "fr_pso_trials": "PSO", "fr_pso_distance": "PSO", "fr_pso_variance": "PSO",
+          "pso_fewer_than_hc/fr": "both", "pso_fewer_than_hc/existing": "both", "pso8_short": "PSO", "pso20_matches_hc": "N20"}
+    for cid, group in of.items():  # a claim whose bars did not run is not testable (listed, with the bars it lacks)
+        lack = [k for k in needs[group] if k not in bars]
+        if lack:
+            out[cid] = not_testable(BY_ID[cid], f"the bars {lack} were not run")
     if "HC" in bars and all(k in bars for k in hcs):
         hc = bars["HC"]
         for cid, field in (("fr_hc_trials", "evaluations"), ("fr_hc_trials_all", "evaluations_all")):
@@ -125,7 +135,6 @@ def judge_world(table: np.ndarray, bars: dict, checks: dict, sync_stage: dict | 
         else:
             others = [k for k in ORDERS if k != keep[0]]
             out[c.id] = judge(c, ev[keep[0]], np.minimum(*(ev[k] for k in others)), checks=checks, order=keep[0])
-    pss = [f"FR-PSO {k}" for k in ORDERS]
     if "PSO N=8" in bars and all(k in bars for k in pss):
         p8 = bars["PSO N=8"]
         fr = {f: np.concatenate([_a(bars[k], f) for k in pss]) for f in ("evaluations", "best_f")}
@@ -148,7 +157,7 @@ def judge_world(table: np.ndarray, bars: dict, checks: dict, sync_stage: dict | 
     else:
         t = np.asarray(sync_stage["PSO N=8"]["t_init"])
         out[c.id] = judge(c, int(np.sum(t == -5)), t.size, checks=checks)
-    return out
+    return {c.id: out[c.id] for c in CLAIMS}
 
 
 def robust(verdicts: list) -> str:

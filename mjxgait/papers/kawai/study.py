@@ -686,7 +686,7 @@ def world_checks(runs: dict, table: np.ndarray) -> dict:
 def verdicts(runs: dict) -> dict[str, dict]:
     """Every claim of :data:`.claims.CLAIMS` judged on every recorded landscape (:func:`.claims.judge_world`:
     the study layer's tests, ties as ties), with :func:`world_checks`. Returns ``{landscape name:
-    {claim id: mjxgait.study.Verdict}}``; claims whose bars were not run are absent."""
+    {claim id: mjxgait.study.Verdict}}``; a claim whose bars were not run is not testable."""
     from mjxgait.papers.kawai import claims
 
     lands = landscapes(runs)
