@@ -138,6 +138,11 @@ def space() -> ParamSpace:
 
 
 def simulator(config: KawaiConfig) -> sim.Simulator:
+    """The throw's simulator: ``config.world`` "as_built" (:func:`.gait.throw_timing`, release at
+    ``config.release_open_deg``) or "identified" (the constants of ``identified.json`` through
+    :func:`.gait.throw_command`, the hands' friction on the ball as a robot edit)."""
+    if config.world == "identified":
+        return _identified_simulator(config)
     r = load_robot(config)
     for n in ("grip",):
         if r.model.neq < 1 or r.model.equality(n).name != n:
@@ -150,6 +155,37 @@ def simulator(config: KawaiConfig) -> sim.Simulator:
 
     return sim.Simulator(r, controller, duration=config.duration, measures=[fitness_lib.ball_landing()],
                          backend=config.backend, n_params=3)
+
+
+def _identified_simulator(config: KawaiConfig) -> sim.Simulator:
+    from mjxgait.papers.kawai import identify
+
+    w = identify.identified_world()
+    r = identify.with_hand_friction(load_robot(config), w["hand_friction"])
+    grip = float(r.default_pose[list(r.actuator_names).index("l_elbow")])
+    vec = jnp.asarray(gait.world_vector({k: w[k] for k in gait.WORLD_FIELDS}), jnp.float32)
+
+    def controller(params, t):
+        return gait.throw_command(jnp.concatenate([params[:3], vec]), t, grip)
+
+    return sim.Simulator(r, controller, duration=config.duration, measures=[fitness_lib.ball_landing()],
+                         backend=config.backend, n_params=3)
+
+
+def world_simulator(config: KawaiConfig) -> sim.Simulator:
+    """A simulator whose parameter vector carries the world's constants after the timings (13,):
+    :func:`.gait.throw_command`, so one batch throws many worlds (``scripts/identify_kawai.py``,
+    :func:`.study.world_landscapes`)."""
+    r = load_robot(config)
+    if r.model.neq < 1 or r.model.equality("grip").name != "grip":
+        raise ValueError(f"{r.name}: the throw needs the weld equality 'grip' holding the ball")
+    grip = float(r.default_pose[list(r.actuator_names).index("l_elbow")])
+
+    def controller(params, t):
+        return gait.throw_command(params, t, grip)
+
+    return sim.Simulator(r, controller, duration=config.duration, measures=[fitness_lib.ball_landing()],
+                         backend=config.backend, n_params=3 + len(gait.WORLD_FIELDS))
 
 
 def problem(config: KawaiConfig, simulator_: sim.Simulator | None = None):
