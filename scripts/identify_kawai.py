@@ -36,7 +36,7 @@ import jax
 import numpy as np
 
 from mjxgait.landscape import grid_points
-from mjxgait.papers.kawai import KawaiConfig, gait, identify
+from mjxgait.papers.kawai import KawaiConfig, gait, identify, study
 
 ex = importlib.import_module("mjxgait.papers.kawai.experiment")
 
@@ -156,7 +156,7 @@ def phase_confirm_noisy() -> None:
     for r, d, a, bf in zip(todo, th["distance"].mean(-1), fa["after"], fa["before"]):
         lo, _ = identify.loss(pts, d[None], np.array([a]))
         log({"kind": "confirm_noisy", "rows": r["rows"], "screen_loss": r["loss"], "loss": float(lo[0]),
-             "targets": identify.targets(d, float(a)), "falls_before": float(bf), "held_out": identify.held_out(d),
+             "targets": identify.targets(d, float(a)), "falls_before": float(bf), "held_out": study.held_out(d),
              "wall_s": time.time() - t0})
 
 
@@ -179,7 +179,7 @@ def phase_confirm() -> None:
         for r, d, a, bf in zip(todo, th["distance"][..., 0], fa["after"], fa["before"]):
             lo, _ = identify.loss(pts, d[None], np.array([a]))
             rec = {"kind": "confirm", "rows": r["rows"], "screen_loss": r["loss"], "loss": float(lo[0]),
-                   "targets": identify.targets(d, float(a)), "falls_before": float(bf), "held_out": identify.held_out(d),
+                   "targets": identify.targets(d, float(a)), "falls_before": float(bf), "held_out": study.held_out(d),
                    "wall_s": time.time() - t0}
             log(rec)
 
@@ -206,8 +206,6 @@ def phase_worlds() -> None:
 
 
 def phase_fig6() -> None:
-    from mjxgait.papers.kawai import study
-
     if (WORK / "fig6.npz").exists():
         return
     w = np.load(WORK / "worlds.npz")

@@ -106,7 +106,7 @@ def test_compare_writes_the_table_and_the_plot(tmp_path):
     assert cli.main(["compare", "--problems", "sphere3", "--budget", "60", "--seeds", "6", "--quiet",
                      "--methods", "SPSO-2006 (full),CMA-ES (evosax)", "--out", str(out)]) == 0
     lines = (out / "comparison.csv").read_text().splitlines()
-    assert len(lines) == 3 and lines[0].startswith("problem,method,evaluations,n,median")
+    assert len(lines) == 3 and lines[0].startswith("problem,method,evaluations,n,invalid,median")
     assert (out / "comparison.png").stat().st_size > 1000 and "| sphere3 | CMA-ES (evosax) |" in (out / "comparison.md").read_text()
     seeds = list(csv.DictReader((out / "seeds.csv").open()))
     assert len(seeds) == 12 and {int(r["evaluations"]) for r in seeds} <= set(range(61))

@@ -158,10 +158,10 @@ def simulator(config: KawaiConfig) -> sim.Simulator:
 
 
 def _identified_simulator(config: KawaiConfig) -> sim.Simulator:
-    from mjxgait.papers.kawai import identify
+    from mjxgait.papers.kawai import world as identified
 
-    w = identify.identified_world()
-    r = identify.with_hand_friction(load_robot(config), w["hand_friction"])
+    w = identified.identified_world()
+    r = identified.with_hand_friction(load_robot(config), w["hand_friction"])
     grip = float(r.default_pose[list(r.actuator_names).index("l_elbow")])
     vec = jnp.asarray(gait.world_vector({k: w[k] for k in gait.WORLD_FIELDS}), jnp.float32)
 

@@ -10,7 +10,7 @@ ball, :data:`HAND_FRICTION_BOUNDS`). They are **fitted** on three targets only:
 * at most 10 % of throws falling after the ball has landed (a robot that threw 1 024 times stood).
 
 The synchronised curve's maxima (-1 and -5, §5.2, Fig. 7a) and Fig. 6's orderings are **held out**:
-never in the loss, reported as checks (:func:`held_out`).
+never in the loss, reported as checks (:func:`.study.held_out`).
 
 Cheap screening: a world is first thrown at :func:`screen_points` only (the 27 timings around the
 paper's optimum and a coarse 3 x 3 x 3 grid of the rest, one noiseless throw each); only the best
@@ -28,51 +28,15 @@ import numpy as np
 
 from mjxgait.landscape import grid_points
 from mjxgait.papers.kawai import fitness, gait
+from mjxgait.papers.kawai.world import (HAND_FRICTION_AS_BUILT, HAND_FRICTION_BOUNDS, RESULT_FILE,  # noqa: F401
+                                        identified_world, with_hand_friction)
 
 TARGET_OPTIMUM = (-1, -1, 1)  # §5.2, Fig. 7b
 TARGET_CM = 59.0  # §5.2
 TARGET_TOL_CM = 5.0  # the issue's tolerance
 MAX_FALLS_AFTER_LANDING = 0.10
-#: the hand spheres' sliding friction on the ball (the ball-hand contact; estimate: rubber-tipped
-#: plastic hands on a felt ball, 0.3-1.5; the shipped model has 1.0)
-HAND_FRICTION_BOUNDS = (0.3, 1.5)
-HAND_FRICTION_AS_BUILT = 1.0
 #: the held-out synchronised curve's maxima (§5.2, Fig. 7a)
 PAPER_SYNC_MAXIMA = (-1, -5)
-
-
-RESULT_FILE = "identified.json"  # beside this module, written by scripts/identify_kawai.py
-
-
-def identified_world() -> dict:
-    """The identified constants (``identified.json``: :data:`.gait.WORLD_FIELDS` and ``hand_friction``)."""
-    import json
-    import pathlib
-
-    path = pathlib.Path(__file__).with_name(RESULT_FILE)
-    if not path.exists():
-        raise FileNotFoundError(f"{path} is missing: run scripts/identify_kawai.py")
-    result = json.loads(path.read_text())
-    if "constants" not in result:
-        raise ValueError(f"{path} has no identified constants (phase 'confirm' of scripts/identify_kawai.py has not run)")
-    return result["constants"]
-
-
-def _set_hand_friction(friction: float, spec) -> None:
-    for name in ("l_hand", "r_hand"):
-        g = spec.geom(name)
-        g.friction = [friction, g.friction[1], g.friction[2]]
-
-
-def with_hand_friction(robot, friction: float):
-    """``robot`` with the hand spheres' sliding friction on the ball set to ``friction`` (a robot edit)."""
-    import functools
-
-    from mjxgait import robots
-
-    if not HAND_FRICTION_BOUNDS[0] <= friction <= HAND_FRICTION_BOUNDS[1]:
-        raise ValueError(f"kawai hand friction {friction!r} is outside {HAND_FRICTION_BOUNDS}")
-    return robots.with_edits(robot, robots.Edit(f"hands{friction:.3f}", functools.partial(_set_hand_friction, float(friction))))
 
 
 def screen_points() -> np.ndarray:
@@ -183,17 +147,6 @@ def targets(fitness_: np.ndarray, falls_after: float) -> dict:
             "falls_after_landing": float(falls_after), "falls_ok": bool(falls_after <= MAX_FALLS_AFTER_LANDING),
             "met": bool(near_mask(points[i]) and abs(fitness_[at] - TARGET_CM) <= TARGET_TOL_CM
                         and falls_after <= MAX_FALLS_AFTER_LANDING)}
-
-
-def held_out(fitness_: np.ndarray) -> dict:
-    """The held-out synchronised-curve check on a full (512,) landscape: its local maxima (the
-    study's rule, :func:`.study.local_maxima`) against the paper's (-1, -5)."""
-    from mjxgait.papers.kawai import study
-
-    sync = study.sync_curve(study.grid(fitness_))
-    mx = study.local_maxima(sync)
-    return {"sync_curve_cm": [round(float(v), 1) for v in sync], "sync_maxima": mx,
-            "sync_maxima_match": bool(set(PAPER_SYNC_MAXIMA) <= set(mx))}
 
 
 def _space():

@@ -492,6 +492,16 @@ def local_maxima(sync: np.ndarray, t=T) -> list[int]:
             and (i == n - 1 or sync[i] >= sync[i + 1])]
 
 
+def held_out(fitness_: np.ndarray) -> dict:
+    """The held-out synchronised-curve check on a full (512,) landscape: its local maxima (:func:`local_maxima`) against the paper's (-1, -5)."""
+    from mjxgait.papers.kawai.identify import PAPER_SYNC_MAXIMA
+
+    sync = sync_curve(grid(fitness_))
+    mx = local_maxima(sync)
+    return {"sync_curve_cm": [round(float(v), 1) for v in sync], "sync_maxima": mx,
+            "sync_maxima_match": bool(set(PAPER_SYNC_MAXIMA) <= set(mx))}
+
+
 def table_value(points: np.ndarray, fitness_: np.ndarray, z) -> float:
     """The recorded fitness of the integer timing ``z``."""
     i = np.flatnonzero(np.all(np.asarray(points) == np.asarray(z, np.float64), axis=1))
