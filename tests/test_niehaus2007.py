@@ -227,7 +227,29 @@ def test_stepping_in_place_sway_is_not_a_drift():
     sway = np.stack([np.zeros(21), np.linspace(0.0, 0.015, 21) + 0.01 * np.sin(np.linspace(0, 6 * np.pi, 21))], -1)
     walk = _path([1.0, 0.0])[1:] + sway[-1]
     assert _score(np.concatenate([sway, walk])) == pytest.approx(100.0, abs=1e-2)
-    assert _score(np.concatenate([sway, walk]), min_segment_cm=1.0) == 0.0  # judged: the sway points sideways
+    # before issue 40 the in-place level was judged: with a 1 cm threshold the sway pointed sideways
+    assert _score(np.concatenate([sway, walk]), min_segment_cm=1.0, in_place_levels=0) == 0.0
+
+
+def test_the_in_place_level_is_not_judged_for_drift():
+    """Issue 40: 3 cm of sideways sway during the first, stepping-in-place level (step 0, "the robot starts with
+    zero speed"), then 300 cm straight ahead over the other nine levels, scores about 300; judging the first
+    level (the former rule) scored it 0. A level after the first still drifts."""
+    sway = np.stack([np.zeros(21), np.linspace(0.0, 0.03, 21)], -1)  # level 0: 2 s = 20 samples, 3 cm to the left
+    walk = _path([3.0, 0.0], n=180)[1:] + sway[-1]  # 18 s, 9 levels, 300 cm forward
+    track = np.concatenate([sway, walk])
+    assert len(track) == 201  # 20 s
+    assert _score(track) == pytest.approx(300.0, abs=0.5)
+    assert _score(track, in_place_levels=0) == 0.0  # the former rule: level 0 moved 3 cm at 90 deg, a drift
+    late = track.copy()
+    late[21:41, 1] += np.linspace(0.0, 0.03, 21)[1:]  # level 1 also moves 3 cm sideways (and 33 cm forward)
+    late[41:, 1] += 0.03
+    assert _score(late) == pytest.approx(300.0, abs=0.5)  # 33 cm forward and 3 cm left: 5 deg, no drift
+    side = track.copy()
+    side[21:41, 0] = side[20, 0]  # level 1 stands still forward and moves 3 cm sideways: judged, a drift
+    side[21:41, 1] += np.linspace(0.0, 0.03, 21)[1:]
+    side[41:, 1] += 0.03
+    assert _score(side) == 0.0
 
 
 def test_a_fall_keeps_its_distance_at_the_onset_not_the_lunge():

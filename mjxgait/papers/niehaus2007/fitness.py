@@ -23,6 +23,9 @@ How we read it (each rule is a pure function below, tested on hand-made trajecto
   moved more than :data:`DRIFT_MIN_SEGMENT_CM` (ours) points more than 45 deg away from the desired
   direction. Measured per segment, not from the start: 100 cm forward then 60 cm sideways drifts. The last,
   partial segment (cut by the time limit or the fall onset) is judged only if it lasted a walk cycle or more.
+  The first :data:`IN_PLACE_LEVELS` level is never judged: "the robot starts with zero speed" (sec. VI-B), its
+  step is 0, so it has no walk direction to drift from, and its displacement is the sway of stepping in place
+  (seed 0 of the stored forward runs walked 302 cm without falling and scored 0 from it, issue 40).
 * **No movement**: a distance <= 0 in the desired direction scores 0.
 """
 
@@ -41,6 +44,9 @@ NIEHAUS2007_MAX_DRIFT_DEG = 45.0
 DRIFT_MIN_SEGMENT_CM = 2.0
 """A segment's direction is judged only when it moved more than this (ours: the paper gives no number; at
 the first level the step is 0 and the robot steps in place; one level of 10-20 mm steps covers 4-8 cm)."""
+IN_PLACE_LEVELS = 1
+"""Levels at the start that the drift rule does not judge: level 0 of the acceleration walk commands a step of 0
+("the robot starts with zero speed", sec. VI-B), i.e. stepping in place, which has no walk direction."""
 FALL_ONSET_TILT_DEG = 20.0
 """The fall onset: the last sample before the fall with the torso within this tilt of upright (ours)."""
 
@@ -69,9 +75,10 @@ def fall_onset_index(tilt, fallen, fall_time, sample_dt, onset_tilt_deg=FALL_ONS
 
 
 def segment_drift(feet_xy, unit, period, end_index, sample_dt, max_drift_deg=NIEHAUS2007_MAX_DRIFT_DEG,
-                  min_segment_cm=DRIFT_MIN_SEGMENT_CM):
+                  min_segment_cm=DRIFT_MIN_SEGMENT_CM, in_place_levels=IN_PLACE_LEVELS):
     """(...) bool: some segment (an acceleration level, two walk cycles of ``period`` s, the last one cut at
-    ``end_index``) moved more than ``min_segment_cm`` in a direction more than ``max_drift_deg`` off ``unit``.
+    ``end_index``) after the first ``in_place_levels`` (stepping in place, step 0) moved more than
+    ``min_segment_cm`` in a direction more than ``max_drift_deg`` off ``unit``.
 
     Args:
       feet_xy: (..., R, 2) feet midpoint, m, every ``sample_dt`` s from t = 0; unit: (..., 2) desired direction;
@@ -93,7 +100,7 @@ def segment_drift(feet_xy, unit, period, end_index, sample_dt, max_drift_deg=NIE
     # the test's last, partial level is judged only when it lasted a walk cycle or more: a shorter piece ends at
     # another gait phase than it began, and the sway of stepping would read as a direction
     last_long = (idx - start).astype(jnp.float32) * sample_dt >= seg_len[..., 0:1] / 2.0 - 1e-6
-    judged = closes_prev | ((idx == end_index) & last_long)
+    judged = (closes_prev | ((idx == end_index) & last_long)) & (level >= in_place_levels)
     length = jnp.linalg.norm(delta, axis=-1)
     along = jnp.sum(delta * unit[..., None, :], axis=-1)
     off = along < length * jnp.cos(jnp.deg2rad(max_drift_deg))
@@ -103,7 +110,7 @@ def segment_drift(feet_xy, unit, period, end_index, sample_dt, max_drift_deg=NIE
 def acceleration_walk_score(feet_xy, torso_rpy, sample_dt, direction_deg, period, fallen, fall_time, unstable=False,
                             min_fall_distance_cm=NIEHAUS2007_MIN_FALL_DISTANCE_CM,
                             max_drift_deg=NIEHAUS2007_MAX_DRIFT_DEG, min_segment_cm=DRIFT_MIN_SEGMENT_CM,
-                            onset_tilt_deg=FALL_ONSET_TILT_DEG):
+                            onset_tilt_deg=FALL_ONSET_TILT_DEG, in_place_levels=IN_PLACE_LEVELS):
     """Fitness of one acceleration walk of niehaus2007 sec. VI-B, in cm (pure JAX, batched over leading axes).
 
     Args:
@@ -114,7 +121,8 @@ def acceleration_walk_score(feet_xy, torso_rpy, sample_dt, direction_deg, period
       period: ``(...)`` walk cycle ``stepDuration`` in s (the segments are two cycles long).
       fallen, fall_time: ``(...)`` whether and when (s) the robot fell; unstable: the simulation blew up (0).
       min_fall_distance_cm: a fall keeps its distance only above this (the paper: 10 cm; ``inf``: every fall
-        scores 0, a stricter control of ours); max_drift_deg, min_segment_cm, onset_tilt_deg: see the module.
+        scores 0, a stricter control of ours); max_drift_deg, min_segment_cm, onset_tilt_deg, in_place_levels: see
+        the module (``in_place_levels=0``: the rule before issue 40, which judged the in-place level too).
 
     Returns:
       ``(...)`` fitness in cm: the feet's displacement along the desired direction from the start to the end
@@ -129,7 +137,7 @@ def acceleration_walk_score(feet_xy, torso_rpy, sample_dt, direction_deg, period
     d_end = 100.0 * jnp.sum((p_end - feet_xy[..., 0, :]) * unit, axis=-1)  # cm
     fallen = jnp.asarray(fallen, bool)
     score = jnp.where(fallen, jnp.where(d_end > min_fall_distance_cm, d_end, 0.0), jnp.maximum(d_end, 0.0))
-    drift = segment_drift(feet_xy, unit, period, end, sample_dt, max_drift_deg, min_segment_cm)
+    drift = segment_drift(feet_xy, unit, period, end, sample_dt, max_drift_deg, min_segment_cm, in_place_levels)
     score = jnp.where(drift, 0.0, score)
     return jnp.where(jnp.asarray(unstable, bool), FALL_SCORE, score)
 

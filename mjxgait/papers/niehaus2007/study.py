@@ -47,7 +47,7 @@ KEY_SEED = 2007
 """The root PRNG seed: the study's cells share ``fold_in(key, 1)`` (paired seeds), direction i uses
 ``fold_in(key, 10 + i)``, the optimisation's walks ``fold_in(key, 2)``, the evaluation ``fold_in(key, 3)``."""
 
-FITNESS_RULE = "issue23-v2: per-level drift, a partial last level judged only if >= one walk cycle"
+FITNESS_RULE = "issue40: per-level drift, the in-place level 0 not judged, a partial last level judged only if >= one walk cycle"
 """Stored with the runs: which version of :func:`.fitness.acceleration_walk_score` scored them."""
 
 PAPER_TABLE3: dict[float, tuple[float, float, float, float]] = {
