@@ -324,6 +324,27 @@ def test_table2_forward_walks_over_a_metre_in_the_acceleration_walk():
     assert rep["fitness_cm"] > 100.0 and abs(rep["left_cm"]) < 40.0, rep
 
 
+def test_sideways_margin_ends_under_the_step_at_which_the_soles_meet():
+    """sec. VI-B: the margin brings the step "to end up at the theoretical maximum step size within the time limit";
+    sideways that is where the soles meet (2 y + 10 mm - 65 mm at d = 0; 44.8 mm for the Table II 90 deg set)."""
+    p = nh.gait.NIEHAUS2007_TABLE2[90]
+    limit = float(gait.sole_meeting_step_mm(p["stepOriginY"], p["doubleSupport"]))
+    assert limit == pytest.approx(2 * 49.88 + 10.0 - 65.0, abs=1e-3)
+    assert float(gait.sole_meeting_step_mm(49.88, 0.2)) == pytest.approx(limit / 1.4, rel=1e-5)
+    last = float(gait.niehaus2007_acceleration_step(19.99, p["stepDuration"] * 1e-3, nh.MARGIN_MM[90.0]))
+    assert 0.8 * limit <= last <= limit  # 8 levels of 5 mm: 40 mm
+
+
+@pytest.mark.slow
+def test_table2_sets_walk_their_ways_noise_free():
+    """Issue 40's world check: the paper's Table II sets, noise-free, native MuJoCo, one batch: the forward set
+    >= 0.8 x 140 cm and the 90 deg set >= 0.5 x 89 cm (Table III means); 123.8 and 50.3 cm when written."""
+    sim_ = nh.walk_simulator(robots.load("kondo_khr1"), 20.0, "native")
+    walks = jnp.concatenate([nh.walk_vector(nh.table2(0)[None], 0.0), nh.walk_vector(nh.table2(90)[None], 90.0)])
+    f = np.asarray(nh.walk_fitness(sim_, sim_.rollout(walks), walks))
+    assert f[0] >= 0.8 * 140.1 and f[1] >= 0.5 * 89.1, f
+
+
 # --- omni-directional walking -------------------------------------------------------------------
 
 def test_omniwalk_main_directions_return_their_sets_and_interpolate():

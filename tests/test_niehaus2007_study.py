@@ -126,9 +126,9 @@ def test_evaluation_plan_groups():
 
 
 def test_margin_at_and_nearest_axis():
-    assert study.margin_at(0.0) == 20.0 and study.margin_at(90.0) == 10.0 and study.margin_at(-90.0) == 10.0
+    assert study.margin_at(0.0) == 20.0 and study.margin_at(90.0) == 5.0 and study.margin_at(-90.0) == 5.0
     assert study.margin_at(45.0) == 15.0 and study.margin_at(22.5) == pytest.approx(17.5)
-    assert study.margin_at(67.5) == pytest.approx(12.5) and study.margin_at(-135.0) == 10.0
+    assert study.margin_at(67.5) == pytest.approx(10.0) and study.margin_at(-135.0) == 10.0
     assert [study.nearest_axis(a) for a in (22.5, 67.5, -22.5, -67.5, 170.0)] == [0.0, 90.0, 0.0, -90.0, 180.0]
 
 

@@ -10,11 +10,15 @@ from mjxgait.config import BaseConfig, param
 DIRECTIONS: tuple[float, ...] = (0.0, 90.0, 180.0, -45.0, -135.0)
 """The five optimised walk directions (deg; 0 forward, 90 left; sec. VI-B, Fig. 6)."""
 
-MARGIN_MM: dict[float, float] = {0.0: 20.0, 90.0: 10.0, 180.0: 15.0, -45.0: 15.0, -135.0: 10.0}
+MARGIN_MM: dict[float, float] = {0.0: 20.0, 90.0: 5.0, 180.0: 15.0, -45.0: 15.0, -135.0: 10.0}
 """The acceleration walk's increase of the step per level (mm per step, every two walk cycles), per direction.
 Forward 20 mm is the paper's (sec. VI-B: "In case of straight ahead walking, the increasing margin was 20 mm");
-the others are ours (the paper gives none): sideways and the backward diagonal half of it, backward and the
-forward diagonal three quarters (a humanoid without hip yaw steps shorter sideways and backward);
+the others are ours (the paper gives none): backward and the forward diagonal three quarters of it, the backward
+diagonal half (a humanoid without hip yaw steps shorter sideways and backward). Sideways 5 mm (issue 40; 10 mm
+before) follows the paper's rule for the margin, "chosen in a way that the robot ... increases its step size to end
+up at the theoretical maximum step size within the time limit": a sideways step is bounded by the soles meeting
+(:func:`.gait.sole_meeting_step_mm`: 44.8 mm for the Table II 90 deg set), and the 8 levels that set's 1.154 s
+cycle completes in 20 s end at 40 mm (at 10 mm the set fell at 13 s, 27 cm; ``scripts/niehaus2007_world.py``);
 ``margin_mm`` overrides them and ``scripts/niehaus2007_sensitivity.py`` scales them."""
 
 

@@ -74,6 +74,7 @@ __all__ = [
     "niehaus2007_feet",
     "niehaus2007_period",
     "niehaus2007_walk",
+    "sole_meeting_step_mm",
 ]
 
 NIEHAUS2007_NAMES: tuple[str, ...] = (
@@ -181,6 +182,20 @@ def niehaus2007_acceleration_step(t, period, margin_mm=20.0, max_step_mm=None):
     period = jnp.asarray(period)
     step = jnp.floor(jnp.maximum(t, 0.0) / (2.0 * period) + 1e-6) * margin_mm
     return step if max_step_mm is None else jnp.minimum(step, max_step_mm)
+
+
+def sole_meeting_step_mm(step_origin_y_mm, double_support, plate_offset_mm: float = 5.0,
+                         foot_width_mm: float = 65.0):
+    """The sideways step (mm per step) at which the two soles meet, for stepOriginY ``step_origin_y_mm`` and
+    ``double_support`` d (the "theoretical maximum step size" sideways, sec. VI-B, in our reading).
+
+    In a sideways walk (stepX along y) the closing foot touches down at the front end of its swing, ``front (1 + 2d)
+    step`` towards the other foot, just when the other foot is at the rear end of its stance, ``rear (1 + 2d) step``
+    towards it; ``front + rear = 1``, so the sole centres are ``2 y + 2 offset - (1 + 2d) step`` apart (each plate is
+    ``plate_offset_mm`` outward of its ankle, ``models/kondo_khr1.xml``), and 90 x ``foot_width_mm`` plates (sec.
+    III) touch when that equals the width."""
+    return (2.0 * jnp.asarray(step_origin_y_mm) + 2.0 * plate_offset_mm - foot_width_mm) / (
+        1.0 + 2.0 * jnp.asarray(double_support))
 
 
 def _ease(v):
