@@ -125,6 +125,80 @@ def test_evaluation_plan_groups():
     np.testing.assert_array_equal(walks[groups["omninear_22.5"]][0, :22], best0)  # the 0 deg set unchanged
 
 
+def _robust_runs(seeds=3, k=2):
+    r = _best_runs(seeds)
+    rng = np.random.default_rng(1)
+    for d in DIRECTIONS:
+        r[f"dir{d:g}_robust_x"] = rng.uniform(space().full_lower, space().full_upper, (seeds, 22)).astype(np.float32)
+        r[f"dir{d:g}_robust_f"] = rng.uniform(50, 100, seeds).astype(np.float32)
+        r[f"dir{d:g}_robust_mean"] = rng.uniform(0, 100, seeds).astype(np.float32)
+        r[f"dir{d:g}_best"] = np.zeros((seeds, 2), np.float32)  # the optimisation's record (stored_directions)
+    r["directions"], r["margins"] = np.array(DIRECTIONS), np.array([20.0, 10.0, 15.0, 15.0, 10.0])
+    return r
+
+
+def test_top_candidates_and_the_reported_best():
+    """Issue 40: a run's best is chosen among its top noisy evaluations by their re-walks' mean."""
+    f = np.array([[[1.0, 9.0], [5.0, 7.0]], [[3.0, 2.0], [8.0, 4.0]]])  # (seeds 2, iterations 2, n 2)
+    x = np.arange(2 * 2 * 2 * 22, dtype=np.float32).reshape(2, 2, 2, 22)
+    cx, cf = study.top_candidates(x, f, 3)
+    np.testing.assert_array_equal(cf, [[9.0, 7.0, 5.0], [8.0, 4.0, 3.0]])
+    np.testing.assert_array_equal(cx[0, 0], x[0, 0, 1]) and np.testing.assert_array_equal(cx[1, 1], x[1, 1, 1])
+    with pytest.raises(ValueError, match="top_candidates"):
+        study.top_candidates(x, f, 5)
+    r = _robust_runs()
+    r["dir90_robust_mean"], r["dir90_robust_f"] = np.array([1.0, 50.0, 2.0]), np.array([90.0, 10.0, 80.0])
+    seed = 1  # the highest re-walk mean, not the highest noisy optimisation fitness
+    np.testing.assert_array_equal(study.reported_best(r, 90.0), r["dir90_robust_x"][seed])
+    assert study.reported_best_fitness(r, 90.0) == pytest.approx(float(r["dir90_robust_f"][seed]))
+    old = _best_runs()  # runs before issue 40: the single noisy maximum
+    np.testing.assert_array_equal(study.reported_best(old, 0.0), old["dir0_best_x"][np.argmax(old["dir0_best_f"])])
+    assert study.run_margin(r, 90.0) == 10.0 and study.run_margin(old, 90.0) == 5.0  # stored margin, else MARGIN_MM
+
+
+def test_evaluation_plan_walks_the_robust_bests_with_the_runs_margins():
+    b = study.budget("smoke")
+    r = _robust_runs()
+    walks, noise, groups = study.evaluation_plan(b, r, jax.random.PRNGKey(0))
+    w = walks[groups["rerun_90"]]
+    np.testing.assert_array_equal(w[0, :22], study.reported_best(r, 90.0))
+    assert np.all(w[:, 23] == 10.0)  # the margin the runs optimised 90 deg with, not today's MARGIN_MM
+    sr = walks[groups["seedrerun_90"]]
+    assert sr.shape == (3 * b.reruns, 24) and np.all(noise[groups["seedrerun_90"]] == b.noise_deg)
+    np.testing.assert_array_equal(sr[b.reruns, :22], r["dir90_robust_x"][1])
+    assert noise[groups["seedalone_90"]].tolist() == [0.0] * 3
+
+
+def test_claim3_per_seed_is_an_equivalence_over_seeds():
+    r = _robust_runs(seeds=10)
+    rng = np.random.default_rng(3)
+    for d in DIRECTIONS:
+        best = r[f"dir{d:g}_robust_f"]
+        scale = 0.9 if d != 90.0 else 0.3  # 90 deg re-runs at 30 % of the best: outside the band
+        r[f"eval_seedrerun_{d:g}"] = best[:, None] * (scale + 0.02 * rng.standard_normal((10, 30)))
+        r[f"eval_seedalone_{d:g}"] = best.copy()
+    r.update(eval_reruns=np.int64(30), noise_deg=np.float64(0.1))
+    t3 = study.table3_per_seed(r)
+    assert t3[0.0]["median"] == pytest.approx(0.9, abs=0.02) and t3[0.0]["ci"][0] < 0.9 < t3[0.0]["ci"][1]
+    v = {x.claim.id: x.verdict for x in study.claim3_verdicts(r)}
+    assert v["3 (0°)"] == "holds" and v["3 (90°)"] == "fails"
+    assert "per seed" in study.claim3_verdict(r) and "| 90° | 9 |" in study.table3_per_seed_markdown(t3)
+
+
+@pytest.mark.slow
+def test_select_part_rewalks_the_top_candidates(tmp_path):
+    b = study.budget("smoke")
+    rng = np.random.default_rng(4)
+    runs = {"duration": np.float64(1.0), "directions": np.array([0.0]), "margins": np.array([20.0]),
+            "dir0_best": np.zeros((1, 2)), "dir0_all_f": rng.uniform(0, 9, (1, 2, 3)),
+            "dir0_all_x": np.repeat(table2(0)[None, None, None], 6, 2).reshape(1, 2, 3, 22)}
+    rec = study.select_part(b, runs, jax.random.PRNGKey(0), "test", log=lambda m: None)
+    assert rec["sel0_walks"].shape == (1, b.top_candidates, b.select_walks)
+    pick = int(np.argmax(rec["sel0_walks"].mean(2)[0]))
+    assert rec["dir0_robust_mean"][0] == pytest.approx(rec["sel0_walks"][0, pick].mean())
+    assert rec["dir0_robust_f"][0] == rec["sel0_f"][0, pick] == np.sort(runs["dir0_all_f"].ravel())[::-1][pick]
+
+
 def test_margin_at_and_nearest_axis():
     assert study.margin_at(0.0) == 20.0 and study.margin_at(90.0) == 5.0 and study.margin_at(-90.0) == 5.0
     assert study.margin_at(45.0) == 15.0 and study.margin_at(22.5) == pytest.approx(17.5)

@@ -34,14 +34,15 @@ from mjxgait import robots
 from mjxgait.study.runs_file import other_backend, read_runs, write_runs
 from mjxgait.papers.niehaus2007 import gait
 from mjxgait.papers.niehaus2007.config import DIRECTIONS, MARGIN_MM
+from mjxgait.study import Claim, judge, stats
 from mjxgait.papers.niehaus2007.experiment import (NOISE_DEG, space, spso, table2, walk_evaluate, walk_simulator,
                                                    walk_vector)
 
 STUDY_CELLS: tuple[tuple[int, str], ...] = ((12, "full"), (12, "k_random"), (20, "full"), (20, "k_random"))
 """sec. VI-A / Fig. 8 left: swarm sizes 12 and 20 x neighbourhoods full and k-random."""
 
-PARTS: tuple[str, ...] = ("optimise", "evaluate")
-"""The parts that simulate, in order (evaluate reads the optimised bests)."""
+PARTS: tuple[str, ...] = ("optimise", "select", "evaluate")
+"""The parts that simulate, in order (select re-walks each run's top candidates, evaluate reads the chosen bests)."""
 
 KEY_SEED = 2007
 """The root PRNG seed: the study's cells share ``fold_in(key, 1)`` (paired seeds), direction i uses
@@ -73,6 +74,8 @@ class Budget:
     study_iterations: int = 25  # sec. VI-A: 25
     noise_deg: float = NOISE_DEG  # trial noise of the directions' optimisation and of the re-runs
     reruns: int = 30  # Table III: 30
+    top_candidates: int = 5  # select: each run's best noisy evaluations re-walked (issue 40: robust bests)
+    select_walks: int = 5  # select: noisy re-walks of each candidate (its mean picks the run's best)
     noise_levels: tuple[float, ...] = (0.0, 0.05, 0.1, 0.2, 0.5, 1.0)  # the noise curve
     perturbations: int = 30  # perturbed copies of each best (robustness)
     perturb_frac: float = 0.01  # sd of a perturbation, fraction of each parameter's range
@@ -88,7 +91,7 @@ class Budget:
             raise ValueError(f"unknown parts {sorted(unknown)}; choose from {PARTS}")
         if set(self.directions) - set(DIRECTIONS):
             raise ValueError(f"directions {self.directions}: choose from {DIRECTIONS}")
-        for name in ("seeds", "iterations", "study_iterations", "reruns"):
+        for name in ("seeds", "iterations", "study_iterations", "reruns", "top_candidates", "select_walks"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"Budget.{name} must be >= 1, got {getattr(self, name)}")
         if self.study_seeds < 0 or self.perturbations < 0:
@@ -100,7 +103,8 @@ BUDGETS: dict[str, Budget] = {
     "cpu": Budget(seeds=4, study_seeds=0, noise_levels=(0.05, 0.1, 0.2, 0.5)),
     "cpu10": Budget(seeds=10, study_seeds=0, noise_levels=(0.05, 0.1, 0.2, 0.5)),
     "smoke": Budget(seeds=1, iterations=2, duration=1.0, study_seeds=2, study_iterations=2,
-                    reruns=2, noise_levels=(0.0, 0.5), perturbations=2, omni_directions=(22.5,)),
+                    reruns=2, noise_levels=(0.0, 0.5), perturbations=2, omni_directions=(22.5,), top_candidates=2,
+                    select_walks=2),
 }
 """``paper``: the stored runs (20 s walks; 2 x 2 study 30 seeds x 25 iterations per cell; five directions 10 seeds x
 25 iterations; 30 re-runs); ``cpu``: what a 2-core CPU does in about 15 min (native MuJoCo: one seed per direction, no
@@ -332,6 +336,84 @@ def optimise_part(b: Budget, key, device: str, log: Callable[[str], None] = prin
     return rec
 
 
+# --- robust bests: each run's top candidates re-walked (issue 40) ---------------------------------------------
+
+def run_margin(runs: dict, direction: float) -> float:
+    """The step margin the stored runs optimised ``direction`` with (runs before it was stored: :data:`MARGIN_MM`)."""
+    if "margins" in runs and "directions" in runs:
+        for d, m in zip(np.asarray(runs["directions"]), np.asarray(runs["margins"])):
+            if float(d) == float(direction):
+                return float(m)
+    return float(MARGIN_MM[float(direction)])
+
+
+def top_candidates(all_x: np.ndarray, all_f: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per run the ``k`` evaluations with the highest (noisy) fitness: ``(seeds, k, 22)`` sets and ``(seeds, k)``
+    fitness, best first. ``all_x`` (seeds, iterations, n, 22), ``all_f`` (seeds, iterations, n)."""
+    x = np.asarray(all_x).reshape(all_x.shape[0], -1, all_x.shape[-1])
+    f = np.asarray(all_f).reshape(all_f.shape[0], -1)
+    if not 1 <= k <= f.shape[1]:
+        raise ValueError(f"top_candidates: k = {k} must lie in 1 ... {f.shape[1]} (evaluations per run)")
+    order = np.argsort(-f, axis=1, kind="stable")[:, :k]
+    return np.take_along_axis(x, order[:, :, None], 1), np.take_along_axis(f, order, 1)
+
+
+def select_part(b: Budget, runs: dict, key, device: str, log: Callable[[str], None] = print) -> dict:
+    """Each direction's runs: the ``b.top_candidates`` best noisy evaluations of every seed re-walked
+    ``b.select_walks`` times under ``b.noise_deg`` (one batched rollout, key ``fold_in(key, 5)``); the seed's
+    robust best is the candidate with the highest mean (not the single noisy maximum, which is the luckiest walk).
+    Records per direction ``sel<d>_x`` (seeds, k, 22), ``sel<d>_f`` their optimisation fitness, ``sel<d>_walks``
+    (seeds, k, walks), and ``dir<d>_robust_x`` (seeds, 22), ``dir<d>_robust_f`` (its optimisation fitness),
+    ``dir<d>_robust_mean`` (seeds,)."""
+    dirs = stored_directions(runs)
+    cand = {d: top_candidates(runs[f"dir{d:g}_all_x"], runs[f"dir{d:g}_all_f"], b.top_candidates) for d in dirs}
+    walks = np.concatenate([np.repeat(np.asarray(walk_vector(cand[d][0].reshape(-1, 22), d, run_margin(runs, d))),
+                                      b.select_walks, 0) for d in dirs])
+    simulator = walk_simulator(robots.load("kondo_khr1"), float(runs["duration"]), b.backend)
+    t0 = time.perf_counter()
+    f = np.asarray(jax.jit(lambda k, w: walk_evaluate(simulator, k, w, b.noise_deg))(jax.random.fold_in(key, 5),
+                                                                                     jnp.asarray(walks)))
+    wall = time.perf_counter() - t0
+    f = np.where(np.isfinite(f), f, 0.0)
+    rec, start = {}, 0
+    for d in dirs:
+        x, fo = cand[d]
+        n = x.shape[0] * x.shape[1] * b.select_walks
+        fw = f[start:start + n].reshape(x.shape[0], x.shape[1], b.select_walks)
+        start += n
+        pick = np.argmax(fw.mean(2), axis=1)
+        rec.update({f"sel{d:g}_x": x, f"sel{d:g}_f": fo, f"sel{d:g}_walks": fw,
+                    f"dir{d:g}_robust_x": x[np.arange(len(x)), pick], f"dir{d:g}_robust_f": fo[np.arange(len(x)), pick],
+                    f"dir{d:g}_robust_mean": fw.mean(2)[np.arange(len(x)), pick]})
+    rec.update(select_wall_s=np.float64(wall), select_device=np.array(device), select_walks=np.int64(b.select_walks),
+               select_top=np.int64(b.top_candidates))
+    log(f"select: {len(walks)} walks in one batch in {wall:.1f} s on {device}")
+    return rec
+
+
+def seed_bests(runs: dict, direction: float) -> tuple[np.ndarray, np.ndarray, str]:
+    """``(sets (seeds, 22), their optimisation fitness (seeds,), how chosen)``: each seed's robust best where the
+    select part ran, else its single noisy maximum (runs before issue 40)."""
+    if f"dir{direction:g}_robust_x" in runs:
+        return runs[f"dir{direction:g}_robust_x"], runs[f"dir{direction:g}_robust_f"], "robust"
+    return runs[f"dir{direction:g}_best_x"], runs[f"dir{direction:g}_best_f"], "noisy maximum"
+
+
+def reported_best(runs: dict, direction: float) -> np.ndarray:
+    """(22,) the direction's reported best: the seed whose robust best has the highest mean of its re-walks (issue
+    40), or, for runs without the select part, the single noisy maximum over all seeds."""
+    if f"dir{direction:g}_robust_x" in runs:
+        return runs[f"dir{direction:g}_robust_x"][int(np.argmax(runs[f"dir{direction:g}_robust_mean"]))]
+    return runs[f"dir{direction:g}_best_x"][int(np.argmax(runs[f"dir{direction:g}_best_f"]))]
+
+
+def reported_best_fitness(runs: dict, direction: float) -> float:
+    """The optimisation fitness (one noisy walk, as the paper's Table II) of :func:`reported_best`."""
+    if f"dir{direction:g}_robust_x" in runs:
+        return float(runs[f"dir{direction:g}_robust_f"][int(np.argmax(runs[f"dir{direction:g}_robust_mean"]))])
+    return float(np.max(runs[f"dir{direction:g}_best_f"]))
+
+
 # --- the evaluation batch ----------------------------------------------------------------------------
 
 def margin_at(direction_deg: float) -> float:
@@ -375,21 +457,27 @@ def evaluation_plan(b: Budget, runs: dict, key) -> tuple[np.ndarray, np.ndarray,
         walks.append(w)
         noise.append(np.full(len(w), sd, np.float32))
 
-    best = {d: runs[f"dir{d:g}_best_x"][int(np.argmax(runs[f"dir{d:g}_best_f"]))] for d in b.directions}
+    best = {d: reported_best(runs, d) for d in b.directions}
     for d, x in best.items():
-        add(f"rerun_{d:g}", np.repeat(np.asarray(walk_vector(x, d))[None], b.reruns, 0), b.noise_deg)
-        add(f"alone_{d:g}", walk_vector(x, d), 0.0)
+        m = run_margin(runs, d)
+        add(f"rerun_{d:g}", np.repeat(np.asarray(walk_vector(x, d, m))[None], b.reruns, 0), b.noise_deg)
+        add(f"alone_{d:g}", walk_vector(x, d, m), 0.0)
+        if f"dir{d:g}_robust_x" in runs:  # Table III per seed: each seed's robust best, re-run and noise-free
+            xs = runs[f"dir{d:g}_robust_x"]
+            add(f"seedrerun_{d:g}", np.repeat(np.asarray(walk_vector(xs, d, m)), b.reruns, 0), b.noise_deg)
+            add(f"seedalone_{d:g}", walk_vector(xs, d, m), 0.0)
     sets = {"tab0": (table2(0), 0.0), "tab90": (table2(90), 90.0)}
     sets.update({f"best{d:g}": (x, d) for d, x in best.items()})
     for name, (x, d) in sets.items():
         if name.startswith("tab") and d not in MARGIN_MM:
             continue
+        m = run_margin(runs, d)
         for lv in b.noise_levels:
-            add(f"noise_{name}_{lv:g}", np.repeat(np.asarray(walk_vector(x, d))[None], b.reruns, 0), lv)
+            add(f"noise_{name}_{lv:g}", np.repeat(np.asarray(walk_vector(x, d, m))[None], b.reruns, 0), lv)
     for i, (d, x) in enumerate(best.items()):
         if b.perturbations:
             add(f"perturb_{d:g}", walk_vector(perturb(jax.random.fold_in(key, 500 + i), x, b.perturbations,
-                                                      b.perturb_frac), d), 0.0)
+                                                      b.perturb_frac), d, run_margin(runs, d)), 0.0)
     if set(DIRECTIONS) <= set(best):
         omni = gait.OmniWalk(best)
         for a in b.omni_directions:
@@ -411,6 +499,8 @@ def evaluate_part(b: Budget, runs: dict, key, device: str, log: Callable[[str], 
     wall = time.perf_counter() - t0
     f = np.where(np.isfinite(f), f, 0.0)
     rec = {f"eval_{name}": f[s] for name, s in groups.items()}
+    for name in [g for g in rec if g.startswith("eval_seedrerun_")]:
+        rec[name] = rec[name].reshape(-1, b.reruns)  # (seeds, reruns)
     rec.update({f"evalx_{name}": walks[s] for name, s in groups.items() if name.startswith("perturb_")})
     rec.update(eval_wall_s=np.float64(wall), eval_device=np.array(device), eval_walks=np.int64(len(walks)),
                eval_backend=np.array(simulator.resolved_backend),
@@ -427,6 +517,8 @@ def run_budget(b: Budget, out, *, key=None, log: Callable[[str], None] = print, 
     device = device_description()
     if "optimise" in b.parts:
         save_runs(out, {**optimise_part(b, key, device, log), "budget": np.array(name)})
+    if "select" in b.parts:
+        save_runs(out, select_part(b, load_runs(out), key, device, log))
     if "evaluate" in b.parts:
         save_runs(out, evaluate_part(b, load_runs(out), key, device, log))
     return load_runs(out)
@@ -655,7 +747,7 @@ def table3_markdown(runs: dict) -> str:
         if f"eval_rerun_{d:g}" not in runs:
             continue
         p, f = PAPER_TABLE3[d], runs[f"eval_rerun_{d:g}"]
-        b = float(np.max(runs[f"dir{d:g}_best_f"]))
+        b = reported_best_fitness(runs, d)
         rows.append(f"| {d:g}° | {p[0]} | {p[1]} | {p[2]}–{p[3]} | {b:.1f} | {f.mean():.1f} | {np.std(f, ddof=1):.1f} | "
                     f"{f.min():.0f}–{f.max():.0f} | {f.mean() / max(b, 1e-9):.2f} | {cv(f):.2f} |")
     return "\n".join(rows)
@@ -673,11 +765,70 @@ def noise_curve(runs: dict) -> dict:
 
 def claim3(runs: dict) -> dict:
     """Per direction the re-runs' mean / best (best = the noisy optimisation's best ever, as the paper's)."""
-    return {d: float(runs[f"eval_rerun_{d:g}"].mean() / max(float(np.max(runs[f"dir{d:g}_best_f"])), 1e-9))
+    return {d: float(runs[f"eval_rerun_{d:g}"].mean() / max(reported_best_fitness(runs, d), 1e-9))
             for d in stored_directions(runs) if f"eval_rerun_{d:g}" in runs}
 
 
+CLAIM3_BAND = (0.8, 1.0)
+"""Claim 3's accepted band of mean / best (fixed with issue 23, before the robust bests were run)."""
+CLAIM3 = Claim("3", "the best sets re-run 30 times on the robot average about 10 % under their best (Table III / "
+               "Table II: mean / best 0.93 at 0 and 90 deg)",
+               "per seed: mean of 30 noisy re-runs of its robust best / that set's optimisation fitness, minus the "
+               "band's centre 0.9; one sample over the seeds", test="equivalence", alternative="two-sided",
+               margin=0.1)
+"""Claim 3 per seed (issue 40): equivalent (TOST) to the accepted band :data:`CLAIM3_BAND` (0.9 +- 0.1)."""
+
+
+def table3_per_seed(runs: dict) -> dict:
+    """Table III per seed (runs with the select part): ``{direction: dict}`` with each seed's robust best's
+    optimisation fitness ``best``, its select mean ``select``, its 30 re-runs ``reruns`` (seeds, 30), noise-free
+    walk ``alone`` and ``ratio`` = re-run mean / best; ``median`` ratio and its 95 % order-statistic ``ci``."""
+    out = {}
+    for d in stored_directions(runs):
+        if f"eval_seedrerun_{d:g}" not in runs:
+            continue
+        best = np.asarray(runs[f"dir{d:g}_robust_f"], np.float64)
+        re = np.asarray(runs[f"eval_seedrerun_{d:g}"], np.float64)
+        ratio = re.mean(1) / np.maximum(best, 1e-9)
+        out[d] = dict(best=best, select=np.asarray(runs[f"dir{d:g}_robust_mean"]), reruns=re,
+                      alone=np.asarray(runs[f"eval_seedalone_{d:g}"]), ratio=ratio, median=float(np.median(ratio)),
+                      ci=stats.median_ci(ratio))
+    return out
+
+
+def table3_per_seed_markdown(t3: dict) -> str:
+    rows = ["| direction | seed | best (optimisation, noisy) | select mean | re-runs mean ± sd | noise-free | mean / best |",
+            "|---|---|---|---|---|---|---|"]
+    for d, t in t3.items():
+        for i in range(len(t["best"])):
+            r = t["reruns"][i]
+            rows.append(f"| {d:g}° | {i} | {t['best'][i]:.1f} | {t['select'][i]:.1f} | {r.mean():.1f} ± "
+                        f"{np.std(r, ddof=1):.1f} | {t['alone'][i]:.1f} | {t['ratio'][i]:.2f} |")
+    return "\n".join(rows)
+
+
+def claim3_verdicts(runs: dict) -> list:
+    """Claim 3 per direction on the layer (:data:`CLAIM3`, ratios per seed), for runs with the select part."""
+    return [judge(dataclasses.replace(CLAIM3, id=f"3 ({d:g}°)"), t["ratio"] - 0.9, median_ratio=t["median"],
+                  median_ci=t["ci"]) for d, t in table3_per_seed(runs).items()]
+
+
+def robust_best_check(runs: dict) -> dict:
+    """Issue 40's check of the reported bests: ``{direction: (noise-free, re-run mean, noise-free >= 0.8 mean)}``."""
+    return {d: (float(runs[f"eval_alone_{d:g}"][0]), float(np.mean(runs[f"eval_rerun_{d:g}"])),
+                bool(runs[f"eval_alone_{d:g}"][0] >= 0.8 * np.mean(runs[f"eval_rerun_{d:g}"])))
+            for d in stored_directions(runs) if f"eval_alone_{d:g}" in runs}
+
+
 def claim3_verdict(runs: dict) -> str:
+    t3 = table3_per_seed(runs)
+    if t3:
+        return ("- **Claim 3 (re-runs ~10 % under the best), per seed**: "
+                + "; ".join(f"{v.claim.id.split()[-1]} {v.verdict} (median mean / best {t['median']:.2f}, 95 % CI "
+                            f"{t['ci'][0]:.2f}–{t['ci'][1]:.2f}, n = {v.n})" for v, t in zip(claim3_verdicts(runs),
+                                                                                         t3.values()))
+                + f" (TOST within {CLAIM3_BAND[0]:g}–{CLAIM3_BAND[1]:g}; each seed's robust best re-run "
+                f"{int(runs['eval_reruns'])} times at {float(runs['noise_deg']):g}°).")
     ratio = claim3(runs)
     if not ratio:
         return "- **Claim 3 (re-runs ~10 % under the best, high sd)**: not run."
@@ -803,8 +954,8 @@ def alone_other_backend(runs: dict) -> tuple[str, dict]:
     sim_ = walk_simulator(robots.load("kondo_khr1"), float(runs["duration"]), other)
     out = {}
     for d in stored_directions(runs):
-        x = runs[f"dir{d:g}_best_x"][int(np.argmax(runs[f"dir{d:g}_best_f"]))]
-        out[d] = float(np.asarray(walk_evaluate(sim_, jax.random.PRNGKey(0), walk_vector(x[None], d), 0.0))[0])
+        w = walk_vector(reported_best(runs, d)[None], d, run_margin(runs, d))
+        out[d] = float(np.asarray(walk_evaluate(sim_, jax.random.PRNGKey(0), w, 0.0))[0])
     return other, out
 
 
@@ -878,7 +1029,7 @@ def claim1_markdown(c: dict) -> str:
 def table2_markdown(runs: dict) -> str:
     """Table II beside our overall best set of each direction (free parameters, Table I range, fitness)."""
     dirs = stored_directions(runs)
-    best = {d: runs[f"dir{d:g}_best_x"][int(np.argmax(runs[f"dir{d:g}_best_f"]))] for d in dirs}
+    best = {d: reported_best(runs, d) for d in dirs}
     sp = space()
     names = list(gait.NIEHAUS2007_NAMES)
     rows = ["| parameter | range | paper 0° | paper 90° | " + " | ".join(f"ours {d:g}°" for d in dirs) + " |",
