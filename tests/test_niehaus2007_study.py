@@ -355,3 +355,52 @@ def test_readme_quotes_the_stored_runs():
         assert re.search(r"H100|H200", section)
     if int(r["iterations"]) < int(r["planned_iterations"]):
         assert "shortened" in section
+
+
+# --- claim 1 on the study layer (mjxgait.papers.niehaus2007.claim1) --------------------------------------------
+
+def test_claim1_arms_are_the_paired_2x2_cells_and_the_margin_is_fixed():
+    from mjxgait.papers.niehaus2007 import claim1
+    a = claim1.arms(claim1.BUDGETS["cpu"])
+    assert [x.name for x in a] == ["full-12", "krandom-12", "full-20", "krandom-20"]
+    assert {x.seeds for x in a} == {10} and {x.key for x in a} == {claim1.KEY}  # paired seeds
+    assert [(x.overrides["swarm_size"], x.overrides["topology"]) for x in a] == list(claim1.CELLS)
+    assert all(x.overrides["duration"] == 20.0 and x.overrides["noise_deg"] == 0.0 for x in a)
+    assert claim1.BUDGETS["paper"].seeds == 30 and claim1.CLAIM_1A.margin == claim1.MARGIN_CM == 15.0
+    assert claim1.CLAIM_1A.test == "noninferiority" and claim1.CLAIM_1B.test == "noninferiority"
+
+
+def _claim1_folder(tmp_path, cells: dict):
+    """Result folders holding only what claim1.verdicts reads: history.npz + summary.json per arm."""
+    tmp_path.mkdir(exist_ok=True)
+    for name, best in cells.items():
+        f = tmp_path / name
+        f.mkdir()
+        size = int(name.split("-")[1])
+        its = best.shape[1]
+        np.savez(f / "history.npz", best=best, evaluations=np.tile(size * (np.arange(its) + 1.0), (len(best), 1)))
+        (f / "summary.json").write_text("{}")
+    return tmp_path
+
+
+def test_claim1_verdicts_compare_at_equal_evaluations(tmp_path):
+    from mjxgait.papers.niehaus2007 import claim1
+    rng = np.random.default_rng(0)
+    seeds = 12
+    climb = lambda top, its: np.sort(rng.uniform(0, 1, (seeds, its)), axis=1) * top[:, None]  # noqa: E731
+    top = rng.uniform(200, 260, seeds)
+    b12 = climb(top, 25)
+    b12[:, 15:] = b12[:, 15:16]  # full-12 flat after 192 evaluations (16 iterations of 12: the last within 200)
+    far = np.tile(np.linspace(0, 100, 25), (seeds, 1))  # a much worse cell
+    out = _claim1_folder(tmp_path, {"full-12": b12, "krandom-12": b12 - 1.0, "full-20": far})
+    v = {x.claim.id: x for x in claim1.verdicts(out)}
+    assert v["1a (krandom-12)"].verdict == "holds"  # 1 cm worse: within the 15 cm margin
+    assert v["1a (full-20)"].verdict == "holds"  # full-12 far better
+    assert v["1a (krandom-20)"].verdict == "not testable" and "not finished" in v["1a (krandom-20)"].why
+    assert v["1b"].verdict == "holds" and v["1b"].numbers["median_200"] == pytest.approx(v["1b"].numbers["median_300"])
+    # the 20-particle arm is read at 300 evaluations (its iteration 15), not at its end
+    np.testing.assert_array_equal(claim1.best_at({"best": far, "evaluations": np.tile(20.0 * np.arange(1, 26), (seeds, 1))},
+                                                 300), far[:, 14])
+    worse = _claim1_folder(tmp_path / "w", {"full-12": b12 - 60.0, "krandom-12": b12})  # 60 cm worse: beyond 15
+    assert {x.claim.id: x.verdict for x in claim1.verdicts(worse)}["1a (krandom-12)"] == "fails"
+    assert claim1.seeds_needed() is None or claim1.seeds_needed() > 30  # 15 cm of a ~140 cm pair sd: hundreds

@@ -365,7 +365,7 @@ def select_part(b: Budget, runs: dict, key, device: str, log: Callable[[str], No
     Records per direction ``sel<d>_x`` (seeds, k, 22), ``sel<d>_f`` their optimisation fitness, ``sel<d>_walks``
     (seeds, k, walks), and ``dir<d>_robust_x`` (seeds, 22), ``dir<d>_robust_f`` (its optimisation fitness),
     ``dir<d>_robust_mean`` (seeds,)."""
-    dirs = stored_directions(runs)
+    dirs = [d for d in DIRECTIONS if f"dir{d:g}_all_x" in runs]  # (stored_directions is defined below main)
     cand = {d: top_candidates(runs[f"dir{d:g}_all_x"], runs[f"dir{d:g}_all_f"], b.top_candidates) for d in dirs}
     walks = np.concatenate([np.repeat(np.asarray(walk_vector(cand[d][0].reshape(-1, 22), d, run_margin(runs, d))),
                                       b.select_walks, 0) for d in dirs])
