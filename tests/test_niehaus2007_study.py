@@ -404,3 +404,33 @@ def test_claim1_verdicts_compare_at_equal_evaluations(tmp_path):
     worse = _claim1_folder(tmp_path / "w", {"full-12": b12 - 60.0, "krandom-12": b12})  # 60 cm worse: beyond 15
     assert {x.claim.id: x.verdict for x in claim1.verdicts(worse)}["1a (krandom-12)"] == "fails"
     assert claim1.seeds_needed() is None or claim1.seeds_needed() > 30  # 15 cm of a ~140 cm pair sd: hundreds
+
+
+ROBUST = ROOT / "notebooks" / "niehaus2007_robust_runs.npz"
+
+
+def test_readme_quotes_the_robust_bests():
+    """Issue 40: the stored runs with the select part and the per-seed Table III (the README's numbers)."""
+    if not ROBUST.exists():
+        pytest.skip("no robust-best runs stored")
+    r = study.load_runs(ROBUST)
+    section = _readme_section()
+    missing = [f"{d:g}° {v:.1f}" for d, (alone, mean, _) in study.robust_best_check(r).items()
+               for v in (alone, mean) if f"{v:.1f}" not in section]
+    missing += [f"{d:g}° median {t['median']:.2f}" for d, t in study.table3_per_seed(r).items()
+                if f"{t['median']:.2f}" not in section]
+    assert not missing, f"README niehaus2007 section lacks (recomputed from {ROBUST.name}): {missing}"
+    assert int(r["select_top"]) >= 5 and int(r["select_walks"]) >= 5  # issue 40: >= 5 re-walks of the top candidates
+
+
+@pytest.mark.slow
+def test_evaluation_in_chunks_walks_the_numbers_of_one_batch():
+    from mjxgait import robots
+    from mjxgait.papers.niehaus2007 import walk_evaluate, walk_simulator, walk_vector
+    sim_ = walk_simulator(robots.load("kondo_khr1"), 1.0, "native")
+    walks = np.asarray(walk_vector(np.repeat(table2(0)[None], 3, 0), 0.0))
+    noise = np.array([0.0, 0.5, 0.5], np.float32)
+    one = np.asarray(walk_evaluate(sim_, jax.random.PRNGKey(3), walks, noise))
+    chunked = study.evaluate_in_chunks(sim_, jax.random.PRNGKey(3), walks, noise, chunk=2)
+    np.testing.assert_allclose(chunked, one, atol=1e-5)  # the same walks (float32 rounding of the score only)
+    assert one[1] != one[2]  # the two noisy walks differ: the chunks did not reuse offsets

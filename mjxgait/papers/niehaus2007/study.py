@@ -35,8 +35,8 @@ from mjxgait.study.runs_file import other_backend, read_runs, write_runs
 from mjxgait.papers.niehaus2007 import gait
 from mjxgait.papers.niehaus2007.config import DIRECTIONS, MARGIN_MM
 from mjxgait.study import Claim, judge, stats
-from mjxgait.papers.niehaus2007.experiment import (NOISE_DEG, space, spso, table2, walk_evaluate, walk_simulator,
-                                                   walk_vector)
+from mjxgait.papers.niehaus2007.experiment import (NOISE_DEG, servo_offsets, space, spso, table2, walk_evaluate,
+                                                   walk_fitness, walk_simulator, walk_vector)
 
 STUDY_CELLS: tuple[tuple[int, str], ...] = ((12, "full"), (12, "k_random"), (20, "full"), (20, "k_random"))
 """sec. VI-A / Fig. 8 left: swarm sizes 12 and 20 x neighbourhoods full and k-random."""
@@ -489,13 +489,35 @@ def evaluation_plan(b: Budget, runs: dict, key) -> tuple[np.ndarray, np.ndarray,
     return np.concatenate(walks), np.concatenate(noise), groups
 
 
+EVAL_CHUNK = 1024
+"""Walks per rollout of the evaluation batch: 2935 walks of 20 s in one native rollout took over 11 GB and were
+killed on a 23 GB machine (issue 40); the chunks walk the same numbers as one batch."""
+
+
+def evaluate_in_chunks(simulator, key, walks, noise_deg, chunk: int = EVAL_CHUNK) -> np.ndarray:
+    """:func:`.experiment.walk_evaluate` of ``walks`` (N, 24) in rollouts of at most ``chunk`` walks, with the servo
+    offsets of the whole batch drawn at once from ``key`` (so the numbers are those of one batch: a native walk does
+    not depend on its batch)."""
+    walks = jnp.asarray(walks, jnp.float32)
+    noise = jnp.broadcast_to(jnp.asarray(noise_deg, jnp.float32), walks.shape[:1])
+    offsets = servo_offsets(key, simulator.robot, noise)
+
+    @jax.jit
+    def part(w, off):
+        s = simulator.rollout(w, variants={"ctrl_offset": off})
+        return jnp.where(s.unstable, jnp.nan, walk_fitness(simulator, s, w))
+
+    return np.concatenate([np.asarray(part(walks[i:i + chunk], offsets[i:i + chunk]))
+                           for i in range(0, walks.shape[0], chunk)])
+
+
 def evaluate_part(b: Budget, runs: dict, key, device: str, log: Callable[[str], None] = print) -> dict:
-    """Every re-evaluation in one batched rollout (:func:`evaluation_plan`), key ``fold_in(key, 3)``."""
+    """Every re-evaluation (:func:`evaluation_plan`) as one batch, walked in chunks (:func:`evaluate_in_chunks`),
+    key ``fold_in(key, 3)``."""
     walks, noise, groups = evaluation_plan(b, runs, jax.random.fold_in(key, 4))
     simulator = walk_simulator(robots.load("kondo_khr1"), b.duration, b.backend)
     t0 = time.perf_counter()
-    f = np.asarray(jax.jit(lambda k, w, s: walk_evaluate(simulator, k, w, s))(jax.random.fold_in(key, 3),
-                                                                               jnp.asarray(walks), jnp.asarray(noise)))
+    f = evaluate_in_chunks(simulator, jax.random.fold_in(key, 3), walks, noise)
     wall = time.perf_counter() - t0
     f = np.where(np.isfinite(f), f, 0.0)
     rec = {f"eval_{name}": f[s] for name, s in groups.items()}
