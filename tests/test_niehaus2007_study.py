@@ -125,10 +125,84 @@ def test_evaluation_plan_groups():
     np.testing.assert_array_equal(walks[groups["omninear_22.5"]][0, :22], best0)  # the 0 deg set unchanged
 
 
+def _robust_runs(seeds=3, k=2):
+    r = _best_runs(seeds)
+    rng = np.random.default_rng(1)
+    for d in DIRECTIONS:
+        r[f"dir{d:g}_robust_x"] = rng.uniform(space().full_lower, space().full_upper, (seeds, 22)).astype(np.float32)
+        r[f"dir{d:g}_robust_f"] = rng.uniform(50, 100, seeds).astype(np.float32)
+        r[f"dir{d:g}_robust_mean"] = rng.uniform(0, 100, seeds).astype(np.float32)
+        r[f"dir{d:g}_best"] = np.zeros((seeds, 2), np.float32)  # the optimisation's record (stored_directions)
+    r["directions"], r["margins"] = np.array(DIRECTIONS), np.array([20.0, 10.0, 15.0, 15.0, 10.0])
+    return r
+
+
+def test_top_candidates_and_the_reported_best():
+    """Issue 40: a run's best is chosen among its top noisy evaluations by their re-walks' mean."""
+    f = np.array([[[1.0, 9.0], [5.0, 7.0]], [[3.0, 2.0], [8.0, 4.0]]])  # (seeds 2, iterations 2, n 2)
+    x = np.arange(2 * 2 * 2 * 22, dtype=np.float32).reshape(2, 2, 2, 22)
+    cx, cf = study.top_candidates(x, f, 3)
+    np.testing.assert_array_equal(cf, [[9.0, 7.0, 5.0], [8.0, 4.0, 3.0]])
+    np.testing.assert_array_equal(cx[0, 0], x[0, 0, 1]) and np.testing.assert_array_equal(cx[1, 1], x[1, 1, 1])
+    with pytest.raises(ValueError, match="top_candidates"):
+        study.top_candidates(x, f, 5)
+    r = _robust_runs()
+    r["dir90_robust_mean"], r["dir90_robust_f"] = np.array([1.0, 50.0, 2.0]), np.array([90.0, 10.0, 80.0])
+    seed = 1  # the highest re-walk mean, not the highest noisy optimisation fitness
+    np.testing.assert_array_equal(study.reported_best(r, 90.0), r["dir90_robust_x"][seed])
+    assert study.reported_best_fitness(r, 90.0) == pytest.approx(float(r["dir90_robust_f"][seed]))
+    old = _best_runs()  # runs before issue 40: the single noisy maximum
+    np.testing.assert_array_equal(study.reported_best(old, 0.0), old["dir0_best_x"][np.argmax(old["dir0_best_f"])])
+    assert study.run_margin(r, 90.0) == 10.0 and study.run_margin(old, 90.0) == 5.0  # stored margin, else MARGIN_MM
+
+
+def test_evaluation_plan_walks_the_robust_bests_with_the_runs_margins():
+    b = study.budget("smoke")
+    r = _robust_runs()
+    walks, noise, groups = study.evaluation_plan(b, r, jax.random.PRNGKey(0))
+    w = walks[groups["rerun_90"]]
+    np.testing.assert_array_equal(w[0, :22], study.reported_best(r, 90.0))
+    assert np.all(w[:, 23] == 10.0)  # the margin the runs optimised 90 deg with, not today's MARGIN_MM
+    sr = walks[groups["seedrerun_90"]]
+    assert sr.shape == (3 * b.reruns, 24) and np.all(noise[groups["seedrerun_90"]] == b.noise_deg)
+    np.testing.assert_array_equal(sr[b.reruns, :22], r["dir90_robust_x"][1])
+    assert noise[groups["seedalone_90"]].tolist() == [0.0] * 3
+
+
+def test_claim3_per_seed_is_an_equivalence_over_seeds():
+    r = _robust_runs(seeds=10)
+    rng = np.random.default_rng(3)
+    for d in DIRECTIONS:
+        best = r[f"dir{d:g}_robust_f"]
+        scale = 0.9 if d != 90.0 else 0.3  # 90 deg re-runs at 30 % of the best: outside the band
+        r[f"eval_seedrerun_{d:g}"] = best[:, None] * (scale + 0.02 * rng.standard_normal((10, 30)))
+        r[f"eval_seedalone_{d:g}"] = best.copy()
+    r.update(eval_reruns=np.int64(30), noise_deg=np.float64(0.1))
+    t3 = study.table3_per_seed(r)
+    assert t3[0.0]["median"] == pytest.approx(0.9, abs=0.02) and t3[0.0]["ci"][0] < 0.9 < t3[0.0]["ci"][1]
+    v = {x.claim.id: x.verdict for x in study.claim3_verdicts(r)}
+    assert v["3 (0°)"] == "holds" and v["3 (90°)"] == "fails"
+    assert "per seed" in study.claim3_verdict(r) and "| 90° | 9 |" in study.table3_per_seed_markdown(t3)
+
+
+@pytest.mark.slow
+def test_select_part_rewalks_the_top_candidates(tmp_path):
+    b = study.budget("smoke")
+    rng = np.random.default_rng(4)
+    runs = {"duration": np.float64(1.0), "directions": np.array([0.0]), "margins": np.array([20.0]),
+            "dir0_best": np.zeros((1, 2)), "dir0_all_f": rng.uniform(0, 9, (1, 2, 3)),
+            "dir0_all_x": np.repeat(table2(0)[None, None, None], 6, 2).reshape(1, 2, 3, 22)}
+    rec = study.select_part(b, runs, jax.random.PRNGKey(0), "test", log=lambda m: None)
+    assert rec["sel0_walks"].shape == (1, b.top_candidates, b.select_walks)
+    pick = int(np.argmax(rec["sel0_walks"].mean(2)[0]))
+    assert rec["dir0_robust_mean"][0] == pytest.approx(rec["sel0_walks"][0, pick].mean())
+    assert rec["dir0_robust_f"][0] == rec["sel0_f"][0, pick] == np.sort(runs["dir0_all_f"].ravel())[::-1][pick]
+
+
 def test_margin_at_and_nearest_axis():
-    assert study.margin_at(0.0) == 20.0 and study.margin_at(90.0) == 10.0 and study.margin_at(-90.0) == 10.0
+    assert study.margin_at(0.0) == 20.0 and study.margin_at(90.0) == 5.0 and study.margin_at(-90.0) == 5.0
     assert study.margin_at(45.0) == 15.0 and study.margin_at(22.5) == pytest.approx(17.5)
-    assert study.margin_at(67.5) == pytest.approx(12.5) and study.margin_at(-135.0) == 10.0
+    assert study.margin_at(67.5) == pytest.approx(10.0) and study.margin_at(-135.0) == 10.0
     assert [study.nearest_axis(a) for a in (22.5, 67.5, -22.5, -67.5, 170.0)] == [0.0, 90.0, 0.0, -90.0, 180.0]
 
 
@@ -281,3 +355,82 @@ def test_readme_quotes_the_stored_runs():
         assert re.search(r"H100|H200", section)
     if int(r["iterations"]) < int(r["planned_iterations"]):
         assert "shortened" in section
+
+
+# --- claim 1 on the study layer (mjxgait.papers.niehaus2007.claim1) --------------------------------------------
+
+def test_claim1_arms_are_the_paired_2x2_cells_and_the_margin_is_fixed():
+    from mjxgait.papers.niehaus2007 import claim1
+    a = claim1.arms(claim1.BUDGETS["cpu"])
+    assert [x.name for x in a] == ["full-12", "krandom-12", "full-20", "krandom-20"]
+    assert {x.seeds for x in a} == {10} and {x.key for x in a} == {claim1.KEY}  # paired seeds
+    assert [(x.overrides["swarm_size"], x.overrides["topology"]) for x in a] == list(claim1.CELLS)
+    assert all(x.overrides["duration"] == 20.0 and x.overrides["noise_deg"] == 0.0 for x in a)
+    assert claim1.BUDGETS["paper"].seeds == 30 and claim1.CLAIM_1A.margin == claim1.MARGIN_CM == 15.0
+    assert claim1.CLAIM_1A.test == "noninferiority" and claim1.CLAIM_1B.test == "noninferiority"
+
+
+def _claim1_folder(tmp_path, cells: dict):
+    """Result folders holding only what claim1.verdicts reads: history.npz + summary.json per arm."""
+    tmp_path.mkdir(exist_ok=True)
+    for name, best in cells.items():
+        f = tmp_path / name
+        f.mkdir()
+        size = int(name.split("-")[1])
+        its = best.shape[1]
+        np.savez(f / "history.npz", best=best, evaluations=np.tile(size * (np.arange(its) + 1.0), (len(best), 1)))
+        (f / "summary.json").write_text("{}")
+    return tmp_path
+
+
+def test_claim1_verdicts_compare_at_equal_evaluations(tmp_path):
+    from mjxgait.papers.niehaus2007 import claim1
+    rng = np.random.default_rng(0)
+    seeds = 12
+    climb = lambda top, its: np.sort(rng.uniform(0, 1, (seeds, its)), axis=1) * top[:, None]  # noqa: E731
+    top = rng.uniform(200, 260, seeds)
+    b12 = climb(top, 25)
+    b12[:, 15:] = b12[:, 15:16]  # full-12 flat after 192 evaluations (16 iterations of 12: the last within 200)
+    far = np.tile(np.linspace(0, 100, 25), (seeds, 1))  # a much worse cell
+    out = _claim1_folder(tmp_path, {"full-12": b12, "krandom-12": b12 - 1.0, "full-20": far})
+    v = {x.claim.id: x for x in claim1.verdicts(out)}
+    assert v["1a (krandom-12)"].verdict == "holds"  # 1 cm worse: within the 15 cm margin
+    assert v["1a (full-20)"].verdict == "holds"  # full-12 far better
+    assert v["1a (krandom-20)"].verdict == "not testable" and "not finished" in v["1a (krandom-20)"].why
+    assert v["1b"].verdict == "holds" and v["1b"].numbers["median_200"] == pytest.approx(v["1b"].numbers["median_300"])
+    # the 20-particle arm is read at 300 evaluations (its iteration 15), not at its end
+    np.testing.assert_array_equal(claim1.best_at({"best": far, "evaluations": np.tile(20.0 * np.arange(1, 26), (seeds, 1))},
+                                                 300), far[:, 14])
+    worse = _claim1_folder(tmp_path / "w", {"full-12": b12 - 60.0, "krandom-12": b12})  # 60 cm worse: beyond 15
+    assert {x.claim.id: x.verdict for x in claim1.verdicts(worse)}["1a (krandom-12)"] == "fails"
+    assert claim1.seeds_needed() is None or claim1.seeds_needed() > 30  # 15 cm of a ~140 cm pair sd: hundreds
+
+
+ROBUST = ROOT / "notebooks" / "niehaus2007_robust_runs.npz"
+
+
+def test_readme_quotes_the_robust_bests():
+    """Issue 40: the stored runs with the select part and the per-seed Table III (the README's numbers)."""
+    if not ROBUST.exists():
+        pytest.skip("no robust-best runs stored")
+    r = study.load_runs(ROBUST)
+    section = _readme_section()
+    missing = [f"{d:g}° {v:.1f}" for d, (alone, mean, _) in study.robust_best_check(r).items()
+               for v in (alone, mean) if f"{v:.1f}" not in section]
+    missing += [f"{d:g}° median {t['median']:.2f}" for d, t in study.table3_per_seed(r).items()
+                if f"{t['median']:.2f}" not in section]
+    assert not missing, f"README niehaus2007 section lacks (recomputed from {ROBUST.name}): {missing}"
+    assert int(r["select_top"]) >= 5 and int(r["select_walks"]) >= 5  # issue 40: >= 5 re-walks of the top candidates
+
+
+@pytest.mark.slow
+def test_evaluation_in_chunks_walks_the_numbers_of_one_batch():
+    from mjxgait import robots
+    from mjxgait.papers.niehaus2007 import walk_evaluate, walk_simulator, walk_vector
+    sim_ = walk_simulator(robots.load("kondo_khr1"), 1.0, "native")
+    walks = np.asarray(walk_vector(np.repeat(table2(0)[None], 3, 0), 0.0))
+    noise = np.array([0.0, 0.5, 0.5], np.float32)
+    one = np.asarray(walk_evaluate(sim_, jax.random.PRNGKey(3), walks, noise))
+    chunked = study.evaluate_in_chunks(sim_, jax.random.PRNGKey(3), walks, noise, chunk=2)
+    np.testing.assert_allclose(chunked, one, atol=1e-5)  # the same walks (float32 rounding of the score only)
+    assert one[1] != one[2]  # the two noisy walks differ: the chunks did not reuse offsets
