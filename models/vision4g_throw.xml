@@ -14,6 +14,8 @@
   <custom>
     <!-- servo-target update period, s; the throw is 10 steps of 1/30 s (kawai sec. 4), sampled every 4 ms -->
     <numeric name="control_period" data="0.004"/>
+    <!-- why the leg-crossing collision test has nothing to collide here (tests/test_foot_collisions.py) -->
+    <text name="no_leg_crossing" data="the throw's legs only pitch (hip, knee, ankle in the sagittal plane, mirrored): no joint swings one leg into the other"/>
   </custom>
   <visual>
     <headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5" specular="0.1 0.1 0.1"/>

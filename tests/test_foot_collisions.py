@@ -111,10 +111,15 @@ def _cross(name):
                                   if n in NOT_YET else n for n in HUMANOIDS])
 def test_a_crossing_leg_cannot_pass_through_the_other_foot(name):
     kinematic, worst, actuator = _cross(name)
-    if kinematic >= 0.0:
-        pytest.skip(f"{name}: no joint brings one leg into the other (driving {actuator}: {kinematic * 1000:.0f} mm "
-                    f"apart at the closest), so there is nothing to collide")
-    assert kinematic < -0.01, f"{name}: driving {actuator} is not a crossing motion (overlap {kinematic:.3f} m)"
+    model = robots.load(name).model
+    declared = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TEXT, "no_leg_crossing") >= 0
+    if declared:  # the model says why its legs cannot cross: the measurement must agree
+        assert kinematic >= 0.0, (f"{name} declares no_leg_crossing, yet driving {actuator} puts one leg "
+                                  f"{-kinematic * 1000:.0f} mm into the other")
+        return
+    assert kinematic < -0.01, (
+        f"{name}: driving {actuator} is no crossing motion ({kinematic * 1000:.0f} mm apart at the closest); if its "
+        "legs cannot cross, say why in the model (<text name='no_leg_crossing' .../>)")
     assert worst > -MAX_PENETRATION_M, (f"{name}: driving {actuator} across put the legs {-worst * 1000:.0f} mm "
                                         f"into each other")
 
