@@ -20,3 +20,17 @@ def enable(path: str | os.PathLike | None = None) -> pathlib.Path:
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.5)
     jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
     return folder
+
+
+def release_compiled() -> None:
+    """Drop every compiled program held in memory: JAX's jit caches and this package's caches of jitted
+    whole runs and landscapes. A long notebook or script that builds many experiments calls it between
+    them so their executables do not accumulate; the persistent cache on disk keeps a recompile cheap."""
+    import gc
+
+    from mjxgait import landscape, loop
+
+    loop._compiled.cache_clear()
+    landscape._jitted.cache_clear()
+    jax.clear_caches()
+    gc.collect()

@@ -15,3 +15,15 @@ os.environ.setdefault("XLA_FLAGS", "--xla_force_host_platform_device_count=1")
 from mjxgait import cache  # noqa: E402
 
 cache.enable()
+
+import pytest  # noqa: E402
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _release_compiled_programs():
+    """After each test module, drop the compiled programs it left behind (``cache.release_compiled``), so
+    that ``make test-all`` runs in one process: without this, the executables of every experiment
+    accumulated until the process crashed (a segmentation fault after ~460 slow tests on a 2-core, 24 GB
+    machine). The persistent compilation cache on disk keeps a later module's recompile cheap."""
+    yield
+    cache.release_compiled()
