@@ -10,8 +10,6 @@ and the padding is cut off afterwards: never silently left unsharded.
 
 from __future__ import annotations
 
-import contextlib
-import contextvars
 
 import jax
 import jax.numpy as jnp
@@ -64,24 +62,18 @@ def shard(tree):
     return jax.tree.map(put, tree)
 
 
-_OUTER_RUNS = contextvars.ContextVar("mjxgait_outer_runs", default=1)
+#: the name of the axis over which :func:`mjxgait.run_seeds` (every compiled run) vmaps its runs
+RUNS_AXIS = "mjxgait_runs"
 
 
-@contextlib.contextmanager
-def outer_runs(n: int):
-    """Declare, while a batch of ``n`` runs is traced, that everything inside is vmapped ``n`` times.
+def runs_in_trace() -> int:
+    """The size of the enclosing vmap over runs (:data:`RUNS_AXIS`), 1 outside one.
 
-    :func:`mjxgait.run_seeds` (every compiled run) traces its program inside this context, so a
-    rollout traced there knows how many worlds its batched call really simulates (MuJoCo Warp sizes
-    its shared contact buffer from it). The value is a function of the traced shapes (the run
-    axis), so a compiled program never outlives the size it was traced for."""
-    token = _OUTER_RUNS.set(_OUTER_RUNS.get() * int(n))
+    Read while a rollout is traced: MuJoCo Warp shares one contact buffer among every world of a
+    batched call, so a rollout traced inside the loop's vmap over ``R`` runs sizes it for ``R`` x its
+    candidates. The count is the traced program's own named axis (a static int of its shapes), no
+    state of the Python process, so a compiled program never outlives the size it was traced for."""
     try:
-        yield
-    finally:
-        _OUTER_RUNS.reset(token)
-
-
-def outer_run_count() -> int:
-    """The product of the enclosing :func:`outer_runs` sizes (1 outside any)."""
-    return _OUTER_RUNS.get()
+        return int(jax.lax.axis_size(RUNS_AXIS))
+    except NameError:  # not inside the loop's vmap over runs
+        return 1

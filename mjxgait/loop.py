@@ -128,9 +128,9 @@ def _one_step(problem, opt, carry: _Carry, key, params):
 def _batched_init(problem, opt, iterations, keys, params, x0):
     """Initial carries of a batch of runs and their per-iteration keys (iterations, runs, 2)."""
     in_x0 = None if x0 is None else 0
-    carry, loop_keys = jax.vmap(functools.partial(_one_init, problem, opt), in_axes=(0, 0, in_x0))(keys, params, x0)
+    carry, loop_keys = jax.vmap(functools.partial(_one_init, problem, opt), in_axes=(0, 0, in_x0), axis_name=devices.RUNS_AXIS)(keys, params, x0)
     step_keys = jnp.swapaxes(jax.vmap(lambda k: jax.random.split(k, iterations))(loop_keys), 0, 1)
-    rec_shape = jax.eval_shape(jax.vmap(functools.partial(_one_step, problem, opt)), carry, step_keys[0], params)[1]
+    rec_shape = jax.eval_shape(jax.vmap(functools.partial(_one_step, problem, opt), axis_name=devices.RUNS_AXIS), carry, step_keys[0], params)[1]
     last = jax.tree.map(lambda a: jnp.zeros(a.shape, a.dtype), rec_shape)  # `last` record: zeros of its shape
     return carry, last, step_keys
 
@@ -140,7 +140,7 @@ def _batched_scan(problem, opt, iterations, carry, last, index, step_keys, param
     ``iterations`` (the padding of a last chunk) are skipped. Returns (carry, last, history (runs, c, ...))."""
     global TRACE_COUNT
     TRACE_COUNT += 1
-    vstep = jax.vmap(functools.partial(_one_step, problem, opt))
+    vstep = jax.vmap(functools.partial(_one_step, problem, opt), axis_name=devices.RUNS_AXIS)
     padded = index.shape[0] * -(-iterations // index.shape[0]) != iterations  # static: some chunk is padded
 
     def step(inner, i, k):
@@ -304,9 +304,8 @@ def _execute(problem, opt, iterations, keys, params, x0, progress, checkpoint=No
     n = keys.shape[0]
     args = (keys, params) if x0 is None else (keys, params, x0)
     args = devices.shard(devices.pad(args, n))
-    with devices.outer_runs(args[0].shape[0]):  # rollouts traced inside know their batch's run count
-        return _execute_padded(problem, opt, iterations, args, n, x0 is not None, progress, checkpoint,
-                               checkpoint_every, deadline)
+    return _execute_padded(problem, opt, iterations, args, n, x0 is not None, progress, checkpoint,
+                           checkpoint_every, deadline)
 
 
 def _execute_padded(problem, opt, iterations, args, n, has_x0, progress, checkpoint, checkpoint_every, deadline=None):

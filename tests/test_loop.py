@@ -66,6 +66,23 @@ def test_nan_fitness_is_sanitised_and_counted():
     assert float(r.best_x[0]) <= 0.0 and np.isfinite(float(r.best_f))
 
 
+def test_a_rollout_traced_inside_run_seeds_knows_the_run_count():
+    """MuJoCo Warp sizes its shared contact buffer for every world of a call: a fitness traced in
+    run_seeds must see the seed count through the loop's named axis (1 outside the loop)."""
+    import dataclasses
+
+    seen = []
+    base = mg.benchmarks.sphere(2)
+
+    def evaluate(key, x):
+        seen.append(mg.devices.runs_in_trace())
+        return base.evaluate(key, x)
+
+    mg.run_seeds(dataclasses.replace(base, evaluate=evaluate), PSO(swarm_size=2), seeds=3, iterations=1)
+    assert seen and set(seen) == {3}
+    assert mg.devices.runs_in_trace() == 1
+
+
 @pytest.mark.slow
 def test_small_spso2006_parity_on_rastrigin():
     """A small version of scripts/parity_spso2006.py: D = 10, 5000 evaluations, 16 seeds.

@@ -91,9 +91,9 @@ def frames(sim, params: jax.Array, ctrl_offset: jax.Array, variants: Mapping[str
     early_chunk = max(1, round(EARLY_STOP_CHUNK_S / robot.control_period))
     n, chunk = params.shape[0], sim.max_batch
     # MuJoCo Warp shares one contact buffer among all vmapped worlds: size it for this call's rollouts
-    # (an outer vmap multiplies the worlds: every run of mjxgait.run_seeds declares its run count,
-    # mjxgait.devices.outer_runs; Simulator.warp_worlds covers a user's own vmap)
-    worlds = min(n, chunk or n) * sim.warp_worlds * devices.outer_run_count()
+    # (an outer vmap multiplies the worlds: the loop's vmap over runs is the named axis
+    # mjxgait.devices.RUNS_AXIS; Simulator.warp_worlds covers a user's own vmap)
+    worlds = min(n, chunk or n) * sim.warp_worlds * devices.runs_in_trace()
     naconmax = None if impl == "jax" else sim.warp_contacts_per_world * worlds
 
     def one(mx, p, off, v0):

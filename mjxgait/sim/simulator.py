@@ -162,8 +162,8 @@ class Simulator:
       warp_worlds: MuJoCo Warp only: the factor by which a user's own outer ``vmap`` s multiply a
         rollout's candidates. MuJoCo Warp shares one contact buffer among all worlds of a batched
         call, sized as one world's capacity x candidates x ``warp_worlds`` x the run count of an
-        enclosing :func:`mjxgait.run_seeds` / ``run_sweep`` (which declares it itself,
-        :func:`mjxgait.devices.outer_runs`). A rollout whose contacts or constraints overflowed
+        enclosing :func:`mjxgait.run_seeds` / ``run_sweep`` (the size of its vmap over runs, the
+        named axis :data:`mjxgait.devices.RUNS_AXIS`). A rollout whose contacts or constraints overflowed
         MuJoCo Warp's buffers is flagged ``unstable`` (invalid), never scored.
       max_batch: the most rollouts the MJX backend simulates at once; a larger batch runs as
         sequential chunks of this size (``lax.map``) with the same result, so population x trials x
