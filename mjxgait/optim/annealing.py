@@ -219,7 +219,7 @@ class _Annealing(Strategy):
         neg = jnp.full((self.chains,), -jnp.inf, dtype)
         return dict(start_x=x, start_f=neg, x=x, f=neg, iteration=jnp.zeros((), jnp.int32), **fresh_record(box))
 
-    def ask(self, key, state: SAState, params):
+    def _ask(self, key, state: SAState, params):
         b = state.bounds
         step = _fraction_schedule(params.step0, params.step_final, self._step(state), self.steps)
         noise = jax.random.normal(key, state.x.shape, state.x.dtype)

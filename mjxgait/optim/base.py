@@ -31,7 +31,8 @@ this iteration's counted, finite fitness values) and ``best_half_mean`` (:class:
 
 :class:`Strategy` is the base of every family: it implements ``init / reset / tell / best / done /
 seen`` once (evaluation counter, best so far, non-finite fitness, population metrics); a family
-writes ``_init`` (its state in a box), ``ask`` and ``_tell`` (its inner step) only. Family states
+writes ``_init`` (its state in a box), ``_ask`` and ``_tell`` (its inner step) only; the base's ``ask``
+confines every asked point to the box, once for every family. Family states
 derive from :class:`Record` (the bookkeeping fields). The validators (:func:`check_int`, ...) are
 the one set every constructor uses.
 """
@@ -269,7 +270,10 @@ class Strategy:
 
     * ``_init(key, box, params, x0) -> state``: its state (a :class:`Record` subclass, built with
       ``**fresh_record(box)``) in the box ``box`` (:class:`~mjxgait.space.Bounds`), ``x0`` (D,) or None;
-    * ``ask(key, state, params) -> (Ask, state)``;
+    * ``_ask(key, state, params) -> (Ask, state)``: its candidates; :meth:`ask` clips them into the
+      state's box (a family clips earlier only where its own rule needs the confined point: PSO's
+      velocity of a clipped coordinate, a hill climber's mask of the repeats a clip makes, annealing's
+      reflection);
     * ``_tell(key, state, ask, fitness, params) -> (state, extra_metrics: dict)``: its update, from
       ``ask.x`` and ``fitness`` (n,) in which every non-finite value is already ``-inf``;
     * optionally ``done`` (default: never), ``seen`` and ``_persist`` (a family with a memory).
@@ -282,6 +286,9 @@ class Strategy:
 
     # --- a family's part ------------------------------------------------------------------------
     def _init(self, key: jax.Array, box: Bounds, params, x0: jax.Array | None):
+        raise NotImplementedError
+
+    def _ask(self, key: jax.Array, state, params) -> tuple[Ask, Any]:
         raise NotImplementedError
 
     def _tell(self, key: jax.Array, state, ask: Ask, fitness: jax.Array, params) -> tuple[Any, dict]:
@@ -313,6 +320,12 @@ class Strategy:
         box = state.bounds if box is None else box
         fresh = self._init(key, box, params, broadcast_x0(x0, box.lower.shape[-1]))
         return self._persist(fresh, state)
+
+    def ask(self, key: jax.Array, state, params) -> tuple[Ask, Any]:
+        """The family's candidates (``_ask``), each in the state's box ``[lower, upper]``."""
+        ask, state = self._ask(key, state, params)
+        b = state.bounds
+        return ask.replace(x=jnp.clip(ask.x, b.lower, b.upper)), state
 
     def tell(self, key: jax.Array, state, ask: Ask, fitness: jax.Array, params):
         f = finite_or_worst(jnp.asarray(fitness, state.best_f.dtype))

@@ -169,7 +169,7 @@ class EvosaxAdapter(Strategy):
         ratio = ratio.astype(std.dtype)
         return params.replace(std_init=jnp.where(narrowed, std * ratio, std))
 
-    def ask(self, key, state: EvosaxState, params):
+    def _ask(self, key, state: EvosaxState, params):
         b = state.bounds
         u, inner = self.strategy.ask(key, state.inner, params)
         u = jnp.clip(u, 0.0, 1.0).astype(b.lower.dtype)

@@ -164,10 +164,11 @@ class HillClimb(Strategy):
         return super()._persist(fresh, old).replace(memory=old.memory)
 
     # --- the inner step -------------------------------------------------------------------------
-    def ask(self, key, state, params):
+    def _ask(self, key, state, params):
         del key
         b = state.bounds
         off = jnp.asarray(_offsets(self.dim, self.neighbourhood), state.centre.dtype)
+        # clipped here, not only by Strategy.ask: the repeats a clip makes are masked below
         x = jnp.clip(state.centre + params.step.astype(off.dtype) * off, b.lower, b.upper)
         tol = self._tol(x, params)
         if state.memory is None:

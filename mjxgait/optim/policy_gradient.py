@@ -105,12 +105,12 @@ class PolicyGradient(Strategy):
         return PolicyGradientState(policy=pi, opt_state=opt_state, iteration=jnp.zeros((), jnp.int32),
                                    **fresh_record(b))
 
-    def ask(self, key, state, params):
+    def _ask(self, key, state, params):
         b = state.bounds
         t, d = self.population_size, state.policy.shape[0]
         signs = jax.random.randint(key, (t, d), -1, 2).astype(jnp.int8)
         e = params.epsilon.astype(state.policy.dtype) * (b.upper - b.lower)
-        x = jnp.clip(state.policy + signs * e, b.lower, b.upper)
+        x = state.policy + signs * e  # confined to the box by Strategy.ask
         return Ask(x=x, mask=jnp.ones((t,), bool)), state
 
     def gradient(self, signs: jax.Array, fitness: jax.Array) -> jax.Array:

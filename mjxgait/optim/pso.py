@@ -247,7 +247,7 @@ class PSO(Strategy):
         scores = jnp.where(state.links, state.pbest_f[:, None], -jnp.inf)
         return jnp.argmax(scores, axis=0)
 
-    def ask(self, key: jax.Array, state: PSOState, params: PSOParams) -> tuple[Ask, PSOState]:
+    def _ask(self, key: jax.Array, state: PSOState, params: PSOParams) -> tuple[Ask, PSOState]:
         n, d = state.x.shape
         dtype = state.x.dtype
         b = state.bounds
@@ -265,7 +265,7 @@ class PSO(Strategy):
         vmax = params.vmax_fraction.astype(dtype) * (b.upper - b.lower)
         v = jnp.clip(v, -vmax, vmax)
         x = state.x + v
-        out = (x < b.lower) | (x > b.upper)
+        out = (x < b.lower) | (x > b.upper)  # confinement: a clipped coordinate stops (its velocity is 0)
         x = jnp.clip(x, b.lower, b.upper)
         v = jnp.where(out, 0.0, v)
         first = state.iteration == 0  # the initial swarm is evaluated as drawn

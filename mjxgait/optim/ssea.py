@@ -195,12 +195,11 @@ class SteadyStateEA(Strategy):
         seeded = state.x0 + delta * params.seed_scale.astype(b.lower.dtype) * self._m(state, params)
         first = (jnp.arange(n) == 0) & (state.iteration == 0)
         seeded = jnp.where(first[:, None], state.x0, seeded)
-        x = jnp.where(state.seeded, seeded, rand)
-        return jnp.clip(x, b.lower, b.upper)
+        return jnp.where(state.seeded, seeded, rand)  # confined to the box by Strategy.ask
 
     def _steps(self, key, state, params):
         """The B steps of one iteration: children (B, D), targets (B,), parents (B, 2), is-mutation (B,)."""
-        pop_x, pop_f, bnd = state.pop_x, state.pop_f, state.bounds
+        pop_x, pop_f = state.pop_x, state.pop_f
         p, nb = int(self.population), int(self.batch)
         d = pop_x.shape[1]
         k_perm, k_op, k_k, k_genes, k_delta, k_alpha = jax.random.split(key, 6)
@@ -224,7 +223,7 @@ class SteadyStateEA(Strategy):
         alpha = jax.random.uniform(k_alpha, (nb, d), pop_x.dtype, -1.0, 1.0)
         p1, p2 = pop_x[r_p1], pop_x[r_p2]
         r_child = p1 + alpha * (p1 - p2)
-        child = jnp.clip(jnp.where(mutation[:, None], m_child, r_child), bnd.lower, bnd.upper)
+        child = jnp.where(mutation[:, None], m_child, r_child)  # confined to the box by Strategy.ask
         target = jnp.where(mutation, m_target, r_target)
         parents = jnp.stack([jnp.where(mutation, m_parent, r_p1), jnp.where(mutation, -1, r_p2)], axis=1)
         return child, target.astype(jnp.int32), parents.astype(jnp.int32), mutation
@@ -234,7 +233,7 @@ class SteadyStateEA(Strategy):
         flat = parents.reshape(-1)
         return state.age.at[jnp.where(flat >= 0, flat, int(self.population))].add(1, mode="drop")
 
-    def ask(self, key: jax.Array, state: SSEAState, params: SSEAParams) -> tuple[Ask, SSEAState]:
+    def _ask(self, key: jax.Array, state: SSEAState, params: SSEAParams) -> tuple[Ask, SSEAState]:
         k_init, k_step = jax.random.split(key)
         p, nb, r = int(self.population), int(self.batch), self.slots
         initial = state.filled < p
