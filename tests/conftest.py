@@ -19,11 +19,24 @@ cache.enable()
 import pytest  # noqa: E402
 
 
+def _holds_too_much() -> bool:
+    """True when this process maps more than 20 000 memory regions or holds more than 6 GB (Linux: the
+    kernel's limit is ~65 000 maps; elsewhere always True)."""
+    try:
+        maps = sum(1 for _ in open("/proc/self/maps"))
+        rss = int(open("/proc/self/statm").read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+    except OSError:
+        return True
+    return maps > 20_000 or rss > 6e9
+
+
 @pytest.fixture(autouse=True, scope="module")
 def _release_compiled_programs():
-    """After each test module, drop the compiled programs it left behind (``cache.release_compiled``), so
-    that ``make test-all`` runs in one process: without this, the executables of every experiment
-    accumulated until the process crashed (a segmentation fault after ~460 slow tests on a 2-core, 24 GB
-    machine). The persistent compilation cache on disk keeps a later module's recompile cheap."""
+    """After a test module, drop the compiled programs left behind (``cache.release_compiled``) once the
+    process holds many, so that ``make test-all`` runs in one process: without this, the executables of
+    every experiment accumulated until the process crashed (a segmentation fault after ~460 slow tests on
+    a 2-core, 24 GB machine). The fast tier stays under the threshold and keeps sharing compiled programs
+    across modules; the persistent compilation cache on disk keeps a later recompile cheap."""
     yield
-    cache.release_compiled()
+    if _holds_too_much():
+        cache.release_compiled()
