@@ -145,7 +145,7 @@ def test_counting_is_the_bases_and_only_the_bases():
         def _init(self, key, box, params, x0):
             return mg.optim.Record(**mg.optim.base.fresh_record(box))
 
-        def ask(self, key, state, params):
+        def _ask(self, key, state, params):
             x = jnp.array([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0], [0.0, 2.0]])
             return mg.optim.Ask(x=x, mask=jnp.array([True, False, True, True])), state
 
@@ -160,6 +160,35 @@ def test_counting_is_the_bases_and_only_the_bases():
         assert int(state.evaluations) == 3 * i
         assert float(opt.best(state)[1]) == 3.0 and np.asarray(opt.best(state)[0]).tolist() == [2.0, 0.0]
         assert float(m.mean) == 2.0 and float(m.best_half_mean) == 3.0
+
+
+def test_the_base_confines_every_asked_point_and_reset_takes_a_space_or_its_bounds():
+    """A family's ``_ask`` may propose points outside the box: ``ask`` clips them (once, in the base).
+    ``reset`` into a ParamSpace is ``reset`` into its Bounds."""
+
+    class Wide(mg.optim.Strategy):
+        population_size, default_params = 2, None
+
+        def _init(self, key, box, params, x0):
+            return mg.optim.Record(**mg.optim.base.fresh_record(box))
+
+        def _ask(self, key, state, params):
+            return mg.optim.Ask(x=jnp.array([[-50.0, 0.5, 1.0], [0.5, 50.0, 1.0]]), mask=jnp.ones((2,), bool)), state
+
+    opt = Wide()
+    state = opt.init(jax.random.PRNGKey(0), SPACE, None)
+    x = np.asarray(opt.ask(None, state, None)[0].x)
+    b = SPACE.bounds()
+    assert (x >= np.asarray(b.lower)).all() and (x <= np.asarray(b.upper)).all()
+    assert x[0, 0] == float(b.lower[0]) and x[1, 1] == float(b.upper[1])
+    narrow = mg.ParamSpace(SPACE.names, np.asarray(SPACE.lower) / 2, np.asarray(SPACE.upper) / 2)
+    pso = FAMILIES["pso"]()
+    s0 = pso.init(jax.random.PRNGKey(0), SPACE, pso.default_params)
+    by_space = pso.reset(jax.random.PRNGKey(1), s0, pso.default_params, box=narrow)
+    by_bounds = pso.reset(jax.random.PRNGKey(1), s0, pso.default_params, box=narrow.bounds())
+    np.testing.assert_array_equal(np.asarray(by_space.x), np.asarray(by_bounds.x))
+    assert type(by_space.bounds) is type(by_bounds.bounds)  # the state holds arrays, never the space
+    assert (np.asarray(by_space.x) >= np.asarray(narrow.lower)).all() and (np.asarray(by_space.x) <= np.asarray(narrow.upper)).all()
 
 
 def test_every_wrapper_state_is_a_public_record_of_its_inner_state():

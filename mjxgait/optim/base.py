@@ -17,7 +17,8 @@ topology, number of stages) and pure functions over two pytrees, like optax and 
     best_x, best_f = opt.best(state)                         # best counted finite candidate ever told
     opt.done(state, params)                                  # bool scalar: converged, stop
     # what wrappers use (every optimizer here has them; :func:`check_composable`):
-    state = opt.reset(key, state, params, x0=None, box=None) # start again (in ``box``, a Bounds),
+    state = opt.reset(key, state, params, x0=None, box=None) # start again (in ``box``: a ParamSpace, or
+                                                             # its Bounds, traced arrays a wrapper derives),
                                                              # keeping the count, the best, the memory
     opt.seen(state, x, params)                               # (n,) bool: x evaluated before (memory)
 
@@ -49,7 +50,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from mjxgait.space import Bounds, ParamSpace
+from mjxgait.space import Bounds, ParamSpace, as_bounds
 
 #: what :func:`mjxgait.run` calls
 PROTOCOL = ("init", "ask", "tell", "best", "done", "population_size", "default_params")
@@ -315,9 +316,9 @@ class Strategy:
         return self._init(key, box, params, broadcast_x0(x0, box.lower.shape[0]))
 
     def reset(self, key: jax.Array, state, params, x0: jax.Array | None = None, box: Bounds | None = None):
-        """Start again (as ``init`` with ``key``) in ``box`` (default: the state's), warm-started at
-        ``x0``; the evaluation count, the best so far and any memory carry over."""
-        box = state.bounds if box is None else box
+        """Start again (as ``init`` with ``key``) in ``box`` (a ParamSpace or its Bounds; default: the
+        state's), warm-started at ``x0``; the evaluation count, the best so far and any memory carry over."""
+        box = state.bounds if box is None else as_bounds(box)
         fresh = self._init(key, box, params, broadcast_x0(x0, box.lower.shape[-1]))
         return self._persist(fresh, state)
 

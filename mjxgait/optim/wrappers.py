@@ -39,7 +39,7 @@ import numpy as np
 
 from mjxgait.optim import memory as mem_
 from mjxgait.optim.base import Ask, check_composable, check_int, check_positive, masked_best, space_box
-from mjxgait.space import Bounds, ParamSpace
+from mjxgait.space import Bounds, ParamSpace, as_bounds
 
 
 def _select(pred, a, b):
@@ -340,10 +340,11 @@ class FreezeRelease(Wrapper):
         return state.replace(inner=inner, stage=stage, age=jnp.zeros((), jnp.int32))
 
     def reset(self, key, state, params, x0=None, box=None):
-        """Back to stage 0; with ``box`` (a Bounds, (D,) arrays) the stage boxes are re-derived from it
-        (its tied groups must overlap: that is checked at ``init`` only, ``box`` may be traced)."""
+        """Back to stage 0; with ``box`` (a ParamSpace or its Bounds, (D,) arrays) the stage boxes are
+        re-derived from it (its tied groups must overlap: that is checked at ``init`` only, ``box`` may be
+        traced)."""
         if box is not None:
-            state = state.replace(bounds=_stage_boxes(state.maps, box))
+            state = state.replace(bounds=_stage_boxes(state.maps, as_bounds(box)))
         return self._stage(key, state, params, jnp.zeros((), jnp.int32), x0)
 
     def ask(self, key, state, params):
