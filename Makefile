@@ -21,15 +21,10 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q -m "not slow" tests
 
-# three processes: the fast tier, then the slow one in two halves (one process for all of it grew past
-# what a 2-core, 24 GB machine holds: compiled programs and simulators of every experiment accumulate,
-# and the slow tier alone crashed after ~400 tests in one process)
-SLOW_FIRST := $(wildcard tests/test_[a-r]*.py)
-SLOW_SECOND := $(wildcard tests/test_[s-z]*.py)
+# one process: every test, fast and slow (tests/conftest.py drops the compiled programs a module leaves
+# behind once the process holds many, so they do not accumulate past what a 2-core, 24 GB machine holds)
 test-all: $(STAMP)
-	$(BIN)/python -m pytest -q -m "not slow" tests
-	$(BIN)/python -m pytest -q -m slow $(SLOW_FIRST)
-	$(BIN)/python -m pytest -q -m slow $(SLOW_SECOND)
+	$(BIN)/python -m pytest -q tests
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
