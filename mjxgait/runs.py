@@ -685,24 +685,32 @@ def walk_report_lines(folder: pathlib.Path, cfg: dict, best: dict) -> list[str]:
     return lines
 
 
-def render(folder: pathlib.Path, out: pathlib.Path | None = None) -> pathlib.Path:
-    """Render the best candidate of a result folder to a GIF (real time, with its torso trace)."""
+def render(folder: pathlib.Path, out: pathlib.Path | None = None, experiment=None) -> pathlib.Path:
+    """Render the best candidate of a result folder to a GIF (real time, with its torso trace).
+
+    ``experiment``: the :class:`~mjxgait.experiment.Experiment` that wrote the folder, for a folder of an
+    unregistered experiment written from Python (``results.write``); by default it is rebuilt from the
+    folder's ``config.toml`` through the registry."""
+    folder = pathlib.Path(folder)
     cfg = read_config(folder)
     best_file = folder / "best.json"
     if not best_file.exists():
         raise ConfigError(f"{folder} has no best.json (the run did not finish)")
-    if cfg["experiment"] not in experiments.available():
+    if experiment is None and cfg["experiment"] not in experiments.available():
         raise ConfigError(f"{folder}: experiment {cfg['experiment']!r} is not registered, so its simulator cannot be "
-                          f"rebuilt from config.toml: render it in Python (viz.render_gait_gif(exp.simulator, "
-                          f"exp.problem.space.expand(best_x), path)), register it (mjxgait --module PKG.MOD), or run "
-                          f"a robot of your own as the built-in 'own' (mjxgait run own --set robot=path/scene.xml)")
-    exp = experiments.get(cfg["experiment"], **cfg["config"])
+                          f"rebuilt from config.toml: pass it in Python (mjxgait.runs.render(folder, "
+                          f"experiment=exp)), register it (mjxgait --module PKG.MOD), or run a robot of your own "
+                          f"as the built-in 'own' (mjxgait run own --set robot=path/scene.xml)")
+    exp = experiments.get(cfg["experiment"], **cfg["config"]) if experiment is None else experiment
     if exp.simulator is None:
         raise ConfigError(f"experiment {cfg['experiment']} has no simulator to render")
     best = results.read_json(best_file)
     if "search_vector" not in best:
         raise results.damaged(best_file, KeyError("search_vector"))
     x = np.asarray(best["search_vector"], np.float32)
+    if x.shape != (exp.problem.space.dim,):
+        raise ConfigError(f"{best_file}: its best has {x.size} search values, the experiment's space "
+                          f"{exp.problem.space.dim}: not the experiment that wrote this folder")
     out = pathlib.Path(out or folder / "best_gait.gif")
     results.check_writable(out.parent)
     with results.atomic_path(out) as tmp:

@@ -107,3 +107,27 @@ def test_render_of_an_unregistered_folder_says_how(tmp_path):
     (tmp_path / "best.json").write_text("{}")
     with pytest.raises(ConfigError, match="'my_trot' is not registered.*mjxgait run own"):
         mg.runs.render(tmp_path)
+
+
+def test_render_takes_the_experiment_of_an_unregistered_folder(tiny_xml, tmp_path, monkeypatch):
+    """A folder written from Python for an unregistered experiment renders with the experiment passed in;
+    one whose best does not fit that experiment's space is refused by name."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", robots.MjcfWarning)
+        exp = experiments.get("own", robot=str(tiny_xml), gait="keyframe:3")
+    d = exp.problem.space.dim
+    (tmp_path / "config.toml").write_text('experiment = "my_trot"\nseeds = 1\nkey = 0\n[config]\nrobot = "x.xml"\n')
+    (tmp_path / "best.json").write_text(json.dumps({"search_vector": [0.1] * d}))
+    drawn = {}
+
+    def fake_gif(sim, x, path):
+        drawn.update(sim=sim, x=np.asarray(x))
+        open(path, "wb").write(b"GIF89a")
+
+    monkeypatch.setattr(viz, "render_gait_gif", fake_gif)
+    out = mg.runs.render(tmp_path, experiment=exp)
+    assert out.read_bytes() == b"GIF89a" and drawn["sim"] is exp.simulator
+    np.testing.assert_allclose(drawn["x"], np.asarray(exp.problem.space.expand(np.full(d, 0.1, np.float32))))
+    (tmp_path / "best.json").write_text(json.dumps({"search_vector": [0.1] * (d + 1)}))
+    with pytest.raises(ConfigError, match="not the experiment that wrote this folder"):
+        mg.runs.render(tmp_path, experiment=exp)
