@@ -30,7 +30,7 @@ def release_compiled() -> None:
 
     from mjxgait import landscape, loop
 
-    loop._compiled.cache_clear()
-    landscape._jitted.cache_clear()
+    loop.clear_compiled()
+    landscape.clear_jitted()
     jax.clear_caches()
     gc.collect()

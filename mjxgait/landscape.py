@@ -99,6 +99,11 @@ def _jitted(problem: Problem):
     return jax.jit(problem.sanitized)
 
 
+def clear_jitted() -> None:
+    """Forget the jitted landscape evaluations kept for reuse (see :func:`mjxgait.cache.release_compiled`)."""
+    _jitted.cache_clear()
+
+
 def exhaustive(problem: Problem, *, key: jax.Array | None = None) -> Landscape:
     """Evaluate every point of ``problem.space`` (all-integer, small) in **one** batched call.
 

@@ -217,6 +217,11 @@ def _compiled(problem: Problem, opt, iterations: int, has_x0: bool, chunk: int |
     return init, jax.jit(functools.partial(_batched_scan, problem, opt, iterations))
 
 
+def clear_compiled() -> None:
+    """Forget the jitted whole runs kept for reuse (see :func:`mjxgait.cache.release_compiled`)."""
+    _compiled.cache_clear()
+
+
 def check_run(problem, opt, iterations) -> int:
     """Check a run's problem and optimizer (TypeError) and return ``iterations`` as an int >= 1."""
     if not isinstance(problem, Problem):
