@@ -18,13 +18,18 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(BIN)/python -m mjxgait.cli demo
 
-test: $(STAMP)
-	$(BIN)/python -m pytest -q -m "not slow" tests
+# both run on WORKERS processes (pytest-xdist), one test file per worker at a time (a file's compiled
+# fixtures stay in one process); WORKERS=0 runs in this process
+WORKERS ?= 2
+XDIST = $(if $(filter 0,$(WORKERS)),,-n $(WORKERS) --dist loadfile)
 
-# one process: every test, fast and slow (tests/conftest.py drops the compiled programs a module leaves
-# behind once the process holds many, so they do not accumulate past what a 2-core, 24 GB machine holds)
+test: $(STAMP)
+	$(BIN)/python -m pytest -q -m "not slow" $(XDIST) tests
+
+# every test, fast and slow, in one session (tests/conftest.py drops the compiled programs a module leaves
+# behind once a process holds many, so they do not accumulate past what a 2-core, 24 GB machine holds)
 test-all: $(STAMP)
-	$(BIN)/python -m pytest -q tests
+	$(BIN)/python -m pytest -q $(XDIST) tests
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
