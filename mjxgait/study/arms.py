@@ -10,6 +10,11 @@ random numbers; :func:`mjxgait.runs.run_group`); the group is checkpointed (``OU
 iterations, so a study cut at any instant — a kill, or its ``time_budget_s`` — goes on from its last
 checkpoint or finished arm when it is run again, with the same numbers as one uninterrupted call.
 :func:`load` reads the folders back (:class:`ArmRun`).
+
+A :class:`Step` is the part of a study that is not an optimizer run — an exhaustive landscape, a batched
+model-variant rollout, optimizers run offline on recorded tables in one compilation: a module-level
+function of plain parameters and of earlier steps' arrays, whose arrays :func:`run` stores in
+``OUT/STEP/arrays.npz`` (``summary.json`` last). A step is redone whole after a cut.
 """
 
 from __future__ import annotations
@@ -36,7 +41,7 @@ from mjxgait.config import ConfigError
 from mjxgait.runs import FolderLock, run_group
 from mjxgait.study.runs_file import device
 
-__all__ = ["Arm", "ArmRun", "StudyRun", "fuse", "load", "read_spec", "run", "spec_toml"]
+__all__ = ["Arm", "ArmRun", "Step", "StepRun", "StudyRun", "fuse", "load", "read_spec", "run", "spec_toml"]
 
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]{0,63}")
 
@@ -114,12 +119,93 @@ class Arm:
         return json.dumps([self.entry_name, _plain(dict(self.overrides)), self.seeds, self.key], sort_keys=True)
 
 
+@dataclasses.dataclass(frozen=True)
+class Step:
+    """One step of a study that is not an optimizer run (see the module docstring).
+
+    Attributes:
+      name: its folder name (as :attr:`Arm.name`).
+      fn: a module-level function ``fn(inputs, **params) -> {key: array or scalar}``; ``inputs`` is
+        ``{step name: its arrays}`` of the steps named in :attr:`inputs`.
+      params: plain data (numbers, strings, booleans, lists of them): what ``study.toml`` records.
+      inputs: earlier steps whose arrays ``fn`` reads.
+      walks: rollouts the step simulates (``mjxgait study --list``).
+      label: how tables name it (default: ``name``).
+    """
+
+    name: str
+    fn: Any
+    params: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+    inputs: tuple[str, ...] = ()
+    walks: int = 0
+    label: str = ""
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not _NAME.fullmatch(self.name):
+            raise ConfigError(f"step name {self.name!r} must be 1-64 letters, digits, _ or - (it names a folder and a TOML table)")
+        if not callable(self.fn) or "<" in getattr(self.fn, "__qualname__", "<"):
+            raise ConfigError(f"step {self.name}: fn must be a module-level function (study.toml records its name)")
+
+    def spec(self) -> dict:
+        """What the step is, as plain data (``study.toml``)."""
+        return {"step": f"{self.fn.__module__}.{self.fn.__qualname__}", "label": self.label or self.name,
+                "inputs": list(self.inputs), "params": _plain(dict(self.params))}
+
+
+@dataclasses.dataclass(frozen=True)
+class StepRun:
+    """One step's folder read back: its arrays (in the order ``fn`` returned them) and ``summary.json``."""
+
+    name: str
+    label: str
+    spec: dict
+    folder: pathlib.Path
+    arrays: dict
+    summary: dict
+
+
 def fuse(arms: Sequence[Arm]) -> list[list[Arm]]:
     """The arms grouped into compiled calls (:meth:`Arm.group_key`), in first-seen order."""
     groups: dict[str, list[Arm]] = {}
     for a in arms:
         groups.setdefault(a.group_key(), []).append(a)
     return list(groups.values())
+
+
+def _units(items: Sequence) -> list:
+    """The study's work in order: each :class:`Step` alone, the arms fused (:func:`fuse`) at the place
+    of their group's first arm."""
+    groups = {id(g[0]): g for g in fuse([a for a in items if isinstance(a, Arm)])}
+    return [a if isinstance(a, Step) else groups[id(a)] for a in items if isinstance(a, Step) or id(a) in groups]
+
+
+def _read_step(folder: pathlib.Path, name: str, spec: dict) -> StepRun:
+    from mjxgait.study.runs_file import read_runs
+
+    if not results.is_complete(folder):
+        raise ConfigError(f"{folder} holds no finished step (no summary.json): run the study again to finish it")
+    try:
+        arrays, summary = read_runs(folder / "arrays.npz"), json.loads((folder / "summary.json").read_text())
+    except (OSError, ValueError) as e:
+        raise ConfigError(f"{folder} is damaged ({type(e).__name__}: {e})") from None
+    return StepRun(name=name, label=spec.get("label", name), spec=spec, folder=folder, arrays=arrays, summary=summary)
+
+
+def _run_step(step: Step, out: pathlib.Path, log) -> None:
+    from mjxgait.study.runs_file import write_runs
+
+    folder = out / step.name
+    inputs = {n: _read_step(out / n, n, {}).arrays for n in step.inputs}
+    log(f"{step.name}: step {step.spec()['step']}")
+    t0 = time.perf_counter()
+    arrays = step.fn(inputs, **dict(step.params))
+    wall = time.perf_counter() - t0
+    folder.mkdir(parents=True, exist_ok=True)
+    write_runs(folder / "arrays.npz", arrays)
+    results.atomic_write(folder / "arm.toml", spec_toml([step]))
+    results.atomic_write(folder / "summary.json", json.dumps({"step": step.spec()["step"], "wall_s": wall,
+                                                               "keys": len(arrays), "device": device()}, indent=2))
+    log(f"  {step.name}: {len(arrays)} arrays in {wall:.1f} s -> {folder}")
 
 
 def _checkpoint_path(out: pathlib.Path, group: Sequence[Arm]) -> pathlib.Path:
@@ -173,7 +259,7 @@ def run(arms: Sequence[Arm], out, *, resume: bool = True, time_budget_s: float |
     """Run every arm into ``out/ARM/`` (see the module docstring).
 
     Args:
-      arms: the arms (unique names).
+      arms: the arms and steps (:class:`Step`; unique names), run in order (fused arms at their first arm's place).
       out: the study folder; ``study.toml`` there names the arms. An existing study folder is gone on
         with when ``resume`` (its arms must be the same: else :class:`ConfigError`), refused otherwise.
       time_budget_s: stop at the end of the first checkpoint chunk after this many seconds (every call
@@ -187,6 +273,10 @@ def run(arms: Sequence[Arm], out, *, resume: bool = True, time_budget_s: float |
         raise ConfigError(f"arm names repeat: {', '.join(sorted({n for n in names if names.count(n) > 1}))}")
     if not arms:
         raise ConfigError("a study needs at least one arm")
+    for i, a in enumerate(arms):
+        earlier = {b.name for b in arms[:i] if isinstance(b, Step)}
+        if isinstance(a, Step) and set(a.inputs) - earlier:
+            raise ConfigError(f"step {a.name} reads {', '.join(sorted(set(a.inputs) - earlier))}, which is not an earlier step")
     if out.exists() and not out.is_dir():
         raise ConfigError(f"{out} is a file, not a study folder")
     if (out / "study.toml").exists():
@@ -204,7 +294,17 @@ def run(arms: Sequence[Arm], out, *, resume: bool = True, time_budget_s: float |
     deadline = None if time_budget_s is None else time.monotonic() + float(time_budget_s)
     ran, skipped, left = [], [], []
     with FolderLock(out):
-        for group in fuse(arms):
+        for group in _units(arms):
+            if isinstance(group, Step):
+                if results.is_complete(out / group.name):
+                    skipped.append(group.name)
+                    log(f"{group.name}: complete")
+                elif deadline is not None and time.monotonic() >= deadline and (ran or left):
+                    left.append(group.name)
+                else:
+                    _run_step(group, out, log)
+                    ran.append(group.name)
+                continue
             folders = [out / a.name for a in group]
             if all(results.is_complete(f) for f in folders):
                 skipped += [a.name for a in group]
@@ -296,9 +396,10 @@ def _load_arm(folder: pathlib.Path, name: str, spec: dict, search_names) -> ArmR
 
 
 def load(out, *, search_names: Sequence[str] | None = None) -> dict[str, ArmRun]:
-    """Every arm of the study folder ``out`` (:class:`ArmRun`, in ``study.toml``'s order); raises
+    """Every arm of the study folder ``out`` (:class:`ArmRun`; a step's :class:`StepRun`; in ``study.toml``'s order); raises
     :class:`ConfigError` naming an arm whose folder is missing, unfinished or damaged. ``search_names``
     picks the search parameters out of ``bests.csv`` (default: every parameter)."""
     out = pathlib.Path(out)
     spec = read_spec(out)
-    return {name: _load_arm(out / name, name, s, search_names) for name, s in spec.get("arm", {}).items()}
+    return {name: (_read_step(out / name, name, s) if "step" in s else _load_arm(out / name, name, s, search_names))
+            for name, s in spec.get("arm", {}).items()}

@@ -27,7 +27,7 @@ class Study:
       name: the paper (``mjxgait study NAME``).
       budgets: ``{preset: budget}`` (:func:`mjxgait.study.budget.presets`); default: the preset used when
         none is named.
-      arms: ``budget -> [Arm]``.
+      arms: ``budget -> [Arm or Step]`` (:mod:`.arms`).
       claims: the paper's claims, fixed before the runs that decide them.
       timings: ``{preset: text}``, the measured wall time of a budget with its device (``"168 s on one
         NVIDIA H100"``); a budget without one is listed as not measured.
@@ -49,14 +49,19 @@ class Study:
         """The arms of ``budget`` (a preset name or a budget), every arm on ``backend`` if given."""
         b = self.budget(budget) if budget is None or isinstance(budget, str) else budget
         out = list(self.arms(b))
-        if backend is not None:
-            out = [dataclasses.replace(a, overrides={**a.overrides, "backend": backend}) for a in out]
+        if backend is not None:  # a step takes the backend where it has a backend parameter
+            out = [a if isinstance(a, arms_.Step) and "backend" not in a.params
+                   else dataclasses.replace(a, params={**a.params, "backend": backend}) if isinstance(a, arms_.Step)
+                   else dataclasses.replace(a, overrides={**a.overrides, "backend": backend}) for a in out]
         return out
 
     def walks(self, budget) -> int:
-        """Rollouts the budget simulates: per arm seeds x iterations x population x trials."""
+        """Rollouts the budget simulates: per arm seeds x iterations x population x trials; a step's own count."""
         total = 0
         for a in self.arms_of(budget):
+            if isinstance(a, arms_.Step):
+                total += a.walks
+                continue
             e = a.experiment()
             total += a.seeds * e.iterations * e.optimizer.population_size * int(getattr(e.config, "trials", 1))
         return total
