@@ -36,7 +36,7 @@ import jax
 import numpy as np
 
 from mjxgait.landscape import grid_points
-from mjxgait.papers.kawai import KawaiConfig, gait, identify, study
+from mjxgait.papers.kawai import KawaiConfig, analysis, gait, identify, landscapes
 
 ex = importlib.import_module("mjxgait.papers.kawai.experiment")
 
@@ -156,7 +156,7 @@ def phase_confirm_noisy() -> None:
     for r, d, a, bf in zip(todo, th["distance"].mean(-1), fa["after"], fa["before"]):
         lo, _ = identify.loss(pts, d[None], np.array([a]))
         log({"kind": "confirm_noisy", "rows": r["rows"], "screen_loss": r["loss"], "loss": float(lo[0]),
-             "targets": identify.targets(d, float(a)), "falls_before": float(bf), "held_out": study.held_out(d),
+             "targets": identify.targets(d, float(a)), "falls_before": float(bf), "held_out": analysis.held_out(d),
              "wall_s": time.time() - t0})
 
 
@@ -179,7 +179,7 @@ def phase_confirm() -> None:
         for r, d, a, bf in zip(todo, th["distance"][..., 0], fa["after"], fa["before"]):
             lo, _ = identify.loss(pts, d[None], np.array([a]))
             rec = {"kind": "confirm", "rows": r["rows"], "screen_loss": r["loss"], "loss": float(lo[0]),
-                   "targets": identify.targets(d, float(a)), "falls_before": float(bf), "held_out": study.held_out(d),
+                   "targets": identify.targets(d, float(a)), "falls_before": float(bf), "held_out": analysis.held_out(d),
                    "wall_s": time.time() - t0}
             log(rec)
 
@@ -211,9 +211,9 @@ def phase_fig6() -> None:
     w = np.load(WORK / "worlds.npz")
     tables = w["distance"].mean(-1)
     t0 = time.time()
-    key = jax.random.PRNGKey(study.KEY_SEED)
-    res = study.fig6_tables(tables, key=jax.random.fold_in(key, 3))
-    sync = study.run_sync_stage(tables, study.budget("paper"), jax.random.fold_in(key, 4))
+    key = jax.random.PRNGKey(landscapes.KEY_SEED)
+    res = landscapes.fig6_tables(tables, key=jax.random.fold_in(key, 3))
+    sync = landscapes.run_sync_stage(tables, jax.random.fold_in(key, 4), iterations=40, pso_runs=10)
     np.savez(WORK / "fig6.npz", **{f"bars/{lab}/{f}": a for lab, v in res.items() for f, a in v.items()},
              **{f"sync_stage/{lab}/{f}": a for lab, v in sync.items() for f, a in v.items()})
     log({"kind": "fig6", "wall_s": time.time() - t0})
@@ -222,17 +222,17 @@ def phase_fig6() -> None:
 def world_verdicts(waive_falls: bool = False) -> dict:
     """{world: {claim id: Verdict}} from the worlds' landscapes and Fig. 6 runs; ``waive_falls``:
     the world check ``targets`` without its fall target (a conditional table, not verdicts)."""
-    from mjxgait.papers.kawai import claims, study
+    from mjxgait.papers.kawai import claims
 
     w, r = np.load(WORK / "worlds.npz"), dict(np.load(WORK / "fig6.npz"))
     fa = identify.falls({k: w[k] for k in ("fell", "fall_time", "landed", "landing_time")})
-    bars, sync = study.group(r, "bars"), study.group(r, "sync_stage")
+    bars, sync = analysis.group(r, "bars"), analysis.group(r, "sync_stage")
     out = {}
     for i, name in enumerate(w["names"]):
         table = w["distance"][i].mean(-1)
         tg = identify.targets(table, float(fa["after"][i]))
         checks = {"targets": tg["argmax_near"] and tg["at_optimum_ok"] if waive_falls else tg["met"],
-                  "sync_max_at_-5": -5 in study.local_maxima(study.sync_curve(study.grid(table)))}
+                  "sync_max_at_-5": -5 in analysis.local_maxima(analysis.sync_curve(analysis.grid(table)))}
         out[str(name)] = claims.judge_world(table, {k: {f: a[i] for f, a in v.items()} for k, v in bars.items()}, checks,
                                             {k: {f: a[i] for f, a in v.items()} for k, v in sync.items()})
     return out

@@ -1,5 +1,5 @@
 """Build notebooks/kawai.ipynb from the cells below (run it, then execute the notebook; the code it
-calls is in mjxgait/papers/kawai/study.py)."""
+calls is in mjxgait/papers/kawai/: study.py, landscapes.py, analysis.py)."""
 
 import pathlib
 
@@ -47,14 +47,16 @@ toe scores negative; the paper states no rule for it). We record **several indep
 recorded table (`mg.landscape.run_on_tables`: one compilation per bar for all tables), count trials
 both as *distinct timings* (§4's rule) and *all evaluations*, and run a live subset in simulation. The
 "existing" PSO starts uniformly at random (§2.2); the proposed one around the start (normal, variance 3).
-Raw results are stored in `kawai_runs.npz` beside this notebook.
+Raw results are stored in the study folder `kawai/` beside this notebook (one folder per step).
 
-**Budget and runs file.** The code lives in `mjxgait.papers.kawai.study`; this notebook calls it.
-`MJXGAIT_BUDGET` picks a preset of `study.BUDGETS` (`paper`, the default: the budget this notebook
-ran at; `smoke`: a tiny one for the tests); `MJXGAIT_RUNS` moves the runs file; `MJXGAIT_RUN=0`
-recomputes every number, table and figure from the stored runs file without simulating, `1` runs
-and rewrites it, unset: run only when the runs file is missing. The runs can also be made part by part
-from the command line: `python scripts/kawai_study.py --budget paper --runs notebooks/kawai_runs.npz --part landscapes|offline|live`.
+**Budget and study folder.** The study is on the study layer: `mjxgait.papers.kawai.study` declares its
+budgets, steps and claims, `.landscapes` runs the steps and reads the folder back, `.analysis` makes every
+table, verdict and figure; this notebook calls them. `MJXGAIT_BUDGET` picks a preset of `study.BUDGETS`
+(`paper`, the default: the budget this notebook ran at; `smoke`: a tiny one for the tests);
+`MJXGAIT_RUNS` moves the study folder; `MJXGAIT_RUN=0` recomputes every number, table and figure from the
+stored folder without simulating, `1` runs the steps the folder lacks, unset: run only when the folder is
+missing. From the command line: `mjxgait study kawai --budget paper --out notebooks/kawai --resume`
+(resumable step by step; `mjxgait study --list` gives each budget's cost).
 """)
 
 
@@ -64,23 +66,26 @@ import os, pathlib
 import jax
 import matplotlib.pyplot as plt
 from IPython.display import Markdown, display
-from mjxgait.papers.kawai import study
+from mjxgait.papers.kawai import analysis, landscapes, study
+from mjxgait.study.runs_file import device
 
 plt.rcParams.update({"figure.dpi": 85, "savefig.dpi": 85})
 
-BUDGET = study.budget(os.environ.get("MJXGAIT_BUDGET", "paper"))         # a preset of study.BUDGETS
-RUNS = pathlib.Path(os.environ.get("MJXGAIT_RUNS", "kawai_runs.npz"))    # raw per-run results
+BUDGET_NAME = os.environ.get("MJXGAIT_BUDGET", "paper")                  # a preset of study.BUDGETS
+BUDGET = study.budget(BUDGET_NAME)
+RUNS = pathlib.Path(os.environ.get("MJXGAIT_RUNS", "kawai"))             # the study folder: one folder per step
 RUN = study.should_run(RUNS, os.environ.get("MJXGAIT_RUN"))              # simulate, or recompute from RUNS
-BACKEND = study.simulator(study.study_config(BUDGET)).resolve_backend(3)  # auto: native MuJoCo on CPU, MJX on GPU
-print(f"jax {jax.__version__} | device: {study.device()}")
-print(study.budget_line(BUDGET, BACKEND))
+BACKEND = landscapes.simulator(landscapes.KawaiConfig(backend=BUDGET.backend)).resolve_backend(3)  # auto: native on CPU, MJX on GPU
+print(f"jax {jax.__version__} | device: {device()}")
+print(analysis.budget_line(BUDGET, BACKEND))
 """)
 
 code(r"""
 if RUN:
-    study.write_runs(RUNS, study.run(BUDGET))
-runs = study.read_runs(RUNS)   # every number below comes from the runs file
-print(f"raw results: {RUNS} ({RUNS.stat().st_size / 1e3:.0f} kB), recorded on {runs['device']} (backend {runs['backend']})"
+    study.STUDY.run(BUDGET_NAME, RUNS, progress=False)  # the steps the folder lacks (finished ones are kept)
+runs = landscapes.load_runs(RUNS)   # every number below comes from the study folder
+size = sum(f.stat().st_size for f in RUNS.rglob("arrays.npz"))
+print(f"raw results: {RUNS}/ ({size / 1e3:.0f} kB), recorded on {runs['device']} (backend {runs['backend']})"
       + ("" if RUN else "; recomputed from the stored runs, nothing simulated"))
 """)
 
@@ -93,12 +98,12 @@ The figure shows landscape 1 (and landscape 2's synchronised curve).
 """)
 
 code(r"""
-stats = study.all_stats(runs)
+stats = analysis.all_stats(runs)
 st = stats[0]
-print(study.landscape_text(st, int(runs["trials"]), float(runs["landscape_wall_s"]), runs.get("landscape_invalid")))
-display(Markdown(study.landscapes_table(stats)))
-lands = study.landscapes(runs)
-study.landscape_figure(study.grid(lands[0]), study.grid(lands[min(1, len(lands) - 1)]), st)
+print(analysis.landscape_text(st, int(runs["trials"]), float(runs["landscape_wall_s"]), runs.get("landscape_invalid")))
+display(Markdown(analysis.landscapes_table(stats)))
+lands = analysis.landscapes(runs)
+analysis.landscape_figure(analysis.grid(lands[0]), analysis.grid(lands[min(1, len(lands) - 1)]), st)
 plt.show()
 """)
 
@@ -112,9 +117,9 @@ one 4 ms control period). One landscape per threshold (0°: the ball leaves at t
 """)
 
 code(r"""
-rows = study.release_rows(runs)
-print(study.release_table(rows, float(runs["release_open_deg"])) if rows else "release sweep skipped (Budget.release_sweep is empty)")
-print(study.falls_text(runs))
+rows = analysis.release_rows(runs)
+print(analysis.release_table(rows, float(runs["release_open_deg"])) if rows else "release sweep skipped (Budget.release_sweep is empty)")
+print(analysis.falls_text(runs))
 """)
 
 md(r"""
@@ -132,12 +137,12 @@ twice, the same way for HC and PSO: *distinct timings* (a timing evaluated befor
 """)
 
 code(r"""
-bars = study.group(runs, "bars")
+bars = analysis.group(runs, "bars")
 best = [s.best_f for s in stats]
 print(f"{sum(v['best_f'].size for v in bars.values())} offline runs x 2 counts in {float(runs['fig6_wall_s']):.1f} s; "
       f"same path with and without memory: {all(bool(v['same_path'].all()) for v in bars.values())}")
-display(Markdown(study.bars_table(bars, best)))
-study.fig6_figure(bars, best)
+display(Markdown(analysis.bars_table(bars, best)))
+analysis.fig6_figure(bars, best)
 plt.show()
 """)
 
@@ -150,9 +155,9 @@ alone (`freeze_and_release(inner, [names], order=[])`) from every start on every
 """)
 
 code(r"""
-sync_stage = study.group(runs, "sync_stage")
+sync_stage = analysis.group(runs, "sync_stage")
 if sync_stage:
-    display(Markdown(study.sync_stage_table(sync_stage, [s.best_sync for s in stats])))
+    display(Markdown(analysis.sync_stage_table(sync_stage, [s.best_sync for s in stats])))
 else:
     print("stage-1 study skipped (Budget.sync_stage is off)")
 """)
@@ -162,13 +167,13 @@ md(r"""
 
 The same optimizers on the simulated throw itself (every evaluation a fresh pair of noisy trials), from
 all 8 starts, for `BUDGET.live_iterations` iterations (one compiled `mg.run_seeds` call each,
-`study.run_live`). With trial noise a re-visited point keeps its first score (HillClimb's memory), as
+`landscapes.run_live`). With trial noise a re-visited point keeps its first score (HillClimb's memory), as
 on the real robot's table; live trials are distinct timings.
 """)
 
 code(r"""
-live = study.group(runs, "live")
-print(study.live_text(live) if live else "live runs skipped (Budget.live_iterations = 0)")
+live = analysis.group(runs, "live")
+print(analysis.live_text(live) if live else "live runs skipped (Budget.live_iterations = 0)")
 """)
 
 md(r"""
@@ -176,14 +181,14 @@ md(r"""
 
 The servo's no-load speed and stall torque and the ball's mass are estimates (`models/README.md`). We
 re-throw the synchronised curve (8 timings × `BUDGET.trials` trials) with each changed, as model-field
-variants of the same batched rollout (`study.run_sensitivity`).
+variants of the same batched rollout (`landscapes.run_sensitivity`).
 """)
 
 code(r"""
-sens = study.group(runs, "sensitivity", fields=False)
+sens = analysis.group(runs, "sensitivity", fields=False)
 if sens:
-    print(study.sensitivity_text(sens, int(runs["trials"]), runs.get("sensitivity_unstable")))
-    display(Markdown(study.sensitivity_table(sens)))
+    print(analysis.sensitivity_text(sens, int(runs["trials"]), runs.get("sensitivity_unstable")))
+    display(Markdown(analysis.sensitivity_table(sens)))
 else:
     print("sensitivity study skipped (Budget.sensitivity is off)")
 """)
@@ -212,7 +217,7 @@ display(Markdown(identify.result_markdown(ident)))
 md("## Verdicts")
 
 code(r"""
-display(Markdown(study.summary(runs)))
+display(Markdown(analysis.summary(runs)))
 """)
 
 nb = nbformat.v4.new_notebook()

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from mjxgait.landscape import grid_points
-from mjxgait.papers.kawai import claims, gait, identify, study
+from mjxgait.papers.kawai import claims, gait, identify, landscapes
 
-POINTS = grid_points(study.space())
+POINTS = grid_points(landscapes.space())
 
 
 def test_throw_command_with_the_as_built_world_is_throw_timing():
@@ -176,13 +176,13 @@ def test_plateau_best_x_is_the_climbers_centre():
     best_x = np.array([[[0, -1, 1], [0, -1, 1]]], np.float64)  # the first tied point asked
     best_f = np.array([[60.0, 60.0]])
     centre = np.array([[[-1, -1, 1], [-3, -3, -3]]], np.float64)  # run 2's centre is not at the best
-    got = study.plateau_best_x(_HC(centre), best_x, best_f, tables)
+    got = landscapes.plateau_best_x(_HC(centre), best_x, best_f, tables)
     assert got[0, 0].tolist() == [-1, -1, 1] and got[0, 1].tolist() == [0, -1, 1]
     maps = np.array([[[[0, 0, 0], [0, 1, 1], [0, 1, 2]]] * 2])  # (1, 2, stages, 3)
     fr = _FR(np.array([[[-1, 5, 5], [-1, -1, 1]]], np.float64), maps, np.array([[0, 2]]))  # run 1 still tied
-    got = study.plateau_best_x(fr, np.zeros((1, 2, 3)), np.array([[_cone((-1, -1, 1))[0], 60.0]]), tables)
+    got = landscapes.plateau_best_x(fr, np.zeros((1, 2, 3)), np.array([[_cone((-1, -1, 1))[0], 60.0]]), tables)
     assert got[0, 1].tolist() == [-1, -1, 1]
-    assert study.climber_centre(fr)[0, 0].tolist() == [-1, -1, -1]
+    assert landscapes.climber_centre(fr)[0, 0].tolist() == [-1, -1, -1]
 
 
 def test_the_identified_config_throws_the_identified_world():
@@ -200,8 +200,8 @@ def test_the_identified_config_throws_the_identified_world():
     s = ex.simulator(cfg).rollout(jnp.asarray(pts))
     ref = identify.throw(ex.world_simulator(cfg), np.array([list(w.values())]), pts)
     assert list(w) == list(gait.WORLD_FIELDS) + ["hand_friction"]
-    np.testing.assert_allclose(np.asarray(study.fitness.throw_distance(s)), ref["distance"][0, :, 0], rtol=1e-5)
-    assert abs(float(study.fitness.throw_distance(s)[0]) - identify.TARGET_CM) <= identify.TARGET_TOL_CM
+    np.testing.assert_allclose(np.asarray(landscapes.fitness.throw_distance(s)), ref["distance"][0, :, 0], rtol=1e-5)
+    assert abs(float(landscapes.fitness.throw_distance(s)[0]) - identify.TARGET_CM) <= identify.TARGET_TOL_CM
     assert ex.simulator(cfg).robot.model.geom_friction[ex.simulator(cfg).robot.model.geom("l_hand").id, 0] == pytest.approx(
         w["hand_friction"])
 

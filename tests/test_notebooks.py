@@ -143,21 +143,25 @@ KAWAI = ROOT / "notebooks" / "kawai.ipynb"
 
 @pytest.mark.slow
 def test_kawai_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
-    """The kawai notebook top to bottom: one-trial landscape, three Fig. 6 bars, no live runs (~50 s)."""
-    stored = ROOT / "notebooks" / "kawai_runs.npz"
-    before = _mtime(stored)
-    runs = tmp_path / "runs.npz"
+    """The kawai notebook top to bottom: one-trial landscape, three Fig. 6 bars, no live runs (~50 s),
+    into a study folder of its own (the stored notebooks/kawai/ untouched)."""
+    from mjxgait.papers.kawai import landscapes
+
+    stored = ROOT / "notebooks" / "kawai"
+    before = {f: _mtime(f) for f in stored.rglob("*") if f.is_file()}
+    runs = tmp_path / "kawai"
     work = tmp_path / "notebooks"
     nb = _execute_copy(KAWAI, work, monkeypatch, {"MJXGAIT_BUDGET": "smoke", "MJXGAIT_RUNS": str(runs)})
 
-    with np.load(runs) as z:
-        assert z["landscape"].shape == (512,) and int(z["trials"]) == 1
-        assert z["fig6/HC/evaluations"].shape == (8,) and z["fig6/PSO N=8/best_f"].shape == (4,)
-        assert z["fig6/FR-HC knee/best_x"].shape == (8, 3)
-        assert float(z["landscape"].max()) > 30.0  # tens of centimetres
-        assert int(z["landscape_invalid"]) == 0 and "sensitivity/as built" not in z  # smoke: no sensitivity study
-    after = _mtime(stored)
-    assert after == before, "the notebook overwrote notebooks/kawai_runs.npz"
+    z = landscapes.load_runs(runs)
+    assert sorted(p.name for p in runs.iterdir() if p.is_dir()) == ["bars", "landscapes"]  # smoke: two steps
+    assert z["landscape"].shape == (512,) and int(z["trials"]) == 1
+    assert z["fig6/HC/evaluations"].shape == (8,) and z["fig6/PSO N=8/best_f"].shape == (4,)
+    assert z["fig6/FR-HC knee/best_x"].shape == (8, 3)
+    assert float(z["landscape"].max()) > 30.0  # tens of centimetres
+    assert int(z["landscape_invalid"]) == 0 and "sensitivity/as built" not in z  # smoke: no sensitivity study
+    after = {f: _mtime(f) for f in stored.rglob("*") if f.is_file()}
+    assert after == before, "the notebook wrote into notebooks/kawai/"
     text = _markdown(nb)
     assert "### Summary" in text and "Freeze and release needs fewer trials" in text
 

@@ -86,10 +86,10 @@ PAPERS = {
         "resume": "by arm and checkpoint: the partial file beside the runs file",
     },
     "kawai": {
-        "argv": ["-m", "mjxgait.papers.kawai.study", "--budget", "paper", "--runs", "{runs}", "--part", "{part}"],
-        "runs": "kawai_runs.npz",
-        "parts": ("landscapes", "offline", "live"),
-        "resume": "by part: each part adds its keys to the runs file",
+        "argv": ["-m", "mjxgait.cli", "study", "kawai", "--budget", "paper", "--out", "{runs}", "--resume",
+                 "--time-budget", "{budget_s}"],
+        "runs": "kawai",
+        "resume": "by step: the study folder keeps every finished step (mjxgait study kawai --resume)",
     },
 }
 TINY_PAPERS = {"niehaus2007": "smoke", "hornby2005": "tiny", "lima": "smoke", "kawai": "tiny"}
@@ -272,6 +272,14 @@ def step_pso(rec, args, env):
     return res
 
 
+def _copy(src: pathlib.Path, dst: pathlib.Path) -> None:
+    """A runs file, or a study folder (its lock and checkpoints left behind), copied over ``dst``."""
+    if src.is_dir():
+        shutil.copytree(src, dst, dirs_exist_ok=True, ignore=shutil.ignore_patterns(".lock", ".checkpoint-*"))
+    else:
+        shutil.copy2(src, dst)
+
+
 def step_paper(rec, args, env, name: str):
     spec = PAPERS[name]
     keep = args.keep
@@ -279,7 +287,7 @@ def step_paper(rec, args, env, name: str):
     runs = keep / spec["runs"]
     done_runs = args.done / spec["runs"] if args.done else None
     if not runs.exists() and done_runs is not None and done_runs.exists():
-        shutil.copy2(done_runs, runs)  # an earlier call's runs file: its parts are kept
+        _copy(done_runs, runs)  # an earlier call's runs file (or study folder): its parts are kept
     state_file = keep / f"{name}.parts.json"
     finished = json.loads(state_file.read_text()) if state_file.exists() else []
     if done_runs is not None and (args.done / f"{name}.parts.json").exists() and not finished:
@@ -299,7 +307,7 @@ def step_paper(rec, args, env, name: str):
             finished.append(part)
             state_file.write_text(json.dumps(finished))
         if runs.exists():
-            shutil.copy2(runs, rec.out / spec["runs"])
+            _copy(runs, rec.out / spec["runs"])
         if state_file.exists():
             shutil.copy2(state_file, rec.out / state_file.name)
         if res["rc"] != 0:

@@ -2,14 +2,14 @@
 
 Every claim is a :class:`mjxgait.study.Claim` with its test fixed here, before the runs that decide
 it; :func:`judge_world` judges them on one world's landscape and Fig. 6 bars
-(:func:`.study.fig6_tables` output at one landscape index) with :func:`mjxgait.study.judge`. Ties
+(:func:`.landscapes.fig6_tables` output at one landscape index) with :func:`mjxgait.study.judge`. Ties
 are ties: a trial-count comparison is a signed-rank or rank-sum test (tied runs drop out or share
 ranks), "the fewest" is never a dict-order winner, and the tied-pair claim is judged only where
 exactly one release order keeps the optimum's equal pair tied (:func:`tied_pair_orders`, the
 optimum's plateau through :func:`mjxgait.study.stats.ties`).
 
 Runs pair by start: HC and every FR-HC order run once from each of the 8 diagonal starts in the same
-order (:func:`.study.initial_values`), so a start's FR-HC count pairs with its HC count. PSO runs
+order (:func:`.landscapes.initial_values`), so a start's FR-HC count pairs with its HC count. PSO runs
 are independent samples (rank-sum tests). Every claim requires the world check ``targets`` (the
 identification's fitted targets met on that world, :func:`.identify.targets`): on a world that is
 not the paper's, the landscape claims are not testable (``../shared/STUDY_RULES.md`` rule 1).

@@ -174,8 +174,8 @@ def _identified_simulator(config: KawaiConfig) -> sim.Simulator:
 
 def world_simulator(config: KawaiConfig) -> sim.Simulator:
     """A simulator whose parameter vector carries the world's constants after the timings (13,):
-    :func:`.gait.throw_command`, so one batch throws many worlds (``scripts/identify_kawai.py``,
-    :func:`.study.world_landscapes`)."""
+    :func:`.gait.throw_command`, so one batch throws many worlds
+    (``scripts/identify_kawai.py``)."""
     r = load_robot(config)
     if r.model.neq < 1 or r.model.equality("grip").name != "grip":
         raise ValueError(f"{r.name}: the throw needs the weld equality 'grip' holding the ball")

@@ -10,7 +10,7 @@ ball, :data:`HAND_FRICTION_BOUNDS`). They are **fitted** on three targets only:
 * at most 10 % of throws falling after the ball has landed (a robot that threw 1 024 times stood).
 
 The synchronised curve's maxima (-1 and -5, §5.2, Fig. 7a) and Fig. 6's orderings are **held out**:
-never in the loss, reported as checks (:func:`.study.held_out`).
+never in the loss, reported as checks (:func:`.analysis.held_out`).
 
 Cheap screening: a world is first thrown at :func:`screen_points` only (the 27 timings around the
 paper's optimum and a coarse 3 x 3 x 3 grid of the rest, one noiseless throw each); only the best

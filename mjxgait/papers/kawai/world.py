@@ -1,6 +1,6 @@
 """The kawai throw world the identification chose (``identified.json`` beside this module, written by
 ``scripts/identify_kawai.py``) and the ball-hand contact it sets: what :func:`.experiment.experiment`
-reads for ``world="identified"`` (kept apart from :mod:`.identify`, which reads the study)."""
+reads for ``world="identified"`` (kept apart from :mod:`.identify`, which reads the analysis)."""
 
 from __future__ import annotations
 
