@@ -109,6 +109,47 @@ def _scaled(scale):
     return mg.Problem(mg.ParamSpace(["a", "b"], [-1.0, -1.0], [1.0, 1.0]), evaluate, name="scaled")
 
 
+CALLS = []
+
+
+def _table_step(inputs, *, n, scale=1.0):
+    """A study step: no optimizer run, a table of ``n`` numbers."""
+    CALLS.append("table")
+    return {"table": scale * np.arange(n, dtype=np.float32), "n": n, "label": "t"}
+
+
+def _sum_step(inputs, *, offset):
+    CALLS.append("sum")
+    return {"sum/total": float(inputs["table"]["table"].sum()) + offset}
+
+
+def test_steps_store_their_arrays_in_order_read_earlier_steps_and_are_not_redone(tmp_path):
+    steps = [arms_.Step("table", _table_step, {"n": 4}, walks=4),
+             Arm("lo", SPHERE, {"iterations": 2}, {"inertia_w": [0.3]}, 2, 5),
+             arms_.Step("sum", _sum_step, {"offset": 1.0}, ("table",))]
+    CALLS.clear()
+    r = arms_.run(steps, tmp_path / "s", progress=False, log=lambda s: None)
+    assert r.complete and r.ran == ("table", "lo", "sum") and CALLS == ["table", "sum"]
+    back = arms_.load(tmp_path / "s")
+    assert list(back) == ["table", "lo", "sum"] and isinstance(back["table"], arms_.StepRun)
+    assert list(back["table"].arrays) == ["table", "n", "label"] and str(back["table"].arrays["label"]) == "t"
+    np.testing.assert_array_equal(back["table"].arrays["table"], [0, 1, 2, 3])
+    assert float(back["sum"].arrays["sum/total"]) == 7.0 and back["lo"].seeds == 2
+    assert back["sum"].spec["step"].endswith("test_study_layer._sum_step") and back["sum"].summary["wall_s"] >= 0
+    CALLS.clear()
+    again = arms_.run(steps, tmp_path / "s", progress=False, log=lambda s: None)
+    assert again.ran == () and again.skipped == ("table", "lo", "sum") and CALLS == []
+    other = [dataclasses.replace(steps[0], params={"n": 5})] + steps[1:]
+    with pytest.raises(ConfigError, match="other arms.*table"):
+        arms_.run(other, tmp_path / "s", progress=False, log=lambda s: None)
+    with pytest.raises(ConfigError, match="not an earlier step"):
+        arms_.run(steps[::-1], tmp_path / "t", progress=False, log=lambda s: None)
+    with pytest.raises(ConfigError, match="module-level"):
+        arms_.Step("x", lambda inputs: {})
+    study = mg.study.Study("toy", {"paper": None}, lambda b: steps)
+    assert study.walks("paper") == 4 + 2 * 2 * 4  # the step's own count, then seeds x iterations x particles
+
+
 def test_another_closure_of_the_same_factory_is_refused(tmp_path):
     ck = tmp_path / "run.npz"
     opt = mg.optim.PSO(swarm_size=4)
