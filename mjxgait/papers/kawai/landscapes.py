@@ -369,9 +369,11 @@ def step_of(key: str) -> str:
 def load_runs(folder) -> dict:
     """The study folder ``folder`` (``mjxgait study kawai``) as the flat runs dict of :mod:`.analysis`:
     every step's arrays, in step order (:func:`mjxgait.study.load`)."""
-    from mjxgait.study import load
+    from mjxgait.study import StepRun, load
 
     out = {}
     for name, r in load(pathlib.Path(folder)).items():
-        out.update(r.arrays if hasattr(r, "arrays") else {})
+        if not isinstance(r, StepRun):
+            raise ValueError(f"{folder}: {name} is an optimizer arm; the kawai study folder holds steps only")
+        out.update(r.arrays)
     return out
