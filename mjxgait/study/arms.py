@@ -39,7 +39,7 @@ from mjxgait import cache, experiments, results
 from mjxgait.checkpoint import TimeBudgetReached
 from mjxgait.config import ConfigError
 from mjxgait.runs import FolderLock, run_group
-from mjxgait.study.runs_file import device
+from mjxgait.study.runs_file import device, read_runs, write_runs
 
 __all__ = ["Arm", "ArmRun", "Step", "StepRun", "StudyRun", "fuse", "load", "read_spec", "run", "spec_toml"]
 
@@ -180,8 +180,6 @@ def _units(items: Sequence) -> list:
 
 
 def _read_step(folder: pathlib.Path, name: str, spec: dict) -> StepRun:
-    from mjxgait.study.runs_file import read_runs
-
     if not results.is_complete(folder):
         raise ConfigError(f"{folder} holds no finished step (no summary.json): run the study again to finish it")
     try:
@@ -192,8 +190,6 @@ def _read_step(folder: pathlib.Path, name: str, spec: dict) -> StepRun:
 
 
 def _run_step(step: Step, out: pathlib.Path, log) -> None:
-    from mjxgait.study.runs_file import write_runs
-
     folder = out / step.name
     inputs = {n: _read_step(out / n, n, {}).arrays for n in step.inputs}
     log(f"{step.name}: step {step.spec()['step']}")

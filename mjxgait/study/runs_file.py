@@ -1,6 +1,6 @@
 """The ``.npz`` runs files of the paper studies that have not moved onto result folders yet: what their
 notebooks store and recompute from. A study on the layer writes one standard result folder per arm
-instead (:mod:`mjxgait.study.arms`)."""
+instead (:mod:`mjxgait.study.arms`); a study step's arrays are written with :func:`write_runs`."""
 
 from __future__ import annotations
 
