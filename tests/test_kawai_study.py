@@ -54,12 +54,11 @@ def test_stored_folder_is_the_paper_budgets_study(tmp_path):
 
     spec = arms_.read_spec(STORED)
     assert spec["study"]["name"] == "kawai" and spec["study"]["budget"] == "paper"
-    arms_._check_same_arms(STORED, study.STUDY.arms_of("paper"))  # raises if the steps differ
-    with pytest.raises(ConfigError, match="other arms"):
-        arms_._check_same_arms(STORED, study.STUDY.arms_of("smoke"))
     copy = shutil.copytree(STORED, tmp_path / "kawai")
-    r = study.STUDY.run("paper", copy, progress=False, log=lambda s: None)
+    r = study.STUDY.run("paper", copy, progress=False, log=lambda s: None)  # refused if the steps differed
     assert r.complete and r.ran == () and r.skipped == tuple(landscapes.STEPS)
+    with pytest.raises(ConfigError, match="other arms"):
+        study.STUDY.run("smoke", copy, progress=False, log=lambda s: None)
 
 
 def test_group_reads_the_flat_runs_keys():
