@@ -125,20 +125,20 @@ def _sum_step(inputs, *, offset):
 
 def test_steps_store_their_arrays_in_order_read_earlier_steps_and_are_not_redone(tmp_path):
     steps = [arms_.Step("table", _table_step, {"n": 4}, walks=4),
-             Arm("lo", SPHERE, {"iterations": 2}, {"inertia_w": [0.3]}, 2, 5),
+             Arm("long", SPHERE, {"iterations": 8}, {}, 3, 5),  # the shape of the fixture's "long": no new program
              arms_.Step("sum", _sum_step, {"offset": 1.0}, ("table",))]
     CALLS.clear()
     r = arms_.run(steps, tmp_path / "s", progress=False, log=lambda s: None)
-    assert r.complete and r.ran == ("table", "lo", "sum") and CALLS == ["table", "sum"]
+    assert r.complete and r.ran == ("table", "long", "sum") and CALLS == ["table", "sum"]
     back = arms_.load(tmp_path / "s")
-    assert list(back) == ["table", "lo", "sum"] and isinstance(back["table"], arms_.StepRun)
+    assert list(back) == ["table", "long", "sum"] and isinstance(back["table"], arms_.StepRun)
     assert list(back["table"].arrays) == ["table", "n", "label"] and str(back["table"].arrays["label"]) == "t"
     np.testing.assert_array_equal(back["table"].arrays["table"], [0, 1, 2, 3])
-    assert float(back["sum"].arrays["sum/total"]) == 7.0 and back["lo"].seeds == 2
+    assert float(back["sum"].arrays["sum/total"]) == 7.0 and back["long"].seeds == 3
     assert back["sum"].spec["step"].endswith("test_study_layer._sum_step") and back["sum"].summary["wall_s"] >= 0
     CALLS.clear()
     again = arms_.run(steps, tmp_path / "s", progress=False, log=lambda s: None)
-    assert again.ran == () and again.skipped == ("table", "lo", "sum") and CALLS == []
+    assert again.ran == () and again.skipped == ("table", "long", "sum") and CALLS == []
     other = [dataclasses.replace(steps[0], params={"n": 5})] + steps[1:]
     with pytest.raises(ConfigError, match="other arms.*table"):
         arms_.run(other, tmp_path / "s", progress=False, log=lambda s: None)
@@ -147,7 +147,7 @@ def test_steps_store_their_arrays_in_order_read_earlier_steps_and_are_not_redone
     with pytest.raises(ConfigError, match="module-level"):
         arms_.Step("x", lambda inputs: {})
     study = mg.study.Study("toy", {"paper": None}, lambda b: steps)
-    assert study.walks("paper") == 4 + 2 * 2 * 4  # the step's own count, then seeds x iterations x particles
+    assert study.walks("paper") == 4 + 3 * 8 * 4  # the step's own count, then seeds x iterations x particles
 
 
 def test_another_closure_of_the_same_factory_is_refused(tmp_path):
