@@ -5,10 +5,15 @@ candidates and times), the physics runs in C++ on the host, and the frames come 
 same :class:`~mjxgait.sim.channels.Layout` (and the same gather) as the MJX backend's. MJX on a CPU
 is about 10x slower than native MuJoCo, so this is the fast path on a CPU.
 
-Commands: joint targets (``mjSTATE_CTRL``) and equality switches (``mjSTATE_EQ_ACTIVE``, which
-``mujoco.rollout``'s ``control_spec`` accepts in MuJoCo 3.17) are supported; time-varying servo
-gains are not (a rollout cannot change model fields between steps): use the MJX backend, or a
-constant ``actuator_gainprm`` / ``actuator_biasprm`` variant.
+Commands: joint targets (``mjSTATE_CTRL``), equality switches (``mjSTATE_EQ_ACTIVE``, which
+``mujoco.rollout``'s ``control_spec`` accepts in MuJoCo 3.17) and servo gains (``Command.gain``).
+A rollout cannot change model fields between its steps, so a controller that commands gains is
+simulated one control period per ``mujoco.rollout`` call: before each call the worker rewrites its
+own model copy's position-servo parameters (``gainprm[:, 0] = kp``, ``biasprm[:, 1] = -kp``,
+:func:`mjxgait.sim.commands.with_gain`, as the MJX backend does for its step's model), and the next
+call continues from the full physics state and ``qacc_warmstart`` of the last, exactly as the
+early-stop chunks below do (the same worker pool, so the threads stay busy). Each worker owns a copy
+of the model (with variants: each candidate's own copy), so no thread sees another's gains.
 
 Determinism: each rollout starts from an explicit warm start (``qacc_warmstart`` of the initial
 state), so a candidate's result does not depend on what its thread simulated before. With variants
@@ -105,36 +110,40 @@ def frames(sim, params: jax.Array, ctrl_offset: jax.Array | None, variants, qvel
     if sim.observe is not None:
         raise ValueError("the native backend runs open-loop controllers only; use backend='mjx' with observe")
     cmd = sim.commands(params, ctrl_offset)  # Command with (n, steps, ...) leaves
-    if cmd.gain is not None:
-        raise ValueError("the native backend cannot change servo gains during a rollout (Command.gain); "
-                         "use backend='mjx', or a constant actuator_gainprm/biasprm variant")
-    cmd, ok = commands.sanitize(cmd, sim.robot.default_pose, None)
+    kp0 = jnp.asarray(sim.robot.model.actuator_gainprm[:, 0], jnp.float32)
+    if cmd.gain is not None and "actuator_gainprm" in variants:
+        kp0 = variants["actuator_gainprm"][..., None, :, 0]  # a non-finite gain falls back to the variant's kp
+    cmd, ok = commands.sanitize(cmd, sim.robot.default_pose, None if cmd.gain is None else kp0)
     n = params.shape[0]
     names = sorted(variants)
     out = jax.ShapeDtypeStruct((n, sim.steps + 1, layout.width), jnp.float32)
     eq = () if cmd.eq_active is None else (cmd.eq_active.astype(jnp.float32),)
+    gain = () if cmd.gain is None else (cmd.gain.astype(jnp.float32),)
     fr = jax.pure_callback(
-        functools.partial(_host_rollout, sim, layout, names, bool(eq), bool(sim.early_stop)), out, cmd.ctrl, *eq, qvel0,
-        *[variants[k] for k in names], vmap_method="expand_dims",
+        functools.partial(_host_rollout, sim, layout, names, bool(eq), bool(gain), bool(sim.early_stop)), out,
+        cmd.ctrl, *eq, *gain, qvel0, *[variants[k] for k in names], vmap_method="expand_dims",
     )
     ok = jnp.concatenate([jnp.ones(ok.shape[:-1] + (1,), bool), ok], axis=-1)
     return layout.set_ctrl_ok(fr, ok)
 
 
-def _host_rollout(sim, layout: Layout, variant_names, has_eq: bool, early_stop: bool, ctrl, *rest):
-    """Host side: ctrl (..., steps, nu), [eq_active (..., steps, neq)], qvel0 (..., nv), variants
-    -> frames (..., steps + 1, width) float32 (with ``early_stop``: see the module docstring)."""
+def _host_rollout(sim, layout: Layout, variant_names, has_eq: bool, has_gain: bool, early_stop: bool, ctrl, *rest):
+    """Host side: ctrl (..., steps, nu), [eq_active (..., steps, neq)], [gain (..., steps, nu)],
+    qvel0 (..., nv), variants -> frames (..., steps + 1, width) float32 (with ``early_stop`` or
+    gains: see the module docstring)."""
     from mujoco import rollout as mj_rollout
 
     m, robot = sim.robot.model, sim.robot
     rest = list(rest)
     eq = np.asarray(rest.pop(0), np.float64) if has_eq else None
+    gain = np.asarray(rest.pop(0), np.float64) if has_gain else None
     qvel0, values = np.asarray(rest[0], np.float64), [np.asarray(v) for v in rest[1:]]
     ctrl = np.asarray(ctrl, np.float64)
     # Under vmap (expand_dims) an unbatched argument arrives with size-1 leading axes: broadcast all
     # to the common leading shape (..., n) and flatten it.
     field_ndim = [np.ndim(getattr(m, name)) for name in variant_names]
     lead = np.broadcast_shapes(ctrl.shape[:-2], qvel0.shape[:-1], *(() if eq is None else (eq.shape[:-2],)),
+                               *(() if gain is None else (gain.shape[:-2],)),
                                *[v.shape[: v.ndim - k] for v, k in zip(values, field_ndim)])
 
     def rows(v, ndim):
@@ -177,12 +186,15 @@ def _host_rollout(sim, layout: Layout, variant_names, has_eq: bool, early_stop: 
         control_spec = control_spec | mujoco.mjtState.mjSTATE_EQ_ACTIVE
         controls = np.concatenate([ctrl, rows(eq, 2)], axis=-1)  # state order: ctrl, then eq_active
     controls = np.repeat(controls, robot.substeps, axis=1)
-    if early_stop:
-        fell = functools.partial(_host_fell, layout, sim.fall_height * robot.stand_height,
-                                 float(np.deg2rad(sim.fall_tilt_deg)))
-        chunk = max(1, round(EARLY_STOP_CHUNK_S / robot.control_period))
+    if early_stop or gain is not None:
+        fell = None
+        chunk = sim.steps
+        if early_stop:
+            fell = functools.partial(_host_fell, layout, sim.fall_height * robot.stand_height,
+                                     float(np.deg2rad(sim.fall_tilt_deg)))
+            chunk = max(1, round(EARLY_STOP_CHUNK_S / robot.control_period))
         fr = _rollout_until_fallen(models, datas, initial, warmstart, controls, int(control_spec), robot.substeps,
-                                   chunk, layout, fell)
+                                   chunk, layout, fell, None if gain is None else rows(gain, 2))
     else:
         # the warm start is given explicitly: otherwise each thread's last rollout would leak into the next
         state, sensordata = mj_rollout.rollout(models, datas, initial, controls, control_spec=int(control_spec),
@@ -213,47 +225,59 @@ def _host_fell(layout: Layout, fall_height_m: float, fall_tilt_rad: float, frame
 
 def _rollout_until_fallen(models, datas: list[mujoco.MjData], initial: np.ndarray, warmstart: np.ndarray,
                           controls: np.ndarray, control_spec: int, substeps: int, chunk: int, layout: Layout,
-                          fell) -> np.ndarray:
+                          fell=None, gains: np.ndarray | None = None) -> np.ndarray:
     """Frames (n, steps, width) float64 at control steps 1..steps of n candidates, each simulated in
-    chunks of ``chunk`` control steps until ``fell(chunk frames)`` or a MuJoCo warning (see the
-    module docstring); after its stop a candidate's frames repeat its last simulated frame.
+    chunks of ``chunk`` control steps until ``fell(chunk frames)`` (``fell=None``: never) or a
+    MuJoCo warning (see the module docstring); after its stop a candidate's frames repeat its last
+    simulated frame.
 
     Args: models: one MjModel or n of them; datas: the worker MjData (one worker each);
     initial: (n, nstate) full physics states; warmstart: (1 or n, nv); controls: (n, steps *
-    substeps, ncontrol).
+    substeps, ncontrol); gains: (n, steps, nu) servo kp per control step, or None. With gains each
+    chunk is simulated one control period per ``mujoco.rollout`` call, after rewriting the
+    position-servo parameters of the worker's model copy (of candidate ``i``'s own model where
+    ``models`` is a list: each candidate's copy is used by one task only).
     """
     from mujoco import rollout as mj_rollout
 
     n, nphys = controls.shape[:2]
     steps, nq = nphys // substeps, datas[0].qpos.shape[0]
     frames = np.empty((n, steps, layout.width))
-    free = queue.SimpleQueue()  # the workers' MjData: each task takes one and gives it back
+    free = queue.SimpleQueue()  # the workers' MjData (and model copy): each task takes one and gives it back
     for d in datas:
-        free.put(d)
+        own = copy.copy(models) if gains is not None and not isinstance(models, list) else None
+        free.put((d, own))
     runners = threading.local()  # one pool-less Rollout per worker thread (rolls out on that thread)
 
     def simulate(i: int) -> None:
-        model = models[i] if isinstance(models, list) else models
         runner = getattr(runners, "rollout", None)
         if runner is None:
             runner = runners.rollout = mj_rollout.Rollout(nthread=0)
-        d = free.get()
+        d, own = free.get()
+        model = models[i] if isinstance(models, list) else (own if own is not None else models)
         try:
             state, warm = initial[i: i + 1], warmstart[min(i, len(warmstart) - 1)][None]
             for a in range(0, steps, chunk):
                 b = min(a + chunk, steps)
-                ctrl = np.ascontiguousarray(controls[i: i + 1, a * substeps: b * substeps])
-                st, sd = runner.rollout(model, d, state, ctrl, control_spec=control_spec, initial_warmstart=warm)
-                idx = np.arange(substeps - 1, st.shape[1], substeps)
-                frames[i, a:b] = layout.gather(st[0, idx, 1: 1 + nq], sd[0, idx], 1.0)
-                # a warning: mujoco.rollout holds the state from the next step on, to the end of the walk
-                held = any(w.number for w in d.warning)
-                if held or fell(frames[i, a:b]):
+                # one rollout call per chunk, or per control period where the servo gains change
+                for k0, k1 in ([(a, b)] if gains is None else [(k, k + 1) for k in range(a, b)]):
+                    if gains is not None:
+                        model.actuator_gainprm[:, 0] = gains[i, k0]
+                        model.actuator_biasprm[:, 1] = -gains[i, k0]
+                    ctrl = np.ascontiguousarray(controls[i: i + 1, k0 * substeps: k1 * substeps])
+                    st, sd = runner.rollout(model, d, state, ctrl, control_spec=control_spec, initial_warmstart=warm)
+                    idx = np.arange(substeps - 1, st.shape[1], substeps)
+                    frames[i, k0:k1] = layout.gather(st[0, idx, 1: 1 + nq], sd[0, idx], 1.0)
+                    # a warning: mujoco.rollout holds the state from the next step on, to the end of the walk
+                    if any(w.number for w in d.warning):
+                        frames[i, k1:] = frames[i, k1 - 1]
+                        return
+                    state, warm = st[:, -1], d.qacc_warmstart.copy()[None]
+                if fell is not None and fell(frames[i, a:b]):
                     frames[i, b:] = frames[i, b - 1]
                     return
-                state, warm = st[:, -1], d.qacc_warmstart.copy()[None]
         finally:
-            free.put(d)
+            free.put((d, own))
 
     with concurrent.futures.ThreadPoolExecutor(max_workers=len(datas)) as pool:
         list(pool.map(simulate, range(n)))  # list(): re-raises a worker's exception here

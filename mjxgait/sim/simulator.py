@@ -13,12 +13,13 @@ Two backends produce frames of the same layout, from the same initial state
 
 * ``"mjx"`` (:mod:`mjxgait.sim.mjx_backend`) — MuJoCo MJX, pure JAX, traced into the caller's jit;
 * ``"native"`` (:mod:`mjxgait.sim.native_backend`) — multithreaded native MuJoCo through a
-  ``jax.pure_callback``, for open-loop controllers without gain commands.
+  ``jax.pure_callback``, for open-loop controllers (servo gain commands are simulated one control
+  period per ``mujoco.rollout`` call).
 
 ``backend="auto"`` (:meth:`Simulator.resolve_backend`) picks native MuJoCo on a CPU and MuJoCo Warp
 (``"warp"``) on one GPU, and MJX-JAX (``"mjx"``) wherever the rollout needs what the chosen one cannot
-do: a closed-loop ``observe``, servo gains commanded during the rollout (``Command.gain``, found with
-``jax.eval_shape`` on the controller; Hornby et al.'s OPEN-R gait), model-field variants (MuJoCo Warp),
+do: a closed-loop ``observe`` (both), servo gains commanded during the rollout (MuJoCo Warp:
+``Command.gain``, found with ``jax.eval_shape`` on the controller), model-field variants (MuJoCo Warp),
 warp-lang not installed, several devices or a TPU (MuJoCo Warp is not sharded). MuJoCo Warp's CUDA
 kernels compile on first use into its kernel cache: ``$MJXGAIT_WARP_CACHE`` when set
 (:func:`warp_cache_dir`), else warp's own (``$WARP_CACHE_PATH``, else under the user's cache folder).
@@ -277,7 +278,7 @@ class Simulator:
             gains = False
         platform = jax.default_backend()
         if platform == "cpu":
-            return "mjx" if gains else "native"
+            return "native"
         model_variants = set(variants or ()) - {"ctrl_offset"}
         if gains or model_variants or platform != "gpu" or devices.count() > 1 or not warp_available():
             return "mjx"
