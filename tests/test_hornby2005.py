@@ -89,7 +89,7 @@ def test_openr_controller_commands_eq1_gains():
     ratio = kp / OPENR.kp
     assert ratio.min() >= 103 / 255 - 1e-6 and np.allclose(ratio[:, 0], ratio[:, 2])
     steps = exp.simulator.steps
-    assert exp.simulator.resolve_backend(20) == "mjx" and steps == 100
+    assert exp.simulator.resolve_backend(20) == ("native" if jax.default_backend() == "cpu" else "mjx") and steps == 100
 
 
 def _summary(xy, yaw, fallen=False, dt=0.04):
@@ -246,11 +246,28 @@ def test_two_trials_of_one_gait_walk_differently():
 
 
 @pytest.mark.slow
-def test_openr_without_the_gain_dip_runs_on_the_native_backend():
-    """``gain_dip=False`` (the CPU budget's deviation): the OPEN-R controller sends joint targets only,
-    the same targets as with the dip, so native MuJoCo can run it; the default keeps eq. 1's gains."""
+def test_openr_without_the_gain_dip_sends_the_same_targets():
+    """``gain_dip=False`` (the stored runs' deviation): the OPEN-R controller sends joint targets only,
+    the same targets as with the dip; the default keeps eq. 1's gains, which native MuJoCo now runs
+    too (so 'auto' takes it on a CPU either way)."""
     off = mg.experiments.get("hornby2005-openr-trot", gain_dip=False, duration=0.2, switch_s=0.0)
     on = mg.experiments.get("hornby2005-openr-trot", duration=0.2, switch_s=0.0)
-    assert off.simulator.resolve_backend(20) == "native" and on.simulator.resolve_backend(20) == "mjx"
+    if jax.default_backend() == "cpu":
+        assert off.simulator.resolve_backend(20) == on.simulator.resolve_backend(20) == "native"
     p, t = jnp.asarray(H.BEST_OPENR_TROT), jnp.float32(0.5)
     np.testing.assert_allclose(np.asarray(off.simulator.controller(p, t)), np.asarray(on.simulator.controller(p, t).ctrl))
+
+
+@pytest.mark.slow
+def test_gain_dip_native_and_mjx_rollouts_agree():
+    """Eq. 1's gain dip sent natively (the actuator gains rewritten each 8 ms control step) walks the
+    paper's trot as MJX does: the torso within 1 mm of MJX's at every control step over 2 s (measured:
+    2e-7 m), while the dip itself moves it by more than 5 mm (measured: 13 mm), so a native backend
+    that ignored the gains would fail."""
+    robot = mg.robots.load("sony_openr")
+    p = jnp.asarray(H.BEST_OPENR_TROT)[None]
+    sims = {(dip, b): mg.sim.Simulator(robot, H.controller(robot, "openr-trot", dip), duration=2.0, backend=b)
+            for dip, b in ((True, "native"), (True, "mjx"), (False, "native"))}
+    pos = {k: s.layout.get(np.asarray(s.record(p))[0], "torso_pos") for k, s in sims.items()}
+    assert np.abs(pos[True, "native"] - pos[True, "mjx"]).max() < 1e-3
+    assert np.linalg.norm(pos[True, "native"] - pos[False, "native"], axis=-1).max() > 5e-3

@@ -316,28 +316,54 @@ def test_weld_release_drops_the_ball_and_contacts_come_from_mujoco(tiny, backend
 
 
 def test_gain_command_zero_goes_limp_nominal_stands(aibo):
-    """Command.gain sets the servo stiffness kp per step (MJX): with kp = 0 the legs fold (slowly:
-    joint damping 0.2 Nm s/rad) and the torso sinks, the nominal kp stands; the sinking equals
-    native MuJoCo's with kp = 0 compiled into the model fields (gainprm[0] = kp, biasprm[1] = -kp).
-    'auto' picks MJX for gain commands; native refuses them."""
+    """Command.gain sets the servo stiffness kp per step: with kp = 0 the legs fold (slowly: joint
+    damping 0.2 Nm s/rad) and the torso sinks, the nominal kp stands; on MJX the sinking equals
+    native MuJoCo's with kp = 0 compiled into the model fields (gainprm[0] = kp, biasprm[1] = -kp),
+    and the native backend's per-step gain rewrite gives exactly the frames of that compiled model.
+    'auto' picks native MuJoCo for gain commands on a CPU (one rollout call per control period)."""
     kp = jnp.asarray(aibo.model.actuator_gainprm[:, 0], jnp.float32)
     pose = jnp.asarray(aibo.default_pose, jnp.float32)
-    S = sim.Simulator(aibo, lambda p, t: sim.Command(ctrl=pose, gain=p[0] * kp), duration=0.5)
-    assert S.resolved_backend == "mjx" and S.resolve_backend(1) == "mjx"
+    S = sim.Simulator(aibo, lambda p, t: sim.Command(ctrl=pose, gain=p[0] * kp), duration=0.5, backend="mjx")
     s = jax.jit(S.rollout)(jnp.array([[1.0], [0.0]]))
     assert float(s.min_height[0]) > 0.98 * aibo.stand_height and not bool(s.fallen[0])
     assert float(s.min_height[1]) < float(s.min_height[0]) - 0.005  # limp: sank 5+ mm more in 0.5 s
     gain, bias = np.array(aibo.model.actuator_gainprm), np.array(aibo.model.actuator_biasprm)
     gain[:, 0], bias[:, 1] = 0.0, 0.0
-    limp = sim.Simulator(aibo, _stand(aibo), duration=0.5, backend="native").rollout(
-        jnp.zeros((1, 1)), variants={"actuator_gainprm": jnp.asarray(gain[None], jnp.float32),
-                                     "actuator_biasprm": jnp.asarray(bias[None], jnp.float32)})
+    compiled = sim.Simulator(aibo, _stand(aibo), duration=0.5, backend="native")
+    variant = {"actuator_gainprm": jnp.asarray(gain[None], jnp.float32), "actuator_biasprm": jnp.asarray(bias[None], jnp.float32)}
+    limp = compiled.rollout(jnp.zeros((1, 1)), variants=variant)
     np.testing.assert_allclose(s.min_height[1], limp.min_height[0], atol=1e-3)
-    with pytest.raises(ValueError, match="gain"):
-        S.rollout(jnp.array([[1.0]]), backend="native")
+    native = dataclasses.replace(S, backend="native")
+    np.testing.assert_array_equal(np.asarray(native.record(jnp.array([[0.0]]))),
+                                  np.asarray(compiled.record(jnp.zeros((1, 1)), variants=variant)))
+    s_native = native.rollout(jnp.array([[1.0], [0.0]]))
+    np.testing.assert_allclose(s_native.min_height, s.min_height, atol=1e-4)
+    if jax.default_backend() == "cpu":
+        assert dataclasses.replace(S, backend="auto").resolve_backend(1) == "native"
     # on a GPU: MuJoCo Warp where it runs, else MJX-JAX (tests/test_auto_backend.py checks the choice)
     assert sim.Simulator(aibo, _stand(aibo)).resolve_backend(1) in (
         ("native",) if jax.default_backend() == "cpu" else ("warp", "mjx"))
+
+
+def test_native_gain_commands_follow_each_step_and_keep_threads_apart(aibo):
+    """Native gain commands: kp changing mid-walk (limp for the first 0.25 s, stiff after) differs
+    from both constant gains; the result does not depend on the thread count or the batch (each
+    worker rewrites its own model copy), nor on early stop; a non-finite gain falls back to the
+    model's kp and flags the walk unstable."""
+    kp = jnp.asarray(aibo.model.actuator_gainprm[:, 0], jnp.float32)
+    pose = jnp.asarray(aibo.default_pose, jnp.float32)
+    ctrl = lambda p, t: sim.Command(ctrl=pose, gain=jnp.where(t < p[0], p[1], 1.0) * kp)  # noqa: E731
+    S = sim.Simulator(aibo, ctrl, duration=0.5, backend="native", native_threads=1)
+    x = jnp.array([[0.25, 0.0], [0.0, 0.0], [1.0, 0.0], [0.25, 0.0]])
+    h = np.asarray(S.rollout(x).min_height)
+    assert h[1] > h[0] + 0.002 and h[0] > h[2] + 0.001, h  # switched: between stiff and limp
+    assert h[0] == h[3]
+    many = dataclasses.replace(S, native_threads=3)
+    np.testing.assert_array_equal(np.asarray(many.record(x)), np.asarray(S.record(x)))
+    np.testing.assert_array_equal(np.asarray(many.record(x[:1])), np.asarray(S.record(x))[:1])
+    stop = dataclasses.replace(S, early_stop=True)
+    np.testing.assert_array_equal(np.asarray(stop.rollout(x).min_height), h)
+    assert bool(S.rollout(jnp.array([[0.25, jnp.nan]])).unstable[0])  # a NaN gain: flagged, not simulated
 
 
 # --- foot contact agrees with MuJoCo's own contact list ---------------------------------------------

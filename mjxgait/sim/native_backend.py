@@ -259,20 +259,20 @@ def _rollout_until_fallen(models, datas: list[mujoco.MjData], initial: np.ndarra
             state, warm = initial[i: i + 1], warmstart[min(i, len(warmstart) - 1)][None]
             for a in range(0, steps, chunk):
                 b = min(a + chunk, steps)
-                # one rollout call per chunk, or per control period where the servo gains change
-                for k0, k1 in ([(a, b)] if gains is None else [(k, k + 1) for k in range(a, b)]):
-                    if gains is not None:
-                        model.actuator_gainprm[:, 0] = gains[i, k0]
-                        model.actuator_biasprm[:, 1] = -gains[i, k0]
-                    ctrl = np.ascontiguousarray(controls[i: i + 1, k0 * substeps: k1 * substeps])
+                if gains is None:  # one rollout call per chunk
+                    ctrl = np.ascontiguousarray(controls[i: i + 1, a * substeps: b * substeps])
                     st, sd = runner.rollout(model, d, state, ctrl, control_spec=control_spec, initial_warmstart=warm)
-                    idx = np.arange(substeps - 1, st.shape[1], substeps)
-                    frames[i, k0:k1] = layout.gather(st[0, idx, 1: 1 + nq], sd[0, idx], 1.0)
-                    # a warning: mujoco.rollout holds the state from the next step on, to the end of the walk
-                    if any(w.number for w in d.warning):
-                        frames[i, k1:] = frames[i, k1 - 1]
-                        return
-                    state, warm = st[:, -1], d.qacc_warmstart.copy()[None]
+                    held = any(w.number for w in d.warning)
+                else:  # one call per control period, after rewriting the servo gains
+                    st, sd, held = _rollout_with_gains(runner, model, d, state, warm, controls[i, a * substeps: b * substeps],
+                                                       gains[i, a:b], control_spec, substeps)
+                idx = np.arange(substeps - 1, st.shape[1], substeps)
+                frames[i, a:b] = layout.gather(st[0, idx, 1: 1 + nq], sd[0, idx], 1.0)
+                # a warning: mujoco.rollout holds the state from the next step on, to the end of the walk
+                if held:
+                    frames[i, b:] = frames[i, b - 1]
+                    return
+                state, warm = st[:, -1], d.qacc_warmstart.copy()[None]
                 if fell is not None and fell(frames[i, a:b]):
                     frames[i, b:] = frames[i, b - 1]
                     return
@@ -282,3 +282,30 @@ def _rollout_until_fallen(models, datas: list[mujoco.MjData], initial: np.ndarra
     with concurrent.futures.ThreadPoolExecutor(max_workers=len(datas)) as pool:
         list(pool.map(simulate, range(n)))  # list(): re-raises a worker's exception here
     return frames
+
+
+def _rollout_with_gains(runner, model: mujoco.MjModel, d: mujoco.MjData, state: np.ndarray, warm: np.ndarray,
+                        controls: np.ndarray, gains: np.ndarray, control_spec: int, substeps: int):
+    """One candidate's chunk of k control periods, one ``mujoco.rollout`` call each (``skip_checks``,
+    into preallocated outputs), the position servos of ``model`` set to ``gains[j]`` (nu,) before
+    period j: ``gainprm[:, 0] = kp``, ``biasprm[:, 1] = -kp`` (:func:`mjxgait.sim.commands.with_gain`).
+    Args: state (1, nstate), warm (1, nv), controls (k * substeps, ncontrol). Returns
+    ``(state (1, k * substeps, nstate), sensordata (1, k * substeps, nsensordata), held)``; after a
+    MuJoCo warning (``held``) the rest of the chunk repeats the last state, as one rollout would."""
+    k = gains.shape[0]
+    nstate = mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    st = np.empty((1, k * substeps, nstate))
+    sd = np.empty((1, k * substeps, model.nsensordata))
+    ctrl = np.ascontiguousarray(controls, np.float64)[None]
+    state, warm = np.ascontiguousarray(state), np.ascontiguousarray(warm)
+    for j in range(k):
+        model.actuator_gainprm[:, 0] = gains[j]
+        model.actuator_biasprm[:, 1] = -gains[j]
+        sl = slice(j * substeps, (j + 1) * substeps)
+        runner.rollout([model], [d], state, ctrl[:, sl], control_spec=control_spec, skip_checks=True, nstep=substeps,
+                       initial_warmstart=warm, state=st[:, sl], sensordata=sd[:, sl])
+        if any(w.number for w in d.warning):
+            st[:, sl.stop:], sd[:, sl.stop:] = st[:, sl.stop - 1: sl.stop], sd[:, sl.stop - 1: sl.stop]
+            return st, sd, True
+        state, warm = st[:, sl.stop - 1], d.qacc_warmstart.copy()[None]
+    return st, sd, False
