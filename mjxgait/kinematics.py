@@ -96,9 +96,21 @@ def _safe_atan2(y, x):
     return jnp.where(at_origin, 0.0, jnp.arctan2(y, jnp.where(at_origin, 1.0, x)))
 
 
-def _ik_branch(p, l1, l2, knee_sign):
+def _min_radius_for_abduction(uy, l1, l2, max_abduction):
+    """The smallest paw distance ``r`` along the unit direction with lateral component ``uy`` at
+    which the abductor stays within ``max_abduction`` (rad): the roll radius ``c = l1 + l2 cos t3 =
+    (r^2 + l1^2 - l2^2) / (2 l1)`` must satisfy ``|uy| r <= c sin(max_abduction)``, i.e.
+    ``r^2 - k r + l1^2 - l2^2 >= 0`` with ``k = 2 l1 |uy| / sin(max_abduction)``: the larger root
+    (0 where there is none: every radius is fine)."""
+    k = 2.0 * l1 * jnp.abs(uy) / jnp.sin(max_abduction)
+    disc = k * k - 4.0 * (l1 * l1 - l2 * l2)
+    return jnp.where(disc > 0, 0.5 * (k + jnp.sqrt(jnp.maximum(disc, 0.0))), 0.0)
+
+
+def _ik_branch(p, l1, l2, knee_sign, max_abduction=None):
     """One knee branch of eq. 6 (``knee_sign = +1``: ``t3 >= 0``; ``-1``: ``t3 <= 0``), with the
-    workspace projection described in :func:`leg_ik`. Returns ``(theta, reachable)``."""
+    workspace projection (and the optional abduction conditioning) described in :func:`leg_ik`.
+    Returns ``(theta, reachable)``."""
     p = jnp.asarray(p)
     dtype = p.dtype if jnp.issubdtype(p.dtype, jnp.floating) else jnp.float32
     p = p.astype(dtype)
@@ -119,6 +131,8 @@ def _ik_branch(p, l1, l2, knee_sign):
     r_min = jnp.abs(l1 - l2) + eps
     r_max = l1 + l2 - eps
     r_in_range = (r >= jnp.abs(l1 - l2)) & (r <= l1 + l2)
+    if max_abduction is not None:  # condition the folded leg: push the paw out along its direction
+        r_min = jnp.minimum(jnp.maximum(r_min, _min_radius_for_abduction(uy, l1, l2, max_abduction)), r_max)
     rc = jnp.clip(r, r_min, r_max)
     x, y, z = ux * rc, uy * rc, uz * rc
 
@@ -144,7 +158,7 @@ def _ik_branch(p, l1, l2, knee_sign):
     return theta, reachable
 
 
-def leg_ik_branches(p, l1, l2):
+def leg_ik_branches(p, l1, l2, max_abduction=None):
     """Both solutions of eq. 6 for each paw target: the paper's ``t1 = ... +- acos(...)``.
 
     Eq. 6 has two knee directions for every reachable point (``t3`` and ``-t3``, the rotator
@@ -157,18 +171,19 @@ def leg_ik_branches(p, l1, l2):
     Args:
       p: ``(..., 3)`` paw target in the canonical leg frame.
       l1, l2: limb lengths, scalars or broadcastable to ``p.shape[:-1]``.
+      max_abduction: see :func:`leg_ik`.
 
     Returns:
       ``(theta, reachable)``: ``theta`` ``(..., 2, 3)`` with branch 0 (``t3 >= 0``, the one
       :func:`leg_ik` returns) and branch 1 (``t3 <= 0``) on axis ``-2``; ``reachable``
       ``(...)`` bool (the same for both branches).
     """
-    th0, ok = _ik_branch(p, l1, l2, 1.0)
-    th1, _ = _ik_branch(p, l1, l2, -1.0)
+    th0, ok = _ik_branch(p, l1, l2, 1.0, max_abduction)
+    th1, _ = _ik_branch(p, l1, l2, -1.0, max_abduction)
     return jnp.stack([th0, th1], axis=-2), ok
 
 
-def leg_ik(p, l1, l2):
+def leg_ik(p, l1, l2, max_abduction=None):
     """Inverse kinematics of one leg, Rong et al. (2009) eq. 6, with workspace projection.
 
     The solution follows eq. 6:
@@ -192,16 +207,29 @@ def leg_ik(p, l1, l2):
     knee angle). Such targets come back with ``reachable = False``; ``leg_fk`` of the
     returned angles is then the nearest-radius point on the workspace boundary.
 
+    Conditioning near the folded-leg singularity (``max_abduction``, rad; None: off). With the knee
+    folded the roll radius ``c = l2 cos t3 + l1`` shrinks towards the paw's lateral offset ``y``
+    and ``t2 = asin(y / c)`` becomes ill-conditioned: ``d t2 / d (y / c) = 1 / sqrt(1 - (y / c)^2)``
+    is unbounded, so a paw path passing a few mm closer to the hip makes the abductor jump (e.g.
+    47 -> 63 -> 90 deg within two 8 ms control steps, 59 rad/s, where a hobby servo follows about
+    3 rad/s) and beyond ``|y| = c`` the clip saturates it at 90 deg. With ``max_abduction`` the
+    minimum radius is raised so that ``|y| <= c sin(max_abduction)`` (the paw is pushed out along
+    its direction from the hip: a swing apex that would fold the leg past it comes out lower):
+    the abductor stays within ``max_abduction`` with ``d t2 / d (y / c) <= 1 / cos(max_abduction)``,
+    and the targets stay continuous in ``p``. Targets moved by it are still ``reachable``.
+
     Args:
       p: ``(..., 3)`` paw target in the canonical leg frame.
       l1: upper-limb length, scalar or broadcastable to ``p.shape[:-1]``.
       l2: lower-limb length, scalar or broadcastable to ``p.shape[:-1]``.
+      max_abduction: the largest abductor angle |t2| (rad) the folded leg is allowed, or None
+        (the plain eq. 6 with the workspace projection only).
 
     Returns:
       ``(theta, reachable)``: ``theta`` ``(..., 3)`` joint angles in radians (never NaN) and
       ``reachable`` ``(...)`` bool, False where the target had to be projected.
     """
-    theta, reachable = leg_ik_branches(p, l1, l2)
+    theta, reachable = leg_ik_branches(p, l1, l2, max_abduction)
     return theta[..., 0, :], reachable
 
 
@@ -242,7 +270,7 @@ def quadruped_leg_to_body_frames(p_c):
     return leg_to_body_frame(p_c, LEG_SIGN_X, LEG_SIGN_Y)
 
 
-def quadruped_joint_targets(paw_c, l1, l2):
+def quadruped_joint_targets(paw_c, l1, l2, max_abduction=None):
     """Joint targets of a four-legged robot from canonical paw positions (Rong et al. 2009, eq. 6).
 
     Args:
@@ -250,6 +278,7 @@ def quadruped_joint_targets(paw_c, l1, l2):
         (any extra leading axes are kept: ``(..., 4, 3)``).
       l1: ``(4,)`` upper-limb lengths (or a scalar).
       l2: ``(4,)`` lower-limb lengths (or a scalar).
+      max_abduction: the folded-leg conditioning of :func:`leg_ik` (rad), or None.
 
     Returns:
       ``(targets, reachable)``: ``targets`` ``(12,)`` joint angles in radians ordered
@@ -257,7 +286,7 @@ def quadruped_joint_targets(paw_c, l1, l2):
       leading axes) and ``reachable`` ``(4,)`` bool per leg.
     """
     paw_c = jnp.asarray(paw_c)
-    theta, reachable = leg_ik(paw_c, l1, l2)  # (..., 4, 3), (..., 4)
+    theta, reachable = leg_ik(paw_c, l1, l2, max_abduction)  # (..., 4, 3), (..., 4)
     return theta.reshape(theta.shape[:-2] + (12,)), reachable
 
 

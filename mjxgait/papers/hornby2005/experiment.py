@@ -54,22 +54,25 @@ def space(gait_name: str) -> ParamSpace:
                       units={n: gait.HORNBY_UNITS[n] for n in names})
 
 
-def controller(robot: robots.Robot, gait_name: str, gain_dip: bool = True) -> sim.Controller:
+def controller(robot: robots.Robot, gait_name: str, gain_dip: bool = True, reading: str = "plain") -> sim.Controller:
     """The locomotion module as a controller: OPEN-R -> :class:`~mjxgait.sim.Command` with the eq. 1
-    gains (``gain_dip=False``: joint targets only, kp at the maximum, a deviation a native-backend CPU
-    run needs); ERS-110 -> joint targets."""
-    body = gait.hornby_body(robot)
+    gains (``gain_dip=False``: joint targets only, kp at the maximum, the stored runs' deviation);
+    ERS-110 -> joint targets. ``reading``: a name of :data:`.gait.HORNBY_READINGS` (the module's
+    unstated semantics; ``"plain"``: the stored runs')."""
+    if reading not in gait.HORNBY_READINGS:
+        raise ValueError(f"unknown hornby2005 reading {reading!r}; choose from {sorted(gait.HORNBY_READINGS)}")
+    body, rd = gait.hornby_body(robot), gait.HORNBY_READINGS[reading][0]
     if gait_name.startswith("openr"):
         pattern = gait_name.split("-")[1]
         if not gain_dip:
-            return lambda params, t: gait.hornby_openr(params, t, body, pattern)[0]
+            return lambda params, t: gait.hornby_openr(params, t, body, pattern, rd)[0]
 
         def control(params, t):
-            ctrl, kp = gait.hornby_openr(params, t, body, pattern)
+            ctrl, kp = gait.hornby_openr(params, t, body, pattern, rd)
             return sim.Command(ctrl=ctrl, gain=kp)
 
         return control
-    return lambda params, t: gait.hornby_ers110(params, t, body)
+    return lambda params, t: gait.hornby_ers110(params, t, body, rd)
 
 
 def robot_for(config: Hornby2005Config) -> robots.Robot:
@@ -172,7 +175,7 @@ def optimizer(config: Hornby2005Config) -> SteadyStateEA:
 
 def experiment(config: Hornby2005Config, name: str = "hornby2005") -> Experiment:
     r = robot_for(config)
-    simulator = sim.Simulator(r, controller(r, config.gait, config.gain_dip), duration=config.switch_s + config.duration,
+    simulator = sim.Simulator(r, controller(r, config.gait, config.gain_dip, config.reading), duration=config.switch_s + config.duration,
                               backend=config.backend)
     x0 = BEST_ERS110 if config.seeded else None
 

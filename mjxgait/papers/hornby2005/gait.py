@@ -29,7 +29,8 @@ from mjxgait import kinematics
 
 __all__ = ["HORNBY_UNITS", "HORNBY_ERS110_INIT_LOWER", "HORNBY_ERS110_INIT_UPPER", "HORNBY_ERS110_LOWER", "HORNBY_ERS110_NAMES",
            "HORNBY_ERS110_UPPER", "HORNBY_GAIN_MAX", "HORNBY_GAIT_PATTERNS", "HORNBY_OPENR_INIT_LOWER",
-           "HORNBY_OPENR_INIT_UPPER", "HORNBY_OPENR_LOWER", "HORNBY_OPENR_NAMES", "HORNBY_OPENR_UPPER", "HornbyBody",
+           "HORNBY_OPENR_INIT_UPPER", "HORNBY_OPENR_LOWER", "HORNBY_OPENR_NAMES", "HORNBY_OPENR_UPPER", "HORNBY_READINGS",
+           "HornbyBody", "HornbyReading",
            "hornby_body", "hornby_ers110", "hornby_gain", "hornby_leg_cycle", "hornby_leg_phases", "hornby_openr",
            "hornby_paw_targets"]
 
@@ -220,6 +221,54 @@ def hornby_body(robot) -> HornbyBody:
                       home=np.asarray(robot.default_pose), kp=np.asarray(robot.model.actuator_gainprm[:, 0]))
 
 
+@dataclasses.dataclass(frozen=True)
+class HornbyReading:
+    """How the locomotion module reads the parameters the paper names without defining (§II-B).
+
+    Attributes:
+      timing: ``"swing-mult"`` (a leg swings ``swing_time`` and stands ``swing_mult x swing_time``;
+        period ``swing_time (1 + swing_mult)``) or ``"equal-halves"`` (the same period, the leg phase
+        uniform in time: 0-180 deg swing, 180-360 deg stance, so half a cycle each; eq. 1's text).
+      sway: the phase of the body oscillation against the legs' cycle: ``"sin"`` (``sin(2 pi t / T)``:
+        with a positive ``ampl_body_y`` the torso moves left while the right legs swing),
+        ``"-sin"`` (the lateral sway's sign reversed), ``"mid-swing"`` (the oscillation peaks at the
+        middle of the right legs' swing: ``cos(2 pi (t / T - sigma / 2))``), ``"cos"``
+        (``cos(2 pi t / T)``: peaks at the right legs' lift-off).
+      max_abduction_deg: the IK's folded-leg conditioning (:func:`mjxgait.kinematics.leg_ik`'s
+        ``max_abduction``, deg), or None for the plain IK (the stored runs').
+    """
+
+    timing: str = "swing-mult"
+    sway: str = "sin"
+    max_abduction_deg: float | None = None
+
+    def __post_init__(self):
+        if self.timing not in ("swing-mult", "equal-halves"):
+            raise ValueError(f"HornbyReading.timing must be 'swing-mult' or 'equal-halves', got {self.timing!r}")
+        if self.sway not in ("sin", "-sin", "mid-swing", "cos"):
+            raise ValueError(f"HornbyReading.sway must be 'sin', '-sin', 'mid-swing' or 'cos', got {self.sway!r}")
+        if self.max_abduction_deg is not None and not 0.0 < self.max_abduction_deg < 90.0:
+            raise ValueError(f"HornbyReading.max_abduction_deg must be in (0, 90) or None, got {self.max_abduction_deg}")
+
+
+#: The folded-leg conditioning tried (deg): below the model's abductor limit (93 deg) with margin;
+#: ``d t2 / d (y / c) <= 1 / cos(60 deg) = 2`` (:func:`mjxgait.kinematics.leg_ik`).
+HORNBY_MAX_ABDUCTION_DEG = 60.0
+
+#: name -> (reading, the paper's words it rests on). "plain" is the stored runs' reading.
+HORNBY_READINGS: dict[str, tuple[HornbyReading, str]] = {}
+for _t, _tw in (("swing-mult", "Table I: swing time (ms), swing mult."),
+                ("equal-halves", "eq. 1: 'at 0 deg swinging forward and up, at 180 deg it starts to swing backward'")):
+    for _s, _sw in (("sin", "Fig. 6: balanced on its left legs with its right legs off the ground"),
+                    ("-sin", "Table I: ampl. body y, sign not given"),
+                    ("mid-swing", "Fig. 6 (a): balanced on the left legs at the right legs' swing"),
+                    ("cos", "§II-B: 'a mathematical function of sines and cosines'")):
+        for _ik, _iw in ((None, ""), (HORNBY_MAX_ABDUCTION_DEG, "; IK conditioned")):
+            _name = f"{_t}/{_s}" + ("/ik60" if _ik else "")
+            HORNBY_READINGS[_name] = (HornbyReading(_t, _s, _ik), f"{_tw}; {_sw}{_iw}")
+HORNBY_READINGS["plain"] = HORNBY_READINGS["swing-mult/sin"]
+
+
 def hornby_leg_cycle(t, period, swing_fraction, starts):
     """Per-leg cycle position: ``(swinging (4,) bool, u (4,) in [0, 1] within swing or stance,
     leg phase (4,) in degrees: 0-180 over the swing, 180-360 over the stance)``."""
@@ -248,12 +297,12 @@ def _rot(roll, pitch, yaw):
                       [-sp, cp * sr, cp * cr]])
 
 
-def hornby_paw_targets(q: dict, t, body: HornbyBody, starts):
+def hornby_paw_targets(q: dict, t, body: HornbyBody, starts, reading: HornbyReading = HornbyReading()):
     """Paw targets (4, 3) in the torso frame relative to each hip (m), the period (s) and the leg
-    phases (4,) in degrees, from the named parameters ``q`` (mm, deg, ms)."""
+    phases (4,) in degrees, from the named parameters ``q`` (mm, deg, ms) under ``reading``."""
     mm = 1e-3
     period = q["swing_time"] * (1.0 + q["swing_mult"]) * 1e-3
-    sigma = 1.0 / (1.0 + q["swing_mult"])
+    sigma = 1.0 / (1.0 + q["swing_mult"]) if reading.timing == "swing-mult" else 0.5
     swinging, u, phase = hornby_leg_cycle(t, period, sigma, starts)
     fore = jnp.asarray([1.0, 1.0, 0.0, 0.0])
     sx, sy = jnp.asarray(kinematics.LEG_SIGN_X), jnp.asarray(kinematics.LEG_SIGN_Y)
@@ -268,8 +317,11 @@ def hornby_paw_targets(q: dict, t, body: HornbyBody, starts):
     paw_g = jnp.stack([hip[:, 0] + sx * centre + dx - q["body_center_z"] * mm,
                        hip[:, 1] + sy * q["all_legs_y"] * mm,
                        hip[:, 2] - depth + dz], axis=-1)
-    s = jnp.sin(2.0 * jnp.pi * t / period)
-    d = jnp.stack([q["ampl_body_z"], q["ampl_body_y"], q["ampl_body_x"]]) * mm * s
+    w = 2.0 * jnp.pi * t / period
+    s = {"sin": jnp.sin(w), "-sin": jnp.sin(w), "cos": jnp.cos(w),
+         "mid-swing": jnp.cos(w - jnp.pi * sigma)}[reading.sway]
+    sign_y = -1.0 if reading.sway == "-sin" else 1.0
+    d = jnp.stack([q["ampl_body_z"], sign_y * q["ampl_body_y"], q["ampl_body_x"]]) * mm * s
     rad = jnp.pi / 180.0
     rmat = _rot(q["ampl_roll"] * rad * s, (q["body_pitch"] + q["ampl_pitch"] * s) * rad, q["ampl_yaw"] * rad * s)
     c = jnp.array([0.0, 0.0, 1.0]) * q["posture_center_x"] * mm  # rotation centre above the hip plane
@@ -277,19 +329,21 @@ def hornby_paw_targets(q: dict, t, body: HornbyBody, starts):
     return paw_t - hip, period, phase
 
 
-def _targets(q, t, body, starts):
-    rel, period, phase = hornby_paw_targets(q, t, body, starts)
+def _targets(q, t, body, starts, reading: HornbyReading):
+    rel, period, phase = hornby_paw_targets(q, t, body, starts, reading)
     paw_c = kinematics.quadruped_body_to_leg_frames(rel)
+    abd = None if reading.max_abduction_deg is None else float(np.deg2rad(reading.max_abduction_deg))
     joints, _ = kinematics.quadruped_joint_targets(paw_c, jnp.asarray(body.l1, jnp.float32),
-                                                   jnp.asarray(body.l2, jnp.float32))
+                                                   jnp.asarray(body.l2, jnp.float32), abd)
     a = jnp.clip(t / jnp.maximum(q["switch_time"] * 1e-3, 1e-6), 0.0, 1.0)
     home = jnp.asarray(body.home, jnp.float32)
     return home + a * (joints - home), phase, a
 
 
-def hornby_openr(params, t, body: HornbyBody, pattern: str = "pace"):
+def hornby_openr(params, t, body: HornbyBody, pattern: str = "pace", reading: HornbyReading = HornbyReading()):
     """OPEN-R prototype locomotion module (Table I, 20 parameters, ``HORNBY_OPENR_NAMES`` order) at
-    time ``t`` (s) with the fixed leg pattern ``"trot"`` or ``"pace"`` (Table III).
+    time ``t`` (s) with the fixed leg pattern ``"trot"`` or ``"pace"`` (Table III), the unstated
+    semantics read as ``reading`` (:class:`HornbyReading`; the default is the stored runs').
 
     Returns ``(targets (12,) rad, kp (12,) Nm/rad)``: joint targets through the IK and the servo
     stiffness of eq. 1 (the gain is the maximum during the ramp)."""
@@ -299,20 +353,20 @@ def hornby_openr(params, t, body: HornbyBody, pattern: str = "pace"):
     q["swing_height_front"] = q["swing_height_rear"] = q["swing_height"]
     q["posture_center_x"] = jnp.zeros((), jnp.float32)
     starts = hornby_leg_phases(*HORNBY_GAIT_PATTERNS[pattern])
-    joints, phase, a = _targets(q, t, body, starts)
+    joints, phase, a = _targets(q, t, body, starts, reading)
     g = hornby_gain(phase, q["min_gain"], q["shift"], q["length"])  # (4,)
     g = jnp.where(a < 1.0, HORNBY_GAIN_MAX, g)
     kp = jnp.asarray(body.kp, jnp.float32) * jnp.repeat(g / HORNBY_GAIN_MAX, 3)
     return joints, kp
 
 
-def hornby_ers110(params, t, body: HornbyBody):
+def hornby_ers110(params, t, body: HornbyBody, reading: HornbyReading = HornbyReading()):
     """ERS-110 locomotion module (Table II, 21 parameters, ``HORNBY_ERS110_NAMES`` order): joint
     targets (12,) in rad at time ``t`` (s); the leg phases come from the evolved L-R and F-H
     (:func:`hornby_leg_phases`, taken mod 1). No gain modulation (the ERS-110 module had none)."""
     q = {n: params[i] for i, n in enumerate(HORNBY_ERS110_NAMES)}
     starts = hornby_leg_phases(jnp.mod(q["lr"], 1.0), jnp.mod(q["fh"], 1.0))
-    joints, _, _ = _targets(q, t, body, starts)
+    joints, _, _ = _targets(q, t, body, starts, reading)
     return joints
 
 
