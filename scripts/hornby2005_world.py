@@ -10,7 +10,9 @@ on, the pace's forward speed (cm/min after the switch), heading change (deg), wh
 commanded joint rate (rad/s), and the trot's speed. The bar (issue 37): the pace >= 0.5 x 1020 cm/min with
 |heading| < 15 deg and no fall, the trot near 650 cm/min.
 
-    python scripts/hornby2005_world.py readings
+    python scripts/hornby2005_world.py readings [NAME_PREFIX]
+
+(``NAME_PREFIX``: only the readings whose name starts with it, e.g. ``half-stride``.)
 
 Native MuJoCo on the CPU, one batched rollout per reading (a few seconds each on a loaded 2-core machine).
 """
@@ -48,9 +50,10 @@ def passes(pace: dict) -> bool:
     return pace["speed"] >= 0.5 * PACE_PAPER_CM_MIN and abs(pace["heading"]) < 15.0 and not pace["fell"]
 
 
-def readings(names=None) -> list[dict]:
-    """One row per reading (``names``: default every distinct reading, "plain" being "swing-mult/sin")."""
-    names = names or [n for n in gait.HORNBY_READINGS if n != "plain"]
+def readings(prefix: str = "") -> list[dict]:
+    """One row per reading whose name starts with ``prefix`` (every distinct one: "plain" is
+    "swing-mult/sin")."""
+    names = [n for n in gait.HORNBY_READINGS if n != "plain" and n.startswith(prefix)]
     rows = []
     for n in names:
         pace = walk(n, "pace", gait.BEST_OPENR_PACE)
@@ -73,12 +76,15 @@ def readings_markdown(rows: list[dict]) -> str:
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
-    if argv != ["readings"]:
-        raise SystemExit("usage: python scripts/hornby2005_world.py readings")
+    if not argv or argv[0] != "readings" or len(argv) > 2:
+        raise SystemExit("usage: python scripts/hornby2005_world.py readings [NAME_PREFIX]")
     print(f"Table I pace (paper {PACE_PAPER_CM_MIN:.0f} cm/min) and trot (paper {TROT_PAPER_CM_MIN:.0f}) on the "
           f"OPEN-R model, eq. 1's gain dip, native MuJoCo, {SWITCH_S:g} s switch + {WALK_S:g} s walk, noise-free; "
           "bar: pace >= 510 cm/min, |heading| < 15 deg, no fall\n")
-    print(readings_markdown(readings()))
+    rows = readings(argv[1] if len(argv) == 2 else "")
+    print(readings_markdown(rows))
+    ok = [r["reading"] for r in rows if r["passes"]]
+    print(f"\nreadings that make the pace walk: {', '.join(ok) if ok else 'none'}")
 
 
 if __name__ == "__main__":

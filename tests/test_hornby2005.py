@@ -64,6 +64,33 @@ def test_pace_lifts_the_same_side_and_ik_reaches_the_paw_path():
     np.testing.assert_allclose(np.asarray(fk), np.asarray(kinematics.quadruped_body_to_leg_frames(rel)), atol=1e-5)
 
 
+def test_readings_default_is_the_stored_runs_and_the_conditioned_ik_caps_the_pace_abductor():
+    """The readings of the module's unstated semantics (``config.reading``): the default ``"plain"``
+    is the stored runs' module (the same targets as the default :class:`gait.HornbyReading`); an
+    unknown name is refused; the conditioned IK keeps the Table I pace's abductors within 60 deg at
+    its swing apex (t = 1.88 s), where the plain IK hits the asin clip at 90 deg; ``"-sin"`` reverses
+    the lateral sway only; ``"half-stride"`` halves the stance travel."""
+    assert g.HORNBY_READINGS["plain"][0] == g.HornbyReading()
+    with pytest.raises(Exception, match="reading"):
+        mg.experiments.get("hornby2005-openr-pace", reading="nonsense")
+    with pytest.raises(ValueError, match="reading"):
+        H.controller(mg.robots.load("sony_openr"), "openr-pace", True, "nonsense")
+    p, t = jnp.asarray(H.BEST_OPENR_PACE), jnp.float32(1.888)
+    plain = np.asarray(g.hornby_openr(p, t, OPENR, "pace")[0]).reshape(4, 3)
+    ik60 = np.asarray(g.hornby_openr(p, t, OPENR, "pace", g.HORNBY_READINGS["swing-mult/sin/ik60"][0])[0]).reshape(4, 3)
+    assert np.rad2deg(plain[:, 1]).max() > 89.0 and np.rad2deg(np.abs(ik60[:, 1])).max() <= 60.0 + 1e-3
+    p = _calm(NO, H.BEST_OPENR_PACE, ampl_body_y=5.1)  # no rotations: the sway stays lateral
+    q = {n: p[i] for i, n in enumerate(NO)} | {"swing_height_front": p[NO.index("swing_height")],
+                                               "swing_height_rear": p[NO.index("swing_height")], "posture_center_x": 0.0}
+    starts = g.hornby_leg_phases(0.5, 0.0)
+    rel = {k: np.asarray(g.hornby_paw_targets(q, jnp.float32(0.1), OPENR, starts, g.HORNBY_READINGS[k][0])[0])
+           for k in ("swing-mult/sin", "swing-mult/-sin", "half-stride/sin/ik60")}
+    sway = rel["swing-mult/sin"] - rel["swing-mult/-sin"]
+    assert np.abs(sway[:, 1]).min() > 1e-3 and np.abs(sway[:, [0, 2]]).max() < 1e-6
+    cx = np.asarray(q["front_legs_z"]) * 1e-3  # the fore paws' path centre ahead of the shoulder
+    np.testing.assert_allclose(rel["half-stride/sin/ik60"][:2, 0] - cx, 0.5 * (rel["swing-mult/sin"][:2, 0] - cx), atol=1e-6)
+
+
 def test_stance_paw_moves_back_one_stride_and_the_ramp_starts_at_home():
     p = _calm(NE, H.BEST_ERS110, step_length=80.0, swing_time=500.0, swing_mult=3.0, switch_time=800.0,
               lr=0.5, fh=0.5)

@@ -166,3 +166,28 @@ def test_ik_both_branches_computed_branch0_returned():
     np.testing.assert_allclose(th, both[:, 0], atol=1e-4)
     assert float(jnp.abs(th - both[:, 1]).max(axis=-1).min()) > 0.08  # not branch 1 anywhere
     assert bool(ok1.all())
+
+
+def test_folded_leg_conditioning_bounds_the_abductor_and_keeps_the_direction():
+    """``max_abduction``: a folded leg's paw path passing near the hip (the OPEN-R's 74/74 mm leg,
+    the Table I pace's swing apex, 48-65 mm from the hip, 13-17 mm outward) no longer drives the
+    abductor to the asin clip at 90 deg; the conditioned target lies on the same ray from the hip,
+    no closer; the abductor steps along the path stay small where the plain IK jumps; and targets
+    away from the fold are solved exactly as without it."""
+    l = 0.074
+    cap = np.deg2rad(60.0)
+    s = np.linspace(0.0, 1.0, 41)[:, None]
+    a, apex, b = np.array([-0.030, 0.0134, -0.056]), np.array([0.005, 0.0156, -0.0451]), np.array([0.025, 0.0167, -0.041])
+    path = np.concatenate([(1 - s) * a + s * apex, (1 - s[1:]) * apex + s[1:] * b])  # through the fold
+    th_plain, _ = K.leg_ik(jnp.asarray(path, jnp.float32), l, l)
+    th, ok = K.leg_ik(jnp.asarray(path, jnp.float32), l, l, max_abduction=cap)
+    th, th_plain = np.asarray(th), np.asarray(th_plain)
+    assert np.rad2deg(th_plain[:, 1]).max() > 89.0  # the plain IK saturates
+    assert np.abs(th[:, 1]).max() <= cap + 1e-5 and bool(np.all(ok))
+    assert np.abs(np.diff(th[:, 1])).max() < 0.5 * np.abs(np.diff(th_plain[:, 1])).max()
+    paw = np.asarray(K.leg_fk(jnp.asarray(th), l, l))
+    r, r_paw = np.linalg.norm(path, axis=1), np.linalg.norm(paw, axis=1)
+    assert np.all(r_paw >= r - 1e-6)
+    np.testing.assert_allclose(paw / r_paw[:, None], path / r[:, None], atol=1e-4)
+    stance = jnp.asarray([[0.02, 0.01, -0.12], [-0.03, 0.02, -0.10], [0.0, -0.01, -0.13]], jnp.float32)
+    np.testing.assert_allclose(np.asarray(K.leg_ik(stance, l, l, max_abduction=cap)[0]), np.asarray(K.leg_ik(stance, l, l)[0]))

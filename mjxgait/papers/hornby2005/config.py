@@ -24,7 +24,7 @@ class Hornby2005Config(BaseConfig):
     batch: int = param(10, ge=1)  # EA steps per iteration on disjoint tournaments (1 = the paper's sequence)
     reeval_slots: int | None = param(None, ge=1)  # re-evaluations per iteration; None: 2 batch up to batch 3, else batch // 2 + 1
     gain_dip: bool = True  # OPEN-R: send eq. 1's gain dip (False: kp stays at the maximum, the stored runs')
-    reading: str = "plain"  # the locomotion module's unstated semantics: a name of gait.HORNBY_READINGS ("plain": the stored runs')
+    reading: str = param("plain", choices=tuple(HORNBY_READINGS))  # the locomotion module's unstated semantics: a name of gait.HORNBY_READINGS ("plain": the stored runs')
     switch_s: float = param(1.0, ge=0.0)  # s spent switching into the gait before the timed walk (§III: one second)
     # §II-C: the robot starts within the PSD's reliable range (10-80 cm; beyond it, it crawls closer first):
     # start distance ~ U(d_start_min_cm, d_start_max_cm) per trial (the lower end is our estimate)
@@ -42,8 +42,6 @@ class Hornby2005Config(BaseConfig):
             raise ConfigError(f"{name}.batch must satisfy 3 * batch <= population, got {self.batch}")
         if self.d_start_min_cm > self.d_start_max_cm:
             raise ConfigError(f"{name}.d_start_min_cm must be <= d_start_max_cm, got {self.d_start_min_cm} > {self.d_start_max_cm}")
-        if self.reading not in HORNBY_READINGS:
-            raise ConfigError(f"{name}.reading must be one of {sorted(HORNBY_READINGS)}, got {self.reading!r}")
         if self.gait != "ers110" and (self.obstructed or self.seeded):
             raise ConfigError(f"{name}.obstructed / seeded are ERS-110 experiments (gait='ers110')")
 

@@ -236,17 +236,22 @@ class HornbyReading:
         (``cos(2 pi t / T)``: peaks at the right legs' lift-off).
       max_abduction_deg: the IK's folded-leg conditioning (:func:`mjxgait.kinematics.leg_ik`'s
         ``max_abduction``, deg), or None for the plain IK (the stored runs').
+      stride: ``"step"`` (the paw's travel over the stance is ``step_length`` mm) or ``"half"``
+        (``step_length / 2``: Table I gives step length no unit, "n.a.").
     """
 
     timing: str = "swing-mult"
     sway: str = "sin"
     max_abduction_deg: float | None = None
+    stride: str = "step"
 
     def __post_init__(self):
         if self.timing not in ("swing-mult", "equal-halves"):
             raise ValueError(f"HornbyReading.timing must be 'swing-mult' or 'equal-halves', got {self.timing!r}")
         if self.sway not in ("sin", "-sin", "mid-swing", "cos"):
             raise ValueError(f"HornbyReading.sway must be 'sin', '-sin', 'mid-swing' or 'cos', got {self.sway!r}")
+        if self.stride not in ("step", "half"):
+            raise ValueError(f"HornbyReading.stride must be 'step' or 'half', got {self.stride!r}")
         if self.max_abduction_deg is not None and not 0.0 < self.max_abduction_deg < 90.0:
             raise ValueError(f"HornbyReading.max_abduction_deg must be in (0, 90) or None, got {self.max_abduction_deg}")
 
@@ -266,6 +271,10 @@ for _t, _tw in (("swing-mult", "Table I: swing time (ms), swing mult."),
         for _ik, _iw in ((None, ""), (HORNBY_MAX_ABDUCTION_DEG, "; IK conditioned")):
             _name = f"{_t}/{_s}" + ("/ik60" if _ik else "")
             HORNBY_READINGS[_name] = (HornbyReading(_t, _s, _ik), f"{_tw}; {_sw}{_iw}")
+for _s, _sw in (("sin", "Fig. 6"), ("-sin", "ampl. body y, sign not given"), ("mid-swing", "Fig. 6 (a)"), ("cos", "§II-B")):
+    HORNBY_READINGS[f"half-stride/{_s}/ik60"] = (
+        HornbyReading("swing-mult", _s, HORNBY_MAX_ABDUCTION_DEG, "half"),
+        f"Table I: step length 'n.a.' (no unit): stride = step length / 2 mm; {_sw}; IK conditioned")
 HORNBY_READINGS["plain"] = HORNBY_READINGS["swing-mult/sin"]
 
 
@@ -306,7 +315,7 @@ def hornby_paw_targets(q: dict, t, body: HornbyBody, starts, reading: HornbyRead
     swinging, u, phase = hornby_leg_cycle(t, period, sigma, starts)
     fore = jnp.asarray([1.0, 1.0, 0.0, 0.0])
     sx, sy = jnp.asarray(kinematics.LEG_SIGN_X), jnp.asarray(kinematics.LEG_SIGN_Y)
-    stride = q["step_length"] * mm
+    stride = q["step_length"] * mm * (0.5 if reading.stride == "half" else 1.0)
     height = (fore * q["swing_height_front"] + (1 - fore) * q["swing_height_rear"]) * mm
     dx = jnp.where(swinging, -0.5 * stride * jnp.cos(jnp.pi * u), 0.5 * stride * jnp.cos(jnp.pi * u))
     dz = jnp.where(swinging, height * jnp.sin(jnp.pi * u), 0.0)
