@@ -260,3 +260,35 @@ def test_readme_section_holds_the_stored_runs_results():
     block = study.readme_text(study.read_runs(STORED))
     assert block in section
     assert block.count("\n| (") == 10  # every claim
+
+
+def test_claim6_on_falls_compares_fall_shares():
+    """Claim 6 counted on falls (torso height/tilt, :func:`study.draw_falls`), not on non-positive
+    scores: a larger pace fall share with a small Fisher p holds, the reverse is "not reproduced",
+    equal shares are inconclusive; empty inputs are refused."""
+    pace, trot = np.array([1] * 12 + [0] * 8, bool), np.array([1] * 2 + [0] * 18, bool)
+    c = study.claim_draw_falls(pace, trot)
+    assert (c.pace, c.trot, c.n_pace, c.n_trot) == (0.6, 0.1, 20, 20) and c.p < 0.01 and c.verdict == "holds"
+    assert study.claim_draw_falls(trot, pace).verdict == "not reproduced"
+    assert study.claim_draw_falls(pace, pace).verdict == "inconclusive"
+    with pytest.raises(ValueError, match="at least one"):
+        study.claim_draw_falls([], trot)
+
+
+@pytest.mark.slow
+def test_draw_falls_counts_falls_not_non_positive_scores():
+    """The §II-D fall test of random pace draws (eq. 1's dip, native): a draw counts as fallen exactly
+    where its walk's ``fallen`` says so, and among 8 draws some score 0 without falling (walking
+    backwards or losing the target), which the old count (score <= 0) took for falls."""
+    import jax
+
+    from mjxgait.experiment import build
+    from mjxgait.papers.hornby2005.experiment import assess
+
+    fell = study.draw_falls("hornby2005-openr-pace", 8, jax.random.PRNGKey(0))
+    exp = build(study.ENTRY["hornby2005-openr-pace"])
+    k_draw, k_walk = jax.random.split(jax.random.PRNGKey(0))
+    full = exp.problem.space.expand(exp.problem.space.sample(k_draw, 8))
+    a = assess(exp.config, exp.simulator, k_walk, full)
+    np.testing.assert_array_equal(fell, a["fallen"])
+    assert 0 < fell.sum() < np.sum(a["score"] <= 0), (fell, a["score"])

@@ -19,6 +19,7 @@ from mjxgait.experiment import build
 from mjxgait.papers.hornby2005.experiment import ENTRY, assess
 from mjxgait.papers.hornby2005.fitness import walk_stats
 from mjxgait.papers.hornby2005.gait import BEST_ERS110
+from mjxgait.study import stats as study_stats
 from mjxgait.study.runs_file import device, other_backend, read_runs, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
 
 #: Paper numbers, cm/min: §III and Table VI (evolved on regular / obstructed carpet).
@@ -775,6 +776,51 @@ def claim_draws(exps: dict) -> Comparison:
     """§II-D: random pace draws fall more often (84 draws for 30 standing pace gaits). Statistic: the
     initial draws each seed needed to fill its population, pace vs trot."""
     return compare(exps["openr-pace"]["draws"].astype(float), exps["openr-trot"]["draws"].astype(float))
+
+
+def draw_falls(experiment: str, n: int, key: jax.Array, **overrides) -> np.ndarray:
+    """§II-D's fall test of ``n`` random initial draws of ``experiment`` (uniform on its initial ranges,
+    ``space.sample``), each walked once as one §II-C trial with its walk variation
+    (:func:`.experiment.assess`; config ``overrides``): (n,) bool, True where the draw **fell** by the
+    simulator's torso height/tilt rule (``Summary.fallen``; a blown-up simulation counts too). Not a
+    non-positive score: that also counts a draw that walks backwards or loses the target, which the
+    paper would have kept ("if a set of gait parameters does cause the robot to fall over, it is
+    replaced")."""
+    if n < 1:
+        raise ValueError(f"draw_falls needs n >= 1 draws, got {n}")
+    exp = build(ENTRY[experiment], **overrides)
+    k_draw, k_walk = jax.random.split(key)
+    full = exp.problem.space.expand(exp.problem.space.sample(k_draw, n))
+    return np.asarray(assess(exp.config, exp.simulator, k_walk, full)["fallen"], bool)
+
+
+@dataclasses.dataclass(frozen=True)
+class FallShares:
+    """Claim 6 on falls: the share of pace and trot draws that fall, the one-sided Fisher exact p
+    (the pace's share larger) and the :func:`verdict`-style verdict."""
+
+    pace: float
+    trot: float
+    n_pace: int
+    n_trot: int
+    p: float
+    verdict: str
+
+
+def claim_draw_falls(fallen_pace, fallen_trot, alpha: float = ALPHA) -> FallShares:
+    """§II-D: random pace draws fall more often than trot draws. Statistic: the share of draws that
+    fall (:func:`draw_falls`: the torso height/tilt rule), pace vs trot, one-sided Fisher exact test:
+    "holds" if the pace's share is larger with p < ``alpha``, "not reproduced" if the trot's is larger
+    with the reverse p < ``alpha``, else "inconclusive"."""
+    fp, ft = np.asarray(fallen_pace, bool), np.asarray(fallen_trot, bool)
+    if fp.size == 0 or ft.size == 0:
+        raise ValueError("claim_draw_falls needs at least one pace and one trot draw")
+    table = [[int(fp.sum()), int((~fp).sum())], [int(ft.sum()), int((~ft).sum())]]
+    p = study_stats.fisher_exact(table, alternative="greater").p
+    p_rev = study_stats.fisher_exact(table, alternative="less").p
+    sp, st = float(fp.mean()), float(ft.mean())
+    v = "holds" if sp > st and p < alpha else "not reproduced" if sp < st and p_rev < alpha else "inconclusive"
+    return FallShares(sp, st, int(fp.size), int(ft.size), float(p), v)
 
 
 def swing_heights(d: dict) -> np.ndarray:
