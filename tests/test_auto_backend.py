@@ -1,6 +1,6 @@
-"""``backend="auto"``: native MuJoCo on a CPU, MuJoCo Warp on one GPU, MJX-JAX where the rollout needs
-it (gain commands such as hornby2005's OPEN-R gait, model-field variants, ``observe``, several
-devices, no warp-lang); MuJoCo Warp's kernel cache folder from ``$MJXGAIT_WARP_CACHE``.
+"""``backend="auto"``: native MuJoCo on a CPU (gain commands included: one rollout call per control
+period), MuJoCo Warp on one GPU, MJX-JAX where the rollout needs it (gain commands such as hornby2005's
+OPEN-R gait on a GPU, model-field variants, ``observe``, several devices, no warp-lang); MuJoCo Warp's kernel cache folder from ``$MJXGAIT_WARP_CACHE``.
 
 JAX is made to report a GPU by monkeypatching ``jax.default_backend`` (as the simulator reads it);
 nothing here compiles physics."""
@@ -37,6 +37,8 @@ def on_one_gpu(monkeypatch):
 def test_auto_is_native_on_a_cpu(aibo, monkeypatch):
     monkeypatch.setattr(jax, "default_backend", lambda: "cpu")
     assert sim.Simulator(aibo, _stand(aibo)).resolve_backend(1) == "native"
+    # hornby2005's OPEN-R gait with eq. 1's gain dip too: native MuJoCo rewrites the gains each step
+    assert mg.experiments.get("hornby2005-openr-trot", duration=0.2, switch_s=0.0).simulator.resolve_backend(20) == "native"
 
 
 def test_auto_is_mujoco_warp_on_one_gpu(aibo, on_one_gpu):
