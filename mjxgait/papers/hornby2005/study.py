@@ -254,19 +254,15 @@ def run_experiment(name: str, budget_: Budget, key: jax.Array, rescore_key: jax.
 def transfer(exp, best_x) -> dict:
     """Every seed's best walked **alone** (one rollout per call), noiseless, on the run's backend and on
     the other one (MJX after a native run, native after an MJX run): ``own_speed`` / ``transfer_speed``
-    (seeds,) cm/min after the switch, ``transfer_fallen`` and ``transfer_backend``. The native backend
-    cannot send eq. 1's per-step servo gains: after an MJX run with the gain dip its speeds are NaN
-    and ``transfer_backend`` says why."""
+    (seeds,) cm/min after the switch, ``transfer_fallen`` and ``transfer_backend`` (both backends send
+    eq. 1's per-step servo gains; runs stored before the native backend could carry a NaN transfer
+    and say why in ``transfer_backend``)."""
     own = exp.simulator.resolved_backend
     other = other_backend(own)
     full = np.asarray(exp.problem.space.expand(jnp.asarray(best_x)), np.float32)
     walk = lambda sim: [walk_stats(sim, row[None], switch_s=exp.config.switch_s) for row in full]
     own_w = walk(exp.simulator)
     out = {"own_speed": np.array([w["speed"][0] for w in own_w])}
-    if other == "native" and getattr(exp.config, "gain_dip", False):
-        nan = np.full(len(full), np.nan)
-        return {**out, "transfer_speed": nan, "transfer_fallen": np.zeros(len(full), bool),
-                "transfer_backend": np.array("native (not run: it cannot send eq. 1's per-step servo gains)")}
     other_w = walk(dataclasses.replace(exp.simulator, backend=other))
     return {**out, "transfer_speed": np.array([w["speed"][0] for w in other_w]),
             "transfer_fallen": np.array([bool(w["fallen"][0]) for w in other_w]), "transfer_backend": np.array(other)}
