@@ -268,6 +268,8 @@ for _t, _tw in (("swing-mult", "Table I: swing time (ms), swing mult."),
                     ("-sin", "Table I: ampl. body y, sign not given"),
                     ("mid-swing", "Fig. 6 (a): balanced on the left legs at the right legs' swing"),
                     ("cos", "§II-B: 'a mathematical function of sines and cosines'")):
+        if _t == "equal-halves" and _s == "mid-swing":
+            continue  # with a swing of half the cycle the mid-swing peak is the "sin" reading
         for _ik, _iw in ((None, ""), (HORNBY_MAX_ABDUCTION_DEG, "; IK conditioned")):
             _name = f"{_t}/{_s}" + ("/ik60" if _ik else "")
             HORNBY_READINGS[_name] = (HornbyReading(_t, _s, _ik), f"{_tw}; {_sw}{_iw}")
