@@ -64,6 +64,33 @@ def test_pace_lifts_the_same_side_and_ik_reaches_the_paw_path():
     np.testing.assert_allclose(np.asarray(fk), np.asarray(kinematics.quadruped_body_to_leg_frames(rel)), atol=1e-5)
 
 
+def test_readings_default_is_the_stored_runs_and_the_conditioned_ik_caps_the_pace_abductor():
+    """The readings of the module's unstated semantics (``config.reading``): the default ``"plain"``
+    is the stored runs' module (the same targets as the default :class:`gait.HornbyReading`); an
+    unknown name is refused; the conditioned IK keeps the Table I pace's abductors within 60 deg at
+    its swing apex (t = 1.88 s), where the plain IK hits the asin clip at 90 deg; ``"-sin"`` reverses
+    the lateral sway only; ``"half-stride"`` halves the stance travel."""
+    assert g.HORNBY_READINGS["plain"][0] == g.HornbyReading()
+    with pytest.raises(Exception, match="reading"):
+        mg.experiments.get("hornby2005-openr-pace", reading="nonsense")
+    with pytest.raises(ValueError, match="reading"):
+        H.controller(mg.robots.load("sony_openr"), "openr-pace", True, "nonsense")
+    p, t = jnp.asarray(H.BEST_OPENR_PACE), jnp.float32(1.888)
+    plain = np.asarray(g.hornby_openr(p, t, OPENR, "pace")[0]).reshape(4, 3)
+    ik60 = np.asarray(g.hornby_openr(p, t, OPENR, "pace", g.HORNBY_READINGS["swing-mult/sin/ik60"][0])[0]).reshape(4, 3)
+    assert np.rad2deg(plain[:, 1]).max() > 89.0 and np.rad2deg(np.abs(ik60[:, 1])).max() <= 60.0 + 1e-3
+    p = _calm(NO, H.BEST_OPENR_PACE, ampl_body_y=5.1)  # no rotations: the sway stays lateral
+    q = {n: p[i] for i, n in enumerate(NO)} | {"swing_height_front": p[NO.index("swing_height")],
+                                               "swing_height_rear": p[NO.index("swing_height")], "posture_center_x": 0.0}
+    starts = g.hornby_leg_phases(0.5, 0.0)
+    rel = {k: np.asarray(g.hornby_paw_targets(q, jnp.float32(0.1), OPENR, starts, g.HORNBY_READINGS[k][0])[0])
+           for k in ("swing-mult/sin", "swing-mult/-sin", "half-stride/sin/ik60")}
+    sway = rel["swing-mult/sin"] - rel["swing-mult/-sin"]
+    assert np.abs(sway[:, 1]).min() > 1e-3 and np.abs(sway[:, [0, 2]]).max() < 1e-6
+    cx = np.asarray(q["front_legs_z"]) * 1e-3  # the fore paws' path centre ahead of the shoulder
+    np.testing.assert_allclose(rel["half-stride/sin/ik60"][:2, 0] - cx, 0.5 * (rel["swing-mult/sin"][:2, 0] - cx), atol=1e-6)
+
+
 def test_stance_paw_moves_back_one_stride_and_the_ramp_starts_at_home():
     p = _calm(NE, H.BEST_ERS110, step_length=80.0, swing_time=500.0, swing_mult=3.0, switch_time=800.0,
               lr=0.5, fh=0.5)
@@ -89,7 +116,7 @@ def test_openr_controller_commands_eq1_gains():
     ratio = kp / OPENR.kp
     assert ratio.min() >= 103 / 255 - 1e-6 and np.allclose(ratio[:, 0], ratio[:, 2])
     steps = exp.simulator.steps
-    assert exp.simulator.resolve_backend(20) == "mjx" and steps == 100
+    assert exp.simulator.resolve_backend(20) == ("native" if jax.default_backend() == "cpu" else "mjx") and steps == 100
 
 
 def _summary(xy, yaw, fallen=False, dt=0.04):
@@ -246,11 +273,28 @@ def test_two_trials_of_one_gait_walk_differently():
 
 
 @pytest.mark.slow
-def test_openr_without_the_gain_dip_runs_on_the_native_backend():
-    """``gain_dip=False`` (the CPU budget's deviation): the OPEN-R controller sends joint targets only,
-    the same targets as with the dip, so native MuJoCo can run it; the default keeps eq. 1's gains."""
+def test_openr_without_the_gain_dip_sends_the_same_targets():
+    """``gain_dip=False`` (the stored runs' deviation): the OPEN-R controller sends joint targets only,
+    the same targets as with the dip; the default keeps eq. 1's gains, which native MuJoCo now runs
+    too (so 'auto' takes it on a CPU either way)."""
     off = mg.experiments.get("hornby2005-openr-trot", gain_dip=False, duration=0.2, switch_s=0.0)
     on = mg.experiments.get("hornby2005-openr-trot", duration=0.2, switch_s=0.0)
-    assert off.simulator.resolve_backend(20) == "native" and on.simulator.resolve_backend(20) == "mjx"
+    if jax.default_backend() == "cpu":
+        assert off.simulator.resolve_backend(20) == on.simulator.resolve_backend(20) == "native"
     p, t = jnp.asarray(H.BEST_OPENR_TROT), jnp.float32(0.5)
     np.testing.assert_allclose(np.asarray(off.simulator.controller(p, t)), np.asarray(on.simulator.controller(p, t).ctrl))
+
+
+@pytest.mark.slow
+def test_gain_dip_native_and_mjx_rollouts_agree():
+    """Eq. 1's gain dip sent natively (the actuator gains rewritten each 8 ms control step) walks the
+    paper's trot as MJX does: the torso within 1 mm of MJX's at every control step over 2 s (measured:
+    2e-7 m), while the dip itself moves it by more than 5 mm (measured: 13 mm), so a native backend
+    that ignored the gains would fail."""
+    robot = mg.robots.load("sony_openr")
+    p = jnp.asarray(H.BEST_OPENR_TROT)[None]
+    sims = {(dip, b): mg.sim.Simulator(robot, H.controller(robot, "openr-trot", dip), duration=2.0, backend=b)
+            for dip, b in ((True, "native"), (True, "mjx"), (False, "native"))}
+    pos = {k: s.layout.get(np.asarray(s.record(p))[0], "torso_pos") for k, s in sims.items()}
+    assert np.abs(pos[True, "native"] - pos[True, "mjx"]).max() < 1e-3
+    assert np.linalg.norm(pos[True, "native"] - pos[False, "native"], axis=-1).max() > 5e-3
