@@ -1,13 +1,14 @@
 # The two commands of the README: `make demo` and `make test` (the fast tier); `make test-all` is everything
-# (what .ci/run calls).
+# (what .ci/run calls); `make docs` builds the documentation site into docs/_build/html (warnings are errors).
 # Each creates .venv in the repository root when it is missing and installs the project into it.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+DOCS_STAMP := $(VENV)/.installed-docs
 export JAX_COMPILATION_CACHE_DIR ?= $(CURDIR)/.jax_cache
 
-.PHONY: demo test test-all lint bench parity clean-cache
+.PHONY: demo test test-all lint docs bench parity clean-cache
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -33,6 +34,15 @@ test-all: $(STAMP)
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
+
+# the docs extra on top of the test install (sphinx, myst-parser, myst-nb, furo)
+$(DOCS_STAMP): $(STAMP)
+	$(BIN)/python -m pip install --quiet -e ".[docs]"
+	touch $(DOCS_STAMP)
+
+# the notebooks are rendered from their stored outputs (never executed); the CLI and API reference are generated
+docs: $(DOCS_STAMP)
+	$(BIN)/sphinx-build -W --keep-going -b html docs docs/_build/html
 
 bench: $(STAMP)
 	$(BIN)/python scripts/bench.py --quick

@@ -1,6 +1,6 @@
 """mjxgait: gait and motor-skill optimisation with whole swarms evaluated at once in MuJoCo MJX.
 
-The pipeline (see the README)::
+The pipeline (see docs/optimizers.md)::
 
     ParamSpace -> Optimizer.ask -> x[n, D] -> Problem.evaluate(key, x) -> fitness[n] -> Optimizer.tell
                  (all inside one jitted lax.scan over iterations; run_seeds vmaps it over seeds)

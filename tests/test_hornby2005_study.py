@@ -252,11 +252,10 @@ def test_cli_tiny_budget_runs_the_seeded_arm_and_the_batch_comparison(tmp_path):
 
 
 def test_readme_section_holds_the_stored_runs_results():
-    """README.md's hornby2005 section carries the claims table generated from the stored runs
+    """The hornby2005 page (docs/papers/hornby2005.md) carries the claims table generated from the stored runs
     (:func:`study.readme_text`), so its numbers and verdicts are those of notebooks/hornby2005_runs.npz."""
-    text = (ROOT / "README.md").read_text()
-    a = text.index("## hornby2005: ")
-    section = text[a:text.index("\n## ", a + 5)]
+    from docs_text import page
+    section = page("papers/hornby2005")
     block = study.readme_text(study.read_runs(STORED))
     assert block in section
     assert block.count("\n| (") == 10  # every claim

@@ -207,15 +207,14 @@ def test_the_identified_config_throws_the_identified_world():
 
 
 def test_readme_kawai_section_has_the_identification_result():
-    """The README's kawai section reproduces identified.json (scripts/identify_kawai.py) verbatim."""
+    """The kawai page (docs/papers/kawai.md) reproduces identified.json (scripts/identify_kawai.py) verbatim."""
     import json
     import pathlib
 
     root = pathlib.Path(__file__).resolve().parent.parent
     result = json.loads((root / "mjxgait" / "papers" / "kawai" / "identified.json").read_text())
-    readme = (root / "README.md").read_text()
-    start = readme.index("## kawai:")
-    section = readme[start:readme.index("\n## ", start + 1)]
+    from docs_text import page
+    section = page("papers/kawai")
     assert identify.result_markdown(result) in section
     assert set(result["constants"]) == set(gait.WORLD_FIELDS) | {"hand_friction"} and "Fig. 5/6" in result["source"]
 

@@ -231,11 +231,10 @@ def test_the_stored_runs_give_the_committed_verdicts():
 
 
 def test_readme_kawai_section_matches_the_stored_runs():
-    """The README's kawai numbers are the stored runs': every table, the falls line, the live lines
+    """The kawai page's numbers (docs/papers/kawai.md) are the stored runs': every table, the falls line, the live lines
     and the verdict list are recomputed from notebooks/kawai_runs.npz (study.readme_blocks)."""
-    readme = (STORED.parent.parent / "README.md").read_text()
-    start = readme.index("## kawai:")
-    section = readme[start:readme.index("\n## ", start + 1)]
+    from docs_text import page
+    section = page("papers/kawai")
     runs = study.read_runs(STORED)
     for block in study.readme_blocks(runs):
         assert block in section, block

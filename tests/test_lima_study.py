@@ -256,10 +256,10 @@ def test_figures_draw_every_seed_and_the_median():
 
 
 def test_the_stored_runs_give_the_readme_numbers():
-    """README.md's lima section quotes the stored runs: recompute its numbers from the file."""
+    """The lima page (docs/papers/lima.md) quotes the stored runs: recompute its numbers from the file."""
     runs = study.read_runs(STORED)
-    readme = (STORED.parent.parent / "README.md").read_text()
-    sec = readme[readme.index("## lima:"):readme.index("## kawai:")]
+    from docs_text import page
+    sec = page("papers/lima")
     f_x0 = float(runs["f_x0"])
     assert f"f(x0) = {f_x0:.3f} m" in sec
     imp = study.improvement(runs["ssa_best_f"], f_x0)

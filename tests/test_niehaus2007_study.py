@@ -23,10 +23,8 @@ def _stored():
 
 
 def _readme_section() -> str:
-    text = (ROOT / "README.md").read_text()
-    start = text.index("## niehaus2007:")
-    end = text.index("\n## ", start + 10)
-    return text[start:end]
+    from docs_text import page
+    return page("papers/niehaus2007")  # the README's niehaus2007 section lives there
 
 
 # --- budgets and switches -------------------------------------------------------------------------

@@ -1,14 +1,15 @@
-"""The README's rong2009 figures are the committed notebook's: recomputed from the stored runs."""
+"""The rong2009 page's figures (docs/papers/rong2009.md) are the committed notebook's: recomputed from the stored runs."""
 
 import pathlib
 
 import numpy as np
+from docs_text import page
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
 
 def test_readme_rong2009_table_matches_the_stored_runs():
-    readme = (ROOT / "README.md").read_text()
+    readme = page("papers/rong2009")
     from mjxgait.papers.rong2009 import study
 
     runs = study.load_runs(ROOT / "notebooks" / "rong2009")
@@ -27,6 +28,6 @@ def test_readme_rong2009_table_matches_the_stored_runs():
 def test_readme_rong2009_verdicts_are_the_studys():
     from mjxgait.papers.rong2009 import study
 
-    readme = (ROOT / "README.md").read_text()
+    readme = page("papers/rong2009")
     for v in study.verdicts(study.load_runs(ROOT / "notebooks" / "rong2009")):
         assert f"({v.claim.id}) {v.claim.paper_text}: {v.verdict}" in " ".join(readme.split()), v.claim.id

@@ -12,7 +12,7 @@
   of result folders;
 * :mod:`.runs_file` — the ``.npz`` runs files of the studies not yet on result folders.
 
-The rules it implements are the project's study rules (README, "Studies and claims").
+The rules it implements are the project's study rules (docs/studies.md, "Studies and claims").
 """
 
 from mjxgait.study import arms, budget, claims, comparison, paper, runs_file, stats

@@ -1004,8 +1004,9 @@ def claims_table(exps: dict, runs: dict, t6: "Table6") -> str:
 
 
 def readme_text(runs: dict) -> str:
-    """The README's hornby2005 results block, generated from the stored runs (tests/test_hornby2005_study.py
-    checks that README.md holds it): one line per stored experiment's budget, then :func:`claims_table`."""
+    """The hornby2005 results block of its documentation page, generated from the stored runs
+    (tests/test_hornby2005_study.py checks that docs/papers/hornby2005.md holds it): one line per stored
+    experiment's budget, then :func:`claims_table`."""
     exps = experiment_runs(runs)
     t6 = table6_stats(runs, exps["ers110"]["best"].shape[0], exps["ers110-obstructed"]["best"].shape[0])
     budgets = "\n".join(
