@@ -100,7 +100,7 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--resume", type=pathlib.Path, metavar="FOLDER", help="finish the interrupted run in FOLDER")
     r.add_argument("--no-video", action="store_true", help="skip the GIF of the best candidate")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
-    s = sub.add_parser("sweep", help="a grid of config values x seeds from a TOML file (see the README)")
+    s = sub.add_parser("sweep", help="a grid of config values x seeds from a TOML file (see docs/command-line.md)")
     s.add_argument("file", type=pathlib.Path, help="the sweep file")
     s.add_argument("--video", action="store_true", help="render each cell's best candidate")
     s.add_argument("--quiet", action="store_true", help="no progress bars")

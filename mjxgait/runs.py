@@ -248,7 +248,7 @@ class SweepPlan:
 
 
 def plan_sweep(path: pathlib.Path, *, force: bool = False, progress: bool = False) -> SweepPlan:
-    """Read and check a sweep file (see the README): unknown keys, a missing experiment, an empty
+    """Read and check a sweep file (docs/command-line.md): unknown keys, a missing experiment, an empty
     grid axis and every cell's config are refused (:class:`ConfigError`) before anything runs."""
     spec = read_sweep_file(path)
     unknown = set(spec) - {"experiment", "seeds", "key", "out", "checkpoint_every", "set", "grid"}
@@ -516,7 +516,7 @@ def run_fused(plan: SweepPlan, cells: list[dict], *, video: bool = False, progre
 
 def sweep(path: pathlib.Path, *, video: bool = False, progress: bool = True, force: bool = False,
           fuse: bool = True) -> pathlib.Path:
-    """Run every cell of a sweep file (see the README) in this process; a finished cell is skipped,
+    """Run every cell of a sweep file (docs/command-line.md) in this process; a finished cell is skipped,
     an interrupted one resumed. Cells that differ only in optimizer hyperparameters are fused into
     one compiled call (:func:`fusable_groups`, :func:`run_fused`; ``fuse=False``: one run per
     cell). Returns the sweep folder (one result folder per cell, and ``sweep.csv``).

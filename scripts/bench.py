@@ -10,7 +10,7 @@ Writes DIR/bench.json (default results/bench), one row per (robot, batch, backen
     {"robot", "experiment", "batch", "backend", "steps_per_s", "sim_s_per_s", "compile_s",
      "peak_bytes", "device", "host", "physics_steps", ...}
 
-and, with ``--markdown``, DIR/bench.md: the per-robot table for the README (also printed). The
+and, with ``--markdown``, DIR/bench.md: the per-robot table for docs/performance.md (also printed). The
 default runs every robot; ``--quick`` (``make bench``) only ``aibo_ers7``, at batch 64, 0.4 s rollouts.
 
 Every robot is benchmarked inside the paper experiment that uses it (:data:`ROBOT_EXPERIMENT`):
@@ -460,7 +460,7 @@ def _run_watched(cmd, timeout: float, stall_s: float | None) -> tuple[int | None
     """Run ``cmd``; ``(returncode, stdout, stderr, why it was killed or None)``. A process whose CPU
     time stops advancing for ``stall_s`` s is deadlocked, not slow: on a small CPU, XLA's intra-op
     thread pool can wedge with every worker inside jaxlib's batched LAPACK potrf (MJX's Newton
-    solver), each waiting for sub-tasks no free worker will run (README, Performance)."""
+    solver), each waiting for sub-tasks no free worker will run (docs/performance.md)."""
     with subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as proc:
         # read both pipes in threads so that a chatty row cannot block on a full pipe
         out: dict[str, str] = {}
@@ -580,7 +580,7 @@ def _si(x) -> str:
 
 
 def markdown_table(rows: list[dict], command: str = "") -> str:
-    """The per-robot table for the README: one line per (robot, batch), physics steps/s of every
+    """The per-robot table for docs/performance.md: one line per (robot, batch), physics steps/s of every
     backend, the ratios loop / raw MJX and rollout / native, a caption naming the devices."""
     order = {r: i for i, r in enumerate(ROBOT_EXPERIMENT)}
     by = {(r["robot"], r["batch"], r["backend"]): r for r in rows}
@@ -662,7 +662,7 @@ def main(argv=None) -> None:
     p.add_argument("--stall-retries", type=int, default=2, help="retries of a stalled row")
     p.add_argument("--cache", action="store_true", help="use the persistent compile cache (mjxgait.cache)")
     p.add_argument("--markdown", action="store_true",
-                   help="also print (and write DIR/bench.md) the per-robot README table")
+                   help="also print (and write DIR/bench.md) the per-robot table of docs/performance.md")
     p.add_argument("--_row", help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     q = args.quick

@@ -1,4 +1,4 @@
-"""A standalone reproducer of the MJX-on-CPU deadlock (README, Performance: "A known fault, found").
+"""A standalone reproducer of the MJX-on-CPU deadlock (docs/performance.md: "A known fault, found").
 
     python scripts/repro_cpu_deadlock.py [--model models/kondo_khr1.xml] [--batch 64] [--steps 100] [--calls 20]
 

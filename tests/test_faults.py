@@ -1,4 +1,4 @@
-"""The fault table of the README: each bad input fails early with a message naming it, and a
+"""The fault table of docs/faults.md: each bad input fails early with a message naming it, and a
 numerical fault never reaches a result (the rows marked "found" were seen by a new user)."""
 
 import jax
@@ -136,7 +136,7 @@ def test_native_blow_ups_are_flagged_not_silently_reset():
     ("policy_gradient", "eta", 0.0), ("ssea", "p_mutation", 1.5),
 ])
 def test_params_passed_to_run_are_validated_before_tracing(family, field, value):
-    """The README's sweep path (``params=``) once ran NaN or out-of-range hyperparameters silently
+    """The sweep path (``params=``, docs/optimizers.md) once ran NaN or out-of-range hyperparameters silently
     into NaN states; now each family's ranges are checked on concrete params."""
     opt = {"pso": lambda: mg.optim.PSO(swarm_size=4), "sa": lambda: mg.optim.SimulatedAnnealing(chains=2, steps=2),
            "ssa": lambda: mg.optim.StretchedSA(chains=2, steps=2), "hillclimb": lambda: mg.optim.HillClimb(dim=2),
@@ -187,7 +187,7 @@ def test_a_candidate_rescored_alone_matches_its_in_batch_score_on_the_cpu():
     batch against which in-batch scores are compared). On a CPU the arithmetic is the same at every
     batch position, so it must equal the batched score (to float rounding of the fitness's
     vectorised arithmetic); the GPU spread is measured by
-    scripts/batch_position.py (README, Performance)."""
+    scripts/batch_position.py (docs/performance.md)."""
     exp = mg.experiments.get("rong2009", duration=0.2, backend="native")
     x = exp.problem.space.sample(jax.random.PRNGKey(3), 3)
     batch = np.asarray(exp.problem.sanitized(jax.random.PRNGKey(0), jnp.concatenate([x, x[::-1]]))[0])

@@ -367,7 +367,7 @@ def test_foot_contact_equals_mujoco_contacts_on_a_trot(aibo):
 def test_backends_agree_on_5s_forward_speed(aibo):
     """The rong2009 fitness on both backends: over 8 random trots the median |Δ| of the 5 s forward
     speed is under 1 cm/s (gaits near a fall
-    differ more, see scripts/backend_agreement.py and the README)."""
+    differ more, see scripts/backend_agreement.py and docs/robots.md)."""
     gait = mg.papers.rong2009.controller(aibo)
     x = _random_gaits(8, seed=5)
     v = {b: np.asarray(fitness.forward_speed(sim.Simulator(aibo, gait, duration=5.0, backend=b).rollout(x)))

@@ -164,7 +164,7 @@ def test_a_real_gain_study_reports_no_unstable_best(gain_study, family):
 
 @pytest.mark.slow  # a native loop and a result folder of one's own robot
 def test_an_own_robot_folder_walks_its_best_again(tmp_path):
-    """The own-robot path (README, Your own robot) with the generic problem: the result folder
+    """The own-robot path (docs/own-robot.md) with the generic problem: the result folder
     records the best walked again at twice the duration, its tilt in degrees and the gait measures,
     and `report` shows them."""
     import warnings

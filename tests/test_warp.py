@@ -24,7 +24,7 @@ def _on(backend, name, **kw):
 def test_a_trot_walks_the_same_on_all_three_backends_with_a_converged_solver():
     """Four random trots, 1 s, the reference solver setting: forward distance within 0.1 cm.
     (With the shipped 4-iteration Newton solver the iteration-limited steps differ between the
-    implementations: up to 0.9 cm over 1 s between MuJoCo Warp and MJX-JAX, see the README.)"""
+    implementations: up to 0.9 cm over 1 s between MuJoCo Warp and MJX-JAX, see docs/performance.md.)"""
     x = None
     dist = {}
     for b in ("warp", "mjx", "native"):

@@ -82,7 +82,7 @@ class Summary:
 
     @property
     def max_tilt_deg(self) -> jax.Array:
-        """``max_tilt`` in degrees, the unit of the fall rule (``Simulator.fall_tilt_deg``), the README
+        """``max_tilt`` in degrees, the unit of the fall rule (``Simulator.fall_tilt_deg``), the docs
         and every result folder (``max_tilt`` itself stays in rad, as every angle of a Summary)."""
         return jnp.rad2deg(self.max_tilt)
 

@@ -431,7 +431,7 @@ def _si(x) -> str:
 
 
 def warp_table(rows: list[dict]) -> str:
-    """The README's MJWarp vs MJX-JAX table: per robot and batch, steps/s of raw / rollout / loop on
+    """docs/performance.md's MJWarp vs MJX-JAX table: per robot and batch, steps/s of raw / rollout / loop on
     both, the ratios, the agreement row, invalid fractions and compile times."""
     by = {_key(r): r for r in rows}
     agree = {r["robot"]: r for r in rows if r["backend"] == "agreement" and not r.get("skipped")}
