@@ -85,6 +85,9 @@ def test_every_page_is_in_a_toctree_and_the_readme_links_exist():
     assert not missing, f"pages in no toctree of docs/index.md: {missing}"
     readme = (ROOT / "README.md").read_text()
     assert len(readme.splitlines()) <= 250
+    unclosed = [p for p in [ROOT / "README.md", *DOCS.glob("*.md"), *DOCS.glob("papers/*.md")]
+                if sum(line.lstrip().startswith("```") for line in p.read_text().splitlines()) % 2]
+    assert not unclosed, f"a code block left open: {unclosed}"
     for target in re.findall(r"\]\(((?:docs|models)/[^)#]+)(?:#([^)]+))?\)", readme):
         path, anchor = ROOT / target[0], target[1]
         assert path.is_file(), target
@@ -124,7 +127,7 @@ class _Page(html.parser.HTMLParser):
 
 
 def _sources() -> list[pathlib.Path]:
-    return ([*DOCS.glob("*.md"), *DOCS.glob("papers/*.md"), DOCS / "conf.py", ROOT / "README.md"]
+    return ([*DOCS.glob("*.md"), *DOCS.glob("papers/*.md"), DOCS / "conf.py", ROOT / "models" / "README.md"]
             + list((ROOT / "notebooks").glob("*.ipynb")) + list((ROOT / "mjxgait").rglob("*.py")))
 
 
