@@ -131,8 +131,16 @@ def coerce(config_cls, key: str, value):
     """One config value checked against the field's annotation and :func:`param` metadata, and
     converted where lossless (``"5"`` -> 5.0 for a float field)."""
     tp = typing.get_type_hints(config_cls)[key]
-    types_, optional, literal = _allowed(tp)
     where = f"{config_cls.__name__}.{key}"
+    if typing.get_origin(tp) is tuple:  # tuple[float, ...]: each element converted, the range unchecked
+        elem = (typing.get_args(tp) or (float,))[0]
+        try:
+            if isinstance(value, (str, bytes)) or not isinstance(value, (tuple, list)):
+                raise TypeError
+            return tuple(_convert((elem,), v) for v in value)
+        except TypeError:
+            raise ConfigError(f"{where} must be a sequence of {elem.__name__}, got {short(value)}") from None
+    types_, optional, literal = _allowed(tp)
     if value is None or (isinstance(value, str) and value.lower() in ("none", "null") and optional):
         if optional:
             return None

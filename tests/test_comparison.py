@@ -74,6 +74,33 @@ def test_with_budget_counts_exactly_the_budget_in_the_order_asked():
     assert int(used) == 20 and int(evaluations) == 20 and bool(done)
 
 
+def test_with_candidates_records_every_told_candidate_and_changes_nothing_else():
+    import jax
+
+    inner = mg.optim.PSO(swarm_size=4)
+    opt = mg.optim.with_candidates(inner)
+    space = mg.benchmarks.sphere(2).space
+    params = opt.default_params
+    assert opt.population_size == 4 and opt.default_params is inner.default_params
+
+    def two(o, key):
+        state = o.init(key, space, params)
+        recs = []
+        for i in range(2):
+            ask, state = o.ask(jax.random.fold_in(key, i), state, params)
+            state, m = o.tell(key, state, ask, -jnp.sum(ask.x ** 2, axis=1), params)
+            recs.append((ask.x, m))
+        return recs, o.best(state)
+
+    (r1, r2), best = jax.device_get(jax.jit(lambda k: two(opt, k))(jax.random.PRNGKey(0)))
+    (p1, p2), pbest = jax.device_get(jax.jit(lambda k: two(inner, k))(jax.random.PRNGKey(0)))
+    np.testing.assert_array_equal(r2[1].candidates_x, r2[0]) and np.testing.assert_array_equal(r2[0], p2[0])
+    np.testing.assert_allclose(r2[1].candidates_f, -np.sum(r2[0] ** 2, axis=1), rtol=1e-6)
+    assert float(r2[1].mean) == float(p2[1].mean) and float(r2[1].inner.inertia) == float(p2[1].inertia)
+    np.testing.assert_array_equal(best[1], pbest[1])  # the same search: the wrapper only records
+    assert float(best[1]) == max(float(r1[1].candidates_f.max()), float(r2[1].candidates_f.max()))
+
+
 def test_paired_tests_wilcoxon_median_difference_and_holm():
     ref = np.zeros(20)
     values = {"ref": ref, "better": np.arange(1.0, 21.0), "same": ref.copy(), "noise": np.tile([-1.0, 1.0], 10)}

@@ -164,6 +164,39 @@ def test_the_study_command_lists_and_refuses_by_name(capsys):
     assert "choose one of paper, smoke" in capsys.readouterr().err
 
 
+def test_a_study_runs_its_after_stage_once_every_arm_is_complete(tmp_path, monkeypatch):
+    from mjxgait.study import StudyBudget, presets
+    from mjxgait.study import paper as paper_
+
+    calls = []
+    done = {"complete": False}
+
+    def fake_run(arms, out, **kw):
+        return arms_.StudyRun(out=out, complete=done["complete"], ran=(), skipped=(), left=() if done["complete"] else ("a",),
+                              wall_s=0.0)
+
+    monkeypatch.setattr(arms_, "run", fake_run)
+    s = paper_.Study("toy", presets(StudyBudget, paper={"seeds": 2}), lambda b: [Arm("a", "rong2009", seeds=b.seeds)],
+                     after=lambda b, out, log: calls.append((b.seeds, out)))
+    s.run(None, tmp_path)
+    assert calls == []  # arms left: no after stage
+    done["complete"] = True
+    s.run(None, tmp_path)
+    assert calls == [(2, tmp_path)]
+
+
+def test_a_config_tuple_field_takes_any_sequence_of_its_element_type():
+    @dataclasses.dataclass(frozen=True)
+    class C:
+        levels: tuple[float, ...] = (0.0,)
+
+    from mjxgait.config import make_config
+    assert make_config(C, {"levels": [0, 0.5]}).levels == (0.0, 0.5)
+    for bad in (0.5, "0.5", ["x"]):
+        with pytest.raises(ConfigError, match="C.levels must be a sequence of float"):
+            make_config(C, {"levels": bad})
+
+
 @pytest.mark.slow
 def test_the_study_command_resumes_after_a_kill_with_the_same_numbers(tmp_path):
     """`mjxgait study rong2009 --budget smoke` killed (SIGKILL) after its first checkpoint, then resumed,

@@ -13,7 +13,8 @@ from mjxgait.optim.hillclimb import HillClimb, HillClimbMetrics, HillClimbParams
 from mjxgait.optim.policy_gradient import PolicyGradient, PolicyGradientMetrics, PolicyGradientParams, PolicyGradientState
 from mjxgait.optim.pso import PSO, PSOMetrics, PSOParams, PSOState
 from mjxgait.optim.ssea import SSEAMetrics, SSEAParams, SSEAState, SteadyStateEA
-from mjxgait.optim.wrappers import Wrapper, WrapperState, freeze_and_release, restarts, with_budget, with_memory, with_patience
+from mjxgait.optim.wrappers import (Wrapper, WrapperState, freeze_and_release, restarts, with_budget, with_candidates,
+                                    with_memory, with_patience)
 
 #: Every optimizer family, by name (the contract tests run each).
 OPTIMIZERS = {"PSO": PSO, "SteadyStateEA": SteadyStateEA, "SimulatedAnnealing": SimulatedAnnealing,
@@ -25,4 +26,4 @@ __all__ = ["Ask", "EvosaxAdapter", "Record", "Strategy", "Wrapper", "WrapperStat
            "PolicyGradientParams", "PolicyGradientState", "PopulationMetrics", "SAMetrics", "SAParams", "SAState",
            "SSAMetrics", "SSAParams", "SSAState", "SSEAMetrics", "SSEAParams", "SSEAState", "SimulatedAnnealing",
            "SteadyStateEA", "StretchedSA", "check_optimizer", "freeze_and_release", "from_evosax",
-           "population_metrics", "restarts", "schedules", "stretch", "with_budget", "with_patience", "wrappers"]
+           "population_metrics", "restarts", "schedules", "stretch", "with_budget", "with_candidates", "with_patience", "wrappers"]

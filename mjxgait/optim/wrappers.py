@@ -18,6 +18,8 @@ memory of evaluated points) does, through any nesting.
   so far);
 * :func:`with_memory` — a memory of the evaluated points: a point evaluated before is not counted
   again and keeps its first score;
+* :func:`with_candidates` — records every told candidate and its fitness in the metrics (what a study
+  that re-walks a run's top candidates reads back from ``history.npz``);
 * :func:`freeze_and_release` — the staged search of Kawai et al. 2012 ("freeze and release" of
   degrees of freedom): stage 0 ties the parameters of each group (one value per group), every later
   stage releases one more parameter (or group) and restarts the inner optimizer from the best so
@@ -507,3 +509,44 @@ def with_budget(inner, budget: int) -> Budget:
     method with."""
     check_composable(inner)
     return Budget(inner, check_int("budget", budget, 1))
+
+
+# --- every candidate in the metrics ----------------------------------------------------------------
+@chex.dataclass(frozen=True)
+class CandidatesState(WrapperState):
+    inner: Any
+
+
+@chex.dataclass(frozen=True)
+class CandidatesMetrics:
+    """The inner optimizer's metrics with every told candidate: ``candidates_x`` (n, D) and
+    ``candidates_f`` (n,), the fitness the optimizer was told (a blown-up walk: its sanitised score)."""
+
+    mean: jax.Array
+    best_half_mean: jax.Array
+    candidates_x: jax.Array
+    candidates_f: jax.Array
+    inner: Any
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Candidates(Wrapper):
+    """See :func:`with_candidates`."""
+
+    inner: Any
+
+    def init(self, key, space, params, x0=None) -> CandidatesState:
+        return CandidatesState(inner=self.inner.init(key, space, params, x0))
+
+    def tell(self, key, state, ask, fitness, params):
+        inner, m = self.inner.tell(key, state.inner, ask, fitness, params)
+        return state.replace(inner=inner), CandidatesMetrics(mean=m.mean, best_half_mean=m.best_half_mean,
+                                                             candidates_x=ask.x, candidates_f=fitness, inner=m)
+
+
+def with_candidates(inner) -> Candidates:
+    """``inner`` unchanged, its metrics extended by every told candidate and its fitness
+    (:class:`CandidatesMetrics`): the run's history then holds every evaluation, (seeds, iterations,
+    n, D) and (seeds, iterations, n) (``history.npz``'s ``metrics.candidates_x`` / ``_f``)."""
+    check_composable(inner)
+    return Candidates(inner)

@@ -1,8 +1,10 @@
 """A paper's study as one record, and the studies that exist (``mjxgait study --list``).
 
 A paper's ``study.py`` declares ``STUDY = Study(...)``: its budgets (presets, :mod:`.budget`), a function
-from a budget to its arms (:mod:`.arms`), its claims (:mod:`.claims`) and the measured wall times of its
-budgets. The layer runs, stores and lists it; the paper keeps only its analysis and figures.
+from a budget to its arms (:mod:`.arms`), its claims (:mod:`.claims`), the measured wall times of its
+budgets and, where the study walks its arms' bests again (re-runs under noise, perturbations), the stage
+that does so once every arm is complete (``after``). The layer runs, stores and lists it; the paper keeps
+only its analysis and figures.
 """
 
 from __future__ import annotations
@@ -32,6 +34,9 @@ class Study:
       timings: ``{preset: text}``, the measured wall time of a budget with its device (``"168 s on one
         NVIDIA H100"``); a budget without one is listed as not measured.
       description: one line for ``--list``.
+      after: ``(budget, out, log) -> None``, run by :meth:`run` once every arm of ``out`` is complete:
+        a stage over the finished arms (re-walks of their bests) that writes its own files into ``out``
+        and skips what it finished before (so a resumed study goes on with it); None: none.
     """
 
     name: str
@@ -41,6 +46,7 @@ class Study:
     default: str = "paper"
     timings: Mapping[str, str] = dataclasses.field(default_factory=dict)
     description: str = ""
+    after: Callable | None = None
 
     def budget(self, name: str | None = None):
         return lookup(self.budgets, name, default=self.default, study=self.name)
@@ -66,9 +72,12 @@ class Study:
             log=print) -> arms_.StudyRun:
         """Run the budget's arms into ``out`` (:func:`mjxgait.study.arms.run`)."""
         name = budget or self.default
-        return arms_.run(self.arms_of(name, backend=backend), out, resume=resume, time_budget_s=time_budget_s,
-                         checkpoint_every=checkpoint_every, progress=progress, meta={"name": self.name, "budget": name},
-                         log=log)
+        r = arms_.run(self.arms_of(name, backend=backend), out, resume=resume, time_budget_s=time_budget_s,
+                      checkpoint_every=checkpoint_every, progress=progress, meta={"name": self.name, "budget": name},
+                      log=log)
+        if r.complete and self.after is not None:
+            self.after(self.budget(name), out, log=log)
+        return r
 
 
 def studies() -> dict[str, Study]:

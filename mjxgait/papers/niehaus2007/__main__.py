@@ -1,6 +1,8 @@
-"""``python -m mjxgait.papers.niehaus2007 run --budget paper --out FILE.npz``: :func:`.study.main`."""
+"""``python -m mjxgait.papers.niehaus2007 [--budget B --out DIR ...]``: ``mjxgait study niehaus2007 ...``."""
 
-from mjxgait.papers.niehaus2007.study import main
+import sys
+
+from mjxgait.cli import main
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main(["study", "niehaus2007", *sys.argv[1:]]))

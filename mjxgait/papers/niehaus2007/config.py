@@ -34,6 +34,7 @@ class Niehaus2007Config(BaseConfig):
     max_step_mm: float | None = param(None, gt=0.0, le=300.0)  # cap on the step, mm; None: none (the paper's rule)
     noise_deg: float = param(0.0, ge=0.0, le=10.0)  # sd of per-rollout servo offsets, deg (0: none; see NOISE_DEG)
     fall_rule: Literal["paper", "zero"] = "paper"  # paper: a fall keeps its distance if > 10 cm; zero: it scores 0
+    record_candidates: bool = False  # keep every evaluated set and its fitness in the history (the robust bests)
 
     @property
     def step_margin_mm(self) -> float:

@@ -25,7 +25,7 @@ import numpy as np
 
 from mjxgait import robots, sim
 from mjxgait.experiment import Entry, Experiment, load_robot
-from mjxgait.optim import PSO
+from mjxgait.optim import PSO, with_candidates
 from mjxgait.papers.niehaus2007 import fitness, gait
 from mjxgait.papers.niehaus2007.config import MARGIN_MM, Niehaus2007Config
 from mjxgait.problem import Problem
@@ -211,7 +211,9 @@ def experiment(config: Niehaus2007Config) -> Experiment:
     min_fall = fitness.NIEHAUS2007_MIN_FALL_DISTANCE_CM if config.fall_rule == "paper" else float("inf")
     problem = walk_problem(space(), simulator, direction, trials=config.trials, noise_deg=config.noise_deg,
                            min_fall_distance_cm=min_fall)
-    return Experiment("niehaus2007", config, problem, spso(config.swarm_size, config.topology), config.iterations,
+    opt = spso(config.swarm_size, config.topology)
+    opt = with_candidates(opt) if config.record_candidates else opt
+    return Experiment("niehaus2007", config, problem, opt, config.iterations,
                       simulator, fitness_label=f"acceleration-walk distance at {direction:g} deg (cm)", fitness_unit=fitness.UNIT,
                       report=lambda p: report(simulator, direction, p))
 
