@@ -20,7 +20,7 @@ import numpy as np
 
 from mjxgait import robots
 from mjxgait.papers import niehaus2007 as nh
-from mjxgait.papers.niehaus2007 import study
+from mjxgait.papers.niehaus2007 import analysis
 
 PAPER_CV = {0: 12.027 / 140.1, 90: 14.072 / 89.1}
 """Table III: sd / mean of the 30 re-runs of the 0 and 90 deg best sets on the real robot."""
@@ -42,7 +42,7 @@ def curve(levels, reruns: int = 30, key=None, backend: str = "native", duration:
 def choose(levels, res: dict) -> float:
     """The level whose sd / mean is nearest the paper's (log distance, summed over the two sets)."""
     def miss(lv):
-        cv = [study.cv(res[(d, lv)]) for d in (0, 90)]
+        cv = [analysis.cv(res[(d, lv)]) for d in (0, 90)]
         return sum(abs(np.log(max(c, 1e-6) / PAPER_CV[d])) for c, d in zip(cv, (0, 90)))
     return float(min(levels, key=miss))
 
@@ -56,7 +56,7 @@ def main():
     args = ap.parse_args()
     levels = [float(v) for v in args.levels.split(",")]
     res = curve(levels, args.reruns, backend=args.backend)
-    print(study.noise_markdown(levels, res, PAPER_CV))
+    print(analysis.noise_markdown(levels, res, PAPER_CV))
     print(f"\nnearest the paper's scatter: {choose(levels, res)} deg")
     if args.out:
         np.savez(args.out, levels=np.array(levels), **{f"tab2_{d}_{lv:g}": v for (d, lv), v in res.items()})

@@ -3,7 +3,7 @@ paper does not give: the estimated KHR-1 servo constants and floor friction (eac
 of the acceleration walk, our fitness constants (the drift segment threshold, the fall-onset tilt), the trial
 noise, and the leg-leg contacts of ``models/kondo_khr1.xml``.
 
-    python scripts/niehaus2007_sensitivity.py [--runs notebooks/niehaus2007_runs.npz]
+    python scripts/niehaus2007_sensitivity.py [--runs notebooks/niehaus2007]
 
 Native MuJoCo on the CPU, noise-free 20 s walks (noise rows: mean of 30 walks); prints a Markdown table.
 """
@@ -33,16 +33,18 @@ def _no_leg_contacts(robot):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--runs", default=None, help="a niehaus2007 runs file: also test its best forward set")
+    ap.add_argument("--runs", default=None, help="a niehaus2007 study folder: also test its best forward set")
     args = ap.parse_args()
     robot = robots.load("kondo_khr1")
     sim_ = nh.walk_simulator(robot, 20.0, "native")
     m = robot.model
     sets = {"Table II 0°": (nh.table2(0), 0.0), "Table II 90°": (nh.table2(90), 90.0)}
     if args.runs:
-        with np.load(args.runs) as z:
-            for d in (0.0, 90.0):
-                sets[f"our best {d:g}°"] = (z[f"dir{d:g}_best_x"][np.argmax(z[f"dir{d:g}_best_f"])], d)
+        from mjxgait.papers.niehaus2007 import analysis
+
+        z = analysis.load_runs(args.runs, None)  # a study folder (notebooks/niehaus2007)
+        for d in (0.0, 90.0):
+            sets[f"our best {d:g}°"] = (z[f"dir{d:g}_best_x"][np.argmax(z[f"dir{d:g}_best_f"])], d)
 
     def score(xd, variants=None, margin_scale=1.0, noise=0.0, n=1, sim=sim_, **constants):
         x, d = xd

@@ -7,12 +7,12 @@ each reading of what the paper leaves open (foot geometry, leg-leg contacts, fri
 Each row says the paper's words it rests on. The bar (issue 40): the 90 deg set >= 0.5 x 89 cm while the 0 deg set
 keeps >= 0.8 x 140 cm.
 
-Drift (``drift RUNS``): every seed's best of every direction in a runs file, re-walked noise-free and scored by the
+Drift (``drift RUNS``): every seed's best of every direction in a study folder, re-walked noise-free and scored by the
 drift rule with (``in_place_levels=1``, issue 40) and without (``0``, the rule the runs were scored with) the
 in-place level.
 
     python scripts/niehaus2007_world.py readings
-    python scripts/niehaus2007_world.py drift notebooks/niehaus2007_runs.npz
+    python scripts/niehaus2007_world.py drift notebooks/niehaus2007
 
 Native MuJoCo on the CPU, one batched rollout per world (about a minute each on a loaded 2-core machine).
 """
@@ -124,8 +124,9 @@ def readings_markdown(rows: list[dict]) -> str:
 
 def drift_check(path) -> str:
     """Every seed's best of every direction, noise-free, scored with and without the in-place level."""
-    with np.load(path) as z:
-        runs = {k: z[k] for k in z.files}
+    from mjxgait.papers.niehaus2007 import analysis
+
+    runs = analysis.load_runs(path, None)  # a study folder (notebooks/niehaus2007)
     sim_ = nh.walk_simulator(robots.load("kondo_khr1"), float(runs["duration"]), "native")
     dirs = [float(d) for d in runs["directions"]]
     walks = np.concatenate([np.asarray(nh.walk_vector(runs[f"dir{d:g}_best_x"], d)) for d in dirs])

@@ -311,7 +311,7 @@ def readme_numbers(r: dict) -> dict[str, str]:
 
 def test_readme_quotes_the_stored_runs():
     r = _stored()
-    section = _readme_section().replace("\u2212", "-").replace("**", "")
+    section = re.sub(r"\s+", " ", _readme_section().replace("\u2212", "-").replace("**", ""))
     missing = {k: v for k, v in readme_numbers(r).items() if v not in section}
     assert not missing, f"README niehaus2007 section lacks (recomputed from the runs file): {missing}"
     device = str(r["optimise_device"])

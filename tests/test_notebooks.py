@@ -121,18 +121,26 @@ def test_lima_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
 
 @pytest.mark.slow
 def test_niehaus2007_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
+    """The niehaus2007 notebook at the smoke budget: `mjxgait study niehaus2007 --budget smoke` (the 2 x 2 study,
+    two directions, the after stage) into a fresh study folder, then every table, figure and verdict from it."""
     path = ROOT / "notebooks" / "niehaus2007.ipynb"
-    stored = ROOT / "notebooks" / "niehaus2007_runs.npz"
+    stored = ROOT / "notebooks" / "niehaus2007" / "study.toml"
     before = _mtime(stored)
-    runs = tmp_path / "runs.npz"
+    runs = tmp_path / "study"
     work = tmp_path / "notebooks"
     nb = _execute_copy(path, work, monkeypatch, {"MJXGAIT_BUDGET": "smoke", "MJXGAIT_RUN": "1", "MJXGAIT_RUNS": str(runs)})
 
-    with np.load(runs) as z:
-        assert z["dir0_best"].shape == (1, 2) and z["eval_rerun_0"].shape == (2,)
-        assert float(z["duration"]) == 1.0 and z["study_full-12_best"].shape == (2, 2)
+    from mjxgait import results
+    from mjxgait.papers.niehaus2007 import analysis, study
+
+    assert sorted(p.name for p in runs.iterdir() if p.is_dir()) == sorted(a.name for a in study.STUDY.arms_of("smoke"))
+    assert all(results.is_complete(runs / a.name) for a in study.STUDY.arms_of("smoke"))
+    r = analysis.load_runs(runs)
+    assert r["dir0_best"].shape == (1, 2) and r["dir0_all_x"].shape == (1, 2, 12, 22) and r["eval_rerun_0"].shape == (2,)
+    assert float(r["duration"]) == 1.0 and r["dir0_robust_x"].shape == (1, 22)
+    assert [v.claim.id for v in analysis.claim1_verdicts(runs)] == ["1a (krandom-12)", "1a (full-20)", "1a (krandom-20)", "1b"]
     after = _mtime(stored)
-    assert after == before, "the notebook overwrote notebooks/niehaus2007_runs.npz"
+    assert after == before, "the notebook overwrote notebooks/niehaus2007"
     assert not list(work.glob("*.npz")) and not list(tmp_path.glob("*.tmp")), "stray runs files"
     text = _markdown(nb)
     assert "Claim 1" in text and "Claim 3" in text and "Omni-directional" in text

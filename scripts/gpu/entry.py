@@ -69,10 +69,10 @@ MARGIN_S = 20.0  # left to the script at the deadline (writing results)
 #: child where the study keeps finished parts in its runs file, so the next call resumes after them.
 PAPERS = {
     "niehaus2007": {
-        "argv": ["-m", "mjxgait.papers.niehaus2007", "run", "--budget", "paper", "--out", "{runs}",
+        "argv": ["-m", "mjxgait.papers.niehaus2007", "--budget", "paper", "--out", "{runs}", "--resume",
                  "--time-budget", "{budget_s}"],
-        "runs": "niehaus2007_runs.npz",
-        "resume": "none: --time-budget stops the optimisation early and labels the runs file SHORTENED",
+        "runs": "niehaus2007",  # a study folder (one result folder per arm)
+        "resume": "by arm and checkpoint: the same command goes on with the study folder",
     },
     "hornby2005": {
         "argv": ["-m", "mjxgait.papers.hornby2005", "--budget", "gpu", "--out", "{runs}", "--only", "{part}"],
@@ -272,6 +272,14 @@ def step_pso(rec, args, env):
     return res
 
 
+def _copy(src: pathlib.Path, dst: pathlib.Path) -> None:
+    """A runs file, or a study folder (its tree), copied over ``dst``."""
+    if src.is_dir():
+        shutil.copytree(src, dst, dirs_exist_ok=True)
+    else:
+        shutil.copy2(src, dst)
+
+
 def step_paper(rec, args, env, name: str):
     spec = PAPERS[name]
     keep = args.keep
@@ -279,7 +287,7 @@ def step_paper(rec, args, env, name: str):
     runs = keep / spec["runs"]
     done_runs = args.done / spec["runs"] if args.done else None
     if not runs.exists() and done_runs is not None and done_runs.exists():
-        shutil.copy2(done_runs, runs)  # an earlier call's runs file: its parts are kept
+        _copy(done_runs, runs)  # an earlier call's runs file (or study folder): its parts are kept
     state_file = keep / f"{name}.parts.json"
     finished = json.loads(state_file.read_text()) if state_file.exists() else []
     if done_runs is not None and (args.done / f"{name}.parts.json").exists() and not finished:
@@ -299,7 +307,7 @@ def step_paper(rec, args, env, name: str):
             finished.append(part)
             state_file.write_text(json.dumps(finished))
         if runs.exists():
-            shutil.copy2(runs, rec.out / spec["runs"])
+            _copy(runs, rec.out / spec["runs"])
         if state_file.exists():
             shutil.copy2(state_file, rec.out / state_file.name)
         if res["rc"] != 0:
