@@ -190,6 +190,9 @@ def test_a_config_tuple_field_takes_any_sequence_of_its_element_type():
     class C:
         levels: tuple[float, ...] = (0.0,)
 
+        def check(self):
+            pass
+
     from mjxgait.config import make_config
     assert make_config(C, {"levels": [0, 0.5]}).levels == (0.0, 0.5)
     for bad in (0.5, "0.5", ["x"]):

@@ -24,11 +24,10 @@ import numpy as np
 
 from mjxgait import robots
 from mjxgait.papers.niehaus2007 import gait
-from mjxgait.papers.niehaus2007.analysis import EVALUATION, load_runs, margin_at, nearest_axis, reported_best, run_margin
+from mjxgait.papers.niehaus2007.records import EVALUATION, load_runs, margin_at, nearest_axis, reported_best, run_margin
 from mjxgait.papers.niehaus2007.config import DIRECTIONS, MARGIN_MM
 from mjxgait.papers.niehaus2007.experiment import (servo_offsets, space, table2, walk_evaluate, walk_fitness,
                                                    walk_simulator, walk_vector)
-from mjxgait.papers.niehaus2007.study import KEY, Budget
 from mjxgait.study.runs_file import device, write_runs
 
 def top_candidates(all_x: np.ndarray, all_f: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
@@ -42,7 +41,7 @@ def top_candidates(all_x: np.ndarray, all_f: np.ndarray, k: int) -> tuple[np.nda
     return np.take_along_axis(x, order[:, :, None], 1), np.take_along_axis(f, order, 1)
 
 
-def select_part(b: Budget, runs: dict, key, device: str, backend: str = "auto",
+def select_part(b, runs: dict, key, device: str, backend: str = "auto",
                 log: Callable[[str], None] = print) -> dict:
     """Each direction's runs: the ``b.top_candidates`` best noisy evaluations of every seed re-walked
     ``b.select_walks`` times under ``b.noise_deg`` (one batched rollout, key ``fold_in(key, 5)``); the seed's
@@ -85,7 +84,7 @@ def perturb(key, best_full: np.ndarray, n: int, frac: float) -> np.ndarray:
     return np.clip(np.asarray(best_full)[None] + np.where(free, eps, 0.0), lo, hi).astype(np.float32)
 
 
-def evaluation_plan(b: Budget, runs: dict, key) -> tuple[np.ndarray, np.ndarray, dict]:
+def evaluation_plan(b, runs: dict, key) -> tuple[np.ndarray, np.ndarray, dict]:
     """The walks of the evaluate part: ``(walks (N, 24), noise (N,), {group name: slice})``.
 
     Groups: ``rerun_<d>`` (b.reruns walks of direction d's overall best under ``b.noise_deg``); ``alone_<d>`` (the
@@ -155,7 +154,7 @@ def evaluate_in_chunks(simulator, key, walks, noise_deg, chunk: int = EVAL_CHUNK
                            for i in range(0, walks.shape[0], chunk)])
 
 
-def evaluate_part(b: Budget, runs: dict, key, device: str, backend: str = "auto",
+def evaluate_part(b, runs: dict, key, device: str, backend: str = "auto",
                   log: Callable[[str], None] = print) -> dict:
     """Every re-evaluation (:func:`evaluation_plan`) as one batch, walked in chunks (:func:`evaluate_in_chunks`),
     key ``fold_in(key, 3)``."""
@@ -177,14 +176,15 @@ def evaluate_part(b: Budget, runs: dict, key, device: str, backend: str = "auto"
     return rec
 
 
-def run(b: Budget, out, *, log: Callable[[str], None] = print) -> dict:
+def run(b, out, *, key: int = 0, log: Callable[[str], None] = print) -> dict:
     """The ``after`` stage of the study folder ``out``: select, then evaluate, into ``out/evaluation.npz``
-    (skipped when it exists, or when the folder has no direction arms). Returns the record."""
+    (skipped when it exists, or when the folder has no direction arms); ``b`` a :class:`.study.Budget`, ``key`` the
+    PRNG seed of the re-walks' noise. Returns the record."""
     path = pathlib.Path(out) / EVALUATION
     runs = load_runs(out, evaluation=None)
     if path.exists() or not len(runs["directions"]):
         return {}
-    key, dev = jax.random.PRNGKey(KEY), device()
+    key, dev = jax.random.PRNGKey(key), device()
     backend = str(runs["backend"])
     rec = select_part(b, runs, key, dev, backend, log)
     rec.update(evaluate_part(b, {**runs, **rec}, key, dev, backend, log))

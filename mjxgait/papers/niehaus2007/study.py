@@ -172,7 +172,7 @@ def seeds_needed(claim: Claim = CLAIM_1A, power: float = 0.8, max_n: int = 500) 
 def _after(budget, out, log=print) -> None:
     from mjxgait.papers.niehaus2007 import evaluation
 
-    evaluation.run(budget, out, log=log)
+    evaluation.run(budget, out, key=KEY, log=log)
 
 
 STUDY = Study(
@@ -180,6 +180,7 @@ STUDY = Study(
     description="SPSO-2006 on the KHR-1: the 2 x 2 swarm study (claim 1) and five walk directions with re-runs",
     timings={"cpu10": "the five directions 3052 s (one fused call of the earlier code), select 175 s, evaluation "
                       "476 s on a 2-core CPU shared with other jobs (native)",
-             "claim1": "full-12 12:50, krandom-12 8:00, full-20 and krandom-20 about 21 min each on a 2-core CPU "
-                       "shared with other jobs (native, compilation included)"},
+             "claim1": "full-12 12:50, krandom-12 8:00, full-20 21:10, krandom-20 15:05 on a 2-core CPU shared with "
+                       "other jobs (native, compilation included)",
+             "smoke": "151 s on a 2-core CPU shared with other jobs, load average 10 (native, compilation included)"},
     after=_after)
