@@ -91,6 +91,9 @@ def test_committed_directions_folder_is_its_budget():
     assert float(r["noise_deg"]) == b.noise_deg and r["margins"].tolist() == [20.0, 10.0, 15.0, 15.0, 10.0]
     assert r["dir0_best"].shape == (b.seeds, int(r["iterations"])) and r["eval_rerun_0"].shape == (b.reruns,)
     assert r["dir0_all_x"].shape == (b.seeds, b.iterations, 12, 22)
+    for d in DIRECTIONS:  # the best-ever record ends at each seed's best and never falls
+        np.testing.assert_array_equal(r[f"dir{d:g}_best"][:, -1], r[f"dir{d:g}_best_f"])
+        assert np.all(np.diff(r[f"dir{d:g}_best"], axis=1) >= 0)
     # the best of every seed is its best evaluation (converted losslessly from the earlier runs file)
     f = r["dir0_all_f"].reshape(b.seeds, -1)
     np.testing.assert_array_equal(r["dir0_best_f"], f.max(1))

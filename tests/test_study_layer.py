@@ -195,7 +195,7 @@ def test_a_config_tuple_field_takes_any_sequence_of_its_element_type():
 
     from mjxgait.config import make_config
     assert make_config(C, {"levels": [0, 0.5]}).levels == (0.0, 0.5)
-    for bad in (0.5, "0.5", ["x"]):
+    for bad in (0.5, "12", ["x"]):
         with pytest.raises(ConfigError, match="C.levels must be a sequence of float"):
             make_config(C, {"levels": bad})
 
