@@ -10,7 +10,8 @@ part and evaluation batch become ``evaluation.npz`` (what the study's ``after`` 
 evaluation of the noisy-maximum bests (before issue 40) becomes ``evaluation_noisy_max.npz``. Nothing is
 simulated again except each folder's own walk check of its best (``results.write``). The arms record the
 margins the runs used (90 deg: 10 mm); the keys of the earlier code were not the layer's, so the folders say
-where they came from (``provenance.converted_from``) and a run of the same arms gives other numbers.
+where they came from (``provenance.converted_from``) and a run of the same arms gives other numbers. The two
+files were removed after the conversion; they are in git (``git show 373f7d3:notebooks/niehaus2007_runs.npz``).
 """
 
 import pathlib
