@@ -171,7 +171,8 @@ def evaluate_part(b, runs: dict, key, device: str, backend: str = "auto",
     rec.update(eval_wall_s=np.float64(wall), eval_device=np.array(device), eval_walks=np.int64(len(walks)),
                eval_backend=np.array(simulator.resolved_backend),
                eval_curve_levels=np.array(b.noise_levels, np.float64), eval_reruns=np.int64(b.reruns),
-               eval_perturb_frac=np.float64(b.perturb_frac), eval_omni=np.array(b.omni_directions, np.float64))
+               eval_perturb_frac=np.float64(b.perturb_frac),
+               eval_omni=np.array([a for a in b.omni_directions if f"omni_{a:g}" in groups], np.float64))
     log(f"evaluate: {len(walks)} walks in one batch in {wall:.1f} s on {device}")
     return rec
 
