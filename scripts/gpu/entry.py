@@ -69,10 +69,10 @@ MARGIN_S = 20.0  # left to the script at the deadline (writing results)
 #: child where the study keeps finished parts in its runs file, so the next call resumes after them.
 PAPERS = {
     "niehaus2007": {
-        "argv": ["-m", "mjxgait.papers.niehaus2007", "run", "--budget", "paper", "--out", "{runs}",
+        "argv": ["-m", "mjxgait.papers.niehaus2007", "--budget", "paper", "--out", "{runs}", "--resume",
                  "--time-budget", "{budget_s}"],
-        "runs": "niehaus2007_runs.npz",
-        "resume": "none: --time-budget stops the optimisation early and labels the runs file SHORTENED",
+        "runs": "niehaus2007",  # a study folder (one result folder per arm)
+        "resume": "by arm and checkpoint: the same command goes on with the study folder",
     },
     "hornby2005": {
         "argv": ["-m", "mjxgait.papers.hornby2005", "--budget", "gpu", "--out", "{runs}", "--only", "{part}"],
