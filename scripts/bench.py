@@ -80,9 +80,10 @@ their shipped model and record ``"fidelity": "shipped"``.
 
 Skipped rows. Every row runs in its own subprocess, so peaks and compile times are per row and an
 out-of-memory (or any crash / timeout) becomes a row with ``"skipped": <error>`` instead of ending
-the benchmark. By design: the native backend cannot change servo gains during a rollout, so
-``sony_openr`` (hornby2005's OPEN-R gait commands a gain every control period) has no
-``mujoco_native`` and no ``loop_native`` row (skipped, with that reason).
+the benchmark. By design: the warp backend cannot change servo gains during a rollout, so
+``sony_openr`` (hornby2005's OPEN-R gait commands a gain every control period) has no warp rows
+(skipped, with that reason); the native backend simulates such a gait one control period per
+``mujoco.rollout`` call.
 """
 
 from __future__ import annotations
@@ -353,10 +354,6 @@ def measure(robot_name: str, batch: int, backend: str, duration: float, iteratio
     row = {"robot": robot_name, "experiment": exp.name, "batch": batch, "backend": backend,
            "duration": round(simulator.steps * robot.control_period, 9), "timestep": robot.timestep,
            "physics_steps_per_rollout": steps, "fidelity": applied}
-    on_native = backend in ("mujoco_native", "native_early_stop", "loop_native")
-    if on_native and simulator.command_shape(space.full_dim).gain is not None:
-        raise Unsupported(f"{exp.name} commands servo gains every control period (Command.gain), which the "
-                          "native backend (mujoco.rollout) cannot change during a rollout")
     if warp and simulator.command_shape(space.full_dim).gain is not None:
         raise Unsupported(f"{exp.name} commands servo gains every control period (Command.gain), which the "
                           "warp backend cannot change during a rollout (MJX 3.17 compiles the Warp model once)")

@@ -47,6 +47,7 @@ def main(src: str, out: str) -> None:
                           metrics=StoredMetrics(mean=r["mean"][p], best_half_mean=r["best_half_mean"][p],
                                                 inertia=r["inertia"][p]))
         result = Result(history=history, best_x=jnp.asarray(r["best_x"][p]), best_f=jnp.asarray(r["best_f"][p]),
+                        best_valid=jnp.isfinite(jnp.asarray(r["best_f"][p])),
                         evaluations=r["evaluations"][p][:, -1], state=None)
         folder = out / arm.name
         results.write_config(folder.mkdir() or folder, exp, seeds=s, key=study.KEY)

@@ -298,3 +298,17 @@ def test_gain_dip_native_and_mjx_rollouts_agree():
     pos = {k: s.layout.get(np.asarray(s.record(p))[0], "torso_pos") for k, s in sims.items()}
     assert np.abs(pos[True, "native"] - pos[True, "mjx"]).max() < 1e-3
     assert np.linalg.norm(pos[True, "native"] - pos[False, "native"], axis=-1).max() > 5e-3
+
+
+@pytest.mark.slow
+def test_no_reading_makes_the_table1_pace_walk():
+    """The world check behind claim 1's "not testable" (``world.PACE_WALKS``): under every reading of §II-B the
+    paper's Table I pace misses the bar (>= 510 cm/min, |heading| < 15 deg, no fall) on the OPEN-R model,
+    while the paper's trot walks forward under the stored runs' reading (about 780 cm/min with the dip)."""
+    from mjxgait.papers.hornby2005 import world
+
+    rows = world.readings()
+    assert len(rows) >= 10 and not any(r["passes"] for r in rows) and world.PACE_WALKS is False
+    assert all(r["pace"]["fell"] or r["pace"]["speed"] < 0.0 for r in rows)  # it falls or walks backward
+    plain = next(r for r in rows if r["reading"] == "swing-mult/sin")
+    assert plain["trot"]["speed"] > 0.5 * world.TROT_PAPER_CM_MIN and not plain["trot"]["fell"]

@@ -171,7 +171,9 @@ def test_stored_runs_give_the_committed_notebooks_tables_and_verdicts():
             study.summary(study.all_verdicts(exps, runs, t6), study.speed_ratios(exps, t6), exps, str(runs["device"]))]
     assert ours == _markdown_outputs(NOTEBOOK)
     verdicts = study.all_verdicts(exps, runs, t6)
-    assert len(verdicts) == 10 and set(verdicts.values()) <= {"holds", "partly", "not reproduced", "inconclusive"} | {
+    assert verdicts["(1) pace faster than trot on the OPEN-R"] == "not testable"  # the world check (world.PACE_WALKS)
+    assert "walks backward (-58 to -495 cm/min) on the OPEN-R model" in study.claim1_text(exps, c1)
+    assert len(verdicts) == 10 and set(verdicts.values()) <= {"holds", "partly", "not reproduced", "inconclusive", "not testable"} | {
         f"{a} / {b}" for a in ("holds", "partly", "not reproduced", "inconclusive") for b in ("holds", "partly", "not reproduced", "inconclusive")}
 
 

@@ -19,6 +19,7 @@ from mjxgait.experiment import build
 from mjxgait.papers.hornby2005.experiment import ENTRY, assess
 from mjxgait.papers.hornby2005.fitness import walk_stats
 from mjxgait.papers.hornby2005.gait import BEST_ERS110
+from mjxgait.papers.hornby2005 import world
 from mjxgait.study import stats as study_stats
 from mjxgait.study.runs_file import device, other_backend, read_runs, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
 
@@ -619,9 +620,12 @@ def compare(a, b) -> Comparison:
 
 def claim1(exps: dict) -> Comparison:
     """Claim 1 (§III): the evolved pace beats the trot on the OPEN-R. Statistic: each seed's best score
-    after the OPEN-R budget of evaluations (:func:`at_budget`), pace vs trot."""
+    after the OPEN-R budget of evaluations (:func:`at_budget`), pace vs trot. **Not testable** while the
+    world check fails (:data:`~mjxgait.papers.hornby2005.world.PACE_WALKS`: the paper's own Table I pace does
+    not walk forward in this model under any reading of §II-B), the statistic kept beside it."""
     b = int(exps["openr-pace"]["evaluations_budget"])
-    return compare(at_budget(exps["openr-pace"], b), at_budget(exps["openr-trot"], b))
+    c = compare(at_budget(exps["openr-pace"], b), at_budget(exps["openr-trot"], b))
+    return c if world.PACE_WALKS else dataclasses.replace(c, verdict="not testable")
 
 
 def claim1_text(exps: dict, c: Comparison) -> str:
@@ -645,6 +649,8 @@ one-sided Mann–Whitney p. Rule: **holds** if the difference is > 0, its CI exc
 - fastest seed: pace {pace['best_speed'].max():.0f}, trot {trot['best_speed'].max():.0f} cm/min (paper 1020 / 650: ratio {pace['best_speed'].max() / 1020:.2f} / {trot['best_speed'].max() / 650:.2f}); bests that fall when re-simulated: pace {int(pace['best_fallen'].sum())}, trot {int(trot['best_fallen'].sum())}; median heading change of the bests over the walk: pace {np.median(np.abs(pace['best_heading_deg'])):.1f}°, trot {np.median(np.abs(trot['best_heading_deg'])):.1f}°; median straightness s (eq. 4, noiseless): pace {np.median(pace.get('best_straightness', np.nan)):.3f}, trot {np.median(trot.get('best_straightness', np.nan)):.3f}
 - control (the EA optimises): median best of the initial population (when all {pop0} stand) pace {np.nanmedian(initial_best(pace)):.0f}, trot {np.nanmedian(initial_best(trot)):.0f} cm/min vs final {np.median(pace['best_f']):.0f} / {np.median(trot['best_f']):.0f}
 - initial draws to find {pop0} standing gaits (paper: 84 of 30 for the pace, 30 for the trot): pace median {np.median(pace['draws']):.0f} (range {pace['draws'].min()}–{pace['draws'].max()}; {int((pace['filled'] < pop0).sum())} seeds never filled), trot {np.median(trot['draws']):.0f} ({int((trot['filled'] < pop0).sum())} never filled)
+
+World check: {"the paper's Table I pace walks" if world.PACE_WALKS else world.PACE_WORLD_NOTE + ": the claim is not testable in this world (the rule above is not applied)"}.
 
 Verdict: **{c.verdict}**.'''
 
