@@ -1,7 +1,7 @@
 """The lima experiment's config (Lima et al. §2-4; the choices the paper leaves open are marked).
 
-Defaults: the **MIPSD** joint model (§2.2; §5: "used since it allows to obtain more stable
-results") on the identified robot (``models/simtwo_humanoid10_mipsd.xml``, models/README.md
+Defaults: the **MIPSD-like** joint model (§2.2; §5: "used since it allows to obtain more stable
+results"; a P servo + series spring, no backlash, no omega_ref loop: :mod:`.world`) on the identified robot (``models/simtwo_humanoid10_mipsd.xml``, models/README.md
 "lima"); the rigid-joint ``simtwo_humanoid10`` is a labelled control (``robot=...``). The SA
 budget is the paper's 2942 walks per run as 64 chains x 46 steps (2944 walks; the paper ran one
 point-to-point chain of 2942 steps, :mod:`mjxgait.papers.lima.study` states the difference).
@@ -17,6 +17,13 @@ from mjxgait.papers.lima.gait import LIMA_COLUMNS
 
 _POSITIVE = {"gt": 0.0}
 
+
+def _worlds():
+    from mjxgait.papers.lima.world import WORLDS
+
+    return tuple(WORLDS)
+
+
 #: the headline joint model (§2.2, §5) and the rigid-joint control
 MIPSD_ROBOT, RIGID_ROBOT = "simtwo_humanoid10_mipsd", "simtwo_humanoid10"
 #: the identified keyframe interval, s (scripts/identify_lima.py; not in the paper)
@@ -28,6 +35,9 @@ class LimaConfig(BaseConfig):
     iterations: int = 46  # loop iterations: chains x iterations = 2944 walks per run (paper: 2942)
     duration: float = round(11 * INTERVAL, 6)  # walk time, s: the start transition + one 10-keyframe cycle
     robot: str = MIPSD_ROBOT
+    # the integration setting (lima.world.WORLDS): "shipped" = the model's 2 ms, where the stored runs were
+    # made (its gearbox springs are not converged); "converged" = 1 ms (issue 39)
+    world: str = param("shipped", choices=_worlds)
     alpha: float = param(2.0, **_POSITIVE)  # bounds x0 +- alpha, degrees (§4)
     interval: float = param(INTERVAL, **_POSITIVE)  # s between keyframes (identified; not in the paper)
     chains: int = param(64, ge=1)  # SA chains per iteration (evaluations per iteration)

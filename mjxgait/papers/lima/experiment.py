@@ -20,8 +20,9 @@ parameters describe); the fall rule (:mod:`.fitness`: distance at the feet up to
 the SA's schedules (temperatures in metres), the neighbourhood radius epsilon (degrees, Euclidean
 over the 100 coordinates), SSA's acceptance tolerance and patience. The paper ran SA
 point-to-point; here ``chains`` chains run side by side (one batched evaluation per step), so one
-"iteration" of the loop is ``chains`` evaluations. The joint model is MIPSD (§2.2, §5); the rigid
-model is the control ``robot="simtwo_humanoid10"``.
+"iteration" of the loop is ``chains`` evaluations. The joint model is MIPSD-like (§2.2, §5: a P servo
++ series spring, no backlash, no omega_ref loop; :mod:`.world`); the rigid model is the control
+``robot="simtwo_humanoid10"``; ``world="converged"`` integrates it at 1 ms instead of the model's 2 ms.
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ import numpy as np
 from mjxgait import sim
 from mjxgait.experiment import Entry, Experiment, gait_problem, gait_report, load_robot
 from mjxgait.optim import StretchedSA
-from mjxgait.papers.lima import fitness
+from mjxgait.papers.lima import fitness, world
 from mjxgait.papers.lima.config import LimaConfig
 from mjxgait.papers.lima.gait import JOINTS, KEYFRAMES, controller, names, x0
 from mjxgait.space import ParamSpace
@@ -58,12 +59,18 @@ def ssa(config: LimaConfig | None = None) -> StretchedSA:
                        delta2=c.delta2, kappa=c.kappa, epsilon=c.epsilon, accept_tol=c.accept_tol)
 
 
-def experiment(config: LimaConfig) -> Experiment:
-    r = load_robot(config)
+def walk_simulator(config: LimaConfig, robot=None) -> sim.Simulator:
+    """The config's walk: its robot in its world (or ``robot``, a variant of it), the start pose
+    then the keyframe cycle, the fall rule and the centre-of-support measure."""
+    r = world.in_world(load_robot(config), config.world) if robot is None else robot
     support = fitness.support_measure(config.fall_tilt_deg, FALL_HEIGHT * r.stand_height)
-    simulator = sim.Simulator(r, controller(r, config.interval), duration=config.duration, backend=config.backend,
-                              fall_tilt_deg=config.fall_tilt_deg, fall_height=FALL_HEIGHT, measures=(support,),
-                              n_params=KEYFRAMES * JOINTS)
+    return sim.Simulator(r, controller(r, config.interval), duration=config.duration, backend=config.backend,
+                         fall_tilt_deg=config.fall_tilt_deg, fall_height=FALL_HEIGHT, measures=(support,),
+                         n_params=KEYFRAMES * JOINTS)
+
+
+def experiment(config: LimaConfig) -> Experiment:
+    simulator = walk_simulator(config)
     problem = gait_problem(space(config.alpha), simulator, fitness.walk_distance, name="lima_ssa")
 
     def report(p):
