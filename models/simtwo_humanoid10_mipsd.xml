@@ -1,5 +1,5 @@
 <mujoco model="simtwo_humanoid10_mipsd">
-  <!-- MIPSD variant of simtwo_humanoid10 (models/README.md): every servo is a motor rotor (the actuated joint, named as in -->
+  <!-- MIPSD-like variant of simtwo_humanoid10 (models/README.md; a P servo + series spring: no backlash, no omega_ref loop): every servo is a motor rotor (the actuated joint, named as in -->
   <!-- simtwo_humanoid10, with the reflected motor inertia as armature and the back-EMF damping) coupled to the link by -->
   <!-- a spring-damper gearbox joint {joint}_gearbox (stiffness 40 N m/rad identified, damping 0.05 N m s/rad estimated), after -->
   <!-- Lima et al.'s motor-inertia-plus-spring-damper model. Everything else is simtwo_humanoid10. -->
@@ -17,7 +17,8 @@
   </option>
   <size memory="1M"/>
   <custom>
-    <!-- servo targets updated every 8 ms; physics timestep 0.002 s -> 4 substeps (the stiff gearbox springs are integrated explicitly) -->
+    <!-- servo targets updated every 8 ms; physics timestep 0.002 s -> 4 substeps. implicitfast treats only damping implicitly: the stiff gearbox -->
+    <!-- springs are integrated explicitly and are not converged at 2 ms (f(x0) 0.115 m, 0.082 m at 1 ms); mjxgait.papers.lima.world "converged" runs 1 ms -->
     <numeric name="control_period" data="0.008"/>
   </custom>
   <visual>

@@ -2,7 +2,8 @@
 
 The paper ("Optimization of a humanoid robot gait: multilocal optimization approach") publishes no
 dimensions or masses of its SimTwo humanoid, only that x0 (eq. 3) is a "fully open-loop stable
-walking motion" (§2.3) on the MIPSD joint model (§2.2, §5) with f(x0) = 0.089202 m (§4). This
+walking motion" (§2.3) on the MIPSD-like joint model (§2.2, §5: a P servo + series spring, no
+backlash, no omega_ref loop) with f(x0) = 0.089202 m (§4). This
 script searches (1) the reading of the printed columns (which column drives which joint, with which
 sign) and (2) the unpublished geometry / mass distribution / gearbox constants within stated
 plausible bounds, with native MuJoCo rollouts (no JAX compile), for the robot on which:
@@ -101,7 +102,7 @@ BOUNDS = {
 
 
 def build(g: Geometry, xml: str = MIPSD_XML) -> mujoco.MjModel:
-    """The MIPSD model with geometry ``g`` (MjSpec edits of the shipped XML)."""
+    """The MIPSD-like model with geometry ``g`` (MjSpec edits of the shipped XML)."""
     spec = mujoco.MjSpec.from_file(xml)
     for side, s in (("left", 1), ("right", -1)):
         spec.body(f"{side}_thigh").pos = [0, s * g.hip_y, -0.075]

@@ -1,7 +1,7 @@
 """Sensitivity of the lima headline numbers to the estimated servo and robot constants.
 
 f(x0) and f(best) (the best SSA gait stored in notebooks/lima_runs.npz) re-simulated on the headline
-MIPSD model with one constant of every leg servo (or every body mass, or the gearbox springs) scaled
+MIPSD-like model (P servo + series spring, no backlash, no omega_ref loop) with one constant of every leg servo (or every body mass, or the gearbox springs) scaled
 at a time (model-field variants of one batched rollout; native MuJoCo on a CPU). Prints a Markdown
 table (models/README.md quotes it); a row whose x0 falls is marked.
 

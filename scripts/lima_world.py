@@ -65,7 +65,8 @@ def convergence(runs: str) -> None:
     for integ, dts in SWEEP:
         fs = [walk(setting(mipsd, integ, dt), x0) for dt in dts]
         for i, (dt, (f, fell, bad)) in enumerate(zip(dts, fs)):
-            nxt = f"{100 * (f[0] / fs[i + 1][0][0] - 1):+.1f} %" if i + 1 < len(dts) else "–"
+            ok = i + 1 < len(dts) and not (bad[0] or fell[0] or fs[i + 1][1][0] or fs[i + 1][2][0])
+            nxt = f"{100 * (f[0] / fs[i + 1][0][0] - 1):+.1f} %" if ok else "–"
             print(f"| {integ} | {1e3 * dt:g} ms | {f[0]:.4f}{_mark(fell[0], bad[0])} | {nxt} | "
                   f"{'no' if integ == 'discrete' else 'yes'} |")
     for dt in (0.004, 0.002, 0.001):
@@ -91,9 +92,10 @@ def convergence(runs: str) -> None:
         print(f"| {lab} | {stored[i]:.4f} | {' | '.join(cells)} | {100 * (f[2, i] / f[1, i] - 1):+.1f} % | "
               f"{100 * (f[3, i] / f[2, i] - 1):+.1f} % | {100 * spread[0][i]:.1f} % | {100 * spread[1][i]:.1f} % | "
               f"{' | '.join(gains)} |")
-    for j, (a, b) in enumerate(((1, 2), (2, 3))):
+    print()
+    for a, b in ((1, 2), (2, 3)):
         move = np.abs(f[b, 1:] / f[a, 1:] - 1)
-        print(f"\nbests, {1e3 * dts[a]:g} -> {1e3 * dts[b]:g} ms: {int(np.sum(move < 0.02))} of {move.size} move < 2 %, "
+        print(f"bests, {1e3 * dts[a]:g} -> {1e3 * dts[b]:g} ms: {int(np.sum(move < 0.02))} of {move.size} move < 2 %, "
               f"largest {100 * move.max():.1f} %, median {100 * np.median(move):.1f} %")
     print("median gain over x0: " + ", ".join(f"{1e3 * dt:g} ms {100 * np.median(f[j, 1:] / f[j, 0] - 1):+.0f} %"
                                               for j, dt in enumerate(dts)))

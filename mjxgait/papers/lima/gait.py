@@ -58,7 +58,7 @@ LIMA_X0.setflags(write=False)
 #:
 #: With these signs (pitch axes along -y: positive hip pitch = thigh forward, negative knee = shank
 #: backward) x0 is a crouched walk leaning 5-15 degrees forward that walks forward without falling
-#: on the identified MIPSD model (tests/test_lima.py).
+#: on the identified MIPSD-like model (tests/test_lima.py).
 LIMA_COLUMNS = (
     "right_knee", "right_ankle_pitch", "right_ankle_roll",
     "left_knee", "left_ankle_pitch", "left_ankle_roll",
