@@ -138,16 +138,19 @@ def stability(seconds: float) -> None:
 
 def stiffness() -> None:
     x0 = lima.x0()[None]
-    print("f(x0) with every gearbox spring's stiffness scaled (identified 40 N m/rad, at its search bound)\n")
-    print("| stiffness | " + " | ".join(f"{n} ({1e3 * world.in_world(robots.load(lima.config.MIPSD_ROBOT), n).timestep:g} ms)"
-                                        for n in world.WORLDS) + " |")
-    print("|---" * (1 + len(world.WORLDS)) + "|")
+    base = robots.load(lima.config.MIPSD_ROBOT)
+    cols = {f"{n} ({1e3 * world.in_world(base, n).timestep:g} ms)": (lambda r, n=n: world.in_world(r, n))
+            for n in world.WORLDS}
+    cols["0.5 ms (half the converged)"] = lambda r: setting(r, "implicitfast", world.CONVERGED_TIMESTEP / 2)
+    print("f(x0) with every gearbox spring's stiffness scaled (identified 40 N m/rad, at its search bound); "
+          "implicitfast\n")
+    print("| stiffness | " + " | ".join(cols) + " |")
+    print("|---" * (1 + len(cols)) + "|")
     for s in STIFFNESS_SCALES:
+        r0 = base if s == 1.0 else robots.with_edits(base, world.stiffness_edit(s))
         cells = []
-        for name in world.WORLDS:
-            base = robots.load(lima.config.MIPSD_ROBOT)
-            r = world.in_world(base if s == 1.0 else robots.with_edits(base, world.stiffness_edit(s)), name)
-            f, fell, bad = walk(r, x0)
+        for make in cols.values():
+            f, fell, bad = walk(make(r0), x0)
             cells.append(f"{f[0]:.4f}{_mark(fell[0], bad[0])}")
         print(f"| x{s:g} ({40 * s:g} N m/rad) | " + " | ".join(cells) + " |")
 
