@@ -1,0 +1,150 @@
+"""EXPLORATORY (issue 39 item 2): is there a robot near the identified one on which x0 stands at every floor
+friction 0.6 / 1.0 / 1.5 / 2.0, in the converged world (1 ms)? A (1+1)-ES over identify_lima's geometry
+(``identify_lima.BOUNDS``, the gearbox stiffness widened to 15-160 N m/rad now that 1 ms integrates it, the
+keyframe interval 0.3-0.5 s), native MuJoCo, identify_lima's own walk loop. Objective (minimised)::
+
+    J = 10 * unstable_keyframes + sum over the frictions of 10 * (1 - stand_mu / T) + |d - 0.089 m| / 0.089 m
+
+(``stand_mu``: seconds x0 stands at friction mu, up to T; ``d``: the centre of support's distance in the
+start transition + one cycle at friction 1.0). Not a re-identification of record: the unloaded share of the
+soles' travel is not in J (``lima_world.py stability`` measures it on a robot), nor is the paper's f(x0).
+
+Resumable: the best so far is written to ``--state`` after every improvement and read back on start.
+
+    PYTHONPATH=. python scripts/lima_reidentify_probe.py --steps 100 --seconds 10 --state /tmp/lima_probe.json
+    PYTHONPATH=. python scripts/lima_reidentify_probe.py --check --state /tmp/lima_probe.json   # the best, 30 s
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import identify_lima as il  # noqa: E402  (a sibling script: its geometry, model builder and walk loop)
+
+FRICTIONS = (0.6, 1.0, 1.5, 2.0)
+BOUNDS = {**il.BOUNDS, "stiffness": (15.0, 160.0), "interval": (0.3, 0.5)}
+TIMESTEP = 0.001
+
+
+def objective(g: il.Geometry, seconds: float):
+    m = il.build(g)
+    m.opt.timestep = TIMESTEP
+    floor = m.geom("floor").id
+    stands, d = {}, None
+    for mu in FRICTIONS:
+        m.geom_friction[floor, 0] = mu
+        w = il.walk(m, "ankle_first", g.interval, seconds)
+        stands[mu] = seconds if w["fall_t"] is None else w["fall_t"]
+        if mu == 1.0:
+            d = il.walk(m, "ankle_first", g.interval, 11 * g.interval)["d_support"]
+    m.geom_friction[floor, 0] = 1.0
+    ok, _ = il.keyframe_stability(m, "ankle_first")
+    j = 10 * int((~ok).sum()) + sum(10 * (1 - s / seconds) for s in stands.values()) + abs(d - il.PAPER_F_X0) / il.PAPER_F_X0
+    return float(j), {"stands": stands, "d": d, "keyframes_ok": int(ok.sum())}
+
+
+def candidate_xml(g: il.Geometry, timestep: float) -> str:
+    """The candidate as an MJCF string: identify_lima's geometry edits, its home key at the start pose
+    (row 0 of eq. 3, feet on the floor), the timestep."""
+    import mujoco
+
+    spec = mujoco.MjSpec.from_file(il.MIPSD_XML)
+    key_qpos = None
+    m = il.build(g)
+    d = mujoco.MjData(m)
+    il.place(m, d, il.angles("ankle_first", il.X0[:1])[0])
+    key_qpos = d.qpos.copy()
+    for side, sgn in (("left", 1), ("right", -1)):
+        spec.body(f"{side}_thigh").pos = [0, sgn * g.hip_y, -0.075]
+        spec.geom(f"{side}_thigh").fromto = [0, 0, 0, 0, 0, -g.thigh]
+        spec.body(f"{side}_shank").pos = [0, 0, -g.thigh]
+        spec.geom(f"{side}_shank").fromto = [0, 0, 0, 0, 0, -g.shank]
+        spec.body(f"{side}_ankle").pos = [0, 0, -g.shank]
+        foot = spec.geom(f"{side}_foot")
+        foot.size = [g.foot_len / 2, g.foot_w / 2, 0.005]
+        foot.pos = [g.foot_x, sgn * 0.003, -(g.ankle_h - 0.005)]
+        spec.site(f"{side}_sole").pos = [g.foot_x, sgn * 0.003, -g.ankle_h]
+        for j in ("hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll"):
+            spec.joint(f"{side}_{j}_gearbox").stiffness = [g.stiffness, 0, 0]
+    spec.geom("torso").pos = [g.torso_x, 0, 0]
+    spec.geom("torso").mass = g.torso_mass
+    spec.key("home").qpos = list(key_qpos)
+    spec.option.timestep = timestep
+    return spec.to_xml()
+
+
+def check(g: il.Geometry, seconds: float) -> None:
+    """The candidate through mjxgait's pipeline and lima.world: f(x0) at 2 / 1 / 0.5 ms, and at 1 and 0.5 ms
+    the time x0 stands and the unloaded share of each sole's forward travel at every friction."""
+    import jax.numpy as jnp
+
+    from mjxgait import robots
+    from mjxgait.papers import lima
+    from mjxgait.papers.lima import fitness, world
+    from mjxgait.papers.lima.experiment import FALL_HEIGHT, walk_simulator
+
+    cfg = lima.LimaConfig(backend="native", interval=g.interval, duration=round(11 * g.interval, 6))
+    x = jnp.asarray(lima.x0()[None], jnp.float32)
+    print("| timestep | f(x0) (m) | friction | stands (s) | unloaded L / R | in the air L / R |")
+    print("|---|---|---|---|---|---|")
+    for dt in (0.002, 0.001, 0.0005):
+        r = robots.from_mjcf(candidate_xml(g, dt), name=f"candidate_{dt:g}")
+        out = walk_simulator(cfg, r).rollout(x)
+        f = float(fitness.walk_distance(out)[0])
+        print(f"| {1e3 * dt:g} ms | {f:.4f}{' (falls)' if bool(out.fallen[0]) else ''} | | | | |", flush=True)
+        if dt == 0.002:
+            continue
+        for mu in FRICTIONS:
+            rm = robots.with_edits(r, world.floor_friction_edit(mu))
+            sim = walk_simulator(lima.LimaConfig(backend="native", interval=g.interval, duration=seconds), rm)
+            rec = world.walk_record(rm, np.asarray(sim.controls(x)[0]))
+            t = world.stand_time(rec, cfg.fall_tilt_deg, FALL_HEIGHT * rm.stand_height)
+            light, air = world.unloaded_share(rec, t)
+            print(f"| {1e3 * dt:g} ms | | {mu:g} | {t:.2f} | {100 * light[0]:.0f} / {100 * light[1]:.0f} % | "
+                  f"{100 * air[0]:.0f} / {100 * air[1]:.0f} % |", flush=True)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=100)
+    ap.add_argument("--seconds", type=float, default=10.0, help="walk length T at each friction")
+    ap.add_argument("--scale", type=float, default=0.1, help="ES step, x each bound's width")
+    ap.add_argument("--state", default="lima_probe.json")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--check", action="store_true", help="walk the state's best through mjxgait (30 s) and stop")
+    a = ap.parse_args()
+    if a.check:
+        with open(a.state) as f:
+            check(il.Geometry(**json.load(f)["g"]), 30.0)
+        return
+    if os.path.exists(a.state):
+        with open(a.state) as f:
+            s = json.load(f)
+        g, best, info, done = il.Geometry(**s["g"]), s["J"], s["info"], s["steps"]
+    else:
+        g, done = il.IDENTIFIED, 0
+        best, info = objective(g, a.seconds)
+    print(f"start J = {best:.3f} {info}", flush=True)
+    rng = np.random.default_rng([a.seed, done])  # a resumed run draws on from where it stopped
+    for i in range(done, a.steps):
+        cand = il.Geometry(**{k: float(np.clip(getattr(g, k) + a.scale * (b[1] - b[0]) * rng.normal(), *b))
+                              for k, b in BOUNDS.items()})
+        j, ci = objective(cand, a.seconds)
+        if j < best:
+            g, best, info = cand, j, ci
+            print(f"{i}: J = {j:.3f} {ci} {g}", flush=True)
+        with open(a.state, "w") as f:
+            json.dump({"g": dataclasses.asdict(g), "J": best, "info": {**info, "stands": {str(k): v for k, v in
+                       info["stands"].items()}}, "steps": i + 1}, f)
+    print(f"best J = {best:.3f} {info} {g}")
+
+
+if __name__ == "__main__":
+    main()
