@@ -6,8 +6,9 @@ keyframe interval 0.3-0.5 s), native MuJoCo, identify_lima's own walk loop. Obje
     J = 10 * unstable_keyframes + sum over the frictions of 10 * (1 - stand_mu / T) + |d - 0.089 m| / 0.089 m
 
 (``stand_mu``: seconds x0 stands at friction mu, up to T; ``d``: the centre of support's distance in the
-start transition + one cycle at friction 1.0). Not a re-identification of record: the unloaded share of the
-soles' travel is not in J (``lima_world.py stability`` measures it on a robot), nor is the paper's f(x0).
+start transition + one cycle at friction 1.0); with ``--step-weight W`` plus W x each sole's shortfall of
+its unloaded travel share below 0.5 at friction 1.0 (:mod:`mjxgait.papers.lima.world`). Not a
+re-identification of record.
 
 Resumable: the best so far is written to ``--state`` after every improvement and read back on start.
 
@@ -31,9 +32,11 @@ import identify_lima as il  # noqa: E402  (a sibling script: its geometry, model
 FRICTIONS = (0.6, 1.0, 1.5, 2.0)
 BOUNDS = {**il.BOUNDS, "stiffness": (15.0, 160.0), "interval": (0.3, 0.5)}
 TIMESTEP = 0.001
+#: the share of each sole's forward travel the issue asks to happen unloaded (a step, not a slide)
+STEP_SHARE = 0.5
 
 
-def objective(g: il.Geometry, seconds: float):
+def objective(g: il.Geometry, seconds: float, step_weight: float = 0.0):
     m = il.build(g)
     m.opt.timestep = TIMESTEP
     floor = m.geom("floor").id
@@ -47,7 +50,29 @@ def objective(g: il.Geometry, seconds: float):
     m.geom_friction[floor, 0] = 1.0
     ok, _ = il.keyframe_stability(m, "ankle_first")
     j = 10 * int((~ok).sum()) + sum(10 * (1 - s / seconds) for s in stands.values()) + abs(d - il.PAPER_F_X0) / il.PAPER_F_X0
-    return float(j), {"stands": stands, "d": d, "keyframes_ok": int(ok.sum())}
+    info = {"stands": stands, "d": d, "keyframes_ok": int(ok.sum())}
+    if step_weight > 0:
+        light = unloaded(g, seconds)
+        j += step_weight * float(np.sum(np.clip(STEP_SHARE - np.nan_to_num(light), 0.0, None)))
+        info["unloaded"] = [round(float(v), 3) for v in light]
+    return float(j), info
+
+
+def unloaded(g: il.Geometry, seconds: float) -> np.ndarray:
+    """(2,) the share of each sole's forward travel made unloaded at friction 1.0 (lima.world), up to the
+    fall or ``seconds``."""
+    import jax.numpy as jnp
+
+    from mjxgait import robots
+    from mjxgait.papers import lima
+    from mjxgait.papers.lima import world
+    from mjxgait.papers.lima.experiment import FALL_HEIGHT, walk_simulator
+
+    r = robots.from_mjcf(candidate_xml(g, TIMESTEP), name="candidate")
+    sim = walk_simulator(lima.LimaConfig(backend="native", interval=g.interval, duration=seconds), r)
+    rec = world.walk_record(r, np.asarray(sim.controls(jnp.asarray(lima.x0()[None], jnp.float32))[0]))
+    t = world.stand_time(rec, lima.LimaConfig().fall_tilt_deg, FALL_HEIGHT * r.stand_height)
+    return world.unloaded_share(rec, t)[0]
 
 
 def candidate_xml(g: il.Geometry, timestep: float) -> str:
@@ -118,6 +143,9 @@ def main():
     ap.add_argument("--scale", type=float, default=0.1, help="ES step, x each bound's width")
     ap.add_argument("--state", default="lima_probe.json")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--step-weight", type=float, default=0.0,
+                    help="add W * sum over the soles of max(0, 0.5 - unloaded share at friction 1.0) to J")
+    ap.add_argument("--start", default=None, help="a state file to start a new search from (its best)")
     ap.add_argument("--check", action="store_true", help="walk the state's best through mjxgait (30 s) and stop")
     a = ap.parse_args()
     if a.check:
@@ -129,14 +157,18 @@ def main():
             s = json.load(f)
         g, best, info, done = il.Geometry(**s["g"]), s["J"], s["info"], s["steps"]
     else:
-        g, done = il.IDENTIFIED, 0
-        best, info = objective(g, a.seconds)
+        done = 0
+        g = il.IDENTIFIED
+        if a.start:
+            with open(a.start) as f:
+                g = il.Geometry(**json.load(f)["g"])
+        best, info = objective(g, a.seconds, a.step_weight)
     print(f"start J = {best:.3f} {info}", flush=True)
     rng = np.random.default_rng([a.seed, done])  # a resumed run draws on from where it stopped
     for i in range(done, a.steps):
         cand = il.Geometry(**{k: float(np.clip(getattr(g, k) + a.scale * (b[1] - b[0]) * rng.normal(), *b))
                               for k, b in BOUNDS.items()})
-        j, ci = objective(cand, a.seconds)
+        j, ci = objective(cand, a.seconds, a.step_weight)
         if j < best:
             g, best, info = cand, j, ci
             print(f"{i}: J = {j:.3f} {ci} {g}", flush=True)

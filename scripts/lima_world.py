@@ -14,6 +14,19 @@ standing height) and the share of each sole's forward travel made unloaded (its 
     PYTHONPATH=. python scripts/lima_world.py convergence [--runs notebooks/lima_runs.npz]
     PYTHONPATH=. python scripts/lima_world.py stability [--seconds 30]
     PYTHONPATH=. python scripts/lima_world.py stiffness
+
+Result (2-core shared CPU, native MuJoCo 3.17, issue 39):
+
+* f(x0): implicitfast 0.1148 / 0.0818 / 0.0807 / 0.0805 m at 2 / 1 / 0.5 / 0.25 ms (4 ms blows up); RK4 0.0813 /
+  0.0807 at 2 / 1 ms; discrete (implicit stiffness, native only) 0.0814 / 0.0813 / 0.0817; the rigid control
+  0.1188 / 0.1184 / 0.1186 at 4 / 2 / 1 ms. The converged world (1 ms) changes f(x0) by 1.3 % to 0.5 ms;
+* the 12 stored bests (found at 2 ms) move -0.2 ... -23 % from 2 to 1 ms; from 1 to 0.5 ms 8 of 12 move < 2 %
+  (largest 12.9 %), from 0.5 to 0.25 ms 10 of 12 (sa 4: +13 %, a gait whose score spans 14 % under a 0.01 deg
+  jitter at 0.5 ms). Median gain over x0: +17 % at 2 ms, +42 % at 1 ms, +37 % at 0.5 ms, +40 % at 0.25 ms;
+* stability: x0 stands 30 s at friction 0.6 and 1.0 and falls at 1.89 s (1.5) and 1.75 s (2.0) in both
+  worlds; 11-49 % of a sole's forward travel is unloaded (< 5 % of the weight), not the >= 50 % of a step;
+* stiffness x0.5 / x1 / x2 / x4: 0.0146 (falls) / 0.1148 / 0.0550 (falls) / blows up at 2 ms;
+  0.0145 (falls) / 0.0818 / 0.1170 / 0.1202 at 1 ms; 0.0146 (falls) / 0.0807 / 0.0931 / 0.1164 at 0.5 ms.
 """
 
 from __future__ import annotations
