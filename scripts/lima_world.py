@@ -24,7 +24,7 @@ Result (2-core shared CPU, native MuJoCo 3.17, issue 39):
   (largest 12.9 %), from 0.5 to 0.25 ms 10 of 12 (sa 4: +13 %, a gait whose score spans 14 % under a 0.01 deg
   jitter at 0.5 ms). Median gain over x0: +17 % at 2 ms, +42 % at 1 ms, +37 % at 0.5 ms, +40 % at 0.25 ms;
 * stability: x0 stands 30 s at friction 0.6 and 1.0 and falls at 1.89 s (1.5) and 1.75 s (2.0) in both
-  worlds; 11-49 % of a sole's forward travel is unloaded (< 5 % of the weight), not the >= 50 % of a step;
+  worlds; 17-43 % of a sole's forward travel is unloaded (< 5 % of the weight), not the >= 50 % of a step;
 * stiffness x0.5 / x1 / x2 / x4: 0.0146 (falls) / 0.1148 / 0.0550 (falls) / blows up at 2 ms;
   0.0145 (falls) / 0.0818 / 0.1170 / 0.1202 at 1 ms; 0.0146 (falls) / 0.0807 / 0.0931 / 0.1164 at 0.5 ms.
 """

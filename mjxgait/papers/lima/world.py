@@ -13,7 +13,7 @@ the paper's gearbox backlash and its speed-reference loop are not modelled.
   explicitly, and at 2 ms they are not converged: f(x0) = 0.1148 m, against 0.0818 m at 1 ms and
   0.0807 m at 0.5 ms (native MuJoCo). The study's stored runs were made here;
 * ``"converged"``: ``implicitfast`` at 1 ms (8 physics steps per 8 ms control period, twice the
-  shipped cost): f(x0) changes by 1.4 % between 1 ms and 0.5 ms (``tests/test_lima_world.py``).
+  shipped cost): f(x0) changes by 1.3 % between 1 ms and 0.5 ms (``tests/test_lima_world.py``).
   MJX steps it (Euler, RK4 and implicitfast are MJX's integrators). MuJoCo's ``discrete``
   integrator (implicit stiffness, ``M + hD + h^2 K``) is converged already at 2 ms (f(x0) 0.0814 m)
   but native only: MJX's ``step`` raises for it, so it is a cross-check, not a world.
