@@ -103,6 +103,13 @@ BOUNDS = {
 
 def build(g: Geometry, xml: str = MIPSD_XML) -> mujoco.MjModel:
     """The MIPSD-like model with geometry ``g`` (MjSpec edits of the shipped XML)."""
+    spec = edited_spec(g, xml)
+    spec.delete(spec.keys[0])  # the home key holds the shipped qpos; place() sets the start
+    return spec.compile()
+
+
+def edited_spec(g: Geometry, xml: str = MIPSD_XML) -> mujoco.MjSpec:
+    """The shipped XML's spec with geometry ``g``: link lengths, hip width, feet, gearbox stiffness, torso."""
     spec = mujoco.MjSpec.from_file(xml)
     for side, s in (("left", 1), ("right", -1)):
         spec.body(f"{side}_thigh").pos = [0, s * g.hip_y, -0.075]
@@ -118,8 +125,7 @@ def build(g: Geometry, xml: str = MIPSD_XML) -> mujoco.MjModel:
             spec.joint(f"{side}_{j}_gearbox").stiffness = [g.stiffness, 0, 0]
     spec.geom("torso").pos = [g.torso_x, 0, 0]
     spec.geom("torso").mass = g.torso_mass
-    spec.delete(spec.keys[0])  # the home key holds the shipped qpos; place() sets the start
-    return spec.compile()
+    return spec
 
 
 def angles(reading: str, rows: np.ndarray) -> np.ndarray:

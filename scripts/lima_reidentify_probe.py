@@ -80,26 +80,11 @@ def candidate_xml(g: il.Geometry, timestep: float) -> str:
     (row 0 of eq. 3, feet on the floor), the timestep."""
     import mujoco
 
-    spec = mujoco.MjSpec.from_file(il.MIPSD_XML)
-    key_qpos = None
     m = il.build(g)
     d = mujoco.MjData(m)
     il.place(m, d, il.angles("ankle_first", il.X0[:1])[0])
+    spec = il.edited_spec(g)
     key_qpos = d.qpos.copy()
-    for side, sgn in (("left", 1), ("right", -1)):
-        spec.body(f"{side}_thigh").pos = [0, sgn * g.hip_y, -0.075]
-        spec.geom(f"{side}_thigh").fromto = [0, 0, 0, 0, 0, -g.thigh]
-        spec.body(f"{side}_shank").pos = [0, 0, -g.thigh]
-        spec.geom(f"{side}_shank").fromto = [0, 0, 0, 0, 0, -g.shank]
-        spec.body(f"{side}_ankle").pos = [0, 0, -g.shank]
-        foot = spec.geom(f"{side}_foot")
-        foot.size = [g.foot_len / 2, g.foot_w / 2, 0.005]
-        foot.pos = [g.foot_x, sgn * 0.003, -(g.ankle_h - 0.005)]
-        spec.site(f"{side}_sole").pos = [g.foot_x, sgn * 0.003, -g.ankle_h]
-        for j in ("hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll"):
-            spec.joint(f"{side}_{j}_gearbox").stiffness = [g.stiffness, 0, 0]
-    spec.geom("torso").pos = [g.torso_x, 0, 0]
-    spec.geom("torso").mass = g.torso_mass
     spec.key("home").qpos = list(key_qpos)
     spec.option.timestep = timestep
     return spec.to_xml()
