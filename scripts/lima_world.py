@@ -85,7 +85,8 @@ def convergence(runs: str) -> None:
     for dt in (0.004, 0.002, 0.001):
         f, fell, bad = walk(setting(rigid, "implicitfast", dt), x0)
         print(f"| rigid control, implicitfast | {1e3 * dt:g} ms | {f[0]:.4f}{_mark(fell[0], bad[0])} | | yes |")
-    with np.load(runs) as z:
+    z = records.load_runs(runs)
+    if True:
         labels = [f"ssa {i}" for i in range(len(z["ssa_best_f"]))] + [f"sa {i}" for i in range(len(z["sa_best_f"]))]
         xs = np.concatenate([x0, z["ssa_best_x"], z["sa_best_x"]])
         stored = np.concatenate([[float(z["f_x0"])], z["ssa_best_f"], z["sa_best_f"]])

@@ -10,6 +10,7 @@ from mjxgait.papers.hornby2005 import gait as hornby2005
 from mjxgait.papers.rong2009 import gait as rong2009
 from mjxgait.papers.rong2009.gait import RONG2009_NAMES as NAMES
 import mjxgait as mg
+from reference_gait import REFERENCE_GAIT, REFERENCE_SPEED_CM_S
 
 L1 = jnp.asarray(rong2009.AIBO_ERS7_L1)
 L2 = jnp.asarray(rong2009.AIBO_ERS7_L2)
@@ -197,12 +198,6 @@ def test_hornby_leg_phases_arrays_and_wrap():
                                hornby2005.hornby_leg_phases(*hornby2005.HORNBY_GAIT_PATTERNS["trot"]))
 
 
-# The best rong2009 gait of scripts/servo_sensitivity.py (nominal servo, eq. 8, 4 seeds x 30
-# iterations, PRNGKey(0); rounded to 3 decimals), RONG2009_NAMES order: fore/hind height 113.5 /
-# 122.5 mm (hip 9 mm higher than the shoulder), stride 136 / 128 mm, period 0.154 s.
-REFERENCE_GAIT = [113.513, 122.487, 36.043, 23.188, -27.432, 4.903, 19.21, 40.0, 27.525, 136.498,
-                  128.404, 0.248, 0.15, 0.323, 0.311, 0.4, 0.133]
-REFERENCE_SPEED_CM_S = 68.36
 
 
 def test_reference_gait_speed_pinned():

@@ -406,7 +406,7 @@ def test_a_gait_walked_over_the_rods_touches_them(aibo):
     """The reference trot (tests/test_gaits.py) walked for 4 s over hornby2005's obstructed carpet:
     MuJoCo reports contacts between paws and the rods (this fast, low trot then high-centres on
     the second rod: its torso box comes to rest on it)."""
-    from test_gaits import REFERENCE_GAIT
+    from reference_gait import REFERENCE_GAIT
 
     import mujoco
 
@@ -433,7 +433,7 @@ def test_backends_agree_on_a_torque_saturated_optimised_trot(aibo):
     Both backends walk it at the same speed to 0.1 cm/s; with an actuator kv (which MJX keeps in
     the implicit derivative of a force-clamped actuator and native MuJoCo drops) it walked
     66.7 cm/s natively and fell on MJX."""
-    from test_gaits import REFERENCE_GAIT
+    from reference_gait import REFERENCE_GAIT
 
     gait = mg.papers.rong2009.controller(aibo)
     x = jnp.asarray([REFERENCE_GAIT], jnp.float32)
