@@ -56,6 +56,9 @@ class LimaConfig(BaseConfig):
     epsilon: float = param(10.0, **_POSITIVE)
     accept_tol: float = param(0.01, gt=0.0, inf=True)  # a new solution must be within 1 cm of the best known
     fall_tilt_deg: float = param(30.0, **_POSITIVE)  # fall onset: the torso tilts beyond this (x0 leans <= 25)
+    # "ssa": the paper's SSA (§3); "sa": the study's control, plain SA with SSA's chains and schedule over
+    # the whole budget (one annealing of ``iterations`` steps: no stretching, no restarts)
+    optimizer: str = param("ssa", choices=("ssa", "sa"))
 
     def check(self):
         missing = sorted(set(LIMA_COLUMNS) - set(robots.load(self.robot).joint_names))

@@ -32,7 +32,7 @@ import numpy as np
 
 from mjxgait import sim
 from mjxgait.experiment import Entry, Experiment, gait_problem, gait_report, load_robot
-from mjxgait.optim import StretchedSA
+from mjxgait.optim import SimulatedAnnealing, StretchedSA
 from mjxgait.papers.lima import fitness, world
 from mjxgait.papers.lima.config import LimaConfig
 from mjxgait.papers.lima.gait import JOINTS, KEYFRAMES, controller, names, x0
@@ -43,9 +43,9 @@ FALL_HEIGHT = 0.5
 
 
 def space(alpha: float = 2.0) -> ParamSpace:
-    """Bounds x0 +- alpha degrees (§4). The initial range is x0 +- 0.01 degree, so a run without an
-    explicit warm start (the CLI, ``exp.run()``) also starts every chain at x0 (to 0.01 degree), as
-    the paper's SSA does; pass ``x0=lima.x0()`` to start exactly there."""
+    """Bounds x0 +- alpha degrees (§4). The experiment warm-starts every chain exactly at x0
+    (``Experiment.x0``, as the paper's SSA does); the initial range x0 +- 0.01 degree is what a run
+    of this space without a warm start draws from."""
     c = x0().astype(np.float64)
     return ParamSpace(names(), c - alpha, c + alpha, init_lower=c - 0.01, init_upper=c + 0.01,
                       units=dict.fromkeys(names(), "deg"))
@@ -57,6 +57,18 @@ def ssa(config: LimaConfig | None = None) -> StretchedSA:
     return StretchedSA(chains=c.chains, steps=c.steps, max_solutions=c.max_solutions, patience=c.patience, t0=c.t0,
                        t_final=c.t_final, step0=c.step0, step_final=c.step_final, start="x0", delta1=c.delta1,
                        delta2=c.delta2, kappa=c.kappa, epsilon=c.epsilon, accept_tol=c.accept_tol)
+
+
+def control(ssa_: StretchedSA, iterations: int) -> SimulatedAnnealing:
+    """The control arm: plain simulated annealing with SSA's chains and schedule over the whole
+    budget (one annealing of ``iterations`` steps: no stretching, no restarts; §3 without eq. 1-2)."""
+    return SimulatedAnnealing(chains=ssa_.chains, steps=iterations, t0=ssa_.t0, t_final=ssa_.t_final, step0=ssa_.step0,
+                              step_final=ssa_.step_final, start="x0")
+
+
+def optimizer(config: LimaConfig):
+    """The config's optimizer: :func:`ssa`, or with ``optimizer="sa"`` its :func:`control`."""
+    return ssa(config) if config.optimizer == "ssa" else control(ssa(config), config.iterations)
 
 
 def walk_simulator(config: LimaConfig, robot=None) -> sim.Simulator:
@@ -81,8 +93,9 @@ def experiment(config: LimaConfig) -> Experiment:
         out["torso_m"] = float(s.final_xyz[0, 0] - s.torso_xyz[0, 0, 0])  # torso, x, to the fall (includes a lunge)
         return out
 
-    return Experiment("lima", config, problem, ssa(config), config.iterations, simulator,
-                      fitness_label="distance walked (m)", fitness_unit=fitness.UNIT, report=report)
+    return Experiment("lima", config, problem, optimizer(config), config.iterations, simulator,
+                      fitness_label="distance walked (m)", fitness_unit=fitness.UNIT, report=report,
+                      x0=np.asarray(x0()))  # every chain starts exactly at x0 (§4)
 
 
 ENTRY = Entry("lima", LimaConfig, experiment, "SSA keyframe gait on a 10-joint humanoid (Lima et al.)",

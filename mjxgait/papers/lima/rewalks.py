@@ -1,0 +1,95 @@
+"""The lima study's ``after`` stage: x0 and every arm's bests walked again once the arms are complete.
+
+The gaits ``[x0, ssa bests, sa bests]`` are re-walked in one batch on the native backend (falls,
+support vs torso distance; against the run's own scores, the transfer between backends), with
+``noise_trials`` noisy copies each (:data:`.study.NOISE_DEG`), each alone on the backend the run did not
+use, and on the rigid-joint control model; then the best gait of the best seed is reported. Everything
+goes into ``OUT/rewalks.npz`` (:data:`.records.REWALKS`), written last: a study cut short here does it
+again whole.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import pathlib
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from mjxgait.experiment import build, gait_report
+from mjxgait.papers.lima import fitness, records
+from mjxgait.papers.lima.config import RIGID_ROBOT
+from mjxgait.papers.lima.experiment import ENTRY
+from mjxgait.study.runs_file import other_backend, write_runs
+
+
+def _walks(sim, x_full, offsets=None, backend=None):
+    """Re-simulate gaits (n, 100): fitness, fallen, fall time, support and torso distance (numpy)."""
+    v = None if offsets is None else {"ctrl_offset": jnp.asarray(offsets, jnp.float32)}
+    s = sim.rollout(jnp.asarray(x_full, jnp.float32), variants=v, backend=backend)
+    return dict(f=np.asarray(fitness.walk_distance(s)), fallen=np.asarray(s.fallen), fall_time=np.asarray(s.fall_time),
+                support=np.asarray(s.measures[fitness.SUPPORT][:, 0]),
+                torso=np.asarray(s.final_xyz[:, 0] - s.torso_xyz[:, 0, 0]))
+
+
+def transfer_walks(simulator, x_full, run_backend: str) -> dict:
+    """The gaits (n, 100) each walked **alone** (one rollout per call) on the backend the run did not
+    use (MJX after a native run, native after an MJX run): ``transfer_f``/``transfer_fallen`` (n,) and
+    ``transfer_backend``."""
+    other = other_backend(run_backend)
+    sim = dataclasses.replace(simulator, backend=other)
+    walks = [_walks(sim, row[None]) for row in np.asarray(x_full)]
+    return dict(transfer_f=np.concatenate([w["f"] for w in walks]),
+                transfer_fallen=np.concatenate([w["fallen"] for w in walks]), transfer_backend=np.array(other))
+
+
+def _report(sim, p_full) -> dict:
+    """:func:`mjxgait.experiment.gait_report` of one gait plus its fitness and its feet's and torso's distance."""
+    out = gait_report(sim, p_full)
+    w = _walks(sim, np.asarray(p_full)[None])
+    out.update(walk_distance_m=float(w["f"][0]), support_m=float(w["support"][0]), torso_m=float(w["torso"][0]))
+    return out
+
+
+def rewalk(runs: dict, noise_trials: int, world: str = "shipped") -> dict:
+    """The re-walks of the arms of ``runs`` (:func:`.records.load_runs` without them): ``noise_trials``,
+    ``resim_<field>`` (1 + arms x seeds,) for field in f, fallen, fall_time, support, torso (native),
+    ``noisy_f``/``noisy_fallen`` (noise_trials, 1 + arms x seeds), :func:`transfer_walks`' fields,
+    ``rigid_f``/``rigid_fallen`` (1 + arms x seeds,) and ``report`` (the repr of ``{"x0": ..., "best": ...}``,
+    native)."""
+    from mjxgait.papers.lima.study import NOISE_DEG, NOISE_KEY_SEED
+
+    ov = dict(chains=int(runs["chains"]), iterations=int(runs["iterations"]), steps=int(runs["steps"]),
+              duration=float(runs["duration"]), world=world)
+    exp = build(ENTRY, **ov, backend=str(runs["backend"]))
+    arms_ = [str(a) for a in runs["arms"]]
+    gaits = np.concatenate([np.asarray(runs["x0"])[None]] + [runs[f"{a}_best_x"] for a in arms_])
+    full = np.asarray(exp.problem.space.expand(jnp.asarray(gaits)))
+    n, k, nu = len(full), int(noise_trials), exp.simulator.robot.nu
+    native = dataclasses.replace(exp.simulator, backend="native")
+    off = np.deg2rad(NOISE_DEG) * np.asarray(jax.random.normal(jax.random.PRNGKey(NOISE_KEY_SEED), (k, n, nu)))
+    both = _walks(native, np.concatenate([full] * (k + 1)),
+                  np.concatenate([np.zeros((1, n, nu)), off]).reshape(-1, nu))  # one batch: noiseless, then noisy
+    out = {"noise_trials": np.int64(k)}
+    out.update({f"resim_{f}": v[:n] for f, v in both.items()})
+    out["noisy_f"] = both["f"][n:].reshape(k, n)
+    out["noisy_fallen"] = both["fallen"][n:].reshape(k, n)
+    out.update(transfer_walks(exp.simulator, full, str(runs["backend"])))
+    rigid = build(ENTRY, robot=RIGID_ROBOT, backend="native", duration=float(runs["duration"]), world=world).simulator
+    rw = _walks(rigid, full)
+    out.update(rigid_f=rw["f"], rigid_fallen=rw["fallen"])
+    i = int(np.argmax(runs["ssa_best_f"]))  # the best gait of the best seed: does it fall? (native)
+    out["report"] = np.array(repr({"x0": _report(native, full[0]), "best": _report(native, full[1 + i])}))
+    return out
+
+
+def run(budget, out, log=print) -> pathlib.Path:
+    """The ``after`` stage of the study folder ``out`` at ``budget`` (:class:`.study.Budget`): its
+    :func:`rewalk`, written to ``out/rewalks.npz``; skipped when that file is there."""
+    path = pathlib.Path(out) / records.REWALKS
+    if path.exists():
+        log(f"rewalks: complete ({path})")
+        return path
+    log(f"rewalks: x0 and every best walked again ({budget.noise_trials} noisy re-walks each) -> {path}")
+    return write_runs(path, rewalk(records.load_runs(out, rewalks=None), budget.noise_trials, budget.world))
