@@ -1,11 +1,11 @@
 """Sensitivity of the lima headline numbers to the estimated servo and robot constants.
 
-f(x0) and f(best) (the best SSA gait stored in notebooks/lima_runs.npz) re-simulated on the headline
+f(x0) and f(best) (the best SSA gait stored in notebooks/lima/) re-simulated on the headline
 MIPSD-like model (P servo + series spring, no backlash, no omega_ref loop) with one constant of every leg servo (or every body mass, or the gearbox springs) scaled
 at a time (model-field variants of one batched rollout; native MuJoCo on a CPU). Prints a Markdown
 table (models/README.md quotes it); a row whose x0 falls is marked.
 
-    PYTHONPATH=. python scripts/lima_sensitivity.py [--runs notebooks/lima_runs.npz]
+    PYTHONPATH=. python scripts/lima_sensitivity.py [--runs notebooks/lima]
 """
 
 import argparse
@@ -20,12 +20,12 @@ from mjxgait.papers import lima
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--runs", default="notebooks/lima_runs.npz")
+    ap.add_argument("--runs", default="notebooks/lima")
     a = ap.parse_args()
     exp = mg.experiments.get("lima", backend="native")
     sim, m = exp.simulator, exp.simulator.robot.model
-    with np.load(a.runs) as z:
-        best = z["ssa_best_x"][int(np.argmax(z["ssa_best_f"]))]
+    z = lima.records.load_runs(a.runs)  # the study folder
+    best = z["ssa_best_x"][int(np.argmax(z["ssa_best_f"]))]
     dof = exp.simulator.robot.joint_dof_adr()
     rows = [("nominal", 1.0, {})]
     for name, field, scales in (("torque limit (x0.8: 12 V -> 9.6 V)", "actuator_forcerange", (0.8, 1.2)),

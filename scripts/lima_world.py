@@ -11,7 +11,7 @@ standing height) and the share of each sole's forward travel made unloaded (its 
 
 ``stiffness``: f(x0) with every gearbox spring scaled x0.5 / x1 / x2 / x4, in both worlds.
 
-    PYTHONPATH=. python scripts/lima_world.py convergence [--runs notebooks/lima_runs.npz]
+    PYTHONPATH=. python scripts/lima_world.py convergence [--runs notebooks/lima]
     PYTHONPATH=. python scripts/lima_world.py stability [--seconds 30]
     PYTHONPATH=. python scripts/lima_world.py stiffness
 
@@ -39,7 +39,7 @@ import numpy as np
 
 from mjxgait import robots
 from mjxgait.papers import lima
-from mjxgait.papers.lima import fitness, world
+from mjxgait.papers.lima import fitness, records, world
 from mjxgait.papers.lima.experiment import FALL_HEIGHT, walk_simulator
 
 INTEGRATORS = {"implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST, "euler": mujoco.mjtIntegrator.mjINT_EULER,
@@ -85,10 +85,10 @@ def convergence(runs: str) -> None:
     for dt in (0.004, 0.002, 0.001):
         f, fell, bad = walk(setting(rigid, "implicitfast", dt), x0)
         print(f"| rigid control, implicitfast | {1e3 * dt:g} ms | {f[0]:.4f}{_mark(fell[0], bad[0])} | | yes |")
-    with np.load(runs) as z:
-        labels = [f"ssa {i}" for i in range(len(z["ssa_best_f"]))] + [f"sa {i}" for i in range(len(z["sa_best_f"]))]
-        xs = np.concatenate([x0, z["ssa_best_x"], z["sa_best_x"]])
-        stored = np.concatenate([[float(z["f_x0"])], z["ssa_best_f"], z["sa_best_f"]])
+    z = records.load_runs(runs)  # the study folder (notebooks/lima/)
+    labels = [f"ssa {i}" for i in range(len(z["ssa_best_f"]))] + [f"sa {i}" for i in range(len(z["sa_best_f"]))]
+    xs = np.concatenate([x0, z["ssa_best_x"], z["sa_best_x"]])
+    stored = np.concatenate([[float(z["f_x0"])], z["ssa_best_f"], z["sa_best_f"]])
     dts = (0.002, world.CONVERGED_TIMESTEP, 0.0005, 0.00025)
     res = [walk(setting(mipsd, "implicitfast", dt), xs) for dt in dts]
     f = np.stack([r[0] for r in res])  # (4, n)
@@ -171,7 +171,7 @@ def stiffness() -> None:
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
-    sub.add_parser("convergence").add_argument("--runs", default="notebooks/lima_runs.npz")
+    sub.add_parser("convergence").add_argument("--runs", default="notebooks/lima")
     sub.add_parser("stability").add_argument("--seconds", type=float, default=30.0)
     sub.add_parser("stiffness")
     a = ap.parse_args()

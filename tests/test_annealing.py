@@ -100,7 +100,7 @@ def test_outer_metrics_record_each_sa_result_and_the_recount_matches():
     """SSAMetrics.outer_end / outer_x / outer_f / outer_added: at the end of every outer iteration
     the SA result the counting rule judged; re-applying the rule to them (the lima study's
     sensitivity table) gives the run's own solutions."""
-    from mjxgait.papers.lima import study
+    from mjxgait.papers.lima import analysis
 
     x0 = jnp.array([3.0, 2.0])
     ssa = StretchedSA(max_solutions=6, patience=3, epsilon=0.5, accept_tol=1.0, **SCHEDULE)
@@ -113,7 +113,7 @@ def test_outer_metrics_record_each_sa_result_and_the_recount_matches():
     xs, fs = StretchedSA.solutions(r.state)
     np.testing.assert_allclose(np.asarray(m.outer_x)[added], xs, atol=1e-6)
     np.testing.assert_allclose(np.asarray(m.outer_f)[added], fs, atol=1e-6)
-    n = study.recount(ends[None], np.asarray(m.outer_x)[None], np.asarray(m.outer_f)[None], 0.5, 1.0)
+    n = analysis.recount(ends[None], np.asarray(m.outer_x)[None], np.asarray(m.outer_f)[None], 0.5, 1.0)
     assert int(n[0]) == int(r.state.n_solutions)
     # a huge epsilon calls every later result the first one
-    assert int(study.recount(ends[None], np.asarray(m.outer_x)[None], np.asarray(m.outer_f)[None], 1e9, 1.0)[0]) == 1
+    assert int(analysis.recount(ends[None], np.asarray(m.outer_x)[None], np.asarray(m.outer_f)[None], 1e9, 1.0)[0]) == 1

@@ -1,6 +1,6 @@
-"""The lima notebook's study functions (mjxgait/papers/lima/study.py): budgets, the runs file, the
-statistics, tables and verdicts, on small hand-made arrays and the stored runs file (no simulation,
-no Jupyter kernel)."""
+"""The lima study on the study layer (mjxgait/papers/lima/study.py: budgets, arms, claims), its folder read back
+(records.py) and the notebook's analysis (analysis.py: statistics, tables and verdicts), on small hand-made
+arrays and the stored study folder notebooks/lima/ (no simulation outside the slow test, no Jupyter kernel)."""
 
 import dataclasses
 import pathlib
@@ -8,11 +8,13 @@ import pathlib
 import numpy as np
 import pytest
 
-from mjxgait.papers.lima import study
+from mjxgait.config import ConfigError
+from mjxgait.papers.lima import analysis, records, study
 from mjxgait.papers.lima.config import LimaConfig
-from mjxgait.papers.lima.experiment import ssa
+from mjxgait.papers.lima.experiment import control, ssa
+from mjxgait.study import presets
 
-STORED = pathlib.Path(__file__).resolve().parent.parent / "notebooks" / "lima_runs.npz"
+STORED = pathlib.Path(__file__).resolve().parent.parent / "notebooks" / "lima"
 X0 = np.zeros(100, np.float32)
 
 
@@ -61,87 +63,92 @@ def test_budget_presets_are_the_notebooks_budgets():
     assert paper.chains * paper.iterations == 2944  # the paper's 2942 walks per run (§4)
     assert smoke == study.Budget(seeds=2, chains=4, iterations=3, steps=2, duration=0.5, control=True, noise_trials=2)
     assert study.overrides(smoke) == {"chains": 4, "iterations": 3, "steps": 2, "duration": 0.5}
-    assert study.budget_line(paper) == ("budget: 32 seeds x 46 iterations x 64 chains, 15 SA steps per outer "
-                                        "iteration, 4.4 s walks, control=True, 8 noisy re-walks")
+    assert study.overrides(dataclasses.replace(smoke, world="converged"))["world"] == "converged"
+    assert analysis.budget_line(paper) == ("budget: 32 seeds x 46 iterations x 64 chains, 15 SA steps per outer "
+                                           "iteration, 4.4 s walks, control=True, 8 noisy re-walks")
     cfg = LimaConfig()
     assert (cfg.chains, cfg.iterations, cfg.steps, cfg.duration) == (paper.chains, paper.iterations, paper.steps,
                                                                      paper.duration)
     assert 3 * paper.steps == paper.iterations - 1  # three outer iterations: the stopping rule (patience 2) can fire
-    with pytest.raises(ValueError, match="unknown lima budget"):
+    with pytest.raises(ConfigError, match="unknown lima budget"):
         study.budget("full")
-    with pytest.raises(ValueError, match="chains"):
-        dataclasses.replace(paper, chains=0)
-    with pytest.raises(ValueError, match="duration"):
-        dataclasses.replace(paper, duration=0.0)
+    for bad in ({"chains": 0}, {"duration": 0.0}, {"world": "moon"}):
+        with pytest.raises(ConfigError, match=next(iter(bad))):
+            presets(study.Budget, bad=bad)
+
+
+def test_arms_are_ssa_and_the_paired_plain_sa_control():
+    a = study.arms(study.budget("smoke"))
+    assert [x.name for x in a] == ["ssa", "sa"] and {x.key for x in a} == {study.KEY_SEED} and {x.seeds for x in a} == {2}
+    assert a[1].overrides == {**a[0].overrides, "optimizer": "sa"}
+    e = a[1].experiment()
+    assert type(e.optimizer).__name__ == "SimulatedAnnealing" and e.optimizer.steps == 3 and e.optimizer.chains == 4
+    assert type(a[0].experiment().optimizer).__name__ == "StretchedSA"
+    np.testing.assert_array_equal(e.x0, analysis.load_runs(STORED)["x0"])  # every chain starts exactly at x0
+    assert [x.name for x in study.arms(study.budget("paper-ssa"))] == ["ssa"]
+    assert study.STUDY.walks("smoke") == 2 * 2 * 3 * 4
 
 
 def test_the_stored_runs_were_made_at_a_preset_budget_on_the_mipsd_model():
-    runs = study.read_runs(STORED)
-    assert study.recorded_budget(runs) in study.BUDGETS.values()
-    assert str(runs["robot"]) == "simtwo_humanoid10_mipsd"
-    assert study.recorded_budget(_runs(sa=False)).control is False
+    runs = records.load_runs(STORED)
+    assert analysis.recorded_budget(runs) == study.BUDGETS["paper6"]
+    assert str(runs["robot"]) == "simtwo_humanoid10_mipsd" and str(runs["world"]) == "shipped"
+    assert analysis.recorded_budget(_runs(sa=False)).control is False
+    assert records.load_runs(STORED, rewalks=None).keys() < runs.keys()  # without the after stage: the arms alone
+    assert "resim_f" not in records.load_runs(STORED, rewalks=None)
 
 
 def test_control_is_plain_sa_with_the_ssa_schedule_over_the_whole_budget():
     s = ssa(LimaConfig(chains=5, t0=0.02, step0=0.2))
-    c = study.control(s, iterations=7)
+    c = control(s, iterations=7)
     assert (c.chains, c.steps, c.t0, c.t_final, c.step0, c.step_final, c.start) == (5, 7, 0.02, s.t_final, 0.2,
                                                                                      s.step_final, "x0")
 
 
-def test_runs_file_round_trip_is_atomic(tmp_path, monkeypatch):
-    runs = _runs()
-    path = study.write_runs(tmp_path / "sub" / "runs.npz", runs)
-    assert sorted(p.name for p in path.parent.iterdir()) == ["runs.npz"]  # the temporary file was renamed
-    back = study.read_runs(path)
-    assert list(back) == list(runs) and str(back["device"]) == "cpu" and study.arms(back) == ["ssa", "sa"]
-    np.testing.assert_array_equal(back["ssa_best"], runs["ssa_best"])
-    assert study.report(back)["best"]["walk_distance_m"] == 0.12
-
-    def fail(*a, **k):
-        raise OSError("disk full")
-
-    monkeypatch.setattr(study.np, "savez_compressed", fail)
-    with pytest.raises(OSError, match="disk full"):
-        study.write_runs(path, {"f_x0": 1.0})
-    assert sorted(p.name for p in path.parent.iterdir()) == ["runs.npz"]  # no temporary file left
-    assert list(study.read_runs(path)) == list(runs)  # the old file is intact
-
-
-def test_a_partial_file_is_resumed_only_by_its_own_run():
-    part = {k: v for k, v in _runs().items() if not k.startswith("sa_")}  # cut short after the SSA arm
-    this = {f: part[f] for f in study.RESUME_FIELDS + ("backend",)}
-    assert study._resumed_arms(part, this, ["ssa", "sa"]) == ["ssa"]
-    assert study._resumed_arms(None, this, ["ssa", "sa"]) == []
-    for f, other in (("seeds", np.int64(4)), ("key", np.array([0, 13], np.uint32)), ("backend", np.array("mjx"))):
-        with pytest.raises(ValueError, match=f"belongs to another run: its {f}"):
-            study._resumed_arms(part, {**this, f: other}, ["ssa", "sa"])
-    # every arm done (the re-simulations are left): another backend may finish it
-    assert study._resumed_arms(part, {**this, "backend": np.array("mjx")}, ["ssa"]) == ["ssa"]
+def test_ssa_state_is_rederived_from_the_recorded_outer_iterations():
+    """records re-derives SSA's final state from its history: the solutions are the added outer results,
+    the stopping rule fires after `patience` outer ends without an addition (or at max_solutions)."""
+    end = np.array([[0, 1, 0, 1, 1], [0, 1, 0, 1, 0], [0, 1, 1, 1, 1]], bool)
+    added = np.array([[0, 1, 0, 0, 0], [0, 1, 0, 1, 0], [0, 1, 1, 1, 1]], bool)
+    assert records.no_new(end, added).tolist() == [2, 0, 0]
+    ox = np.arange(3 * 5 * 2, dtype=np.float32).reshape(3, 5, 2)
+    h = {"done": np.zeros((3, 5), bool), "metrics.outer_end": end, "metrics.outer_added": added, "metrics.outer_x": ox,
+         "metrics.outer_f": np.ones((3, 5), np.float32), "metrics.n_solutions": np.cumsum(added, 1).astype(np.int32),
+         "metrics.outer": np.cumsum(end, 1).astype(np.int32)}
+    st = records._ssa_state(h, np.zeros((3, 2)), {"max_solutions": 4, "patience": 2})
+    assert st["ssa_stopped"].tolist() == [True, False, True]  # seed 0: two ends without a new one; seed 2: 4 of 4
+    assert st["ssa_n_solutions"].tolist() == [1, 2, 4] and st["ssa_outer"].tolist() == [3, 2, 4]
+    np.testing.assert_array_equal(st["ssa_solutions_x"][1, :2], ox[1, [1, 3]])
+    assert st["ssa_solutions_f"][1].tolist() == [1, 1, -np.inf, -np.inf]
+    h["done"][0, 4] = True  # after the stop the loop repeats the last record: masked out
+    assert not records._ssa_state(h, np.zeros((3, 2)), {"max_solutions": 4, "patience": 2})["ssa_outer_end"][0, 4]
 
 
 @pytest.mark.slow
-def test_a_study_cut_short_after_its_arm_goes_on_without_running_it_again(tmp_path, monkeypatch):
-    b = dataclasses.replace(study.budget("smoke"), control=False)
-    part = tmp_path / "runs.partial.npz"
-    whole = study.run(b, partial=part)
-    kept = study.read_runs(part)
-    assert study.arms(kept) == ["ssa"] and "resim_f" not in kept and not list(tmp_path.glob("*.ckpt.npz"))
-    monkeypatch.setattr(study.loop, "run_seeds", lambda *a, **k: pytest.fail("a kept arm ran again"))
-    again = study.run(b, resume=kept)
-    assert list(again) == list(whole)
-    for k in whole:
-        np.testing.assert_array_equal(np.asarray(again[k]), np.asarray(whole[k]), err_msg=k)
+def test_the_smoke_study_writes_the_stored_record_and_resumes_without_running_again(tmp_path, monkeypatch):
+    """`mjxgait study lima --budget smoke`: both arms and the after stage into one folder, read back as the
+    same record as the stored one; run again, nothing is simulated."""
+    r = study.STUDY.run("smoke", tmp_path / "s", progress=False)
+    assert r.complete and r.ran == ("ssa", "sa") and (tmp_path / "s" / records.REWALKS).exists()
+    runs = records.load_runs(tmp_path / "s")
+    assert list(runs) == list(records.load_runs(STORED))  # the same record as the stored study's
+    assert runs["ssa_best"].shape == runs["sa_best"].shape == (2, 3) and runs["noisy_f"].shape == (2, 5)
+    assert (runs["ssa_best_f"] >= float(runs["f_x0"]) - 1e-7).all()  # x0 is evaluated first: never worse
+    from mjxgait.papers.lima import rewalks
+
+    monkeypatch.setattr(rewalks, "rewalk", lambda *a, **k: pytest.fail("the after stage ran again"))
+    again = study.STUDY.run("smoke", tmp_path / "s", progress=False)
+    assert again.complete and again.ran == () and again.skipped == ("ssa", "sa")
 
 
 def test_improvement_and_evaluations_to_gain():
     # §4: 0.089202 -> 0.174153 m is the paper's +95 %
-    assert study.improvement(np.float32(study.PAPER_BEST), study.PAPER_F_X0) == pytest.approx(95.2, abs=0.05)
+    assert analysis.improvement(np.float32(analysis.PAPER_BEST), analysis.PAPER_F_X0) == pytest.approx(95.2, abs=0.05)
     best = np.array([[1.0, 1.1, 1.3, 1.3], [1.0, 1.2, 1.2, 1.5], [1.0, 1.0, 1.26, 1.4]])
     ev = np.array([[2, 4, 6, 8]] * 3)
-    assert study.evaluations_to_gain(best, ev, 1.0) == 6  # median seed: 1.0, 1.1, 1.26, 1.4
-    assert study.evaluations_to_gain(best, ev, 1.0, gain=0.1) == 4
-    assert study.evaluations_to_gain(best, ev, 1.0, gain=0.5) is None  # the median never gets there
+    assert analysis.evaluations_to_gain(best, ev, 1.0) == 6  # median seed: 1.0, 1.1, 1.26, 1.4
+    assert analysis.evaluations_to_gain(best, ev, 1.0, gain=0.1) == 4
+    assert analysis.evaluations_to_gain(best, ev, 1.0, gain=0.5) is None  # the median never gets there
 
 
 def test_on_bound_counts_coordinates_within_the_tolerance():
@@ -150,60 +157,60 @@ def test_on_bound_counts_coordinates_within_the_tolerance():
     bx[0, :3] = -2.0  # three on the lower bound
     bx[0, 3] = 1.995  # within 0.01 degree of the upper one
     bx[1, 4] = 1.98  # not within 0.01
-    ob = study.on_bound(bx, lo, hi, X0)
+    ob = analysis.on_bound(bx, lo, hi, X0)
     assert (ob.seeds, ob.n) == (1, 2)
     assert ob.lower == pytest.approx(3 / 200) and ob.upper == pytest.approx(1 / 200) and ob.share == pytest.approx(4 / 200)
     assert ob.mean_deviation == pytest.approx((6 + 1.995 + 1.98) / 200)
-    assert study.on_bound_line("sa", ob).startswith("SA: share of best coordinates on a bound 2.0 % (lower 1.5 %, upper 0.5 %)")
+    assert analysis.on_bound_line("sa", ob).startswith("SA: share of best coordinates on a bound 2.0 % (lower 1.5 %, upper 0.5 %)")
 
 
 def test_verdict_thresholds():
     far, short = np.array([90, 96, 100, 110, 94, 120.0]), np.array([20, 30, 25, 28, 35, 40.0])
-    assert study.claim1_verdict(far) == "holds" and study.claim1_verdict(short) == "not reproduced"
-    assert study.claim1_verdict(np.array([60, 130, 70, 120, 80, 90.0])) == "inconclusive"  # median 85, not significantly below
-    assert study.claim1_verdict(short[:5]).startswith("inconclusive (too few seeds")
-    assert study.claim2_verdict(np.array([1, 1, 2, 0])) == ("holds", 0.5)
-    assert study.claim2_verdict(np.array([1, 2, 2])) == ("partly", pytest.approx(1 / 3))
-    assert study.claim2_verdict(np.array([2, 2, 0]))[0] == "not reproduced"
-    assert study.compare_verdict(None, 1.0).startswith("not tested")
-    assert study.compare_verdict(0.2, 1.0) == "no significant difference"
-    assert study.compare_verdict(0.01, -1.0) == "plain SA better" and study.compare_verdict(0.01, 1.0) == "SSA better"
-    nz = study.Noisy(x0=0.1, best=np.full(8, 0.13), improvement=np.full(8, 30.0), retained=0.5, p=0.004, falls=0)
-    assert study.noise_verdict(nz) == "holds"
-    assert study.noise_verdict(dataclasses.replace(nz, improvement=np.full(8, 10.0))) == "partly"
-    assert study.noise_verdict(dataclasses.replace(nz, p=0.3)) == "not reproduced"
-    assert study.noise_verdict(dataclasses.replace(nz, p=None)).startswith("not tested")
+    assert analysis.claim1_verdict(far) == "holds" and analysis.claim1_verdict(short) == "not reproduced"
+    assert analysis.claim1_verdict(np.array([60, 130, 70, 120, 80, 90.0])) == "inconclusive"  # median 85, not significantly below
+    assert analysis.claim1_verdict(short[:5]).startswith("inconclusive (too few seeds")
+    assert analysis.claim2_verdict(np.array([1, 1, 2, 0])) == ("holds", 0.5)
+    assert analysis.claim2_verdict(np.array([1, 2, 2])) == ("partly", pytest.approx(1 / 3))
+    assert analysis.claim2_verdict(np.array([2, 2, 0]))[0] == "not reproduced"
+    assert analysis.compare_verdict(None, 1.0).startswith("not tested")
+    assert analysis.compare_verdict(0.2, 1.0) == "no significant difference"
+    assert analysis.compare_verdict(0.01, -1.0) == "plain SA better" and analysis.compare_verdict(0.01, 1.0) == "SSA better"
+    nz = analysis.Noisy(x0=0.1, best=np.full(8, 0.13), improvement=np.full(8, 30.0), retained=0.5, p=0.004, falls=0)
+    assert analysis.noise_verdict(nz) == "holds"
+    assert analysis.noise_verdict(dataclasses.replace(nz, improvement=np.full(8, 10.0))) == "partly"
+    assert analysis.noise_verdict(dataclasses.replace(nz, p=0.3)) == "not reproduced"
+    assert analysis.noise_verdict(dataclasses.replace(nz, p=None)).startswith("not tested")
 
 
 def test_recount_applies_the_counting_rule_to_the_recorded_results():
     runs = _runs()
     e, x, f = runs["ssa_outer_end"], runs["ssa_outer_x"], runs["ssa_outer_f"]
-    assert study.recount(e, x, f, 2.0, 0.01).tolist() == [2, 2, 2]  # 3 degrees apart, 1 mm worse: distinct
-    assert study.recount(e, x, f, 5.0, 0.01).tolist() == [1, 1, 1]  # within epsilon: the same solution
-    assert study.recount(e, x, f, 2.0, 0.0005).tolist() == [1, 1, 1]  # 1 mm worse than the best: not accepted
-    table = study.sensitivity_table(runs, epsilons=(2.0, 5.0), tolerances=(0.0005, 0.01)).splitlines()
+    assert analysis.recount(e, x, f, 2.0, 0.01).tolist() == [2, 2, 2]  # 3 degrees apart, 1 mm worse: distinct
+    assert analysis.recount(e, x, f, 5.0, 0.01).tolist() == [1, 1, 1]  # within epsilon: the same solution
+    assert analysis.recount(e, x, f, 2.0, 0.0005).tolist() == [1, 1, 1]  # 1 mm worse than the best: not accepted
+    table = analysis.sensitivity_table(runs, epsilons=(2.0, 5.0), tolerances=(0.0005, 0.01)).splitlines()
     assert table[0] == "| ε (deg) | tol 0.0005 m | tol 0.01 m |"
     assert table[2] == "| 2 | 100 % (1) | 0 % (2) |" and table[3] == "| 5 | 100 % (1) | 100 % (1) |"
-    np.testing.assert_allclose(study.outer_distances(runs), [3.0, 3.0, 3.0])
+    np.testing.assert_allclose(analysis.outer_distances(runs), [3.0, 3.0, 3.0])
 
 
 def test_resim_slices_x0_and_each_arms_bests():
     runs = _runs(seeds=3)
-    assert study.resim(runs, "resim_f") == pytest.approx(0.081)
-    np.testing.assert_allclose(study.resim(runs, "resim_f", "ssa"), 0.121, rtol=1e-6)
-    np.testing.assert_allclose(study.resim(runs, "resim_f", "sa"), 0.101, rtol=1e-6)
-    assert study.resim(runs, "noisy_f", "sa").shape == (2, 3)
+    assert analysis.resim(runs, "resim_f") == pytest.approx(0.081)
+    np.testing.assert_allclose(analysis.resim(runs, "resim_f", "ssa"), 0.121, rtol=1e-6)
+    np.testing.assert_allclose(analysis.resim(runs, "resim_f", "sa"), 0.101, rtol=1e-6)
+    assert analysis.resim(runs, "noisy_f", "sa").shape == (2, 3)
 
 
 def test_tables_and_summary_on_hand_made_runs():
     runs = _runs()
-    table = study.numbers_table(runs).splitlines()
+    table = analysis.numbers_table(runs).splitlines()
     assert table[3] == "| SSA (ours, 3 seeds) | 0.0800 | 0.1200 [0.1200, 0.1200] | +50 % [+50, +50] | 8 | 2.0 s for all seeds, cpu |"
     assert table[4].startswith("| SA (ours, 3 seeds) | 0.0800 | 0.1000 [0.1000, 0.1000] | +25 % [+25, +25] | 8 |")
-    speed = study.speed_text(runs).splitlines()
+    speed = analysis.speed_text(runs).splitlines()
     assert speed[0].startswith("SSA: 83.33 ms per walk of 0.5 s")  # 2 s / (3 seeds x 8 walks)
     assert speed[1] == "median seed reaches +25 % after 6 evaluations"  # 0.08, 0.093, 0.107, 0.12
-    text = study.summary(runs)
+    text = analysis.summary(runs)
     assert "**f(x0) = 0.080 m** (paper 0.089 m) on the simtwo_humanoid10_mipsd model, without falling" in text
     assert "improves x0 by 95 % (2942 iterations): inconclusive (too few seeds for a test)** at this budget. Median over 3 seeds of best / f(x0) - 1 = +50 %" in text
     assert "**SSA vs plain SA at equal walks (paired by seed): not tested (too few seeds).**" in text
@@ -213,17 +220,17 @@ def test_tables_and_summary_on_hand_made_runs():
     assert "x0 0.072 m, SSA bests median 0.108 m (+50 % over the noisy x0, 90 % of the noiseless gain kept)" in text
     assert "**Falls:** 0 of 3 SSA bests fall" in text and "0.120 m in 0.5 s (24.0 cm/s)" in text
     assert "rarely binding" in text
-    falls = study.falls_text(runs).splitlines()
+    falls = analysis.falls_text(runs).splitlines()
     assert falls[0] == "x0: does not fall in the 0.5 s walk; feet 0.080 m, torso 0.081 m"
     assert falls[1] == "SSA bests: 0 of 3 fall; torso - feet distance median +1.0 mm [+1.0, +1.0]"
-    tr = study.transfer_text(runs).splitlines()
+    tr = analysis.transfer_text(runs).splitlines()
     assert tr[0].startswith("SSA: mjx - native per best median -2.0 mm") and "on the rigid-joint control +50 %" in tr[0]
     old = {k: v for k, v in runs.items() if not k.startswith("transfer_")}  # a file from before: re-walked natively
-    assert study.transfer_text(old).startswith("SSA: native - native per best median +1.0 mm")
-    ssa_only = study.summary(_runs(sa=False, n_solutions=(1, 1, 1)))
+    assert analysis.transfer_text(old).startswith("SSA: native - native per best median +1.0 mm")
+    ssa_only = analysis.summary(_runs(sa=False, n_solutions=(1, 1, 1)))
     assert "plain SA" not in ssa_only and "one solution: holds" in ssa_only
-    lines = study.runs_text(runs, "r.npz").splitlines()
-    assert lines[0] == study.budget_line(study.Budget(seeds=3, chains=2, iterations=4, steps=2, duration=0.5, noise_trials=2))
+    lines = analysis.runs_text(runs, "r.npz").splitlines()
+    assert lines[0] == analysis.budget_line(study.Budget(seeds=3, chains=2, iterations=4, steps=2, duration=0.5, noise_trials=2))
     assert lines[2] == ("ssa: 3 seeds x 4 iterations x 2 chains = 24 walks of 0.5 s in 2.0 s wall (compilation included) "
                         "on cpu, backend native")
     assert lines[4] == "runs file: r.npz | arms: ['ssa', 'sa'] | recorded on: cpu | backend: native"
@@ -233,11 +240,11 @@ def test_noisy_verdict_on_enough_seeds():
     runs = _runs(seeds=8, n_solutions=[1] * 8, k=3)
     rng = np.random.default_rng(0)
     runs["noisy_f"] = runs["noisy_f"] + rng.normal(0, 1e-3, runs["noisy_f"].shape).astype(np.float32)
-    nz = study.noisy(runs)
+    nz = analysis.noisy(runs)
     assert nz.p is not None and nz.p < 0.01 and np.median(nz.improvement) == pytest.approx(50, abs=3)
-    assert "Works in a noisy system (§5): holds" in study.summary(runs)
+    assert "Works in a noisy system (§5): holds" in analysis.summary(runs)
     runs["noisy_f"][:, 1:9] = runs["noisy_f"][:, :1] - 0.01  # every best worse than x0 under noise
-    assert study.noise_verdict(study.noisy(runs)) == "not reproduced"
+    assert analysis.noise_verdict(analysis.noisy(runs)) == "not reproduced"
 
 
 def test_figures_draw_every_seed_and_the_median():
@@ -247,31 +254,31 @@ def test_figures_draw_every_seed_and_the_median():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig = study.progress_figure(_runs())
+    fig = analysis.progress_figure(_runs())
     assert len(fig.axes[0].lines) == 2 * (3 + 1) + 4  # per arm 3 seeds and the median; 3 horizontal and 1 vertical line
     plt.close(fig)
-    fig = study.deviation_figure(np.zeros((2, 100)), np.zeros(100))
-    assert [t.get_text() for t in fig.axes[0].get_xticklabels()][0] == study.LIMA_COLUMNS[0].replace("_", "\n")
+    fig = analysis.deviation_figure(np.zeros((2, 100)), np.zeros(100))
+    assert [t.get_text() for t in fig.axes[0].get_xticklabels()][0] == analysis.LIMA_COLUMNS[0].replace("_", "\n")
     plt.close(fig)
 
 
 def test_the_stored_runs_give_the_readme_numbers():
     """The lima page (docs/papers/lima.md) quotes the stored runs: recompute its numbers from the file."""
-    runs = study.read_runs(STORED)
+    runs = records.load_runs(STORED)
     from docs_text import page
     sec = page("papers/lima")
     f_x0 = float(runs["f_x0"])
     assert f"f(x0) = {f_x0:.3f} m" in sec
-    imp = study.improvement(runs["ssa_best_f"], f_x0)
+    imp = analysis.improvement(runs["ssa_best_f"], f_x0)
     assert f"+{np.median(imp):.0f} %" in sec
     assert f"{runs['ssa_best_f'].max():.3f} m" in sec
-    b = study.recorded_budget(runs)
+    b = analysis.recorded_budget(runs)
     assert f"{b.seeds} seeds" in sec and f"{b.chains} chains" in sec
-    v2, one = study.claim2_verdict(runs["ssa_n_solutions"])
+    v2, one = analysis.claim2_verdict(runs["ssa_n_solutions"])
     assert f"one solution: {v2}" in sec
-    if "sa" in study.arms(runs):
-        p = study.paired_test(runs["ssa_best_f"], runs["sa_best_f"])
+    if "sa" in analysis.arms(runs):
+        p = analysis.paired_test(runs["ssa_best_f"], runs["sa_best_f"])
         dm = float(np.median(runs["ssa_best_f"] - runs["sa_best_f"]))
-        assert study.compare_verdict(p, dm) in sec
-    assert study.noise_verdict(study.noisy(runs)).split(" (")[0] in sec
-    assert int(study.resim(runs, "resim_fallen", "ssa").sum()) == 0 or "fall" in sec
+        assert analysis.compare_verdict(p, dm) in sec
+    assert analysis.noise_verdict(analysis.noisy(runs)).split(" (")[0] in sec
+    assert int(analysis.resim(runs, "resim_fallen", "ssa").sum()) == 0 or "fall" in sec

@@ -98,21 +98,25 @@ LIMA = ROOT / "notebooks" / "lima.ipynb"
 
 @pytest.mark.slow
 def test_lima_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
-    stored = ROOT / "notebooks" / "lima_runs.npz"
+    """The lima notebook at the smoke budget: `mjxgait study lima --budget smoke` (both arms, the after stage's
+    re-walks) into a fresh study folder, then every table, figure and verdict from it."""
+    stored = ROOT / "notebooks" / "lima" / "study.toml"
     before = _mtime(stored)
-    runs = tmp_path / "runs.npz"
+    runs = tmp_path / "study"
     work = tmp_path / "notebooks"
     nb = _execute_copy(LIMA, work, monkeypatch, {"MJXGAIT_BUDGET": "smoke", "MJXGAIT_RUN": "1", "MJXGAIT_RUNS": str(runs)})
 
-    with np.load(runs) as z, np.load(stored) as paper:  # the smoke budget: 2 seeds x 3 iterations x 4 chains, 0.5 s walks
-        assert z.files == paper.files  # the same record as the committed runs file
-        assert [str(a) for a in z["arms"]] == ["ssa", "sa"]
-        assert z["ssa_best"].shape == z["sa_best"].shape == (2, 3)
-        assert z["ssa_best_x"].shape == (2, 100) and z["ssa_solutions_x"].shape[0] == 2
-        assert int(z["iterations"]) == 3 and float(z["duration"]) == 0.5
-        assert (z["ssa_best_f"] >= float(z["f_x0"]) - 1e-7).all()  # x0 is evaluated first: never worse
+    from mjxgait.papers.lima import records
+
+    z, paper = records.load_runs(runs), records.load_runs(ROOT / "notebooks" / "lima")
+    assert list(z) == list(paper)  # the same record as the committed study folder
+    assert [str(a) for a in z["arms"]] == ["ssa", "sa"]
+    assert z["ssa_best"].shape == z["sa_best"].shape == (2, 3)  # the smoke budget: 2 seeds x 3 iterations x 4 chains
+    assert z["ssa_best_x"].shape == (2, 100) and z["ssa_solutions_x"].shape[0] == 2
+    assert int(z["iterations"]) == 3 and float(z["duration"]) == 0.5
+    assert (z["ssa_best_f"] >= float(z["f_x0"]) - 1e-7).all()  # x0 is evaluated first: never worse
     after = _mtime(stored)
-    assert after == before, "the notebook overwrote notebooks/lima_runs.npz"
+    assert after == before, "the notebook overwrote notebooks/lima/"
     assert not list(work.glob("*.npz")) and not list(tmp_path.glob("*.tmp")), "stray runs files"
     text = _markdown(nb)
     assert "### Summary" in text and "Claim 1" in text and "Claim 2" in text

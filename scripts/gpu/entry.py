@@ -81,9 +81,10 @@ PAPERS = {
         "resume": "by part: each --only part is kept in the runs file (--previous defaults to it)",
     },
     "lima": {
-        "argv": ["-m", "mjxgait.papers.lima.study", "--budget", "paper", "--out", "{runs}"],
-        "runs": "lima_runs.npz",
-        "resume": "by arm and checkpoint: the partial file beside the runs file",
+        "argv": ["-m", "mjxgait.cli", "study", "lima", "--budget", "paper", "--out", "{runs}", "--resume",
+                 "--time-budget", "{budget_s}"],
+        "runs": "lima",  # a study folder (one result folder per arm, the after stage's rewalks.npz)
+        "resume": "by arm and checkpoint: the same command goes on with the study folder (mjxgait study lima --resume)",
     },
     "kawai": {
         "argv": ["-m", "mjxgait.cli", "study", "kawai", "--budget", "paper", "--out", "{runs}", "--resume",

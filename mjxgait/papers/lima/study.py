@@ -144,5 +144,7 @@ STUDY = Study(
     "lima", BUDGETS, arms, CLAIMS,
     description="stretched SA (and a plain-SA control) on a 10-joint humanoid's keyframe gait, bests re-walked",
     timings={"paper6": "SSA 889 s, SA 741 s on a 2-core CPU (native, compilation included; the earlier code, "
-                       "the stored runs)"},
+                       "the stored runs)",
+             "smoke": "42 s on a 2-core CPU shared with other jobs (native, compile cache warm; the arms and "
+                      "re-walks 18 s)"},
     after=_after)
