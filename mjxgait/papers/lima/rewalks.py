@@ -2,7 +2,7 @@
 
 The gaits ``[x0, ssa bests, sa bests]`` are re-walked in one batch on the native backend (falls,
 support vs torso distance; against the run's own scores, the transfer between backends), with
-``noise_trials`` noisy copies each (:data:`.study.NOISE_DEG`), each alone on the backend the run did not
+``noise_trials`` noisy copies each (:data:`NOISE_DEG`), each alone on the backend the run did not
 use, and on the rigid-joint control model; then the best gait of the best seed is reported. Everything
 goes into ``OUT/rewalks.npz`` (:data:`.records.REWALKS`), written last: a study cut short here does it
 again whole.
@@ -22,6 +22,14 @@ from mjxgait.papers.lima import fitness, records
 from mjxgait.papers.lima.config import RIGID_ROBOT
 from mjxgait.papers.lima.experiment import ENTRY
 from mjxgait.study.runs_file import other_backend, write_runs
+
+#: the key of the noisy re-walks
+NOISE_KEY_SEED = 7
+#: the noisy system (§5: the results "validate the optimizations method even in a noisily system"):
+#: the noise the paper's model names is the servo's and its gearbox's (§2.1-2.2: the AX-12 model,
+#: "the backlash of the gearbox"); modelled as a random offset of every servo's target, drawn per
+#: walk, of this standard deviation (degrees; the AX-12 resolves 0.29 degree per step)
+NOISE_DEG = 0.5
 
 
 def _walks(sim, x_full, offsets=None, backend=None):
@@ -58,8 +66,6 @@ def rewalk(runs: dict, noise_trials: int, world: str = "shipped") -> dict:
     ``noisy_f``/``noisy_fallen`` (noise_trials, 1 + arms x seeds), :func:`transfer_walks`' fields,
     ``rigid_f``/``rigid_fallen`` (1 + arms x seeds,) and ``report`` (the repr of ``{"x0": ..., "best": ...}``,
     native)."""
-    from mjxgait.papers.lima.study import NOISE_DEG, NOISE_KEY_SEED
-
     ov = dict(chains=int(runs["chains"]), iterations=int(runs["iterations"]), steps=int(runs["steps"]),
               duration=float(runs["duration"]), world=world)
     exp = build(ENTRY, **ov, backend=str(runs["backend"]))
@@ -85,7 +91,7 @@ def rewalk(runs: dict, noise_trials: int, world: str = "shipped") -> dict:
 
 
 def run(budget, out, log=print) -> pathlib.Path:
-    """The ``after`` stage of the study folder ``out`` at ``budget`` (:class:`.study.Budget`): its
+    """The ``after`` stage of the study folder ``out`` at ``budget`` (the study's ``Budget``): its
     :func:`rewalk`, written to ``out/rewalks.npz``; skipped when that file is there."""
     path = pathlib.Path(out) / records.REWALKS
     if path.exists():

@@ -25,7 +25,9 @@ from __future__ import annotations
 import dataclasses
 
 from mjxgait.config import param
+from mjxgait.papers.lima import rewalks
 from mjxgait.papers.lima.experiment import ENTRY
+from mjxgait.papers.lima.rewalks import NOISE_DEG, NOISE_KEY_SEED  # noqa: F401  (the noisy system of the re-walks)
 from mjxgait.study import Arm, Claim, Study, StudyBudget, presets
 from mjxgait.study.runs_file import device, should_run  # noqa: F401  (the notebook's device line and MJXGAIT_RUN)
 
@@ -34,15 +36,6 @@ __all__ = ["BUDGETS", "Budget", "CLAIMS", "KEY_SEED", "NOISE_DEG", "NOISE_KEY_SE
 
 #: the PRNG key of every arm's runs (the same key for SSA and the control: paired seeds)
 KEY_SEED = 12
-#: the key of the noisy re-walks
-NOISE_KEY_SEED = 7
-#: the noisy system (§5: the results "validate the optimizations method even in a noisily system"):
-#: the noise the paper's model names is the servo's and its gearbox's (§2.1-2.2: the AX-12 model,
-#: "the backlash of the gearbox"); modelled as a random offset of every servo's target, drawn per
-#: walk, of this standard deviation (degrees; the AX-12 resolves 0.29 degree per step)
-NOISE_DEG = 0.5
-
-
 def _worlds():
     from mjxgait.papers.lima.world import WORLDS
 
@@ -135,8 +128,6 @@ onto the layer (:func:`.analysis.claim1_verdict`, :func:`.analysis.compare_verdi
 
 
 def _after(b: Budget, out, log=print) -> None:
-    from mjxgait.papers.lima import rewalks
-
     rewalks.run(b, out, log=log)
 
 
