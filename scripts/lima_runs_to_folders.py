@@ -8,7 +8,7 @@ says so). What the runs file did not keep is marked, not invented: ``iteration_b
 SSA's ``metrics.outer`` is the running count of its recorded outer ends. The folder read back
 (:func:`mjxgait.papers.lima.records.load_runs`) is checked to equal the runs file key by key, dtype included
 (plus ``world``, "shipped"). Kept as the record of how ``notebooks/lima/`` was made; the runs file was removed
-after the conversion and is in git (``git show HEAD~1:notebooks/lima_runs.npz`` of the conversion commit)."""
+after the conversion and is in git (``git show 8ec03b8:notebooks/lima_runs.npz``)."""
 
 import json
 import pathlib
