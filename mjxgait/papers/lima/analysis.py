@@ -14,6 +14,7 @@ from mjxgait.papers.lima.config import LimaConfig
 from mjxgait.papers.lima.gait import JOINTS, LIMA_COLUMNS
 from mjxgait.papers.lima.records import load_runs  # noqa: F401  (the notebook reads the folder through here)
 from mjxgait.papers.lima.study import NOISE_DEG, PAPER_IMPROVEMENT, Budget, overrides
+from mjxgait.study import stats
 
 PAPER_F_X0 = 0.089202  # m, f(x0) (§4)
 PAPER_BEST = 0.174153  # m, the SSA optimum (§4)
@@ -242,14 +243,14 @@ def claim2_verdict(n_solutions: np.ndarray) -> tuple[str, float]:
 
 
 def _wilcoxon(d: np.ndarray, alternative: str = "two-sided", min_seeds: int = 6):
-    from scipy import stats
-
+    """The signed-rank p of the differences ``d`` (:func:`mjxgait.study.stats.wilcoxon`: exact at these
+    sizes, the p scipy gave the stored verdicts); None below ``min_seeds``, 1 when every difference is 0."""
     d = np.asarray(d, np.float64)
     if len(d) < min_seeds:
         return None
     if np.all(d == 0):
         return 1.0
-    return float(stats.wilcoxon(d, alternative=alternative).pvalue)
+    return float(stats.wilcoxon(d, alternative=alternative).p)
 
 
 def paired_test(ssa_best_f: np.ndarray, sa_best_f: np.ndarray, min_seeds: int = 6):
