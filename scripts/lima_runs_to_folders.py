@@ -2,8 +2,8 @@
 the plain-SA control x 6 seeds x 46 iterations x 64 chains, 889 s / 741 s on a 2-core CPU, native) into the study
 layer's folder: one standard result folder per arm plus ``study.toml`` and the after stage's ``rewalks.npz``
 (``python scripts/lima_runs_to_folders.py notebooks/lima_runs.npz notebooks/lima``). **Nothing is simulated**:
-every per-seed record is copied unchanged (the folders' ``summary.json`` has no walk check of the best, and
-says so). What the runs file did not keep is marked, not invented: ``iteration_best`` is NaN after iteration 0
+every per-seed record is copied unchanged (the folders' ``best.json`` / ``summary.json`` have no walk check or
+alone re-score of the best, and say so; ``mjxgait report`` walks the best when asked). What the runs file did not keep is marked, not invented: ``iteration_best`` is NaN after iteration 0
 (where it is x0's walk, the best), ``invalid`` is 0 (every stored mean is finite, so no candidate blew up),
 SSA's ``metrics.outer`` is the running count of its recorded outer ends. The folder read back
 (:func:`mjxgait.papers.lima.records.load_runs`) is checked to equal the runs file key by key, dtype included
@@ -57,6 +57,14 @@ def write_arm(r: dict, arm, folder: pathlib.Path, src: str) -> None:
     results.atomic_write(folder / "bests.csv", results._bests_csv(exp.problem.space, r[f"{a}_best_x"], best_f))
     results.atomic_write(folder / "summary.csv", results._summary_csv(h, ev))
     i = int(np.argmax(best_f))
+    space, x = exp.problem.space, r[f"{a}_best_x"][i]
+    lo, hi = dict(zip(space.names, space.full_lower.tolist())), dict(zip(space.names, space.full_upper.tolist()))
+    params = space.to_dict(x)
+    results.atomic_write(folder / "best.json", json.dumps({  # as results.write's, without the walks it simulates
+        "experiment": exp.name, "fitness": float(best_f[i]), "fitness_label": exp.fitness_label,
+        "fitness_unit": exp.fitness_unit, "seed": i, "seeds": s, "best_valid": True, "params": params,
+        "units": results.units_of(space), "bounds": {n: [lo[n], hi[n]] for n in params},
+        "search_vector": x.tolist(), "converted_from": src}, indent=2))
     results.atomic_write(folder / "summary.json", json.dumps({
         "best_fitness": float(best_f[i]), "best_seed": i, "best_valid": True, "fitness_label": exp.fitness_label,
         "fitness_unit": exp.fitness_unit, "best_fitness_per_seed": best_f.tolist(),
