@@ -36,6 +36,8 @@ __all__ = ["BUDGETS", "Budget", "CLAIMS", "KEY_SEED", "NOISE_DEG", "NOISE_KEY_SE
 
 #: the PRNG key of every arm's runs (the same key for SSA and the control: paired seeds)
 KEY_SEED = 12
+
+
 def _worlds():
     from mjxgait.papers.lima.world import WORLDS
 
