@@ -76,6 +76,14 @@ def test_the_index_maps_every_former_readme_section_to_its_anchor():
         assert f"| {heading} | [" in index and f"]({link})" in index, (heading, link)
 
 
+@pytest.mark.parametrize("paper", PAPERS)
+def test_every_paper_page_shows_its_best_gait(paper):
+    """Each paper page embeds the GIF of its best gait (``scripts/docs_gifs.py``), and the GIF is there."""
+    text = (DOCS / "papers" / f"{paper}.md").read_text()
+    assert f"](../_static/gifs/{paper}.gif)" in text
+    assert (DOCS / "_static" / "gifs" / f"{paper}.gif").read_bytes()[:6] in (b"GIF89a", b"GIF87a")
+
+
 def test_every_page_is_in_a_toctree_and_the_readme_links_exist():
     index = (DOCS / "index.md").read_text()
     pages = sorted(p.relative_to(DOCS).with_suffix("").as_posix() for p in DOCS.rglob("*.md")
