@@ -1,1122 +1,163 @@
-"""The hornby2005 studies: the paper's numbers, Table VI's surface x robot variants, and walk
-statistics of given gaits; and the notebook's study (``notebooks/hornby2005.ipynb``): its
-:class:`Budget`, the runs (:func:`run`), the runs file, the claims' statistics, verdicts and text and
-the figure, as small functions over explicit inputs."""
+"""The hornby2005 study (Hornby et al. 2005) on the study layer: its budgets, its steps and its claims.
+
+Five experiments (§III: the OPEN-R pace and trot; §IV: the ERS-110 on the regular and the obstructed carpet,
+and seeded from the paper's Table II gait), each **one step** of the study (``mjxgait study hornby2005
+--budget B``: one folder per step, resumable step by step; :mod:`.steps` says why a step and not a plain
+optimizer arm: its record keeps the EA's final state and the re-walks of every seed's best), then the Table
+VI analogue over the ERS-110 bests and, where the budget has one, the batch comparison (ours). The first step
+records the budget and the device. :func:`.records.load_runs` reads a study folder back into the flat record
+that :mod:`.analysis` computes the tables, claims' statistics, verdicts, text and figure from. The stored runs
+are ``notebooks/hornby2005/`` (budget ``paper``), converted from the earlier runs file by
+``scripts/hornby2005_runs_to_folders.py``, nothing simulated again.
+"""
 
 from __future__ import annotations
 
 import dataclasses
-import math
-import time
-import warnings
 
-import jax
-import jax.numpy as jnp
-import numpy as np
+from mjxgait.config import param
+from mjxgait.papers.hornby2005 import steps as steps_
+from mjxgait.papers.hornby2005.analysis import EXPS, SHORT
+from mjxgait.sim import BACKENDS
+from mjxgait.study import Claim, Step, Study, StudyBudget, presets
+from mjxgait.study.runs_file import device, should_run  # noqa: F401  (the notebook's device line and MJXGAIT_RUN)
 
-from mjxgait import robots, terrain
-from mjxgait.experiment import build
-from mjxgait.papers.hornby2005.experiment import ENTRY, assess
-from mjxgait.papers.hornby2005.fitness import walk_stats
-from mjxgait.papers.hornby2005.gait import BEST_ERS110
-from mjxgait.papers.hornby2005 import world
-from mjxgait.study import stats as study_stats
-from mjxgait.study.runs_file import device, other_backend, read_runs, should_run, write_runs  # noqa: F401  (the study's runs-file helpers)
+__all__ = ["BUDGETS", "Budget", "CLAIMS", "KEY", "STUDY", "budget", "steps"]
 
-#: Paper numbers, cm/min: §III and Table VI (evolved on regular / obstructed carpet).
-PAPER = {
-    "openr_pace_cm_min": 1020.0, "openr_trot_cm_min": 650.0, "hand_crawl_cm_min": (500.0, 600.0),
-    "openr_pace_initial_draws": 84, "ers110_seeded_cm_min": 900.0,
-    "table6": {"office_carpet": (387.0, 600.0), "robocup_carpet": (369.0, 598.0), "tatami": (369.0, 576.0),
-               "wood": (387.0, 443.0)},
-}
-
-
-SURFACES = ("office_carpet", "robocup_carpet", "tatami", "wood")  # Table VI columns
-
-
-BODY_LENGTH_CM = {"sony_openr": 25.0, "sony_ers110": 27.0}  # models/README.md (OPEN-R: 1020 cm/min = 40 bl/min)
-
-
-def table6_variants(robot: robots.Robot, key: jax.Array, n_robots: int = 3) -> tuple[dict, list]:
-    """Model-field variants for Table VI: every surface of :data:`SURFACES` x ``n_robots`` robot variants
-    (:func:`mjxgait.terrain.sample_variants`), rows surface-major; and the row labels."""
-    surf = terrain.surface_variants(robot, [s for s in SURFACES for _ in range(n_robots)])
-    rv = terrain.sample_variants(key, robot, n_robots)
-    rv = jax.tree.map(lambda a: jnp.tile(a, (len(SURFACES),) + (1,) * (a.ndim - 1)), rv)
-    labels = [(s, i) for s in SURFACES for i in range(n_robots)]
-    return {**surf, **rv}, labels
-
-
-# ----------------------------------------------------------------------------------------------
-# The notebook's study (notebooks/hornby2005.ipynb): budget, runs, runs file, statistics, text, figures
-# ----------------------------------------------------------------------------------------------
-
-#: the five experiments of the paper (§III, §IV), in the notebook's (and the runs file's) order
-EXPS = ("hornby2005-openr-pace", "hornby2005-openr-trot", "hornby2005-ers110", "hornby2005-ers110-obstructed",
-        "hornby2005-ers110-seeded")
-#: the short names: the runs file's key prefixes and :attr:`Budget.only`'s values
-SHORT = {e: e.split("-", 1)[1] for e in EXPS}
-#: the notebook's PRNG key seed (experiment i runs on ``fold_in(key, i)``, its bests' re-simulation on
-#: ``fold_in(key, 100 + i)``)
-KEY_SEED = 2005
-#: bootstrap resamples of the difference of medians; the significance level of the verdicts
-BOOT, ALPHA = 10_000, 0.05
-#: the part of a budget per robot (:meth:`Budget.part`)
+KEY = 2005
+"""The study's PRNG key seed: experiment i runs on ``fold_in(PRNGKey(KEY), i)`` (the earlier code's keys)."""
 PART_FIELDS = ("seeds", "evaluations", "duration", "switch_s", "trials", "population", "batch")
 
 
 @dataclasses.dataclass(frozen=True)
-class Budget:
-    """What the notebook simulates when it runs (``MJXGAIT_RUN``), chosen by name with
-    ``MJXGAIT_BUDGET``; the OPEN-R runs (``openr_*``, §III) and the ERS-110 runs (``ers_*``, §IV)
-    have their own numbers, since the committed runs file holds them at different budgets.
+class Budget(StudyBudget):
+    """What a budget simulates (:data:`BUDGETS`); the OPEN-R runs (§III) and the ERS-110 runs (§IV) have
+    their own numbers.
 
     Attributes:
-      openr_seeds / ers_seeds: seeds of each run (the paper: one run each).
-      openr_evaluations / ers_evaluations: counted evaluations per run (§III: ~330-600; §IV: 500);
-        the loop length follows from them (:func:`iterations_for`).
-      openr_duration / ers_duration: s of walking per trial (§II-C: 7).
-      openr_switch_s / ers_switch_s: s switching into the gait before the walk (§III: 1).
-      openr_trials / ers_trials: trials per evaluation (§II-C: 3).
-      openr_population / ers_population: EA population (§II-D: 30).
-      openr_batch / ers_batch: EA steps per iteration (1 = the paper's sequence).
-      cmp_seeds / cmp_evaluations / cmp_duration / cmp_switch_s / cmp_trials / cmp_batch: the batch
-        comparison (:func:`batch_runs`): ERS-110 regular carpet at batch 1 (the paper's sequence)
-        and at ``cmp_batch``, both on the noisy §II-C fitness with re-evaluation at age 4;
-        ``cmp_seeds = 0``: not run.
-      only: the experiments to (re)run (short names of :data:`SHORT`, or ``"batch"``), the others kept from the stored
-        runs file (a long budget can run in parts); ``None``: all five. The Table VI analogue is
-        recomputed whenever ``ers110`` or ``ers110-obstructed`` runs.
+      seeds / ers_seeds: seeds of each OPEN-R / ERS-110 run (the paper: one run each).
+      openr_evaluations / ers_evaluations: counted evaluations per run (§III: ~330-600; §IV: 500); the
+        loop length follows from them (:func:`.steps.iterations_for`).
+      *_duration: s of walking per trial (§II-C: 7); *_switch_s: s switching into the gait first (§III: 1).
+      *_trials: trials per evaluation (§II-C: 3); *_population: EA population (§II-D: 30);
+      *_batch: EA steps per iteration (1 = the paper's sequence).
+      openr_gain_dip: the OPEN-R runs send eq. 1's gain dip.
+      cmp_*: the batch comparison (ours): ERS-110 regular carpet at batch 1 and at ``cmp_batch``,
+        ``cmp_seeds`` x ``cmp_evaluations`` evaluations each (0 seeds: not run).
+      backend: the simulator backend of every step ("auto": native MuJoCo on the CPU, MJX on a GPU).
     """
 
-    openr_seeds: int = 4
-    openr_evaluations: int = 40
-    openr_duration: float = 1.0
-    openr_switch_s: float = 0.5
-    openr_trials: int = 1
-    openr_population: int = 12
-    openr_batch: int = 4
-    ers_seeds: int = 3
-    ers_evaluations: int = 500
-    ers_duration: float = 7.0
-    ers_switch_s: float = 1.0
-    ers_trials: int = 3
-    ers_population: int = 30
-    ers_batch: int = 10
-    openr_gain_dip: bool = True
-    cmp_seeds: int = 0
-    cmp_evaluations: int = 150
-    cmp_duration: float = 4.0
-    cmp_switch_s: float = 1.0
-    cmp_trials: int = 3
-    cmp_batch: int = 10
-    only: tuple[str, ...] | None = None
-
-    def __post_init__(self):
-        for robot in ("openr", "ers"):
-            for f in ("seeds", "evaluations", "trials", "population", "batch"):
-                if int(getattr(self, f"{robot}_{f}")) < 1:
-                    raise ValueError(f"hornby2005 Budget.{robot}_{f} must be >= 1, got {getattr(self, f'{robot}_{f}')!r}")
-        if int(self.cmp_seeds) < 0 or int(self.cmp_evaluations) < 1 or int(self.cmp_trials) < 1 or int(self.cmp_batch) < 1:
-            raise ValueError("hornby2005 Budget.cmp_* must be >= 1 (cmp_seeds >= 0)")
-        if self.only is not None and (not self.only or set(self.only) - set(SHORT.values()) - {"batch"}):
-            raise ValueError(f"hornby2005 Budget.only must name experiments of {list(SHORT.values())}, got {self.only!r}")
+    seeds: int = param(20, ge=1)
+    openr_evaluations: int = param(200, ge=1)
+    openr_duration: float = param(7.0, gt=0.0, le=60.0)
+    openr_switch_s: float = param(1.0, ge=0.0, le=10.0)
+    openr_trials: int = param(3, ge=1)
+    openr_population: int = param(30, ge=1)
+    openr_batch: int = param(10, ge=1)
+    openr_gain_dip: bool = False
+    ers_seeds: int = param(10, ge=1)
+    ers_evaluations: int = param(300, ge=1)
+    ers_duration: float = param(7.0, gt=0.0, le=60.0)
+    ers_switch_s: float = param(1.0, ge=0.0, le=10.0)
+    ers_trials: int = param(3, ge=1)
+    ers_population: int = param(30, ge=1)
+    ers_batch: int = param(10, ge=1)
+    cmp_seeds: int = param(20, ge=0)
+    cmp_evaluations: int = param(150, ge=1)
+    cmp_duration: float = param(4.0, gt=0.0, le=60.0)
+    cmp_switch_s: float = param(1.0, ge=0.0, le=10.0)
+    cmp_trials: int = param(3, ge=1)
+    cmp_batch: int = param(10, ge=1)
+    backend: str = param("auto", choices=BACKENDS)
 
     def part(self, experiment: str) -> dict:
-        """The :data:`PART_FIELDS` of ``experiment`` (a name of :data:`EXPS` or :data:`SHORT`)."""
+        """The :data:`PART_FIELDS` of ``experiment`` (a name of :data:`.analysis.EXPS` or its short name)."""
         robot = "ers" if "ers110" in experiment else "openr"
-        return {f: getattr(self, f"{robot}_{f}") for f in PART_FIELDS}
-
-    def todo(self) -> tuple[str, ...]:
-        """The experiments (names of :data:`EXPS`) a run simulates, in :data:`EXPS`' order."""
-        return tuple(e for e in EXPS if self.only is None or SHORT[e] in self.only)
-
-    def runs_batch(self) -> bool:
-        """Whether a run simulates the batch comparison (:func:`batch_runs`)."""
-        return int(self.cmp_seeds) > 0 and (self.only is None or "batch" in self.only)
+        return {f: getattr(self, "seeds" if (robot, f) == ("openr", "seeds") else f"{robot}_{f}") for f in PART_FIELDS}
 
 
-BUDGETS: dict[str, Budget] = {
-    "paper": Budget(openr_seeds=20, openr_evaluations=200, openr_duration=7.0, openr_switch_s=1.0, openr_trials=3,
-                    openr_population=30, openr_batch=10, openr_gain_dip=False, ers_seeds=10, ers_evaluations=300,
-                    cmp_seeds=20, cmp_evaluations=150),
-    "full": Budget(openr_seeds=100, openr_evaluations=500, openr_duration=7.0, openr_switch_s=1.0, openr_trials=3,
-                   openr_population=30, openr_batch=10, ers_seeds=10),
-    "gpu": Budget(openr_seeds=100, openr_evaluations=500, openr_duration=7.0, openr_switch_s=1.0, openr_trials=3,
-                  openr_population=30, openr_batch=10, ers_seeds=10, cmp_seeds=20, cmp_evaluations=150),
-    "gpu330": Budget(openr_seeds=50, openr_evaluations=330, openr_duration=7.0, openr_switch_s=1.0, openr_trials=3,
-                     openr_population=30, openr_batch=10, ers_seeds=10, cmp_seeds=20, cmp_evaluations=150),
-    "tiny": Budget(openr_seeds=2, openr_evaluations=8, openr_duration=0.3, openr_switch_s=0.2, openr_trials=1,
-                   openr_population=6, openr_batch=2, ers_seeds=2, ers_evaluations=8, ers_duration=0.3,
-                   ers_switch_s=0.2, ers_trials=1, ers_population=6, ers_batch=2, cmp_seeds=2, cmp_evaluations=8,
-                   cmp_duration=0.3, cmp_switch_s=0.2, cmp_trials=2, cmp_batch=2),
-    "smoke": Budget(openr_seeds=2, openr_evaluations=8, openr_duration=0.3, openr_switch_s=0.2, openr_trials=1,
-                    openr_population=6, openr_batch=2, ers_seeds=2, ers_evaluations=8, ers_duration=0.3,
-                    ers_switch_s=0.2, ers_trials=1, ers_population=6, ers_batch=2, only=("ers110-seeded",)),
-}
-"""``paper``: the budget the committed runs file holds (OPEN-R: 20 seeds x 200 evaluations, 3 trials of
-1 s + 7 s, population 30, batch 10, without the eq. 1 gain dip; ERS-110: 10 seeds x 300 evaluations, 3
-trials of 1 s + 7 s, population 30, batch 10; the batch comparison 20 seeds x 150 evaluations -- the 2-core
-CPU run of issue 24 when no GPU came, native MuJoCo, about 1 h 30 min on 2 shared cores); ``full``: the
-notebook's former environment defaults (OPEN-R 100 seeds, ERS-110 10 seeds, the paper's numbers
-everywhere: a GPU job); ``smoke``: the tiny budget of tests/test_notebooks.py (only ``ers110-seeded``
-re-runs, the other experiments are kept from the runs file); ``gpu``: the issue-24 GPU job (OPEN-R pace
-and trot 100 seeds x 500 evaluations, ERS-110 regular / obstructed / seeded 10 seeds x 500, the batch
-comparison 20 seeds x 150 evaluations of 1 s + 4 s walks at batch 1 and 10); ``gpu330``: what fits the
-330 s of GPU time issue 24 had: the OPEN-R pace and trot at 50 seeds x 330 evaluations (§III: the pace
-reached 1020 cm/min after 330), the rest as ``gpu``; ``tiny``: every part at a
-CPU test budget (tests/test_hornby2005_study.py)."""
+_GPU = {"seeds": 100, "openr_evaluations": 500, "openr_gain_dip": True, "ers_evaluations": 500}
+_TINY = {"seeds": 2, "openr_evaluations": 8, "openr_duration": 0.3, "openr_switch_s": 0.2, "openr_trials": 1,
+         "openr_population": 6, "openr_batch": 2, "openr_gain_dip": True, "ers_seeds": 2, "ers_evaluations": 8,
+         "ers_duration": 0.3, "ers_switch_s": 0.2, "ers_trials": 1, "ers_population": 6, "ers_batch": 2}
+BUDGETS = presets(
+    Budget, paper={}, full={**_GPU, "cmp_seeds": 0}, gpu=_GPU, gpu330={**_GPU, "seeds": 50, "openr_evaluations": 330},
+    tiny={**_TINY, "cmp_seeds": 2, "cmp_evaluations": 8, "cmp_duration": 0.3, "cmp_switch_s": 0.2, "cmp_trials": 2,
+          "cmp_batch": 2},
+    smoke={**_TINY, "cmp_seeds": 0})
+"""``paper``: the stored runs (``notebooks/hornby2005/``: OPEN-R 20 seeds x 200 evaluations, 3 trials of 1 s + 7 s,
+population 30, batch 10, without the eq. 1 gain dip; ERS-110 10 seeds x 300 evaluations, the same walks and EA;
+the batch comparison 20 seeds x 150 evaluations of 1 s + 4 s walks -- the 2-core CPU run of issue 24, native
+MuJoCo, about 1 h 30 min on 2 shared cores); ``full``: the paper's numbers everywhere, OPEN-R 100 seeds (a GPU
+job), no batch comparison; ``gpu``: the issue-24 GPU job (OPEN-R 100 x 500 with the dip, ERS-110 10 x 500, the
+batch comparison); ``gpu330``: the 330 s of GPU time issue 24 had (OPEN-R 50 x 330, §III: the pace reached 1020
+cm/min after 330); ``tiny``: every step at a CPU test budget; ``smoke``: ``tiny`` without the batch comparison."""
 
 
 def budget(name: str | None = None) -> Budget:
-    """The preset ``name`` of :data:`BUDGETS` (``None`` or empty: ``"paper"``)."""
-    name = name or "paper"
-    if name not in BUDGETS:
-        raise ValueError(f"unknown hornby2005 budget {name!r}; choose one of {sorted(BUDGETS)}")
-    return BUDGETS[name]
+    """The preset ``name`` of :data:`BUDGETS` (None or empty: ``paper``; the notebook's ``MJXGAIT_BUDGET``)."""
+    return STUDY.budget(name)
 
 
-def iterations_for(evaluations: int, population: int, batch: int) -> int:
-    """Loop length reaching ``evaluations`` counted evaluations in most seeds: the initial phase (>= 1
-    iteration of 3 ``batch`` draws until ``population`` stand, §II-D) then >= ``batch`` counted
-    evaluations per iteration (children; re-evaluations at age 4 add ~10-40 %)."""
-    return max(2, math.ceil(population / (3 * batch)) + math.ceil(max(evaluations - population, 1) / (1.1 * batch)))
-
-
-def overrides(budget_: Budget, experiment: str) -> dict:
-    """The config overrides of ``experiment`` (a name of :data:`EXPS`) at ``budget_``."""
-    p = budget_.part(experiment)
-    out = dict(duration=p["duration"], switch_s=p["switch_s"], trials=p["trials"], population=p["population"],
-               batch=p["batch"], iterations=iterations_for(p["evaluations"], p["population"], p["batch"]))
-    if "openr" in experiment and not budget_.openr_gain_dip:
-        out["gain_dip"] = False
+def steps(b: Budget) -> list[Step]:
+    """The study's steps at budget ``b``, in order: the budget record, the five experiments (walks: each
+    seed's counted evaluations x trials and its best's re-walks), the Table VI analogue (every ERS-110 best
+    and the Table II gait x 4 surfaces x 3 robots x 3 trials), the batch comparison where ``cmp_seeds`` > 0."""
+    out = [Step("budget", steps_.record_budget, {
+        "key_seed": KEY, "seeds": b.seeds, "ers_seeds": b.ers_seeds, "openr_evaluations": b.openr_evaluations,
+        "ers_evaluations": b.ers_evaluations, "ers_duration": b.ers_duration, "ers_trials": b.ers_trials,
+        "ers_population": b.ers_population, "ers_batch": b.ers_batch})]
+    for i, e in enumerate(EXPS):
+        p = b.part(e)
+        dip = b.openr_gain_dip if "openr" in e else True
+        out.append(Step(SHORT[e], steps_.record_experiment, {"name": e, "index": i, "key_seed": KEY, **p,
+                                                             "gain_dip": dip, "backend": b.backend},
+                        walks=p["seeds"] * (p["evaluations"] * p["trials"] + 3)))
+    out.append(Step("table6", steps_.record_table6, {"duration": b.ers_duration, "switch_s": b.ers_switch_s,
+                                                     "backend": b.backend}, ("ers110", "ers110-obstructed"),
+                    walks=(2 * b.ers_seeds + 1) * 4 * 3 * 3))
+    if b.cmp_seeds:
+        out.append(Step("batch", steps_.record_batch, {
+            "key_seed": KEY, "seeds": b.cmp_seeds, "evaluations": b.cmp_evaluations, "duration": b.cmp_duration,
+            "switch_s": b.cmp_switch_s, "trials": b.cmp_trials, "batch": b.cmp_batch, "backend": b.backend},
+            walks=2 * b.cmp_seeds * (b.cmp_evaluations * b.cmp_trials + 6)))
     return out
 
 
-def budget_line(budget_: Budget) -> str:
-    """The notebook's budget line."""
-    o, e = budget_.part("openr"), budget_.part("ers110")
-    return (f"budget: OPEN-R {o['seeds']} seeds x {o['evaluations']} evaluations "
-            f"({iterations_for(o['evaluations'], o['population'], o['batch'])} iterations), {o['trials']} trials x "
-            f"({o['switch_s']} s switch + {o['duration']} s walk), population {o['population']}, batch {o['batch']}"
-            f"{'' if budget_.openr_gain_dip else ', no eq. 1 gain dip'}; "
-            f"ERS-110 {e['seeds']} seeds x {e['evaluations']} evaluations "
-            f"({iterations_for(e['evaluations'], e['population'], e['batch'])} iterations), {e['trials']} trials x "
-            f"({e['switch_s']} s switch + {e['duration']} s walk), population {e['population']}, batch {e['batch']}; "
-            f"experiments: {'all' if budget_.only is None else ', '.join(budget_.only)}"
-            + (f"; batch comparison {budget_.cmp_seeds} seeds x {budget_.cmp_evaluations} evaluations, batch 1 vs "
-               f"{budget_.cmp_batch}, {budget_.cmp_trials} trials x ({budget_.cmp_switch_s} s switch + {budget_.cmp_duration} s walk)"
-               if budget_.runs_batch() else ""))
-
-
-def run_experiment(name: str, budget_: Budget, key: jax.Array, rescore_key: jax.Array) -> tuple[dict, str]:
-    """One experiment of :data:`EXPS` at ``budget_``: ONE ``run_seeds`` call; an OPEN-R run's every
-    seed's best is re-simulated on the flat carpet (``rescore_key``: its trial noise).
-
-    Returns ``({field: array}, printed line)``: the runs file's fields of the experiment (without the
-    ``<short name>/`` prefix), the per-iteration history ``(seeds, iterations)`` -- "best" (best so
-    far), "pop_best", "pop_mean" (the population's best and mean stored fitness), "evaluations",
-    "invalid", "filled_t" -- the final state, the budget and the search space.
-    """
-    p = budget_.part(name)
-    exp = build(ENTRY[name], **overrides(budget_, name))
-    dev = device()
-    t0 = time.perf_counter()
-    res = exp.run(seeds=p["seeds"], key=key)  # ONE run_seeds call
-    jax.block_until_ready(res.best_f)
-    wall = time.perf_counter() - t0
-    h, m = res.history, res.history.metrics
-    rec = {"best": np.asarray(h.best), "pop_best": np.asarray(m.best), "pop_mean": np.asarray(m.population_mean),
-           "evaluations": np.asarray(h.evaluations), "invalid": np.asarray(h.invalid), "best_x": np.asarray(res.best_x),
-           "best_f": np.asarray(res.best_f), "draws": np.asarray(res.state.draws), "filled": np.asarray(res.state.filled),
-           "final_pop_f": np.asarray(res.state.pop_f), "filled_t": np.asarray(m.filled), "wall_s": np.float64(wall),
-           "device": np.array(dev), "duration": np.float64(p["duration"]), "switch_s": np.float64(p["switch_s"]),
-           "trials": np.int64(p["trials"]), "population": np.int64(p["population"]), "batch": np.int64(p["batch"]),
-           "evaluations_budget": np.int64(p["evaluations"]), "backend": np.array(exp.simulator.resolved_backend),
-           "names": np.array(exp.problem.space.search_names), "lower": exp.problem.space.lower,
-           "upper": exp.problem.space.upper, "init_lower": exp.problem.space.init_lower,
-           "init_upper": exp.problem.space.init_upper, "iterations": np.int64(exp.iterations),
-           "d_start_cm": np.array([exp.config.d_start_min_cm, exp.config.d_start_max_cm]),
-           "walk_noise": np.array([exp.config.servo_noise_deg, exp.config.friction_jitter]),
-           "gain_dip": np.bool_(exp.config.gain_dip)}
-    if name.startswith("hornby2005-openr"):  # every seed's best re-simulated on the flat carpet
-        a = assess(exp.config, exp.simulator, rescore_key, res.best_x)
-        rec.update({"best_speed": a["speed"], "best_heading_deg": a["heading_deg"], "best_fallen": a["fallen"],
-                    "best_rescore": a["score"], "best_straightness": a["straightness"],
-                    "best_foot_contact": a["foot_contact"]})
-    rec.update(transfer(exp, res.best_x))
-    line = (f"{name}: {p['seeds']} seeds x {exp.iterations} iterations in {wall:.1f} s wall "
-            f"({int(np.asarray(h.evaluations)[:, -1].sum())} evaluations x {p['trials']} trials; backend "
-            f"{exp.simulator.resolved_backend}, compilation included)")
-    return rec, line
-
-
-def transfer(exp, best_x) -> dict:
-    """Every seed's best walked **alone** (one rollout per call), noiseless, on the run's backend and on
-    the other one (MJX after a native run, native after an MJX run): ``own_speed`` / ``transfer_speed``
-    (seeds,) cm/min after the switch, ``transfer_fallen`` and ``transfer_backend`` (both backends send
-    eq. 1's per-step servo gains; runs stored before the native backend could carry a NaN transfer
-    and say why in ``transfer_backend``)."""
-    own = exp.simulator.resolved_backend
-    other = other_backend(own)
-    full = np.asarray(exp.problem.space.expand(jnp.asarray(best_x)), np.float32)
-    walk = lambda sim: [walk_stats(sim, row[None], switch_s=exp.config.switch_s) for row in full]
-    own_w = walk(exp.simulator)
-    out = {"own_speed": np.array([w["speed"][0] for w in own_w])}
-    other_w = walk(dataclasses.replace(exp.simulator, backend=other))
-    return {**out, "transfer_speed": np.array([w["speed"][0] for w in other_w]),
-            "transfer_fallen": np.array([bool(w["fallen"][0]) for w in other_w]), "transfer_backend": np.array(other)}
-
-
-def transfer_text(exps: dict) -> str:
-    """One line per stored experiment: its bests' noiseless speed alone on the run's backend and on the
-    other one (:func:`transfer`), median difference and range."""
-    lines = []
-    for n, d in exps.items():
-        if "transfer_speed" not in d:
-            lines.append(f"- `{n}`: not re-simulated on the other backend (stored before the transfer check)")
-            continue
-        diff = np.asarray(d["transfer_speed"]) - np.asarray(d["own_speed"])
-        if not np.isfinite(diff).any():
-            lines.append(f"- `{n}`: {d['transfer_backend']}")
-            continue
-        lines.append(f"- `{n}`: {d['transfer_backend']} − {d['backend']} per best median {np.nanmedian(diff):+.1f} cm/min "
-                     f"[{np.nanmin(diff):+.1f}, {np.nanmax(diff):+.1f}] (alone on {d['backend']}: median "
-                     f"{np.median(d['own_speed']):.0f}); {int(np.sum(d['transfer_fallen']))} of {len(diff)} fall there")
-    return "\n".join(lines)
-
-
-def table6_runs(key: jax.Array, gaits, budget_: Budget, reps: int = 3) -> dict:
-    """Table VI analogue (§IV): every gait of ``gaits`` (G, 21) re-simulated on the flat floor with each
-    surface's friction and softness x 3 robot variants (:func:`table6_variants`, the same 3 robots for
-    all: ``PRNGKey(61)``), ``reps`` noisy trials each, at the budget's ERS-110 walk.
-
-    Returns ``{"score", "speed", "fallen"}``, each (G, surfaces, robots, reps): trial score (cm/min),
-    noiseless forward speed (cm/min), fallen.
-    """
-    p = budget_.part("ers110")
-    flat = build(ENTRY["hornby2005-ers110"], duration=p["duration"], switch_s=p["switch_s"])
-    var, labels = table6_variants(flat.simulator.robot, jax.random.PRNGKey(61))
-    n_cond, g = len(labels), gaits.shape[0]
-    full = jnp.repeat(jnp.asarray(gaits, jnp.float32), n_cond * reps, axis=0)
-    v = jax.tree.map(lambda a: jnp.tile(jnp.repeat(a, reps, axis=0), (g,) + (1,) * (a.ndim - 1)), var)
-    out = assess(flat.config, flat.simulator, key, full, variants=v)
-    shape = (g, len(SURFACES), n_cond // len(SURFACES), reps)
-    return {k: np.asarray(out[k]).reshape(shape) for k in ("score", "speed", "fallen")}
-
-
-def batch_runs(budget_: Budget, key: jax.Array, rescore_key: jax.Array, reps: int = 6) -> tuple[dict, str]:
-    """Batch 1 vs batch ``cmp_batch`` (§II-D's sequence vs our parallel steps) on the noisy §II-C
-    fitness with re-evaluation at age 4 (every due parent re-evaluated: ``reeval_slots`` = 2 batch),
-    ERS-110 on the regular carpet, ``cmp_seeds`` seeds x ``cmp_evaluations`` evaluations each (ONE
-    ``run_seeds`` call per batch size, the same seed keys). Each seed's final best is then re-scored
-    on ``reps`` fresh trials (``rescore_key``): its stored fitness is a noisy maximum, biased upward.
-
-    Returns ``({"<label>/<field>": array}, printed line)`` with labels ``batch1`` and ``batchB``."""
-    out, lines = {}, []
-    n, evals = int(budget_.cmp_seeds), int(budget_.cmp_evaluations)
-    for label, b in (("batch1", 1), ("batchB", int(budget_.cmp_batch))):
-        iters = iterations_for(evals, 30, b)
-        exp = build(ENTRY["hornby2005-ers110"], duration=budget_.cmp_duration, switch_s=budget_.cmp_switch_s,
-                              trials=budget_.cmp_trials, population=30, batch=b, reeval_slots=2 * b, iterations=iters)
-        t0 = time.perf_counter()
-        res = exp.run(seeds=n, key=key)
-        jax.block_until_ready(res.best_f)
-        wall = time.perf_counter() - t0
-        full = jnp.repeat(jnp.asarray(res.best_x, jnp.float32), reps, axis=0)
-        a = assess(exp.config, exp.simulator, rescore_key, full)
-        h = res.history
-        out.update({f"{label}/{k}": v for k, v in {
-            "best": np.asarray(h.best), "evaluations": np.asarray(h.evaluations), "best_f": np.asarray(res.best_f),
-            "best_x": np.asarray(res.best_x), "rescore": np.asarray(a["score"]).reshape(n, reps),
-            "rescore_speed": np.asarray(a["speed"]).reshape(n, reps), "batch": np.int64(b), "iterations": np.int64(iters),
-            "evaluations_budget": np.int64(evals), "duration": np.float64(budget_.cmp_duration),
-            "switch_s": np.float64(budget_.cmp_switch_s), "trials": np.int64(budget_.cmp_trials), "wall_s": np.float64(wall),
-            "device": np.array(device())}.items()})
-        lines.append(f"{label} (batch {b}): {n} seeds x {iters} iterations in {wall:.1f} s wall")
-    return out, "; ".join(lines)
-
-
-def run(budget_: Budget, previous: dict | None = None, key: jax.Array | None = None, log=print) -> dict:
-    """Every experiment of ``budget_.todo()``, then (when ``ers110`` or ``ers110-obstructed`` ran) the
-    Table VI analogue of every seed's best regular and obstructed gait plus the paper's Table II gait.
-
-    ``previous``: the stored runs (:func:`read_runs`), required when ``budget_.only`` selects some
-    experiments: the others are kept from it. ``log``: receives one line per experiment.
-
-    Returns the runs file's contents, a flat dict of numpy arrays: per experiment ``<short>/<field>``
-    (:func:`run_experiment`), ``table6/<field>`` (:func:`table6_runs`) and the budget (the top-level
-    ``duration``, ``trials``, ``population`` and ``batch`` are the ERS-110 ones).
-    """
-    key = jax.random.PRNGKey(KEY_SEED) if key is None else key
-    todo = budget_.todo()
-    partial = set(todo) != set(EXPS) or (int(budget_.cmp_seeds) > 0 and not budget_.runs_batch())
-    if partial and previous is None:
-        raise ValueError(f"Budget.only={budget_.only!r} keeps the other experiments from the stored runs: pass previous")
-    record = dict(previous) if partial else {}
-    o, e = budget_.part("openr"), budget_.part("ers110")
-    record.update(dict(device=np.array(device()), seeds=np.int64(o["seeds"]), ers_seeds=np.int64(e["seeds"]),
-                       evaluations_budget=np.int64(o["evaluations"]), ers_evaluations_budget=np.int64(e["evaluations"]),
-                       duration=np.float64(e["duration"]), trials=np.int64(e["trials"]),
-                       population=np.int64(e["population"]), batch=np.int64(e["batch"]), key=np.asarray(key),
-                       experiments=np.array(EXPS)))
-    for i, name in enumerate(EXPS):
-        if name not in todo:
-            continue
-        rec, line = run_experiment(name, budget_, jax.random.fold_in(key, i), jax.random.fold_in(key, 100 + i))
-        record.update({f"{SHORT[name]}/{k}": v for k, v in rec.items()})
-        log(line)
-    if {"hornby2005-ers110", "hornby2005-ers110-obstructed"} & set(todo):
-        gaits = np.concatenate([record["ers110/best_x"], record["ers110-obstructed/best_x"], BEST_ERS110[None]])
-        t0 = time.perf_counter()
-        record.update({"table6/" + k: v for k, v in table6_runs(jax.random.PRNGKey(6), gaits, budget_).items()})
-        record["table6/wall_s"] = np.float64(time.perf_counter() - t0)
-    if budget_.runs_batch():
-        rec, line = batch_runs(budget_, jax.random.fold_in(key, 50), jax.random.fold_in(key, 150))
-        record.update(rec)
-        log(line)
-    return record
-
-
-def experiment_runs(runs: dict) -> dict:
-    """``{short name: {field: array}}`` of the runs file's ``<short>/<field>`` keys; a field that runs
-    stored before it existed lack (duration, trials, population, batch, evaluations_budget) falls
-    back to the file's top-level value (``ers_evaluations_budget`` for an ERS-110 run)."""
-    out = {}
-    for e in EXPS:
-        name = SHORT[e]
-        d = {k.split("/", 1)[1]: runs[k] for k in runs if k.startswith(name + "/")}
-        for k in ("duration", "trials", "population", "batch", "evaluations_budget"):
-            d.setdefault(k, runs[k if k != "evaluations_budget" else ("ers_evaluations_budget" if "ers110" in name else k)])
-        out[name] = d
-    return out
-
-
-def runs_text(exps: dict, device_: str) -> str:
-    """One line per stored experiment: seeds, walk, EA, iterations, median evaluations, wall time,
-    backend and device (``device_``: the file's, for runs stored without their own)."""
-    return "\n".join(
-        f"{name:20s} seeds {d['best'].shape[0]:4d} | {int(d['trials'])} trials x {float(d['duration'])} s walks | "
-        f"population {int(d['population'])}, batch {int(d['batch'])} | iterations {int(d['iterations'])} | median "
-        f"evaluations {np.median(d['evaluations'][:, -1]):.0f} (budget {int(d['evaluations_budget'])}) | wall "
-        f"{float(d['wall_s']):.1f} s | backend {d['backend']} | {d.get('device', device_)}" for name, d in exps.items())
-
-
-# ---- Fig. 4 / Fig. 7: best and population mean vs evaluations ----
-
-def on_grid(d: dict, field: str, grid: np.ndarray) -> np.ndarray:
-    """Per seed, the history ``d[field]`` (seeds, iterations) interpolated at ``grid`` counted
-    evaluations (NaN outside each seed's range and before its population holds anyone):
-    (seeds, len(grid))."""
-    ev, y = d["evaluations"].astype(float), d[field].astype(float)
-    out = np.full((ev.shape[0], grid.size), np.nan)
-    for s in range(ev.shape[0]):
-        ok = np.isfinite(y[s]) & (d["filled"][s] > 0)
-        if ok.any():
-            out[s] = np.interp(grid, ev[s][ok], y[s][ok], left=np.nan, right=np.nan)
-    return out
-
-
-def _curves(ax, d, color, label):
-    grid = np.linspace(1, np.nanmax(d["evaluations"]), 120)
-    for field, ls in (("pop_best", "-"), ("pop_mean", "--")):
-        y = on_grid(d, field, grid)
-        keep = np.mean(np.isfinite(y), axis=0) >= 0.5  # where at least half the seeds have reached it
-        med = np.nanmedian(np.where(keep, y, np.nan), axis=0)
-        ax.plot(grid, med, ls, color=color, label=f"{label}: population {'best' if field == 'pop_best' else 'mean'}")
-        if ls == "-":
-            lo, hi = np.nanpercentile(y, [25, 75], axis=0)
-            ax.fill_between(grid, np.where(keep, lo, np.nan), np.where(keep, hi, np.nan), color=color, alpha=0.15)
-
-
-def curves_figure(exps: dict):
-    """Fig. 4 (OPEN-R) and Fig. 7 (ERS-110) analogues: median over seeds (line) and interquartile band
-    of the population's best stored fitness (solid) and the population mean (dashed) against counted
-    evaluations (initial draws included), where at least half the seeds have reached them."""
-    import matplotlib.pyplot as plt
-
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message="All-NaN slice")
-        fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
-        _curves(axes[0], exps["openr-pace"], "tab:red", "pace")
-        _curves(axes[0], exps["openr-trot"], "tab:blue", "trot")
-        axes[0].set_title(f"OPEN-R (Fig. 4): median of {exps['openr-pace']['best'].shape[0]} seeds")
-        for name, c in (("ers110", "tab:green"), ("ers110-obstructed", "tab:orange"), ("ers110-seeded", "tab:purple")):
-            _curves(axes[1], exps[name], c, name.replace("ers110-", "").replace("ers110", "regular"))
-        axes[1].set_title(f"ERS-110 (Fig. 7): median of {exps['ers110']['best'].shape[0]} seeds")
-        for ax in axes:
-            ax.set_xlabel("evaluations")
-            ax.set_ylabel("score (cm/min)")
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=7)
-        fig.tight_layout()
-    return fig
-
-
-# ---- best parameters beside Tables I and II ----
-
-def near_bound(x, lower, upper, tol: float = 0.01) -> np.ndarray:
-    """Whether each value of ``x`` lies within ``tol`` of its range of a bound of [lower, upper]."""
-    x, lo, hi = np.asarray(x), np.asarray(lower), np.asarray(upper)
-    return np.minimum(x - lo, hi - x) <= tol * (hi - lo)
-
-
-def best_table(name: str, d: dict, paper_best, paper_label: str) -> str:
-    """The best gait over all seeds of the run ``d`` (by its stored fitness) beside the paper's best
-    (Table I or II) and its initial range (Markdown): "outside" a value outside the initial range,
-    "bound" one within 1 % of our search bound."""
-    i = int(np.argmax(d["best_f"]))
-    x, ilo, ihi = d["best_x"][i], d["init_lower"], d["init_upper"]
-    near = near_bound(x, d["lower"], d["upper"])
-    rows = [f"| {n} | {ilo[j]:g} – {ihi[j]:g} | {paper_best[j]:g} | **{x[j]:.1f}** | "
-            f"{'outside' if not ilo[j] <= x[j] <= ihi[j] else ''} {'bound' if near[j] else ''} |"
-            for j, n in enumerate(d["names"])]
-    return (f"**{name}**, seed {i}, score {d['best_f'][i]:.0f} cm/min\n\n| parameter | initial range | {paper_label} | ours | |\n"
-            "|---|---|---|---|---|\n" + "\n".join(rows))
-
-
-def bound_shares(d: dict) -> tuple[float, list[str]]:
-    """The share of all best parameters of the run ``d`` (seeds x parameters) within 1 % of a bound,
-    and per parameter with any, its more frequent bound and share ("ampl_pitch low 33 %")."""
-    x, lo, hi = d["best_x"], d["lower"], d["upper"]
-    at_lo = np.mean(x - lo <= 0.01 * (hi - lo), axis=0)
-    at_hi = np.mean(hi - x <= 0.01 * (hi - lo), axis=0)
-    parts = [f"{n} {'low' if a >= b else 'high'} {100 * max(a, b):.0f} %" for n, a, b in zip(d["names"], at_lo, at_hi) if max(a, b) > 0]
-    return float(np.mean((x - lo <= 0.01 * (hi - lo)) | (hi - x <= 0.01 * (hi - lo)))), parts
-
-
-def bounds_text(exps: dict) -> str:
-    """:func:`bound_shares` of every run (Markdown list)."""
-    shares = {n: bound_shares(d) for n, d in exps.items()}
-    return "**Bests on bounds** (share of all best parameters within 1 % of a bound; parameters with any):\n\n" + "\n".join(
-        f"- {n}: {100 * s:.1f} % — {', '.join(p) if p else 'none'}" for n, (s, p) in shares.items())
-
-
-# ---- Table VI ----
-
-@dataclasses.dataclass(frozen=True)
-class Table6:
-    """The Table VI analogue's statistics (§IV) of the runs file's ``table6/*`` (rows: the regular
-    run's seeds, the obstructed run's seeds, the paper's Table II gait)."""
-
-    reg: np.ndarray  # (seeds, surfaces) regular-carpet bests: noiseless speed, mean over trials and robots
-    obs: np.ndarray  # (seeds, surfaces) obstructed-carpet bests
-    paper_gait: np.ndarray  # (surfaces,) the paper's Table II gait
-    fall: np.ndarray  # (gaits, surfaces) share of falls over robots and trials
-    score: np.ndarray  # (gaits, surfaces, robots, trials) trial scores
-    n_reg: int
-    n_obs: int
-
-
-def table6_stats(runs: dict, n_reg: int, n_obs: int) -> Table6:
-    """:class:`Table6` of the runs file ``runs`` whose regular / obstructed runs had ``n_reg`` /
-    ``n_obs`` seeds."""
-    sp = np.asarray(runs["table6/speed"]).mean(-1)  # (gaits, surfaces, robots): mean of the trials
-    return Table6(reg=sp[:n_reg].mean(-1), obs=sp[n_reg:n_reg + n_obs].mean(-1), paper_gait=sp[-1].mean(-1),
-                  fall=np.asarray(runs["table6/fallen"]).mean((-1, -2)), score=np.asarray(runs["table6/score"]),
-                  n_reg=n_reg, n_obs=n_obs)
-
-
-def table6_scores_text(t: Table6) -> str:
-    """The office-carpet trial scores (eq. 2-5 with the trial's noise), median over seeds."""
-    r, o = t.n_reg, t.n_obs
-    return (f"Scores (eq. 2-5 with the trial's noise, median over seeds, office carpet): regular {np.median(t.score[:r, 0].mean((-1, -2))):.0f}, "
-            f"obstructed {np.median(t.score[r:r + o, 0].mean((-1, -2))):.0f}, Table II gait {t.score[-1, 0].mean():.0f} cm/min.")
-
-
-def table6_table(t: Table6) -> str:
-    """Table VI analogue (Markdown): per surface the median over seeds of the regular and obstructed
-    bests' speed (the paper's Table VI in brackets), the Table II gait and the falls."""
-    r, o = t.n_reg, t.n_obs
-    rows = []
-    for j, s in enumerate(SURFACES):
-        pr, po = PAPER["table6"][s]
-        rows.append(f"| {s} | {np.median(t.reg[:, j]):.0f} ({pr:.0f}) | {np.median(t.obs[:, j]):.0f} ({po:.0f}) | "
-                    f"{t.paper_gait[j]:.0f} | {100 * t.fall[:r, j].mean():.0f} % / {100 * t.fall[r:r + o, j].mean():.0f} % |")
-    return ("| surface | evolved on regular carpet (paper) | evolved on obstructed carpet (paper) | paper's Table II gait | falls regular / obstructed |\n"
-            "|---|---|---|---|---|\n" + "\n".join(rows))
-
-
-# ---- the claims' statistics ----
-
-def mwu(a, b, alternative: str = "greater") -> float:
-    """One-sided Mann–Whitney U p of ``a`` > ``b`` (independent seeds); NaN for fewer than 2 values
-    in a group or two constant groups."""
-    from scipy import stats
-
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    if len(a) < 2 or len(b) < 2 or np.all(a == a[0]) and np.all(b == b[0]):
-        return np.nan
-    return float(stats.mannwhitneyu(a, b, alternative=alternative).pvalue)
-
-
-def diff_ci(a, b, seed: int = 0, boot: int = BOOT) -> tuple[float, float, float]:
-    """The difference of medians ``a`` − ``b`` and its bootstrap 95 % interval (``boot`` resamples)."""
-    a, b = np.asarray(a), np.asarray(b)
-    rng = np.random.default_rng(seed)
-    ia, ib = rng.integers(0, len(a), (boot, len(a))), rng.integers(0, len(b), (boot, len(b)))
-    d = np.median(a[ia], 1) - np.median(b[ib], 1)
-    return float(np.median(a) - np.median(b)), *map(float, np.percentile(d, [2.5, 97.5]))
-
-
-def verdict(med: float, lo: float, p: float, alpha: float = ALPHA, hi: float = np.inf, p_rev: float = np.nan) -> str:
-    """"holds" if the difference ``med`` > 0, its interval's lower end ``lo`` > 0 and p < ``alpha``;
-    "partly" if ``med`` > 0 and one of the two; "not reproduced" if the reverse holds (``med`` < 0,
-    the interval's upper end ``hi`` < 0 and the reverse one-sided p ``p_rev`` < ``alpha``);
-    otherwise "inconclusive" (the budget cannot decide)."""
-    if med > 0 and lo > 0 and p < alpha:
-        return "holds"
-    if med > 0 and (lo > 0 or p < alpha):
-        return "partly"
-    if med < 0 and hi < 0 and p_rev < alpha:
-        return "not reproduced"
-    return "inconclusive"
-
-
-def fmt(p: float) -> str:
-    """A p value in two significant digits ("n/a" for NaN)."""
-    return "n/a" if not np.isfinite(p) else f"{p:.2g}"
-
-
-def initial_best(d: dict) -> np.ndarray:
-    """Per seed, the best fitness when its initial population first stands complete (§II-D: fallers
-    replaced; NaN if it never did): the control for "the EA optimises at all"."""
-    full = d["filled_t"] >= int(d["population"])
-    i = np.argmax(full, axis=1)
-    return np.where(full.any(1), d["best"][np.arange(len(i)), i], np.nan)
-
-
-def at_budget(d: dict, budget_: int) -> np.ndarray:
-    """Per seed, the best fitness so far at the first iteration with >= ``budget_`` counted
-    evaluations (the last iteration for a seed that never got there)."""
-    ev = d["evaluations"]
-    i = np.where((ev >= budget_).any(1), np.argmax(ev >= budget_, axis=1), ev.shape[1] - 1)
-    return d["best"][np.arange(len(i)), i].astype(float)
-
-
-@dataclasses.dataclass(frozen=True)
-class Comparison:
-    """Independent per-seed statistics ``a`` vs ``b``: difference of medians with its bootstrap 95 %
-    interval, one-sided Mann–Whitney p and the :func:`verdict`."""
-
-    a: np.ndarray
-    b: np.ndarray
-    diff: float
-    lo: float
-    hi: float
-    p: float
-    verdict: str
-
-
-def compare(a, b) -> Comparison:
-    """:class:`Comparison` of ``a`` > ``b`` (kept in their dtype: the difference of medians is taken
-    as recorded)."""
-    a, b = np.asarray(a), np.asarray(b)
-    med, lo, hi = diff_ci(a, b)
-    p = mwu(a, b)
-    return Comparison(a, b, med, lo, hi, p, verdict(med, lo, p, hi=hi, p_rev=mwu(b, a)))
-
-
-def claim1(exps: dict) -> Comparison:
-    """Claim 1 (§III): the evolved pace beats the trot on the OPEN-R. Statistic: each seed's best score
-    after the OPEN-R budget of evaluations (:func:`at_budget`), pace vs trot. **Not testable** while the
-    world check fails (:data:`~mjxgait.papers.hornby2005.world.PACE_WALKS`: the paper's own Table I pace does
-    not walk forward in this model under any reading of §II-B), the statistic kept beside it."""
-    b = int(exps["openr-pace"]["evaluations_budget"])
-    c = compare(at_budget(exps["openr-pace"], b), at_budget(exps["openr-trot"], b))
-    return c if world.PACE_WALKS else dataclasses.replace(c, verdict="not testable")
-
-
-def claim1_text(exps: dict, c: Comparison) -> str:
-    """Claim 1's section (Markdown): the rule, the scores, the difference, the re-simulated speeds
-    (§III: 1020 vs 650 cm/min), the control and the initial draws (§III: 84 for the pace)."""
-    pace, trot = exps["openr-pace"], exps["openr-trot"]
-    b_openr, pop0 = int(pace["evaluations_budget"]), int(pace["population"])
-    pa, ta = c.a, c.b
-    vs = diff_ci(pace["best_speed"], trot["best_speed"])
-    bl = BODY_LENGTH_CM["sony_openr"]
-    return f'''### (1) Is the evolved pace faster than the trot on the OPEN-R?
-
-Statistic: each seed's best score (cm/min) after {b_openr} evaluations (the best so far at the first iteration
-that reaches them); difference of medians pace − trot with bootstrap 95 % CI,
-one-sided Mann–Whitney p. Rule: **holds** if the difference is > 0, its CI excludes 0 and p < 0.05;
-**partly** if one of the two; **not reproduced** if the reverse holds (difference < 0, CI below 0, reverse p < 0.05); else **inconclusive**.
-
-- scores: pace median **{np.median(pa):.0f}** cm/min (IQR {np.percentile(pa, 25):.0f}–{np.percentile(pa, 75):.0f}), trot **{np.median(ta):.0f}** ({np.percentile(ta, 25):.0f}–{np.percentile(ta, 75):.0f}); at the end of the runs ({np.median(pace['evaluations'][:, -1]):.0f} / {np.median(trot['evaluations'][:, -1]):.0f} evaluations) {np.median(pace['best_f']):.0f} / {np.median(trot['best_f']):.0f}; paper (one run each) 1020 / 650 (fitness 630 for the trot)
-- difference **{c.diff:+.0f}** cm/min [{c.lo:+.0f}, {c.hi:+.0f}], p = {fmt(c.p)}
-- re-simulated forward speed of each seed's best at the end of the run (no noise): pace median {np.median(pace['best_speed']):.0f} cm/min = {np.median(pace['best_speed']) / bl:.1f} body lengths/min, trot {np.median(trot['best_speed']):.0f} = {np.median(trot['best_speed']) / bl:.1f} bl/min (body {bl:.0f} cm); difference {vs[0]:+.0f} [{vs[1]:+.0f}, {vs[2]:+.0f}]
-- fastest seed: pace {pace['best_speed'].max():.0f}, trot {trot['best_speed'].max():.0f} cm/min (paper 1020 / 650: ratio {pace['best_speed'].max() / 1020:.2f} / {trot['best_speed'].max() / 650:.2f}); bests that fall when re-simulated: pace {int(pace['best_fallen'].sum())}, trot {int(trot['best_fallen'].sum())}; median heading change of the bests over the walk: pace {np.median(np.abs(pace['best_heading_deg'])):.1f}°, trot {np.median(np.abs(trot['best_heading_deg'])):.1f}°; median straightness s (eq. 4, noiseless): pace {np.median(pace.get('best_straightness', np.nan)):.3f}, trot {np.median(trot.get('best_straightness', np.nan)):.3f}
-- control (the EA optimises): median best of the initial population (when all {pop0} stand) pace {np.nanmedian(initial_best(pace)):.0f}, trot {np.nanmedian(initial_best(trot)):.0f} cm/min vs final {np.median(pace['best_f']):.0f} / {np.median(trot['best_f']):.0f}
-- initial draws to find {pop0} standing gaits (paper: 84 of 30 for the pace, 30 for the trot): pace median {np.median(pace['draws']):.0f} (range {pace['draws'].min()}–{pace['draws'].max()}; {int((pace['filled'] < pop0).sum())} seeds never filled), trot {np.median(trot['draws']):.0f} ({int((trot['filled'] < pop0).sum())} never filled)
-
-World check: {"the paper's Table I pace walks" if world.PACE_WALKS else world.PACE_WORLD_NOTE + ": the claim is not testable in this world (the rule above is not applied)"}.
-
-Verdict: **{c.verdict}**.'''
-
-
-def claim2(t: Table6) -> list[Comparison]:
-    """Claim 2 (§IV, Table VI): per surface, the obstructed-run bests vs the regular-run bests (each
-    best's mean forward speed over the three robot variants)."""
-    return [compare(t.obs[:, j], t.reg[:, j]) for j in range(len(SURFACES))]
-
-
-def claim2_verdict(per_surface: list[Comparison]) -> str:
-    """"holds" if claim 1's rule holds on every surface, "partly" if it holds or partly holds on some,
-    "not reproduced" if it is reversed on every surface, else "inconclusive"."""
-    if all(c.verdict == "holds" for c in per_surface):
-        return "holds"
-    if any(c.verdict in ("holds", "partly") for c in per_surface):
-        return "partly"
-    return "not reproduced" if all(c.verdict == "not reproduced" for c in per_surface) else "inconclusive"
-
-
-def claim2_text(per_surface: list[Comparison]) -> str:
-    """Claim 2's section (Markdown): the rule, one row per surface, the verdict (the paper's Table VI
-    differences: +213, +229, +207, +56 cm/min)."""
-    n_hold = sum(c.verdict == "holds" for c in per_surface)
-    n_part = sum(c.verdict in ("holds", "partly") for c in per_surface)
-    rows = "\n".join(f"| {s} | {c.diff:+.0f} [{c.lo:+.0f}, {c.hi:+.0f}] | {fmt(c.p)} | {c.verdict} |"
-                     for s, c in zip(SURFACES, per_surface))
-    return f'''### (2) Is the gait evolved on the obstructed carpet more robust on every surface?
-
-Statistic: per seed's best gait, its mean forward speed over the three robot variants on each surface;
-obstructed-run seeds vs regular-run seeds, difference of medians with bootstrap CI and one-sided
-Mann–Whitney p per surface. Rule: **holds** if the per-surface rule of claim 1 holds on all four surfaces;
-**partly** if it holds or partly holds on some; **not reproduced** if reversed on all four; else **inconclusive**.
-
-| surface | obstructed − regular (cm/min) | p | per surface |
-|---|---|---|---|
-{rows}
-
-Verdict: **{claim2_verdict(per_surface)}** ({n_hold} of {len(SURFACES)} surfaces hold, {n_part} hold at least partly; paper: +213, +229, +207, +56 cm/min).'''
-
-
-def claim3(exps: dict) -> Comparison:
-    """Claim 3 (§IV): the seeded run does better still. Statistic: best score on the obstructed carpet
-    after the ERS-110 budget of evaluations, seeded vs unseeded obstructed run."""
-    b = int(exps["ers110-seeded"]["evaluations_budget"])
-    return compare(at_budget(exps["ers110-seeded"], b), at_budget(exps["ers110-obstructed"], b))
-
-
-def claim3_text(exps: dict, c: Comparison, t: Table6) -> str:
-    """Claim 3's section (Markdown; §IV: 900 cm/min seeded); the control is the seed gait's own speed
-    on the flat floors of Table VI."""
-    return f'''### (3) Does the seeded run do better still?
-
-Statistic: best score on the obstructed carpet after {int(exps["ers110-seeded"]["evaluations_budget"])} evaluations, seeded run (initial population = small perturbations
-of the paper's Table II gait) vs the unseeded obstructed run; same rule as claim 1.
-
-- seeded median **{np.median(c.a):.0f}** cm/min, unseeded **{np.median(c.b):.0f}**; difference {c.diff:+.0f} [{c.lo:+.0f}, {c.hi:+.0f}], p = {fmt(c.p)} (paper: 900 cm/min seeded)
-- control: the seed gait itself walks {np.median(t.paper_gait):.0f} cm/min on the flat floors (median over the four surfaces of Table VI); on the rods the seeded run's initial population (the seed and its perturbations) scores a median best of {np.nanmedian(initial_best(exps["ers110-seeded"])):.0f} cm/min when it first stands complete, so the seeded run improved it by {np.median(c.a) - np.nanmedian(initial_best(exps["ers110-seeded"])):+.0f}
-
-Verdict: **{c.verdict}**.'''
-
-
-def speed_ratios(exps: dict, t: Table6) -> dict:
-    """Simulated / real speeds (the 0.5-2x check): the fastest re-simulated pace and trot vs §III's
-    1020 / 650 cm/min, the regular and obstructed bests on the office carpet vs Table VI's 387 / 600,
-    the seeded run's median score vs §IV's 900."""
-    pace, trot = exps["openr-pace"], exps["openr-trot"]
-    return {"pace": pace["best_speed"].max() / PAPER["openr_pace_cm_min"],
-            "trot": trot["best_speed"].max() / PAPER["openr_trot_cm_min"],
-            "ERS-110 regular": np.median(t.reg[:, 0]) / PAPER["table6"]["office_carpet"][0],
-            "ERS-110 obstructed": np.median(t.obs[:, 0]) / PAPER["table6"]["office_carpet"][1],
-            "ERS-110 seeded (score)": float(np.median(exps["ers110-seeded"]["best_f"])) / PAPER["ers110_seeded_cm_min"]}
-
-
-# ---- the other claims of the paper (issue 24): one statistic and verdict each ----
-
-@dataclasses.dataclass(frozen=True)
-class OneSample:
-    """Per-seed values ``a`` against a reference ``ref``: median with its bootstrap 95 % interval,
-    one-sided Wilcoxon signed-rank p of ``a`` > ``ref`` (and of ``a`` < ``ref``), the share above
-    ``ref`` and the :func:`verdict` of ``median - ref``."""
-
-    a: np.ndarray
-    ref: float
-    med: float
-    lo: float
-    hi: float
-    p: float
-    p_rev: float
-    share: float
-    verdict: str
-
-
-def one_sample(a, ref: float, seed: int = 0, boot: int = BOOT) -> OneSample:
-    """:class:`OneSample` of ``a`` (per-seed values) against ``ref``."""
-    from scipy import stats
-
-    a = np.asarray(a, float)
-    rng = np.random.default_rng(seed)
-    meds = np.median(a[rng.integers(0, len(a), (boot, len(a)))], axis=1)
-    lo, hi = np.percentile(meds, [2.5, 97.5])
-    d = a - ref
-    ok = len(a) >= 2 and np.any(d != 0)
-    p = float(stats.wilcoxon(d, alternative="greater").pvalue) if ok else np.nan
-    p_rev = float(stats.wilcoxon(d, alternative="less").pvalue) if ok else np.nan
-    med = float(np.median(a))
-    return OneSample(a, float(ref), med, float(lo), float(hi), p, p_rev, float(np.mean(a > ref)),
-                     verdict(med - ref, lo - ref, p, hi=hi - ref, p_rev=p_rev))
-
-
-def claim_over_10m(exps: dict) -> OneSample:
-    """§III / abstract: "the robot moves at over 10 m/min". Statistic: each pace seed's best, its
-    forward speed re-simulated (one trial's walk, no measurement noise) against 1000 cm/min."""
-    return one_sample(exps["openr-pace"]["best_speed"], 1000.0)
-
-
-def claim_hand_built(exps: dict) -> dict[str, OneSample]:
-    """§I / §III: the evolved gaits beat the hand-built ones (crawl 500-600 cm/min). Statistic: each
-    seed's best re-simulated forward speed, pace and trot, against the upper end 600 cm/min."""
-    hi = PAPER["hand_crawl_cm_min"][1]
-    return {g: one_sample(exps[f"openr-{g}"]["best_speed"], hi) for g in ("pace", "trot")}
-
-
-def claim_draws(exps: dict) -> Comparison:
-    """§II-D: random pace draws fall more often (84 draws for 30 standing pace gaits). Statistic: the
-    initial draws each seed needed to fill its population, pace vs trot."""
-    return compare(exps["openr-pace"]["draws"].astype(float), exps["openr-trot"]["draws"].astype(float))
-
-
-def draw_falls(experiment: str, n: int, key: jax.Array, **overrides) -> np.ndarray:
-    """§II-D's fall test of ``n`` random initial draws of ``experiment`` (uniform on its initial ranges,
-    ``space.sample``), each walked once as one §II-C trial with its walk variation
-    (:func:`.experiment.assess`; config ``overrides``): (n,) bool, True where the draw **fell** by the
-    simulator's torso height/tilt rule (``Summary.fallen``; a blown-up simulation counts too). Not a
-    non-positive score: that also counts a draw that walks backwards or loses the target, which the
-    paper would have kept ("if a set of gait parameters does cause the robot to fall over, it is
-    replaced")."""
-    if n < 1:
-        raise ValueError(f"draw_falls needs n >= 1 draws, got {n}")
-    exp = build(ENTRY[experiment], **overrides)
-    k_draw, k_walk = jax.random.split(key)
-    full = exp.problem.space.expand(exp.problem.space.sample(k_draw, n))
-    return np.asarray(assess(exp.config, exp.simulator, k_walk, full)["fallen"], bool)
-
-
-@dataclasses.dataclass(frozen=True)
-class FallShares:
-    """Claim 6 on falls: the share of pace and trot draws that fall, the one-sided Fisher exact p
-    (the pace's share larger) and the :func:`verdict`-style verdict."""
-
-    pace: float
-    trot: float
-    n_pace: int
-    n_trot: int
-    p: float
-    verdict: str
-
-
-def claim_draw_falls(fallen_pace, fallen_trot, alpha: float = ALPHA) -> FallShares:
-    """§II-D: random pace draws fall more often than trot draws. Statistic: the share of draws that
-    fall (:func:`draw_falls`: the torso height/tilt rule), pace vs trot, one-sided Fisher exact test:
-    "holds" if the pace's share is larger with p < ``alpha``, "not reproduced" if the trot's is larger
-    with the reverse p < ``alpha``, else "inconclusive"."""
-    fp, ft = np.asarray(fallen_pace, bool), np.asarray(fallen_trot, bool)
-    if fp.size == 0 or ft.size == 0:
-        raise ValueError("claim_draw_falls needs at least one pace and one trot draw")
-    table = [[int(fp.sum()), int((~fp).sum())], [int(ft.sum()), int((~ft).sum())]]
-    p = study_stats.fisher_exact(table, alternative="greater").p
-    p_rev = study_stats.fisher_exact(table, alternative="less").p
-    sp, st = float(fp.mean()), float(ft.mean())
-    v = "holds" if sp > st and p < alpha else "not reproduced" if sp < st and p_rev < alpha else "inconclusive"
-    return FallShares(sp, st, int(fp.size), int(ft.size), float(p), v)
-
-
-def swing_heights(d: dict) -> np.ndarray:
-    """Per seed, the mean of the best gait's front and rear swing heights (mm, Table II)."""
-    names = list(d["names"])
-    return 0.5 * (d["best_x"][:, names.index("swing_height_front")] + d["best_x"][:, names.index("swing_height_rear")])
-
-
-def claim_higher_steps(exps: dict) -> Comparison:
-    """§IV: on the obstructed carpet the evolved steps are higher. Statistic: :func:`swing_heights`
-    of the obstructed-run bests vs the regular-run bests."""
-    return compare(swing_heights(exps["ers110-obstructed"]), swing_heights(exps["ers110"]))
-
-
-#: the crawl-trot box (L-R, F-H): F-H strictly between the trot's 0.5 and the crawl's 0.75 (Table IV)
-HYBRID_LR, HYBRID_FH = (0.4, 0.6), (0.55, 0.70)
-
-
-def hybrid_share_prior(init_lower, init_upper, names) -> float:
-    """The share of the crawl-trot box under the initial draw (uniform on Table II's initial ranges)."""
-    names = list(names)
-    share = 1.0
-    for n, (a, b) in (("lr", HYBRID_LR), ("fh", HYBRID_FH)):
-        lo, hi = float(init_lower[names.index(n)]), float(init_upper[names.index(n)])
-        share *= max(0.0, min(hi, b) - max(lo, a)) / (hi - lo)
-    return share
-
-
-@dataclasses.dataclass(frozen=True)
-class Share:
-    """``k`` of ``n`` seeds with a property against a reference share ``ref`` (one-sided binomial p)."""
-
-    k: int
-    n: int
-    ref: float
-    p: float
-    verdict: str
-
-
-def claim_hybrid(exps: dict) -> Share:
-    """§IV: the gaits evolved on the regular carpet are "halfway between a crawl and a trot".
-    Statistic: the share of regular-run bests with L-R and F-H (mod 1) in the crawl-trot box
-    (:data:`HYBRID_LR`, :data:`HYBRID_FH`) against its share under the initial draw, one-sided binomial
-    p. "holds" if the share exceeds one half and p < 0.05, "partly" if one of the two, "not
-    reproduced" if the share is significantly below the prior, else "inconclusive"."""
-    from scipy import stats
-
-    d = exps["ers110"]
-    names = list(d["names"])
-    lr, fh = np.mod(d["best_x"][:, names.index("lr")], 1.0), np.mod(d["best_x"][:, names.index("fh")], 1.0)
-    inside = (lr >= HYBRID_LR[0]) & (lr <= HYBRID_LR[1]) & (fh > HYBRID_FH[0]) & (fh < HYBRID_FH[1])
-    k, n = int(inside.sum()), int(inside.size)
-    ref = hybrid_share_prior(d["init_lower"], d["init_upper"], names)
-    p = float(stats.binomtest(k, n, ref, alternative="greater").pvalue)
-    p_rev = float(stats.binomtest(k, n, ref, alternative="less").pvalue)
-    v = ("holds" if k / n > 0.5 and p < ALPHA else "partly" if k / n > 0.5 or p < ALPHA
-         else "not reproduced" if p_rev < ALPHA else "inconclusive")
-    return Share(k, n, ref, p, v)
-
-
-#: a paw that touches the ground this share of the trial's control steps or more is dragged
-DRAG_CONTACT = 0.9
-
-
-def claim_drag(exps: dict) -> tuple[Share, Share, float]:
-    """§III: "the evolved trot gaits dragged a third leg along the ground" (the pace did not).
-    Statistic: per seed's best (re-simulated), whether any paw touched the ground in at least
-    :data:`DRAG_CONTACT` of the control steps (a trot's paws should be up for a third of the walk);
-    trot seeds vs pace seeds, one-sided Fisher exact p. Returns (trot, pace, p); the trot's
-    :class:`Share` carries the verdict ("holds" if most trot bests drag and more than the pace's,
-    p < 0.05)."""
-    from scipy import stats
-
-    t = exps["openr-trot"].get("best_foot_contact")
-    pc = exps["openr-pace"].get("best_foot_contact")
-    if t is None or pc is None:
-        na = Share(0, 0, np.nan, np.nan, "inconclusive")
-        return na, na, np.nan
-    kt, kp = int((t.max(1) >= DRAG_CONTACT).sum()), int((pc.max(1) >= DRAG_CONTACT).sum())
-    nt, npace = len(t), len(pc)
-    p = float(stats.fisher_exact([[kt, nt - kt], [kp, npace - kp]], alternative="greater")[1])
-    p_rev = float(stats.fisher_exact([[kt, nt - kt], [kp, npace - kp]], alternative="less")[1])
-    v = ("holds" if kt / nt > 0.5 and p < ALPHA else "partly" if kt / nt > 0.5 or p < ALPHA
-         else "not reproduced" if p_rev < ALPHA or kt == 0 and nt >= 10 else "inconclusive")
-    return Share(kt, nt, kp / npace, p, v), Share(kp, npace, np.nan, np.nan, ""), p
-
-
-@dataclasses.dataclass(frozen=True)
-class Equivalence:
-    """Batch B vs batch 1 (per-seed re-scored final bests): difference of medians B - 1 with its
-    bootstrap interval, the margin (10 % of batch 1's median), two-sided Mann–Whitney p, verdict."""
-
-    b1: np.ndarray
-    bb: np.ndarray
-    diff: float
-    lo: float
-    hi: float
-    margin: float
-    p: float
-    verdict: str
-
-
-def claim_batch(runs: dict) -> Equivalence | None:
-    """Ours (not the paper's): batch B reaches the quality of the paper's batch 1 at equal evaluations
-    on the noisy fitness with re-evaluation. Statistic: each seed's final best re-scored on fresh
-    trials (mean), batch B vs batch 1. "holds" (equivalent) if the 95 % interval of the difference
-    lies within +-10 % of batch 1's median; "not reproduced" if it lies wholly below -10 %; else
-    "inconclusive". ``None`` when the runs file has no batch comparison."""
-    if "batch1/rescore" not in runs:
-        return None
-    from scipy import stats
-
-    b1, bb = runs["batch1/rescore"].mean(1), runs["batchB/rescore"].mean(1)
-    med, lo, hi = diff_ci(bb, b1)
-    margin = 0.1 * abs(float(np.median(b1)))
-    p = float(stats.mannwhitneyu(bb, b1, alternative="two-sided").pvalue)
-    v = "holds" if -margin < lo and hi < margin else "not reproduced" if hi < -margin else "inconclusive"
-    return Equivalence(b1, bb, med, lo, hi, margin, p, v)
-
-
-def mwu_power(n_a: int, n_b: int, effect_sd: float, alpha: float = ALPHA, sims: int = 2000, seed: int = 0) -> float:
-    """Power of the one-sided Mann–Whitney test at ``alpha`` with ``n_a`` vs ``n_b`` seeds against a
-    normal shift of ``effect_sd`` standard deviations (simulated, ``sims`` draws)."""
-    from scipy import stats
-
-    rng = np.random.default_rng(seed)
-    a = rng.standard_normal((sims, n_a)) + effect_sd
-    b = rng.standard_normal((sims, n_b))
-    return float(np.mean(stats.mannwhitneyu(a, b, alternative="greater", axis=1).pvalue < alpha))
-
-
-def power_text(exps: dict) -> str:
-    """The power of the seed comparisons at the stored runs' seeds (Markdown line)."""
-    n_o, n_e = exps["openr-pace"]["best"].shape[0], exps["ers110"]["best"].shape[0]
-    cells = ", ".join(f"{d:g} SD {mwu_power(n_e, n_e, d):.2f}" for d in (0.5, 1.0, 1.5))
-    return (f"Power of the one-sided Mann–Whitney test at p < 0.05 (simulated, normal shift): ERS-110 {n_e} vs {n_e} seeds: "
-            f"{cells}; OPEN-R {n_o} vs {n_o} seeds: 0.5 SD {mwu_power(n_o, n_o, 0.5):.2f}. The smallest attainable "
-            f"one-sided p at {n_e} vs {n_e} is {1 / math.comb(2 * n_e, n_e):.2g}.")
-
-
-def _os(o: OneSample, unit: str = "cm/min") -> str:
-    return (f"median {o.med:.0f} {unit} [{o.lo:.0f}, {o.hi:.0f}] vs {o.ref:.0f}, {100 * o.share:.0f} % of seeds above, "
-            f"Wilcoxon p = {fmt(o.p)} (reverse {fmt(o.p_rev)})")
-
-
-def other_claims_text(exps: dict, runs: dict) -> str:
-    """The other claims' sections (Markdown): 10 m/min, the hand-built gaits, the initial draws, higher
-    steps on the rods, crawl-trot hybrids, the trot's dragged leg, batch 1 vs batch B."""
-    c10, hand, dr, steps, hyb = (claim_over_10m(exps), claim_hand_built(exps), claim_draws(exps),
-                                 claim_higher_steps(exps), claim_hybrid(exps))
-    drag_t, drag_p, _ = claim_drag(exps)
-    eq = claim_batch(runs)
-    pace, trot = exps["openr-pace"], exps["openr-trot"]
-    lines = [
-        "### (4) Over 10 m/min (§III, abstract)",
-        f"Statistic: each pace seed's best, re-simulated forward speed: {_os(c10)}; fastest seed {pace['best_speed'].max():.0f} cm/min "
-        f"(trot {trot['best_speed'].max():.0f}). Verdict: **{c10.verdict}**.",
-        "### (5) Better than the hand-built gaits (crawl 500–600 cm/min)",
-        f"Statistic: each seed's best re-simulated speed against 600 cm/min. Pace: {_os(hand['pace'])} — **{hand['pace'].verdict}**; "
-        f"trot: {_os(hand['trot'])} — **{hand['trot'].verdict}**.",
-        "### (6) Random pace draws fall more often (§II-D: 84 draws for 30 standing paces)",
-        f"Statistic: initial draws per seed to fill the population, pace vs trot: pace median {np.median(dr.a):.0f}, trot "
-        f"{np.median(dr.b):.0f}; difference {dr.diff:+.0f} [{dr.lo:+.0f}, {dr.hi:+.0f}], Mann–Whitney p = {fmt(dr.p)}. "
-        f"Verdict: **{dr.verdict}**.",
-        "### (7) Higher steps on the obstructed carpet (§IV)",
-        f"Statistic: mean of front and rear swing height of each seed's best, obstructed vs regular: {np.median(steps.a):.1f} vs "
-        f"{np.median(steps.b):.1f} mm, difference {steps.diff:+.1f} [{steps.lo:+.1f}, {steps.hi:+.1f}] mm, p = {fmt(steps.p)}. "
-        f"Verdict: **{steps.verdict}**.",
-        "### (8) Regular-carpet gaits halfway between a crawl and a trot (§IV)",
-        f"Statistic: regular-run bests with L-R in [{HYBRID_LR[0]}, {HYBRID_LR[1]}] and F-H in ({HYBRID_FH[0]}, {HYBRID_FH[1]}) "
-        f"(trot 0.5 / 0.5, crawl 0.5 / 0.75): {hyb.k} of {hyb.n}, against {100 * hyb.ref:.0f} % under the initial draw; "
-        f"binomial p = {fmt(hyb.p)}. Verdict: **{hyb.verdict}**.",
-        "### (9) The evolved trot drags a third leg (§III)",
-        (f"Statistic: bests with a paw on the ground in >= {100 * DRAG_CONTACT:.0f} % of the control steps: trot {drag_t.k} of "
-         f"{drag_t.n}, pace {drag_p.k} of {drag_p.n}; Fisher p = {fmt(drag_t.p)}. Verdict: **{drag_t.verdict}**."
-         if drag_t.n else "Statistic: not stored in these runs (no `best_foot_contact`). Verdict: **inconclusive**."),
-        "### (10) Batch B vs batch 1 on the noisy fitness (ours: §II-D's sequence vs parallel steps)",
-        (f"Statistic: each seed's final best re-scored on {runs['batch1/rescore'].shape[1]} fresh trials (mean), "
-         f"{len(eq.b1)} seeds x {int(runs['batch1/evaluations_budget'])} evaluations each, batch {int(runs['batchB/batch'])} vs 1: "
-         f"{np.median(eq.bb):.0f} vs {np.median(eq.b1):.0f} cm/min, difference {eq.diff:+.0f} [{eq.lo:+.0f}, {eq.hi:+.0f}] "
-         f"(margin +-{eq.margin:.0f}), two-sided p = {fmt(eq.p)}. Verdict (equivalent within 10 %): **{eq.verdict}**."
-         if eq is not None else "Not in these runs (`Budget.cmp_seeds = 0`; the GPU budget runs it). Verdict: **inconclusive**."),
-    ]
-    return "\n\n".join(lines)
-
-
-def all_verdicts(exps: dict, runs: dict, t6: "Table6") -> dict[str, str]:
-    """Every claim's verdict by name, in the summary's order."""
-    eq = claim_batch(runs)
-    hand = claim_hand_built(exps)
-    return {"(1) pace faster than trot on the OPEN-R": claim1(exps).verdict,
-            "(2) obstructed-carpet gait more robust on every surface": claim2_verdict(claim2(t6)),
-            "(3) the seeded run faster still": claim3(exps).verdict,
-            "(4) over 10 m/min": claim_over_10m(exps).verdict,
-            "(5) better than the hand-built crawl (pace / trot)": f"{hand['pace'].verdict} / {hand['trot'].verdict}",
-            "(6) random pace draws fall more often": claim_draws(exps).verdict,
-            "(7) higher steps on the obstructed carpet": claim_higher_steps(exps).verdict,
-            "(8) regular-carpet gaits crawl-trot hybrids": claim_hybrid(exps).verdict,
-            "(9) the trot drags a third leg": claim_drag(exps)[0].verdict,
-            "(10) batch B as good as batch 1 (ours)": eq.verdict if eq is not None else "inconclusive"}
-
-
-def claims_table(exps: dict, runs: dict, t6: "Table6") -> str:
-    """Every claim with its statistic and verdict in one Markdown table (cm/min), from the runs."""
-    c1, c2, c3 = claim1(exps), claim2(t6), claim3(exps)
-    c10, hand, dr, steps, hyb = (claim_over_10m(exps), claim_hand_built(exps), claim_draws(exps),
-                                 claim_higher_steps(exps), claim_hybrid(exps))
-    drag, drag_p, _ = claim_drag(exps)
-    eq = claim_batch(runs)
-    office = c2[0]
-    rows = [
-        ("(1) pace faster than trot (OPEN-R)", f"best score at budget, pace − trot {c1.diff:+.0f} [{c1.lo:+.0f}, {c1.hi:+.0f}], p = {fmt(c1.p)}", c1.verdict),
-        ("(2) obstructed gait more robust, every surface", "obstructed − regular speed, office carpet " f"{office.diff:+.0f} [{office.lo:+.0f}, {office.hi:+.0f}]; "
-         + ", ".join(f"{s.split('_')[0]} {c.verdict}" for s, c in zip(SURFACES, c2)), claim2_verdict(c2)),
-        ("(3) seeded run faster still", f"seeded − obstructed {c3.diff:+.0f} [{c3.lo:+.0f}, {c3.hi:+.0f}], p = {fmt(c3.p)}", c3.verdict),
-        ("(4) over 10 m/min", f"pace bests' speed median {c10.med:.0f} [{c10.lo:.0f}, {c10.hi:.0f}], fastest {np.max(c10.a):.0f}", c10.verdict),
-        ("(5) beats the hand-built crawl (600)", f"median pace {hand['pace'].med:.0f}, trot {hand['trot'].med:.0f}", f"{hand['pace'].verdict} / {hand['trot'].verdict}"),
-        ("(6) pace draws fall more often", f"initial draws pace − trot {dr.diff:+.0f} [{dr.lo:+.0f}, {dr.hi:+.0f}], p = {fmt(dr.p)}", dr.verdict),
-        ("(7) higher steps on the rods", f"swing height obstructed − regular {steps.diff:+.1f} [{steps.lo:+.1f}, {steps.hi:+.1f}] mm, p = {fmt(steps.p)}", steps.verdict),
-        ("(8) crawl–trot hybrids on the regular carpet", f"{hyb.k} of {hyb.n} in the box vs {100 * hyb.ref:.0f} % prior, p = {fmt(hyb.p)}", hyb.verdict),
-        ("(9) the trot drags a third leg", (f"trot {drag.k} of {drag.n}, pace {drag_p.k} of {drag_p.n} bests, p = {fmt(drag.p)}" if drag.n else "not stored"), drag.verdict),
-        ("(10) batch B as good as batch 1 (ours)", (f"B − 1 {eq.diff:+.0f} [{eq.lo:+.0f}, {eq.hi:+.0f}] (margin ±{eq.margin:.0f})" if eq is not None else "not run"),
-         eq.verdict if eq is not None else "inconclusive"),
-    ]
-    return "| claim | statistic (cm/min unless stated; [bootstrap 95 % CI]) | verdict |\n|---|---|---|\n" + "\n".join(
-        f"| {a} | {b} | **{c}** |" for a, b, c in rows)
-
-
-def readme_text(runs: dict) -> str:
-    """The hornby2005 results block of its documentation page, generated from the stored runs
-    (tests/test_hornby2005_study.py checks that docs/papers/hornby2005.md holds it): one line per stored
-    experiment's budget, then :func:`claims_table`."""
-    exps = experiment_runs(runs)
-    t6 = table6_stats(runs, exps["ers110"]["best"].shape[0], exps["ers110-obstructed"]["best"].shape[0])
-    budgets = "\n".join(
-        f"- `{n}`: {d['best'].shape[0]} seeds × {int(d['evaluations_budget'])} evaluations, {int(d['trials'])} trials × "
-        f"({float(d['switch_s']):g} s + {float(d['duration']):g} s)"
-        f"{', start 40–80 cm, own walk per trial' if 'd_start_cm' in d else ', start 150 cm, one walk per trial (before issue 24)'}"
-        f"{', no eq. 1 gain dip' if 'gain_dip' in d and not bool(d['gain_dip']) else ''}, "
-        f"{float(d['wall_s']):.0f} s on {d.get('device', runs['device'])}"
-        for n, d in exps.items())
-    if "batch1/rescore" in runs:
-        budgets += (f"\n- batch comparison: {runs['batch1/rescore'].shape[0]} seeds × {int(runs['batch1/evaluations_budget'])} evaluations, "
-                    f"batch 1 ({float(runs['batch1/wall_s']):.0f} s) vs {int(runs['batchB/batch'])} ({float(runs['batchB/wall_s']):.0f} s)")
-    return (f"Stored runs (`notebooks/hornby2005_runs.npz`):\n\n{budgets}\n\n{claims_table(exps, runs, t6)}\n\n"
-            f"Every seed's best walked alone on both backends (noiseless speed after the switch):\n\n{transfer_text(exps)}")
-
-
-def summary(verdicts: dict, ratios: dict, exps: dict, device_: str) -> str:
-    """The notebook's summary (Markdown): every claim's verdict (:func:`all_verdicts`), the speed
-    ratios and those outside 0.5-2x, the device and wall times of the stored runs."""
-    rows = "\n".join(f"| {k} | **{v}** |" for k, v in verdicts.items())
-    return f'''### Summary
-
-| claim | verdict |
-|---|---|
-{rows}
-
-Speeds against the paper's robots (simulated / real; the 0.5–2× check): {", ".join(f"{k} {v:.2f}" for k, v in ratios.items())}.
-Out of range: {", ".join(k for k, v in ratios.items() if not 0.5 <= v <= 2) or "none"}.
-Device of the stored runs: {device_}; wall times (compilation included): {", ".join(f"{n} {float(d['wall_s']):.0f} s" for n, d in exps.items())}.'''
-
-
-def main(argv=None) -> int:
-    """``python -m mjxgait.papers.hornby2005.study --budget gpu --out DIR/hornby2005_runs.npz
-    [--only openr-pace,openr-trot] [--previous FILE]``: run the study at a :data:`BUDGETS` preset and
-    write its runs file (the notebook reads it with ``MJXGAIT_RUN=0 MJXGAIT_RUNS=FILE``). ``--only``
-    runs some parts (short names of :data:`SHORT` or ``batch``) and keeps the others from
-    ``--previous`` (default: ``--out`` when it exists, else the committed runs file)."""
-    import argparse
-    import pathlib
-
-    ap = argparse.ArgumentParser(prog="python -m mjxgait.papers.hornby2005.study", description=main.__doc__)
-    ap.add_argument("--budget", default="paper", help=f"one of {sorted(BUDGETS)}")
-    ap.add_argument("--out", required=True, help="runs file to write (.npz)")
-    ap.add_argument("--only", default=None, help="comma-separated parts to run; the others are kept from --previous")
-    ap.add_argument("--previous", default=None, help="runs file the parts not run are kept from")
-    a = ap.parse_args(argv)
-    try:
-        b = budget(a.budget)
-        if a.only:
-            b = dataclasses.replace(b, only=tuple(x.strip() for x in a.only.split(",") if x.strip()))
-    except ValueError as e:
-        print(f"error: {e}")
-        return 2
-    out = pathlib.Path(a.out)
-    prev_path = a.previous or (out if out.exists() else pathlib.Path(__file__).resolve().parents[3] / "notebooks" / "hornby2005_runs.npz")
-    previous = read_runs(prev_path) if b.only is not None and pathlib.Path(prev_path).exists() else None
-    print(budget_line(b), flush=True)
-    runs = run(b, previous=previous, log=lambda line: print(line, flush=True))
-    write_runs(out, runs)
-    print(f"wrote {out}")
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
+# --- the claims (the paper's §III-IV and ours; their statistics and verdicts: :mod:`.analysis`) -------------
+CLAIMS = (
+    Claim("1", "the evolved pace is faster than the evolved trot on the OPEN-R (§III: 1020 vs 650 cm/min)",
+          "per seed: the best score after the OPEN-R evaluations, pace vs trot (Mann-Whitney)", test="mann_whitney",
+          requires=("the paper's Table I pace walks (world.PACE_WALKS)",)),
+    Claim("2", "the gait evolved on the obstructed carpet is more robust on every surface (§IV, Table VI)",
+          "per seed's best: mean forward speed over 3 robot variants per surface, obstructed vs regular",
+          test="mann_whitney"),
+    Claim("3", "the run seeded with the Table II gait does better still (§IV: 900 cm/min)",
+          "per seed: the best score on the obstructed carpet after the ERS-110 evaluations, seeded vs unseeded",
+          test="mann_whitney"),
+    Claim("4", "the robot moves at over 10 m/min (abstract, §III)",
+          "per pace seed: its best's re-walked forward speed against 1000 cm/min (Wilcoxon)", margin=1000.0),
+    Claim("5", "the evolved gaits beat the hand-built ones (crawl 500-600 cm/min)",
+          "per seed: its best's re-walked speed against 600 cm/min, pace and trot (Wilcoxon)", margin=600.0),
+    Claim("6", "random pace draws fall more often (§II-D: 84 draws for 30 standing paces)",
+          "per seed: the initial draws to fill the population, pace vs trot", test="mann_whitney"),
+    Claim("7", "the steps evolved on the obstructed carpet are higher (§IV)",
+          "per seed's best: mean of front and rear swing height, obstructed vs regular", test="mann_whitney"),
+    Claim("8", "the regular-carpet gaits are halfway between a crawl and a trot (§IV)",
+          "regular-run bests in the crawl-trot box against the box's share under the initial draw", test="binomial"),
+    Claim("9", "the evolved trot drags a third leg along the ground (§III)",
+          "bests with a paw down in >= 90 % of the control steps, trot vs pace (Fisher exact)", test="binomial",
+          margin=0.5),
+    Claim("10", "batch B reaches the quality of the paper's batch 1 at equal evaluations (ours)",
+          "per seed: the final best re-scored on 6 fresh trials, batch B - batch 1, within 10 % of batch 1's median",
+          test="equivalence", alternative="two-sided", margin=0.1, source="ours"),
+)
+"""The claims as the stored verdicts judged them (:func:`.analysis.all_verdicts`: claim 1 "not testable" while
+the paper's pace does not walk, the others by the earlier rules, "partly" included); issue 37 re-decides them
+by the study rules on re-walked speed."""
+
+
+STUDY = Study("hornby2005", BUDGETS, steps, claims=CLAIMS,
+              description="steady-state EA on the OPEN-R (pace, trot) and the ERS-110 (regular, obstructed, seeded), "
+                          "Table VI, batch 1 vs B",
+              timings={"paper": "about 1 h 30 min on a 2-core CPU shared with other jobs (native; the stored runs)"})

@@ -1,0 +1,236 @@
+"""The hornby2005 study's steps (:class:`mjxgait.study.Step`, ``mjxgait study hornby2005``): what simulates.
+
+Each experiment of :data:`.analysis.EXPS` is one step, not a plain optimizer arm: besides the run (ONE
+``run_seeds`` call) its record keeps the EA's final state (initial draws, filled population, final fitnesses),
+the population's best / mean per iteration and every seed's best walked again alone (the OPEN-R bests on the
+flat carpet, every best on both backends), which a standard result folder does not hold. The Table VI analogue
+and the batch comparison are steps over those records. Every step function takes plain parameters (what
+``study.toml`` records) and returns the arrays of its folder (``OUT/STEP/arrays.npz``); :func:`.records.load_runs`
+reads them back into the flat record of :mod:`.analysis`. The PRNG keys are the earlier study code's: experiment
+``i`` runs on ``fold_in(PRNGKey(key_seed), i)``, its bests' re-walks on ``fold_in(..., 100 + i)``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from mjxgait import robots, terrain
+from mjxgait.experiment import build
+from mjxgait.papers.hornby2005.analysis import EXPS, SHORT, SURFACES
+from mjxgait.papers.hornby2005.experiment import ENTRY, assess
+from mjxgait.papers.hornby2005.fitness import walk_stats
+from mjxgait.papers.hornby2005.gait import BEST_ERS110
+from mjxgait.study.runs_file import device, other_backend
+
+
+def table6_variants(robot: robots.Robot, key: jax.Array, n_robots: int = 3) -> tuple[dict, list]:
+    """Model-field variants for Table VI: every surface of :data:`SURFACES` x ``n_robots`` robot variants
+    (:func:`mjxgait.terrain.sample_variants`), rows surface-major; and the row labels."""
+    surf = terrain.surface_variants(robot, [s for s in SURFACES for _ in range(n_robots)])
+    rv = terrain.sample_variants(key, robot, n_robots)
+    rv = jax.tree.map(lambda a: jnp.tile(a, (len(SURFACES),) + (1,) * (a.ndim - 1)), rv)
+    labels = [(s, i) for s in SURFACES for i in range(n_robots)]
+    return {**surf, **rv}, labels
+
+
+def iterations_for(evaluations: int, population: int, batch: int) -> int:
+    """Loop length reaching ``evaluations`` counted evaluations in most seeds: the initial phase (>= 1
+    iteration of 3 ``batch`` draws until ``population`` stand, §II-D) then >= ``batch`` counted
+    evaluations per iteration (children; re-evaluations at age 4 add ~10-40 %)."""
+    return max(2, math.ceil(population / (3 * batch)) + math.ceil(max(evaluations - population, 1) / (1.1 * batch)))
+
+
+def overrides(duration: float, switch_s: float, trials: int, population: int, batch: int, evaluations: int,
+              gain_dip: bool = True) -> dict:
+    """The config overrides of one experiment's part of a budget (``gain_dip`` False: without eq. 1's dip)."""
+    out = dict(duration=duration, switch_s=switch_s, trials=trials, population=population, batch=batch,
+               iterations=iterations_for(evaluations, population, batch))
+    if not gain_dip:
+        out["gain_dip"] = False
+    return out
+
+
+def record_budget(inputs: dict, *, key_seed: int, seeds: int, ers_seeds: int, openr_evaluations: int,
+                  ers_evaluations: int, ers_duration: float, ers_trials: int, ers_population: int,
+                  ers_batch: int) -> dict:
+    """The record's top-level keys: the device, the budget (``duration``, ``trials``, ``population`` and
+    ``batch`` are the ERS-110 ones), the key and the experiments."""
+    return dict(device=np.array(device()), seeds=np.int64(seeds), ers_seeds=np.int64(ers_seeds),
+                evaluations_budget=np.int64(openr_evaluations), ers_evaluations_budget=np.int64(ers_evaluations),
+                duration=np.float64(ers_duration), trials=np.int64(ers_trials), population=np.int64(ers_population),
+                batch=np.int64(ers_batch), key=np.asarray(jax.random.PRNGKey(key_seed)), experiments=np.array(EXPS))
+
+
+def run_experiment(name: str, part: dict, key: jax.Array, rescore_key: jax.Array, backend: str = "auto") -> tuple[dict, str]:
+    """One experiment of :data:`EXPS` at its ``part`` of a budget (seeds, evaluations, duration, switch_s,
+    trials, population, batch, gain_dip): ONE ``run_seeds`` call; an OPEN-R run's every seed's best is
+    re-simulated on the flat carpet (``rescore_key``: its trial noise).
+
+    Returns ``({field: array}, printed line)``: the record's fields of the experiment (without the
+    ``<short name>/`` prefix), the per-iteration history ``(seeds, iterations)`` -- "best" (best so
+    far), "pop_best", "pop_mean" (the population's best and mean stored fitness), "evaluations",
+    "invalid", "filled_t" -- the final state, the budget and the search space.
+    """
+    p = part
+    exp = build(ENTRY[name], backend=backend, **overrides(p["duration"], p["switch_s"], p["trials"], p["population"],
+                                                          p["batch"], p["evaluations"], p.get("gain_dip", True)))
+    dev = device()
+    t0 = time.perf_counter()
+    res = exp.run(seeds=p["seeds"], key=key)  # ONE run_seeds call
+    jax.block_until_ready(res.best_f)
+    wall = time.perf_counter() - t0
+    h, m = res.history, res.history.metrics
+    rec = {"best": np.asarray(h.best), "pop_best": np.asarray(m.best), "pop_mean": np.asarray(m.population_mean),
+           "evaluations": np.asarray(h.evaluations), "invalid": np.asarray(h.invalid), "best_x": np.asarray(res.best_x),
+           "best_f": np.asarray(res.best_f), "draws": np.asarray(res.state.draws), "filled": np.asarray(res.state.filled),
+           "final_pop_f": np.asarray(res.state.pop_f), "filled_t": np.asarray(m.filled), "wall_s": np.float64(wall),
+           "device": np.array(dev), "duration": np.float64(p["duration"]), "switch_s": np.float64(p["switch_s"]),
+           "trials": np.int64(p["trials"]), "population": np.int64(p["population"]), "batch": np.int64(p["batch"]),
+           "evaluations_budget": np.int64(p["evaluations"]), "backend": np.array(exp.simulator.resolved_backend),
+           "names": np.array(exp.problem.space.search_names), "lower": exp.problem.space.lower,
+           "upper": exp.problem.space.upper, "init_lower": exp.problem.space.init_lower,
+           "init_upper": exp.problem.space.init_upper, "iterations": np.int64(exp.iterations),
+           "d_start_cm": np.array([exp.config.d_start_min_cm, exp.config.d_start_max_cm]),
+           "walk_noise": np.array([exp.config.servo_noise_deg, exp.config.friction_jitter]),
+           "gain_dip": np.bool_(exp.config.gain_dip)}
+    if name.startswith("hornby2005-openr"):  # every seed's best re-simulated on the flat carpet
+        a = assess(exp.config, exp.simulator, rescore_key, res.best_x)
+        rec.update({"best_speed": a["speed"], "best_heading_deg": a["heading_deg"], "best_fallen": a["fallen"],
+                    "best_rescore": a["score"], "best_straightness": a["straightness"],
+                    "best_foot_contact": a["foot_contact"]})
+    rec.update(transfer(exp, res.best_x))
+    line = (f"{name}: {p['seeds']} seeds x {exp.iterations} iterations in {wall:.1f} s wall "
+            f"({int(np.asarray(h.evaluations)[:, -1].sum())} evaluations x {p['trials']} trials; backend "
+            f"{exp.simulator.resolved_backend}, compilation included)")
+    return rec, line
+
+
+def transfer(exp, best_x) -> dict:
+    """Every seed's best walked **alone** (one rollout per call), noiseless, on the run's backend and on
+    the other one (MJX after a native run, native after an MJX run): ``own_speed`` / ``transfer_speed``
+    (seeds,) cm/min after the switch, ``transfer_fallen`` and ``transfer_backend`` (both backends send
+    eq. 1's per-step servo gains; runs stored before the native backend could carry a NaN transfer
+    and say why in ``transfer_backend``)."""
+    own = exp.simulator.resolved_backend
+    other = other_backend(own)
+    full = np.asarray(exp.problem.space.expand(jnp.asarray(best_x)), np.float32)
+    walk = lambda sim: [walk_stats(sim, row[None], switch_s=exp.config.switch_s) for row in full]
+    own_w = walk(exp.simulator)
+    out = {"own_speed": np.array([w["speed"][0] for w in own_w])}
+    other_w = walk(dataclasses.replace(exp.simulator, backend=other))
+    return {**out, "transfer_speed": np.array([w["speed"][0] for w in other_w]),
+            "transfer_fallen": np.array([bool(w["fallen"][0]) for w in other_w]), "transfer_backend": np.array(other)}
+
+
+def table6_runs(key: jax.Array, gaits, duration: float, switch_s: float, reps: int = 3, backend: str = "auto") -> dict:
+    """Table VI analogue (§IV): every gait of ``gaits`` (G, 21) re-simulated on the flat floor with each
+    surface's friction and softness x 3 robot variants (:func:`table6_variants`, the same 3 robots for
+    all: ``PRNGKey(61)``), ``reps`` noisy trials each, walks of ``duration`` s after ``switch_s``.
+
+    Returns ``{"score", "speed", "fallen"}``, each (G, surfaces, robots, reps): trial score (cm/min),
+    noiseless forward speed (cm/min), fallen.
+    """
+    flat = build(ENTRY["hornby2005-ers110"], duration=duration, switch_s=switch_s, backend=backend)
+    var, labels = table6_variants(flat.simulator.robot, jax.random.PRNGKey(61))
+    n_cond, g = len(labels), gaits.shape[0]
+    full = jnp.repeat(jnp.asarray(gaits, jnp.float32), n_cond * reps, axis=0)
+    v = jax.tree.map(lambda a: jnp.tile(jnp.repeat(a, reps, axis=0), (g,) + (1,) * (a.ndim - 1)), var)
+    out = assess(flat.config, flat.simulator, key, full, variants=v)
+    shape = (g, len(SURFACES), n_cond // len(SURFACES), reps)
+    return {k: np.asarray(out[k]).reshape(shape) for k in ("score", "speed", "fallen")}
+
+
+def batch_runs(key: jax.Array, rescore_key: jax.Array, *, seeds: int, evaluations: int, duration: float, switch_s: float,
+               trials: int, batch: int, reps: int = 6, backend: str = "auto") -> tuple[dict, str]:
+    """Batch 1 vs batch ``batch`` (§II-D's sequence vs our parallel steps) on the noisy §II-C
+    fitness with re-evaluation at age 4 (every due parent re-evaluated: ``reeval_slots`` = 2 batch),
+    ERS-110 on the regular carpet, ``seeds`` x ``evaluations`` evaluations each (ONE
+    ``run_seeds`` call per batch size, the same seed keys). Each seed's final best is then re-scored
+    on ``reps`` fresh trials (``rescore_key``): its stored fitness is a noisy maximum, biased upward.
+
+    Returns ``({"<label>/<field>": array}, printed line)`` with labels ``batch1`` and ``batchB``."""
+    out, lines = {}, []
+    n, evals = int(seeds), int(evaluations)
+    for label, b in (("batch1", 1), ("batchB", int(batch))):
+        iters = iterations_for(evals, 30, b)
+        exp = build(ENTRY["hornby2005-ers110"], duration=duration, switch_s=switch_s, trials=trials,
+                    population=30, batch=b, reeval_slots=2 * b, iterations=iters, backend=backend)
+        t0 = time.perf_counter()
+        res = exp.run(seeds=n, key=key)
+        jax.block_until_ready(res.best_f)
+        wall = time.perf_counter() - t0
+        full = jnp.repeat(jnp.asarray(res.best_x, jnp.float32), reps, axis=0)
+        a = assess(exp.config, exp.simulator, rescore_key, full)
+        h = res.history
+        out.update({f"{label}/{k}": v for k, v in {
+            "best": np.asarray(h.best), "evaluations": np.asarray(h.evaluations), "best_f": np.asarray(res.best_f),
+            "best_x": np.asarray(res.best_x), "rescore": np.asarray(a["score"]).reshape(n, reps),
+            "rescore_speed": np.asarray(a["speed"]).reshape(n, reps), "batch": np.int64(b), "iterations": np.int64(iters),
+            "evaluations_budget": np.int64(evals), "duration": np.float64(duration),
+            "switch_s": np.float64(switch_s), "trials": np.int64(trials), "wall_s": np.float64(wall),
+            "device": np.array(device())}.items()})
+        lines.append(f"{label} (batch {b}): {n} seeds x {iters} iterations in {wall:.1f} s wall")
+    return out, "; ".join(lines)
+
+
+def draw_falls(experiment: str, n: int, key: jax.Array, **overrides) -> np.ndarray:
+    """§II-D's fall test of ``n`` random initial draws of ``experiment`` (uniform on its initial ranges,
+    ``space.sample``), each walked once as one §II-C trial with its walk variation
+    (:func:`.experiment.assess`; config ``overrides``): (n,) bool, True where the draw **fell** by the
+    simulator's torso height/tilt rule (``Summary.fallen``; a blown-up simulation counts too). Not a
+    non-positive score: that also counts a draw that walks backwards or loses the target, which the
+    paper would have kept ("if a set of gait parameters does cause the robot to fall over, it is
+    replaced")."""
+    if n < 1:
+        raise ValueError(f"draw_falls needs n >= 1 draws, got {n}")
+    exp = build(ENTRY[experiment], **overrides)
+    k_draw, k_walk = jax.random.split(key)
+    full = exp.problem.space.expand(exp.problem.space.sample(k_draw, n))
+    return np.asarray(assess(exp.config, exp.simulator, k_walk, full)["fallen"], bool)
+
+
+
+
+# --- the step functions (``fn(inputs, **params)``, :class:`mjxgait.study.Step`) ------------------------------
+
+def record_experiment(inputs: dict, *, name: str, index: int, key_seed: int, seeds: int, evaluations: int,
+                      duration: float, switch_s: float, trials: int, population: int, batch: int, gain_dip: bool = True,
+                      backend: str = "auto") -> dict:
+    """The step of experiment ``name`` (:data:`EXPS`, its ``index`` there): :func:`run_experiment` on the
+    earlier code's keys (``fold_in(PRNGKey(key_seed), index)``, re-walks ``fold_in(..., 100 + index)``)."""
+    if name not in EXPS:
+        raise ValueError(f"unknown hornby2005 experiment {name!r}; choose one of {list(EXPS)}")
+    key = jax.random.PRNGKey(key_seed)
+    part = dict(seeds=seeds, evaluations=evaluations, duration=duration, switch_s=switch_s, trials=trials,
+                population=population, batch=batch, gain_dip=gain_dip)
+    rec, line = run_experiment(name, part, jax.random.fold_in(key, index), jax.random.fold_in(key, 100 + index), backend)
+    print(line, flush=True)
+    return rec
+
+
+def record_table6(inputs: dict, *, duration: float, switch_s: float, backend: str = "auto") -> dict:
+    """The Table VI step: every seed's best of the regular and the obstructed run plus the paper's Table II gait
+    (:func:`table6_runs`, trial noise ``PRNGKey(6)``), with its wall time."""
+    gaits = np.concatenate([inputs[SHORT["hornby2005-ers110"]]["best_x"],
+                            inputs[SHORT["hornby2005-ers110-obstructed"]]["best_x"], BEST_ERS110[None]])
+    t0 = time.perf_counter()
+    out = table6_runs(jax.random.PRNGKey(6), gaits, duration, switch_s, backend=backend)
+    return {**out, "wall_s": np.float64(time.perf_counter() - t0)}
+
+
+def record_batch(inputs: dict, *, key_seed: int, seeds: int, evaluations: int, duration: float, switch_s: float,
+                 trials: int, batch: int, backend: str = "auto") -> dict:
+    """The batch comparison step (:func:`batch_runs`, keys ``fold_in(PRNGKey(key_seed), 50)`` and ``150``):
+    its ``batch1/`` and ``batchB/`` fields."""
+    key = jax.random.PRNGKey(key_seed)
+    rec, line = batch_runs(jax.random.fold_in(key, 50), jax.random.fold_in(key, 150), seeds=seeds,
+                           evaluations=evaluations, duration=duration, switch_s=switch_s, trials=trials, batch=batch,
+                           backend=backend)
+    print(line, flush=True)
+    return rec
