@@ -1,6 +1,6 @@
-"""The hornby2005 notebook's study functions (mjxgait/papers/hornby2005/study.py): budgets, the runs
-file, the claims' statistics, tables and verdicts, on small hand-made arrays and the stored runs file
-(no simulation, no Jupyter kernel)."""
+"""The hornby2005 study (mjxgait/papers/hornby2005/: study.py's budgets, steps and claims, records.py, the
+analysis of analysis.py): the budgets, the study folder read back, the claims' statistics, tables and verdicts, on
+small hand-made arrays and the stored study folder notebooks/hornby2005/ (no simulation, no Jupyter kernel)."""
 
 import dataclasses
 import pathlib
@@ -9,10 +9,14 @@ import nbformat
 import numpy as np
 import pytest
 
-from mjxgait.papers.hornby2005 import study
+from mjxgait.config import ConfigError
+from mjxgait.papers.hornby2005 import analysis as A
+from mjxgait.papers.hornby2005 import records, steps, study
+from mjxgait.study import Step, presets
+from mjxgait.study import arms as arms_
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-STORED = ROOT / "notebooks" / "hornby2005_runs.npz"
+STORED = ROOT / "notebooks" / "hornby2005"
 NOTEBOOK = ROOT / "notebooks" / "hornby2005.ipynb"
 
 
@@ -25,105 +29,134 @@ def _run(best, evaluations, filled_t=None, population=3):
 
 
 def test_budget_presets_are_the_stored_runs_budgets():
-    """"paper" is what every experiment of the committed runs file records (its seeds, walk, EA,
-    evaluations budget and loop length); "smoke" re-runs ers110-seeded only, at the test's tiny budget."""
+    """"paper" is what every experiment of the stored study folder records (its seeds, walk, EA, evaluations
+    budget and loop length); the steps are the budget record, the five experiments, Table VI and the batch
+    comparison where the budget has one; bad presets and names are refused by name."""
     paper = study.budget("paper")
-    assert study.budget() == study.budget("") == paper
-    exps = study.experiment_runs(study.read_runs(STORED))
-    for e in study.EXPS:
-        d, p = exps[study.SHORT[e]], paper.part(e)
+    assert study.budget() == study.budget("") == paper and study.STUDY.default == "paper"
+    exps = A.experiment_runs(records.load_runs(STORED))
+    for e in A.EXPS:
+        d, p = exps[A.SHORT[e]], paper.part(e)
         assert d["best"].shape[0] == p["seeds"] and int(d["evaluations_budget"]) == p["evaluations"], e
         assert (float(d["duration"]), float(d["switch_s"]), int(d["trials"]), int(d["population"]), int(d["batch"])) == (
             p["duration"], p["switch_s"], p["trials"], p["population"], p["batch"]), e
-        assert int(d["iterations"]) == study.overrides(paper, e)["iterations"], e
-    assert study.iterations_for(40, 12, 4) == 8 and study.iterations_for(500, 30, 10) == 44
+        ov = steps.overrides(p["duration"], p["switch_s"], p["trials"], p["population"], p["batch"], p["evaluations"])
+        assert int(d["iterations"]) == ov["iterations"], e
+        assert bool(d["gain_dip"]) == ("ers110" in e or paper.openr_gain_dip), e
+    assert steps.iterations_for(40, 12, 4) == 8 and steps.iterations_for(500, 30, 10) == 44
+    names = [s.name for s in study.steps(paper)]
+    assert names == ["budget", *A.SHORT.values(), "table6", "batch"]
     smoke = study.budget("smoke")
-    assert smoke.todo() == ("hornby2005-ers110-seeded",) and paper.todo() == study.EXPS
-    assert study.overrides(smoke, "hornby2005-ers110-seeded") == dict(duration=0.3, switch_s=0.2, trials=1, population=6,
-                                                                      batch=2, iterations=2)
+    assert [s.name for s in study.steps(smoke)] == names[:-1]  # no batch comparison
+    assert steps.overrides(0.3, 0.2, 1, 6, 2, smoke.ers_evaluations) == dict(duration=0.3, switch_s=0.2, trials=1,
+                                                                           population=6, batch=2, iterations=2)
     assert study.budget("full").part("openr-pace")["seeds"] == 100 and study.budget("full").ers_seeds == 10
-    with pytest.raises(ValueError, match="unknown hornby2005 budget"):
+    assert study.budget("gpu330").part("openr-trot")["evaluations"] == 330
+    with pytest.raises(ConfigError, match="unknown hornby2005 budget"):
         study.budget("huge")
-    with pytest.raises(ValueError, match="only"):
-        dataclasses.replace(paper, only=("ers110", "no-such-run"))
-    with pytest.raises(ValueError, match="ers_seeds"):
-        dataclasses.replace(paper, ers_seeds=0)
-    with pytest.raises(ValueError, match="pass previous"):  # raised before anything is simulated
-        study.run(smoke)
+    with pytest.raises(ConfigError, match="ers_seeds"):
+        presets(study.Budget, bad={"ers_seeds": 0})
+    with pytest.raises(ConfigError, match="only"):  # parts run as steps of a resumed study folder now
+        presets(study.Budget, bad={"only": ("ers110",)})
+    assert study.STUDY.walks("smoke") < study.STUDY.walks("tiny") < study.STUDY.walks("paper")
 
 
-def test_runs_file_round_trip_and_old_files_fall_back_to_the_top_level(tmp_path):
-    runs = {"device": np.array("cpu"), "duration": np.float64(7.0), "trials": np.int64(3), "population": np.int64(30),
+def _fake_step(inputs: dict, *, value: float) -> dict:
+    """A step of the hand-made study folder below: its arrays."""
+    return {"best": np.full((2, 3), value, np.float32), "device": np.array("cpu")}
+
+
+def _fake_budget(inputs: dict, *, value: float) -> dict:
+    return {"device": np.array("here"), "duration": np.float64(value), "trials": np.int64(3), "population": np.int64(30),
             "batch": np.int64(10), "evaluations_budget": np.int64(40), "ers_evaluations_budget": np.int64(500)}
-    for e in study.EXPS:
-        runs[study.SHORT[e] + "/best"] = np.ones((2, 3), np.float32)
-    runs["openr-pace/duration"] = np.float64(1.0)  # stored with the run; the others lack it
-    path = study.write_runs(tmp_path / "sub" / "runs.npz", runs)
-    assert sorted(p.name for p in path.parent.iterdir()) == ["runs.npz"]  # no temporary file left
-    back = study.read_runs(path)
-    assert list(back) == list(runs)
-    exps = study.experiment_runs(back)
-    assert list(exps) == list(study.SHORT.values())
-    assert float(exps["openr-pace"]["duration"]) == 1.0 and float(exps["openr-trot"]["duration"]) == 7.0
+
+
+def _fake_batch(inputs: dict, *, value: float) -> dict:
+    return {"batch1/best": np.zeros((2, 3)), "batchB/best": np.ones((2, 3))}
+
+
+def test_records_key_a_study_folder_as_the_flat_record_and_old_runs_fall_back_to_the_top_level(tmp_path):
+    """Every step's arrays keyed as the earlier runs file: the budget step's at the top level, an experiment's
+    under its name, the batch comparison's by its own keys; a field an experiment lacks falls back to the top
+    level (``ers_evaluations_budget`` for an ERS-110 run)."""
+    out = tmp_path / "study"
+    items = [Step("budget", _fake_budget, {"value": 7.0})]
+    items += [Step(n, _fake_step, {"value": float(i)}) for i, n in enumerate(A.SHORT.values())]
+    items.append(Step("batch", _fake_batch, {"value": 0.0}))
+    assert arms_.run(items, out, log=lambda line: None).complete
+    back = records.load_runs(out)
+    assert str(back["device"]) == "here" and float(back["duration"]) == 7.0
+    assert "batch1/best" in back and "batch/batch1/best" not in back and "budget/device" not in back
+    np.testing.assert_array_equal(back["openr-trot/best"], np.full((2, 3), 1.0, np.float32))
+    assert back["openr-trot/best"].dtype == np.float32
+    exps = A.experiment_runs(back)
+    assert list(exps) == list(A.SHORT.values())
+    assert float(exps["openr-trot"]["duration"]) == 7.0 and str(exps["ers110"]["device"]) == "cpu"
     assert int(exps["openr-trot"]["evaluations_budget"]) == 40 and int(exps["ers110"]["evaluations_budget"]) == 500
+    arm_out = tmp_path / "arms"
+    (arm_out / "x").mkdir(parents=True)
+    (arm_out / "x" / "summary.json").write_text("{}")
+    (arm_out / "study.toml").write_text('[arm.x]\nentry = "rong2009-trot"\n')
+    with pytest.raises(ValueError, match="optimizer arm"):
+        records.load_runs(arm_out)
 
 
 def test_at_budget_and_initial_best():
     d = _run([[1, 2, 5, 6], [3, 3, 4, 4]], [[10, 20, 30, 40], [10, 15, 18, 19]],
              filled_t=[[1, 3, 3, 3], [0, 1, 2, 2]])
     # seed 0 first reaches 25 evaluations at iteration 2; seed 1 never does: its last iteration
-    np.testing.assert_array_equal(study.at_budget(d, 25), [5.0, 4.0])
-    np.testing.assert_array_equal(study.at_budget(d, 10), [1.0, 3.0])
+    np.testing.assert_array_equal(A.at_budget(d, 25), [5.0, 4.0])
+    np.testing.assert_array_equal(A.at_budget(d, 10), [1.0, 3.0])
     # seed 0's population first stands complete at iteration 1; seed 1's never
-    ib = study.initial_best(d)
+    ib = A.initial_best(d)
     assert ib[0] == 2.0 and np.isnan(ib[1])
 
 
 def test_verdict_rules_and_comparisons():
-    assert study.verdict(5.0, 1.0, 0.01) == "holds"
-    assert study.verdict(5.0, -1.0, 0.01) == study.verdict(5.0, 1.0, 0.2) == "partly"
+    assert A.verdict(5.0, 1.0, 0.01) == "holds"
+    assert A.verdict(5.0, -1.0, 0.01) == A.verdict(5.0, 1.0, 0.2) == "partly"
     # not significant either way: the budget cannot decide
-    assert study.verdict(5.0, -1.0, 0.2) == study.verdict(-5.0, -8.0, 0.9, hi=2.0, p_rev=0.01) == "inconclusive"
-    assert study.verdict(-5.0, -8.0, 0.9, hi=-1.0, p_rev=0.2) == "inconclusive"
-    assert study.verdict(-5.0, -8.0, 0.9, hi=-1.0, p_rev=0.01) == "not reproduced"  # the reverse holds
+    assert A.verdict(5.0, -1.0, 0.2) == A.verdict(-5.0, -8.0, 0.9, hi=2.0, p_rev=0.01) == "inconclusive"
+    assert A.verdict(-5.0, -8.0, 0.9, hi=-1.0, p_rev=0.2) == "inconclusive"
+    assert A.verdict(-5.0, -8.0, 0.9, hi=-1.0, p_rev=0.01) == "not reproduced"  # the reverse holds
     hi, lo = np.arange(10.0, 20.0), np.arange(0.0, 10.0)
-    c = study.compare(hi, lo)
+    c = A.compare(hi, lo)
     assert c.verdict == "holds" and c.diff == 10.0 and c.lo > 0 and c.p < 0.05
-    assert study.compare(lo, hi).verdict == "not reproduced"
+    assert A.compare(lo, hi).verdict == "not reproduced"
     # 3 vs 3 seeds: the smallest one-sided p is 1/20 = 0.05, never < 0.05: inconclusive at best
-    assert study.compare(np.array([4.0, 5.0, 6.0]), np.array([1.0, 2.0, 3.0])).verdict == "partly"
-    assert study.compare(np.array([1.0, 2.0, 3.0]), np.array([4.0, 5.0, 6.0])).verdict == "inconclusive"
-    assert np.isnan(study.mwu([1.0, 1.0], [1.0, 1.0])) and np.isnan(study.mwu([1.0], [0.0, 2.0]))
-    assert study.fmt(np.nan) == "n/a" and study.fmt(0.0123) == "0.012"
-    assert study.diff_ci(hi, lo) == study.diff_ci(hi, lo)  # a fixed bootstrap seed
+    assert A.compare(np.array([4.0, 5.0, 6.0]), np.array([1.0, 2.0, 3.0])).verdict == "partly"
+    assert A.compare(np.array([1.0, 2.0, 3.0]), np.array([4.0, 5.0, 6.0])).verdict == "inconclusive"
+    assert np.isnan(A.mwu([1.0, 1.0], [1.0, 1.0])) and np.isnan(A.mwu([1.0], [0.0, 2.0]))
+    assert A.fmt(np.nan) == "n/a" and A.fmt(0.0123) == "0.012"
+    assert A.diff_ci(hi, lo) == A.diff_ci(hi, lo)  # a fixed bootstrap seed
     holds, partly, no = c, dataclasses.replace(c, verdict="partly"), dataclasses.replace(c, verdict="not reproduced")
-    assert study.claim2_verdict([holds] * 4) == "holds"
-    assert study.claim2_verdict([holds, no, no, no]) == study.claim2_verdict([partly, no, no, no]) == "partly"
-    assert study.claim2_verdict([no] * 4) == "not reproduced"
+    assert A.claim2_verdict([holds] * 4) == "holds"
+    assert A.claim2_verdict([holds, no, no, no]) == A.claim2_verdict([partly, no, no, no]) == "partly"
+    assert A.claim2_verdict([no] * 4) == "not reproduced"
     inc = dataclasses.replace(c, verdict="inconclusive")
-    assert study.claim2_verdict([no, inc, no, no]) == "inconclusive"
+    assert A.claim2_verdict([no, inc, no, no]) == "inconclusive"
 
 
 def test_table6_rows_split_into_regular_obstructed_and_the_paper_gait():
-    g, n_s, n_r, n_t = 6, len(study.SURFACES), 3, 3  # 2 regular + 3 obstructed seeds + the Table II gait
+    g, n_s, n_r, n_t = 6, len(A.SURFACES), 3, 3  # 2 regular + 3 obstructed seeds + the Table II gait
     speed = np.broadcast_to(np.arange(g, dtype=np.float32)[:, None, None, None] * 100, (g, n_s, n_r, n_t)).copy()
     fallen = np.zeros((g, n_s, n_r, n_t), bool)
     fallen[0, 1] = True  # the first regular best falls on every trial on the robocup carpet
     runs = {"table6/speed": speed, "table6/fallen": fallen, "table6/score": speed + 1}
-    t = study.table6_stats(runs, 2, 3)
+    t = A.table6_stats(runs, 2, 3)
     np.testing.assert_array_equal(t.reg[:, 0], [0, 100])
     np.testing.assert_array_equal(t.obs[:, 0], [200, 300, 400])
     np.testing.assert_array_equal(t.paper_gait, [500] * n_s)
-    text = study.table6_table(t)
+    text = A.table6_table(t)
     assert "| office_carpet | 50 (387) | 300 (600) | 500 | 0 % / 0 % |" in text
     assert "| robocup_carpet | 50 (369) | 300 (598) | 500 | 50 % / 0 % |" in text
-    assert "regular 51, obstructed 301, Table II gait 501 cm/min" in study.table6_scores_text(t)
-    r = study.speed_ratios({"openr-pace": {"best_speed": np.array([510.0, 1020.0])},
+    assert "regular 51, obstructed 301, Table II gait 501 cm/min" in A.table6_scores_text(t)
+    r = A.speed_ratios({"openr-pace": {"best_speed": np.array([510.0, 1020.0])},
                             "openr-trot": {"best_speed": np.array([325.0])},
                             "ers110-seeded": {"best_f": np.array([450.0, 900.0, 1800.0])}}, t)
     assert r == {"pace": 1.0, "trot": 0.5, "ERS-110 regular": 50 / 387, "ERS-110 obstructed": 0.5,
                  "ERS-110 seeded (score)": 1.0}
-    text = study.summary({"(1) pace faster than trot on the OPEN-R": "holds", "(4) over 10 m/min": "inconclusive"}, r, {}, "cpu")
+    text = A.summary({"(1) pace faster than trot on the OPEN-R": "holds", "(4) over 10 m/min": "inconclusive"}, r, {}, "cpu")
     assert "Out of range: ERS-110 regular." in text and "| (4) over 10 m/min | **inconclusive** |" in text
 
 
@@ -131,18 +164,18 @@ def test_bounds_and_best_table():
     d = {"best_x": np.array([[0.0, 5.0], [10.0, 5.0], [5.0, 9.95]]), "best_f": np.array([1.0, 3.0, 2.0]),
          "lower": np.zeros(2), "upper": np.full(2, 10.0), "init_lower": np.array([1.0, 4.0]),
          "init_upper": np.array([9.0, 6.0]), "names": np.array(["a", "b"])}
-    share, parts = study.bound_shares(d)
+    share, parts = A.bound_shares(d)
     assert share == pytest.approx(3 / 6) and parts == ["a low 33 %", "b high 33 %"]
-    np.testing.assert_array_equal(study.near_bound(d["best_x"][2], d["lower"], d["upper"]), [False, True])
-    t = study.best_table("x", d, [2.0, 5.0], "paper")
+    np.testing.assert_array_equal(A.near_bound(d["best_x"][2], d["lower"], d["upper"]), [False, True])
+    t = A.best_table("x", d, [2.0, 5.0], "paper")
     assert t.startswith("**x**, seed 1, score 3 cm/min") and "| a | 1 – 9 | 2 | **10.0** | outside bound |" in t
-    assert "- x: 50.0 % — a low 33 %, b high 33 %" in study.bounds_text({"x": d})
+    assert "- x: 50.0 % — a low 33 %, b high 33 %" in A.bounds_text({"x": d})
 
 
 def test_on_grid_interpolates_each_seed_within_its_range():
     d = {"evaluations": np.array([[0, 10, 20], [0, 5, 10]]), "pop_best": np.array([[0.0, 10.0, 20.0], [1.0, 2.0, np.nan]]),
          "filled": np.array([3, 3])}
-    y = study.on_grid(d, "pop_best", np.array([5.0, 15.0]))
+    y = A.on_grid(d, "pop_best", np.array([5.0, 15.0]))
     np.testing.assert_allclose(y[0], [5.0, 15.0])
     assert y[1, 0] == 2.0 and np.isnan(y[1, 1])  # the NaN entry is skipped, 15 lies beyond seed 1's range
 
@@ -156,23 +189,23 @@ def _markdown_outputs(path) -> list[str]:
 def test_stored_runs_give_the_committed_notebooks_tables_and_verdicts():
     """Every table, claim section and the summary of the committed notebook, recomputed from its
     runs file by the study's functions (the notebook's own cells are thin calls of them)."""
-    runs = study.read_runs(STORED)
-    exps = study.experiment_runs(runs)
-    t6 = study.table6_stats(runs, exps["ers110"]["best"].shape[0], exps["ers110-obstructed"]["best"].shape[0])
-    c1, c2, c3 = study.claim1(exps), study.claim2(t6), study.claim3(exps)
+    runs = records.load_runs(STORED)
+    exps = A.experiment_runs(runs)
+    t6 = A.table6_stats(runs, exps["ers110"]["best"].shape[0], exps["ers110-obstructed"]["best"].shape[0])
+    c1, c2, c3 = A.claim1(exps), A.claim2(t6), A.claim3(exps)
     from mjxgait.papers import hornby2005 as H
 
-    ours = [study.best_table("openr-pace", exps["openr-pace"], H.BEST_OPENR_PACE, "paper best pace"),
-            study.best_table("openr-trot", exps["openr-trot"], H.BEST_OPENR_TROT, "paper best trot"),
-            study.best_table("ers110-obstructed", exps["ers110-obstructed"], H.BEST_ERS110, "paper best (Table II)"),
-            study.bounds_text(exps), study.table6_scores_text(t6), study.table6_table(t6), study.power_text(exps),
-            study.claim1_text(exps, c1), study.claim2_text(c2), study.claim3_text(exps, c3, t6),
-            study.other_claims_text(exps, runs),
-            study.summary(study.all_verdicts(exps, runs, t6), study.speed_ratios(exps, t6), exps, str(runs["device"]))]
+    ours = [A.best_table("openr-pace", exps["openr-pace"], H.BEST_OPENR_PACE, "paper best pace"),
+            A.best_table("openr-trot", exps["openr-trot"], H.BEST_OPENR_TROT, "paper best trot"),
+            A.best_table("ers110-obstructed", exps["ers110-obstructed"], H.BEST_ERS110, "paper best (Table II)"),
+            A.bounds_text(exps), A.table6_scores_text(t6), A.table6_table(t6), A.power_text(exps),
+            A.claim1_text(exps, c1), A.claim2_text(c2), A.claim3_text(exps, c3, t6),
+            A.other_claims_text(exps, runs),
+            A.summary(A.all_verdicts(exps, runs, t6), A.speed_ratios(exps, t6), exps, str(runs["device"]))]
     assert ours == _markdown_outputs(NOTEBOOK)
-    verdicts = study.all_verdicts(exps, runs, t6)
+    verdicts = A.all_verdicts(exps, runs, t6)
     assert verdicts["(1) pace faster than trot on the OPEN-R"] == "not testable"  # the world check (world.PACE_WALKS)
-    assert "walks backward (-58 to -495 cm/min) on the OPEN-R model" in study.claim1_text(exps, c1)
+    assert "walks backward (-58 to -495 cm/min) on the OPEN-R model" in A.claim1_text(exps, c1)
     assert len(verdicts) == 10 and set(verdicts.values()) <= {"holds", "partly", "not reproduced", "inconclusive", "not testable"} | {
         f"{a} / {b}" for a in ("holds", "partly", "not reproduced", "inconclusive") for b in ("holds", "partly", "not reproduced", "inconclusive")}
 
@@ -181,13 +214,13 @@ def test_one_sample_claims_against_a_reference():
     """Claims 4 and 5: per-seed speeds against 1000 / 600 cm/min (Wilcoxon signed-rank, bootstrap
     interval of the median)."""
     fast = np.linspace(1100.0, 1300.0, 12)
-    o = study.one_sample(fast, 1000.0)
+    o = A.one_sample(fast, 1000.0)
     assert o.verdict == "holds" and o.share == 1.0 and o.lo > 1000 and o.p < 0.05
-    assert study.one_sample(fast - 400.0, 1000.0).verdict == "not reproduced"  # 700-900: all below
-    assert study.one_sample(np.array([900.0, 1100.0, 950.0, 1050.0]), 1000.0).verdict == "inconclusive"
+    assert A.one_sample(fast - 400.0, 1000.0).verdict == "not reproduced"  # 700-900: all below
+    assert A.one_sample(np.array([900.0, 1100.0, 950.0, 1050.0]), 1000.0).verdict == "inconclusive"
     exps = {"openr-pace": {"best_speed": fast}, "openr-trot": {"best_speed": fast - 750.0}}
-    assert study.claim_over_10m(exps).verdict == "holds"
-    hand = study.claim_hand_built(exps)
+    assert A.claim_over_10m(exps).verdict == "holds"
+    hand = A.claim_hand_built(exps)
     assert hand["pace"].verdict == "holds" and hand["trot"].verdict == "not reproduced" and hand["trot"].ref == 600.0
 
 
@@ -196,84 +229,100 @@ def test_share_claims_hybrid_and_drag():
 
     names = np.array(list(G.HORNBY_ERS110_NAMES))
     lo, hi = G.HORNBY_ERS110_INIT_LOWER, G.HORNBY_ERS110_INIT_UPPER
-    assert study.hybrid_share_prior(lo, hi, names) == pytest.approx(0.4 * 0.6)  # L-R 0.25-0.5, F-H 0.5-0.75
-    x = np.tile(study.BEST_ERS110, (20, 1))  # the paper's gait: L-R 0.48, F-H 0.67, inside the box
+    assert A.hybrid_share_prior(lo, hi, names) == pytest.approx(0.4 * 0.6)  # L-R 0.25-0.5, F-H 0.5-0.75
+    x = np.tile(G.BEST_ERS110, (20, 1))  # the paper's gait: L-R 0.48, F-H 0.67, inside the box
     run = {"best_x": x, "names": names, "init_lower": lo, "init_upper": hi}
-    h = study.claim_hybrid({"ers110": run})
+    h = A.claim_hybrid({"ers110": run})
     assert (h.k, h.n) == (20, 20) and h.verdict == "holds" and h.p < 1e-5
     x2 = x.copy()
     x2[:, list(names).index("fh")] = 0.5  # all pure trots: none inside (0.76^20 = 0.004)
-    assert study.claim_hybrid({"ers110": dict(run, best_x=x2)}).verdict == "not reproduced"
+    assert A.claim_hybrid({"ers110": dict(run, best_x=x2)}).verdict == "not reproduced"
     drag = np.full((10, 4), 0.7)
     drag[:8, 2] = 0.97  # 8 of 10 trot bests keep one paw down
-    t, pace, p = study.claim_drag({"openr-trot": {"best_foot_contact": drag},
+    t, pace, p = A.claim_drag({"openr-trot": {"best_foot_contact": drag},
                                    "openr-pace": {"best_foot_contact": np.full((10, 4), 0.6)}})
     assert (t.k, t.n, pace.k) == (8, 10, 0) and t.verdict == "holds" and p < 0.01
-    t0, _, _ = study.claim_drag({"openr-trot": {}, "openr-pace": {}})
+    t0, _, _ = A.claim_drag({"openr-trot": {}, "openr-pace": {}})
     assert t0.verdict == "inconclusive" and t0.n == 0
 
 
 def test_batch_claim_and_power():
     runs = {"batch1/rescore": np.full((20, 6), 500.0) + np.arange(20)[:, None],
             "batchB/rescore": np.full((20, 6), 505.0) + np.arange(20)[:, None]}
-    e = study.claim_batch(runs)
+    e = A.claim_batch(runs)
     assert e.verdict == "holds" and e.diff == 5.0 and e.margin == pytest.approx(50.95)
     worse = dict(runs, **{"batchB/rescore": runs["batch1/rescore"] - 200.0})
-    assert study.claim_batch(worse).verdict == "not reproduced"
+    assert A.claim_batch(worse).verdict == "not reproduced"
     better = dict(runs, **{"batchB/rescore": runs["batch1/rescore"] + 200.0})
-    assert study.claim_batch(better).verdict == "inconclusive"  # better, but not equivalent
-    assert study.claim_batch({}) is None
+    assert A.claim_batch(better).verdict == "inconclusive"  # better, but not equivalent
+    assert A.claim_batch({}) is None
     # 10 vs 10 seeds detect a 1.5 SD shift most of the time, 3 vs 3 never (smallest p = 0.05)
-    assert study.mwu_power(10, 10, 1.5, sims=400) > 0.8 and study.mwu_power(3, 3, 3.0, sims=200) == 0.0
+    assert A.mwu_power(10, 10, 1.5, sims=400) > 0.8 and A.mwu_power(3, 3, 3.0, sims=200) == 0.0
 
 
-def test_cli_refuses_bad_input_and_runs_a_part_into_its_file(tmp_path, capsys):
-    out = tmp_path / "runs.npz"
-    assert study.main(["--budget", "huge", "--out", str(out)]) == 2 and not out.exists()
-    assert "unknown hornby2005 budget" in capsys.readouterr().out
-    assert study.main(["--budget", "tiny", "--only", "ers110,nope", "--out", str(out)]) == 2 and not out.exists()
+def test_cli_refuses_bad_input_and_the_module_is_the_study_command(tmp_path, capsys):
+    """``mjxgait study hornby2005`` refuses an unknown budget by name before it writes anything;
+    ``python -m mjxgait.papers.hornby2005`` is the same command."""
+    import os
+    import subprocess
+    import sys
+
+    from mjxgait.cli import main
+
+    out = tmp_path / "h"
+    assert main(["study", "hornby2005", "--budget", "huge", "--out", str(out)]) == 2 and not out.exists()
+    assert "unknown hornby2005 budget 'huge'" in capsys.readouterr().err
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    r = subprocess.run([sys.executable, "-m", "mjxgait.papers.hornby2005", "--budget", "huge", "--out", str(out)],
+                       capture_output=True, text=True, env=env, cwd=ROOT, timeout=120)
+    assert r.returncode == 2 and "unknown hornby2005 budget 'huge'" in r.stderr and not out.exists()
 
 
 @pytest.mark.slow
-def test_cli_tiny_budget_runs_the_seeded_arm_and_the_batch_comparison(tmp_path):
-    """The GPU command at the "tiny" budget on the CPU (native backend), two parts; the others are
-    kept from the stored runs; every best of the part run is walked alone on MJX too (the transfer)."""
-    out = tmp_path / "runs.npz"
-    assert study.main(["--budget", "tiny", "--only", "ers110-seeded,batch", "--out", str(out), "--previous", str(STORED)]) == 0
-    runs = study.read_runs(out)
-    old = study.read_runs(STORED)
-    assert runs["ers110-seeded/best"].shape == (2, study.overrides(study.budget("tiny"), "hornby2005-ers110-seeded")["iterations"])
-    np.testing.assert_array_equal(runs["openr-pace/best"], old["openr-pace/best"])
-    assert runs["batch1/rescore"].shape == (2, 6) and int(runs["batch1/batch"]) == 1 and int(runs["batchB/batch"]) == 2
-    assert int(runs["batch1/iterations"]) > int(runs["batchB/iterations"])
-    assert np.all(runs["batch1/evaluations"][:, -1] >= 8) and np.all(runs["batchB/evaluations"][:, -1] >= 8)
+def test_smoke_study_runs_every_step_into_a_folder_the_analysis_reads(tmp_path):
+    """``mjxgait study hornby2005 --budget smoke`` on the CPU (native backend): every step's folder, read back
+    into the flat record, at the budget's shapes; every best walked alone on MJX too (the transfer); the results
+    block computes from it; a second call finds every step complete and runs nothing."""
+    from mjxgait.cli import main
+
+    out = tmp_path / "smoke"
+    assert main(["study", "hornby2005", "--budget", "smoke", "--out", str(out)]) == 0
+    runs = records.load_runs(out)
+    b = study.budget("smoke")
+    it = steps.iterations_for(b.ers_evaluations, b.ers_population, b.ers_batch)
+    assert runs["ers110-seeded/best"].shape == (b.ers_seeds, it) and float(runs["ers110-seeded/duration"]) == 0.3
+    assert runs["openr-pace/best_speed"].shape == (b.seeds,) and "best_speed" not in A.experiment_runs(runs)["ers110"]
+    assert runs["table6/speed"].shape == (2 * b.ers_seeds + 1, len(A.SURFACES), 3, 3) and "batch1/best" not in runs
     assert list(runs["ers110-seeded/d_start_cm"]) == [40.0, 80.0]
     assert str(runs["ers110-seeded/backend"]) == "native" and str(runs["ers110-seeded/transfer_backend"]) == "mjx"
-    assert runs["ers110-seeded/transfer_speed"].shape == (2,) and np.isfinite(runs["ers110-seeded/transfer_speed"]).all()
-    assert "`ers110-seeded`: mjx − native per best median" in study.transfer_text(study.experiment_runs(runs))
+    assert np.isfinite(runs["ers110-seeded/transfer_speed"]).all()
+    assert "`ers110-seeded`: mjx − native per best median" in A.transfer_text(A.experiment_runs(runs))
+    assert A.readme_text(runs).count("\n| (") == 10
+    r = study.STUDY.run("smoke", out, log=lambda line: None)
+    assert r.complete and r.ran == () and len(r.skipped) == len(study.steps(b))
 
 
 def test_readme_section_holds_the_stored_runs_results():
     """The hornby2005 page (docs/papers/hornby2005.md) carries the claims table generated from the stored runs
-    (:func:`study.readme_text`), so its numbers and verdicts are those of notebooks/hornby2005_runs.npz."""
+    (:func:`A.readme_text`), so its numbers and verdicts are those of the stored study folder notebooks/hornby2005/."""
     from docs_text import page
     section = page("papers/hornby2005")
-    block = study.readme_text(study.read_runs(STORED))
+    block = A.readme_text(records.load_runs(STORED))
     assert block in section
     assert block.count("\n| (") == 10  # every claim
 
 
 def test_claim6_on_falls_compares_fall_shares():
-    """Claim 6 counted on falls (torso height/tilt, :func:`study.draw_falls`), not on non-positive
+    """Claim 6 counted on falls (torso height/tilt, :func:`steps.draw_falls`), not on non-positive
     scores: a larger pace fall share with a small Fisher p holds, the reverse is "not reproduced",
     equal shares are inconclusive; empty inputs are refused."""
     pace, trot = np.array([1] * 12 + [0] * 8, bool), np.array([1] * 2 + [0] * 18, bool)
-    c = study.claim_draw_falls(pace, trot)
+    c = A.claim_draw_falls(pace, trot)
     assert (c.pace, c.trot, c.n_pace, c.n_trot) == (0.6, 0.1, 20, 20) and c.p < 0.01 and c.verdict == "holds"
-    assert study.claim_draw_falls(trot, pace).verdict == "not reproduced"
-    assert study.claim_draw_falls(pace, pace).verdict == "inconclusive"
+    assert A.claim_draw_falls(trot, pace).verdict == "not reproduced"
+    assert A.claim_draw_falls(pace, pace).verdict == "inconclusive"
     with pytest.raises(ValueError, match="at least one"):
-        study.claim_draw_falls([], trot)
+        A.claim_draw_falls([], trot)
 
 
 @pytest.mark.slow
@@ -284,10 +333,10 @@ def test_draw_falls_counts_falls_not_non_positive_scores():
     import jax
 
     from mjxgait.experiment import build
-    from mjxgait.papers.hornby2005.experiment import assess
+    from mjxgait.papers.hornby2005.experiment import ENTRY, assess
 
-    fell = study.draw_falls("hornby2005-openr-pace", 8, jax.random.PRNGKey(0))
-    exp = build(study.ENTRY["hornby2005-openr-pace"])
+    fell = steps.draw_falls("hornby2005-openr-pace", 8, jax.random.PRNGKey(0))
+    exp = build(ENTRY["hornby2005-openr-pace"])
     k_draw, k_walk = jax.random.split(jax.random.PRNGKey(0))
     full = exp.problem.space.expand(exp.problem.space.sample(k_draw, 8))
     a = assess(exp.config, exp.simulator, k_walk, full)

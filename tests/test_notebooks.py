@@ -179,22 +179,21 @@ HORNBY2005 = ROOT / "notebooks" / "hornby2005.ipynb"
 
 @pytest.mark.slow
 def test_hornby2005_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
-    """Re-runs one experiment (the "smoke" budget: ers110-seeded only, native backend: no MJX
-    compilation, which alone takes minutes on 2 cores for the OPEN-R runs) at a tiny budget into a copy
-    of the stored runs, then every analysis cell; the full five-run path is what the committed notebook
-    executed."""
-    stored = ROOT / "notebooks" / "hornby2005_runs.npz"
-    before = stored.stat().st_mtime_ns
-    runs = tmp_path / "runs.npz"
-    runs.write_bytes(stored.read_bytes())
+    """Runs the "smoke" study (every step at a tiny budget, native backend) into a fresh study folder, then
+    every analysis cell; the stored folder notebooks/hornby2005/ is not touched; the full path is what the
+    committed notebook executed (MJXGAIT_RUN=0 over the stored folder)."""
+    from mjxgait.papers.hornby2005 import records
+
+    stored = ROOT / "notebooks" / "hornby2005"
+    before = {f: _mtime(f) for f in stored.rglob("*") if f.is_file()}
+    runs = tmp_path / "hornby2005-smoke"
     work = tmp_path / "notebooks"
     nb = _execute_copy(HORNBY2005, work, monkeypatch, {"MJXGAIT_BUDGET": "smoke", "MJXGAIT_RUNS": str(runs),
                                                        "MJXGAIT_RUN": "1"}, timeout=900)
-
-    with np.load(runs) as z, np.load(stored) as old:
-        assert z["ers110-seeded/best"].shape == (2, 2) and float(z["ers110-seeded/duration"]) == 0.3
-        np.testing.assert_array_equal(z["openr-pace/best"], old["openr-pace/best"])  # kept from the stored runs
-        assert z["table6/speed"].shape == old["table6/speed"].shape
-    assert stored.stat().st_mtime_ns == before, "the notebook overwrote notebooks/hornby2005_runs.npz"
+    z, old = records.load_runs(runs), records.load_runs(stored)
+    assert z["ers110-seeded/best"].shape == (2, 2) and float(z["ers110-seeded/duration"]) == 0.3
+    assert z["openr-pace/best"].shape[0] == 2 and old["openr-pace/best"].shape[0] == 20
+    assert z["table6/speed"].shape == (5,) + old["table6/speed"].shape[1:]
+    assert {f: _mtime(f) for f in stored.rglob("*") if f.is_file()} == before, "the notebook wrote into notebooks/hornby2005/"
     text = _markdown(nb)
     assert "### Summary" in text and "pace faster than trot" in text

@@ -75,10 +75,10 @@ PAPERS = {
         "resume": "by arm and checkpoint: the same command goes on with the study folder",
     },
     "hornby2005": {
-        "argv": ["-m", "mjxgait.papers.hornby2005", "--budget", "gpu", "--out", "{runs}", "--only", "{part}"],
-        "runs": "hornby2005_runs.npz",
-        "parts": ("openr-pace", "openr-trot", "ers110", "ers110-obstructed", "ers110-seeded", "batch"),
-        "resume": "by part: each --only part is kept in the runs file (--previous defaults to it)",
+        "argv": ["-m", "mjxgait.cli", "study", "hornby2005", "--budget", "gpu", "--out", "{runs}", "--resume",
+                 "--time-budget", "{budget_s}"],
+        "runs": "hornby2005",
+        "resume": "by step: the study folder keeps every finished step (mjxgait study hornby2005 --resume)",
     },
     "lima": {
         "argv": ["-m", "mjxgait.papers.lima.study", "--budget", "paper", "--out", "{runs}"],

@@ -1,6 +1,8 @@
-"""``python -m mjxgait.papers.hornby2005 --budget gpu --out FILE``: the study's command line
-(:func:`mjxgait.papers.hornby2005.study.main`)."""
+"""``python -m mjxgait.papers.hornby2005 [--budget B --out DIR ...]``: ``mjxgait study hornby2005 ...``."""
 
-from mjxgait.papers.hornby2005.study import main
+import sys
 
-raise SystemExit(main())
+from mjxgait.cli import main
+
+if __name__ == "__main__":
+    sys.exit(main(["study", "hornby2005", *sys.argv[1:]]))
