@@ -44,6 +44,10 @@ def test_budget_presets_are_the_stored_runs_budgets():
         assert int(d["iterations"]) == ov["iterations"], e
         assert bool(d["gain_dip"]) == ("ers110" in e or paper.openr_gain_dip), e
     assert steps.iterations_for(40, 12, 4) == 8 and steps.iterations_for(500, 30, 10) == 44
+    for s in study.steps(paper)[1:6]:  # each experiment step's params are what its stored run records
+        d = exps[s.name]
+        assert (s.params["seeds"], s.params["evaluations"], s.params["gain_dip"]) == (
+            d["best"].shape[0], int(d["evaluations_budget"]), bool(d["gain_dip"])), s.name
     names = [s.name for s in study.steps(paper)]
     assert names == ["budget", *A.SHORT.values(), "table6", "batch"]
     smoke = study.budget("smoke")
@@ -93,12 +97,6 @@ def test_records_key_a_study_folder_as_the_flat_record_and_old_runs_fall_back_to
     assert list(exps) == list(A.SHORT.values())
     assert float(exps["openr-trot"]["duration"]) == 7.0 and str(exps["ers110"]["device"]) == "cpu"
     assert int(exps["openr-trot"]["evaluations_budget"]) == 40 and int(exps["ers110"]["evaluations_budget"]) == 500
-    arm_out = tmp_path / "arms"
-    (arm_out / "x").mkdir(parents=True)
-    (arm_out / "x" / "summary.json").write_text("{}")
-    (arm_out / "study.toml").write_text('[arm.x]\nentry = "rong2009-trot"\n')
-    with pytest.raises(ValueError, match="optimizer arm"):
-        records.load_runs(arm_out)
 
 
 def test_at_budget_and_initial_best():
