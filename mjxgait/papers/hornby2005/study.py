@@ -161,5 +161,5 @@ STUDY = Study("hornby2005", BUDGETS, steps, claims=CLAIMS,
               description="steady-state EA on the OPEN-R (pace, trot) and the ERS-110 (regular, obstructed, seeded), "
                           "Table VI, batch 1 vs B",
               timings={"paper": "about 1 h 30 min on a 2-core CPU shared with other jobs (native; the stored runs)",
-                       "smoke": "159 s on a 2-core CPU shared with other jobs, load average 7 (native, compile cache "
-                                "warm; each best's MJX re-walk about half of it)"})
+                       "smoke": "62 s on a 2-core CPU shared with other jobs, load average 1-2 (159 s at load 7; "
+                                "native, compile cache warm)"})
