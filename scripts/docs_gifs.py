@@ -16,7 +16,7 @@ import numpy as np
 
 from mjxgait import experiments, viz
 from mjxgait.runs import read_config
-from mjxgait.study import runs_file
+from mjxgait.papers.hornby2005 import records
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "_static" / "gifs"
@@ -33,7 +33,7 @@ def from_folder(folder: str):
 
 def hornby_trot():
     """The best evolved OPEN-R trot of the stored hornby2005 runs."""
-    runs = runs_file.read_runs(ROOT / "notebooks" / "hornby2005_runs.npz")
+    runs = records.load_runs(ROOT / "notebooks" / "hornby2005")
     i = int(np.argmax(runs["openr-trot/best_f"]))
     return experiments.get("hornby2005-openr-trot"), np.asarray(runs["openr-trot/best_x"][i], np.float32)
 

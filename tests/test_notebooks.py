@@ -5,7 +5,6 @@ import os
 import pathlib
 
 import nbformat
-import numpy as np
 import pytest
 
 pytestmark = pytest.mark.slow  # the whole file is `make test-all` only

@@ -727,7 +727,7 @@ def readme_text(runs: dict) -> str:
     if "batch1/rescore" in runs:
         budgets += (f"\n- batch comparison: {runs['batch1/rescore'].shape[0]} seeds × {int(runs['batch1/evaluations_budget'])} evaluations, "
                     f"batch 1 ({float(runs['batch1/wall_s']):.0f} s) vs {int(runs['batchB/batch'])} ({float(runs['batchB/wall_s']):.0f} s)")
-    return (f"Stored runs (`notebooks/hornby2005_runs.npz`):\n\n{budgets}\n\n{claims_table(exps, runs, t6)}\n\n"
+    return (f"Stored runs (`notebooks/hornby2005/`):\n\n{budgets}\n\n{claims_table(exps, runs, t6)}\n\n"
             f"Every seed's best walked alone on both backends (noiseless speed after the switch):\n\n{transfer_text(exps)}")
 
 
