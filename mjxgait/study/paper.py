@@ -55,11 +55,7 @@ class Study:
         """The arms of ``budget`` (a preset name or a budget), every arm on ``backend`` if given."""
         b = self.budget(budget) if budget is None or isinstance(budget, str) else budget
         out = list(self.arms(b))
-        if backend is not None:  # a step takes the backend where it has a backend parameter
-            out = [a if isinstance(a, arms_.Step) and "backend" not in a.params
-                   else dataclasses.replace(a, params={**a.params, "backend": backend}) if isinstance(a, arms_.Step)
-                   else dataclasses.replace(a, overrides={**a.overrides, "backend": backend}) for a in out]
-        return out
+        return out if backend is None else [_on_backend(a, backend) for a in out]
 
     def walks(self, budget) -> int:
         """Rollouts the budget simulates: per arm seeds x iterations x population x trials; a step's own count."""
@@ -83,6 +79,13 @@ class Study:
         if r.complete and self.after is not None:
             self.after(self.budget(name), out, log=log)
         return r
+
+
+def _on_backend(item, backend: str):
+    """An arm on ``backend``; a step too where it has a ``backend`` parameter (else as it is)."""
+    if isinstance(item, arms_.Step):
+        return dataclasses.replace(item, params={**item.params, "backend": backend}) if "backend" in item.params else item
+    return dataclasses.replace(item, overrides={**item.overrides, "backend": backend})
 
 
 def studies() -> dict[str, Study]:
