@@ -117,7 +117,7 @@ def plot_arm_inertia(iterations: int = 60, ax=None):
 
 
 STUDY = Study("rong2009", BUDGETS, arms, description="APSO inertia schedules eq. 7 / eq. 8 and a constant-w control",
-              timings={"paper": "168 s on one NVIDIA H100 (MJX, compilation included)",
+              timings={"paper": "168 s on one NVIDIA H100 (MJX); 1299 s on a quiet 2-core CPU (native); compilation included",
                        "smoke": "26 s on a 2-core CPU shared with other jobs (native, compilation included)"})
 
 
