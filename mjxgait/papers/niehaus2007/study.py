@@ -78,15 +78,16 @@ class Budget(StudyBudget):
 _CPU_CURVE = {"study_seeds": 0, "noise_levels": (0.05, 0.1, 0.2, 0.5)}
 BUDGETS = presets(
     Budget, paper={}, cpu={"seeds": 4, **_CPU_CURVE}, cpu10={"seeds": 10, **_CPU_CURVE},
-    claim1={"seeds": 0, "study_seeds": 10}, **{"claim1-gpu": {"seeds": 0, "study_seeds": 80}},
+    claim1={"seeds": 0, "study_seeds": 10}, **{"claim1-60": {"seeds": 0, "study_seeds": 60}},
     smoke={"seeds": 1, "iterations": 2, "duration": 1.0, "directions": (0.0, 90.0), "study_seeds": 2,
            "study_iterations": 2, "reruns": 2, "top_candidates": 2, "select_walks": 2, "noise_levels": (0.0, 0.5),
            "perturbations": 2, "omni_directions": (22.5,)})
 """``paper``: the 2 x 2 study at 30 seeds per cell and the five directions at 10 seeds (the GPU budget: 48 000 +
 15 000 walks of 20 s); ``cpu``: the five directions at 4 seeds, no 2 x 2 study, a shorter noise curve; ``cpu10``:
 the same at 10 seeds (the stored directions, ``notebooks/niehaus2007/``); ``claim1``: the 2 x 2 study alone at 10
-seeds per cell (16 000 walks, ``notebooks/niehaus2007_claim1/``); ``claim1-gpu``: the same at 80 seeds per cell
-(128 000 walks; 0.8 power at the 42 cm spread of the paired differences ``claim1`` measured needs about 54);
+seeds per cell (16 000 walks, ``notebooks/niehaus2007_claim1/``); ``claim1-60``: the same at 60 seeds per cell
+(96 000 walks; at the 42 cm spread of the paired differences that ``claim1`` measured, 0.8 power needs about 54),
+run on the CPU (native) and on a GPU (MuJoCo Warp) with the same key, so the two folders differ only in the backend;
 ``smoke``: the tests' (1 s walks)."""
 
 
