@@ -349,6 +349,17 @@ def test_seeds_for_power_is_the_boundary_of_power():
         stats.seeds_for_power("wilcoxon", 0.01, max_n=20, sims=200)
 
 
+def test_equivalence_power_is_a_lower_bound_of_the_tosts_power():
+    n, effect = 10, 1.0
+    one = stats.power("wilcoxon", n, effect, alternative="greater")
+    assert stats.equivalence_power(n, effect) == pytest.approx(2 * one - 1)
+    assert stats.equivalence_power(3, 0.2) == 0.0  # clipped: no negative power
+    rng = np.random.default_rng(1)
+    hits = np.mean([stats.equivalence(rng.standard_normal(n), margin=effect).p < 0.05 for _ in range(300)])
+    assert stats.equivalence_power(n, effect) - 0.05 <= hits <= one + 0.05  # between the bound and one side's power
+    assert stats.equivalence_power(20, effect) > stats.equivalence_power(n, effect)
+
+
 def test_detectable_effect_is_where_power_reaches_the_target():
     e = stats.detectable_effect("mann_whitney", 10, sims=1000, tol=0.01)
     assert stats.power("mann_whitney", 10, e, sims=1000) >= 0.8 > stats.power("mann_whitney", 10, e - 0.01, sims=1000)

@@ -19,7 +19,7 @@ import mjxgait as mg
 from mjxgait import cli, experiments, results
 from mjxgait.checkpoint import CheckpointError, TimeBudgetReached
 from mjxgait.config import ConfigError, param
-from mjxgait.study import Arm, Claim, arms as arms_, judge, markdown
+from mjxgait.study import Arm, Claim, arms as arms_, judge, markdown, stats
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
@@ -192,6 +192,15 @@ def test_judge_gives_the_four_verdicts_by_the_rules():
     with pytest.raises(ValueError, match="alternative"):
         Claim("3", "", "", "wilcoxon", "sideways")
     assert "| 1 | x beats y |" in markdown([judge(c, y + 1.0, y)])
+
+
+def test_an_inconclusive_equivalence_claim_states_its_power_at_the_margin():
+    c = Claim("eq", "x equals y", "x - y", "equivalence", "two-sided", margin=0.5, effect=0.5)
+    rng = np.random.default_rng(3)
+    v = judge(c, rng.normal(0.3, 1.0, 8))
+    assert v.verdict == "inconclusive" and v.power == pytest.approx(stats.equivalence_power(8, 0.5))
+    assert "power" in v.why and "no claimed effect size" not in v.why
+    assert np.isnan(judge(dataclasses.replace(c, effect=None), rng.normal(0.3, 1.0, 8)).power)
 
 
 # --- the command ----------------------------------------------------------------------------------

@@ -46,7 +46,8 @@ class Claim:
       margin: the boundary the effect must pass in the claimed direction (the null value; 0 for "any
         difference"), the equivalence or non-inferiority margin, or the binomial rate.
       effect: the claimed effect in standard deviations of the data, for the power statement (None: the
-        paper states none and we chose none).
+        paper states none and we chose none); for ``equivalence`` the margin in standard deviations (the power
+        at a true difference 0, :func:`mjxgait.study.stats.equivalence_power`).
       requires: the world checks (by name) the claim needs.
       alpha: the significance level.
       source: ``"paper"`` or ``"ours"`` (a claim the project added).
@@ -108,6 +109,8 @@ def _fmt(v: float, signed: bool = False) -> str:
 
 
 def _power(claim: Claim, n: int, n_y: int | None) -> float:
+    if claim.effect is not None and claim.test == "equivalence" and n_y is None and n >= 2:
+        return float(stats.equivalence_power(n, claim.effect, alpha=claim.alpha))  # effect: the margin in SD
     if claim.effect is None or claim.test not in _POWER_TEST or n < 2:
         return math.nan
     alt = "two-sided" if claim.test != "noninferiority" else "greater"

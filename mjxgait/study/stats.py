@@ -41,7 +41,7 @@ import scipy.stats
 
 __all__ = ["Test", "ALTERNATIVES", "median_ci", "median_ci_reason", "bootstrap_median_ci", "wilcoxon",
            "mann_whitney", "hodges_lehmann", "equivalence", "noninferiority", "sign_test", "binomial", "fisher_exact",
-           "holm", "power", "seeds_for_power", "detectable_effect", "ties", "rank_groups"]
+           "holm", "power", "equivalence_power", "seeds_for_power", "detectable_effect", "ties", "rank_groups"]
 
 ALTERNATIVES = ("two-sided", "greater", "less")
 
@@ -720,6 +720,15 @@ def seeds_for_power(test: str, effect: float, power: float = 0.8, alpha: float =
         else:
             lo = mid
     return hi
+
+
+def equivalence_power(n: int, effect: float, *, alpha: float = 0.05, sims: int = 2000, seed: int = 0) -> float:
+    """A lower bound on the power of :func:`equivalence` (paired or one sample, Wilcoxon) at ``n`` when the true
+    location is 0 and the margin is ``effect`` standard deviations of normal data: ``max(0, 2 P - 1)``, P the
+    one-sided :func:`power` at ``effect`` (the TOST rejects when both one-sided tests do; each misses with
+    probability ``1 - P``, so both reject with probability at least ``1 - 2 (1 - P)``)."""
+    one = _power("wilcoxon", n, effect, alpha, "greater", None, sims, seed)
+    return max(0.0, 2.0 * one - 1.0)
 
 
 def detectable_effect(test: str, n: int, power: float = 0.8, alpha: float = 0.05, alternative: str = "two-sided",
