@@ -2,9 +2,11 @@
 
 Defaults: the **MIPSD-like** joint model (§2.2; §5: "used since it allows to obtain more stable
 results"; a P servo + series spring, no backlash, no omega_ref loop: :mod:`.world`) on the identified robot (``models/simtwo_humanoid10_mipsd.xml``, models/README.md
-"lima"); the rigid-joint ``simtwo_humanoid10`` is a labelled control (``robot=...``). The SA
-budget is the paper's 2942 walks per run as 64 chains x 46 steps (2944 walks; the paper ran one
-point-to-point chain of 2942 steps, :mod:`mjxgait.papers.lima.study` states the difference).
+"lima"); the rigid-joint ``simtwo_humanoid10`` is a labelled control (``robot=...``). Every SSA
+outer iteration is one whole SA solve of the paper's 2942 walks (§3: "The SSA method solves, in each
+iteration, a global optimization problem using the simulated annealing (SA) algorithm"; §4: the solution
+"was obtained after 2942 iterations") as 64 chains x 45 steps after x0's walks (2944 walks), three per run
+(the paper ran one point-to-point chain of 2942 steps, :mod:`mjxgait.papers.lima.study` states the difference).
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ INTERVAL = 0.4
 
 @dataclasses.dataclass(frozen=True)
 class LimaConfig(BaseConfig):
-    iterations: int = 46  # loop iterations: chains x iterations = 2944 walks per run (paper: 2942)
+    iterations: int = 136  # x0, then 3 outer iterations of ``steps`` (the first with x0: 46 x 64 = 2944 walks)
     duration: float = round(11 * INTERVAL, 6)  # walk time, s: the start transition + one 10-keyframe cycle
     robot: str = MIPSD_ROBOT
     # the integration setting (lima.world.WORLDS): "shipped" = the model's 2 ms, where the stored runs were
@@ -41,7 +43,7 @@ class LimaConfig(BaseConfig):
     alpha: float = param(2.0, **_POSITIVE)  # bounds x0 +- alpha, degrees (§4)
     interval: float = param(INTERVAL, **_POSITIVE)  # s between keyframes (identified; not in the paper)
     chains: int = param(64, ge=1)  # SA chains per iteration (evaluations per iteration)
-    steps: int = param(15, ge=1)  # SA steps per SSA outer iteration (3 outer iterations in 46)
+    steps: int = param(45, ge=1)  # SA steps per SSA outer iteration: one whole anneal (t0 -> t_final), restarted
     max_solutions: int = param(4, ge=1)  # SSA's static solution store
     patience: int = param(2, ge=1)  # SSA stops after this many outer iterations without a new solution
     t0: float = param(0.01, **_POSITIVE)  # initial SA temperature, m

@@ -12,23 +12,30 @@ are ``notebooks/lima/`` (budget ``paper6``, converted from the earlier runs file
 ``scripts/lima_runs_to_folders.py``, nothing simulated again).
 
 **Budget** (§4: "The solution was obtained after 2942 iterations"): the paper ran one
-point-to-point SA chain, 2942 walks in sequence. Here a run is 64 chains side by side x 46 steps =
-2944 walks (iteration 0 evaluates x0 in every chain): the same number of walks, but each chain
-anneals 46 steps instead of 2942 (a sequence of 2942 walks of 4.4 s is 6.5 M dependent physics
-steps, hours of GPU time for one seed). SSA's outer iteration is an SA of 15 steps; with
-patience 2 the stopping rule ends a run after two outer iterations without a new solution, which
-at this budget happens at step 46 when the first SA's result is the only solution (as in the paper).
+point-to-point SA chain, 2942 walks in sequence. "The SSA method solves, in each iteration, a global
+optimization problem using the simulated annealing (SA) algorithm" (§3; Algorithm 1 step 1: "Find the
+solution of problem, x^j, using SA method"): every outer iteration is one whole SA solve from "the initial
+control parameter values for SA algorithm", and the paper's one solution took the 2942 walks. So here every outer
+iteration is a real anneal of the paper's size: 64 chains side by side x 45 steps, with the first
+iteration (x0 in every chain) 2944 walks, the SA's temperature and neighbourhood restarted at t0 / step0
+(:class:`mjxgait.optim.StretchedSA`), and a run holds :data:`OUTER` = 3 of them (136 iterations), so the
+stopping rule ("for a predefined set of consecutive iterations no other solution is encountered", patience
+2) can fire. The control anneals once over the same 136 iterations (equal walks). The stored runs
+(``paper6``) predate this: three outer iterations of 15 steps in 46 (:data:`LEGACY`), where SSA found
+its best in the first and the control was still improving at step 46 (issue 39). Each chain anneals
+45 steps, not 2942 (a sequence of 2942 walks of 4.4 s is hours of GPU time per seed); the ``p2p``
+budget runs the paper's layout, one chain of 2942 walks, at a few seeds.
 """
 
 from __future__ import annotations
 
 import dataclasses
 
-from mjxgait.config import param
+from mjxgait.config import ConfigError, param
 from mjxgait.papers.lima import rewalks
 from mjxgait.papers.lima.experiment import ENTRY
 from mjxgait.papers.lima.rewalks import NOISE_DEG, NOISE_KEY_SEED  # noqa: F401  (the noisy system of the re-walks)
-from mjxgait.study import Arm, Claim, Study, StudyBudget, presets
+from mjxgait.study import Arm, Claim, Study, StudyBudget, presets, stats
 from mjxgait.study.runs_file import device, should_run  # noqa: F401  (the notebook's device line and MJXGAIT_RUN)
 
 __all__ = ["BUDGETS", "Budget", "CLAIMS", "KEY_SEED", "NOISE_DEG", "NOISE_KEY_SEED", "STUDY", "arms", "budget",
@@ -44,6 +51,23 @@ def _worlds():
     return tuple(WORLDS)
 
 
+SEEDS = 20
+"""Seeds per arm of the CPU study: issue 39's floor; the power calculation asks for fewer (:func:`seeds_needed`:
+10 for 0.8 at :data:`SD_GUESS_M`), and 20 keep the TOST's power >= 0.8 up to a paired SD of 6.3 mm."""
+#: outer iterations a run holds: SSA's first solve and ``patience`` (2) more, so the stopping rule can fire
+OUTER = 3
+#: the stored runs' layout (``paper6``, before the real anneals): three outer iterations of 15 steps in 46
+LEGACY = {"iterations": 46, "steps": 15}
+#: the paper's layout (§4): one chain, one SA solve of 2942 walks after x0's (the ``p2p`` budget)
+P2P = {"chains": 1, "steps": 2942, "iterations": 2943}
+
+
+def layout(steps: int) -> dict:
+    """``steps`` SA steps per outer iteration and the loop iterations of :data:`OUTER` of them (iteration 0
+    walks x0 in every chain)."""
+    return {"steps": steps, "iterations": 1 + OUTER * steps}
+
+
 @dataclasses.dataclass(frozen=True)
 class Budget(StudyBudget):
     """One budget of the lima study (§4 gives the paper's: one run of 2942 iterations).
@@ -52,7 +76,7 @@ class Budget(StudyBudget):
       seeds: independent SSA runs (and control runs), all in one compiled call per arm.
       chains: SA chains side by side = evaluations per loop iteration.
       iterations: loop iterations (``chains x iterations`` walks per seed at most).
-      steps: SA steps per SSA outer iteration.
+      steps: SA steps per SSA outer iteration (one whole anneal, restarted at t0).
       duration: walk time per evaluation, s.
       control: also run the plain-SA control (same chains, schedule and budget, no stretching).
       noise_trials: noisy re-walks of x0 and of every best (:data:`NOISE_DEG`).
@@ -61,27 +85,34 @@ class Budget(StudyBudget):
 
     seeds: int = param(32, ge=1)
     chains: int = param(64, ge=1)
-    iterations: int = param(46, ge=1)
-    steps: int = param(15, ge=1)
+    iterations: int = param(1 + OUTER * 45, ge=1)
+    steps: int = param(45, ge=1)
     duration: float = param(4.4, gt=0.0)
     control: bool = True
     noise_trials: int = param(8, ge=1)
     world: str = param("shipped", choices=_worlds)
 
+    def check(self) -> None:
+        if self.iterations < 1 + self.steps:
+            raise ConfigError(f"lima budget: {self.iterations} iterations hold no whole outer iteration of "
+                              f"{self.steps} steps (at least {1 + self.steps})")
 
-#: "paper": 32 seeds x 46 iterations x 64 chains = 2944 walks per seed (the paper's 2942), 4.4 s walks
-#: (start transition + one cycle at the identified 0.4 s interval); "smoke": the tests' tiny one;
-#: "cpu": the paper's 46 steps with 16 chains, 2 seeds (14 min natively on 2 busy cores);
-#: "cpu6": 46 steps with 8 chains, 6 seeds (the fewest the paired tests take; 4 min on 2 idle cores);
-#: "cpu8": 46 steps with 16 chains, 8 seeds (about 12 min there); "paper8": the paper's 2944 walks per seed
-#: at 8 seeds (the paired tests' smallest p is 1/128; a 2-core CPU job of about 55 min); "paper6": the same at
-#: 6 seeds (the fewest the tests take; the stored runs); "paper-ssa": "paper" without the SA control
+
+#: "paper": the GPU study at its full seeds, the converged world (1 ms), every outer iteration the paper's 2944
+#: walks (64 chains x 45 steps after x0's walks), 3 per run (8704 walks per seed and arm); "paper-shipped": the same
+#: at the shipped 2 ms (the other timestep of a dt-dependent verdict); "paper-ssa": "paper" without the control;
+#: "cpu20": the CPU study, :data:`SEEDS` seeds per arm at 1 ms, 16 chains x 36 steps per outer iteration (1744 walks
+#: per seed and arm: 20 x 2 x 1744 walks at about 0.092 s each on 2 cores, about 1 h 50 min, resumable);
+#: "cpu20-shipped": the same at 2 ms (about half that); "p2p": the paper's layout, one chain of 2942 walks, 4
+#: seeds, SSA alone, at 1 ms (2943 walks in sequence, about 20 min); "paper6": the stored runs (the paper's 2944
+#: walks per seed in the :data:`LEGACY` layout, 6 seeds, 2 ms); "smoke": the tests' tiny one
+_CPU = {"seeds": SEEDS, "chains": 16, **layout(36), "noise_trials": 4}
 BUDGETS = presets(
-    Budget, paper={},
-    cpu={"seeds": 2, "chains": 16, "noise_trials": 4},
-    cpu6={"seeds": 6, "chains": 8, "noise_trials": 4},
-    cpu8={"seeds": 8, "chains": 16, "noise_trials": 4},
-    paper8={"seeds": 8}, paper6={"seeds": 6}, **{"paper-ssa": {"control": False}},
+    Budget, paper={"world": "converged"}, **{"paper-shipped": {}},
+    **{"paper-ssa": {"world": "converged", "control": False}},
+    cpu20={**_CPU, "world": "converged"}, **{"cpu20-shipped": _CPU},
+    p2p={"seeds": 4, **P2P, "control": False, "noise_trials": 4, "world": "converged"},
+    paper6={"seeds": 6, **LEGACY},
     smoke={"seeds": 2, "chains": 4, "iterations": 3, "steps": 2, "duration": 0.5, "noise_trials": 2})
 
 
@@ -105,28 +136,56 @@ def arms(b: Budget) -> list[Arm]:
     return out
 
 
-# --- the claims (fixed before the runs; :mod:`.analysis` gives each its verdict line) --------------------------
+# --- the claims (fixed before the runs that decide them; :func:`.analysis.verdicts` judges them) ------------------
+PAPER_F_X0 = 0.089202
+"""m, f(x0) (§4)."""
 PAPER_IMPROVEMENT = 95.0
 """§4: SSA's best walks 95 % further than x0 (0.174 against 0.089 m)."""
+PAPER_WALKS = 2944
+"""Claim 1's walks per seed: the paper's 2942 (§4) as whole iterations of 64 chains (46 x 64, the first outer
+iteration of the ``paper`` budget and the whole of ``paper6``)."""
+MARGIN_M = 0.05 * PAPER_F_X0
+"""SSA vs SA's equivalence margin, m (4.46 mm), fixed before any re-run: 5 % of the paper's f(x0), about 5 % of
+the gain the paper claims (85 mm), and under the spread of one noisy walk of a stored best (median SD 7.8 mm over
+its 8 walks at 0.5 deg, ``notebooks/lima/rewalks.npz``): a difference no single walk of the noisy system
+resolves."""
+SD_GUESS_M = 0.0042
+"""The SD of the paired per-seed difference SSA - SA assumed for the power statement before the run: the stored
+runs' (4.2 mm over 6 seeds, 2 ms, the :data:`LEGACY` layout)."""
 
 CLAIM1 = Claim("1", "SSA improves x0 by 95 % in 2942 iterations (§4: 0.089 -> 0.174 m)",
-               "per seed: best / f(x0) - 1 in %, against +95 % (one-sided Wilcoxon signed-rank, 'less' for "
-               "not reproduced; holds when not below and the median reaches +95 %)",
+               f"per seed: SSA's best within {PAPER_WALKS} walks / f(x0) - 1, % (Wilcoxon against +95 %)",
                test="wilcoxon", alternative="greater", margin=PAPER_IMPROVEMENT)
-CLAIM_SA = Claim("SSA vs SA", "SSA's stretching helps (§3: SSA against SA at equal walks)",
-                 "per seed: SSA's best minus the control's (m; paired Wilcoxon, two-sided)",
-                 test="wilcoxon", alternative="greater", source="ours")
+CLAIM_SA = Claim("SSA vs SA", "SSA and plain SA reach the same best at equal walks (§3 compares them nowhere)",
+                 f"per seed: SSA's best minus the control's, m, paired; TOST within ±{1000 * MARGIN_M:.2f} mm, "
+                 "Hodges-Lehmann 90 % CI", test="equivalence", alternative="two-sided", margin=MARGIN_M,
+                 effect=MARGIN_M / SD_GUESS_M, source="ours")
 CLAIM2 = Claim("2", "SSA 'was capable to identify only one solution' (§4)",
-               "share of seeds with exactly one solution at ε = 10°, acceptance 1 cm: holds at >= 1/2, "
-               "partly when any", test="binomial", alternative="greater", margin=0.5)
+               "seeds with exactly one solution at ε = 10°, acceptance 1 cm, of all seeds (binomial against 1/2)",
+               test="binomial", alternative="greater", margin=0.5)
 CLAIM_NOISE = Claim("noise", "the method works 'even in a noisily system' (§5)",
-                    f"per seed: mean of the noisy re-walks ({NOISE_DEG}° servo offsets) of its best minus x0's "
-                    "(one-sided Wilcoxon; holds at a median gain of +25 %, ours)", test="wilcoxon",
-                    alternative="greater", source="ours")
+                    "per seed: the mean of its best's noisy walks minus x0's, m, at each servo-offset SD of "
+                    f"{', '.join(f'{d:g}' for d in rewalks.NOISE_LEVELS_DEG)}° (ours; Wilcoxon against 0)",
+                    test="wilcoxon", alternative="greater", source="ours")
 CLAIMS = (CLAIM1, CLAIM_SA, CLAIM2, CLAIM_NOISE)
-"""The study's claims. Their verdict lines are the rules the stored runs were judged by before the move
-onto the layer (:func:`.analysis.claim1_verdict`, :func:`.analysis.compare_verdict`,
-:func:`.analysis.claim2_verdict`, :func:`.analysis.noise_verdict`); none was chosen from the data."""
+"""The study's claims, judged by :func:`mjxgait.study.judge`; none was chosen from the data (the earlier rule words,
+"not reproduced" / "partly" / a +25 % threshold, are gone)."""
+
+
+def tost_power(n: int, claim: Claim = CLAIM_SA) -> float:
+    """The TOST's power at ``n`` seeds for a true difference 0 and the claim's effect (margin / SD): at least
+    ``2 P - 1``, P the one-sided Wilcoxon's power at the margin (each one-sided test misses with ``1 - P``;
+    :func:`mjxgait.study.stats.equivalence_power`)."""
+    return stats.equivalence_power(n, float(claim.effect), alpha=claim.alpha)
+
+
+def seeds_needed(claim: Claim = CLAIM_SA, power: float = 0.8, max_n: int = 500) -> int | None:
+    """Seeds per arm for ``power`` of the TOST (:func:`tost_power`: the one-sided Wilcoxon at ``(1 + power) / 2``);
+    None beyond ``max_n``."""
+    try:
+        return stats.seeds_for_power("wilcoxon", float(claim.effect), (1 + power) / 2, claim.alpha, "greater", max_n)
+    except ValueError:
+        return None
 
 
 def _after(b: Budget, out, log=print) -> None:
