@@ -9,7 +9,8 @@ joins them into the dict :mod:`.analysis` reads: the budget (``seeds``, ``chains
 of its final state (``ssa_n_solutions``, ``ssa_solutions_x``/``_f``, ``ssa_outer``, ``ssa_stopped``),
 re-derived from the outer iterations its history records (``ssa_n_solutions_trace``, ``ssa_outer_end``/
 ``_f``/``_added``/``_x``, masked after the stopping rule fired: the loop repeats the last record once an
-optimizer is done); then the re-walks (``resim_*``, ``noisy_*``, ``transfer_*``, ``rigid_*``, ``report``).
+optimizer is done); then the re-walks (``resim_*``, ``noisy_*``, ``transfer_*``, ``rigid_*``, ``report``) and the noise
+curve (``curve_*``, where the folder holds it).
 """
 
 from __future__ import annotations
@@ -28,6 +29,8 @@ from mjxgait.study.runs_file import read_runs
 
 REWALKS = "rewalks.npz"
 """The ``after`` stage's record in a study folder (:func:`.rewalks.run`)."""
+CURVE = "noise_curve.npz"
+"""The ``after`` stage's noise curve (:func:`.rewalks.noise_curve`: ``curve_deg``, ``curve_f``, ``curve_fallen``)."""
 ARMS = ("ssa", "sa")
 """The study's arms in run order: SSA, then the plain-SA control."""
 
@@ -100,6 +103,8 @@ def load_runs(folder, rewalks: str | None = REWALKS) -> dict:
     c = cfg["config"]
     sp = space(float(c["alpha"]))
     extra = read_runs(folder / rewalks) if rewalks is not None and (folder / rewalks).exists() else {}
+    if rewalks is not None and (folder / CURVE).exists():
+        extra.update(read_runs(folder / CURVE))
     rec = dict(f_x0=np.float64(ssa_rec["ssa_best"][0, 0]),  # iteration 0 walks x0 in every chain of every seed
                x0=np.asarray(lima_x0()), lower=np.asarray(sp.lower), upper=np.asarray(sp.upper),
                seeds=np.int64(cfg["seeds"]), chains=np.int64(c["chains"]), iterations=np.int64(c["iterations"]),

@@ -5,7 +5,9 @@ support vs torso distance; against the run's own scores, the transfer between ba
 ``noise_trials`` noisy copies each (:data:`NOISE_DEG`), each alone on the backend the run did not
 use, and on the rigid-joint control model; then the best gait of the best seed is reported. Everything
 goes into ``OUT/rewalks.npz`` (:data:`.records.REWALKS`), written last: a study cut short here does it
-again whole.
+again whole. Then the noise curve (:func:`noise_curve`): x0 and every best walked under each servo-offset SD
+of :data:`NOISE_LEVELS_DEG` (ours: the paper names no level), into ``OUT/noise_curve.npz``
+(:data:`.records.CURVE`), done once.
 """
 
 from __future__ import annotations
@@ -30,6 +32,15 @@ NOISE_KEY_SEED = 7
 #: "the backlash of the gearbox"); modelled as a random offset of every servo's target, drawn per
 #: walk, of this standard deviation (degrees; the AX-12 resolves 0.29 degree per step)
 NOISE_DEG = 0.5
+#: the noise curve's servo-offset SDs, degrees (ours; :data:`NOISE_DEG` among them)
+NOISE_LEVELS_DEG = (0.1, 0.25, 0.5, 1.0)
+
+
+def noise_offsets(level_deg: float, trials: int, n: int, nu: int) -> np.ndarray:
+    """(trials, n, nu) servo-target offsets, radians: one set of unit draws (key :data:`NOISE_KEY_SEED`) scaled
+    to ``level_deg`` (at :data:`NOISE_DEG` the re-walks' own offsets)."""
+    unit = np.asarray(jax.random.normal(jax.random.PRNGKey(NOISE_KEY_SEED), (trials, n, nu)))
+    return np.deg2rad(level_deg) * unit
 
 
 def _walks(sim, x_full, offsets=None, backend=None):
@@ -60,21 +71,38 @@ def _report(sim, p_full) -> dict:
     return out
 
 
+def _experiment_and_gaits(runs: dict, world: str):
+    """The run's experiment in ``world`` and its gaits ``[x0, every arm's bests]`` expanded to (n, 100)."""
+    ov = dict(chains=int(runs["chains"]), iterations=int(runs["iterations"]), steps=int(runs["steps"]),
+              duration=float(runs["duration"]), world=world)
+    exp = build(ENTRY, **ov, backend=str(runs["backend"]))
+    gaits = np.concatenate([np.asarray(runs["x0"])[None]] + [runs[f"{a}_best_x"] for a in runs["arms"]])
+    return exp, np.asarray(exp.problem.space.expand(jnp.asarray(gaits)))
+
+
+def noise_curve(runs: dict, noise_trials: int, world: str = "shipped", levels=NOISE_LEVELS_DEG) -> dict:
+    """x0 and every best of ``runs`` walked natively ``noise_trials`` times at each servo-offset SD of ``levels``
+    (degrees, :func:`noise_offsets`), in one batch: ``curve_deg`` (L,), ``curve_f`` / ``curve_fallen``
+    (L, noise_trials, 1 + arms x seeds)."""
+    exp, full = _experiment_and_gaits(runs, world)
+    n, k, nu, m = len(full), int(noise_trials), exp.simulator.robot.nu, len(levels)
+    native = dataclasses.replace(exp.simulator, backend="native")
+    off = np.concatenate([noise_offsets(d, k, n, nu) for d in levels]).reshape(-1, nu)
+    w = _walks(native, np.concatenate([full] * (k * m)), off)
+    return dict(curve_deg=np.asarray(levels, np.float64), curve_f=w["f"].reshape(m, k, n),
+                curve_fallen=w["fallen"].reshape(m, k, n))
+
+
 def rewalk(runs: dict, noise_trials: int, world: str = "shipped") -> dict:
     """The re-walks of the arms of ``runs`` (:func:`.records.load_runs` without them): ``noise_trials``,
     ``resim_<field>`` (1 + arms x seeds,) for field in f, fallen, fall_time, support, torso (native),
     ``noisy_f``/``noisy_fallen`` (noise_trials, 1 + arms x seeds), :func:`transfer_walks`' fields,
     ``rigid_f``/``rigid_fallen`` (1 + arms x seeds,) and ``report`` (the repr of ``{"x0": ..., "best": ...}``,
     native)."""
-    ov = dict(chains=int(runs["chains"]), iterations=int(runs["iterations"]), steps=int(runs["steps"]),
-              duration=float(runs["duration"]), world=world)
-    exp = build(ENTRY, **ov, backend=str(runs["backend"]))
-    arms_ = [str(a) for a in runs["arms"]]
-    gaits = np.concatenate([np.asarray(runs["x0"])[None]] + [runs[f"{a}_best_x"] for a in arms_])
-    full = np.asarray(exp.problem.space.expand(jnp.asarray(gaits)))
+    exp, full = _experiment_and_gaits(runs, world)
     n, k, nu = len(full), int(noise_trials), exp.simulator.robot.nu
     native = dataclasses.replace(exp.simulator, backend="native")
-    off = np.deg2rad(NOISE_DEG) * np.asarray(jax.random.normal(jax.random.PRNGKey(NOISE_KEY_SEED), (k, n, nu)))
+    off = noise_offsets(NOISE_DEG, k, n, nu)
     both = _walks(native, np.concatenate([full] * (k + 1)),
                   np.concatenate([np.zeros((1, n, nu)), off]).reshape(-1, nu))  # one batch: noiseless, then noisy
     out = {"noise_trials": np.int64(k)}
@@ -92,10 +120,18 @@ def rewalk(runs: dict, noise_trials: int, world: str = "shipped") -> dict:
 
 def run(budget, out, log=print) -> pathlib.Path:
     """The ``after`` stage of the study folder ``out`` at ``budget`` (the study's ``Budget``): its
-    :func:`rewalk`, written to ``out/rewalks.npz``; skipped when that file is there."""
-    path = pathlib.Path(out) / records.REWALKS
+    :func:`rewalk` into ``out/rewalks.npz``, then its :func:`noise_curve` into ``out/noise_curve.npz``; each
+    skipped when its file is there."""
+    out = pathlib.Path(out)
+    path, curve = out / records.REWALKS, out / records.CURVE
     if path.exists():
         log(f"rewalks: complete ({path})")
-        return path
-    log(f"rewalks: x0 and every best walked again ({budget.noise_trials} noisy re-walks each) -> {path}")
-    return write_runs(path, rewalk(records.load_runs(out, rewalks=None), budget.noise_trials, budget.world))
+    else:
+        log(f"rewalks: x0 and every best walked again ({budget.noise_trials} noisy re-walks each) -> {path}")
+        write_runs(path, rewalk(records.load_runs(out, rewalks=None), budget.noise_trials, budget.world))
+    if curve.exists():
+        log(f"noise curve: complete ({curve})")
+    else:
+        log(f"noise curve: {budget.noise_trials} walks at each of {NOISE_LEVELS_DEG} deg -> {curve}")
+        write_runs(curve, noise_curve(records.load_runs(out, rewalks=None), budget.noise_trials, budget.world))
+    return path
