@@ -13,6 +13,7 @@ from mjxgait.papers.lima import analysis, records, study
 from mjxgait.papers.lima.config import LimaConfig
 from mjxgait.papers.lima.experiment import control, ssa
 from mjxgait.study import presets
+from mjxgait.study.claims import VERDICTS
 
 STORED = pathlib.Path(__file__).resolve().parent.parent / "notebooks" / "lima"
 X0 = np.zeros(100, np.float32)
@@ -33,7 +34,8 @@ def _runs(seeds=3, iterations=4, chains=2, n_solutions=(1, 2, 2), sa=True, f_x0=
            "chains": np.int64(chains), "iterations": np.int64(iterations), "steps": np.int64(2),
            "duration": np.float64(0.5), "noise_trials": np.int64(k), "device": np.array("cpu"),
            "backend": np.array("native"), "robot": np.array("simtwo_humanoid10_mipsd"),
-           "key": np.array([0, 12], np.uint32), "arms": np.array(arms_), "report": np.array(_report())}
+           "key": np.array([0, 12], np.uint32), "arms": np.array(arms_), "report": np.array(_report()),
+           "world": np.array("shipped")}
     for a, top in (("ssa", 0.12), ("sa", 0.10))[: 2 if sa else 1]:
         best = np.tile(np.linspace(f_x0, top, iterations, dtype=np.float32), (seeds, 1))
         out.update({f"{a}_best": best, f"{a}_evaluations": ev, f"{a}_done": np.zeros((seeds, iterations), bool),
@@ -59,12 +61,13 @@ def _runs(seeds=3, iterations=4, chains=2, n_solutions=(1, 2, 2), sa=True, f_x0=
 
 def test_budget_presets_are_the_notebooks_budgets():
     paper, smoke = study.budget("paper"), study.budget("smoke")
-    assert paper == study.Budget(seeds=32, chains=64, iterations=46, steps=15, duration=4.4, control=True, noise_trials=8)
-    assert paper.chains * paper.iterations == 2944  # the paper's 2942 walks per run (§4)
+    assert paper == study.Budget(seeds=32, chains=64, iterations=136, steps=45, duration=4.4, control=True,
+                                 noise_trials=8, world="converged")
+    assert paper.chains * (paper.steps + 1) == 2944  # the first outer iteration: the paper's 2942 walks (§4)
     assert smoke == study.Budget(seeds=2, chains=4, iterations=3, steps=2, duration=0.5, control=True, noise_trials=2)
     assert study.overrides(smoke) == {"chains": 4, "iterations": 3, "steps": 2, "duration": 0.5}
     assert study.overrides(dataclasses.replace(smoke, world="converged"))["world"] == "converged"
-    assert analysis.budget_line(paper) == ("budget: 32 seeds x 46 iterations x 64 chains, 15 SA steps per outer "
+    assert analysis.budget_line(paper) == ("budget: 32 seeds x 136 iterations x 64 chains, 45 SA steps per outer "
                                            "iteration, 4.4 s walks, control=True, 8 noisy re-walks")
     cfg = LimaConfig()
     assert (cfg.chains, cfg.iterations, cfg.steps, cfg.duration) == (paper.chains, paper.iterations, paper.steps,
@@ -72,9 +75,36 @@ def test_budget_presets_are_the_notebooks_budgets():
     assert 3 * paper.steps == paper.iterations - 1  # three outer iterations: the stopping rule (patience 2) can fire
     with pytest.raises(ConfigError, match="unknown lima budget"):
         study.budget("full")
-    for bad in ({"chains": 0}, {"duration": 0.0}, {"world": "moon"}):
-        with pytest.raises(ConfigError, match=next(iter(bad))):
+    for bad in ({"chains": 0}, {"duration": 0.0}, {"world": "moon"}, {"steps": 50, "iterations": 40}):
+        with pytest.raises(ConfigError, match=next(iter(bad)) if "steps" not in bad else "no whole outer iteration"):
             presets(study.Budget, bad=bad)
+
+
+def test_every_outer_iteration_is_a_whole_anneal_of_the_papers_size():
+    """Issue 39 item 3: SSA's outer iteration is one SA solve of the paper's 2942 walks (§3, §4), not a third of
+    them; the stored runs keep their own layout (three 15-step anneals in 46 iterations)."""
+    s = ssa(LimaConfig())
+    assert s.steps == 45 and s.chains * (s.steps + 1) == 2944 and LimaConfig().iterations == 1 + 3 * s.steps
+    assert study.BUDGETS["paper6"] == study.Budget(seeds=6, **study.LEGACY)
+    for name in ("cpu20", "cpu20-shipped", "paper-shipped", "paper-ssa"):
+        b = study.budget(name)
+        assert b.iterations == 1 + study.OUTER * b.steps, name
+    p2p = study.budget("p2p")
+    assert (p2p.chains, p2p.steps, p2p.iterations, p2p.control, p2p.world) == (1, 2942, 2943, False, "converged")
+    cpu = study.budget("cpu20")
+    assert cpu.world == "converged" and study.budget("cpu20-shipped").world == "shipped"
+    assert study.STUDY.walks("cpu20") == 2 * 20 * 16 * 109  # 69760 walks: about 1 h 50 min at 0.092 s a walk
+
+
+def test_ssa_vs_sa_is_an_equivalence_claim_with_a_fixed_margin_and_enough_seeds():
+    c = study.CLAIM_SA
+    assert (c.test, c.alternative, c.source) == ("equivalence", "two-sided", "ours")
+    assert c.margin == pytest.approx(0.05 * 0.089202) and c.effect == pytest.approx(c.margin / study.SD_GUESS_M)
+    needed = study.seeds_needed()
+    assert needed is not None and study.SEEDS >= max(20, needed) and study.budget("cpu20").seeds == study.SEEDS
+    assert study.tost_power(needed) >= 0.8 > study.tost_power(needed - 1)
+    assert study.tost_power(6) < 0.5 < 0.8 <= study.tost_power(study.SEEDS)
+    assert study.budget("paper").seeds >= study.SEEDS
 
 
 def test_arms_are_ssa_and_the_paired_plain_sa_control():
@@ -164,22 +194,85 @@ def test_on_bound_counts_coordinates_within_the_tolerance():
     assert analysis.on_bound_line("sa", ob).startswith("SA: share of best coordinates on a bound 2.0 % (lower 1.5 %, upper 0.5 %)")
 
 
-def test_verdict_thresholds():
-    far, short = np.array([90, 96, 100, 110, 94, 120.0]), np.array([20, 30, 25, 28, 35, 40.0])
-    assert analysis.claim1_verdict(far) == "holds" and analysis.claim1_verdict(short) == "not reproduced"
-    assert analysis.claim1_verdict(np.array([60, 130, 70, 120, 80, 90.0])) == "inconclusive"  # median 85, not significantly below
-    assert analysis.claim1_verdict(short[:5]).startswith("inconclusive (too few seeds")
-    assert analysis.claim2_verdict(np.array([1, 1, 2, 0])) == ("holds", 0.5)
-    assert analysis.claim2_verdict(np.array([1, 2, 2])) == ("partly", pytest.approx(1 / 3))
-    assert analysis.claim2_verdict(np.array([2, 2, 0]))[0] == "not reproduced"
-    assert analysis.compare_verdict(None, 1.0).startswith("not tested")
-    assert analysis.compare_verdict(0.2, 1.0) == "no significant difference"
-    assert analysis.compare_verdict(0.01, -1.0) == "plain SA better" and analysis.compare_verdict(0.01, 1.0) == "SSA better"
-    nz = analysis.Noisy(x0=0.1, best=np.full(8, 0.13), improvement=np.full(8, 30.0), retained=0.5, p=0.004, falls=0)
-    assert analysis.noise_verdict(nz) == "holds"
-    assert analysis.noise_verdict(dataclasses.replace(nz, improvement=np.full(8, 10.0))) == "partly"
-    assert analysis.noise_verdict(dataclasses.replace(nz, p=0.3)) == "not reproduced"
-    assert analysis.noise_verdict(dataclasses.replace(nz, p=None)).startswith("not tested")
+def test_walks_to_best_and_best_within_on_hand_made_histories():
+    best = np.array([[1.0, 2.0, 2.0, 3.0, 3.0], [1.0, 1.0, 1.0, 1.0, 1.0], [0.0, 5.0, 5.0, 5.0, 5.0]])
+    ev = np.array([[2, 4, 6, 8, 10]] * 3)
+    assert analysis.walks_to_best(best, ev).tolist() == [8, 2, 4]  # first reached, not last improved
+    assert analysis.best_within(best, ev, 5).tolist() == [2.0, 1.0, 5.0]  # iterations with <= 5 walks
+    assert analysis.best_within(best, ev, 1).tolist() == [1.0, 1.0, 0.0]  # none: the first iteration
+    assert analysis.best_within(best, ev, 100).tolist() == [3.0, 1.0, 5.0]
+    runs = _runs()  # best-so-far rises every iteration: the final best is reached at the last one (8 walks)
+    assert analysis.walks_to_best_text(runs) == ("walks to the final best per seed: SSA median 8 [8, 8] of 8 "
+                                                 "(0 of 3 seeds inside the first outer iteration, 6 walks); "
+                                                 "SA median 8 [8, 8] of 8")
+
+
+def _seeds(n=20, sd=0.001, seed=0):
+    return np.random.default_rng(seed).normal(0.0, sd, n)
+
+
+def test_ssa_vs_sa_verdicts_on_the_layer():
+    runs = _runs(seeds=20, n_solutions=[1] * 20)
+    runs["sa_best_f"] = runs["ssa_best_f"] + _seeds().astype(np.float32)  # within a quarter of the margin
+    v = {x.claim.id: x for x in analysis.verdicts(runs)}
+    assert v["SSA vs SA"].verdict == "holds" and v["SSA vs SA"].n == 20
+    runs["sa_best_f"] = runs["ssa_best_f"] + 0.02 + _seeds().astype(np.float32)  # SA 20 mm better
+    assert {x.claim.id: x for x in analysis.verdicts(runs)}["SSA vs SA"].verdict == "fails"
+    few = _runs(seeds=6, n_solutions=[1] * 6)
+    few["sa_best_f"] = few["ssa_best_f"] + 0.003 + _seeds(6, 0.004).astype(np.float32)
+    w = {x.claim.id: x for x in analysis.verdicts(few)}["SSA vs SA"]
+    assert w.verdict == "inconclusive" and w.power == pytest.approx(study.tost_power(6))
+    ssa_only = {x.claim.id: x for x in analysis.verdicts(_runs(sa=False))}["SSA vs SA"]
+    assert ssa_only.verdict == "not testable"
+
+
+def test_paper_claims_are_judged_with_the_four_words():
+    runs = _runs(seeds=8, n_solutions=[1] * 7 + [2])
+    v = {x.claim.id: x for x in analysis.verdicts(runs)}
+    assert v["1"].verdict == "fails" and v["1"].estimate == pytest.approx(50.0)  # +50 % every seed: below +95 %
+    assert v["2"].verdict == "inconclusive" and v["2"].estimate == pytest.approx(7 / 8)  # binomial: p = 0.07
+    runs["ssa_best"][:, -1] = runs["ssa_best"][:, 0] * 2.0  # +100 % at the last iteration (8 walks <= 2944)
+    runs["ssa_best"] += _seeds(8, 1e-3)[:, None].astype(np.float32)
+    assert {x.claim.id: x for x in analysis.verdicts(runs)}["1"].verdict == "holds"
+    runs["ssa_n_solutions"] = np.ones(8, np.int32) * 2
+    assert {x.claim.id: x for x in analysis.verdicts(runs)}["2"].verdict == "fails"
+    assert {x.verdict for x in analysis.verdicts(runs)} <= set(VERDICTS)
+
+
+def test_noise_verdict_is_a_curve_of_the_retained_gain():
+    runs = _runs(seeds=8, n_solutions=[1] * 8, k=3)
+    n = 1 + 2 * 8
+    g = np.concatenate([[0.08], np.full(8, 0.12), np.full(8, 0.10)])  # x0, SSA bests (gain 40 mm), SA bests
+    levels = np.array([0.1, 1.0])
+    keep = np.array([0.9, -0.5])  # the bests keep 90 % of their gain at 0.1 deg, fall 20 mm under x0 at 1 deg
+    f = np.empty((2, 3, n))
+    for i, share in enumerate(keep):
+        f[i] = 0.07 + (g - 0.08) * share + _seeds(n, 1e-4, i)  # x0 walks 0.07 m under noise
+    runs.update(curve_deg=levels, curve_f=f)
+    lv, r = analysis.retained_curve(runs)
+    np.testing.assert_allclose(lv, levels)
+    np.testing.assert_allclose(r, keep, atol=0.02)
+    v = [x for x in analysis.verdicts(runs) if x.claim.id.startswith("noise")]
+    assert [x.claim.id for x in v] == ["noise (0.1°)", "noise (1°)"] and [x.verdict for x in v] == ["holds", "fails"]
+    assert all(x.claim.source == "ours" for x in v)
+    assert analysis.noise_curve_text(runs).endswith("0.1° 90 %, 1° -50 %")
+    del runs["curve_f"], runs["curve_deg"]  # a folder without the curve: the re-walks' one level
+    assert [x.claim.id for x in analysis.verdicts(runs) if x.claim.id.startswith("noise")] == ["noise (0.5°)"]
+
+
+def test_a_verdict_that_differs_between_the_timesteps_is_dt_dependent():
+    from mjxgait.study import Verdict
+
+    def v(cid, word):
+        return Verdict(dataclasses.replace(study.CLAIM1, id=cid), word, "")
+
+    labels = analysis.dt_labels({"shipped": [v("1", "fails"), v("2", "holds")],
+                                 "converged": [v("1", "fails"), v("2", "inconclusive")]})
+    assert labels == {"1": "fails", "2": "dt-dependent (shipped: holds, converged: inconclusive)"}
+    assert analysis.dt_labels({"shipped": [v("1", "holds")], "converged": []}) == {
+        "1": "dt-dependent (shipped: holds, converged: not run)"}
+    block = analysis.results_block({"shipped": _runs(), "converged": _runs()})
+    assert "**shipped world**" in block and "**converged world**" in block and "dt-dependent" not in block
 
 
 def test_recount_applies_the_counting_rule_to_the_recorded_results():
@@ -211,13 +304,15 @@ def test_tables_and_summary_on_hand_made_runs():
     assert speed[0].startswith("SSA: 83.33 ms per walk of 0.5 s")  # 2 s / (3 seeds x 8 walks)
     assert speed[1] == "median seed reaches +25 % after 6 evaluations"  # 0.08, 0.093, 0.107, 0.12
     text = analysis.summary(runs)
-    assert "**f(x0) = 0.080 m** (paper 0.089 m) on the simtwo_humanoid10_mipsd model, without falling" in text
-    assert "improves x0 by 95 % (2942 iterations): inconclusive (too few seeds for a test)** at this budget. Median over 3 seeds of best / f(x0) - 1 = +50 %" in text
-    assert "**SSA vs plain SA at equal walks (paired by seed): not tested (too few seeds).**" in text
-    assert "SSA − SA per seed median +20.0 mm (too few seeds for a test)." in text
-    assert "**Claim 2, one solution: partly** (33 % of seeds found exactly one; counts [0, 1, 2]; stopping rule fired in 1 of 3 runs)" in text
-    assert "**Works in a noisy system (§5): not tested (too few seeds).**" in text
-    assert "x0 0.072 m, SSA bests median 0.108 m (+50 % over the noisy x0, 90 % of the noiseless gain kept)" in text
+    assert "**f(x0) = 0.080 m** (paper 0.089 m) on the simtwo_humanoid10_mipsd model in the shipped world, without falling" in text
+    assert "improves x0 by 95 % (2942 iterations): **1: inconclusive** (inconclusive at n = 3: +50 [" in text
+    assert "Median SSA improvement +50 % (+50 … +50 %) with 8 walks per seed" in text
+    assert "**SSA vs SA (ours): inconclusive** (inconclusive at n = 3: +0.02 [" in text
+    assert "SSA − SA per seed median +20.0 mm." in text
+    assert "walks to the final best per seed: SSA median 8" in text
+    assert "**2: inconclusive**" in text and "counts [0, 1, 2], stopping rule fired in 1 of 3 runs" in text
+    assert "0.5° **inconclusive** (gain +36.0 mm, p = 0.25, n = 3)" in text  # 0.9 x (0.12 - 0.08)
+    assert "share of the noiseless gain kept by the bests' noisy walks over x0's, 0.5° 90 %" in text
     assert "**Falls:** 0 of 3 SSA bests fall" in text and "0.120 m in 0.5 s (24.0 cm/s)" in text
     assert "rarely binding" in text
     falls = analysis.falls_text(runs).splitlines()
@@ -228,23 +323,12 @@ def test_tables_and_summary_on_hand_made_runs():
     old = {k: v for k, v in runs.items() if not k.startswith("transfer_")}  # a file from before: re-walked natively
     assert analysis.transfer_text(old).startswith("SSA: native - native per best median +1.0 mm")
     ssa_only = analysis.summary(_runs(sa=False, n_solutions=(1, 1, 1)))
-    assert "plain SA" not in ssa_only and "one solution: holds" in ssa_only
+    assert "; SA median" not in ssa_only and " SA median +" not in ssa_only and "**SSA vs SA (ours): not testable** (this folder holds no control arm)" in ssa_only
     lines = analysis.runs_text(runs, "r.npz").splitlines()
     assert lines[0] == analysis.budget_line(study.Budget(seeds=3, chains=2, iterations=4, steps=2, duration=0.5, noise_trials=2))
     assert lines[2] == ("ssa: 3 seeds x 4 iterations x 2 chains = 24 walks of 0.5 s in 2.0 s wall (compilation included) "
                         "on cpu, backend native")
     assert lines[4] == "runs file: r.npz | arms: ['ssa', 'sa'] | recorded on: cpu | backend: native"
-
-
-def test_noisy_verdict_on_enough_seeds():
-    runs = _runs(seeds=8, n_solutions=[1] * 8, k=3)
-    rng = np.random.default_rng(0)
-    runs["noisy_f"] = runs["noisy_f"] + rng.normal(0, 1e-3, runs["noisy_f"].shape).astype(np.float32)
-    nz = analysis.noisy(runs)
-    assert nz.p is not None and nz.p < 0.01 and np.median(nz.improvement) == pytest.approx(50, abs=3)
-    assert "Works in a noisy system (§5): holds" in analysis.summary(runs)
-    runs["noisy_f"][:, 1:9] = runs["noisy_f"][:, :1] - 0.01  # every best worse than x0 under noise
-    assert analysis.noise_verdict(analysis.noisy(runs)) == "not reproduced"
 
 
 def test_figures_draw_every_seed_and_the_median():
@@ -263,22 +347,34 @@ def test_figures_draw_every_seed_and_the_median():
 
 
 def test_the_stored_runs_give_the_readme_numbers():
-    """The lima page (docs/papers/lima.md) quotes the stored runs: recompute its numbers from the file."""
+    """The lima page (docs/papers/lima.md) quotes the stored runs: its results block is :func:`analysis.results_block`
+    of the stored folder, and its other numbers are recomputed from it."""
     runs = records.load_runs(STORED)
     from docs_text import page
     sec = page("papers/lima")
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("lima_results_block", STORED.parent.parent / "scripts" / "lima_results_block.py")
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    block = sec.split(gen.START)[1].split(gen.END)[0]
+    assert gen.replaced(sec, gen.block()) == sec  # the page holds the generated block
+    if gen.folders() == {"shipped": STORED}:
+        assert block == analysis.results_block({"shipped": runs})
     f_x0 = float(runs["f_x0"])
     assert f"f(x0) = {f_x0:.3f} m" in sec
     imp = analysis.improvement(runs["ssa_best_f"], f_x0)
     assert f"+{np.median(imp):.0f} %" in sec
-    assert f"{runs['ssa_best_f'].max():.3f} m" in sec
     b = analysis.recorded_budget(runs)
     assert f"{b.seeds} seeds" in sec and f"{b.chains} chains" in sec
-    v2, one = analysis.claim2_verdict(runs["ssa_n_solutions"])
-    assert f"one solution: {v2}" in sec
-    if "sa" in analysis.arms(runs):
-        p = analysis.paired_test(runs["ssa_best_f"], runs["sa_best_f"])
-        dm = float(np.median(runs["ssa_best_f"] - runs["sa_best_f"]))
-        assert analysis.compare_verdict(p, dm) in sec
-    assert analysis.noise_verdict(analysis.noisy(runs)).split(" (")[0] in sec
-    assert int(analysis.resim(runs, "resim_fallen", "ssa").sum()) == 0 or "fall" in sec
+    for w in ("partly", "not reproduced", "no significant difference"):
+        assert w not in block
+
+
+def test_the_stored_noise_curve_reuses_the_rewalks_offsets():
+    """notebooks/lima/noise_curve.npz: at 0.5 deg the curve's walks are the re-walks' noisy walks (the same unit
+    draws scaled), so the curve and the re-walks agree where they meet."""
+    runs = records.load_runs(STORED)
+    i = list(runs["curve_deg"]).index(study.NOISE_DEG)
+    np.testing.assert_array_equal(runs["curve_f"][i], runs["noisy_f"])
+    assert runs["curve_f"].shape == (4, int(runs["noise_trials"]), 13)

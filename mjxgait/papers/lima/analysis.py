@@ -1,6 +1,8 @@
 """The lima study's analysis: the tables, statistics, verdicts and figures of the notebook
 (``notebooks/lima.ipynb``), as small functions over one flat record of the runs
-(:func:`.records.load_runs` of a study folder; :mod:`.study` declares the budgets, arms and claims).
+(:func:`.records.load_runs` of a study folder; :mod:`.study` declares the budgets, arms and claims). The
+verdicts are :func:`mjxgait.study.judge`'s four words (:func:`verdicts`); one that differs between the two
+timesteps is "dt-dependent" (:func:`dt_labels`); :func:`results_block` is the documentation page's block.
 """
 
 from __future__ import annotations
@@ -13,10 +15,10 @@ import numpy as np
 from mjxgait.papers.lima.config import LimaConfig
 from mjxgait.papers.lima.gait import JOINTS, LIMA_COLUMNS
 from mjxgait.papers.lima.records import load_runs  # noqa: F401  (the notebook reads the folder through here)
-from mjxgait.papers.lima.study import NOISE_DEG, PAPER_IMPROVEMENT, Budget, overrides
-from mjxgait.study import stats
+from mjxgait.papers.lima.study import (CLAIM1, CLAIM2, CLAIM_NOISE, CLAIM_SA, NOISE_DEG, PAPER_F_X0, PAPER_WALKS,
+                                       Budget, overrides)
+from mjxgait.study import Verdict, judge, markdown, not_testable, stats
 
-PAPER_F_X0 = 0.089202  # m, f(x0) (§4)
 PAPER_BEST = 0.174153  # m, the SSA optimum (§4)
 PAPER_SECONDS = 3030.0  # s on an Intel Core i7-2600 3.4 GHz (§4)
 PAPER_ITERATIONS = 2942  # (§4)
@@ -88,6 +90,34 @@ def evaluations_to_gain(best: np.ndarray, evaluations: np.ndarray, f_x0: float, 
     med = np.median(best, axis=0)
     hit = np.nonzero(med >= (1 + gain) * float(f_x0))[0]
     return int(np.median(evaluations, axis=0)[hit[0]]) if len(hit) else None
+
+
+def best_within(best: np.ndarray, evaluations: np.ndarray, walks: int) -> np.ndarray:
+    """Per seed, the best-so-far after at most ``walks`` walks: ``best`` and ``evaluations`` (seeds, iterations),
+    read at each seed's last iteration with ``evaluations <= walks`` (its first iteration where none is)."""
+    last = np.maximum((np.asarray(evaluations) <= walks).sum(axis=1) - 1, 0)
+    return np.asarray(best)[np.arange(len(last)), last]
+
+
+def walks_to_best(best: np.ndarray, evaluations: np.ndarray) -> np.ndarray:
+    """Per seed, the walks until the run's final best was first reached: ``evaluations`` at the first iteration
+    whose best-so-far equals the last one (``best``, ``evaluations`` (seeds, iterations))."""
+    best, ev = np.asarray(best), np.asarray(evaluations)
+    first = np.argmax(best >= best[:, -1:], axis=1)
+    return ev[np.arange(len(first)), first].astype(np.int64)
+
+
+def walks_to_best_text(runs: dict) -> str:
+    """Per arm, the walks each seed took to its final best (:func:`walks_to_best`): median [min, max] of all."""
+    parts = []
+    for a in arms(runs):
+        w = walks_to_best(runs[f"{a}_best"], runs[f"{a}_evaluations"])
+        total = int(np.median(runs[f"{a}_evaluations"][:, -1]))
+        parts.append(f"{a.upper()} median {np.median(w):.0f} [{w.min()}, {w.max()}] of {total}")
+        if a == "ssa" and int(runs["steps"]) * int(runs["chains"]) < total:
+            first = int(runs["chains"]) * (int(runs["steps"]) + 1)
+            parts[-1] += f" ({int(np.sum(w <= first))} of {len(w)} seeds inside the first outer iteration, {first} walks)"
+    return "walks to the final best per seed: " + "; ".join(parts)
 
 
 def numbers_table(runs: dict) -> str:
@@ -222,49 +252,15 @@ def median_ci(values: np.ndarray, level: float = 0.95, resamples: int = 2000, se
     return float(np.quantile(med, a)), float(np.quantile(med, 1 - a))
 
 
-def claim1_verdict(improvement: np.ndarray) -> str:
-    """Claim 1 (§4: +95 %) from the seeds' improvements (%): "not reproduced" when they lie below
-    +95 % (one-sided Wilcoxon signed-rank test of improvement - 95, p < 0.05), "holds" when they do
-    not and their median reaches +95 %, else "inconclusive" (also with fewer than 6 seeds)."""
-    imp = np.asarray(improvement, np.float64)
-    p = _wilcoxon(imp - PAPER_IMPROVEMENT, alternative="less")
-    if p is None:
-        return "inconclusive (too few seeds for a test)"
-    if p < 0.05:
-        return "not reproduced"
-    return "holds" if np.median(imp) >= PAPER_IMPROVEMENT else "inconclusive"
-
-
-def claim2_verdict(n_solutions: np.ndarray) -> tuple[str, float]:
-    """Claim 2 (§4: SSA "was capable to identify only one solution"): the share of seeds with
-    exactly one solution; "holds" when at least half, "partly" when any, else "not reproduced"."""
-    one = float(np.mean(n_solutions == 1))
-    return ("holds" if one >= 0.5 else "partly" if one > 0 else "not reproduced"), one
-
-
 def _wilcoxon(d: np.ndarray, alternative: str = "two-sided", min_seeds: int = 6):
-    """The signed-rank p of the differences ``d`` (:func:`mjxgait.study.stats.wilcoxon`: exact at these
-    sizes, the p scipy gave the stored verdicts); None below ``min_seeds``, 1 when every difference is 0."""
+    """The signed-rank p of the differences ``d`` (:func:`mjxgait.study.stats.wilcoxon`); None below
+    ``min_seeds``, 1 when every difference is 0."""
     d = np.asarray(d, np.float64)
     if len(d) < min_seeds:
         return None
     if np.all(d == 0):
         return 1.0
     return float(stats.wilcoxon(d, alternative=alternative).p)
-
-
-def paired_test(ssa_best_f: np.ndarray, sa_best_f: np.ndarray, min_seeds: int = 6):
-    """Wilcoxon signed-rank p of SSA against the control, paired by seed; None below ``min_seeds``."""
-    return _wilcoxon(np.asarray(ssa_best_f) - np.asarray(sa_best_f), min_seeds=min_seeds)
-
-
-def compare_verdict(p: float | None, median_diff: float) -> str:
-    """SSA vs plain SA at equal walks: which is better at p < 0.05 (paired), else no difference."""
-    if p is None:
-        return "not tested (too few seeds)"
-    if p >= 0.05:
-        return "no significant difference"
-    return "SSA better" if median_diff > 0 else "plain SA better"
 
 
 def resim(runs: dict, field: str, arm: str | None = None) -> np.ndarray:
@@ -278,37 +274,78 @@ def resim(runs: dict, field: str, arm: str | None = None) -> np.ndarray:
     return v[..., 1 + i * n: 1 + (i + 1) * n]
 
 
-@dataclasses.dataclass(frozen=True)
-class Noisy:
-    """The bests re-walked in the noisy system (:data:`NOISE_DEG`): per seed the mean over the
-    noisy walks, against x0's mean over its noisy walks."""
-
-    x0: float  # mean noisy f(x0), m
-    best: np.ndarray  # (seeds,) mean noisy f(best)
-    improvement: np.ndarray  # (seeds,) percent over the noisy x0
-    retained: float  # median noisy gain / median noiseless gain
-    p: float | None  # Wilcoxon, one-sided: noisy f(best) > noisy f(x0)
-    falls: int  # noisy walks of the bests that fell (of seeds x trials)
+def noise_gains(runs: dict, arm: str = "ssa") -> tuple[np.ndarray, np.ndarray]:
+    """The noise curve of ``arm``: the servo-offset SDs (L,) degrees and per level and seed the mean of its best's
+    noisy walks minus x0's (L, seeds), m; from the folder's noise curve (:func:`.rewalks.noise_curve`), else the
+    re-walks' one level :data:`NOISE_DEG`."""
+    if "curve_f" in runs:
+        levels, f = np.asarray(runs["curve_deg"], np.float64), np.asarray(runs["curve_f"], np.float64)
+    else:
+        levels, f = np.array([NOISE_DEG]), np.asarray(runs["noisy_f"], np.float64)[None]
+    return levels, resim({"noisy": f, **runs}, "noisy", arm).mean(axis=1) - f[..., 0].mean(axis=1)[:, None]
 
 
-def noisy(runs: dict, arm: str = "ssa") -> Noisy:
-    fx0 = float(np.mean(resim(runs, "noisy_f")))
-    best = resim(runs, "noisy_f", arm).mean(axis=0)
-    gain0 = np.median(runs[f"{arm}_best_f"]) - float(runs["f_x0"])
-    retained = float((np.median(best) - fx0) / gain0) if gain0 != 0 else float("nan")
-    falls = int(resim(runs, "noisy_fallen", arm).sum())
-    return Noisy(x0=fx0, best=best, improvement=100 * (best / fx0 - 1), retained=retained,
-                 p=_wilcoxon(best - fx0, alternative="greater"), falls=falls)
+def retained_curve(runs: dict, arm: str = "ssa") -> tuple[np.ndarray, np.ndarray]:
+    """Per noise level (:func:`noise_gains`), the median noisy gain over x0 as a share of the median noiseless
+    gain (``best_f - f(x0)``): 1 = the whole gain kept, 0 = none, < 0 = worse than x0 (ours, no threshold)."""
+    levels, g = noise_gains(runs, arm)
+    gain0 = float(np.median(runs[f"{arm}_best_f"]) - float(runs["f_x0"]))
+    return levels, (np.median(g, axis=1) / gain0 if gain0 != 0 else np.full(len(levels), np.nan))
 
 
-def noise_verdict(nz: Noisy) -> str:
-    """§5 "even in a noisily system": "holds" when the bests beat x0 under noise (p < 0.05) by a
-    median of at least +25 %, "partly" when they beat it (p < 0.05) by less, else "not reproduced"."""
-    if nz.p is None:
-        return "not tested (too few seeds)"
-    if nz.p >= 0.05:
-        return "not reproduced"
-    return "holds" if np.median(nz.improvement) >= 25 else "partly"
+def noise_curve_text(runs: dict, arm: str = "ssa") -> str:
+    """The retained gain at each noise level (:func:`retained_curve`), one line, marked ours."""
+    levels, r = retained_curve(runs, arm)
+    return ("noise curve (ours: the paper names no level): share of the noiseless gain kept by the bests' noisy "
+            "walks over x0's, " + ", ".join(f"{d:g}° {100 * v:.0f} %" for d, v in zip(levels, r)))
+
+
+def verdicts(runs: dict) -> list[Verdict]:
+    """Every claim of :mod:`.study` judged on the folder's record (:func:`mjxgait.study.judge`): claim 1 on the
+    improvement of SSA's best within :data:`PAPER_WALKS` walks, SSA vs SA on the paired final bests (not testable
+    without the control), claim 2 on the seeds with one solution, the noise claim once per level of the curve."""
+    f_x0 = float(runs["f_x0"])
+    out = [judge(CLAIM1, improvement(best_within(runs["ssa_best"], runs["ssa_evaluations"], PAPER_WALKS), f_x0))]
+    if "sa" in arms(runs):
+        out.append(judge(CLAIM_SA, runs["ssa_best_f"], runs["sa_best_f"]))
+    else:
+        out.append(not_testable(CLAIM_SA, "this folder holds no control arm"))
+    ns = np.asarray(runs["ssa_n_solutions"])
+    out.append(judge(CLAIM2, int(np.sum(ns == 1)), len(ns)))
+    levels, g = noise_gains(runs)
+    out += [judge(dataclasses.replace(CLAIM_NOISE, id=f"noise ({d:g}°)"), row) for d, row in zip(levels, g)]
+    return out
+
+
+def dt_labels(by_world: dict[str, list[Verdict]]) -> dict[str, str]:
+    """``{claim id: label}`` over the verdicts of one study at several timesteps (``{world: verdicts}``): the
+    verdict where every world gives the same, else "dt-dependent (shipped: …, converged: …)"."""
+    ids = list(dict.fromkeys(v.claim.id for vs in by_world.values() for v in vs))
+    out = {}
+    for i in ids:
+        words = {w: v.verdict for w, vs in by_world.items() for v in vs if v.claim.id == i}
+        same = len(set(words.values())) == 1 and len(words) == len(by_world)
+        out[i] = next(iter(words.values())) if same else "dt-dependent (" + ", ".join(
+            f"{w}: {words.get(w, 'not run')}" for w in by_world) + ")"
+    return out
+
+
+def results_block(by_world: dict[str, dict]) -> str:
+    """The documentation page's results block (docs/papers/lima.md, between its ``lima-results`` markers) from the
+    study folders' records by world (``{"shipped": runs, "converged": runs}``, those that exist): per world the
+    budget, f(x0), the walks to the best and the noise curve, the verdict table; then the label of every claim
+    over the worlds (:func:`dt_labels`)."""
+    parts, judged = [], {}
+    for world, runs in by_world.items():
+        b = recorded_budget(runs)
+        judged[world] = verdicts(runs)
+        parts.append(f"**{world} world** ({b.seeds} seeds x {b.iterations} iterations x {b.chains} chains, "
+                     f"{b.steps} SA steps per outer iteration; f(x0) = {float(runs['f_x0']):.4f} m)\n\n"
+                     f"- {walks_to_best_text(runs)}\n- {noise_curve_text(runs)}\n\n{markdown(judged[world])}")
+    labels = dt_labels(judged)
+    parts.append("Labels over the worlds run: " + "; ".join(f"{i}: **{w}**" for i, w in labels.items())
+                 + ("" if len(by_world) > 1 else " (one world run: no verdict can be called dt-dependent yet)"))
+    return "\n\n".join(parts)
 
 
 def falls_text(runs: dict) -> str:
@@ -340,39 +377,35 @@ def transfer_text(runs: dict) -> str:
     return "\n".join(lines)
 
 
+def _verdict_line(v: Verdict) -> str:
+    return f"**{v.claim.id}{'' if v.claim.source == 'paper' else ' (ours)'}: {v.verdict}** ({v.why})"
+
+
 def summary(runs: dict) -> str:
-    """The verdicts on the paper's claims (§4-5) and the control, falls, transfer and speed
-    findings, as Markdown, from a runs file's contents alone."""
+    """The verdicts on the paper's claims (§4-5) and ours (:func:`verdicts`), then the walks to the best, the
+    noise curve, the falls, bounds and speed findings, as Markdown, from the folder's record alone."""
     f_x0 = float(runs["f_x0"])
     imp = {a: improvement(runs[f"{a}_best_f"], f_x0) for a in arms(runs)}
     ns = runs["ssa_n_solutions"]
-    mi = np.median(imp["ssa"])
-    lo, hi = median_ci(imp["ssa"])
-    ev25 = evaluations_to_gain(runs["ssa_best"], runs["ssa_evaluations"], f_x0)
+    vs = {v.claim.id: v for v in verdicts(runs)}
     lines = ["### Summary",
-             f"- **f(x0) = {f_x0:.3f} m** (paper 0.089 m) on the {runs['robot']} model, "
+             f"- **f(x0) = {f_x0:.3f} m** (paper 0.089 m) on the {runs['robot']} model in the {runs['world']} world, "
              f"{'falling' if resim(runs, 'resim_fallen') else 'without falling'} in the {float(runs['duration'])} s walk.",
-             f"- **Claim 1, SSA improves x0 by 95 % (2942 iterations): {claim1_verdict(imp['ssa'])}** at this budget. Median over {len(imp['ssa'])} seeds of "
-             f"best / f(x0) - 1 = +{mi:.0f} % (95 % CI {lo:+.0f} … {hi:+.0f} %, range {imp['ssa'].min():+.0f} … {imp['ssa'].max():+.0f} %"
-             + (f"; below +95 %: Wilcoxon p = {p1:.2g}" if (p1 := _wilcoxon(imp['ssa'] - PAPER_IMPROVEMENT, alternative="less")) is not None else "")
-             + ") with "
-             f"{int(np.median(runs['ssa_evaluations'][:, -1]))} walks per seed; best walk {runs['ssa_best_f'].max():.3f} m. "
-             + (f"The median seed is +25 % after {ev25} walks." if ev25 is not None else "The median seed never reaches +25 %.")]
-    if "sa" in imp:
-        p = paired_test(runs["ssa_best_f"], runs["sa_best_f"])
-        dm = float(np.median(runs["ssa_best_f"] - runs["sa_best_f"]))
-        lines.append(f"- **SSA vs plain SA at equal walks (paired by seed): {compare_verdict(p, dm)}.** SA median "
-                     f"+{np.median(imp['sa']):.0f} %; SSA − SA per seed median {1000 * dm:+.1f} mm"
-                     + (f", Wilcoxon p = {p:.2g}" if p is not None else " (too few seeds for a test)") + ".")
-    v2, one = claim2_verdict(ns)
-    lines.append(f"- **Claim 2, one solution: {v2}** ({100 * one:.0f} % of seeds found exactly one; counts {np.bincount(ns).tolist()}; "
-                 f"stopping rule fired in {int(runs['ssa_stopped'].sum())} of {len(ns)} runs). ε = {EPSILON_USED:g}° and "
-                 f"accept_tol = {TOL_USED:g} m; the sensitivity table shows the count under other choices.")
-    nz = noisy(runs)
-    lines.append(f"- **Works in a noisy system (§5): {noise_verdict(nz)}.** {int(runs['noise_trials'])} walks each with "
-                 f"{NOISE_DEG}° servo offsets: x0 {nz.x0:.3f} m, SSA bests median {np.median(nz.best):.3f} m "
-                 f"({np.median(nz.improvement):+.0f} % over the noisy x0, {100 * nz.retained:.0f} % of the noiseless gain kept)"
-                 + (f", Wilcoxon p = {nz.p:.2g}" if nz.p is not None else " (too few seeds for a test)") + ".")
+             f"- Claim 1, SSA improves x0 by 95 % (2942 iterations): {_verdict_line(vs['1'])}. Median SSA improvement "
+             f"+{np.median(imp['ssa']):.0f} % ({imp['ssa'].min():+.0f} … {imp['ssa'].max():+.0f} %) with "
+             f"{int(np.median(runs['ssa_evaluations'][:, -1]))} walks per seed; best walk {runs['ssa_best_f'].max():.3f} m."]
+    dm = float(np.median(runs["ssa_best_f"] - runs["sa_best_f"])) if "sa" in imp else float("nan")
+    lines.append(f"- SSA vs plain SA at equal walks (paired by seed): {_verdict_line(vs['SSA vs SA'])}."
+                 + (f" SA median +{np.median(imp['sa']):.0f} %; SSA − SA per seed median {1000 * dm:+.1f} mm." if "sa" in imp
+                    else ""))
+    lines.append(f"- {walks_to_best_text(runs)}.")
+    lines.append(f"- Claim 2, one solution: {_verdict_line(vs['2'])}; counts {np.bincount(ns).tolist()}, stopping rule "
+                 f"fired in {int(runs['ssa_stopped'].sum())} of {len(ns)} runs; ε = {EPSILON_USED:g}° and accept_tol = "
+                 f"{TOL_USED:g} m (the sensitivity table shows the count under other choices).")
+    noise = [v for k, v in vs.items() if k.startswith("noise")]
+    lines.append("- Works in a noisy system (§5), per servo-offset SD (ours): "
+                 + "; ".join(f"{v.claim.id.split('(')[1][:-1]} **{v.verdict}** (gain {1000 * v.estimate:+.1f} mm, "
+                             f"p = {v.p:.2g}, n = {v.n})" for v in noise) + f". {noise_curve_text(runs)}.")
     lines.append(f"- **Claim 3, 3030 s on a Core i7: not comparable as a claim, measured:** {float(runs['ssa_wall_s']):.1f} s for "
                  f"{len(ns)} runs at once on {runs['device']} (compilation included).")
     fl = resim(runs, "resim_fallen", "ssa")
