@@ -378,3 +378,10 @@ def test_the_stored_noise_curve_reuses_the_rewalks_offsets():
     i = list(runs["curve_deg"]).index(study.NOISE_DEG)
     np.testing.assert_array_equal(runs["curve_f"][i], runs["noisy_f"])
     assert runs["curve_f"].shape == (4, int(runs["noise_trials"]), 13)
+    import jax
+
+    from mjxgait.papers.lima import rewalks
+
+    unit = np.asarray(jax.random.normal(jax.random.PRNGKey(7), (2, 3, 4)))  # the stored re-walks' key
+    np.testing.assert_allclose(rewalks.noise_offsets(study.NOISE_DEG, 2, 3, 4), np.deg2rad(0.5) * unit, rtol=1e-6)
+    np.testing.assert_allclose(rewalks.noise_offsets(1.0, 2, 3, 4), 2 * rewalks.noise_offsets(0.5, 2, 3, 4), rtol=1e-6)

@@ -119,7 +119,7 @@ def test_lima_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
     assert not list(work.glob("*.npz")) and not list(tmp_path.glob("*.tmp")), "stray runs files"
     text = _markdown(nb)
     assert "### Summary" in text and "Claim 1" in text and "Claim 2" in text
-    assert "(too few seeds for a test)" in text  # 2 seeds: no Wilcoxon test
+    assert "inconclusive at n = 2" in text and "partly" not in text  # 2 seeds: no test can decide (judge)
 
 
 @pytest.mark.slow

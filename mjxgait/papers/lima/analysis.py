@@ -313,7 +313,9 @@ def verdicts(runs: dict) -> list[Verdict]:
     ns = np.asarray(runs["ssa_n_solutions"])
     out.append(judge(CLAIM2, int(np.sum(ns == 1)), len(ns)))
     levels, g = noise_gains(runs)
-    out += [judge(dataclasses.replace(CLAIM_NOISE, id=f"noise ({d:g}°)"), row) for d, row in zip(levels, g)]
+    out += [judge(dataclasses.replace(CLAIM_NOISE, id=f"noise ({d:g}°)", statistic=f"per seed: the mean of its best's "
+                                      f"noisy walks minus x0's at {d:g}° servo offsets, m"), row)
+            for d, row in zip(levels, g)]
     return out
 
 
