@@ -6,7 +6,7 @@ Two arms, each a standard result folder (``mjxgait study lima --budget B``, :mod
 schedule at equal walks (:func:`.experiment.control`), every seed of both warm-started at x0 and drawn
 from the same key (paired). Once both are complete the study's ``after`` stage (:func:`.rewalks.run`)
 walks x0 and every best again, natively: falls, feet vs torso distance, noisy walks, the other backend,
-the rigid-joint control (``OUT/rewalks.npz``). :func:`.records.load_runs` reads the folder back as
+the rigid-joint control (``OUT/rewalks.npz``), then the noise curve (``OUT/noise_curve.npz``). :func:`.records.load_runs` reads the folder back as
 one flat record, :mod:`.analysis` computes the tables, verdicts and figures from it. The stored runs
 are ``notebooks/lima/`` (budget ``paper6``, converted from the earlier runs file by
 ``scripts/lima_runs_to_folders.py``, nothing simulated again).
@@ -38,8 +38,9 @@ from mjxgait.papers.lima.rewalks import NOISE_DEG, NOISE_KEY_SEED  # noqa: F401 
 from mjxgait.study import Arm, Claim, Study, StudyBudget, presets, stats
 from mjxgait.study.runs_file import device, should_run  # noqa: F401  (the notebook's device line and MJXGAIT_RUN)
 
-__all__ = ["BUDGETS", "Budget", "CLAIMS", "KEY_SEED", "NOISE_DEG", "NOISE_KEY_SEED", "STUDY", "arms", "budget",
-           "overrides"]
+__all__ = ["BUDGETS", "Budget", "CLAIM1", "CLAIM2", "CLAIMS", "CLAIM_NOISE", "CLAIM_SA", "KEY_SEED", "LEGACY",
+           "MARGIN_M", "NOISE_DEG", "NOISE_KEY_SEED", "OUTER", "P2P", "PAPER_F_X0", "PAPER_WALKS", "SD_GUESS_M", "SEEDS",
+           "STUDY", "arms", "budget", "layout", "overrides", "seeds_needed", "tost_power"]
 
 #: the PRNG key of every arm's runs (the same key for SSA and the control: paired seeds)
 KEY_SEED = 12
@@ -102,7 +103,8 @@ class Budget(StudyBudget):
 #: walks (64 chains x 45 steps after x0's walks), 3 per run (8704 walks per seed and arm); "paper-shipped": the same
 #: at the shipped 2 ms (the other timestep of a dt-dependent verdict); "paper-ssa": "paper" without the control;
 #: "cpu20": the CPU study, :data:`SEEDS` seeds per arm at 1 ms, 16 chains x 36 steps per outer iteration (1744 walks
-#: per seed and arm: 20 x 2 x 1744 walks at about 0.092 s each on 2 cores, about 1 h 50 min, resumable);
+#: per seed and arm: 20 x 2 x 1744 walks at about 0.092 s each on 2 cores, about 1 h 50 min, resumable; claim 1
+#: there at 1744 walks, fewer than the paper's, which "p2p" and "paper" give it);
 #: "cpu20-shipped": the same at 2 ms (about half that); "p2p": the paper's layout, one chain of 2942 walks, 4
 #: seeds, SSA alone, at 1 ms (2943 walks in sequence, about 20 min); "paper6": the stored runs (the paper's 2944
 #: walks per seed in the :data:`LEGACY` layout, 6 seeds, 2 ms); "smoke": the tests' tiny one
@@ -197,6 +199,8 @@ STUDY = Study(
     description="stretched SA (and a plain-SA control) on a 10-joint humanoid's keyframe gait, bests re-walked",
     timings={"paper6": "SSA 889 s, SA 741 s on a 2-core CPU (native, compilation included; the earlier code, "
                        "the stored runs)",
-             "smoke": "42 s on a 2-core CPU shared with other jobs (native, compile cache warm; the arms and "
-                      "re-walks 18 s)"},
+             "smoke": "106 s wall, 46 s CPU, on a 2-core CPU shared with a long background study (native; the arms "
+                      "19 s, the after stage with the noise curve the rest)",
+             "cpu20": "not measured: about 1 h 50 min estimated on 2 idle cores (69,760 walks at the 0.092 s per 1 ms "
+                      "walk that paper6's timings give), plus the after stage"},
     after=_after)
