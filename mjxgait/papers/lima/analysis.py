@@ -266,7 +266,12 @@ def _wilcoxon(d: np.ndarray, alternative: str = "two-sided", min_seeds: int = 6)
 def resim(runs: dict, field: str, arm: str | None = None) -> np.ndarray:
     """A re-simulation field (``resim_f``, ``noisy_f``, ``rigid_f``, ...) of x0 (``arm=None``) or of
     an arm's bests (seeds,): the gaits were simulated as ``[x0, ssa bests, sa bests]``."""
-    v = runs[field]
+    return gait_columns(runs, runs[field], arm)
+
+
+def gait_columns(runs: dict, v: np.ndarray, arm: str | None = None) -> np.ndarray:
+    """The last axis of ``v``, one entry per re-walked gait ``[x0, ssa bests, sa bests]``: x0's (``arm=None``)
+    or the arm's bests'."""
     if arm is None:
         return v[..., 0]
     i = arms(runs).index(arm)
@@ -282,7 +287,7 @@ def noise_gains(runs: dict, arm: str = "ssa") -> tuple[np.ndarray, np.ndarray]:
         levels, f = np.asarray(runs["curve_deg"], np.float64), np.asarray(runs["curve_f"], np.float64)
     else:
         levels, f = np.array([NOISE_DEG]), np.asarray(runs["noisy_f"], np.float64)[None]
-    return levels, resim({"noisy": f, **runs}, "noisy", arm).mean(axis=1) - f[..., 0].mean(axis=1)[:, None]
+    return levels, gait_columns(runs, f, arm).mean(axis=1) - gait_columns(runs, f).mean(axis=1)[:, None]
 
 
 def retained_curve(runs: dict, arm: str = "ssa") -> tuple[np.ndarray, np.ndarray]:
