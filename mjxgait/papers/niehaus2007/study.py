@@ -181,8 +181,8 @@ def _after(budget, out, log=print) -> None:
 STUDY = Study(
     "niehaus2007", BUDGETS, arms, CLAIMS,
     description="SPSO-2006 on the KHR-1: the 2 x 2 swarm study (claim 1) and five walk directions with re-runs",
-    timings={"cpu10": "the five directions 3052 s (one fused call of the earlier code), select 175 s, evaluation "
-                      "476 s on a 2-core CPU shared with other jobs (native)",
+    timings={"cpu10": "24 min 5 s through mjxgait study (the five directions, select 160 s, evaluation 293 s; native, "
+                      "early stop) on a 2-core CPU shared with three helpers' jobs, load average 2-7",
              "claim1": "full-12 12:50, krandom-12 8:00, full-20 21:10, krandom-20 15:05 on a 2-core CPU shared with "
                        "other jobs (native, compilation included)",
              "smoke": "151 s on a 2-core CPU shared with other jobs, load average 10 (native, compilation included)"},
