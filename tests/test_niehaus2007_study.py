@@ -224,17 +224,46 @@ def test_perturb_moves_only_free_parameters_within_bounds():
 
 # --- analysis on hand-made arrays --------------------------------------------------------------------
 
-def test_rising_swarm_mean_and_forward_claim():
+def _verdicts(vs) -> dict:
+    return {v.claim.id: v.verdict for v in vs}
+
+
+def test_spearman_rho_and_rising_swarm_mean():
+    assert analysis.spearman_rho([1, 2, 3, 4], [10, 20, 30, 40]) == pytest.approx(1.0)
+    assert analysis.spearman_rho([1, 2, 3, 4], [4, 3, 2, 1]) == pytest.approx(-1.0)
+    assert analysis.spearman_rho([1, 2, 3, 4], [1, 3, 2, 4]) == pytest.approx(0.8)  # 1 - 6 * 2 / (4 * 15)
+    np.testing.assert_allclose(analysis.average_ranks([5.0, 1.0, 5.0, 3.0]), [3.5, 1.0, 3.5, 2.0])  # ties share
+    assert analysis.spearman_rho([1, 2, 3], [7, 7, 7]) == 0.0
     mean = np.tile(np.arange(25.0), (10, 1)) + np.random.default_rng(0).normal(0, 0.5, (10, 25))
-    r = analysis.rising(mean)
-    assert r["median_rho"] > 0.9 and r["p"] < 0.01
-    flat = analysis.rising(np.random.default_rng(1).normal(0, 1, (10, 25)))
-    assert abs(flat["median_rho"]) < 0.3 and flat["p"] > 0.05
-    runs = {"dir0_best": np.maximum.accumulate(mean, 1), "dir0_mean": mean, "dir0_best_f": mean.max(1),
-            "dir0_iteration_best": mean}
-    speed = dict(measured=16.0, commanded=18.0, top_mm=180.0, T=1.0)
-    assert "holds" in analysis.claim2_verdict(runs, speed)
-    assert "partly" in analysis.claim2_verdict(runs, dict(speed, measured=30.0))
+    assert analysis.rising(mean)["median_rho"] > 0.9
+    assert abs(analysis.rising(np.random.default_rng(1).normal(0, 1, (10, 25)))["median_rho"]) < 0.3
+
+
+def _forward_runs(slope: float, rerun_cm: float, seeds: int = 10) -> dict:
+    rng = np.random.default_rng(5)
+    it = np.arange(25.0)
+    mean = slope * it + rng.normal(0, 3.0, (seeds, 25))  # slope 0: rho about 0 +- 0.2
+    return {"dir0_mean": mean, "eval_seedrerun_0": rerun_cm + rng.normal(0, 5.0, (seeds, 30))}
+
+
+def test_claim2_verdicts_rise_distance_and_speed():
+    speeds = {"measured": 17.0 + np.random.default_rng(2).normal(0, 0.5, 10)}
+    v = _verdicts(analysis.claim2_verdicts(_forward_runs(5.0, 200.0), speeds))
+    assert v == {"2a": "holds", "2b": "holds", "2c": "holds"}
+    # rho about 0 on every seed: significantly below the 0.5 margin (with the margin dropped: inconclusive);
+    # 60 cm re-runs: below 0.8 x 140 cm; 30 cm/s: outside 17 +- 5
+    v = _verdicts(analysis.claim2_verdicts(_forward_runs(0.0, 60.0), {"measured": speeds["measured"] + 13.0}))
+    assert v == {"2a": "fails", "2b": "fails", "2c": "fails"}
+    r = _forward_runs(-5.0, 112.0)  # falling mean; re-runs and speeds centred on their margins
+    r["eval_seedrerun_0"] = 112.08 + np.linspace(-20, 20, 10)[:, None] + np.zeros((10, 30))
+    v = {x.claim.id: x for x in analysis.claim2_verdicts(r, {"measured": np.linspace(15.0, 29.0, 10)})}
+    assert v["2a"].verdict == "fails" and v["2b"].verdict == "inconclusive" and v["2c"].verdict == "inconclusive"
+    assert np.isfinite(v["2b"].power) and "n = 10" in v["2b"].why
+    nt = _verdicts(analysis.claim2_verdicts({"dir0_mean": r["dir0_mean"]}, None))
+    assert nt["2b"] == nt["2c"] == "not testable"
+    assert set(_verdicts(analysis.claim2_verdicts({}, None)).values()) == {"not testable"}
+    assert study.CLAIM_2B.margin == pytest.approx(0.8 * analysis.PAPER_TABLE3[0.0][0])
+    assert {d: m[0] for d, m in analysis.PAPER_TABLE3.items()} == study.PAPER_RERUN_MEAN_CM
 
 
 def test_claim3_mean_over_best_and_noise_curve():
@@ -242,11 +271,10 @@ def test_claim3_mean_over_best_and_noise_curve():
             "noise_deg": np.float64(0.1), "dir0_best": np.zeros((2, 3)),
             "eval_noise_best0_0": np.full(30, 150.0), "eval_noise_best0_0.5": np.full(30, 75.0)}
     assert analysis.claim3(runs) == {0.0: pytest.approx(0.9)}
-    v = analysis.claim3_verdict(runs)
-    assert "holds" in v and "0° 0.90" in v and "0.5°: 0.50" in v
     assert list(analysis.noise_curve(runs)) == [("best0", 0.0), ("best0", 0.5)]
-    runs["eval_rerun_0"] = np.full(30, 60.0)
-    assert "not reproduced" in analysis.claim3_verdict(runs)
+    # runs without the select part: the ratio against the noisy maximum is not testable, whatever it is
+    assert _verdicts(analysis.claim3_verdicts(runs)) == {"3": "not testable"}
+    assert "not testable" in analysis.claim3_verdict(runs) and "partly" not in analysis.claim3_verdict(runs)
     assert analysis.cv([1.0, 1.0, 1.0]) == 0.0 and analysis.cv([0.0, 0.0]) == np.inf
 
 
@@ -269,22 +297,96 @@ def test_bounds_and_cluster_spread():
     assert np.all(analysis.cluster_spread(tight, f) < 1e-6)
 
 
-def test_robustness_and_omni_verdicts():
-    runs = {"dir0_best": np.zeros((1, 2)), "dir0_best_f": np.array([100.0]), "eval_alone_0": np.array([90.0]),
-            "eval_perturb_0": np.r_[np.full(6, 90.0), np.full(4, 10.0)], "eval_perturb_frac": np.float64(0.01)}
-    rob = analysis.robustness(runs)
-    assert rob[0.0]["collapse"] == pytest.approx(0.4) and rob[0.0]["median"] == 90.0
-    assert "0° 40 %" in analysis.robustness_verdict(rob, 0.01)
-    table = analysis.robustness_markdown(rob, ("mjx", {0.0: 88.5})).splitlines()
+def _cluster_runs(spread, seeds: int = 10) -> dict:
+    """Runs of one direction (0 deg) whose best 10 % evaluations spread ``spread`` x each range around table2(0)."""
+    rng = np.random.default_rng(6)
+    sp = space()
+    x = np.repeat(table2(0)[None, None, None], seeds * 25 * 12, 0).reshape(seeds, 25, 12, 22)
+    sd = np.broadcast_to(np.asarray(spread, np.float64), (seeds,))[:, None, None, None]  # per seed
+    x = np.clip(x + sd * rng.standard_normal(x.shape) * (sp.full_upper - sp.full_lower), sp.full_lower, sp.full_upper)
+    return {"dir0_best": np.zeros((seeds, 2)), "dir0_best_x": x[:, 0, 0], "dir0_best_f": np.ones(seeds),
+            "dir0_all_x": x, "dir0_all_f": rng.uniform(0, 1, (seeds, 25, 12))}
+
+
+def test_claim4_verdicts_bounds_and_cluster():
+    v = _verdicts(analysis.claim4_verdicts(_cluster_runs(0.02)))  # tight, and table2(0) has no value on a bound
+    assert v == {"4a": "holds", "4b (0°)": "holds"}
+    wide = _cluster_runs(0.3)  # about uniform: a spread over 0.1 (with the margin dropped, "holds" would stay)
+    sp = space()
+    wide["dir0_best_x"] = np.where(np.arange(22) % 2, sp.full_lower, sp.full_upper)[None].repeat(10, 0)
+    v = _verdicts(analysis.claim4_verdicts(wide))
+    assert v == {"4a": "fails", "4b (0°)": "fails"}
+    mid = _cluster_runs(np.linspace(0.06, 0.16, 10))  # seeds on both sides of the margin: neither
+    assert _verdicts(analysis.claim4_verdicts(mid))["4b (0°)"] == "inconclusive"
+    del mid["dir0_all_x"]
+    assert _verdicts(analysis.claim4_verdicts(mid))["4b (0°)"] == "not testable"
+    assert analysis.on_bound_count(np.repeat(table2(90)[None], 2, 0)) == (8, 28)  # the paper's 90 deg set: 4 of 14
+
+
+def test_claim5_every_direction_walks_half_the_papers_distance():
+    rng = np.random.default_rng(7)
+    r = {f"dir{d:g}_best": np.zeros((10, 2)) for d in DIRECTIONS}
+    for d, cm in zip(DIRECTIONS, (100.0, 30.0, 42.0, 60.0, 80.0)):
+        r[f"eval_seedrerun_{d:g}"] = cm + rng.normal(0, 1.0 if d != 180.0 else 20.0, (10, 30)) + (
+            np.linspace(-15, 15, 10)[:, None] if d == 180.0 else 0.0)
+    v = {x.claim.id: x for x in analysis.direction_verdicts(r)}
+    assert {k: x.verdict for k, x in v.items()} == {"5 (0°)": "holds", "5 (90°)": "fails", "5 (180°)": "inconclusive",
+                                                    "5 (-45°)": "holds", "5 (-135°)": "holds"}
+    assert v["5 (90°)"].claim.margin == pytest.approx(0.5 * 89.1)  # 30 cm: under half the paper's 89.1
+    del r["eval_seedrerun_0"]
+    assert _verdicts(analysis.direction_verdicts(r))["5 (0°)"] == "not testable"
+
+
+def test_claim6_robustness_under_perturbations():
+    def runs(collapsed: int, ref: float = 100.0):
+        return {"dir0_best": np.zeros((1, 2)), "dir0_best_f": np.array([100.0]), "eval_alone_0": np.array([90.0]),
+                "eval_rerun_0": np.full(30, ref), "eval_perturb_frac": np.float64(0.01),
+                "eval_perturb_0": np.r_[np.full(30 - collapsed, 90.0), np.full(collapsed, 10.0)]}
+    assert analysis.robustness(runs(12))[0.0]["collapse"] == pytest.approx(0.4)
+    assert analysis.robustness(runs(12))[0.0]["median"] == 90.0
+    assert _verdicts(analysis.robustness_verdicts(runs(0))) == {"6 (0°)": "holds"}
+    assert _verdicts(analysis.robustness_verdicts(runs(20))) == {"6 (0°)": "fails"}
+    assert _verdicts(analysis.robustness_verdicts(runs(6))) == {"6 (0°)": "inconclusive"}  # 6 of 30: the rate itself
+    assert _verdicts(analysis.robustness_verdicts(runs(0, ref=0.0))) == {"6 (0°)": "not testable"}
+    assert _verdicts(analysis.robustness_verdicts({})) == {"6": "not testable"}
+    table = analysis.robustness_markdown(analysis.robustness(runs(12)), ("mjx", {0.0: 88.5})).splitlines()
     assert "alone (mjx)" in table[0] and "| 88.5 |" in table[2]
     assert analysis.run_backend({"eval_device": np.array("1 x cpu (jax backend cpu), 2 CPU cores")}) == "native"
     assert analysis.run_backend({"eval_device": np.array("1 x H100 (jax backend gpu)"), "eval_backend": np.array("mjx")}) == "mjx"
-    om = {"eval_omni": np.array([22.5]), "eval_omni_22.5": np.full(5, 50.0) + np.arange(5),
-          "eval_omninear_22.5": np.full(5, 10.0) + np.arange(5)}
+
+
+def test_claim7_omni_directional_interpolation():
+    spread = np.linspace(-5, 5, 30)
+    om = {"eval_omni": np.array([22.5, 67.5]), "eval_omni_22.5": 100.0 + spread, "eval_omninear_22.5": 10.0 + spread,
+          "eval_omni_67.5": 20.0 + spread, "eval_omninear_67.5": 80.0 + spread}
     res = analysis.omni(om)
-    assert res[22.5]["p"] < 0.05 and "holds" in analysis.omni_verdict(res)
-    om["eval_omni_22.5"] = np.zeros(5)
-    assert "not reproduced" in analysis.omni_verdict(analysis.omni(om))
+    assert res[22.5]["p"] < 0.05 and res[22.5]["near_axis"] == 0.0 and res[67.5]["near_axis"] == 90.0
+    v = _verdicts(analysis.omni_verdicts(om))
+    # 20 cm at 67.5 deg: under the 35.4 cm bar (with the margin dropped it would hold), and behind the 90 deg set
+    assert v == {"7a (22.5°)": "holds", "7b (22.5°)": "holds", "7a (67.5°)": "fails", "7b (67.5°)": "fails"}
+    om["eval_omni_22.5"] = 35.435 + 3 * spread  # at the bar; and beside the nearest set's walks
+    om["eval_omninear_22.5"] = om["eval_omni_22.5"][::-1] + 0.5
+    v = _verdicts(analysis.omni_verdicts(om))
+    assert v["7a (22.5°)"] == "inconclusive" and v["7b (22.5°)"] == "inconclusive"
+    assert set(_verdicts(analysis.omni_verdicts({})).values()) == {"not testable"}
+
+
+def test_every_claim_is_judged_with_the_layers_words():
+    from mjxgait.study.claims import VERDICTS
+    r = {**_cluster_runs(0.02), **_forward_runs(5.0, 200.0), "eval_reruns": np.int64(30), "noise_deg": np.float64(0.1)}
+    r.update({"directions": np.array([0.0]), "margins": np.array([20.0]), "dir0_robust_f": np.full(10, 220.0),
+              "dir0_robust_mean": np.full(10, 200.0), "dir0_robust_x": r["dir0_best_x"], "eval_seedalone_0": np.full(10, 200.0)})
+    vs = analysis.verdicts(r)
+    ids = [v.claim.id for v in vs]
+    assert ids[:5] == ["1a", "1b", "2a", "2b", "2c"] and "4b (0°)" in ids and "5 (0°)" in ids and "7a" in ids
+    assert {v.verdict for v in vs} <= set(VERDICTS)
+    assert {c.id for c in study.CLAIMS} == {"1a", "1b", "2a", "2b", "2c", "3", "4a", "4b", "5", "6", "7a", "7b"}
+    text = analysis.summary(r)
+    assert "partly" not in text and "not reproduced" not in text and "| 2b |" in text
+    block = analysis.results_block(r, folder="x")
+    assert block.startswith(analysis.RESULTS_BEGIN) and block.endswith(analysis.RESULTS_END) and "`x`" in block
+    page = f"a\n{analysis.RESULTS_BEGIN}\nold\n{analysis.RESULTS_END}\nb"
+    assert analysis.replace_results_block(page, block) == f"a\n{block}\nb"
 
 
 # --- the committed runs and the README -----------------------------------------------------------------
@@ -302,12 +404,18 @@ def readme_numbers(r: dict) -> dict[str, str]:
         out[f"best {d:g}"] = f"{float(np.max(r[f'dir{d:g}_best_f'])):.0f} cm"
     for d, v in analysis.claim3(r).items():
         out[f"ratio {d:g}"] = f"{v:.2f}"
-    for a, v in analysis.omni(r).items():
-        out[f"omni {a:g}"] = f"{np.mean(v['interp']):.0f} vs {np.mean(v['near']):.0f} cm"
-    for d, v in analysis.robustness(r).items():
-        if np.isfinite(v["collapse"]):
-            out[f"collapse {d:g}"] = f"{100 * v['collapse']:.0f} %"
     return out
+
+
+def test_docs_page_holds_the_generated_results_block(monkeypatch):
+    """docs/papers/niehaus2007.md's results block is :func:`analysis.folder_results` of the study folder its header
+    names (regenerate it with ``analysis.replace_results_block(page, analysis.folder_results(FOLDER, CLAIM1))``)."""
+    page = (ROOT / "docs" / "papers" / "niehaus2007.md").read_text()
+    block = page[page.index(analysis.RESULTS_BEGIN):page.index(analysis.RESULTS_END) + len(analysis.RESULTS_END)]
+    folder, claim1 = analysis.results_source(block)
+    monkeypatch.chdir(ROOT)  # the header names the folders relative to the repository root
+    assert block == analysis.folder_results(folder, claim1), "regenerate the docs results block (see the docstring)"
+    assert "partly" not in block and "not reproduced" not in block
 
 
 def test_readme_quotes_the_stored_runs():

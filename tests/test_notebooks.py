@@ -146,7 +146,8 @@ def test_niehaus2007_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
     assert after == before, "the notebook overwrote notebooks/niehaus2007"
     assert not list(work.glob("*.npz")) and not list(tmp_path.glob("*.tmp")), "stray runs files"
     text = _markdown(nb)
-    assert "Claim 1" in text and "Claim 3" in text and "Omni-directional" in text
+    assert "### Summary" in text and "| 1b |" in text and "| 3 (0°) |" in text and "| 7a |" in text
+    assert "partly" not in text.split("### Summary")[1]  # the layer's verdict words only
 
 
 KAWAI = ROOT / "notebooks" / "kawai.ipynb"

@@ -2,7 +2,9 @@
 lines and figures; ``notebooks/niehaus2007.ipynb`` only calls them.
 
 :func:`.records.load_runs` (re-exported here) reads a study folder into one flat record keyed as the earlier runs
-files were, so every function below reads the stored runs as it did before the study moved onto the layer; :func:`claim1_verdicts` and :func:`claim3_verdicts` judge the layer's claims (:data:`.study.CLAIMS`).
+files were, so every function below reads the stored runs as it did before the study moved onto the layer.
+:func:`verdicts` judges every claim of :data:`.study.CLAIMS` on the layer (holds / fails / inconclusive / not
+testable, ``../shared/STUDY_RULES.md``); :func:`folder_results` is the docs page's results block of a study folder.
 """
 
 from __future__ import annotations
@@ -18,9 +20,11 @@ from mjxgait import results, robots
 from mjxgait.papers.niehaus2007 import gait
 from mjxgait.papers.niehaus2007.config import DIRECTIONS, MARGIN_MM
 from mjxgait.papers.niehaus2007.experiment import NOISE_DEG, space, walk_evaluate, walk_simulator, walk_vector
-from mjxgait.papers.niehaus2007.study import (CELLS, CLAIM3, CLAIM3_BAND, CLAIM_1A, CLAIM_1B, CONVERGED_AT,
-                                              EQUAL_EVALUATIONS, REFERENCE, cell_name)
-from mjxgait.study import judge, not_testable, stats
+from mjxgait.papers.niehaus2007.study import (CELLS, CLAIM3, CLAIM3_BAND, CLAIM_1A, CLAIM_1B, CLAIM_2A, CLAIM_2B,
+                                              CLAIM_2C, CLAIM_4A, CLAIM_4B, CLAIM_5, CLAIM_6, CLAIM_7A, CLAIM_7B,
+                                              CONVERGED_AT, EQUAL_EVALUATIONS, REFERENCE, SPEED_CM_S, cell_name,
+                                              claim_at)
+from mjxgait.study import judge, markdown, not_testable, stats
 from mjxgait.papers.niehaus2007.records import (EVALUATION, load_runs, margin_at, nearest_axis,  # noqa: F401
                                                 reported_best, reported_best_fitness, run_margin, seed_bests)
 from mjxgait.study.runs_file import other_backend
@@ -121,14 +125,6 @@ def claim1_verdicts(folder) -> list:
     return res
 
 
-def claim1_verdict(vs: list | None) -> str:
-    """Claim 1's summary line from :func:`claim1_verdicts` (None: the 2 x 2 study is not in these runs)."""
-    if not vs:
-        return "- **Claim 1 (full-12 at least as good, converges in ~200 evaluations)**: not run."
-    return ("- **Claim 1 (full-12 at least as good, converges in ~200 evaluations)**, non-inferiority by "
-            f"{CLAIM_1A.margin:g} cm: " + "; ".join(f"{v.claim.id} {v.verdict} ({v.why})" for v in vs) + ".")
-
-
 def study_curves(folder) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """sec. VI-A: ``{cell: (best-ever (seeds, iterations) cm, evaluations (iterations,))}`` of the finished cells."""
     return {n: (h["best"], h["evaluations"][0]) for n, h in study_histories(folder).items() if not isinstance(h, str)}
@@ -136,52 +132,80 @@ def study_curves(folder) -> dict[str, tuple[np.ndarray, np.ndarray]]:
 
 # --- claim 2: the forward run --------------------------------------------------------------------------
 
+def average_ranks(v) -> np.ndarray:
+    """1-based ranks of ``v``, tied values sharing their mean rank."""
+    v = np.asarray(v, np.float64)
+    order = np.argsort(v, kind="stable")
+    r = np.empty(len(v))
+    r[order] = np.arange(1, len(v) + 1)
+    _, inv = np.unique(v, return_inverse=True)
+    return (np.bincount(inv, weights=r) / np.bincount(inv))[inv]
+
+
+def spearman_rho(x, y) -> float:
+    """Spearman's rank correlation of ``x`` and ``y`` (0 where either is constant)."""
+    rx, ry = average_ranks(x) - (len(x) + 1) / 2, average_ranks(y) - (len(y) + 1) / 2
+    den = math.sqrt(float(np.sum(rx * rx) * np.sum(ry * ry)))
+    return float(np.sum(rx * ry) / den) if den > 0 else 0.0
+
+
 def rising(mean: np.ndarray) -> dict:
     """Fig. 8 right ("a steadily rising average level of all particles"): per seed the Spearman rho of the
-    swarm mean against the iteration; the Wilcoxon signed-rank p that the rhos are centred above 0."""
-    from scipy.stats import spearmanr, wilcoxon
+    swarm mean (seeds, iterations) against the iteration, and their median (claim 2a's data)."""
     it = np.arange(mean.shape[1])
-    rho = np.array([spearmanr(it, m).statistic if np.ptp(m) > 0 else 0.0 for m in mean])
-    p = float(wilcoxon(rho, alternative="greater").pvalue) if len(rho) >= 6 and np.any(rho != 0) else float("nan")
-    return dict(rho=rho, median_rho=float(np.median(rho)), p=p)
+    rho = np.array([spearman_rho(it, m) for m in mean])
+    return dict(rho=rho, median_rho=float(np.median(rho)))
+
+
+def forward_speeds(sets, duration: float = 20.0, backend: str = "native", margin_mm: float = MARGIN_MM[0.0]) -> dict:
+    """sec. VII ("approximated maximum speed of 17 cm/sec"): forward sets (n, 22) walked noise-free in one batch;
+    per walk (arrays (n,)) the feet's forward speed ``measured`` over the last two walk cycles before the end or
+    the fall onset, the commanded top speed ``commanded`` = 2 x top step / T (top step = the margin x the last
+    level reached), ``T``, ``top_mm``, ``end_s``, ``fallen``."""
+    from mjxgait.papers.niehaus2007 import fitness as fit
+    sets = np.asarray(sets, np.float32).reshape(-1, len(gait.NIEHAUS2007_NAMES))
+    sim_ = walk_simulator(robots.load("kondo_khr1"), duration, backend)
+    s = sim_.rollout(walk_vector(sets, 0.0, margin_mm))
+    dt = sim_.record_every * sim_.robot.control_period
+    feet = np.asarray(s.measures[fit.FEET_MEASURE])
+    end = np.asarray(fit.fall_onset_index(fit.torso_tilt(s.torso_rpy), s.fallen, s.fall_time, dt))
+    T = sets[:, 0].astype(np.float64) / 1000
+    start = np.maximum(end - np.maximum(1, np.round(2 * T / dt).astype(int)), 0)
+    i = np.arange(len(sets))
+    v = 100 * (feet[i, end, 0] - feet[i, start, 0]) / (np.maximum(end - start, 1) * dt)
+    top = margin_mm * np.floor(end * dt / (2 * T) + 1e-6)
+    return dict(measured=v, commanded=2 * top / T / 10, T=T, top_mm=top, end_s=end * dt, fallen=np.asarray(s.fallen))
 
 
 def forward_speed(best0: np.ndarray, duration: float = 20.0, backend: str = "native") -> dict:
-    """sec. VII ("approximated maximum speed of 17 cm/sec"): one noise-free walk of the best forward set; the feet's
-    forward speed over the last two walk cycles before the end or the fall onset, and the commanded top speed
-    2 x top step / T (top step = the 20 mm margin x the last level reached)."""
-    from mjxgait.papers.niehaus2007 import fitness as fit
-    sim_ = walk_simulator(robots.load("kondo_khr1"), duration, backend)
-    w = walk_vector(np.asarray(best0)[None], 0.0)
-    s = sim_.rollout(w)
-    dt = sim_.record_every * sim_.robot.control_period
-    feet = np.asarray(s.measures[fit.FEET_MEASURE][0])
-    end = int(fit.fall_onset_index(fit.torso_tilt(s.torso_rpy), s.fallen, s.fall_time, dt)[0])
-    T = float(np.asarray(best0)[0]) / 1000
-    win = max(1, int(round(2 * T / dt)))
-    start = max(end - win, 0)
-    v = 100 * (feet[end, 0] - feet[start, 0]) / (max(end - start, 1) * dt)
-    level = math.floor(end * dt / (2 * T) + 1e-6)
-    top = MARGIN_MM[0.0] * level
-    return dict(measured=float(v), commanded=2 * top / T / 10, T=T, top_mm=top, end_s=end * dt,
-                fallen=bool(s.fallen[0]))
+    """:func:`forward_speeds` of one set (22,), as floats."""
+    return {k: (bool(v[0]) if k == "fallen" else float(v[0])) for k, v in forward_speeds(best0, duration, backend).items()}
 
 
-def claim2_verdict(runs: dict, speed: dict | None) -> str:
-    best, mean = runs["dir0_best"], runs["dir0_mean"]
-    r = rising(mean)
-    top = float(np.max(runs["dir0_best_f"]))
-    it_best = [int(np.argmax(b)) + 1 for b in runs["dir0_iteration_best"]]
-    ok_rise = r["median_rho"] > 0.5 and (r["p"] < 0.05 if np.isfinite(r["p"]) else False)
-    ok_speed = speed is not None and 12.0 <= speed["measured"] <= 22.0
-    verdict = "holds" if ok_rise and ok_speed else "partly" if ok_rise or ok_speed else "not reproduced"
-    sp_txt = ("" if speed is None else f"; top speed {speed['measured']:.1f} cm/s measured at the feet over the last two "
-              f"cycles (commanded {speed['commanded']:.1f} = 2 x {speed['top_mm']:.0f} mm / {speed['T']:.2f} s; paper ~17, "
-              f"accepted 12-22)")
-    return (f"- **Claim 2 (forward: best ~150 cm, steadily rising swarm mean, ~17 cm/s)**: {verdict} — best {top:.0f} cm "
-            f"(median over {best.shape[0]} seeds {np.median(best[:, -1]):.0f}; best found at iteration median "
-            f"{np.median(it_best):.0f}); swarm mean vs iteration: median Spearman rho {r['median_rho']:.2f} "
-            f"(Wilcoxon p {r['p']:.3f} that rho > 0){sp_txt}.")
+def seed_forward_speeds(runs: dict, backend: str = "native") -> dict | None:
+    """:func:`forward_speeds` of each forward seed's robust best (claim 2c's data; None without the select part)."""
+    if "dir0_robust_x" not in runs:
+        return None
+    return forward_speeds(runs["dir0_robust_x"], float(runs["duration"]), backend, run_margin(runs, 0.0))
+
+
+def claim2_verdicts(runs: dict, speeds: dict | None = None) -> list:
+    """Claims 2a-2c (:data:`.study.CLAIM_2A` ...): the swarm mean's rise per seed, each seed's robust best's re-run
+    mean, its noise-free top speed (``speeds``: :func:`seed_forward_speeds`)."""
+    if "dir0_mean" not in runs:
+        return [not_testable(c, "no forward run in these runs") for c in (CLAIM_2A, CLAIM_2B, CLAIM_2C)]
+    r = rising(runs["dir0_mean"])
+    out = [judge(CLAIM_2A, r["rho"], median_rho=r["median_rho"])]
+    if "eval_seedrerun_0" in runs:
+        out.append(judge(CLAIM_2B, np.asarray(runs["eval_seedrerun_0"]).mean(1)))
+    else:
+        out.append(not_testable(CLAIM_2B, "no per-seed re-runs (the select part of issue 40) in these runs"))
+    if speeds is None:
+        out.append(not_testable(CLAIM_2C, "the forward bests were not walked for their speed (seed_forward_speeds)"))
+    else:
+        out.append(judge(CLAIM_2C, np.asarray(speeds["measured"]) - SPEED_CM_S,
+                         median_speed=float(np.median(speeds["measured"]))))
+    return out
 
 
 # --- claim 3: Table III re-runs and the noise curve -------------------------------------------------------
@@ -245,9 +269,14 @@ def table3_per_seed_markdown(t3: dict) -> str:
 
 
 def claim3_verdicts(runs: dict) -> list:
-    """Claim 3 per direction on the layer (:data:`CLAIM3`, ratios per seed), for runs with the select part."""
-    return [judge(dataclasses.replace(CLAIM3, id=f"3 ({d:g}°)"), t["ratio"] - 0.9, median_ratio=t["median"],
-                  median_ci=t["ci"]) for d, t in table3_per_seed(runs).items()]
+    """Claim 3 per direction on the layer (:data:`CLAIM3`, ratios per seed); runs without the select part: one
+    "not testable" (the paper's ratio against the single noisy maximum is a selection effect, issue 40)."""
+    t3 = table3_per_seed(runs)
+    if not t3:
+        return [not_testable(CLAIM3, "no per-seed re-runs (the select part of issue 40): the ratio against the single "
+                                     "noisy maximum over the seeds measures the selection, not the noise")]
+    return [judge(claim_at(CLAIM3, d), t["ratio"] - 0.9, median_ratio=t["median"], median_ci=t["ci"])
+            for d, t in t3.items()]
 
 
 def robust_best_check(runs: dict) -> dict:
@@ -258,29 +287,16 @@ def robust_best_check(runs: dict) -> dict:
 
 
 def claim3_verdict(runs: dict) -> str:
+    """Claim 3's summary line: its verdict per direction with the per-seed median ratio and its CI."""
     t3 = table3_per_seed(runs)
-    if t3:
-        return ("- **Claim 3 (re-runs ~10 % under the best), per seed**: "
-                + "; ".join(f"{v.claim.id.split()[-1]} {v.verdict} (median mean / best {t['median']:.2f}, 95 % CI "
-                            f"{t['ci'][0]:.2f}–{t['ci'][1]:.2f}, n = {v.n})" for v, t in zip(claim3_verdicts(runs),
-                                                                                         t3.values()))
-                + f" (TOST within {CLAIM3_BAND[0]:g}–{CLAIM3_BAND[1]:g}; each seed's robust best re-run "
-                f"{int(runs['eval_reruns'])} times at {float(runs['noise_deg']):g}°).")
-    ratio = claim3(runs)
-    if not ratio:
-        return "- **Claim 3 (re-runs ~10 % under the best, high sd)**: not run."
-    ok = {d: 0.8 <= r <= 1.0 for d, r in ratio.items()}
-    n_ok = sum(ok.values())
-    verdict = "holds" if n_ok == len(ok) else "partly" if n_ok >= len(ok) / 2 else "not reproduced"
-    curve = noise_curve(runs)
-    lv = sorted({k[1] for k in curve})
-    b0 = [f"{v:g}°: {curve[('best0', v)].mean() / max(float(np.max(runs['dir0_best_f'])), 1e-9):.2f}"
-          for v in lv if ("best0", v) in curve]
-    return (f"- **Claim 3 (re-runs ~10 % under the best, high sd)**: {verdict} — mean / best "
-            + ", ".join(f"{d:g}° {r:.2f}" for d, r in ratio.items())
-            + f" ({int(runs['eval_reruns'])} re-runs at the calibrated {float(runs['noise_deg']):g}° servo noise; paper "
-            f"0.93 at 0° and 90°; accepted 0.8-1.0); as a curve over noise, forward mean / best "
-            + ", ".join(b0) + ".")
+    if not t3:
+        return f"- **Claim 3 (re-runs ~10 % under the best)**: not testable — {claim3_verdicts(runs)[0].why}."
+    return ("- **Claim 3 (re-runs ~10 % under the best), per seed**: "
+            + "; ".join(f"{v.claim.id.split()[-1]} {v.verdict} (median mean / best {t['median']:.2f}, 95 % CI "
+                        f"{t['ci'][0]:.2f}–{t['ci'][1]:.2f}, n = {v.n})" for v, t in zip(claim3_verdicts(runs),
+                                                                                     t3.values()))
+            + f" (TOST within {CLAIM3_BAND[0]:g}–{CLAIM3_BAND[1]:g}; each seed's robust best re-run "
+            f"{int(runs['eval_reruns'])} times at {float(runs['noise_deg']):g}°).")
 
 # --- claim 4: bounds and cluster ---------------------------------------------------------------------
 
@@ -312,37 +328,42 @@ def cluster_spread(all_x: np.ndarray, all_f: np.ndarray, top: float = 0.1) -> np
     return np.array(out)
 
 
-def claim4_verdict(runs: dict) -> str:
+def on_bound_count(best_x: np.ndarray) -> tuple[int, int]:
+    """(entries within 1 % of the range of a Table I bound, entries) of the sets (n, 22)' free parameters."""
+    return int(round(on_bound_share(best_x) * best_x.shape[0] * len(_FREE_IDX))), int(best_x.shape[0] * len(_FREE_IDX))
+
+
+def claim4_verdicts(runs: dict) -> list:
+    """Claims 4a (every direction's seed bests' entries on a bound, one binomial) and 4b per direction (each seed's
+    spread of its best 10 % evaluations, :func:`cluster_spread`)."""
     dirs = stored_directions(runs)
-    share = on_bound_share(np.concatenate([runs[f"dir{d:g}_best_x"] for d in dirs]))
-    spread = {d: float(np.median(cluster_spread(runs[f"dir{d:g}_all_x"], runs[f"dir{d:g}_all_f"])))
-              for d in dirs if f"dir{d:g}_all_x" in runs}
-    narrow = all(v < 0.1 for v in spread.values())
-    return (f"- **Claim 4 (bests inside the borders; the best 10 % form a narrow cluster)**: inside the borders holds "
-            f"by construction (confinement); {100 * share:.0f} % of our best-set entries lie on a bound (the paper's "
-            f"Table II: {100 * PAPER_ON_BOUND:.0f} %); cluster: median spread of each run's best 10 % of evaluations "
-            + ", ".join(f"{d:g}° {v:.3f}" for d, v in spread.items())
-            + f" of the range (uniform 0.29; narrow = under 0.1): {'holds' if narrow else 'partly'} — within a run the "
-            "best evaluations are the swarm's last positions, so a narrow cluster is what convergence means, not "
-            "an independent finding.")
+    if not dirs:
+        return [not_testable(CLAIM_4A, "no direction runs"), not_testable(CLAIM_4B, "no direction runs")]
+    k, n = on_bound_count(np.concatenate([seed_bests(runs, d)[0] for d in dirs]))
+    out = [judge(CLAIM_4A, k, n, how=seed_bests(runs, dirs[0])[2], paper_share=PAPER_ON_BOUND)]
+    for d in dirs:
+        c = claim_at(CLAIM_4B, d)
+        if f"dir{d:g}_all_x" not in runs:
+            out.append(not_testable(c, "the runs did not record every evaluation (record_candidates)"))
+            continue
+        spread = cluster_spread(runs[f"dir{d:g}_all_x"], runs[f"dir{d:g}_all_f"])
+        out.append(judge(c, spread, median_spread=float(np.median(spread))))
+    return out
 
 
 # --- directions, robustness, omni-directional -----------------------------------------------------------
 
-def directions_verdict(runs: dict, moving_cm: float = 20.0) -> str:
-    parts, n_ok = [], 0
+def direction_verdicts(runs: dict) -> list:
+    """Claim 5 per direction: each seed's robust best's re-run mean beyond half the paper's Table III mean."""
+    out = []
     for d in stored_directions(runs):
-        f = runs[f"dir{d:g}_best_f"]
-        re = runs.get(f"eval_rerun_{d:g}")
-        share = float(np.mean(f > moving_cm))
-        ok = re is not None and float(np.mean(re)) > moving_cm
-        n_ok += ok
-        parts.append(f"{d:g}° best {np.max(f):.0f} cm, {100 * share:.0f} % of seeds over {moving_cm:g} cm"
-                     + ("" if re is None else f", re-run mean {np.mean(re):.0f}"))
-    n = len(stored_directions(runs))
-    verdict = "holds" if n_ok == n else "partly" if n_ok else "not reproduced"
-    return (f"- **Every optimised direction walks its way** (re-run mean over {moving_cm:g} cm): {verdict} — "
-            + "; ".join(parts) + ".")
+        c = claim_at(CLAIM_5, d)
+        if f"eval_seedrerun_{d:g}" not in runs:
+            out.append(not_testable(c, "no per-seed re-runs (the select part of issue 40) in these runs"))
+            continue
+        m = np.asarray(runs[f"eval_seedrerun_{d:g}"]).mean(1)
+        out.append(judge(c, m, median_cm=float(np.median(m))))
+    return out
 
 
 def robustness(runs: dict) -> dict:
@@ -395,55 +416,103 @@ def alone_other_backend(runs: dict) -> tuple[str, dict]:
     return other, out
 
 
-def robustness_verdict(rob: dict, frac: float) -> str:
-    if not rob:
-        return "- **Robustness of the optima**: not run."
-    worst = max(rob, key=lambda d: np.nan_to_num(rob[d]["collapse"], nan=-1.0))
-    return ("- **Robustness of the optima (ours)**: perturbing every free parameter by N(0, "
-            f"{100 * frac:g} % of its range), noise-free, the share of perturbed copies scoring under half the set's "
-            "re-run mean: "
-            + ", ".join(f"{d:g}° {100 * r['collapse']:.0f} % (perturbed median {r['median']:.0f}, range "
-                        f"{r['min']:.0f}–{r['max']:.0f}; unperturbed noise-free {r['base']:.0f}, re-run mean {r['ref']:.0f} cm)"
-                        for d, r in rob.items())
-            + f"; the most fragile is {worst:g}°.")
+def robustness_verdicts(runs: dict) -> list:
+    """Claim 6 per direction (ours): of the best's perturbed copies (noise-free), how many score under half its
+    re-run mean (binomial against :data:`.study.COLLAPSE_RATE`); a best whose re-run mean is 0 has no walk to keep."""
+    out = []
+    for d, r in robustness(runs).items():
+        c = claim_at(CLAIM_6, d)
+        if not r["ref"] > 0:
+            out.append(not_testable(c, "the best's re-run mean is 0: no walk to keep"))
+            continue
+        p = np.asarray(runs[f"eval_perturb_{d:g}"])
+        out.append(judge(c, int(np.sum(p < 0.5 * r["ref"])), len(p), perturbed_median=r["median"], ref=r["ref"]))
+    return out or [not_testable(CLAIM_6, "no perturbed copies in these runs")]
 
 
 def omni(runs: dict) -> dict:
     """Per intermediate direction: the interpolated set's and the nearest axis set's re-runs, and the two-sided
     Mann-Whitney p of their difference."""
-    from scipy.stats import mannwhitneyu
     out = {}
     for a in np.asarray(runs.get("eval_omni", [])):
         a = float(a)
         fi, fn = runs[f"eval_omni_{a:g}"], runs[f"eval_omninear_{a:g}"]
-        p = float(mannwhitneyu(fi, fn).pvalue) if len(fi) > 1 and np.ptp(np.r_[fi, fn]) > 0 else float("nan")
-        out[a] = dict(interp=fi, near=fn, p=p, near_axis=nearest_axis(a))
+        out[a] = dict(interp=fi, near=fn, p=float(stats.mann_whitney(fi, fn).p), near_axis=nearest_axis(a))
     return out
 
 
-def omni_verdict(om: dict, moving_cm: float = 20.0) -> str:
+def omni_verdicts(runs: dict) -> list:
+    """Claims 7a (the interpolated set walks its way) and 7b (farther than the nearest axis's set) per intermediate
+    direction, from the re-runs of :func:`omni`."""
+    om = omni(runs)
     if not om:
-        return "- **Omni-directional walking by interpolation**: not run."
-    ok = {a: float(np.mean(r["interp"])) > moving_cm for a, r in om.items()}
-    verdict = "holds" if all(ok.values()) else "partly" if any(ok.values()) else "not reproduced"
-    return (f"- **Omni-directional walking by interpolation (sec. VII)**: {verdict} — acceleration walks at intermediate "
-            "directions with the interpolated set (mean of re-runs under the noise) vs the nearest axis's set unchanged: "
-            + "; ".join(f"{a:g}°: {np.mean(r['interp']):.0f} vs {np.mean(r['near']):.0f} cm (p={r['p']:.2f})"
-                        for a, r in om.items())
-            + f" (interpolation holds where the interpolated set walks over {moving_cm:g} cm its way; the paper's own "
-            "test was a joypad demonstration, no number).")
+        why = "no interpolated walks in these runs (they need all five directions' bests)"
+        return [not_testable(CLAIM_7A, why), not_testable(CLAIM_7B, why)]
+    out = []
+    for a, r in om.items():
+        out.append(judge(claim_at(CLAIM_7A, a), r["interp"], mean_cm=float(np.mean(r["interp"]))))
+        out.append(judge(claim_at(CLAIM_7B, a), r["interp"], r["near"], near_axis=r["near_axis"],
+                         mean_near_cm=float(np.mean(r["near"]))))
+    return out
 
-def summary(runs: dict, speed: dict | None = None, claim1: list | None = None) -> str:
-    """Every verdict the stored runs allow, as Markdown (``claim1``: :func:`claim1_verdicts` of the 2 x 2 study)."""
-    v = [claim1_verdict(claim1)]
-    if "dir0_best" in runs:
-        v.append(claim2_verdict(runs, speed))
-    v.append(claim3_verdict(runs))
-    v.append(claim4_verdict(runs))
-    v.append(directions_verdict(runs))
-    v.append(robustness_verdict(robustness(runs), float(runs.get("eval_perturb_frac", 0.0))))
-    v.append(omni_verdict(omni(runs)))
-    return "### Summary\n" + "\n".join(v)
+
+def verdicts(runs: dict, speeds: dict | None = None, claim1: list | None = None) -> list:
+    """Every claim of :data:`.study.CLAIMS` judged, in order (``claim1``: :func:`claim1_verdicts` of the 2 x 2 study,
+    None: not in these runs; ``speeds``: :func:`seed_forward_speeds`)."""
+    one = claim1 or [not_testable(c, "the 2 x 2 study is not in these runs") for c in (CLAIM_1A, CLAIM_1B)]
+    return (list(one) + claim2_verdicts(runs, speeds) + claim3_verdicts(runs) + claim4_verdicts(runs)
+            + direction_verdicts(runs) + robustness_verdicts(runs) + omni_verdicts(runs))
+
+
+def verdict_lines(vs: list) -> str:
+    """One Markdown line per verdict: the claim, its verdict word and why (n, estimate, CI, p, power)."""
+    return "\n".join(f"- **{v.claim.id}** {v.verdict}: {v.why}." for v in vs)
+
+
+def summary(runs: dict, speeds: dict | None = None, claim1: list | None = None) -> str:
+    """Every verdict the stored runs allow (:func:`verdicts`), as the layer's table and one line each."""
+    vs = verdicts(runs, speeds, claim1)
+    return "### Summary\n\n" + markdown(vs) + "\n\n" + verdict_lines(vs)
+
+
+RESULTS_BEGIN = "<!-- niehaus2007 results: generated by mjxgait.papers.niehaus2007.analysis.results_block -->"
+RESULTS_END = "<!-- end niehaus2007 results -->"
+
+
+def results_block(runs: dict, speeds: dict | None = None, claim1: list | None = None, folder: str = "",
+                  claim1_folder: str = "") -> str:
+    """The results block of docs/papers/niehaus2007.md between :data:`RESULTS_BEGIN` and :data:`RESULTS_END`: what the
+    runs are (:func:`budget_lines`) and every verdict (:func:`verdicts`) as the layer's table and lines; ``folder``
+    and ``claim1_folder`` name where they came from (the header :func:`results_source` reads back)."""
+    vs = verdicts(runs, speeds, claim1)
+    what = "\n".join(f"    {line}" for line in budget_lines(runs))
+    head = (f"Verdicts on the study layer from `{folder}`" + (f", claim 1 from `{claim1_folder}`" if claim1_folder else "")
+            + f" (`analysis.folder_results`, evaluation `{runs.get('evaluation_file', EVALUATION)}`)")
+    return f"{RESULTS_BEGIN}\n{head}:\n\n{what}\n\n{markdown(vs)}\n\n{verdict_lines(vs)}\n{RESULTS_END}"
+
+
+def results_source(block: str) -> tuple[str, str | None]:
+    """``(folder, claim-1 folder or None)`` named in the header of a :func:`results_block`."""
+    import re
+    m = re.search(r"from `([^`]+)`(?:, claim 1 from `([^`]+)`)?", block)
+    return m.group(1), m.group(2)
+
+
+def replace_results_block(page: str, block: str) -> str:
+    """``page`` with its results block (between the markers) replaced by ``block``."""
+    a, b = page.index(RESULTS_BEGIN), page.index(RESULTS_END) + len(RESULTS_END)
+    return page[:a] + block + page[b:]
+
+
+def folder_results(folder, claim1_folder=None, evaluation: str = EVALUATION, backend: str = "native") -> str:
+    """:func:`results_block` of a study folder (a path as the page should name it, relative to the repository root):
+    its runs with ``evaluation``, each forward seed's robust best walked for its speed (one native batch of 20 s
+    walks, about 10 s), claim 1 from ``claim1_folder`` (None: ``folder`` itself where it holds the 2 x 2 study)."""
+    folder = pathlib.Path(folder)
+    runs = {**load_runs(folder, evaluation), "evaluation_file": evaluation}
+    c1 = claim1_folder if claim1_folder is not None else (folder if (folder / REFERENCE).exists() else None)
+    return results_block(runs, seed_forward_speeds(runs, backend), claim1_verdicts(c1) if c1 else None,
+                         folder.as_posix(), pathlib.Path(c1).as_posix() if c1 else "")
 
 
 # --- tables and figures for the notebook -----------------------------------------------------------------

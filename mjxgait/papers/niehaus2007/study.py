@@ -157,10 +157,71 @@ CLAIM3 = Claim("3", "the best sets re-run 30 times on the robot average about 10
 """Claim 3 per seed (issue 40), judged once per direction (``3 (0°)``, ...): equivalent (TOST) to the accepted
 band :data:`CLAIM3_BAND` (0.9 +- 0.1)."""
 
-CLAIMS = (CLAIM_1A, CLAIM_1B, CLAIM3)
-"""The claims judged on the layer (:func:`.analysis.claim1_verdicts`, :func:`.analysis.claim3_verdicts`). Claims
-2 and 4, the directions, the robustness and the omni-directional walk keep their earlier verdict lines
-(:func:`.analysis.summary`)."""
+# --- claims 2 and 4-7 (issue 40: fixed before the cpu10 re-run of the directions) ---------------------------------
+EFFECT_SD = 1.0
+"""The effect for the power statement where the paper states none: one sd of the per-seed values beyond the margin
+(a one-sided Wilcoxon test over 10 seeds has power 0.88 there, over 30 re-runs 1.0)."""
+PAPER_RERUN_MEAN_CM = {0.0: 140.1, 90.0: 89.1, 180.0: 84.1, -45.0: 89.47, -135.0: 70.87}
+"""Table III: the mean of the 30 re-runs of each direction's best set on the real robot (cm)."""
+WALKS_SHARE = 0.5
+"""A set "walks its way" at half the paper's re-run mean in that direction: issue 40's bar for the Table II 90 deg
+set (0.5 x 89 cm), the same for every direction; the intermediate directions at half the smallest mean (70.9 cm)."""
+
+CLAIM_2A = Claim("2a", "the forward run shows \"a steadily rising average level of all particles\" (sec. VII, Fig. 8)",
+                 "per seed: Spearman rho of the swarm mean against the iteration (one-sample Wilcoxon)",
+                 margin=0.5, effect=EFFECT_SD)
+"""Margin 0.5: "steadily" is more than a trend; a rank correlation above 0.5 means most iterations raise the mean
+(the bar of the earlier verdict line since issue 23, now the test's null)."""
+CLAIM_2B = Claim("2b", "the best forward set walks 150 cm (Table II; its 30 re-runs 140.1 cm, Table III)",
+                 "per seed: mean of the 30 noisy re-runs of its robust best (cm; one-sample Wilcoxon)",
+                 margin=0.8 * PAPER_RERUN_MEAN_CM[0.0], effect=EFFECT_SD)
+"""Margin 0.8 x 140.1 = 112 cm, issue 40's bar for the Table II forward set in our world: "reaches" the paper's walk,
+judged on re-walked distance (rule 6). Walking farther does not contradict it (another robot, another floor)."""
+SPEED_CM_S, SPEED_MARGIN_CM_S = 17.0, 5.0
+CLAIM_2C = Claim("2c", "\"an approximated maximum speed of 17 cm/sec for straight forward walking\" (sec. VII)",
+                 "per seed: its robust best walked noise-free, the feet's speed over the last two cycles minus 17 "
+                 "(cm/s; TOST)", test="equivalence", alternative="two-sided", margin=SPEED_MARGIN_CM_S)
+"""Equivalent within +-5 cm/s (12-22 cm/s, the band the earlier verdict line accepted since issue 23): the paper's
+speed is "approximated" (no method given), a third of it is the closest it can be read."""
+CLAIM_4A = Claim("4a", "the best sets' values \"lie within the preset borders of the search space\" (sec. VII)",
+                 "share of (seed's robust best x free parameter) entries within 1 % of a Table I bound, every "
+                 "direction (exact binomial)", test="binomial", alternative="less", margin=0.25)
+"""Every value lies inside by construction (the search is confined); what can fail is a search pinned to its borders.
+Rate 0.25: under a quarter of the entries on a bound, about twice the paper's own Table II (4 of 28)."""
+CLAIM_4B = Claim("4b", "the best 10 % of all test runs of each direction \"form a narrow cluster\" (sec. VII)",
+                 "per seed: median over the free parameters of the sd of its best 10 % evaluations / the range "
+                 "(one-sample Wilcoxon)", alternative="less", margin=0.1, effect=EFFECT_SD)
+"""Judged per direction (``4b (0°)``, ...). Margin 0.1 of the range: a third of a uniform spread's 0.29."""
+CLAIM_5 = Claim("5", "every optimised direction walks its way (Table III: 70.9-140.1 cm)",
+                "per seed: mean of the 30 noisy re-runs of its robust best (cm; one-sample Wilcoxon)",
+                margin=WALKS_SHARE, effect=EFFECT_SD)
+"""Judged per direction (``5 (0°)``, ...) against :data:`WALKS_SHARE` x :data:`PAPER_RERUN_MEAN_CM` (:func:`claim_at`)."""
+COLLAPSE_RATE = 0.2
+CLAIM_6 = Claim("6", "the reported best keeps its walk under 1 % perturbations of every free parameter",
+                "perturbed copies (noise-free) scoring under half the best's re-run mean, of all copies (binomial)",
+                test="binomial", alternative="less", margin=COLLAPSE_RATE, source="ours")
+"""Judged per direction. Rate 0.2: a robust optimum keeps its walk in at least 4 of 5 copies moved by 1 % of the
+range (on the robot the trial noise alone put 1 of 30 re-runs under half the mean, Table III -135 deg). The budget's
+30 copies can show it (0 of 30: p = 0.002); a rate of 0.1 they could not (0 of 30: p = 0.07)."""
+CLAIM_7A = Claim("7a", "linear interpolation of the sets gives omni-directional walking (sec. VII, a joypad demo)",
+                 "the interpolated set's 30 noisy walks at an intermediate direction (cm; one-sample Wilcoxon)",
+                 margin=WALKS_SHARE * min(PAPER_RERUN_MEAN_CM.values()), effect=EFFECT_SD)
+CLAIM_7B = Claim("7b", "interpolating helps: the interpolated set walks farther than the nearest axis's set",
+                 "interpolated set's 30 noisy walks vs the nearest axis's set walked at that direction (Mann-Whitney)",
+                 test="mann_whitney", margin=0.0, effect=EFFECT_SD, source="ours")
+"""7a and 7b are judged per intermediate direction; 7b's margin 0: any gain over the unchanged axis set."""
+
+CLAIMS = (CLAIM_1A, CLAIM_1B, CLAIM_2A, CLAIM_2B, CLAIM_2C, CLAIM3, CLAIM_4A, CLAIM_4B, CLAIM_5, CLAIM_6, CLAIM_7A,
+          CLAIM_7B)
+"""Every claim, judged on the layer (:func:`.analysis.verdicts`): claim 1 on the 2 x 2 study, the rest on the
+directions' folder."""
+
+
+def claim_at(claim: Claim, where: float) -> Claim:
+    """``claim`` judged at one direction ``where`` (deg): its id tagged (``5 (90°)``); claim 5's margin
+    :data:`WALKS_SHARE` x that direction's Table III mean (cm)."""
+    margin = WALKS_SHARE * PAPER_RERUN_MEAN_CM[float(where)] if claim is CLAIM_5 else claim.margin
+    return dataclasses.replace(claim, id=f"{claim.id} ({where:g}°)", margin=margin)
 
 
 def seeds_needed(claim: Claim = CLAIM_1A, power: float = 0.8, max_n: int = 500) -> int | None:
