@@ -11,10 +11,17 @@ Drift (``drift RUNS``): every seed's best of every direction in a study folder, 
 drift rule with (``in_place_levels=1``, issue 40) and without (``0``, the rule the runs were scored with) the
 in-place level.
 
+Agreement (``agreement RUNS [PERTURBATIONS] [DURATION_S]``, issue 40 item 5): each direction's reported best and
+PERTURBATIONS (default 10) copies moved by 1 % of each range, noise-free, on native and MJX, alone and inside one
+batch of every direction's sets (:mod:`mjxgait.papers.niehaus2007.agreement`); per direction the median and IQR of
+the differences and which directions are different worlds. DURATION_S defaults to the runs' (20 s).
+
     python scripts/niehaus2007_world.py readings
     python scripts/niehaus2007_world.py drift notebooks/niehaus2007
+    python scripts/niehaus2007_world.py agreement notebooks/niehaus2007
 
-Native MuJoCo on the CPU, one batched rollout per world (about a minute each on a loaded 2-core machine).
+Native MuJoCo on the CPU, one batched rollout per world (about a minute each on a loaded 2-core machine); the
+agreement walks MJX too (slow on a CPU: see the docs page for its measured cost).
 """
 
 from __future__ import annotations
@@ -146,11 +153,29 @@ def drift_check(path) -> str:
     return "\n".join(lines) + f"\n\n{changed} of {len(walks)} bests change."
 
 
+def agreement_check(path, perturbations: int = 10, duration: float | None = None) -> str:
+    """The agreement table of a study folder's reported bests (:mod:`.agreement`) and its different worlds."""
+    from mjxgait.papers.niehaus2007 import agreement
+
+    runs = nh.analysis.load_runs(path)
+    res = agreement.agreement(runs, perturbations=perturbations, duration=duration)
+    summary = agreement.agreement_summary(res)
+    worlds = agreement.different_worlds(summary)
+    walls = "; ".join(f"{b} alone {w['alone']:.0f} s, batch {w['batch']:.0f} s" for b, w in res["walls"].items())
+    return (agreement.agreement_markdown(summary) + f"\n\n{perturbations} perturbations (1 % of each range) + the best"
+            f" per direction, {res['duration']:g} s walks, noise-free ({walls}). Different worlds: "
+            + (", ".join(f"{d:g}°" for d in worlds) or "none") + ".")
+
+
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
-    if not argv or argv[0] not in ("readings", "drift") or (argv[0] == "drift" and len(argv) != 2):
+    usage = {"readings": (1, 1), "drift": (2, 2), "agreement": (2, 4)}
+    if not argv or argv[0] not in usage or not usage[argv[0]][0] <= len(argv) <= usage[argv[0]][1]:
         raise SystemExit(__doc__)
-    if argv[0] == "readings":
+    if argv[0] == "agreement":
+        print(agreement_check(argv[1], *([int(argv[2])] if len(argv) > 2 else []),
+                              *([float(argv[3])] if len(argv) > 3 else [])))
+    elif argv[0] == "readings":
         y, d = nh.gait.NIEHAUS2007_TABLE2[90]["stepOriginY"], nh.gait.NIEHAUS2007_TABLE2[90]["doubleSupport"]
         print(f"sideways step at which the soles meet (90° set, shipped soles): {float(nh.gait.sole_meeting_step_mm(y, d)):.1f} mm\n")
         print(readings_markdown(readings()))
