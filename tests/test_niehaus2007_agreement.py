@@ -67,11 +67,12 @@ def test_agreement_sets_are_the_best_and_its_perturbations():
 
 @pytest.mark.slow
 def test_agreement_walks_both_backends_and_compositions():
-    """1 s walks, 2 perturbations, two directions (about 2 min on a 2-core CPU: two MJX compilations)."""
+    """1 s walks, 2 perturbations, two directions (2-5 min on a 2-core CPU: two MJX compilations of 35-50 s each)."""
     res = agreement.agreement(_runs(), perturbations=2, duration=1.0, log=lambda m: None)
     s = res["scores"]
     assert set(s) == {"native", "mjx"} and set(s["mjx"]) == {"alone", "batch"} and s["mjx"]["alone"][0.0].shape == (3,)
-    np.testing.assert_array_equal(s["native"]["alone"][90.0], s["native"]["batch"][90.0])  # a native walk ignores its batch
+    # a native walk ignores its batch (the score's float32 reduction may round differently per batch shape)
+    np.testing.assert_allclose(s["native"]["alone"][90.0], s["native"]["batch"][90.0], rtol=1e-6)
     np.testing.assert_allclose(s["mjx"]["batch"][0.0], s["native"]["batch"][0.0], atol=2.0)  # 1 s: both barely move
     summary = agreement.agreement_summary(res)
     assert set(summary) == {0.0, 90.0} and summary[0.0]["backend"]["n"] == 6

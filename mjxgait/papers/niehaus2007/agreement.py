@@ -51,7 +51,7 @@ def walk_compositions(simulator, sets: dict[float, np.ndarray]) -> tuple[dict, d
     ``alone``: each set its own rollout; ``batch``: every direction's sets in one rollout."""
     walk = jax.jit(lambda w: walk_evaluate(simulator, jax.random.PRNGKey(0), w, 0.0))
     t0 = time.perf_counter()
-    alone = {d: np.array([float(np.asarray(walk(w[None]))[0]) for w in x]) for d, x in sets.items()}
+    alone = {d: np.concatenate([np.asarray(walk(w[None])) for w in x]) for d, x in sets.items()}
     t1 = time.perf_counter()
     f = np.asarray(walk(np.concatenate(list(sets.values()))))
     t2 = time.perf_counter()
