@@ -194,6 +194,20 @@ def test_judge_gives_the_four_verdicts_by_the_rules():
     assert "| 1 | x beats y |" in markdown([judge(c, y + 1.0, y)])
 
 
+
+def test_judge_fisher_compares_two_groups_shares_by_the_odds_ratio():
+    """A ``fisher`` claim: x's group has the property more often than y's (Fisher's exact test, the odds
+    ratio against 1); the reverse fails, equal shares are inconclusive, a margin is refused."""
+    c = Claim("6", "a falls more often", "falls per draw, a vs b", "fisher", "greater")
+    a, b = np.array([1] * 12 + [0] * 8, bool), np.array([1] * 2 + [0] * 18, bool)
+    v = judge(c, a, b)
+    assert v.verdict == "holds" and v.estimate > 1 and v.ci[0] > 1 and v.p < 0.01 and v.n == 20
+    assert judge(c, b, a).verdict == "fails"
+    assert judge(c, a, a).verdict == "inconclusive"
+    assert judge(dataclasses.replace(c, alternative="less"), b, a).verdict == "holds"
+    with pytest.raises(ValueError, match="margin must be 0"):
+        Claim("6", "", "", "fisher", "greater", margin=0.5)
+
 # --- the command ----------------------------------------------------------------------------------
 def test_the_study_command_lists_and_refuses_by_name(capsys):
     assert cli.main(["study", "--list"]) == 0

@@ -53,6 +53,13 @@ P-th standing one: 84 for the OPEN-R pace); all evaluations of the phase are cou
 ``state.evaluations`` (they were run). Seeding (§V, "seeded by small perturbations of one good
 individual"): with ``x0`` the first draw is ``x0`` itself and every other draw is
 ``x0 + U(-1, 1) * seed_scale * m`` per gene (m as in mutation), clipped to the bounds.
+
+Budget after the fill (§III: "after 330 evaluations" of the pace, counted once its 84 initial draws had found 30
+standing gaits): with ``post_fill_budget`` = E the run is :meth:`~SteadyStateEA.done` once E evaluations were
+counted **after** the initial population stood complete (``state.evolved``: children and re-evaluations; the
+draws of the initial phase, the discarded ones of its last iteration included, are not in it), so every seed
+evolves E to E + ``population_size`` - 1 evaluations however long its fill took; the loop keeps its static
+length and a done seed's state stays as it is (:mod:`mjxgait.loop`).
 """
 
 from __future__ import annotations
@@ -89,6 +96,7 @@ class SSEAState(Record):
     age: jax.Array  # (P,) int32 times used as a parent since the last (re-)evaluation
     filled: jax.Array  # () int32 standing individuals so far (= P after the initial phase)
     draws: jax.Array  # () int32 initial draws up to the P-th standing one (the paper's 84)
+    evolved: jax.Array  # () int32 evaluations counted after the initial population stood complete
     target: jax.Array  # (B,) int32 slot each pending child would replace
     parents: jax.Array  # (B, 2) int32 parents of each pending step (p2 = -1 for a mutation)
     reeval: jax.Array  # (R,) int32 individuals re-evaluated by the pending ask (-1: slot unused)
@@ -120,6 +128,8 @@ class SteadyStateEA(Strategy):
       reeval_slots: re-evaluations per iteration (default ``2 batch``: exact; fewer defer some).
       p_mutation, mutation_scale, max_genes, reeval_age, viable_min, seed_scale: the defaults of
         :attr:`default_params` (0.5, 0.05, 8, 4, -inf, 1.0).
+      post_fill_budget: done once this many evaluations were counted after the fill (None: never done;
+        see the module docstring).
     """
 
     population: int = 30
@@ -131,6 +141,7 @@ class SteadyStateEA(Strategy):
     reeval_age: int = 4
     viable_min: float = -float("inf")
     seed_scale: float = 1.0
+    post_fill_budget: int | None = None
 
     Metrics = SSEAMetrics
 
@@ -150,6 +161,8 @@ class SteadyStateEA(Strategy):
         check_int("SteadyStateEA reeval_age", self.reeval_age, 1)
         check_real("SteadyStateEA viable_min", self.viable_min)
         check_real("SteadyStateEA seed_scale", self.seed_scale, 0.0, math.inf)
+        if self.post_fill_budget is not None:
+            check_int("SteadyStateEA post_fill_budget", self.post_fill_budget, 1)
 
     @property
     def slots(self) -> int:
@@ -176,7 +189,7 @@ class SteadyStateEA(Strategy):
         dt = b.lower.dtype
         return SSEAState(pop_x=jnp.zeros((p, d), dt), pop_f=jnp.full((p,), -jnp.inf, dt),
                          age=jnp.zeros((p,), jnp.int32), filled=jnp.zeros((), jnp.int32),
-                         draws=jnp.zeros((), jnp.int32), target=jnp.zeros((nb,), jnp.int32),
+                         draws=jnp.zeros((), jnp.int32), evolved=jnp.zeros((), jnp.int32), target=jnp.zeros((nb,), jnp.int32),
                          parents=jnp.full((nb, 2), -1, jnp.int32), mutation=jnp.zeros((nb,), bool),
                          reeval=jnp.full((self.slots,), -1, jnp.int32),
                          seeded=jnp.asarray(x0 is not None),
@@ -286,12 +299,20 @@ class SteadyStateEA(Strategy):
         new = state.replace(
             pop_x=pop_x, pop_f=pop_f, age=jnp.where(initial, state.age, age),
             filled=jnp.where(initial, i_filled, state.filled), draws=jnp.where(initial, i_draws, state.draws),
+            evolved=state.evolved + jnp.where(initial, 0, jnp.sum(ask.mask)).astype(jnp.int32),
             iteration=state.iteration + 1)
         stats = population_metrics(pop_f, jnp.isfinite(pop_f))
         return new, dict(population_mean=stats.mean, population_best_half_mean=stats.best_half_mean,
                          best=jnp.max(pop_f), filled=new.filled, draws=new.draws,
                          replaced=jnp.where(initial, 0, jnp.sum(better)).astype(jnp.int32),
                          reevaluated=jnp.where(initial, 0, jnp.sum(reeval)).astype(jnp.int32))
+
+    def done(self, state: SSEAState, params) -> jax.Array:
+        """True once ``post_fill_budget`` evaluations were counted after the fill (never without one)."""
+        del params
+        if self.post_fill_budget is None:
+            return jnp.zeros((), bool)
+        return state.evolved >= int(self.post_fill_budget)
 
     def population_best(self, state: SSEAState) -> tuple[jax.Array, jax.Array]:
         """The best *stored* individual (its stored fitness may drop on re-evaluation); :meth:`best`

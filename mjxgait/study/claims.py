@@ -27,7 +27,7 @@ from mjxgait.study import stats
 __all__ = ["Claim", "TESTS", "VERDICTS", "Verdict", "judge", "markdown", "not_testable"]
 
 VERDICTS = ("holds", "fails", "inconclusive", "not testable")
-TESTS = ("wilcoxon", "mann_whitney", "binomial", "equivalence", "noninferiority")
+TESTS = ("wilcoxon", "mann_whitney", "binomial", "fisher", "equivalence", "noninferiority")
 _POWER_TEST = {"wilcoxon": "wilcoxon", "mann_whitney": "mann_whitney", "noninferiority": "wilcoxon"}
 
 
@@ -41,7 +41,9 @@ class Claim:
       statistic: what is computed from the runs, in words (the data :func:`judge` gets).
       test: one of :data:`TESTS`: ``wilcoxon`` (paired differences x - y, or one sample x), ``mann_whitney``
         (two independent samples x, y), ``binomial`` (x successes of y trials against the rate
-        ``margin``), ``equivalence`` (TOST within +-``margin``), ``noninferiority`` (x - y > -``margin``).
+        ``margin``), ``fisher`` (x, y: whether each trial of two independent groups has the property; Fisher's
+        exact test, the estimate the conditional odds ratio against 1; ``margin`` 0), ``equivalence`` (TOST
+        within +-``margin``), ``noninferiority`` (x - y > -``margin``).
       alternative: the claimed direction, ``"greater"`` or ``"less"`` (``"two-sided"`` for equivalence).
       margin: the boundary the effect must pass in the claimed direction (the null value; 0 for "any
         difference"), the equivalence or non-inferiority margin, or the binomial rate.
@@ -71,6 +73,9 @@ class Claim:
             raise ValueError(f"claim {self.id}: alternative must be one of {allowed}, got {self.alternative!r}")
         if not 0.0 < self.alpha < 1.0:
             raise ValueError(f"claim {self.id}: alpha must be in (0, 1), got {self.alpha!r}")
+        if self.test == "fisher" and self.margin != 0:
+            raise ValueError(f"claim {self.id}: a fisher claim tests the odds ratio against 1; its margin must be 0, "
+                             f"got {self.margin!r}")
         if self.test in ("equivalence", "noninferiority") and not self.margin > 0:
             raise ValueError(f"claim {self.id}: an {self.test} claim needs a margin > 0, got {self.margin!r}")
 
@@ -139,6 +144,11 @@ def judge(claim: Claim, x, y=None, *, checks: dict | None = None, **numbers) -> 
             t = stats.mann_whitney(np.asarray(x, np.float64) - claim.margin, y, alternative="two-sided")
             n_x, n_y = int(np.size(x)), int(np.size(y))
             est, ci = t.estimate + claim.margin, tuple(c + claim.margin for c in t.ci)
+    elif claim.test == "fisher":  # the odds ratio of having the property, x's group against y's
+        a, b = np.asarray(x, bool).ravel(), np.asarray(y, bool).ravel()
+        t = stats.fisher_exact([[int(a.sum()), int((~a).sum())], [int(b.sum()), int((~b).sum())]],
+                               alternative="two-sided")
+        est, ci, n_x, n_y = t.estimate, t.ci, a.size, b.size
     elif claim.test == "equivalence":
         t = stats.equivalence(x, y, margin=claim.margin)
         est, ci, n_x, n_y = t.estimate, t.ci, t.n, None
@@ -151,13 +161,14 @@ def judge(claim: Claim, x, y=None, *, checks: dict | None = None, **numbers) -> 
     if not np.isfinite(p):
         return Verdict(verdict="inconclusive", why=f"the test is undefined ({t.note or 'no data'}); {stat}",
                        power=_power(claim, n, n_y), **base)
-    if claim.test in ("wilcoxon", "mann_whitney", "binomial"):
-        side = sign * (est - claim.margin)
-        beyond = f"{'above' if sign > 0 else 'below'} {claim.margin:g}"
+    if claim.test in ("wilcoxon", "mann_whitney", "binomial", "fisher"):
+        null = 1.0 if claim.test == "fisher" else claim.margin  # fisher: the odds ratio against 1
+        side = sign * (est - null)
+        beyond = f"{'above' if sign > 0 else 'below'} {null:g}"
         if p < claim.alpha and side > 0:
             return Verdict(verdict="holds", why=f"significantly {beyond}: {stat}", **base)
         if p < claim.alpha and side < 0:
-            return Verdict(verdict="fails", why=f"significantly on the other side of {claim.margin:g}: {stat}", **base)
+            return Verdict(verdict="fails", why=f"significantly on the other side of {null:g}: {stat}", **base)
     elif claim.test == "equivalence":
         if p < claim.alpha:
             return Verdict(verdict="holds", why=f"equivalent within ±{claim.margin:g} (TOST): {stat}", **base)
