@@ -2,6 +2,8 @@
 and re-evaluation, the static initial phase with its draw count, seeding, and batch=1 vs batch=B
 on a benchmark at equal evaluations."""
 
+import dataclasses
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -124,6 +126,26 @@ def test_initial_phase_replaces_fallers_and_counts_draws():
     n_draws = int(np.flatnonzero(np.cumsum(seq) == 6)[0]) + 1
     assert int(s.draws) == n_draws > 6  # about half the draws fall (a < 0 on [-1, 1])
     assert int(np.asarray(r.history.metrics.filled)[-1]) == 6
+
+
+def test_post_fill_budget_counts_only_evaluations_after_the_fill():
+    """With ``post_fill_budget`` = E every seed evolves E to E + population_size - 1 evaluations after its
+    initial population stood complete, however many draws its fill took (here: about half fall, and
+    the seeds' fills differ); its counted evaluations stop there (done) while the loop goes on."""
+    opt = SteadyStateEA(population=6, batch=2, viable_min=0.0, post_fill_budget=20)
+    problem = mg.Problem(SPACE, lambda k, x: jnp.where(x[:, 0] < 0, 0.0, 1.0 + x[:, 0]))
+    r = mg.run_seeds(problem, opt, seeds=6, key=jax.random.PRNGKey(3), iterations=40)
+    ev, filled = np.asarray(r.history.evaluations), np.asarray(r.history.metrics.filled)
+    fill = ev[np.arange(6), np.argmax(filled >= 6, axis=1)]  # counted when the population first stood
+    post = ev[:, -1] - fill
+    np.testing.assert_array_equal(post, np.asarray(r.state.evolved))
+    assert (post >= 20).all() and (post < 20 + opt.population_size).all() and len(set(fill.tolist())) > 1
+    assert np.asarray(r.history.done)[:, -1].all() and (ev[:, -1] == ev[:, -5]).all()  # stopped counting
+    free = mg.run_seeds(problem, dataclasses.replace(opt, post_fill_budget=None), seeds=6, key=jax.random.PRNGKey(3),
+                        iterations=40)
+    assert (np.asarray(free.state.evolved) > 20 + opt.population_size).all()  # without the budget it goes on
+    with pytest.raises(ValueError, match="post_fill_budget"):
+        SteadyStateEA(post_fill_budget=0)
 
 
 def test_seeding_perturbs_one_individual():
