@@ -11,7 +11,9 @@ import warnings
 
 import numpy as np
 
+from mjxgait.papers.hornby2005 import claims as C
 from mjxgait.papers.hornby2005 import world
+from mjxgait.study import Verdict, judge, not_testable
 from mjxgait.study import stats as study_stats
 
 #: Paper numbers, cm/min: §III and Table VI (evolved on regular / obstructed carpet).
@@ -92,6 +94,79 @@ def on_grid(d: dict, field: str, grid: np.ndarray) -> np.ndarray:
         if ok.any():
             out[s] = np.interp(grid, ev[s][ok], y[s][ok], left=np.nan, right=np.nan)
     return out
+
+
+def fill_counts(d: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Per seed, the counted evaluations when its initial population first stood complete (§II-D: the draws,
+    the discarded ones of that iteration included) and those counted after it, from the run's history
+    (``evaluations``, ``filled_t``; a seed that never filled: all its evaluations, 0 after)."""
+    ev, pop = np.asarray(d["evaluations"]), int(d["population"])
+    full = np.asarray(d["filled_t"]) >= pop
+    i = np.argmax(full, axis=1)
+    fill = np.where(full.any(1), ev[np.arange(len(i)), i], ev[:, -1])
+    return fill, ev[:, -1] - fill
+
+
+def post_fill_history(d: dict) -> np.ndarray:
+    """(seeds, iterations) evaluations counted after the fill at each iteration (0 until the population stood)."""
+    fill, _ = fill_counts(d)
+    full = np.asarray(d["filled_t"]) >= int(d["population"])
+    return np.where(full, np.asarray(d["evaluations"]) - fill[:, None], 0)
+
+
+def best_after(d: dict, post_fill: int) -> np.ndarray:
+    """Per seed, its best so far at the last iteration with at most ``post_fill`` evaluations after the fill
+    (NaN for a seed that never filled)."""
+    post, best = post_fill_history(d), np.asarray(d["best"], float)
+    full = np.asarray(d["filled_t"]) >= int(d["population"])
+    ok = full & (post <= post_fill)
+    i = np.where(ok.any(1), ok.shape[1] - 1 - np.argmax(ok[:, ::-1], axis=1), 0)
+    return np.where(ok.any(1), best[np.arange(len(i)), i], np.nan)
+
+
+#: converged: the median best rose less than this over the last :data:`CONVERGED_WINDOW` evaluations
+CONVERGED_CM_MIN, CONVERGED_WINDOW = 10.0, 100
+
+
+@dataclasses.dataclass(frozen=True)
+class Convergence:
+    """A run's convergence report (issue 37): its seeds' post-fill evaluations (the fewest ``e_end``), the
+    median over seeds of the best so far at ``e_end`` and ``window`` evaluations earlier, their difference
+    ``change`` and whether it is under ``tol`` (cm/min)."""
+
+    e_end: int
+    window: int
+    median_then: float
+    median_end: float
+    change: float
+    converged: bool
+    tol: float
+
+
+def convergence(d: dict, window: int = CONVERGED_WINDOW, tol: float = CONVERGED_CM_MIN) -> Convergence:
+    """:class:`Convergence` of run ``d``: the change of the median best (:func:`best_after`) over the last
+    ``window`` evaluations every seed evolved after its fill; not converged where a seed evolved fewer."""
+    _, post = fill_counts(d)
+    e_end = int(post.min())
+    end = float(np.nanmedian(best_after(d, e_end)))
+    then = float(np.nanmedian(best_after(d, e_end - window))) if e_end >= window else math.nan
+    change = end - then
+    return Convergence(e_end, int(window), then, end, change, bool(np.isfinite(change) and change < tol), float(tol))
+
+
+def convergence_text(exps: dict) -> str:
+    """One line per OPEN-R run: its fill and post-fill evaluations against §III's and its :func:`convergence`."""
+    lines = []
+    for name in ("openr-pace", "openr-trot"):
+        d = exps[name]
+        fill, post = fill_counts(d)
+        c = convergence(d)
+        lines.append(f"- `{name}`: fill median {np.median(fill):.0f} evaluations ({np.median(d['draws']):.0f} draws), after "
+                     f"it median {np.median(post):.0f} (fewest {c.e_end}; §III: {C.PAPER_POST_FILL[name]}); median best "
+                     + (f"{c.median_then:.0f} -> {c.median_end:.0f} cm/min over the last {c.window} ({c.change:+.0f}): "
+                        f"{'converged' if c.converged else 'not converged'} (converged: < {c.tol:g})" if np.isfinite(c.change)
+                        else f"{c.median_end:.0f} cm/min; fewer than {c.window} evaluations after the fill: not converged"))
+    return "\n".join(lines)
 
 
 def _curves(ax, d, color, label):
@@ -310,14 +385,15 @@ def claim1_text(exps: dict, c: Comparison) -> str:
     pace, trot = exps["openr-pace"], exps["openr-trot"]
     b_openr, pop0 = int(pace["evaluations_budget"]), int(pace["population"])
     pa, ta = c.a, c.b
+    v = verdict_1(exps)
     vs = diff_ci(pace["best_speed"], trot["best_speed"])
     bl = BODY_LENGTH_CM["sony_openr"]
     return f'''### (1) Is the evolved pace faster than the trot on the OPEN-R?
 
-Statistic: each seed's best score (cm/min) after {b_openr} evaluations (the best so far at the first iteration
-that reaches them); difference of medians pace − trot with bootstrap 95 % CI,
-one-sided Mann–Whitney p. Rule: **holds** if the difference is > 0, its CI excludes 0 and p < 0.05;
-**partly** if one of the two; **not reproduced** if the reverse holds (difference < 0, CI below 0, reverse p < 0.05); else **inconclusive**.
+Statistic (the study rules, `claims.CLAIM_1`): each seed's best walked again alone, noise-free, pace vs trot
+(Hodges–Lehmann shift, two-sided Mann–Whitney p < 0.05 in the claimed direction), after §III's evaluations past the
+fill (pace 330, trot 600): {_shift(v)}. Beside it, the fitness: each seed's best score (cm/min) after {b_openr}
+evaluations (the best so far at the first iteration that reaches them), difference of medians with bootstrap 95 % CI.
 
 - scores: pace median **{np.median(pa):.0f}** cm/min (IQR {np.percentile(pa, 25):.0f}–{np.percentile(pa, 75):.0f}), trot **{np.median(ta):.0f}** ({np.percentile(ta, 25):.0f}–{np.percentile(ta, 75):.0f}); at the end of the runs ({np.median(pace['evaluations'][:, -1]):.0f} / {np.median(trot['evaluations'][:, -1]):.0f} evaluations) {np.median(pace['best_f']):.0f} / {np.median(trot['best_f']):.0f}; paper (one run each) 1020 / 650 (fitness 630 for the trot)
 - difference **{c.diff:+.0f}** cm/min [{c.lo:+.0f}, {c.hi:+.0f}], p = {fmt(c.p)}
@@ -328,7 +404,11 @@ one-sided Mann–Whitney p. Rule: **holds** if the difference is > 0, its CI exc
 
 World check: {"the paper's Table I pace walks" if world.PACE_WALKS else world.PACE_WORLD_NOTE + ": the claim is not testable in this world (the rule above is not applied)"}.
 
-Verdict: **{c.verdict}**.'''
+Evolution after the fill:
+
+{convergence_text(exps)}
+
+Verdict: **{v.verdict}**{_why(v)}.'''
 
 
 def claim2(t: Table6) -> list[Comparison]:
@@ -350,22 +430,23 @@ def claim2_verdict(per_surface: list[Comparison]) -> str:
 def claim2_text(per_surface: list[Comparison]) -> str:
     """Claim 2's section (Markdown): the rule, one row per surface, the verdict (the paper's Table VI
     differences: +213, +229, +207, +56 cm/min)."""
-    n_hold = sum(c.verdict == "holds" for c in per_surface)
-    n_part = sum(c.verdict in ("holds", "partly") for c in per_surface)
-    rows = "\n".join(f"| {s} | {c.diff:+.0f} [{c.lo:+.0f}, {c.hi:+.0f}] | {fmt(c.p)} | {c.verdict} |"
-                     for s, c in zip(SURFACES, per_surface))
+    vs = [judge(claim, c.a, c.b) for claim, c in zip(C.CLAIM_2, per_surface)]
+    n_hold = sum(v.verdict == "holds" for v in vs)
+    rows = "\n".join(f"| {s} | {c.diff:+.0f} [{c.lo:+.0f}, {c.hi:+.0f}] | {_shift(v)} | {v.verdict} |"
+                     for s, c, v in zip(SURFACES, per_surface, vs))
     return f'''### (2) Is the gait evolved on the obstructed carpet more robust on every surface?
 
-Statistic: per seed's best gait, its mean forward speed over the three robot variants on each surface;
-obstructed-run seeds vs regular-run seeds, difference of medians with bootstrap CI and one-sided
-Mann–Whitney p per surface. Rule: **holds** if the per-surface rule of claim 1 holds on all four surfaces;
-**partly** if it holds or partly holds on some; **not reproduced** if reversed on all four; else **inconclusive**.
+Statistic: per seed's best gait, its noise-free forward speed walked again on each surface, mean over the three
+robot variants x 3 trials; obstructed-run seeds vs regular-run seeds. The study rules (`claims.CLAIM_2`, one
+claim per surface): Hodges–Lehmann shift with its interval, two-sided Mann–Whitney p < 0.05 in the claimed direction;
+claim 2 holds where all four surfaces hold, fails where one fails, else inconclusive. Beside it, the difference of
+medians with its bootstrap CI.
 
-| surface | obstructed − regular (cm/min) | p | per surface |
+| surface | obstructed − regular, medians (cm/min) | shift [95 % CI], p, n | verdict |
 |---|---|---|---|
 {rows}
 
-Verdict: **{claim2_verdict(per_surface)}** ({n_hold} of {len(SURFACES)} surfaces hold, {n_part} hold at least partly; paper: +213, +229, +207, +56 cm/min).'''
+Verdict: **{claim2_overall(vs)}** ({n_hold} of {len(SURFACES)} surfaces hold; paper: +213, +229, +207, +56 cm/min).'''
 
 
 def claim3(exps: dict) -> Comparison:
@@ -378,15 +459,18 @@ def claim3(exps: dict) -> Comparison:
 def claim3_text(exps: dict, c: Comparison, t: Table6) -> str:
     """Claim 3's section (Markdown; §IV: 900 cm/min seeded); the control is the seed gait's own speed
     on the flat floors of Table VI."""
+    v = verdict_3(exps)
     return f'''### (3) Does the seeded run do better still?
 
-Statistic: best score on the obstructed carpet after {int(exps["ers110-seeded"]["evaluations_budget"])} evaluations, seeded run (initial population = small perturbations
-of the paper's Table II gait) vs the unseeded obstructed run; same rule as claim 1.
+Statistic (the study rules, `claims.CLAIM_3`): each seed's best walked again alone, noise-free, on the obstructed
+carpet, seeded run (initial population = small perturbations of the paper's Table II gait) vs the unseeded obstructed
+run: seeded median {np.median(rewalked(exps["ers110-seeded"])):.0f}, unseeded {np.median(rewalked(exps["ers110-obstructed"])):.0f} cm/min, shift {_shift(v)}.
+Beside it, the fitness: best score on the obstructed carpet after {int(exps["ers110-seeded"]["evaluations_budget"])} evaluations:
 
 - seeded median **{np.median(c.a):.0f}** cm/min, unseeded **{np.median(c.b):.0f}**; difference {c.diff:+.0f} [{c.lo:+.0f}, {c.hi:+.0f}], p = {fmt(c.p)} (paper: 900 cm/min seeded)
 - control: the seed gait itself walks {np.median(t.paper_gait):.0f} cm/min on the flat floors (median over the four surfaces of Table VI); on the rods the seeded run's initial population (the seed and its perturbations) scores a median best of {np.nanmedian(initial_best(exps["ers110-seeded"])):.0f} cm/min when it first stands complete, so the seeded run improved it by {np.median(c.a) - np.nanmedian(initial_best(exps["ers110-seeded"])):+.0f}
 
-Verdict: **{c.verdict}**.'''
+Verdict: **{v.verdict}** ({v.why}).'''
 
 
 def speed_ratios(exps: dict, t: Table6) -> dict:
@@ -483,6 +567,93 @@ def claim_draw_falls(fallen_pace, fallen_trot, alpha: float = ALPHA) -> FallShar
     sp, st = float(fp.mean()), float(ft.mean())
     v = "holds" if sp > st and p < alpha else "not reproduced" if sp < st and p_rev < alpha else "inconclusive"
     return FallShares(sp, st, int(fp.size), int(ft.size), float(p), v)
+
+
+# ---- the claims judged by the study rules (:mod:`.claims`; issue 37: speed on re-walked bests, falls as falls) ----
+
+def rewalked(d: dict) -> np.ndarray:
+    """Per seed, its best walked again alone, noise-free, on the run's backend (``own_speed``: cm/min after the
+    switch; not the stored noisy maximum of its fitness)."""
+    return np.asarray(d["own_speed"], float)
+
+
+def short_of_paper_post_fill(exps: dict, names) -> str:
+    """Why the runs ``names`` cannot decide a claim on their evolved gaits: a seed evolved fewer evaluations after
+    its fill than §III's (:data:`.claims.PAPER_POST_FILL`); "" when none did."""
+    short = []
+    for name in names:
+        _, post = fill_counts(exps[name])
+        if post.min() < C.PAPER_POST_FILL[name]:
+            short.append(f"{name} median {np.median(post):.0f}, fewest {int(post.min())} < {C.PAPER_POST_FILL[name]}")
+    return "" if not short else "needs the re-run: evaluations after the fill " + "; ".join(short) + " (§III)"
+
+
+def _judged(claim, x, y=None, *, runs_short: str = "", **numbers) -> Verdict:
+    """:func:`judge` of ``claim`` with the pace world check (:data:`.world.PACE_WALKS`), not testable also where the
+    runs are ``runs_short`` of the paper's evolution; the statistic computed anyway is kept as ``numbers["statistic"]``."""
+    stat = judge(dataclasses.replace(claim, requires=()), x, y, **numbers)
+    checks = {C.PACE_WALKS_CHECK: world.PACE_WALKS}
+    why = [f"world check failed: {c} (the paper's Table I pace does not walk)" for c in claim.requires if not checks[c]]
+    why += [runs_short] if runs_short else []
+    return not_testable(claim, "; ".join(why), statistic=stat, **numbers) if why else stat
+
+
+def verdict_1(exps: dict) -> Verdict:
+    """Claim 1 (`claims.CLAIM_1`): the bests walked again alone, pace vs trot; the fitness statistic
+    (:func:`claim1`) beside."""
+    pace, trot, fit = exps["openr-pace"], exps["openr-trot"], claim1(exps)
+    return _judged(C.CLAIM_1, rewalked(pace), rewalked(trot), runs_short=short_of_paper_post_fill(exps, C.PAPER_POST_FILL),
+                   fitness=fit)
+
+
+def verdict_2(t: "Table6") -> list[Verdict]:
+    """Claim 2 per surface (`claims.CLAIM_2`): the obstructed-run bests vs the regular-run bests, each best's
+    noise-free speed over the Table VI robots and trials."""
+    return [judge(c, t.obs[:, j], t.reg[:, j]) for j, c in enumerate(C.CLAIM_2)]
+
+
+def claim2_overall(per_surface: list[Verdict]) -> str:
+    """Claim 2 ("on every surface"): holds where every surface holds, fails where one fails, else inconclusive."""
+    words = [v.verdict for v in per_surface]
+    return "holds" if all(w == "holds" for w in words) else "fails" if "fails" in words else "inconclusive"
+
+
+def verdict_3(exps: dict) -> Verdict:
+    """Claim 3 (`claims.CLAIM_3`): the bests walked again alone on the obstructed carpet, seeded vs unseeded;
+    the fitness statistic (:func:`claim3`) beside."""
+    return judge(C.CLAIM_3, rewalked(exps["ers110-seeded"]), rewalked(exps["ers110-obstructed"]), fitness=claim3(exps))
+
+
+def verdict_4(exps: dict) -> Verdict:
+    """Claim 4 (`claims.CLAIM_4`): the pace bests walked again alone against 1000 cm/min; the stored noisy
+    fitness' median beside."""
+    pace = exps["openr-pace"]
+    return _judged(C.CLAIM_4, rewalked(pace), runs_short=short_of_paper_post_fill(exps, ("openr-pace",)),
+                   fitness_median=float(np.median(pace["best_f"])))
+
+
+def verdict_6(exps: dict, runs: dict) -> Verdict:
+    """Claim 6 (`claims.CLAIM_6`) on the ``falls`` step's draws (:func:`.steps.record_falls`); not testable in a
+    folder without it (its initial draws counted every non-positive score as a fall); the draws count beside."""
+    draws = claim_draws(exps)
+    if "falls/pace_fallen" not in runs:
+        return not_testable(C.CLAIM_6, "needs the re-run: this folder has no falls step (its initial-draw counts take "
+                                       "every non-positive score for a fall)", draws=draws)
+    pace, trot = runs["falls/pace_fallen"], runs["falls/trot_fallen"]
+    return judge(C.CLAIM_6, pace, trot, draws=draws, shares=(float(np.mean(pace)), float(np.mean(trot))))
+
+
+def _shift(v: Verdict, signed: bool = True) -> str:
+    """A verdict's estimate, interval, p and n in one phrase (its computed statistic where it is not testable)."""
+    s = v.numbers.get("statistic", v)
+    if not np.isfinite(s.estimate):
+        return "n/a"
+    f = "+.0f" if signed else ".0f"
+    return f"{s.estimate:{f}} [{s.ci[0]:{f}}, {s.ci[1]:{f}}], p = {fmt(s.p)}, n = {s.n}"
+
+
+def _why(v: Verdict) -> str:
+    return f" — {v.why}" if not v.testable else ""
 
 
 def swing_heights(d: dict) -> np.ndarray:
@@ -633,20 +804,28 @@ def other_claims_text(exps: dict, runs: dict) -> str:
     steps on the rods, crawl-trot hybrids, the trot's dragged leg, batch 1 vs batch B."""
     c10, hand, dr, steps, hyb = (claim_over_10m(exps), claim_hand_built(exps), claim_draws(exps),
                                  claim_higher_steps(exps), claim_hybrid(exps))
+    v4, v6 = verdict_4(exps), verdict_6(exps, runs)
     drag_t, drag_p, _ = claim_drag(exps)
     eq = claim_batch(runs)
     pace, trot = exps["openr-pace"], exps["openr-trot"]
+    falls = (f"pace {100 * v6.numbers['shares'][0]:.0f} % of {v6.n} draws fall, trot {100 * v6.numbers['shares'][1]:.0f} %; "
+             f"odds ratio {v6.estimate:.2g} [{v6.ci[0]:.2g}, {v6.ci[1]:.2g}], Fisher p = {fmt(v6.p)}. " if "shares" in v6.numbers
+             else "not in this folder (no falls step). ")
     lines = [
         "### (4) Over 10 m/min (§III, abstract)",
-        f"Statistic: each pace seed's best, re-simulated forward speed: {_os(c10)}; fastest seed {pace['best_speed'].max():.0f} cm/min "
-        f"(trot {trot['best_speed'].max():.0f}). Verdict: **{c10.verdict}**.",
+        f"Statistic (the study rules, `claims.CLAIM_4`): each pace seed's best walked again alone, noise-free, against "
+        f"1000 cm/min (Wilcoxon, two-sided p < 0.05 above it): median {_shift(v4, signed=False)}; fastest seed "
+        f"{rewalked(pace).max():.0f} cm/min (trot {rewalked(trot).max():.0f}). Beside it, one trial's walk of each best: "
+        f"{_os(c10)}. Verdict: **{v4.verdict}**{_why(v4)}.",
         "### (5) Better than the hand-built gaits (crawl 500–600 cm/min)",
         f"Statistic: each seed's best re-simulated speed against 600 cm/min. Pace: {_os(hand['pace'])} — **{hand['pace'].verdict}**; "
         f"trot: {_os(hand['trot'])} — **{hand['trot'].verdict}**.",
         "### (6) Random pace draws fall more often (§II-D: 84 draws for 30 standing paces)",
-        f"Statistic: initial draws per seed to fill the population, pace vs trot: pace median {np.median(dr.a):.0f}, trot "
-        f"{np.median(dr.b):.0f}; difference {dr.diff:+.0f} [{dr.lo:+.0f}, {dr.hi:+.0f}], Mann–Whitney p = {fmt(dr.p)}. "
-        f"Verdict: **{dr.verdict}**.",
+        f"Statistic (the study rules, `claims.CLAIM_6`): random initial draws walked once, fallen by the torso "
+        f"height/tilt rule, pace vs trot (Fisher exact, the odds ratio): {falls}Beside it, the initial draws per seed to "
+        f"fill the population (a non-positive score counted as a fall), pace vs trot: pace median {np.median(dr.a):.0f}, "
+        f"trot {np.median(dr.b):.0f}; difference {dr.diff:+.0f} [{dr.lo:+.0f}, {dr.hi:+.0f}], Mann–Whitney p = {fmt(dr.p)}. "
+        f"Verdict: **{v6.verdict}**{_why(v6)}.",
         "### (7) Higher steps on the obstructed carpet (§IV)",
         f"Statistic: mean of front and rear swing height of each seed's best, obstructed vs regular: {np.median(steps.a):.1f} vs "
         f"{np.median(steps.b):.1f} mm, difference {steps.diff:+.1f} [{steps.lo:+.1f}, {steps.hi:+.1f}] mm, p = {fmt(steps.p)}. "
@@ -670,15 +849,15 @@ def other_claims_text(exps: dict, runs: dict) -> str:
 
 
 def all_verdicts(exps: dict, runs: dict, t6: "Table6") -> dict[str, str]:
-    """Every claim's verdict by name, in the summary's order."""
+    """Every claim's verdict by name, in the summary's order (1-4 and 6 by the study rules, :mod:`.claims`)."""
     eq = claim_batch(runs)
     hand = claim_hand_built(exps)
-    return {"(1) pace faster than trot on the OPEN-R": claim1(exps).verdict,
-            "(2) obstructed-carpet gait more robust on every surface": claim2_verdict(claim2(t6)),
-            "(3) the seeded run faster still": claim3(exps).verdict,
-            "(4) over 10 m/min": claim_over_10m(exps).verdict,
+    return {"(1) pace faster than trot on the OPEN-R": verdict_1(exps).verdict,
+            "(2) obstructed-carpet gait more robust on every surface": claim2_overall(verdict_2(t6)),
+            "(3) the seeded run faster still": verdict_3(exps).verdict,
+            "(4) over 10 m/min": verdict_4(exps).verdict,
             "(5) better than the hand-built crawl (pace / trot)": f"{hand['pace'].verdict} / {hand['trot'].verdict}",
-            "(6) random pace draws fall more often": claim_draws(exps).verdict,
+            "(6) random pace draws fall more often": verdict_6(exps, runs).verdict,
             "(7) higher steps on the obstructed carpet": claim_higher_steps(exps).verdict,
             "(8) regular-carpet gaits crawl-trot hybrids": claim_hybrid(exps).verdict,
             "(9) the trot drags a third leg": claim_drag(exps)[0].verdict,
@@ -687,27 +866,35 @@ def all_verdicts(exps: dict, runs: dict, t6: "Table6") -> dict[str, str]:
 
 def claims_table(exps: dict, runs: dict, t6: "Table6") -> str:
     """Every claim with its statistic and verdict in one Markdown table (cm/min), from the runs."""
-    c1, c2, c3 = claim1(exps), claim2(t6), claim3(exps)
-    c10, hand, dr, steps, hyb = (claim_over_10m(exps), claim_hand_built(exps), claim_draws(exps),
-                                 claim_higher_steps(exps), claim_hybrid(exps))
+    v1, v2, v3, v4, v6 = verdict_1(exps), verdict_2(t6), verdict_3(exps), verdict_4(exps), verdict_6(exps, runs)
+    c1, c3, dr = v1.numbers["fitness"], v3.numbers["fitness"], v6.numbers["draws"]
+    hand, steps, hyb = claim_hand_built(exps), claim_higher_steps(exps), claim_hybrid(exps)
     drag, drag_p, _ = claim_drag(exps)
     eq = claim_batch(runs)
-    office = c2[0]
+    pace4 = rewalked(exps["openr-pace"])
+    falls = (f"falls pace {100 * v6.numbers['shares'][0]:.0f} % vs trot {100 * v6.numbers['shares'][1]:.0f} %, odds ratio "
+             f"{v6.estimate:.2g} [{v6.ci[0]:.2g}, {v6.ci[1]:.2g}], p = {fmt(v6.p)}, n = {v6.n} draws each; "
+             if "shares" in v6.numbers else "")
     rows = [
-        ("(1) pace faster than trot (OPEN-R)", f"best score at budget, pace − trot {c1.diff:+.0f} [{c1.lo:+.0f}, {c1.hi:+.0f}], p = {fmt(c1.p)}", c1.verdict),
-        ("(2) obstructed gait more robust, every surface", "obstructed − regular speed, office carpet " f"{office.diff:+.0f} [{office.lo:+.0f}, {office.hi:+.0f}]; "
-         + ", ".join(f"{s.split('_')[0]} {c.verdict}" for s, c in zip(SURFACES, c2)), claim2_verdict(c2)),
-        ("(3) seeded run faster still", f"seeded − obstructed {c3.diff:+.0f} [{c3.lo:+.0f}, {c3.hi:+.0f}], p = {fmt(c3.p)}", c3.verdict),
-        ("(4) over 10 m/min", f"pace bests' speed median {c10.med:.0f} [{c10.lo:.0f}, {c10.hi:.0f}], fastest {np.max(c10.a):.0f}", c10.verdict),
+        ("(1) pace faster than trot (OPEN-R)", f"re-walked pace − trot {_shift(v1)}; fitness at budget {c1.diff:+.0f} "
+         f"[{c1.lo:+.0f}, {c1.hi:+.0f}]{_why(v1)}", v1.verdict),
+        ("(2) obstructed gait more robust, every surface", "re-walked obstructed − regular, office carpet "
+         f"{_shift(v2[0])}; " + ", ".join(f"{s.split('_')[0]} {v.verdict}" for s, v in zip(SURFACES, v2)), claim2_overall(v2)),
+        ("(3) seeded run faster still", f"re-walked seeded − obstructed {_shift(v3)}; fitness {c3.diff:+.0f} [{c3.lo:+.0f}, "
+         f"{c3.hi:+.0f}], p = {fmt(c3.p)}", v3.verdict),
+        ("(4) over 10 m/min", f"re-walked pace bests median {_shift(v4, signed=False)} vs 1000, fastest "
+         f"{np.max(pace4):.0f}; fitness median {v4.numbers['fitness_median']:.0f}{_why(v4)}", v4.verdict),
         ("(5) beats the hand-built crawl (600)", f"median pace {hand['pace'].med:.0f}, trot {hand['trot'].med:.0f}", f"{hand['pace'].verdict} / {hand['trot'].verdict}"),
-        ("(6) pace draws fall more often", f"initial draws pace − trot {dr.diff:+.0f} [{dr.lo:+.0f}, {dr.hi:+.0f}], p = {fmt(dr.p)}", dr.verdict),
+        ("(6) pace draws fall more often", f"{falls}initial draws (non-positive scores) pace − trot {dr.diff:+.0f} "
+         f"[{dr.lo:+.0f}, {dr.hi:+.0f}], p = {fmt(dr.p)}{_why(v6)}", v6.verdict),
         ("(7) higher steps on the rods", f"swing height obstructed − regular {steps.diff:+.1f} [{steps.lo:+.1f}, {steps.hi:+.1f}] mm, p = {fmt(steps.p)}", steps.verdict),
         ("(8) crawl–trot hybrids on the regular carpet", f"{hyb.k} of {hyb.n} in the box vs {100 * hyb.ref:.0f} % prior, p = {fmt(hyb.p)}", hyb.verdict),
         ("(9) the trot drags a third leg", (f"trot {drag.k} of {drag.n}, pace {drag_p.k} of {drag_p.n} bests, p = {fmt(drag.p)}" if drag.n else "not stored"), drag.verdict),
         ("(10) batch B as good as batch 1 (ours)", (f"B − 1 {eq.diff:+.0f} [{eq.lo:+.0f}, {eq.hi:+.0f}] (margin ±{eq.margin:.0f})" if eq is not None else "not run"),
          eq.verdict if eq is not None else "inconclusive"),
     ]
-    return "| claim | statistic (cm/min unless stated; [bootstrap 95 % CI]) | verdict |\n|---|---|---|\n" + "\n".join(
+    return ("| claim | statistic (cm/min unless stated; [95 % CI]: claims 1-4 and 6 by the study rules, Hodges–Lehmann / "
+            "order-statistic / exact odds-ratio intervals, the others bootstrap) | verdict |\n|---|---|---|\n") + "\n".join(
         f"| {a} | {b} | **{c}** |" for a, b, c in rows)
 
 
@@ -727,7 +914,8 @@ def readme_text(runs: dict) -> str:
     if "batch1/rescore" in runs:
         budgets += (f"\n- batch comparison: {runs['batch1/rescore'].shape[0]} seeds × {int(runs['batch1/evaluations_budget'])} evaluations, "
                     f"batch 1 ({float(runs['batch1/wall_s']):.0f} s) vs {int(runs['batchB/batch'])} ({float(runs['batchB/wall_s']):.0f} s)")
-    return (f"Stored runs (`notebooks/hornby2005/`):\n\n{budgets}\n\n{claims_table(exps, runs, t6)}\n\n"
+    return (f"Stored runs (`notebooks/hornby2005/`):\n\n{budgets}\n\nEvolution after the fill (§III; the median best's change "
+            f"over the last {CONVERGED_WINDOW} evaluations):\n\n{convergence_text(exps)}\n\n{claims_table(exps, runs, t6)}\n\n"
             f"Every seed's best walked alone on both backends (noiseless speed after the switch):\n\n{transfer_text(exps)}")
 
 

@@ -22,6 +22,7 @@ class Hornby2005Config(BaseConfig):
     seeded: bool = False  # initial population = small perturbations of x0 (§IV)
     population: int = param(30, ge=3)  # §II-D
     batch: int = param(10, ge=1)  # EA steps per iteration on disjoint tournaments (1 = the paper's sequence)
+    post_fill: int | None = param(None, ge=1)  # evaluations after the initial population stands (§III: 330 for the pace after its 84 draws); None: the loop's length alone
     reeval_slots: int | None = param(None, ge=1)  # re-evaluations per iteration; None: 2 batch up to batch 3, else batch // 2 + 1
     gain_dip: bool = True  # OPEN-R: send eq. 1's gain dip (False: kp stays at the maximum, the stored runs')
     reading: str = param("plain", choices=tuple(HORNBY_READINGS))  # the locomotion module's unstated semantics: a name of gait.HORNBY_READINGS ("plain": the stored runs')

@@ -166,11 +166,13 @@ def problem(config: Hornby2005Config, simulator: sim.Simulator, name: str) -> Pr
 
 def optimizer(config: Hornby2005Config) -> SteadyStateEA:
     """§II-D's EA. With ``batch = 10`` about 3-4 parents a iteration reach age 4, so 6 re-evaluation
-    slots (instead of the exact 20) rarely defer one and save 14 of 30 simulations per iteration."""
+    slots (instead of the exact 20) rarely defer one and save 14 of 30 simulations per iteration.
+    ``config.post_fill``: done after that many evaluations counted once the population stood (§III)."""
     slots = config.reeval_slots
     if slots is None:
         slots = 2 * config.batch if config.batch <= 3 else config.batch // 2 + 1
-    return SteadyStateEA(population=config.population, batch=config.batch, viable_min=0.0, reeval_slots=slots)
+    return SteadyStateEA(population=config.population, batch=config.batch, viable_min=0.0, reeval_slots=slots,
+                         post_fill_budget=config.post_fill)
 
 
 def experiment(config: Hornby2005Config, name: str = "hornby2005") -> Experiment:

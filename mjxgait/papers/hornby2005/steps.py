@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import pathlib
 import time
 
 import jax
@@ -23,10 +24,14 @@ import numpy as np
 from mjxgait import robots, terrain
 from mjxgait.experiment import build
 from mjxgait.papers.hornby2005.analysis import EXPS, SHORT, SURFACES
-from mjxgait.papers.hornby2005.experiment import ENTRY, assess
+from mjxgait.papers.hornby2005.config import Hornby2005Config
+from mjxgait.papers.hornby2005.experiment import ENTRY, assess, optimizer
 from mjxgait.papers.hornby2005.fitness import walk_stats
 from mjxgait.papers.hornby2005.gait import BEST_ERS110
-from mjxgait.study.runs_file import device, other_backend
+from mjxgait.study.runs_file import device, other_backend, read_runs
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+"""The repository root: a relative study folder of :func:`copy_step` is read from there."""
 
 
 def table6_variants(robot: robots.Robot, key: jax.Array, n_robots: int = 3) -> tuple[dict, list]:
@@ -46,13 +51,29 @@ def iterations_for(evaluations: int, population: int, batch: int) -> int:
     return max(2, math.ceil(population / (3 * batch)) + math.ceil(max(evaluations - population, 1) / (1.1 * batch)))
 
 
+def iterations_post_fill(post_fill: int, fill_draws: int, population: int, batch: int) -> int:
+    """Loop length giving **every** seed ``post_fill`` evaluations after its initial population stood (§III:
+    the pace's 330 after its 84 draws), if its fill took at most ``fill_draws`` draws: the initial phase walks
+    the EA's ``population_size`` draws an iteration (§II-D: fallers replaced), each later iteration counts at
+    least ``batch`` evaluations (its children; re-evaluations add ~15 %). The EA is done at ``post_fill``
+    (:class:`mjxgait.optim.SteadyStateEA` ``post_fill_budget``), so a seed that filled sooner idles: the
+    record's ``post_fill_evaluations`` says what each seed evolved."""
+    per_draw_iteration = optimizer(Hornby2005Config(population=population, batch=batch)).population_size
+    return math.ceil(fill_draws / per_draw_iteration) + math.ceil(post_fill / batch)
+
+
 def overrides(duration: float, switch_s: float, trials: int, population: int, batch: int, evaluations: int,
-              gain_dip: bool = True) -> dict:
-    """The config overrides of one experiment's part of a budget (``gain_dip`` False: without eq. 1's dip)."""
-    out = dict(duration=duration, switch_s=switch_s, trials=trials, population=population, batch=batch,
-               iterations=iterations_for(evaluations, population, batch))
+              gain_dip: bool = True, post_fill: int = 0, fill_draws: int = 0) -> dict:
+    """The config overrides of one experiment's part of a budget (``gain_dip`` False: without eq. 1's dip;
+    ``post_fill`` > 0: the budget counts ``post_fill`` evaluations after the fill, :func:`iterations_post_fill`,
+    instead of ``evaluations`` from the first draw)."""
+    its = (iterations_post_fill(post_fill, fill_draws, population, batch) if post_fill
+           else iterations_for(evaluations, population, batch))
+    out = dict(duration=duration, switch_s=switch_s, trials=trials, population=population, batch=batch, iterations=its)
     if not gain_dip:
         out["gain_dip"] = False
+    if post_fill:
+        out["post_fill"] = post_fill
     return out
 
 
@@ -79,7 +100,8 @@ def run_experiment(name: str, part: dict, key: jax.Array, rescore_key: jax.Array
     """
     p = part
     exp = build(ENTRY[name], backend=backend, **overrides(p["duration"], p["switch_s"], p["trials"], p["population"],
-                                                          p["batch"], p["evaluations"], p.get("gain_dip", True)))
+                                                          p["batch"], p["evaluations"], p.get("gain_dip", True),
+                                                          p.get("post_fill", 0), p.get("fill_draws", 0)))
     dev = device()
     t0 = time.perf_counter()
     res = exp.run(seeds=p["seeds"], key=key)  # ONE run_seeds call
@@ -99,6 +121,10 @@ def run_experiment(name: str, part: dict, key: jax.Array, rescore_key: jax.Array
            "d_start_cm": np.array([exp.config.d_start_min_cm, exp.config.d_start_max_cm]),
            "walk_noise": np.array([exp.config.servo_noise_deg, exp.config.friction_jitter]),
            "gain_dip": np.bool_(exp.config.gain_dip)}
+    if p.get("post_fill", 0):  # the budget after the fill (§III): what each seed filled with and evolved
+        evolved = np.asarray(res.state.evolved)
+        rec.update({"post_fill_budget": np.int64(p["post_fill"]), "fill_draws_allowed": np.int64(p["fill_draws"]),
+                    "post_fill_evaluations": evolved, "fill_evaluations": np.asarray(h.evaluations)[:, -1] - evolved})
     if name.startswith("hornby2005-openr"):  # every seed's best re-simulated on the flat carpet
         a = assess(exp.config, exp.simulator, rescore_key, res.best_x)
         rec.update({"best_speed": a["speed"], "best_heading_deg": a["heading_deg"], "best_fallen": a["fallen"],
@@ -201,14 +227,15 @@ def draw_falls(experiment: str, n: int, key: jax.Array, **overrides) -> np.ndarr
 
 def record_experiment(inputs: dict, *, name: str, index: int, key_seed: int, seeds: int, evaluations: int,
                       duration: float, switch_s: float, trials: int, population: int, batch: int, gain_dip: bool = True,
-                      backend: str = "auto") -> dict:
+                      backend: str = "auto", post_fill: int = 0, fill_draws: int = 0) -> dict:
     """The step of experiment ``name`` (:data:`EXPS`, its ``index`` there): :func:`run_experiment` on the
-    earlier code's keys (``fold_in(PRNGKey(key_seed), index)``, re-walks ``fold_in(..., 100 + index)``)."""
+    earlier code's keys (``fold_in(PRNGKey(key_seed), index)``, re-walks ``fold_in(..., 100 + index)``);
+    ``post_fill`` > 0: the budget counted after the fill (:func:`overrides`)."""
     if name not in EXPS:
         raise ValueError(f"unknown hornby2005 experiment {name!r}; choose one of {list(EXPS)}")
     key = jax.random.PRNGKey(key_seed)
     part = dict(seeds=seeds, evaluations=evaluations, duration=duration, switch_s=switch_s, trials=trials,
-                population=population, batch=batch, gain_dip=gain_dip)
+                population=population, batch=batch, gain_dip=gain_dip, post_fill=post_fill, fill_draws=fill_draws)
     rec, line = run_experiment(name, part, jax.random.fold_in(key, index), jax.random.fold_in(key, 100 + index), backend)
     print(line, flush=True)
     return rec
@@ -234,3 +261,25 @@ def record_batch(inputs: dict, *, key_seed: int, seeds: int, evaluations: int, d
                            backend=backend)
     print(line, flush=True)
     return rec
+
+
+def record_falls(inputs: dict, *, draws: int, key_seed: int, duration: float, switch_s: float, gain_dip: bool = True,
+                 backend: str = "auto") -> dict:
+    """Claim 6's step (§II-D: random pace draws fall more often): ``draws`` random initial draws of the OPEN-R
+    pace and of the trot, each walked once as one §II-C trial (:func:`draw_falls`, keys ``fold_in(PRNGKey(key_seed),
+    200)`` and ``201``): ``pace_fallen`` / ``trot_fallen`` (draws,) by the torso height/tilt rule."""
+    key = jax.random.PRNGKey(key_seed)
+    walk = dict(duration=duration, switch_s=switch_s, gain_dip=gain_dip, backend=backend)
+    t0 = time.perf_counter()
+    out = {f"{g}_fallen": draw_falls(f"hornby2005-openr-{g}", draws, jax.random.fold_in(key, 200 + i), **walk)
+           for i, g in enumerate(("pace", "trot"))}
+    return {**out, "wall_s": np.float64(time.perf_counter() - t0)}
+
+
+def copy_step(inputs: dict, *, folder: str, step: str) -> dict:
+    """The arrays of step ``step`` of the stored study folder ``folder`` (relative: to the repository root),
+    unchanged, with ``copied_from`` naming them: a budget that re-runs some experiments keeps the others'
+    stored runs (nothing simulated)."""
+    path = pathlib.Path(folder)
+    path = (path if path.is_absolute() else ROOT / path) / step / "arrays.npz"
+    return {**read_runs(path), "copied_from": np.array(f"{folder}/{step}")}
