@@ -51,7 +51,7 @@ def test_budget_presets_are_the_stored_runs_budgets():
     names = [s.name for s in study.steps(paper)]
     assert names == ["budget", *A.SHORT.values(), "table6", "batch"]
     smoke = study.budget("smoke")
-    assert [s.name for s in study.steps(smoke)] == names[:-1]  # no batch comparison
+    assert [s.name for s in study.steps(smoke)] == [*names[:6], "falls", "table6"]  # claim 6's falls, no batch comparison
     assert steps.overrides(0.3, 0.2, 1, 6, 2, smoke.ers_evaluations) == dict(duration=0.3, switch_s=0.2, trials=1,
                                                                            population=6, batch=2, iterations=2)
     assert study.budget("full").part("openr-pace")["seeds"] == 100 and study.budget("full").ers_seeds == 10
@@ -204,7 +204,7 @@ def test_stored_runs_give_the_committed_notebooks_tables_and_verdicts():
     verdicts = A.all_verdicts(exps, runs, t6)
     assert verdicts["(1) pace faster than trot on the OPEN-R"] == "not testable"  # the world check (world.PACE_WALKS)
     assert "walks backward (-58 to -495 cm/min) on the OPEN-R model" in A.claim1_text(exps, c1)
-    assert len(verdicts) == 10 and set(verdicts.values()) <= {"holds", "partly", "not reproduced", "inconclusive", "not testable"} | {
+    assert len(verdicts) == 10 and set(verdicts.values()) <= {"holds", "fails", "partly", "not reproduced", "inconclusive", "not testable"} | {
         f"{a} / {b}" for a in ("holds", "partly", "not reproduced", "inconclusive") for b in ("holds", "partly", "not reproduced", "inconclusive")}
 
 
@@ -340,3 +340,122 @@ def test_draw_falls_counts_falls_not_non_positive_scores():
     a = assess(exp.config, exp.simulator, k_walk, full)
     np.testing.assert_array_equal(fell, a["fallen"])
     assert 0 < fell.sum() < np.sum(a["score"] <= 0), (fell, a["score"])
+
+
+def _filled_run(best, post, fill=30, population=3):
+    """A hand-made run whose population stands from the first iteration on with ``fill`` evaluations, then
+    ``post`` (per iteration, cumulative) evaluations after it, and its best so far ``best``."""
+    best, post = np.atleast_2d(np.asarray(best, float)), np.atleast_2d(np.asarray(post))
+    return _run(best, fill + post, population=population)
+
+
+def test_fill_counts_post_fill_best_and_convergence_on_hand_made_histories():
+    """The evaluations counted at and after the fill (from the history), the best after E post-fill evaluations,
+    and the convergence report: the median best's change over the last 100 post-fill evaluations, < 10 converged;
+    fewer than 100 after the fill: not converged."""
+    post = np.arange(0, 260, 20)  # 0, 20, ..., 240 after the fill
+    flat = np.minimum(500.0 + 2.0 * post, 760.0)  # climbs to 760 at 130 evaluations, flat after: +0 over 140..240
+    climbing = 500.0 + 2.0 * post  # +200 over the last 100
+    d = _filled_run([flat, flat + 5.0, flat - 5.0], [post] * 3)
+    fill, after = A.fill_counts(d)
+    assert fill.tolist() == [30] * 3 and after.tolist() == [240] * 3
+    assert A.best_after(d, 100).tolist() == [700.0, 705.0, 695.0] and A.best_after(d, 119)[0] == 700.0
+    c = A.convergence(d)
+    assert c.e_end == 240 and c.change == 0.0 and c.converged and c.median_end == 760.0
+    c = A.convergence(_filled_run([climbing] * 3, [post] * 3))
+    assert c.change == pytest.approx(200.0) and not c.converged
+    late = np.where(np.arange(post.size) < 3, 0, 3)  # seed 1 fills only at its 4th iteration
+    d2 = _run(np.vstack([climbing, climbing]), np.vstack([30 + post, 90 + post]), filled_t=np.vstack([np.full(post.size, 3), late]))
+    fill, after = A.fill_counts(d2)
+    assert fill.tolist() == [30, 90 + 60] and after.tolist() == [240, 180]
+    assert A.convergence(d2).e_end == 180  # the fewest post-fill evaluations of any seed
+    short = A.convergence(_filled_run([climbing[:4]], [post[:4]]))
+    assert short.e_end == 60 and not short.converged and np.isnan(short.change)
+    never = _run([[1.0, 2.0]], [[16, 32]], filled_t=[[1, 2]])
+    assert A.fill_counts(never)[1].tolist() == [0] and np.isnan(A.best_after(never, 0)[0])
+
+
+def test_claims_on_rewalked_speed_and_falls_by_the_study_rules():
+    """Claims 1-4 and 6 (claims.py) by :func:`mjxgait.study.judge`: on the bests walked again alone, not on the
+    noisy fitness; claim 1 and 4 not testable while the pace world check fails or the runs evolved less than §III
+    after the fill; claim 6 on falls where a falls step ran, else not testable; four verdict words only."""
+    rng = np.random.default_rng(0)
+    post = np.arange(0, 700, 50)
+    def openr(speed, f):
+        d = _filled_run(np.tile(np.linspace(300.0, f, post.size), (10, 1)), np.tile(post, (10, 1)))
+        return {**d, "own_speed": speed + rng.normal(0, 20, 10), "best_f": np.full(10, f), "draws": np.full(10, 40),
+                "evaluations_budget": np.int64(200)}
+    ers = lambda speed, f: {**openr(speed, f), "evaluations_budget": np.int64(200)}
+    exps = {"openr-pace": openr(1100.0, 900.0), "openr-trot": openr(650.0, 700.0),
+            "ers110-seeded": ers(380.0, 500.0), "ers110-obstructed": ers(380.0, 430.0)}
+    v3 = A.verdict_3(exps)
+    assert v3.verdict == "inconclusive" and v3.numbers["fitness"].diff > 0  # the fitness says faster, the walks don't
+    assert A.verdict_3({**exps, "ers110-seeded": ers(600.0, 500.0)}).verdict == "holds"
+    assert A.verdict_3({**exps, "ers110-seeded": ers(200.0, 500.0)}).verdict == "fails"
+    v1 = A.verdict_1(exps)
+    assert v1.verdict == "not testable" and "pace_walks" in v1.why and "needs the re-run" not in v1.why
+    assert v1.numbers["statistic"].verdict == "holds"  # the statistic is kept beside
+    half = 30 + (exps["openr-trot"]["evaluations"] - 30) // 2  # the trot evolved 325 after its fill
+    shorter = {**exps, "openr-trot": {**exps["openr-trot"], "evaluations": half}}
+    assert "openr-trot median 325, fewest 325 < 600" in A.verdict_1(shorter).why
+    assert "needs" not in A.verdict_4(shorter).why  # claim 4 reads the pace alone
+    assert "world check failed" in A.verdict_4(exps).why
+    assert A.claim2_overall([v3, v3]) == "inconclusive" and A.claim2_overall([v3, A.verdict_3({**exps, "ers110-seeded": ers(
+        200.0, 500.0)})]) == "fails"
+    assert A.verdict_6(exps, {}).verdict == "not testable"
+    falls = {"falls/pace_fallen": np.arange(100) < 44, "falls/trot_fallen": np.arange(100) < 19}
+    v6 = A.verdict_6({**exps, "openr-trot": {**exps["openr-trot"], "draws": np.full(10, 30)}}, falls)
+    assert v6.verdict == "holds" and v6.numbers["shares"] == (0.44, 0.19) and v6.p < 0.001
+
+
+def test_stored_verdicts_on_rewalked_speed():
+    """On the stored folder: claim 3 was "holds" on the noisy fitness, the same bests walked alone are inconclusive
+    (issue 37); claims 1 and 4 are not testable (the pace world check, and 70 pace evaluations after the fill
+    against §III's 330); claim 6 needs the re-run (no falls step)."""
+    runs = records.load_runs(STORED)
+    exps = A.experiment_runs(runs)
+    assert A.claim3(exps).verdict == "holds" and A.verdict_3(exps).verdict == "inconclusive"
+    assert "fewest 30 < 330" in A.verdict_1(exps).why and A.verdict_4(exps).verdict == "not testable"
+    assert A.verdict_6(exps, runs).verdict == "not testable"
+    assert np.median(A.fill_counts(exps["openr-pace"])[1]) == 70.5 and not A.convergence(exps["openr-trot"]).converged
+
+
+def test_cpu_and_gpu_presets_count_the_budget_after_the_fill_and_fit_the_estimate():
+    """``cpu``: both OPEN-R arms 600 evaluations after the fill with the dip, the falls step, the ERS-110 runs and
+    Table VI copied from the stored folder, no batch comparison; its seeds are the most whose estimated wall time
+    (middle) fits 2 h, at least claim 1's power-calculated seeds. ``gpu``: the paper's 100 seeds, the same evolution."""
+    import dataclasses as dc
+
+    cpu, gpu = study.budget("cpu"), study.budget("gpu")
+    assert steps.iterations_post_fill(600, 320, 30, 10) == 20 + 60 and steps.iterations_post_fill(605, 330, 30, 10) == 21 + 61
+    by = {s.name: s for s in study.steps(cpu)}
+    assert list(by) == ["budget", "openr-pace", "openr-trot", "ers110", "ers110-obstructed", "ers110-seeded", "falls",
+                        "table6"]
+    assert (by["openr-pace"].params["post_fill"], by["openr-pace"].params["fill_draws"], by["openr-trot"].params["fill_draws"],
+            by["openr-pace"].params["gain_dip"], by["openr-pace"].params["backend"]) == (600, 320, 120, True, "native")
+    assert all(by[n].fn is steps.copy_step and by[n].walks == 0 for n in ("ers110", "ers110-seeded", "table6"))
+    assert by["openr-pace"].walks == cpu.seeds * (80 * 16 * 3 + 3) and by["falls"].params["draws"] == 100
+    hours = lambda b: study.estimated_cpu_s(b)[1] / 3600
+    assert hours(cpu) <= study.CPU_HOURS < hours(dc.replace(cpu, seeds=cpu.seeds + 1))
+    low, mid, high = study.estimated_cpu_s(cpu)
+    assert low < mid < high and study.estimated_cpu_s(dc.replace(cpu, openr_gain_dip=False))[2] < low
+    need = study.seeds_for_claims()
+    assert need["1"] <= cpu.seeds and need["4"] > 100  # claim 4's 0.2 SD needs some 200 seeds
+    assert study.power_at(cpu.seeds)["1"] > 0.9 and study.power_at(cpu.seeds)["4"] < 0.1
+    assert gpu.seeds == 100 and gpu.openr_post_fill == 600 and gpu.openr_gain_dip and not gpu.ers_from
+    ov = steps.overrides(7.0, 1.0, 3, 30, 10, 200, True, 600, 320)
+    assert ov["iterations"] == 80 and ov["post_fill"] == 600
+    assert "post_fill" not in steps.overrides(7.0, 1.0, 3, 30, 10, 200)
+    assert "estimated" in study.STUDY.timings["cpu"]
+
+
+def test_copy_step_keeps_a_stored_steps_arrays():
+    """A budget's copied step holds the stored step's arrays unchanged and names where they came from."""
+    from mjxgait.study.runs_file import read_runs
+
+    got = steps.copy_step({}, folder="notebooks/hornby2005", step="ers110-seeded")
+    want = read_runs(STORED / "ers110-seeded" / "arrays.npz")
+    assert str(got.pop("copied_from")) == "notebooks/hornby2005/ers110-seeded" and got.keys() == want.keys()
+    for k in want:
+        np.testing.assert_array_equal(got[k], want[k])
+

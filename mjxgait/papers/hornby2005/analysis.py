@@ -599,7 +599,7 @@ def _judged(claim, x, y=None, *, runs_short: str = "", **numbers) -> Verdict:
 
 
 def verdict_1(exps: dict) -> Verdict:
-    """Claim 1 (`claims.CLAIM_1`): the bests walked again alone, pace vs trot; the fitness statistic
+    """Claim 1 (:data:`.claims.CLAIM_1`): the bests walked again alone, pace vs trot; the fitness statistic
     (:func:`claim1`) beside."""
     pace, trot, fit = exps["openr-pace"], exps["openr-trot"], claim1(exps)
     return _judged(C.CLAIM_1, rewalked(pace), rewalked(trot), runs_short=short_of_paper_post_fill(exps, C.PAPER_POST_FILL),
@@ -607,7 +607,7 @@ def verdict_1(exps: dict) -> Verdict:
 
 
 def verdict_2(t: "Table6") -> list[Verdict]:
-    """Claim 2 per surface (`claims.CLAIM_2`): the obstructed-run bests vs the regular-run bests, each best's
+    """Claim 2 per surface (:data:`.claims.CLAIM_2`): the obstructed-run bests vs the regular-run bests, each best's
     noise-free speed over the Table VI robots and trials."""
     return [judge(c, t.obs[:, j], t.reg[:, j]) for j, c in enumerate(C.CLAIM_2)]
 
@@ -619,13 +619,13 @@ def claim2_overall(per_surface: list[Verdict]) -> str:
 
 
 def verdict_3(exps: dict) -> Verdict:
-    """Claim 3 (`claims.CLAIM_3`): the bests walked again alone on the obstructed carpet, seeded vs unseeded;
+    """Claim 3 (:data:`.claims.CLAIM_3`): the bests walked again alone on the obstructed carpet, seeded vs unseeded;
     the fitness statistic (:func:`claim3`) beside."""
     return judge(C.CLAIM_3, rewalked(exps["ers110-seeded"]), rewalked(exps["ers110-obstructed"]), fitness=claim3(exps))
 
 
 def verdict_4(exps: dict) -> Verdict:
-    """Claim 4 (`claims.CLAIM_4`): the pace bests walked again alone against 1000 cm/min; the stored noisy
+    """Claim 4 (:data:`.claims.CLAIM_4`): the pace bests walked again alone against 1000 cm/min; the stored noisy
     fitness' median beside."""
     pace = exps["openr-pace"]
     return _judged(C.CLAIM_4, rewalked(pace), runs_short=short_of_paper_post_fill(exps, ("openr-pace",)),
@@ -633,7 +633,7 @@ def verdict_4(exps: dict) -> Verdict:
 
 
 def verdict_6(exps: dict, runs: dict) -> Verdict:
-    """Claim 6 (`claims.CLAIM_6`) on the ``falls`` step's draws (:func:`.steps.record_falls`); not testable in a
+    """Claim 6 (:data:`.claims.CLAIM_6`) on the ``falls`` step's draws (:func:`.steps.record_falls`); not testable in a
     folder without it (its initial draws counted every non-positive score as a fall); the draws count beside."""
     draws = claim_draws(exps)
     if "falls/pace_fallen" not in runs:

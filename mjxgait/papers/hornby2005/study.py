@@ -18,15 +18,21 @@ import dataclasses
 from mjxgait.config import param
 from mjxgait.papers.hornby2005 import steps as steps_
 from mjxgait.papers.hornby2005.analysis import EXPS, SHORT
+from mjxgait.papers.hornby2005.claims import CLAIMS
+from mjxgait.papers.hornby2005.config import Hornby2005Config
+from mjxgait.papers.hornby2005.experiment import optimizer
 from mjxgait.sim import BACKENDS
-from mjxgait.study import Claim, Step, Study, StudyBudget, presets
+from mjxgait.study import Step, Study, StudyBudget, presets, stats
 from mjxgait.study.runs_file import device, should_run  # noqa: F401  (the notebook's device line and MJXGAIT_RUN)
 
-__all__ = ["BUDGETS", "Budget", "CLAIMS", "KEY", "STUDY", "budget", "steps"]
+__all__ = ["BUDGETS", "Budget", "CLAIMS", "CPU_HOURS", "KEY", "STUDY", "budget", "estimated_cpu_s", "power_at",
+           "seeds_for_claims", "steps"]
 
 KEY = 2005
 """The study's PRNG key seed: experiment i runs on ``fold_in(PRNGKey(KEY), i)`` (the earlier code's keys)."""
 PART_FIELDS = ("seeds", "evaluations", "duration", "switch_s", "trials", "population", "batch")
+STORED = "notebooks/hornby2005"
+"""The stored study folder (budget ``paper``), relative to the repository root."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -36,8 +42,15 @@ class Budget(StudyBudget):
 
     Attributes:
       seeds / ers_seeds: seeds of each OPEN-R / ERS-110 run (the paper: one run each).
-      openr_evaluations / ers_evaluations: counted evaluations per run (§III: ~330-600; §IV: 500); the
+      openr_evaluations / ers_evaluations: counted evaluations per run from the first draw (§IV: 500); the
         loop length follows from them (:func:`.steps.iterations_for`).
+      openr_post_fill: > 0: the OPEN-R budget instead counts this many evaluations **after** the initial population
+        stood (§III: the pace 330 after its 84 draws, the trot about 600), the same for both arms, each seed done
+        there; the loop allows ``pace_fill_draws`` / ``trot_fill_draws`` draws for the fill
+        (:func:`.steps.iterations_post_fill`); 0: the stored runs' count from the first draw.
+      falls_draws: random draws of the pace and of the trot walked once for claim 6 (0: no ``falls`` step).
+      ers_from: a stored study folder whose ERS-110 steps and Table VI are copied, not run again
+        (:func:`.steps.copy_step`; "": run them).
       *_duration: s of walking per trial (§II-C: 7); *_switch_s: s switching into the gait first (§III: 1).
       *_trials: trials per evaluation (§II-C: 3); *_population: EA population (§II-D: 30);
       *_batch: EA steps per iteration (1 = the paper's sequence).
@@ -55,6 +68,11 @@ class Budget(StudyBudget):
     openr_population: int = param(30, ge=1)
     openr_batch: int = param(10, ge=1)
     openr_gain_dip: bool = False
+    openr_post_fill: int = param(0, ge=0)
+    pace_fill_draws: int = param(320, ge=1)
+    trot_fill_draws: int = param(120, ge=1)
+    falls_draws: int = param(0, ge=0)
+    ers_from: str = ""
     ers_seeds: int = param(10, ge=1)
     ers_evaluations: int = param(300, ge=1)
     ers_duration: float = param(7.0, gt=0.0, le=60.0)
@@ -73,15 +91,37 @@ class Budget(StudyBudget):
     def part(self, experiment: str) -> dict:
         """The :data:`PART_FIELDS` of ``experiment`` (a name of :data:`.analysis.EXPS` or its short name)."""
         robot = "ers" if "ers110" in experiment else "openr"
-        return {f: getattr(self, "seeds" if (robot, f) == ("openr", "seeds") else f"{robot}_{f}") for f in PART_FIELDS}
+        out = {f: getattr(self, "seeds" if (robot, f) == ("openr", "seeds") else f"{robot}_{f}") for f in PART_FIELDS}
+        if robot == "openr" and self.openr_post_fill:
+            fill = self.pace_fill_draws if "pace" in experiment else self.trot_fill_draws
+            out.update(post_fill=self.openr_post_fill, fill_draws=fill)
+        return out
 
 
-_GPU = {"seeds": 100, "openr_evaluations": 500, "openr_gain_dip": True, "ers_evaluations": 500}
+def openr_walks(b: Budget, experiment: str) -> int:
+    """Walks one OPEN-R step of ``b`` simulates: every iteration walks the EA's whole ask (masked slots and a done
+    seed's included: static shapes) x trials, then each best's three re-walks."""
+    p = b.part(experiment)
+    o = steps_.overrides(p["duration"], p["switch_s"], p["trials"], p["population"], p["batch"], p["evaluations"],
+                         True, p.get("post_fill", 0), p.get("fill_draws", 0))
+    ask = optimizer(Hornby2005Config(population=p["population"], batch=p["batch"])).population_size
+    return p["seeds"] * (o["iterations"] * ask * p["trials"] + 3)
+
+
+_GPU = {"seeds": 100, "openr_evaluations": 500, "openr_gain_dip": True, "openr_post_fill": 600, "falls_draws": 100,
+        "ers_evaluations": 500}
 _TINY = {"seeds": 2, "openr_evaluations": 8, "openr_duration": 0.3, "openr_switch_s": 0.2, "openr_trials": 1,
          "openr_population": 6, "openr_batch": 2, "openr_gain_dip": True, "ers_seeds": 2, "ers_evaluations": 8,
-         "ers_duration": 0.3, "ers_switch_s": 0.2, "ers_trials": 1, "ers_population": 6, "ers_batch": 2}
+         "ers_duration": 0.3, "ers_switch_s": 0.2, "ers_trials": 1, "ers_population": 6, "ers_batch": 2,
+         "openr_post_fill": 4, "pace_fill_draws": 12, "trot_fill_draws": 6, "falls_draws": 2}
+CPU_SEEDS = 5
+"""The cpu preset's OPEN-R seeds per arm: the most whose :func:`estimated_cpu_s` (middle) fits :data:`CPU_HOURS`
+(tests/test_hornby2005_study.py checks it); claim 1's power calculation asks for 4 (:func:`seeds_for_claims`)."""
+_CPU = {"seeds": CPU_SEEDS, "openr_gain_dip": True, "openr_post_fill": 600, "falls_draws": 100, "ers_from": STORED,
+        "cmp_seeds": 0, "backend": "native"}
 BUDGETS = presets(
-    Budget, paper={}, full={**_GPU, "cmp_seeds": 0}, gpu=_GPU, gpu330={**_GPU, "seeds": 50, "openr_evaluations": 330},
+    Budget, paper={}, full={**_GPU, "cmp_seeds": 0}, gpu=_GPU, cpu=_CPU,
+    gpu330={**_GPU, "seeds": 50, "openr_evaluations": 330, "openr_post_fill": 0},
     tiny={**_TINY, "cmp_seeds": 2, "cmp_evaluations": 8, "cmp_duration": 0.3, "cmp_switch_s": 0.2, "cmp_trials": 2,
           "cmp_batch": 2},
     smoke={**_TINY, "cmp_seeds": 0})
@@ -89,8 +129,11 @@ BUDGETS = presets(
 population 30, batch 10, without the eq. 1 gain dip; ERS-110 10 seeds x 300 evaluations, the same walks and EA;
 the batch comparison 20 seeds x 150 evaluations of 1 s + 4 s walks -- the 2-core CPU run of issue 24, native
 MuJoCo, about 1 h 30 min on 2 shared cores); ``full``: the paper's numbers everywhere, OPEN-R 100 seeds (a GPU
-job), no batch comparison; ``gpu``: the issue-24 GPU job (OPEN-R 100 x 500 with the dip, ERS-110 10 x 500, the
-batch comparison); ``gpu330``: the 330 s of GPU time issue 24 had (OPEN-R 50 x 330, §III: the pace reached 1020
+job), no batch comparison; ``gpu``: the GPU job (OPEN-R 100 seeds, the paper's, with the dip, both arms 600
+evaluations after the fill, the falls step's 100 draws each; ERS-110 10 x 500, the batch comparison); ``cpu``: the
+OPEN-R study on a 2-core CPU (native) in about 2 hours: pace and trot :data:`CPU_SEEDS` seeds x 600 evaluations after
+the fill with the dip, the falls step, the ERS-110 runs and Table VI copied from the stored folder (nothing of them
+simulated), no batch comparison (an **estimate**, :func:`estimated_cpu_s`: not run yet); ``gpu330``: the 330 s of GPU time issue 24 had (OPEN-R 50 x 330, §III: the pace reached 1020
 cm/min after 330); ``tiny``: every step at a CPU test budget; ``smoke``: ``tiny`` without the batch comparison."""
 
 
@@ -101,21 +144,34 @@ def budget(name: str | None = None) -> Budget:
 
 def steps(b: Budget) -> list[Step]:
     """The study's steps at budget ``b``, in order: the budget record, the five experiments (walks: each
-    seed's counted evaluations x trials and its best's re-walks), the Table VI analogue (every ERS-110 best
-    and the Table II gait x 4 surfaces x 3 robots x 3 trials), the batch comparison where ``cmp_seeds`` > 0."""
+    seed's counted evaluations x trials and its best's re-walks; an OPEN-R run counted after the fill: every
+    iteration's whole ask; copied where ``ers_from`` names a folder), claim 6's falls where ``falls_draws`` > 0,
+    the Table VI analogue (every ERS-110 best and the Table II gait x 4 surfaces x 3 robots x 3 trials; copied
+    with the ERS-110 runs), the batch comparison where ``cmp_seeds`` > 0."""
     out = [Step("budget", steps_.record_budget, {
         "key_seed": KEY, "seeds": b.seeds, "ers_seeds": b.ers_seeds, "openr_evaluations": b.openr_evaluations,
         "ers_evaluations": b.ers_evaluations, "ers_duration": b.ers_duration, "ers_trials": b.ers_trials,
         "ers_population": b.ers_population, "ers_batch": b.ers_batch})]
     for i, e in enumerate(EXPS):
         p = b.part(e)
+        if "ers110" in e and b.ers_from:
+            out.append(Step(SHORT[e], steps_.copy_step, {"folder": b.ers_from, "step": SHORT[e]}))
+            continue
         dip = b.openr_gain_dip if "openr" in e else True
+        walks = (openr_walks(b, e) if "openr" in e and b.openr_post_fill
+                 else p["seeds"] * (p["evaluations"] * p["trials"] + 3))
         out.append(Step(SHORT[e], steps_.record_experiment, {"name": e, "index": i, "key_seed": KEY, **p,
-                                                             "gain_dip": dip, "backend": b.backend},
-                        walks=p["seeds"] * (p["evaluations"] * p["trials"] + 3)))
-    out.append(Step("table6", steps_.record_table6, {"duration": b.ers_duration, "switch_s": b.ers_switch_s,
-                                                     "backend": b.backend}, ("ers110", "ers110-obstructed"),
-                    walks=(2 * b.ers_seeds + 1) * 4 * 3 * 3))
+                                                             "gain_dip": dip, "backend": b.backend}, walks=walks))
+    if b.falls_draws:
+        out.append(Step("falls", steps_.record_falls, {"draws": b.falls_draws, "key_seed": KEY, "duration": b.openr_duration,
+                                                       "switch_s": b.openr_switch_s, "gain_dip": b.openr_gain_dip,
+                                                       "backend": b.backend}, walks=2 * b.falls_draws))
+    if b.ers_from:
+        out.append(Step("table6", steps_.copy_step, {"folder": b.ers_from, "step": "table6"}))
+    else:
+        out.append(Step("table6", steps_.record_table6, {"duration": b.ers_duration, "switch_s": b.ers_switch_s,
+                                                         "backend": b.backend}, ("ers110", "ers110-obstructed"),
+                        walks=(2 * b.ers_seeds + 1) * 4 * 3 * 3))
     if b.cmp_seeds:
         out.append(Step("batch", steps_.record_batch, {
             "key_seed": KEY, "seeds": b.cmp_seeds, "evaluations": b.cmp_evaluations, "duration": b.cmp_duration,
@@ -124,42 +180,62 @@ def steps(b: Budget) -> list[Step]:
     return out
 
 
-# --- the claims (the paper's §III-IV and ours; their statistics and verdicts: :mod:`.analysis`) -------------
-CLAIMS = (
-    Claim("1", "the evolved pace is faster than the evolved trot on the OPEN-R (§III: 1020 vs 650 cm/min)",
-          "per seed: the best score after the OPEN-R evaluations, pace vs trot (Mann-Whitney)", test="mann_whitney",
-          requires=("the paper's Table I pace walks (world.PACE_WALKS)",)),
-    Claim("2", "the gait evolved on the obstructed carpet is more robust on every surface (§IV, Table VI)",
-          "per seed's best: mean forward speed over 3 robot variants per surface, obstructed vs regular",
-          test="mann_whitney"),
-    Claim("3", "the run seeded with the Table II gait does better still (§IV: 900 cm/min)",
-          "per seed: the best score on the obstructed carpet after the ERS-110 evaluations, seeded vs unseeded",
-          test="mann_whitney"),
-    Claim("4", "the robot moves at over 10 m/min (abstract, §III)",
-          "per pace seed: its best's re-walked forward speed against 1000 cm/min (Wilcoxon)", margin=1000.0),
-    Claim("5", "the evolved gaits beat the hand-built ones (crawl 500-600 cm/min)",
-          "per seed: its best's re-walked speed against 600 cm/min, pace and trot (Wilcoxon)", margin=600.0),
-    Claim("6", "random pace draws fall more often (§II-D: 84 draws for 30 standing paces)",
-          "per seed: the initial draws to fill the population, pace vs trot", test="mann_whitney"),
-    Claim("7", "the steps evolved on the obstructed carpet are higher (§IV)",
-          "per seed's best: mean of front and rear swing height, obstructed vs regular", test="mann_whitney"),
-    Claim("8", "the regular-carpet gaits are halfway between a crawl and a trot (§IV)",
-          "regular-run bests in the crawl-trot box against the box's share under the initial draw", test="binomial"),
-    Claim("9", "the evolved trot drags a third leg along the ground (§III)",
-          "bests with a paw down in >= 90 % of the control steps, trot vs pace (Fisher exact)", test="binomial",
-          margin=0.5),
-    Claim("10", "batch B reaches the quality of the paper's batch 1 at equal evaluations (ours)",
-          "per seed: the final best re-scored on 6 fresh trials, batch B - batch 1, within 10 % of batch 1's median",
-          test="equivalence", alternative="two-sided", margin=0.1, source="ours"),
-)
-"""The claims as the stored verdicts judged them (:func:`.analysis.all_verdicts`: claim 1 "not testable" while
-the paper's pace does not walk, the others by the earlier rules, "partly" included); issue 37 re-decides them
-by the study rules on re-walked speed."""
+# --- the seeds (power at each claim's effect, ``../shared/STUDY_RULES.md`` rule 4) and the cpu preset's cost ---------
+CPU_HOURS = 2.0
+STORED_S_PER_WALK = (617.0 + 653.0) / (2 * 20 * (17 * 16 * 3 + 3))
+"""Wall s per simulated OPEN-R walk of the stored runs (pace 617 s + trot 653 s, 20 seeds x 17 iterations x 16 asked x
+3 trials + 3 re-walks each; a 2-core CPU shared with other jobs, native, no gain dip, compilation included)."""
+DIP_CPU_S, PLAIN_CPU_S = 0.11, 0.02
+"""CPU s per 8 s OPEN-R walk on native MuJoCo with and without eq. 1's gain dip (docs/performance.md, one thread)."""
+OVERHEAD_S = 300.0
+"""Compilations and the bests' walks on MJX (the transfer), a guess from the stored steps' logs."""
+
+
+def estimated_cpu_s(b: Budget) -> tuple[float, float, float]:
+    """An **estimate**, not a measurement, of the wall s ``b``'s OPEN-R steps and falls step take on a 2-core CPU
+    shared with other jobs (native): (low, middle, high). Per walk the stored runs' :data:`STORED_S_PER_WALK` plus
+    the dip's extra CPU (low: added, ``+ DIP - PLAIN``; high: scaled, ``x DIP / PLAIN``), plus
+    :data:`OVERHEAD_S`; copied steps cost nothing."""
+    walks = sum(openr_walks(b, e) for e in EXPS[:2]) + 2 * b.falls_draws
+    dip = b.openr_gain_dip
+    low = STORED_S_PER_WALK + (DIP_CPU_S - PLAIN_CPU_S if dip else 0.0)
+    high = STORED_S_PER_WALK * (DIP_CPU_S / PLAIN_CPU_S if dip else 1.0)
+    lo, hi = walks * low + OVERHEAD_S, walks * high + OVERHEAD_S
+    return lo, 0.5 * (lo + hi), hi
+
+
+def seeds_for_claims(power: float = 0.8, max_n: int = 500) -> dict[str, int | None]:
+    """Seeds per arm for ``power`` at each claim's effect (:mod:`.claims`; the two-sided test :func:`mjxgait.study.judge`
+    runs, :func:`mjxgait.study.stats.seeds_for_power`); None beyond ``max_n``; claims without an effect are left out."""
+    out = {}
+    for c in CLAIMS:
+        if c.effect is None or c.test not in ("wilcoxon", "mann_whitney"):
+            continue
+        try:
+            out[c.id] = stats.seeds_for_power(c.test, float(c.effect), power, c.alpha, "two-sided", max_n)
+        except ValueError:
+            out[c.id] = None
+    return out
+
+
+def power_at(n: int) -> dict[str, float]:
+    """The power each claim with an effect has at ``n`` seeds per arm (two-sided, :func:`mjxgait.study.stats.power`)."""
+    return {c.id: stats.power(c.test, n, float(c.effect), alpha=c.alpha, alternative="two-sided")
+            for c in CLAIMS if c.effect is not None and c.test in ("wilcoxon", "mann_whitney")}
+
+
+def _hm(s: float) -> str:
+    return f"{int(s // 3600)} h {int(round(s % 3600 / 60)):02d} min"
+
+
+_LO, _MID, _HI = estimated_cpu_s(BUDGETS["cpu"])
 
 
 STUDY = Study("hornby2005", BUDGETS, steps, claims=CLAIMS,
               description="steady-state EA on the OPEN-R (pace, trot) and the ERS-110 (regular, obstructed, seeded), "
                           "Table VI, batch 1 vs B",
               timings={"paper": "about 1 h 30 min on a 2-core CPU shared with other jobs (native; the stored runs)",
+             "cpu": f"estimated {_hm(_MID)} ({_hm(_LO)} - {_hm(_HI)}) on a 2-core CPU shared with other jobs (native; "
+                    "an estimate from the stored runs' wall times and the gain dip's CPU cost, not yet run)",
                        "smoke": "62 s on a 2-core CPU shared with other jobs, load average 1-2 (159 s at load 7; "
                                 "native, compile cache warm)"})
