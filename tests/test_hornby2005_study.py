@@ -369,6 +369,7 @@ def test_fill_counts_post_fill_best_and_convergence_on_hand_made_histories():
     fill, after = A.fill_counts(d2)
     assert fill.tolist() == [30, 90 + 60] and after.tolist() == [240, 180]
     assert A.convergence(d2).e_end == 180  # the fewest post-fill evaluations of any seed
+    assert A.post_fill_history(d2)[1, :5].tolist() == [0, 0, 0, 0, 20]  # nothing counted after a fill not yet made
     short = A.convergence(_filled_run([climbing[:4]], [post[:4]]))
     assert short.e_end == 60 and not short.converged and np.isnan(short.change)
     never = _run([[1.0, 2.0]], [[16, 32]], filled_t=[[1, 2]])

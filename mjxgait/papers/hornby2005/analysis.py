@@ -374,8 +374,13 @@ def claim1(exps: dict) -> Comparison:
     after the OPEN-R budget of evaluations (:func:`at_budget`), pace vs trot. **Not testable** while the
     world check fails (:data:`~mjxgait.papers.hornby2005.world.PACE_WALKS`: the paper's own Table I pace does
     not walk forward in this model under any reading of §II-B), the statistic kept beside it."""
-    b = int(exps["openr-pace"]["evaluations_budget"])
-    c = compare(at_budget(exps["openr-pace"], b), at_budget(exps["openr-trot"], b))
+    pace, trot = exps["openr-pace"], exps["openr-trot"]
+    if "post_fill_budget" in pace:  # a budget counted after the fill (§III): both at its evaluations
+        e = int(pace["post_fill_budget"])
+        c = compare(best_after(pace, e), best_after(trot, e))
+    else:
+        b = int(pace["evaluations_budget"])
+        c = compare(at_budget(pace, b), at_budget(trot, b))
     return c if world.PACE_WALKS else dataclasses.replace(c, verdict="not testable")
 
 
@@ -905,11 +910,13 @@ def readme_text(runs: dict) -> str:
     exps = experiment_runs(runs)
     t6 = table6_stats(runs, exps["ers110"]["best"].shape[0], exps["ers110-obstructed"]["best"].shape[0])
     budgets = "\n".join(
-        f"- `{n}`: {d['best'].shape[0]} seeds × {int(d['evaluations_budget'])} evaluations, {int(d['trials'])} trials × "
+        f"- `{n}`: {d['best'].shape[0]} seeds × "
+        + (f"{int(d['post_fill_budget'])} evaluations after the fill" if "post_fill_budget" in d
+           else f"{int(d['evaluations_budget'])} evaluations") + f", {int(d['trials'])} trials × "
         f"({float(d['switch_s']):g} s + {float(d['duration']):g} s)"
         f"{', start 40–80 cm, own walk per trial' if 'd_start_cm' in d else ', start 150 cm, one walk per trial (before issue 24)'}"
         f"{', no eq. 1 gain dip' if 'gain_dip' in d and not bool(d['gain_dip']) else ''}, "
-        f"{float(d['wall_s']):.0f} s on {d.get('device', runs['device'])}"
+        + (f"copied from `{d['copied_from']}`" if "copied_from" in d else f"{float(d['wall_s']):.0f} s on {d.get('device', runs['device'])}")
         for n, d in exps.items())
     if "batch1/rescore" in runs:
         budgets += (f"\n- batch comparison: {runs['batch1/rescore'].shape[0]} seeds × {int(runs['batch1/evaluations_budget'])} evaluations, "

@@ -4,7 +4,9 @@ Five experiments (§III: the OPEN-R pace and trot; §IV: the ERS-110 on the regu
 and seeded from the paper's Table II gait), each **one step** of the study (``mjxgait study hornby2005
 --budget B``: one folder per step, resumable step by step; :mod:`.steps` says why a step and not a plain
 optimizer arm: its record keeps the EA's final state and the re-walks of every seed's best), then the Table
-VI analogue over the ERS-110 bests and, where the budget has one, the batch comparison (ours). The first step
+VI analogue over the ERS-110 bests, claim 6's falls of random draws and, where the budget has them, the batch
+comparison (ours); a budget may copy the ERS-110 steps and Table VI from a stored folder (``cpu``: the OPEN-R study
+re-run after issue 37, nothing of the ERS-110 simulated again). The first step
 records the budget and the device. :func:`.records.load_runs` reads a study folder back into the flat record
 that :mod:`.analysis` computes the tables, claims' statistics, verdicts, text and figure from. The stored runs
 are ``notebooks/hornby2005/`` (budget ``paper``), converted from the earlier runs file by
@@ -114,9 +116,10 @@ _TINY = {"seeds": 2, "openr_evaluations": 8, "openr_duration": 0.3, "openr_switc
          "openr_population": 6, "openr_batch": 2, "openr_gain_dip": True, "ers_seeds": 2, "ers_evaluations": 8,
          "ers_duration": 0.3, "ers_switch_s": 0.2, "ers_trials": 1, "ers_population": 6, "ers_batch": 2,
          "openr_post_fill": 4, "pace_fill_draws": 12, "trot_fill_draws": 6, "falls_draws": 2}
-CPU_SEEDS = 5
+CPU_SEEDS = 6
 """The cpu preset's OPEN-R seeds per arm: the most whose :func:`estimated_cpu_s` (middle) fits :data:`CPU_HOURS`
-(tests/test_hornby2005_study.py checks it); claim 1's power calculation asks for 4 (:func:`seeds_for_claims`)."""
+(tests/test_hornby2005_study.py checks it); claim 1's power calculation asks for 4 (:func:`seeds_for_claims`), and
+6 is the fewest at which a two-sided Wilcoxon test (claims 4, 5) can reach p < 0.05."""
 _CPU = {"seeds": CPU_SEEDS, "openr_gain_dip": True, "openr_post_fill": 600, "falls_draws": 100, "ers_from": STORED,
         "cmp_seeds": 0, "backend": "native"}
 BUDGETS = presets(
@@ -185,22 +188,25 @@ CPU_HOURS = 2.0
 STORED_S_PER_WALK = (617.0 + 653.0) / (2 * 20 * (17 * 16 * 3 + 3))
 """Wall s per simulated OPEN-R walk of the stored runs (pace 617 s + trot 653 s, 20 seeds x 17 iterations x 16 asked x
 3 trials + 3 re-walks each; a 2-core CPU shared with other jobs, native, no gain dip, compilation included)."""
-DIP_CPU_S, PLAIN_CPU_S = 0.11, 0.02
-"""CPU s per 8 s OPEN-R walk on native MuJoCo with and without eq. 1's gain dip (docs/performance.md, one thread)."""
+DIP_RATIO_WALL = 0.255 / 0.114
+"""Wall time of an OPEN-R walk with eq. 1's gain dip over one without, in the whole evaluation (trial scoring
+included): 96 trot walks each way after compilation, native, the same 2-core CPU under the same load (load average
+6, issue 37's session): 24.5 s vs 10.9 s."""
+DIP_RATIO_SIM = 0.11 / 0.02
+"""The same ratio of the simulation alone, CPU s per 8 s walk, one thread (docs/performance.md): the upper bound."""
 OVERHEAD_S = 300.0
 """Compilations and the bests' walks on MJX (the transfer), a guess from the stored steps' logs."""
 
 
 def estimated_cpu_s(b: Budget) -> tuple[float, float, float]:
     """An **estimate**, not a measurement, of the wall s ``b``'s OPEN-R steps and falls step take on a 2-core CPU
-    shared with other jobs (native): (low, middle, high). Per walk the stored runs' :data:`STORED_S_PER_WALK` plus
-    the dip's extra CPU (low: added, ``+ DIP - PLAIN``; high: scaled, ``x DIP / PLAIN``), plus
-    :data:`OVERHEAD_S`; copied steps cost nothing."""
+    under the load the stored runs had (native): (low, middle, high). Per walk the stored runs'
+    :data:`STORED_S_PER_WALK`, times the dip's cost where ``b`` sends it (low: :data:`DIP_RATIO_WALL`, high:
+    :data:`DIP_RATIO_SIM`, middle: their mean), plus :data:`OVERHEAD_S`; copied steps cost nothing. A busier
+    machine takes longer in proportion (the dip ratio was measured at about 3x the stored runs' per-walk time)."""
     walks = sum(openr_walks(b, e) for e in EXPS[:2]) + 2 * b.falls_draws
-    dip = b.openr_gain_dip
-    low = STORED_S_PER_WALK + (DIP_CPU_S - PLAIN_CPU_S if dip else 0.0)
-    high = STORED_S_PER_WALK * (DIP_CPU_S / PLAIN_CPU_S if dip else 1.0)
-    lo, hi = walks * low + OVERHEAD_S, walks * high + OVERHEAD_S
+    lo_r, hi_r = (DIP_RATIO_WALL, DIP_RATIO_SIM) if b.openr_gain_dip else (1.0, 1.0)
+    lo, hi = walks * STORED_S_PER_WALK * lo_r + OVERHEAD_S, walks * STORED_S_PER_WALK * hi_r + OVERHEAD_S
     return lo, 0.5 * (lo + hi), hi
 
 
@@ -235,7 +241,8 @@ STUDY = Study("hornby2005", BUDGETS, steps, claims=CLAIMS,
               description="steady-state EA on the OPEN-R (pace, trot) and the ERS-110 (regular, obstructed, seeded), "
                           "Table VI, batch 1 vs B",
               timings={"paper": "about 1 h 30 min on a 2-core CPU shared with other jobs (native; the stored runs)",
-             "cpu": f"estimated {_hm(_MID)} ({_hm(_LO)} - {_hm(_HI)}) on a 2-core CPU shared with other jobs (native; "
-                    "an estimate from the stored runs' wall times and the gain dip's CPU cost, not yet run)",
+             "cpu": f"estimated {_hm(_MID)} ({_hm(_LO)} - {_hm(_HI)}) on a 2-core CPU under the stored runs' load (native; "
+                    "an estimate from the stored runs' wall time per walk and the gain dip's cost, not yet run; "
+                    "longer in proportion on a busier machine)",
                        "smoke": "62 s on a 2-core CPU shared with other jobs, load average 1-2 (159 s at load 7; "
                                 "native, compile cache warm)"})
