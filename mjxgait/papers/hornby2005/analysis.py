@@ -71,13 +71,20 @@ def experiment_runs(runs: dict) -> dict:
     return out
 
 
+def _budget_words(d: dict) -> str:
+    """A run's budget: its evaluations after the fill (§III) where it counted them so, else from the first draw."""
+    if "post_fill_budget" in d:
+        return f"{int(d['post_fill_budget'])} after the fill"
+    return f"{int(d['evaluations_budget'])}"
+
+
 def runs_text(exps: dict, device_: str) -> str:
     """One line per stored experiment: seeds, walk, EA, iterations, median evaluations, wall time,
     backend and device (``device_``: the file's, for runs stored without their own)."""
     return "\n".join(
         f"{name:20s} seeds {d['best'].shape[0]:4d} | {int(d['trials'])} trials x {float(d['duration'])} s walks | "
         f"population {int(d['population'])}, batch {int(d['batch'])} | iterations {int(d['iterations'])} | median "
-        f"evaluations {np.median(d['evaluations'][:, -1]):.0f} (budget {int(d['evaluations_budget'])}) | wall "
+        f"evaluations {np.median(d['evaluations'][:, -1]):.0f} (budget {_budget_words(d)}) | wall "
         f"{float(d['wall_s']):.1f} s | backend {d['backend']} | {d.get('device', device_)}" for name, d in exps.items())
 
 
@@ -388,7 +395,9 @@ def claim1_text(exps: dict, c: Comparison) -> str:
     """Claim 1's section (Markdown): the rule, the scores, the difference, the re-simulated speeds
     (§III: 1020 vs 650 cm/min), the control and the initial draws (§III: 84 for the pace)."""
     pace, trot = exps["openr-pace"], exps["openr-trot"]
-    b_openr, pop0 = int(pace["evaluations_budget"]), int(pace["population"])
+    pop0 = int(pace["population"])
+    b_openr = (f"{int(pace['post_fill_budget'])} evaluations after the fill" if "post_fill_budget" in pace
+               else f"{int(pace['evaluations_budget'])}\nevaluations")
     pa, ta = c.a, c.b
     v = verdict_1(exps)
     vs = diff_ci(pace["best_speed"], trot["best_speed"])
@@ -397,8 +406,7 @@ def claim1_text(exps: dict, c: Comparison) -> str:
 
 Statistic (the study rules, `claims.CLAIM_1`): each seed's best walked again alone, noise-free, pace vs trot
 (Hodges–Lehmann shift, two-sided Mann–Whitney p < 0.05 in the claimed direction), after §III's evaluations past the
-fill (pace 330, trot 600): {_shift(v)}. Beside it, the fitness: each seed's best score (cm/min) after {b_openr}
-evaluations (the best so far at the first iteration that reaches them), difference of medians with bootstrap 95 % CI.
+fill (pace 330, trot 600): {_shift(v)}. Beside it, the fitness: each seed's best score (cm/min) after {b_openr} (the best so far at the first iteration that reaches them), difference of medians with bootstrap 95 % CI.
 
 - scores: pace median **{np.median(pa):.0f}** cm/min (IQR {np.percentile(pa, 25):.0f}–{np.percentile(pa, 75):.0f}), trot **{np.median(ta):.0f}** ({np.percentile(ta, 25):.0f}–{np.percentile(ta, 75):.0f}); at the end of the runs ({np.median(pace['evaluations'][:, -1]):.0f} / {np.median(trot['evaluations'][:, -1]):.0f} evaluations) {np.median(pace['best_f']):.0f} / {np.median(trot['best_f']):.0f}; paper (one run each) 1020 / 650 (fitness 630 for the trot)
 - difference **{c.diff:+.0f}** cm/min [{c.lo:+.0f}, {c.hi:+.0f}], p = {fmt(c.p)}
