@@ -396,8 +396,9 @@ def claim1_text(exps: dict, c: Comparison) -> str:
     (§III: 1020 vs 650 cm/min), the control and the initial draws (§III: 84 for the pace)."""
     pace, trot = exps["openr-pace"], exps["openr-trot"]
     pop0 = int(pace["population"])
-    b_openr = (f"{int(pace['post_fill_budget'])} evaluations after the fill" if "post_fill_budget" in pace
-               else f"{int(pace['evaluations_budget'])}\nevaluations")
+    b_openr = (f"{int(pace['post_fill_budget'])} evaluations after the fill (the best so far at the last iteration within\n"
+               "them)" if "post_fill_budget" in pace else f"{int(pace['evaluations_budget'])}\nevaluations (the best so far at "
+               "the first iteration that reaches them)")
     pa, ta = c.a, c.b
     v = verdict_1(exps)
     vs = diff_ci(pace["best_speed"], trot["best_speed"])
@@ -406,7 +407,7 @@ def claim1_text(exps: dict, c: Comparison) -> str:
 
 Statistic (the study rules, `claims.CLAIM_1`): each seed's best walked again alone, noise-free, pace vs trot
 (Hodges–Lehmann shift, two-sided Mann–Whitney p < 0.05 in the claimed direction), after §III's evaluations past the
-fill (pace 330, trot 600): {_shift(v)}. Beside it, the fitness: each seed's best score (cm/min) after {b_openr} (the best so far at the first iteration that reaches them), difference of medians with bootstrap 95 % CI.
+fill (pace 330, trot 600): {_shift(v)}. Beside it, the fitness: each seed's best score (cm/min) after {b_openr}, difference of medians with bootstrap 95 % CI.
 
 - scores: pace median **{np.median(pa):.0f}** cm/min (IQR {np.percentile(pa, 25):.0f}–{np.percentile(pa, 75):.0f}), trot **{np.median(ta):.0f}** ({np.percentile(ta, 25):.0f}–{np.percentile(ta, 75):.0f}); at the end of the runs ({np.median(pace['evaluations'][:, -1]):.0f} / {np.median(trot['evaluations'][:, -1]):.0f} evaluations) {np.median(pace['best_f']):.0f} / {np.median(trot['best_f']):.0f}; paper (one run each) 1020 / 650 (fitness 630 for the trot)
 - difference **{c.diff:+.0f}** cm/min [{c.lo:+.0f}, {c.hi:+.0f}], p = {fmt(c.p)}
