@@ -18,7 +18,7 @@ STORED = ROOT / "notebooks" / "niehaus2007"
 CLAIM1 = ROOT / "notebooks" / "niehaus2007_claim1"
 
 
-def _stored(evaluation_file="evaluation_noisy_max.npz"):
+def _stored(evaluation_file="evaluation.npz"):
     return analysis.load_runs(STORED, evaluation_file)
 
 
@@ -83,16 +83,16 @@ def test_committed_directions_folder_is_its_budget():
     from mjxgait.study.arms import _check_same_arms, read_spec
     meta = read_spec(STORED)["study"]
     b = study.STUDY.budget(meta["budget"])
-    _check_same_arms(STORED, study.direction_arms(b, margins={90.0: 10.0}))  # 90 deg ran at the old 10 mm
+    _check_same_arms(STORED, study.direction_arms(b))  # the cpu10 re-run of issue 40: 90 deg at 5 mm
     r = _stored()
     assert float(r["duration"]) == b.duration == 20.0 and int(r["seeds"]) == b.seeds
-    assert float(r["noise_deg"]) == b.noise_deg and r["margins"].tolist() == [20.0, 10.0, 15.0, 15.0, 10.0]
+    assert float(r["noise_deg"]) == b.noise_deg and r["margins"].tolist() == [20.0, 5.0, 15.0, 15.0, 10.0]
     assert r["dir0_best"].shape == (b.seeds, int(r["iterations"])) and r["eval_rerun_0"].shape == (b.reruns,)
     assert r["dir0_all_x"].shape == (b.seeds, b.iterations, 12, 22)
     for d in DIRECTIONS:  # the best-ever record ends at each seed's best and never falls
         np.testing.assert_array_equal(r[f"dir{d:g}_best"][:, -1], r[f"dir{d:g}_best_f"])
         assert np.all(np.diff(r[f"dir{d:g}_best"], axis=1) >= 0)
-    # the best of every seed is its best evaluation (converted losslessly from the earlier runs file)
+    # the best of every seed is its best evaluation
     f = r["dir0_all_f"].reshape(b.seeds, -1)
     np.testing.assert_array_equal(r["dir0_best_f"], f.max(1))
     np.testing.assert_array_equal(r["dir0_best_x"], r["dir0_all_x"].reshape(b.seeds, -1, 22)[np.arange(b.seeds),
