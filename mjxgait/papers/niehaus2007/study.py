@@ -14,7 +14,7 @@ Once every arm is complete the study's ``after`` stage (:func:`.evaluation.run`)
 again: each run's top candidates re-walked to choose its robust best (issue 40), then one batch of Table III
 re-runs, the noise curve, perturbations and the intermediate directions (``OUT/evaluation.npz``). The
 analysis and figures over the folder are :mod:`.analysis`; the stored runs are ``notebooks/niehaus2007/``
-(the directions, converted from the earlier runs files by ``scripts/niehaus2007_runs_to_folders.py``) and
+(the directions, budget ``cpu10``, re-run with issue 40's rules) and
 ``notebooks/niehaus2007_claim1/`` (the 2 x 2 study, budget ``claim1``).
 """
 
