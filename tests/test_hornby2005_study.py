@@ -110,29 +110,26 @@ def test_at_budget_and_initial_best():
     assert ib[0] == 2.0 and np.isnan(ib[1])
 
 
-def test_verdict_rules_and_comparisons():
-    assert A.verdict(5.0, 1.0, 0.01) == "holds"
-    assert A.verdict(5.0, -1.0, 0.01) == A.verdict(5.0, 1.0, 0.2) == "partly"
-    # not significant either way: the budget cannot decide
-    assert A.verdict(5.0, -1.0, 0.2) == A.verdict(-5.0, -8.0, 0.9, hi=2.0, p_rev=0.01) == "inconclusive"
-    assert A.verdict(-5.0, -8.0, 0.9, hi=-1.0, p_rev=0.2) == "inconclusive"
-    assert A.verdict(-5.0, -8.0, 0.9, hi=-1.0, p_rev=0.01) == "not reproduced"  # the reverse holds
+def test_comparisons_give_numbers_beside_the_verdicts_and_overall_combines_parts():
+    """The fitness statistics beside a verdict carry no verdict word of their own (the study rules decide); their
+    Mann-Whitney p is the layer's exact test; a claim of several parts fails where one fails, holds where all hold,
+    is not testable where a part is (none failing), else inconclusive."""
     hi, lo = np.arange(10.0, 20.0), np.arange(0.0, 10.0)
     c = A.compare(hi, lo)
-    assert c.verdict == "holds" and c.diff == 10.0 and c.lo > 0 and c.p < 0.05
-    assert A.compare(lo, hi).verdict == "not reproduced"
-    # 3 vs 3 seeds: the smallest one-sided p is 1/20 = 0.05, never < 0.05: inconclusive at best
-    assert A.compare(np.array([4.0, 5.0, 6.0]), np.array([1.0, 2.0, 3.0])).verdict == "partly"
-    assert A.compare(np.array([1.0, 2.0, 3.0]), np.array([4.0, 5.0, 6.0])).verdict == "inconclusive"
+    assert c.diff == 10.0 and c.lo > 0 and c.p < 0.05 and not hasattr(c, "verdict")
+    assert A.compare(lo, hi).p > 0.99
+    # 3 vs 3 seeds: the smallest one-sided p is 1/20 = 0.05 (exact)
+    assert A.mwu(np.array([4.0, 5.0, 6.0]), np.array([1.0, 2.0, 3.0])) == pytest.approx(0.05)
     assert np.isnan(A.mwu([1.0, 1.0], [1.0, 1.0])) and np.isnan(A.mwu([1.0], [0.0, 2.0]))
     assert A.fmt(np.nan) == "n/a" and A.fmt(0.0123) == "0.012"
     assert A.diff_ci(hi, lo) == A.diff_ci(hi, lo)  # a fixed bootstrap seed
-    holds, partly, no = c, dataclasses.replace(c, verdict="partly"), dataclasses.replace(c, verdict="not reproduced")
-    assert A.claim2_verdict([holds] * 4) == "holds"
-    assert A.claim2_verdict([holds, no, no, no]) == A.claim2_verdict([partly, no, no, no]) == "partly"
-    assert A.claim2_verdict([no] * 4) == "not reproduced"
-    inc = dataclasses.replace(c, verdict="inconclusive")
-    assert A.claim2_verdict([no, inc, no, no]) == "inconclusive"
+    from mjxgait.study import Verdict
+
+    v = {w: Verdict(A.C.CLAIM_3, w, "") for w in ("holds", "fails", "inconclusive", "not testable")}
+    assert A.overall([v["holds"]] * 4) == "holds"
+    assert A.overall([v["holds"], v["fails"], v["not testable"]]) == "fails"
+    assert A.overall([v["holds"], v["not testable"]]) == A.overall([v["inconclusive"], v["not testable"]]) == "not testable"
+    assert A.overall([v["holds"], v["inconclusive"]]) == "inconclusive"
 
 
 def test_table6_rows_split_into_regular_obstructed_and_the_paper_gait():
@@ -204,56 +201,105 @@ def test_stored_runs_give_the_committed_notebooks_tables_and_verdicts():
     verdicts = A.all_verdicts(exps, runs, t6)
     assert verdicts["(1) pace faster than trot on the OPEN-R"] == "not testable"  # the world check (world.PACE_WALKS)
     assert "walks backward (-58 to -495 cm/min) on the OPEN-R model" in A.claim1_text(exps, c1)
-    assert len(verdicts) == 10 and set(verdicts.values()) <= {"holds", "fails", "partly", "not reproduced", "inconclusive", "not testable"} | {
-        f"{a} / {b}" for a in ("holds", "partly", "not reproduced", "inconclusive") for b in ("holds", "partly", "not reproduced", "inconclusive")}
+    assert len(verdicts) == 10 and set(verdicts.values()) <= {"holds", "fails", "inconclusive", "not testable"}
 
 
-def test_one_sample_claims_against_a_reference():
-    """Claims 4 and 5: per-seed speeds against 1000 / 600 cm/min (Wilcoxon signed-rank, bootstrap
-    interval of the median)."""
+def _openr(speed, f, post=np.arange(0, 700, 50), seeds=10, contact=0.7, rng=None):
+    """A hand-made OPEN-R run of ``seeds`` seeds: filled at once, ``post`` evaluations after the fill (default 650, past
+    §III's 330 / 600), bests walked alone at ``speed`` (+ noise), stored fitness ``f``, the bests' paw contacts."""
+    rng = np.random.default_rng(0) if rng is None else rng
+    d = _filled_run(np.tile(np.linspace(300.0, f, post.size), (seeds, 1)), np.tile(post, (seeds, 1)))
+    return {**d, "own_speed": speed + rng.normal(0, 20, seeds), "best_f": np.full(seeds, f), "draws": np.full(seeds, 40),
+            "evaluations_budget": np.int64(200), "best_foot_contact": np.broadcast_to(contact, (seeds, 4)).copy()}
+
+
+def test_one_sample_statistic_and_claim5_on_rewalked_speed(monkeypatch):
+    """Beside claim 4: per-seed speeds against 1000 cm/min (Wilcoxon, bootstrap interval of the median), no verdict.
+    Claim 5 (claims.CLAIM_5) per gait by judge on the re-walked bests against 600: holds above, fails below,
+    inconclusive around it; the pace not testable by its world check, either gait where it evolved less than §III."""
     fast = np.linspace(1100.0, 1300.0, 12)
     o = A.one_sample(fast, 1000.0)
-    assert o.verdict == "holds" and o.share == 1.0 and o.lo > 1000 and o.p < 0.05
-    assert A.one_sample(fast - 400.0, 1000.0).verdict == "not reproduced"  # 700-900: all below
-    assert A.one_sample(np.array([900.0, 1100.0, 950.0, 1050.0]), 1000.0).verdict == "inconclusive"
-    exps = {"openr-pace": {"best_speed": fast}, "openr-trot": {"best_speed": fast - 750.0}}
-    assert A.claim_over_10m(exps).verdict == "holds"
-    hand = A.claim_hand_built(exps)
-    assert hand["pace"].verdict == "holds" and hand["trot"].verdict == "not reproduced" and hand["trot"].ref == 600.0
+    assert o.share == 1.0 and o.lo > 1000 and o.p < 0.05 and o.p_rev > 0.99 and not hasattr(o, "verdict")
+    assert A.one_sample(fast - 400.0, 1000.0).p_rev < 0.05  # 700-900: all below
+    trot = lambda speed: {"openr-pace": _openr(1100.0, 900.0), "openr-trot": _openr(speed, 700.0)}
+    pace5, trot5 = A.verdict_5(trot(700.0))
+    assert pace5.verdict == "not testable" and "pace_walks" in pace5.why and trot5.verdict == "holds"
+    assert pace5.numbers["statistic"].verdict == "holds" and trot5.numbers["fitness_median"] == 700.0
+    assert A.verdict_5(trot(500.0))[1].verdict == "fails" and A.overall(A.verdict_5(trot(500.0))) == "fails"
+    assert A.verdict_5(trot(600.0))[1].verdict == "inconclusive"  # 600 + noise: n = 10 cannot decide
+    assert A.overall(A.verdict_5(trot(700.0))) == "not testable"  # the pace part is
+    monkeypatch.setattr(A.world, "PACE_WALKS", True)
+    assert A.overall(A.verdict_5(trot(700.0))) == "holds"
+    short = {**trot(700.0), "openr-trot": _openr(700.0, 700.0, post=np.arange(0, 400, 50))}  # 350 < 600 after the fill
+    assert "openr-trot median 350" in A.verdict_5(short)[1].why and A.verdict_5(short)[0].verdict == "holds"
 
 
-def test_share_claims_hybrid_and_drag():
+def test_claims_7_and_8_steps_and_hybrids():
+    """Claim 7 (claims.CLAIM_7): swing heights obstructed vs regular by judge (Mann-Whitney): higher holds, lower
+    fails, equal inconclusive with its power. Claim 8 (claims.CLAIM_8): bests in the crawl-trot box against the
+    prior share 0.24 of Table II's initial ranges (exact binomial)."""
     from mjxgait.papers.hornby2005 import gait as G
 
     names = np.array(list(G.HORNBY_ERS110_NAMES))
     lo, hi = G.HORNBY_ERS110_INIT_LOWER, G.HORNBY_ERS110_INIT_UPPER
-    assert A.hybrid_share_prior(lo, hi, names) == pytest.approx(0.4 * 0.6)  # L-R 0.25-0.5, F-H 0.5-0.75
-    x = np.tile(G.BEST_ERS110, (20, 1))  # the paper's gait: L-R 0.48, F-H 0.67, inside the box
-    run = {"best_x": x, "names": names, "init_lower": lo, "init_upper": hi}
-    h = A.claim_hybrid({"ers110": run})
-    assert (h.k, h.n) == (20, 20) and h.verdict == "holds" and h.p < 1e-5
-    x2 = x.copy()
-    x2[:, list(names).index("fh")] = 0.5  # all pure trots: none inside (0.76^20 = 0.004)
-    assert A.claim_hybrid({"ers110": dict(run, best_x=x2)}).verdict == "not reproduced"
-    drag = np.full((10, 4), 0.7)
-    drag[:8, 2] = 0.97  # 8 of 10 trot bests keep one paw down
-    t, pace, p = A.claim_drag({"openr-trot": {"best_foot_contact": drag},
-                                   "openr-pace": {"best_foot_contact": np.full((10, 4), 0.6)}})
-    assert (t.k, t.n, pace.k) == (8, 10, 0) and t.verdict == "holds" and p < 0.01
-    t0, _, _ = A.claim_drag({"openr-trot": {}, "openr-pace": {}})
-    assert t0.verdict == "inconclusive" and t0.n == 0
+    assert A.hybrid_share_prior(lo, hi, names) == pytest.approx(A.C.HYBRID_PRIOR)  # L-R 0.25-0.5, F-H 0.5-0.75
+    sw = [list(names).index("swing_height_front"), list(names).index("swing_height_rear")]
+
+    def run(swing, fh=None, n=10):
+        x = np.tile(np.asarray(G.BEST_ERS110, float), (n, 1))  # the paper's gait: L-R 0.48, F-H 0.67, inside the box
+        x[:, sw] = np.asarray(swing, float)[:, None]
+        if fh is not None:
+            x[:, list(names).index("fh")] = fh
+        return {"best_x": x, "names": names, "init_lower": lo, "init_upper": hi}
+    base = np.linspace(20.0, 30.0, 10)
+    steps = lambda obs: {"ers110": run(base), "ers110-obstructed": run(obs)}
+    assert A.verdict_7(steps(base + 15.0)).verdict == "holds"
+    assert A.verdict_7(steps(base - 15.0)).verdict == "fails"
+    v7 = A.verdict_7(steps(base + 0.5))
+    assert v7.verdict == "inconclusive" and 0 < v7.power < 1 and v7.numbers["medians"].diff == pytest.approx(0.5)
+    v8 = A.verdict_8({"ers110": run(base)})
+    assert (round(v8.estimate * v8.n), v8.n) == (10, 10) and v8.verdict == "holds" and v8.p < 1e-5
+    assert v8.numbers["prior_from_ranges"] == pytest.approx(0.24)
+    assert A.verdict_8({"ers110": run(np.tile(base, 2), fh=0.5, n=20)}).verdict == "fails"  # pure trots: 0 of 20 vs 0.24
+    mixed = run(base, n=10)
+    mixed["best_x"][:7, list(names).index("fh")] = 0.5  # 3 of 10 inside: near the prior
+    assert A.verdict_8({"ers110": mixed}).verdict == "inconclusive"
 
 
-def test_batch_claim_and_power():
-    runs = {"batch1/rescore": np.full((20, 6), 500.0) + np.arange(20)[:, None],
-            "batchB/rescore": np.full((20, 6), 505.0) + np.arange(20)[:, None]}
-    e = A.claim_batch(runs)
-    assert e.verdict == "holds" and e.diff == 5.0 and e.margin == pytest.approx(50.95)
-    worse = dict(runs, **{"batchB/rescore": runs["batch1/rescore"] - 200.0})
-    assert A.claim_batch(worse).verdict == "not reproduced"
-    better = dict(runs, **{"batchB/rescore": runs["batch1/rescore"] + 200.0})
-    assert A.claim_batch(better).verdict == "inconclusive"  # better, but not equivalent
-    assert A.claim_batch({}) is None
+def test_claim9_on_the_trot_bests_paw_contacts():
+    """Claim 9 (claims.CLAIM_9): most trot bests (walked alone) keep a paw down >= 90 % of the control steps, by the
+    exact binomial against one half: 10 of 10 holds, 0 of 10 fails, 5 of 10 inconclusive; the pace's count beside; not
+    testable where the trot evolved less than §III after the fill or the run has no paw contacts."""
+    def exps(k, post=np.arange(0, 700, 50)):
+        contact = np.full((10, 4), 0.7)
+        contact[:k, 2] = 0.95
+        return {"openr-trot": {**_openr(700.0, 700.0, post=post), "best_foot_contact": contact},
+                "openr-pace": _openr(900.0, 900.0)}
+    v = A.verdict_9(exps(10))
+    assert v.verdict == "holds" and v.numbers["pace"] == (0, 10) and v.p < 0.01
+    assert A.verdict_9(exps(0)).verdict == "fails" and A.verdict_9(exps(5)).verdict == "inconclusive"
+    short = A.verdict_9(exps(10, post=np.arange(0, 300, 50)))
+    assert short.verdict == "not testable" and "openr-trot median 250" in short.why
+    bare = exps(10)
+    bare["openr-trot"].pop("best_foot_contact")
+    assert A.verdict_9(bare).verdict == "not testable"
+
+
+def test_claim10_batch_equivalence_and_power():
+    """Claim 10 (ours, claims.CLAIM_10): batch B's final bests' re-walked speed within +-55 cm/min of batch 1's, paired
+    TOST: a 2 cm/min shift holds, 200 cm/min worse fails, a spread too wide to decide is inconclusive with its power;
+    not testable without the batch comparison. The Mann-Whitney power is the layer's."""
+    rng = np.random.default_rng(1)
+    base = np.full((20, 6), 500.0) + np.arange(20)[:, None] * 5
+    runs = {"batch1/rescore_speed": base, "batchB/rescore_speed": base + 2.0 + rng.normal(0, 5, (20, 1)),
+            "batch1/rescore": base - 10.0, "batchB/rescore": base - 8.0}
+    v = A.verdict_10(runs)
+    assert v.verdict == "holds" and v.numbers["fitness"].diff == 2.0 and abs(v.estimate - 2.0) < 5
+    assert A.verdict_10({**runs, "batchB/rescore_speed": base - 200.0}).verdict == "fails"
+    wide = base + rng.normal(0, 150, (20, 1))
+    w = A.verdict_10({**runs, "batchB/rescore_speed": wide})
+    assert w.verdict == "inconclusive" and 0 < w.power < 1
+    assert A.verdict_10({}).verdict == "not testable"
     # 10 vs 10 seeds detect a 1.5 SD shift most of the time, 3 vs 3 never (smallest p = 0.05)
     assert A.mwu_power(10, 10, 1.5, sims=400) > 0.8 and A.mwu_power(3, 3, 3.0, sims=200) == 0.0
 
@@ -308,19 +354,6 @@ def test_readme_section_holds_the_stored_runs_results():
     block = A.readme_text(records.load_runs(STORED))
     assert block in section
     assert block.count("\n| (") == 10  # every claim
-
-
-def test_claim6_on_falls_compares_fall_shares():
-    """Claim 6 counted on falls (torso height/tilt, :func:`steps.draw_falls`), not on non-positive
-    scores: a larger pace fall share with a small Fisher p holds, the reverse is "not reproduced",
-    equal shares are inconclusive; empty inputs are refused."""
-    pace, trot = np.array([1] * 12 + [0] * 8, bool), np.array([1] * 2 + [0] * 18, bool)
-    c = A.claim_draw_falls(pace, trot)
-    assert (c.pace, c.trot, c.n_pace, c.n_trot) == (0.6, 0.1, 20, 20) and c.p < 0.01 and c.verdict == "holds"
-    assert A.claim_draw_falls(trot, pace).verdict == "not reproduced"
-    assert A.claim_draw_falls(pace, pace).verdict == "inconclusive"
-    with pytest.raises(ValueError, match="at least one"):
-        A.claim_draw_falls([], trot)
 
 
 @pytest.mark.slow
@@ -401,7 +434,7 @@ def test_claims_on_rewalked_speed_and_falls_by_the_study_rules():
     assert "openr-trot median 325, fewest 325 < 600" in A.verdict_1(shorter).why
     assert "needs" not in A.verdict_4(shorter).why  # claim 4 reads the pace alone
     assert "world check failed" in A.verdict_4(exps).why
-    assert A.claim2_overall([v3, v3]) == "inconclusive" and A.claim2_overall([v3, A.verdict_3({**exps, "ers110-seeded": ers(
+    assert A.overall([v3, v3]) == "inconclusive" and A.overall([v3, A.verdict_3({**exps, "ers110-seeded": ers(
         200.0, 500.0)})]) == "fails"
     assert A.verdict_6(exps, {}).verdict == "not testable"
     falls = {"falls/pace_fallen": np.arange(100) < 44, "falls/trot_fallen": np.arange(100) < 19}
@@ -412,13 +445,21 @@ def test_claims_on_rewalked_speed_and_falls_by_the_study_rules():
 def test_stored_verdicts_on_rewalked_speed():
     """On the stored folder: claim 3 was "holds" on the noisy fitness, the same bests walked alone are inconclusive
     (issue 37); claims 1 and 4 are not testable (the pace world check, and 70 pace evaluations after the fill
-    against §III's 330); claim 6 needs the re-run (no falls step)."""
+    against §III's 330); claim 6 needs the re-run (no falls step), claims 5 and 9 the trot's evolution."""
     runs = records.load_runs(STORED)
     exps = A.experiment_runs(runs)
-    assert A.claim3(exps).verdict == "holds" and A.verdict_3(exps).verdict == "inconclusive"
+    assert A.claim3(exps).p < 0.05 and A.verdict_3(exps).verdict == "inconclusive"
     assert "fewest 30 < 330" in A.verdict_1(exps).why and A.verdict_4(exps).verdict == "not testable"
     assert A.verdict_6(exps, runs).verdict == "not testable"
     assert np.median(A.fill_counts(exps["openr-pace"])[1]) == 70.5 and not A.convergence(exps["openr-trot"]).converged
+    # claims 5 and 9 need the trot's §III evolution (159 < 600 after the fill); 8 holds, 7 and 10 cannot decide
+    v5 = A.verdict_5(exps)
+    assert [v.verdict for v in v5] == ["not testable"] * 2 and "fewest 146 < 600" in v5[1].why
+    assert v5[1].numbers["statistic"].verdict == "holds"  # the trot's re-walked bests beat 600 at its short evolution
+    assert A.verdict_9(exps).verdict == "not testable" and A.verdict_9(exps).numbers["pace"] == (0, 20)
+    assert A.verdict_8(exps).verdict == "holds" and A.verdict_7(exps).verdict == "inconclusive"
+    v10 = A.verdict_10(runs)
+    assert v10.verdict == "inconclusive" and v10.n == 20 and v10.claim.margin == 55.0
 
 
 def test_cpu_and_gpu_presets_count_the_budget_after_the_fill_and_fit_the_estimate():

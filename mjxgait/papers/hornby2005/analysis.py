@@ -299,14 +299,12 @@ def table6_table(t: Table6) -> str:
 # ---- the claims' statistics ----
 
 def mwu(a, b, alternative: str = "greater") -> float:
-    """One-sided Mann–Whitney U p of ``a`` > ``b`` (independent seeds); NaN for fewer than 2 values
-    in a group or two constant groups."""
-    from scipy import stats
-
+    """One-sided Mann–Whitney U p of ``a`` > ``b`` (independent seeds, :func:`mjxgait.study.stats.mann_whitney`, exact
+    given the ties); NaN for fewer than 2 values in a group or two constant groups."""
     a, b = np.asarray(a, float), np.asarray(b, float)
     if len(a) < 2 or len(b) < 2 or np.all(a == a[0]) and np.all(b == b[0]):
         return np.nan
-    return float(stats.mannwhitneyu(a, b, alternative=alternative).pvalue)
+    return float(study_stats.mann_whitney(a, b, alternative=alternative).p)
 
 
 def diff_ci(a, b, seed: int = 0, boot: int = BOOT) -> tuple[float, float, float]:
@@ -316,20 +314,6 @@ def diff_ci(a, b, seed: int = 0, boot: int = BOOT) -> tuple[float, float, float]
     ia, ib = rng.integers(0, len(a), (boot, len(a))), rng.integers(0, len(b), (boot, len(b)))
     d = np.median(a[ia], 1) - np.median(b[ib], 1)
     return float(np.median(a) - np.median(b)), *map(float, np.percentile(d, [2.5, 97.5]))
-
-
-def verdict(med: float, lo: float, p: float, alpha: float = ALPHA, hi: float = np.inf, p_rev: float = np.nan) -> str:
-    """"holds" if the difference ``med`` > 0, its interval's lower end ``lo`` > 0 and p < ``alpha``;
-    "partly" if ``med`` > 0 and one of the two; "not reproduced" if the reverse holds (``med`` < 0,
-    the interval's upper end ``hi`` < 0 and the reverse one-sided p ``p_rev`` < ``alpha``);
-    otherwise "inconclusive" (the budget cannot decide)."""
-    if med > 0 and lo > 0 and p < alpha:
-        return "holds"
-    if med > 0 and (lo > 0 or p < alpha):
-        return "partly"
-    if med < 0 and hi < 0 and p_rev < alpha:
-        return "not reproduced"
-    return "inconclusive"
 
 
 def fmt(p: float) -> str:
@@ -355,8 +339,8 @@ def at_budget(d: dict, budget_: int) -> np.ndarray:
 
 @dataclasses.dataclass(frozen=True)
 class Comparison:
-    """Independent per-seed statistics ``a`` vs ``b``: difference of medians with its bootstrap 95 %
-    interval, one-sided Mann–Whitney p and the :func:`verdict`."""
+    """Independent per-seed statistics ``a`` vs ``b``, reported beside a claim's verdict (no verdict of its own):
+    difference of medians with its bootstrap 95 % interval and the one-sided Mann–Whitney p of ``a`` > ``b``."""
 
     a: np.ndarray
     b: np.ndarray
@@ -364,7 +348,6 @@ class Comparison:
     lo: float
     hi: float
     p: float
-    verdict: str
 
 
 def compare(a, b) -> Comparison:
@@ -372,15 +355,12 @@ def compare(a, b) -> Comparison:
     as recorded)."""
     a, b = np.asarray(a), np.asarray(b)
     med, lo, hi = diff_ci(a, b)
-    p = mwu(a, b)
-    return Comparison(a, b, med, lo, hi, p, verdict(med, lo, p, hi=hi, p_rev=mwu(b, a)))
+    return Comparison(a, b, med, lo, hi, mwu(a, b))
 
 
 def claim1(exps: dict) -> Comparison:
-    """Claim 1 (§III): the evolved pace beats the trot on the OPEN-R. Statistic: each seed's best score
-    after the OPEN-R budget of evaluations (:func:`at_budget`), pace vs trot. **Not testable** while the
-    world check fails (:data:`~mjxgait.papers.hornby2005.world.PACE_WALKS`: the paper's own Table I pace does
-    not walk forward in this model under any reading of §II-B), the statistic kept beside it."""
+    """Claim 1's fitness statistic (§III, beside :func:`verdict_1`): each seed's best score after the OPEN-R budget
+    of evaluations (:func:`at_budget`; after the fill where the budget counts so), pace vs trot."""
     pace, trot = exps["openr-pace"], exps["openr-trot"]
     if "post_fill_budget" in pace:  # a budget counted after the fill (§III): both at its evaluations
         e = int(pace["post_fill_budget"])
@@ -388,7 +368,7 @@ def claim1(exps: dict) -> Comparison:
     else:
         b = int(pace["evaluations_budget"])
         c = compare(at_budget(pace, b), at_budget(trot, b))
-    return c if world.PACE_WALKS else dataclasses.replace(c, verdict="not testable")
+    return c
 
 
 def claim1_text(exps: dict, c: Comparison) -> str:
@@ -431,16 +411,6 @@ def claim2(t: Table6) -> list[Comparison]:
     return [compare(t.obs[:, j], t.reg[:, j]) for j in range(len(SURFACES))]
 
 
-def claim2_verdict(per_surface: list[Comparison]) -> str:
-    """"holds" if claim 1's rule holds on every surface, "partly" if it holds or partly holds on some,
-    "not reproduced" if it is reversed on every surface, else "inconclusive"."""
-    if all(c.verdict == "holds" for c in per_surface):
-        return "holds"
-    if any(c.verdict in ("holds", "partly") for c in per_surface):
-        return "partly"
-    return "not reproduced" if all(c.verdict == "not reproduced" for c in per_surface) else "inconclusive"
-
-
 def claim2_text(per_surface: list[Comparison]) -> str:
     """Claim 2's section (Markdown): the rule, one row per surface, the verdict (the paper's Table VI
     differences: +213, +229, +207, +56 cm/min)."""
@@ -453,19 +423,19 @@ def claim2_text(per_surface: list[Comparison]) -> str:
 Statistic: per seed's best gait, its noise-free forward speed walked again on each surface, mean over the three
 robot variants x 3 trials; obstructed-run seeds vs regular-run seeds. The study rules (`claims.CLAIM_2`, one
 claim per surface): Hodges–Lehmann shift with its interval, two-sided Mann–Whitney p < 0.05 in the claimed direction;
-claim 2 holds where all four surfaces hold, fails where one fails, else inconclusive. Beside it, the difference of
+claim 2 holds where all four surfaces hold, fails where one fails, else inconclusive (`analysis.overall`). Beside it, the difference of
 medians with its bootstrap CI.
 
 | surface | obstructed − regular, medians (cm/min) | shift [95 % CI], p, n | verdict |
 |---|---|---|---|
 {rows}
 
-Verdict: **{claim2_overall(vs)}** ({n_hold} of {len(SURFACES)} surfaces hold; paper: +213, +229, +207, +56 cm/min).'''
+Verdict: **{overall(vs)}** ({n_hold} of {len(SURFACES)} surfaces hold; paper: +213, +229, +207, +56 cm/min).'''
 
 
 def claim3(exps: dict) -> Comparison:
-    """Claim 3 (§IV): the seeded run does better still. Statistic: best score on the obstructed carpet
-    after the ERS-110 budget of evaluations, seeded vs unseeded obstructed run."""
+    """Claim 3's fitness statistic (§IV, beside :func:`verdict_3`): best score on the obstructed carpet after the
+    ERS-110 budget of evaluations, seeded vs unseeded obstructed run."""
     b = int(exps["ers110-seeded"]["evaluations_budget"])
     return compare(at_budget(exps["ers110-seeded"], b), at_budget(exps["ers110-obstructed"], b))
 
@@ -503,9 +473,9 @@ def speed_ratios(exps: dict, t: Table6) -> dict:
 
 @dataclasses.dataclass(frozen=True)
 class OneSample:
-    """Per-seed values ``a`` against a reference ``ref``: median with its bootstrap 95 % interval,
-    one-sided Wilcoxon signed-rank p of ``a`` > ``ref`` (and of ``a`` < ``ref``), the share above
-    ``ref`` and the :func:`verdict` of ``median - ref``."""
+    """Per-seed values ``a`` against a reference ``ref``, reported beside a claim's verdict (no verdict of its own):
+    median with its bootstrap 95 % interval, one-sided Wilcoxon signed-rank p of ``a`` > ``ref`` (and of ``a`` <
+    ``ref``) and the share above ``ref``."""
 
     a: np.ndarray
     ref: float
@@ -515,72 +485,31 @@ class OneSample:
     p: float
     p_rev: float
     share: float
-    verdict: str
 
 
 def one_sample(a, ref: float, seed: int = 0, boot: int = BOOT) -> OneSample:
-    """:class:`OneSample` of ``a`` (per-seed values) against ``ref``."""
-    from scipy import stats
-
+    """:class:`OneSample` of ``a`` (per-seed values) against ``ref`` (:func:`mjxgait.study.stats.wilcoxon`)."""
     a = np.asarray(a, float)
     rng = np.random.default_rng(seed)
     meds = np.median(a[rng.integers(0, len(a), (boot, len(a)))], axis=1)
     lo, hi = np.percentile(meds, [2.5, 97.5])
     d = a - ref
     ok = len(a) >= 2 and np.any(d != 0)
-    p = float(stats.wilcoxon(d, alternative="greater").pvalue) if ok else np.nan
-    p_rev = float(stats.wilcoxon(d, alternative="less").pvalue) if ok else np.nan
-    med = float(np.median(a))
-    return OneSample(a, float(ref), med, float(lo), float(hi), p, p_rev, float(np.mean(a > ref)),
-                     verdict(med - ref, lo - ref, p, hi=hi - ref, p_rev=p_rev))
+    p = float(study_stats.wilcoxon(d, alternative="greater").p) if ok else np.nan
+    p_rev = float(study_stats.wilcoxon(d, alternative="less").p) if ok else np.nan
+    return OneSample(a, float(ref), float(np.median(a)), float(lo), float(hi), p, p_rev, float(np.mean(a > ref)))
 
 
 def claim_over_10m(exps: dict) -> OneSample:
-    """§III / abstract: "the robot moves at over 10 m/min". Statistic: each pace seed's best, its
-    forward speed re-simulated (one trial's walk, no measurement noise) against 1000 cm/min."""
+    """Beside claim 4 (§III / abstract: "the robot moves at over 10 m/min", :func:`verdict_4`): each pace seed's
+    best, its forward speed re-simulated (one trial's walk, no measurement noise) against 1000 cm/min."""
     return one_sample(exps["openr-pace"]["best_speed"], 1000.0)
 
 
-def claim_hand_built(exps: dict) -> dict[str, OneSample]:
-    """§I / §III: the evolved gaits beat the hand-built ones (crawl 500-600 cm/min). Statistic: each
-    seed's best re-simulated forward speed, pace and trot, against the upper end 600 cm/min."""
-    hi = PAPER["hand_crawl_cm_min"][1]
-    return {g: one_sample(exps[f"openr-{g}"]["best_speed"], hi) for g in ("pace", "trot")}
-
-
 def claim_draws(exps: dict) -> Comparison:
-    """§II-D: random pace draws fall more often (84 draws for 30 standing pace gaits). Statistic: the
-    initial draws each seed needed to fill its population, pace vs trot."""
+    """Beside claim 6 (§II-D: 84 draws for 30 standing pace gaits, :func:`verdict_6`): the initial draws each seed
+    needed to fill its population (a non-positive score counted as a fall), pace vs trot."""
     return compare(exps["openr-pace"]["draws"].astype(float), exps["openr-trot"]["draws"].astype(float))
-
-
-@dataclasses.dataclass(frozen=True)
-class FallShares:
-    """Claim 6 on falls: the share of pace and trot draws that fall, the one-sided Fisher exact p
-    (the pace's share larger) and the :func:`verdict`-style verdict."""
-
-    pace: float
-    trot: float
-    n_pace: int
-    n_trot: int
-    p: float
-    verdict: str
-
-
-def claim_draw_falls(fallen_pace, fallen_trot, alpha: float = ALPHA) -> FallShares:
-    """§II-D: random pace draws fall more often than trot draws. Statistic: the share of draws that
-    fall (:func:`draw_falls`: the torso height/tilt rule), pace vs trot, one-sided Fisher exact test:
-    "holds" if the pace's share is larger with p < ``alpha``, "not reproduced" if the trot's is larger
-    with the reverse p < ``alpha``, else "inconclusive"."""
-    fp, ft = np.asarray(fallen_pace, bool), np.asarray(fallen_trot, bool)
-    if fp.size == 0 or ft.size == 0:
-        raise ValueError("claim_draw_falls needs at least one pace and one trot draw")
-    table = [[int(fp.sum()), int((~fp).sum())], [int(ft.sum()), int((~ft).sum())]]
-    p = study_stats.fisher_exact(table, alternative="greater").p
-    p_rev = study_stats.fisher_exact(table, alternative="less").p
-    sp, st = float(fp.mean()), float(ft.mean())
-    v = "holds" if sp > st and p < alpha else "not reproduced" if sp < st and p_rev < alpha else "inconclusive"
-    return FallShares(sp, st, int(fp.size), int(ft.size), float(p), v)
 
 
 # ---- the claims judged by the study rules (:mod:`.claims`; issue 37: speed on re-walked bests, falls as falls) ----
@@ -626,10 +555,15 @@ def verdict_2(t: "Table6") -> list[Verdict]:
     return [judge(c, t.obs[:, j], t.reg[:, j]) for j, c in enumerate(C.CLAIM_2)]
 
 
-def claim2_overall(per_surface: list[Verdict]) -> str:
-    """Claim 2 ("on every surface"): holds where every surface holds, fails where one fails, else inconclusive."""
-    words = [v.verdict for v in per_surface]
-    return "holds" if all(w == "holds" for w in words) else "fails" if "fails" in words else "inconclusive"
+def overall(parts: list[Verdict]) -> str:
+    """A claim of several parts (claim 2 "on every surface", claim 5 "the evolved gaits"): fails where one part fails,
+    holds where every part holds, not testable where a part is (and none fails), else inconclusive."""
+    words = [v.verdict for v in parts]
+    if "fails" in words:
+        return "fails"
+    if all(w == "holds" for w in words):
+        return "holds"
+    return "not testable" if "not testable" in words else "inconclusive"
 
 
 def verdict_3(exps: dict) -> Verdict:
@@ -657,12 +591,25 @@ def verdict_6(exps: dict, runs: dict) -> Verdict:
     return judge(C.CLAIM_6, pace, trot, draws=draws, shares=(float(np.mean(pace)), float(np.mean(trot))))
 
 
-def _shift(v: Verdict, signed: bool = True) -> str:
-    """A verdict's estimate, interval, p and n in one phrase (its computed statistic where it is not testable)."""
+def verdict_5(exps: dict) -> tuple[Verdict, Verdict]:
+    """Claim 5 per gait (:data:`.claims.CLAIM_5`): each pace / trot seed's best walked again alone against the fast
+    crawl's 600 cm/min; not testable where the run evolved less than §III after the fill (the pace also by its world
+    check); the stored noisy fitness' median beside."""
+    out = []
+    for claim, g in zip(C.CLAIM_5, ("pace", "trot")):
+        d = exps[f"openr-{g}"]
+        out.append(_judged(claim, rewalked(d), runs_short=short_of_paper_post_fill(exps, (f"openr-{g}",)),
+                           fitness_median=float(np.median(d["best_f"]))))
+    return tuple(out)
+
+
+def _shift(v: Verdict, signed: bool = True, spec: str = ".0f") -> str:
+    """A verdict's estimate, interval, p and n in one phrase (its computed statistic where it is not testable), the
+    numbers in format ``spec`` (``+`` in front where ``signed``)."""
     s = v.numbers.get("statistic", v)
     if not np.isfinite(s.estimate):
         return "n/a"
-    f = "+.0f" if signed else ".0f"
+    f = ("+" if signed else "") + spec
     return f"{s.estimate:{f}} [{s.ci[0]:{f}}, {s.ci[1]:{f}}], p = {fmt(s.p)}, n = {s.n}"
 
 
@@ -677,13 +624,19 @@ def swing_heights(d: dict) -> np.ndarray:
 
 
 def claim_higher_steps(exps: dict) -> Comparison:
-    """§IV: on the obstructed carpet the evolved steps are higher. Statistic: :func:`swing_heights`
-    of the obstructed-run bests vs the regular-run bests."""
+    """Beside claim 7 (:func:`verdict_7`): :func:`swing_heights` of the obstructed-run bests vs the regular-run bests,
+    difference of medians with its bootstrap interval."""
     return compare(swing_heights(exps["ers110-obstructed"]), swing_heights(exps["ers110"]))
 
 
-#: the crawl-trot box (L-R, F-H): F-H strictly between the trot's 0.5 and the crawl's 0.75 (Table IV)
-HYBRID_LR, HYBRID_FH = (0.4, 0.6), (0.55, 0.70)
+def verdict_7(exps: dict) -> Verdict:
+    """Claim 7 (:data:`.claims.CLAIM_7`, §IV): the obstructed-run bests' swing heights vs the regular-run bests'
+    (parameters of the gaits, no walk needed); the difference of medians (:func:`claim_higher_steps`) beside."""
+    return judge(C.CLAIM_7, swing_heights(exps["ers110-obstructed"]), swing_heights(exps["ers110"]),
+                 medians=claim_higher_steps(exps))
+
+
+HYBRID_LR, HYBRID_FH = C.HYBRID_LR, C.HYBRID_FH  # the crawl-trot box (:data:`.claims.HYBRID_LR`)
 
 
 def hybrid_share_prior(init_lower, init_upper, names) -> float:
@@ -696,107 +649,58 @@ def hybrid_share_prior(init_lower, init_upper, names) -> float:
     return share
 
 
-@dataclasses.dataclass(frozen=True)
-class Share:
-    """``k`` of ``n`` seeds with a property against a reference share ``ref`` (one-sided binomial p)."""
-
-    k: int
-    n: int
-    ref: float
-    p: float
-    verdict: str
-
-
-def claim_hybrid(exps: dict) -> Share:
-    """§IV: the gaits evolved on the regular carpet are "halfway between a crawl and a trot".
-    Statistic: the share of regular-run bests with L-R and F-H (mod 1) in the crawl-trot box
-    (:data:`HYBRID_LR`, :data:`HYBRID_FH`) against its share under the initial draw, one-sided binomial
-    p. "holds" if the share exceeds one half and p < 0.05, "partly" if one of the two, "not
-    reproduced" if the share is significantly below the prior, else "inconclusive"."""
-    from scipy import stats
-
-    d = exps["ers110"]
+def hybrid_inside(d: dict) -> np.ndarray:
+    """Per seed, whether the run's best has L-R and F-H (mod 1) in the crawl-trot box (:data:`.claims.HYBRID_LR`,
+    :data:`.claims.HYBRID_FH`: L-R in the closed, F-H in the open interval)."""
     names = list(d["names"])
     lr, fh = np.mod(d["best_x"][:, names.index("lr")], 1.0), np.mod(d["best_x"][:, names.index("fh")], 1.0)
-    inside = (lr >= HYBRID_LR[0]) & (lr <= HYBRID_LR[1]) & (fh > HYBRID_FH[0]) & (fh < HYBRID_FH[1])
-    k, n = int(inside.sum()), int(inside.size)
-    ref = hybrid_share_prior(d["init_lower"], d["init_upper"], names)
-    p = float(stats.binomtest(k, n, ref, alternative="greater").pvalue)
-    p_rev = float(stats.binomtest(k, n, ref, alternative="less").pvalue)
-    v = ("holds" if k / n > 0.5 and p < ALPHA else "partly" if k / n > 0.5 or p < ALPHA
-         else "not reproduced" if p_rev < ALPHA else "inconclusive")
-    return Share(k, n, ref, p, v)
+    return (lr >= HYBRID_LR[0]) & (lr <= HYBRID_LR[1]) & (fh > HYBRID_FH[0]) & (fh < HYBRID_FH[1])
 
 
-#: a paw that touches the ground this share of the trial's control steps or more is dragged
-DRAG_CONTACT = 0.9
+def verdict_8(exps: dict) -> Verdict:
+    """Claim 8 (:data:`.claims.CLAIM_8`, §IV): k of n regular-run bests in the crawl-trot box against the box's share
+    under the initial draw; that share computed from the run's own initial ranges beside."""
+    d = exps["ers110"]
+    inside = hybrid_inside(d)
+    return judge(C.CLAIM_8, int(inside.sum()), int(inside.size),
+                 prior_from_ranges=hybrid_share_prior(d["init_lower"], d["init_upper"], d["names"]))
 
 
-def claim_drag(exps: dict) -> tuple[Share, Share, float]:
-    """§III: "the evolved trot gaits dragged a third leg along the ground" (the pace did not).
-    Statistic: per seed's best (re-simulated), whether any paw touched the ground in at least
-    :data:`DRAG_CONTACT` of the control steps (a trot's paws should be up for a third of the walk);
-    trot seeds vs pace seeds, one-sided Fisher exact p. Returns (trot, pace, p); the trot's
-    :class:`Share` carries the verdict ("holds" if most trot bests drag and more than the pace's,
-    p < 0.05)."""
-    from scipy import stats
-
-    t = exps["openr-trot"].get("best_foot_contact")
-    pc = exps["openr-pace"].get("best_foot_contact")
-    if t is None or pc is None:
-        na = Share(0, 0, np.nan, np.nan, "inconclusive")
-        return na, na, np.nan
-    kt, kp = int((t.max(1) >= DRAG_CONTACT).sum()), int((pc.max(1) >= DRAG_CONTACT).sum())
-    nt, npace = len(t), len(pc)
-    p = float(stats.fisher_exact([[kt, nt - kt], [kp, npace - kp]], alternative="greater")[1])
-    p_rev = float(stats.fisher_exact([[kt, nt - kt], [kp, npace - kp]], alternative="less")[1])
-    v = ("holds" if kt / nt > 0.5 and p < ALPHA else "partly" if kt / nt > 0.5 or p < ALPHA
-         else "not reproduced" if p_rev < ALPHA or kt == 0 and nt >= 10 else "inconclusive")
-    return Share(kt, nt, kp / npace, p, v), Share(kp, npace, np.nan, np.nan, ""), p
+def drags(d: dict) -> np.ndarray | None:
+    """Per seed, whether its best walked again alone kept a paw on the ground in >= :data:`.claims.DRAG_CONTACT` of
+    the control steps (``best_foot_contact``); None for a run stored without it."""
+    contact = d.get("best_foot_contact")
+    return None if contact is None else np.asarray(contact).max(1) >= C.DRAG_CONTACT
 
 
-@dataclasses.dataclass(frozen=True)
-class Equivalence:
-    """Batch B vs batch 1 (per-seed re-scored final bests): difference of medians B - 1 with its
-    bootstrap interval, the margin (10 % of batch 1's median), two-sided Mann–Whitney p, verdict."""
-
-    b1: np.ndarray
-    bb: np.ndarray
-    diff: float
-    lo: float
-    hi: float
-    margin: float
-    p: float
-    verdict: str
+def verdict_9(exps: dict) -> Verdict:
+    """Claim 9 (:data:`.claims.CLAIM_9`, §III): k of n trot bests dragging a paw, against one half; not testable where
+    the trot evolved less than §III after the fill or the run lacks the paw contacts; the pace's count beside."""
+    trot, pace = drags(exps["openr-trot"]), drags(exps["openr-pace"])
+    if trot is None:
+        return not_testable(C.CLAIM_9, "needs the re-run: the run has no paw contacts of its bests (best_foot_contact)")
+    beside = {"pace": (int(pace.sum()), int(pace.size))} if pace is not None else {}
+    return _judged(C.CLAIM_9, int(trot.sum()), int(trot.size),
+                   runs_short=short_of_paper_post_fill(exps, ("openr-trot",)), **beside)
 
 
-def claim_batch(runs: dict) -> Equivalence | None:
-    """Ours (not the paper's): batch B reaches the quality of the paper's batch 1 at equal evaluations
-    on the noisy fitness with re-evaluation. Statistic: each seed's final best re-scored on fresh
-    trials (mean), batch B vs batch 1. "holds" (equivalent) if the 95 % interval of the difference
-    lies within +-10 % of batch 1's median; "not reproduced" if it lies wholly below -10 %; else
-    "inconclusive". ``None`` when the runs file has no batch comparison."""
-    if "batch1/rescore" not in runs:
-        return None
-    from scipy import stats
-
-    b1, bb = runs["batch1/rescore"].mean(1), runs["batchB/rescore"].mean(1)
-    med, lo, hi = diff_ci(bb, b1)
-    margin = 0.1 * abs(float(np.median(b1)))
-    p = float(stats.mannwhitneyu(bb, b1, alternative="two-sided").pvalue)
-    v = "holds" if -margin < lo and hi < margin else "not reproduced" if hi < -margin else "inconclusive"
-    return Equivalence(b1, bb, med, lo, hi, margin, p, v)
+def verdict_10(runs: dict) -> Verdict:
+    """Claim 10 (ours, :data:`.claims.CLAIM_10`): each seed's final best's mean re-walked speed over its fresh trials,
+    batch B vs batch 1 paired by seed, TOST within the margin; the re-scored fitness' difference of medians (bootstrap)
+    beside. Not testable in a folder without the batch comparison (a budget with ``cmp_seeds = 0``)."""
+    if "batch1/rescore_speed" not in runs:
+        return not_testable(C.CLAIM_10, "needs a budget with the batch comparison (cmp_seeds > 0: paper, gpu); "
+                                        "this folder has none")
+    s1, sb = np.asarray(runs["batch1/rescore_speed"]).mean(1), np.asarray(runs["batchB/rescore_speed"]).mean(1)
+    f1, fb = np.asarray(runs["batch1/rescore"]).mean(1), np.asarray(runs["batchB/rescore"]).mean(1)
+    return judge(C.CLAIM_10, sb, s1, fitness=compare(fb, f1), medians=(float(np.median(sb)), float(np.median(s1))))
 
 
 def mwu_power(n_a: int, n_b: int, effect_sd: float, alpha: float = ALPHA, sims: int = 2000, seed: int = 0) -> float:
     """Power of the one-sided Mann–Whitney test at ``alpha`` with ``n_a`` vs ``n_b`` seeds against a
-    normal shift of ``effect_sd`` standard deviations (simulated, ``sims`` draws)."""
-    from scipy import stats
-
-    rng = np.random.default_rng(seed)
-    a = rng.standard_normal((sims, n_a)) + effect_sd
-    b = rng.standard_normal((sims, n_b))
-    return float(np.mean(stats.mannwhitneyu(a, b, alternative="greater", axis=1).pvalue < alpha))
+    normal shift of ``effect_sd`` standard deviations (:func:`mjxgait.study.stats.power`, ``sims`` draws)."""
+    return study_stats.power("mann_whitney", n_a, effect_sd, alpha=alpha, alternative="greater", n_y=n_b, sims=sims,
+                             seed=seed)
 
 
 def power_text(exps: dict) -> str:
@@ -813,27 +717,46 @@ def _os(o: OneSample, unit: str = "cm/min") -> str:
             f"Wilcoxon p = {fmt(o.p)} (reverse {fmt(o.p_rev)})")
 
 
+def _counts(v: Verdict) -> str:
+    """A binomial verdict's k of n (its computed statistic where it is not testable)."""
+    s = v.numbers.get("statistic", v)
+    return f"{round(s.estimate * s.n)} of {s.n}" if s.n else "none"
+
+
 def other_claims_text(exps: dict, runs: dict) -> str:
     """The other claims' sections (Markdown): 10 m/min, the hand-built gaits, the initial draws, higher
-    steps on the rods, crawl-trot hybrids, the trot's dragged leg, batch 1 vs batch B."""
-    c10, hand, dr, steps, hyb = (claim_over_10m(exps), claim_hand_built(exps), claim_draws(exps),
-                                 claim_higher_steps(exps), claim_hybrid(exps))
-    v4, v6 = verdict_4(exps), verdict_6(exps, runs)
-    drag_t, drag_p, _ = claim_drag(exps)
-    eq = claim_batch(runs)
+    steps on the rods, crawl-trot hybrids, the trot's dragged leg, batch 1 vs batch B; each by the study rules
+    (:mod:`.claims`), its statistic beside."""
+    c10, dr, steps = claim_over_10m(exps), claim_draws(exps), claim_higher_steps(exps)
+    v4, v5, v6, v7, v8, v9, v10 = (verdict_4(exps), verdict_5(exps), verdict_6(exps, runs), verdict_7(exps),
+                                   verdict_8(exps), verdict_9(exps), verdict_10(runs))
     pace, trot = exps["openr-pace"], exps["openr-trot"]
     falls = (f"pace {100 * v6.numbers['shares'][0]:.0f} % of {v6.n} draws fall, trot {100 * v6.numbers['shares'][1]:.0f} %; "
              f"odds ratio {v6.estimate:.2g} [{v6.ci[0]:.2g}, {v6.ci[1]:.2g}], Fisher p = {fmt(v6.p)}. " if "shares" in v6.numbers
              else "not in this folder (no falls step). ")
+    hand = "; ".join(f"{g}: median {_shift(v, signed=False)}, fitness median {v.numbers['fitness_median']:.0f} — "
+                     f"**{v.verdict}**{_why(v)}" for g, v in zip(("pace", "trot"), v5))
+    pace_drag = v9.numbers.get("pace")
+    if "fitness" in v10.numbers:
+        f10, (mb, m1) = v10.numbers["fitness"], v10.numbers["medians"]
+        batch = (f"Statistic (the study rules, `claims.CLAIM_10`): each seed's final best re-walked on "
+                 f"{runs['batch1/rescore_speed'].shape[1]} fresh trials (mean noise-free speed), {v10.n} seeds x "
+                 f"{int(runs['batch1/evaluations_budget'])} evaluations each, batch {int(runs['batchB/batch'])} vs 1, paired "
+                 f"by seed: medians {mb:.0f} vs {m1:.0f} cm/min, B − 1 {_shift(v10)} (TOST within ±{C.CLAIM_10.margin:g}, "
+                 f"the 90 % Hodges–Lehmann interval). Beside it, the re-scored fitness (noisy trials): B − 1 {f10.diff:+.0f} "
+                 f"[{f10.lo:+.0f}, {f10.hi:+.0f}]. Verdict: **{v10.verdict}** ({v10.why}).")
+    else:
+        batch = f"Not in these runs. Verdict: **{v10.verdict}** — {v10.why}."
     lines = [
         "### (4) Over 10 m/min (§III, abstract)",
         f"Statistic (the study rules, `claims.CLAIM_4`): each pace seed's best walked again alone, noise-free, against "
         f"1000 cm/min (Wilcoxon, two-sided p < 0.05 above it): median {_shift(v4, signed=False)}; fastest seed "
         f"{rewalked(pace).max():.0f} cm/min (trot {rewalked(trot).max():.0f}). Beside it, one trial's walk of each best: "
         f"{_os(c10)}. Verdict: **{v4.verdict}**{_why(v4)}.",
-        "### (5) Better than the hand-built gaits (crawl 500–600 cm/min)",
-        f"Statistic: each seed's best re-simulated speed against 600 cm/min. Pace: {_os(hand['pace'])} — **{hand['pace'].verdict}**; "
-        f"trot: {_os(hand['trot'])} — **{hand['trot'].verdict}**.",
+        "### (5) Better than the hand-built gaits (§III: crawl 500, fast crawl 600 cm/min)",
+        f"Statistic (the study rules, `claims.CLAIM_5`, one claim per gait): each seed's best walked again alone, "
+        f"noise-free, against {C.HAND_BUILT_CM_MIN:.0f} cm/min (Wilcoxon, two-sided p < 0.05 above it); {hand}. "
+        f"Verdict (both gaits): **{overall(v5)}**.",
         "### (6) Random pace draws fall more often (§II-D: 84 draws for 30 standing paces)",
         f"Statistic (the study rules, `claims.CLAIM_6`): random initial draws walked once, fallen by the torso "
         f"height/tilt rule, pace vs trot (Fisher exact, the odds ratio): {falls}Beside it, the initial draws per seed to "
@@ -841,74 +764,77 @@ def other_claims_text(exps: dict, runs: dict) -> str:
         f"trot {np.median(dr.b):.0f}; difference {dr.diff:+.0f} [{dr.lo:+.0f}, {dr.hi:+.0f}], Mann–Whitney p = {fmt(dr.p)}. "
         f"Verdict: **{v6.verdict}**{_why(v6)}.",
         "### (7) Higher steps on the obstructed carpet (§IV)",
-        f"Statistic: mean of front and rear swing height of each seed's best, obstructed vs regular: {np.median(steps.a):.1f} vs "
-        f"{np.median(steps.b):.1f} mm, difference {steps.diff:+.1f} [{steps.lo:+.1f}, {steps.hi:+.1f}] mm, p = {fmt(steps.p)}. "
-        f"Verdict: **{steps.verdict}**.",
+        f"Statistic (the study rules, `claims.CLAIM_7`): mean of front and rear swing height of each seed's best, "
+        f"obstructed vs regular (mm; Hodges–Lehmann shift, two-sided Mann–Whitney p < 0.05 above 0): {_shift(v7, spec='.1f')}; "
+        f"medians {np.median(steps.a):.1f} vs {np.median(steps.b):.1f} mm, difference {steps.diff:+.1f} [{steps.lo:+.1f}, "
+        f"{steps.hi:+.1f}] (bootstrap). Verdict: **{v7.verdict}** ({v7.why}).",
         "### (8) Regular-carpet gaits halfway between a crawl and a trot (§IV)",
-        f"Statistic: regular-run bests with L-R in [{HYBRID_LR[0]}, {HYBRID_LR[1]}] and F-H in ({HYBRID_FH[0]}, {HYBRID_FH[1]}) "
-        f"(trot 0.5 / 0.5, crawl 0.5 / 0.75): {hyb.k} of {hyb.n}, against {100 * hyb.ref:.0f} % under the initial draw; "
-        f"binomial p = {fmt(hyb.p)}. Verdict: **{hyb.verdict}**.",
+        f"Statistic (the study rules, `claims.CLAIM_8`): regular-run bests with L-R in [{HYBRID_LR[0]}, {HYBRID_LR[1]}] "
+        f"and F-H in ({HYBRID_FH[0]}, {HYBRID_FH[1]}) (trot 0.5 / 0.5, crawl 0.5 / 0.75): {_counts(v8)}, share "
+        f"{_shift(v8, signed=False, spec='.2f')}, against {100 * C.HYBRID_PRIOR:.0f} % under the initial draw (exact binomial; "
+        f"the run's own initial ranges give {100 * v8.numbers['prior_from_ranges']:.0f} %). Verdict: **{v8.verdict}** ({v8.why}).",
         "### (9) The evolved trot drags a third leg (§III)",
-        (f"Statistic: bests with a paw on the ground in >= {100 * DRAG_CONTACT:.0f} % of the control steps: trot {drag_t.k} of "
-         f"{drag_t.n}, pace {drag_p.k} of {drag_p.n}; Fisher p = {fmt(drag_t.p)}. Verdict: **{drag_t.verdict}**."
-         if drag_t.n else "Statistic: not stored in these runs (no `best_foot_contact`). Verdict: **inconclusive**."),
+        f"Statistic (the study rules, `claims.CLAIM_9`): trot bests walked again alone with a paw on the ground in >= "
+        f"{100 * C.DRAG_CONTACT:.0f} % of the control steps: {_counts(v9)}, share {_shift(v9, signed=False, spec='.2f')} "
+        f"against one half (exact binomial)"
+        + (f"; beside it, the pace bests: {pace_drag[0]} of {pace_drag[1]}" if pace_drag else "")
+        + f". Verdict: **{v9.verdict}**{_why(v9)}.",
         "### (10) Batch B vs batch 1 on the noisy fitness (ours: §II-D's sequence vs parallel steps)",
-        (f"Statistic: each seed's final best re-scored on {runs['batch1/rescore'].shape[1]} fresh trials (mean), "
-         f"{len(eq.b1)} seeds x {int(runs['batch1/evaluations_budget'])} evaluations each, batch {int(runs['batchB/batch'])} vs 1: "
-         f"{np.median(eq.bb):.0f} vs {np.median(eq.b1):.0f} cm/min, difference {eq.diff:+.0f} [{eq.lo:+.0f}, {eq.hi:+.0f}] "
-         f"(margin +-{eq.margin:.0f}), two-sided p = {fmt(eq.p)}. Verdict (equivalent within 10 %): **{eq.verdict}**."
-         if eq is not None else "Not in these runs (`Budget.cmp_seeds = 0`; the GPU budget runs it). Verdict: **inconclusive**."),
+        batch,
     ]
     return "\n\n".join(lines)
 
 
 def all_verdicts(exps: dict, runs: dict, t6: "Table6") -> dict[str, str]:
-    """Every claim's verdict by name, in the summary's order (1-4 and 6 by the study rules, :mod:`.claims`)."""
-    eq = claim_batch(runs)
-    hand = claim_hand_built(exps)
+    """Every claim's verdict by name, in the summary's order, each by the study rules (:mod:`.claims`)."""
     return {"(1) pace faster than trot on the OPEN-R": verdict_1(exps).verdict,
-            "(2) obstructed-carpet gait more robust on every surface": claim2_overall(verdict_2(t6)),
+            "(2) obstructed-carpet gait more robust on every surface": overall(verdict_2(t6)),
             "(3) the seeded run faster still": verdict_3(exps).verdict,
             "(4) over 10 m/min": verdict_4(exps).verdict,
-            "(5) better than the hand-built crawl (pace / trot)": f"{hand['pace'].verdict} / {hand['trot'].verdict}",
+            "(5) better than the hand-built crawl (pace and trot)": overall(verdict_5(exps)),
             "(6) random pace draws fall more often": verdict_6(exps, runs).verdict,
-            "(7) higher steps on the obstructed carpet": claim_higher_steps(exps).verdict,
-            "(8) regular-carpet gaits crawl-trot hybrids": claim_hybrid(exps).verdict,
-            "(9) the trot drags a third leg": claim_drag(exps)[0].verdict,
-            "(10) batch B as good as batch 1 (ours)": eq.verdict if eq is not None else "inconclusive"}
+            "(7) higher steps on the obstructed carpet": verdict_7(exps).verdict,
+            "(8) regular-carpet gaits crawl-trot hybrids": verdict_8(exps).verdict,
+            "(9) the trot drags a third leg": verdict_9(exps).verdict,
+            "(10) batch B as good as batch 1 (ours)": verdict_10(runs).verdict}
 
 
 def claims_table(exps: dict, runs: dict, t6: "Table6") -> str:
     """Every claim with its statistic and verdict in one Markdown table (cm/min), from the runs."""
     v1, v2, v3, v4, v6 = verdict_1(exps), verdict_2(t6), verdict_3(exps), verdict_4(exps), verdict_6(exps, runs)
+    v5, v7, v8, v9, v10 = verdict_5(exps), verdict_7(exps), verdict_8(exps), verdict_9(exps), verdict_10(runs)
     c1, c3, dr = v1.numbers["fitness"], v3.numbers["fitness"], v6.numbers["draws"]
-    hand, steps, hyb = claim_hand_built(exps), claim_higher_steps(exps), claim_hybrid(exps)
-    drag, drag_p, _ = claim_drag(exps)
-    eq = claim_batch(runs)
     pace4 = rewalked(exps["openr-pace"])
     falls = (f"falls pace {100 * v6.numbers['shares'][0]:.0f} % vs trot {100 * v6.numbers['shares'][1]:.0f} %, odds ratio "
              f"{v6.estimate:.2g} [{v6.ci[0]:.2g}, {v6.ci[1]:.2g}], p = {fmt(v6.p)}, n = {v6.n} draws each; "
              if "shares" in v6.numbers else "")
+    hand = "; ".join(f"{g} median {_shift(v, signed=False)}, {v.verdict}{_why(v)}" for g, v in zip(("pace", "trot"), v5))
+    pace9 = v9.numbers.get("pace")
+    batch = (f"re-walked B − 1 {_shift(v10)} (margin ±{C.CLAIM_10.margin:g}); fitness B − 1 {v10.numbers['fitness'].diff:+.0f} "
+             f"[{v10.numbers['fitness'].lo:+.0f}, {v10.numbers['fitness'].hi:+.0f}]" if "fitness" in v10.numbers
+             else f"not run{_why(v10)}")
     rows = [
         ("(1) pace faster than trot (OPEN-R)", f"re-walked pace − trot {_shift(v1)}; fitness at budget {c1.diff:+.0f} "
          f"[{c1.lo:+.0f}, {c1.hi:+.0f}]{_why(v1)}", v1.verdict),
         ("(2) obstructed gait more robust, every surface", "re-walked obstructed − regular, office carpet "
-         f"{_shift(v2[0])}; " + ", ".join(f"{s.split('_')[0]} {v.verdict}" for s, v in zip(SURFACES, v2)), claim2_overall(v2)),
+         f"{_shift(v2[0])}; " + ", ".join(f"{s.split('_')[0]} {v.verdict}" for s, v in zip(SURFACES, v2)), overall(v2)),
         ("(3) seeded run faster still", f"re-walked seeded − obstructed {_shift(v3)}; fitness {c3.diff:+.0f} [{c3.lo:+.0f}, "
          f"{c3.hi:+.0f}], p = {fmt(c3.p)}", v3.verdict),
         ("(4) over 10 m/min", f"re-walked pace bests median {_shift(v4, signed=False)} vs 1000, fastest "
          f"{np.max(pace4):.0f}; fitness median {v4.numbers['fitness_median']:.0f}{_why(v4)}", v4.verdict),
-        ("(5) beats the hand-built crawl (600)", f"median pace {hand['pace'].med:.0f}, trot {hand['trot'].med:.0f}", f"{hand['pace'].verdict} / {hand['trot'].verdict}"),
+        ("(5) beats the hand-built crawl (600)", f"re-walked bests vs 600: {hand}", overall(v5)),
         ("(6) pace draws fall more often", f"{falls}initial draws (non-positive scores) pace − trot {dr.diff:+.0f} "
          f"[{dr.lo:+.0f}, {dr.hi:+.0f}], p = {fmt(dr.p)}{_why(v6)}", v6.verdict),
-        ("(7) higher steps on the rods", f"swing height obstructed − regular {steps.diff:+.1f} [{steps.lo:+.1f}, {steps.hi:+.1f}] mm, p = {fmt(steps.p)}", steps.verdict),
-        ("(8) crawl–trot hybrids on the regular carpet", f"{hyb.k} of {hyb.n} in the box vs {100 * hyb.ref:.0f} % prior, p = {fmt(hyb.p)}", hyb.verdict),
-        ("(9) the trot drags a third leg", (f"trot {drag.k} of {drag.n}, pace {drag_p.k} of {drag_p.n} bests, p = {fmt(drag.p)}" if drag.n else "not stored"), drag.verdict),
-        ("(10) batch B as good as batch 1 (ours)", (f"B − 1 {eq.diff:+.0f} [{eq.lo:+.0f}, {eq.hi:+.0f}] (margin ±{eq.margin:.0f})" if eq is not None else "not run"),
-         eq.verdict if eq is not None else "inconclusive"),
+        ("(7) higher steps on the rods", f"swing height (mm) obstructed − regular {_shift(v7, spec='.1f')}", v7.verdict),
+        ("(8) crawl–trot hybrids on the regular carpet", f"{_counts(v8)} in the box, share {_shift(v8, signed=False, spec='.2f')} "
+         f"vs {100 * C.HYBRID_PRIOR:.0f} % prior", v8.verdict),
+        ("(9) the trot drags a third leg", f"re-walked trot bests dragging {_counts(v9)}, share "
+         f"{_shift(v9, signed=False, spec='.2f')} vs one half" + (f" (pace {pace9[0]} of {pace9[1]})" if pace9 else "")
+         + _why(v9), v9.verdict),
+        ("(10) batch B as good as batch 1 (ours)", batch, v10.verdict),
     ]
-    return ("| claim | statistic (cm/min unless stated; [95 % CI]: claims 1-4 and 6 by the study rules, Hodges–Lehmann / "
-            "order-statistic / exact odds-ratio intervals, the others bootstrap) | verdict |\n|---|---|---|\n") + "\n".join(
+    return ("| claim | statistic (cm/min unless stated; [95 % CI]: Hodges–Lehmann / order-statistic / exact binomial and "
+            "odds-ratio intervals, claim 10 the 90 % TOST interval; the fitness beside: bootstrap) | verdict |\n|---|---|---|\n") + "\n".join(
         f"| {a} | {b} | **{c}** |" for a, b, c in rows)
 
 
