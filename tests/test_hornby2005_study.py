@@ -2,7 +2,6 @@
 analysis of analysis.py): the budgets, the study folder read back, the claims' statistics, tables and verdicts, on
 small hand-made arrays and the stored study folder notebooks/hornby2005/ (no simulation, no Jupyter kernel)."""
 
-import dataclasses
 import pathlib
 
 import nbformat
