@@ -41,7 +41,7 @@ CLAIM_2 = tuple(
           "obstructed vs regular run", test="mann_whitney", effect=g / SD_ERS_CM_MIN)
     for s, g in TABLE6_GAIN.items())
 """Claim 2 ("more robust on every surface") as one claim per surface; it holds where all four hold, fails where
-one fails (:func:`.analysis.claim2_overall`)."""
+one fails (:func:`.analysis.overall`)."""
 CLAIM_3 = Claim(
     "3", "the run seeded with the Table II gait does better still (§IV: 900 cm/min, the unseeded obstructed gait 600)",
     "per seed: its best walked again alone, noise-free, on the obstructed carpet (cm/min), seeded vs unseeded",
