@@ -58,13 +58,14 @@ def test_smoke_budget_and_errors():
 def test_claim1_arms_are_the_paired_2x2_cells_of_the_committed_folder():
     a = study.STUDY.arms_of("claim1")
     assert [x.name for x in a] == ["full-12", "krandom-12", "full-20", "krandom-20"]
-    assert {x.seeds for x in a} == {10} and {x.key for x in a} == {study.KEY}  # paired seeds
+    assert {x.seeds for x in a} == {60} and {x.key for x in a} == {study.KEY}  # paired seeds
     assert [(x.overrides["swarm_size"], x.overrides["topology"]) for x in a] == list(study.CELLS)
     assert all(x.overrides["duration"] == 20.0 and x.overrides["noise_deg"] == 0.0 for x in a)
     assert study.BUDGETS["paper"].study_seeds == 30 and study.CLAIM_1A.margin == study.MARGIN_CM == 15.0
     assert study.CLAIM_1A.test == "noninferiority" and study.CLAIM_1B.test == "noninferiority"
     from mjxgait.study.arms import _check_same_arms
-    _check_same_arms(CLAIM1, a)  # the committed folder goes on with `--budget claim1 --resume`
+    from mjxgait.study.paper import _on_backend
+    _check_same_arms(CLAIM1, [_on_backend(x, "native") for x in a])  # it ran with `--backend native`: that resumes it
 
 
 def test_direction_arms_record_every_evaluation_under_the_noise():
@@ -398,7 +399,7 @@ def readme_numbers(r: dict) -> dict[str, str]:
     for v in analysis.claim1_verdicts(CLAIM1):
         if v.claim.id in quoted:
             out[f"{v.claim.id} estimate"] = f"{v.estimate:+.3g} cm".lstrip("+")
-            out[f"{v.claim.id} p"] = f"p = {v.p:.2f}"
+            out[f"{v.claim.id} p"] = f"p = {v.p:.2g}"
             out[f"{v.claim.id} verdict"] = f"{v.claim.id} {v.verdict}" + (f" at n = {v.n}" if v.verdict == "inconclusive" else "")
     for d in analysis.stored_directions(r):
         out[f"best {d:g}"] = f"{float(np.max(r[f'dir{d:g}_best_f'])):.0f} cm"

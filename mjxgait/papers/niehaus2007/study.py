@@ -78,16 +78,15 @@ class Budget(StudyBudget):
 _CPU_CURVE = {"study_seeds": 0, "noise_levels": (0.05, 0.1, 0.2, 0.5)}
 BUDGETS = presets(
     Budget, paper={}, cpu={"seeds": 4, **_CPU_CURVE}, cpu10={"seeds": 10, **_CPU_CURVE},
-    claim1={"seeds": 0, "study_seeds": 10}, **{"claim1-60": {"seeds": 0, "study_seeds": 60}},
+    claim1={"seeds": 0, "study_seeds": 60},
     smoke={"seeds": 1, "iterations": 2, "duration": 1.0, "directions": (0.0, 90.0), "study_seeds": 2,
            "study_iterations": 2, "reruns": 2, "top_candidates": 2, "select_walks": 2, "noise_levels": (0.0, 0.5),
            "perturbations": 2, "omni_directions": (22.5,)})
 """``paper``: the 2 x 2 study at 30 seeds per cell and the five directions at 10 seeds (the GPU budget: 48 000 +
 15 000 walks of 20 s); ``cpu``: the five directions at 4 seeds, no 2 x 2 study, a shorter noise curve; ``cpu10``:
-the same at 10 seeds (the stored directions, ``notebooks/niehaus2007/``); ``claim1``: the 2 x 2 study alone at 10
-seeds per cell (16 000 walks, ``notebooks/niehaus2007_claim1/``); ``claim1-60``: the same at 60 seeds per cell
-(96 000 walks; at the 42 cm spread of the paired differences that ``claim1`` measured, 0.8 power needs about 54),
-run on the CPU (native) and on a GPU (MuJoCo Warp) with the same key, so the two folders differ only in the backend;
+the same at 10 seeds (the stored directions, ``notebooks/niehaus2007/``); ``claim1``: the 2 x 2 study alone at 60 seeds per cell
+(96 000 walks, ``notebooks/niehaus2007_claim1/``; at the 42 cm spread of the paired differences that a first 10-seed run
+measured, 0.8 power needs about 54);
 ``smoke``: the tests' (1 s walks)."""
 
 
@@ -244,7 +243,8 @@ STUDY = Study(
     description="SPSO-2006 on the KHR-1: the 2 x 2 swarm study (claim 1) and five walk directions with re-runs",
     timings={"cpu10": "24 min 5 s through mjxgait study (the five directions, select 160 s, evaluation 293 s; native, "
                       "early stop) on a 2-core CPU shared with three helpers' jobs, load average 2-7",
-             "claim1": "full-12 12:50, krandom-12 8:00, full-20 21:10, krandom-20 15:05 on a 2-core CPU shared with "
-                       "other jobs (native, compilation included)",
+             "claim1": "1 h 8 min through mjxgait study (full-12 16:25, krandom-12 13:40, full-20 19:36, krandom-20 "
+                       "18:44; native, early stop, compilation included) on a 2-core CPU shared with other jobs for its "
+                       "first 15 min (load average 2-7), then with one small job (load 2)",
              "smoke": "151 s on a 2-core CPU shared with other jobs, load average 10 (native, compilation included)"},
     after=_after)
