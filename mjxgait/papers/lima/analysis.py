@@ -145,8 +145,8 @@ def speed_text(runs: dict) -> str:
     ev25 = evaluations_to_gain(runs["ssa_best"], runs["ssa_evaluations"], float(runs["f_x0"]))
     return (f"SSA: {per_walk * 1e3:.2f} ms per walk of {float(runs['duration'])} s (all seeds at once, compilation included); "
             f"one run of {int(np.median(ev_all))} walks would take {per_walk * np.median(ev_all):.1f} s at that rate vs the paper's "
-            f"{PAPER_SECONDS:.0f} s\nmedian seed reaches +25 % over f(x0) "
-            + (f"after {ev25} evaluations" if ev25 is not None else "never within the run"))
+            f"{PAPER_SECONDS:.0f} s\nmedian seed "
+            + (f"reaches +25 % after {ev25} evaluations" if ev25 is not None else "never reaches +25 % within the run"))
 
 
 @dataclasses.dataclass(frozen=True)
