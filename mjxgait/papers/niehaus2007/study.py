@@ -84,10 +84,9 @@ BUDGETS = presets(
            "perturbations": 2, "omni_directions": (22.5,)})
 """``paper``: the 2 x 2 study at 30 seeds per cell and the five directions at 10 seeds (the GPU budget: 48 000 +
 15 000 walks of 20 s); ``cpu``: the five directions at 4 seeds, no 2 x 2 study, a shorter noise curve; ``cpu10``:
-the same at 10 seeds (the stored directions, ``notebooks/niehaus2007/``); ``claim1``: the 2 x 2 study alone at 60 seeds per cell
-(96 000 walks, ``notebooks/niehaus2007_claim1/``; at the 42 cm spread of the paired differences that a first 10-seed run
-measured, 0.8 power needs about 54);
-``smoke``: the tests' (1 s walks)."""
+the same at 10 seeds (the stored directions, ``notebooks/niehaus2007/``); ``claim1``: the 2 x 2 study alone at 60
+seeds per cell (96 000 walks, ``notebooks/niehaus2007_claim1/``; at the 42 cm spread of the paired differences that a
+first 10-seed run measured, 0.8 power needs about 54); ``smoke``: the tests' (1 s walks)."""
 
 
 def cell_name(size: int, topology: str) -> str:
