@@ -41,7 +41,7 @@ import scipy.stats
 
 __all__ = ["Test", "ALTERNATIVES", "median_ci", "median_ci_reason", "bootstrap_median_ci", "wilcoxon",
            "mann_whitney", "hodges_lehmann", "equivalence", "noninferiority", "sign_test", "binomial", "fisher_exact",
-           "holm", "power", "equivalence_power", "seeds_for_power", "detectable_effect", "ties", "rank_groups"]
+           "holm", "spearman", "average_ranks", "power", "equivalence_power", "seeds_for_power", "detectable_effect", "ties", "rank_groups"]
 
 ALTERNATIVES = ("two-sided", "greater", "less")
 
@@ -450,6 +450,21 @@ def hodges_lehmann(x, y=None, level: float = 0.95) -> tuple[float, float, float]
         return _hodges_lehmann_one(x, level)[:3]
     y, _ = _finite("y", y)
     return _hodges_lehmann_two(x, y, level)[:3]
+
+
+# --- rank correlation -----------------------------------------------------------------------------
+def average_ranks(v) -> np.ndarray:
+    """1-based ranks of ``v``, tied values sharing their mean rank (``scipy.stats.rankdata``)."""
+    return scipy.stats.rankdata(np.asarray(v, np.float64))
+
+
+def spearman(x, y) -> float:
+    """Spearman's rank correlation of ``x`` and ``y`` (ties share their mean rank; 0 where either is constant,
+    where scipy gives NaN)."""
+    rx = average_ranks(x) - (len(x) + 1) / 2
+    ry = average_ranks(y) - (len(y) + 1) / 2
+    den = float(np.sqrt(np.sum(rx * rx) * np.sum(ry * ry)))
+    return float(np.sum(rx * ry) / den) if den > 0 else 0.0
 
 
 # --- equivalence and non-inferiority --------------------------------------------------------------

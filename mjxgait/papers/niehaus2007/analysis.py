@@ -10,7 +10,6 @@ testable, ``../shared/STUDY_RULES.md``); :func:`folder_results` is the docs page
 from __future__ import annotations
 
 import dataclasses
-import math
 import pathlib
 
 import jax
@@ -132,28 +131,15 @@ def study_curves(folder) -> dict[str, tuple[np.ndarray, np.ndarray]]:
 
 # --- claim 2: the forward run --------------------------------------------------------------------------
 
-def average_ranks(v) -> np.ndarray:
-    """1-based ranks of ``v``, tied values sharing their mean rank."""
-    v = np.asarray(v, np.float64)
-    order = np.argsort(v, kind="stable")
-    r = np.empty(len(v))
-    r[order] = np.arange(1, len(v) + 1)
-    _, inv = np.unique(v, return_inverse=True)
-    return (np.bincount(inv, weights=r) / np.bincount(inv))[inv]
-
-
-def spearman_rho(x, y) -> float:
-    """Spearman's rank correlation of ``x`` and ``y`` (0 where either is constant)."""
-    rx, ry = average_ranks(x) - (len(x) + 1) / 2, average_ranks(y) - (len(y) + 1) / 2
-    den = math.sqrt(float(np.sum(rx * rx) * np.sum(ry * ry)))
-    return float(np.sum(rx * ry) / den) if den > 0 else 0.0
+average_ranks = stats.average_ranks
+spearman_rho = stats.spearman  # claim 2a's per-seed statistic
 
 
 def rising(mean: np.ndarray) -> dict:
     """Fig. 8 right ("a steadily rising average level of all particles"): per seed the Spearman rho of the
     swarm mean (seeds, iterations) against the iteration, and their median (claim 2a's data)."""
     it = np.arange(mean.shape[1])
-    rho = np.array([spearman_rho(it, m) for m in mean])
+    rho = np.array([stats.spearman(it, m) for m in mean])
     return dict(rho=rho, median_rho=float(np.median(rho)))
 
 
