@@ -15,7 +15,7 @@ default runs every robot; ``--quick`` (``make bench``) only ``aibo_ers7``, at ba
 
 Every robot is benchmarked inside the paper experiment that uses it (:data:`ROBOT_EXPERIMENT`):
 ``aibo_ers7`` rong2009, ``sony_openr`` hornby2005-openr-trot, ``sony_ers110`` hornby2005-ers110,
-``kondo_khr1`` niehaus2007, ``simtwo_humanoid10`` and ``simtwo_humanoid10_mipsd`` lima,
+``kondo_khr1`` niehaus2007, ``simtwo_humanoid10``, ``simtwo_humanoid10_mipsd`` and ``simtwo_humanoid10_mipsd_1ms`` lima,
 ``vision4g_throw`` kawai. The experiment is rebuilt with ``backend="mjx"`` (the MJX rows) or
 ``"native"`` (the native rows) and config overrides that make one rollout last ``--duration``
 simulated seconds (hornby2005 simulates ``switch_s + duration``: the 1 s gait switch is kept, or
@@ -157,6 +157,7 @@ ROBOT_EXPERIMENT: dict[str, BenchExperiment] = {
     "kondo_khr1": BenchExperiment("niehaus2007", {}, _duration, _niehaus2007_walking),
     "simtwo_humanoid10": BenchExperiment("lima", {"robot": "simtwo_humanoid10"}, _lima_duration),
     "simtwo_humanoid10_mipsd": BenchExperiment("lima", {"robot": "simtwo_humanoid10_mipsd"}, _lima_duration),
+    "simtwo_humanoid10_mipsd_1ms": BenchExperiment("lima", {"robot": "simtwo_humanoid10_mipsd_1ms"}, _lima_duration),
     "vision4g_throw": BenchExperiment("kawai", {}, _kawai_duration),
 }
 

@@ -1,4 +1,4 @@
-"""EXPLORATORY (issue 39 item 2): is there a robot near the identified one on which x0 stands at every floor
+"""Re-identify the lima robot in the converged world (issue 39 items 1-2): is there a robot near the identified one on which x0 stands at every floor
 friction 0.6 / 1.0 / 1.5 / 2.0, in the converged world (1 ms)? A (1+1)-ES over identify_lima's geometry
 (``identify_lima.BOUNDS``, the gearbox stiffness widened to 15-160 N m/rad now that 1 ms integrates it, the
 keyframe interval 0.3-0.5 s), native MuJoCo, identify_lima's own walk loop. Objective (minimised)::
@@ -7,13 +7,28 @@ keyframe interval 0.3-0.5 s), native MuJoCo, identify_lima's own walk loop. Obje
 
 (``stand_mu``: seconds x0 stands at friction mu, up to T; ``d``: the centre of support's distance in the
 start transition + one cycle at friction 1.0); with ``--step-weight W`` plus W x each sole's shortfall of
-its unloaded travel share below 0.5 at friction 1.0 (:mod:`mjxgait.papers.lima.world`). Not a
-re-identification of record.
+its unloaded travel share below 0.5 at friction 1.0 (:mod:`mjxgait.papers.lima.world`); with
+``--converge-weight C`` plus C x each percent by which d at 1 ms differs from d at 0.5 ms beyond
+:data:`CONVERGED_WITHIN` (issue 39 item 1: the explicit gearbox springs converged at the world's timestep).
+
+The robot of record, ``models/simtwo_humanoid10_mipsd_1ms.xml`` (models/README.md), is the state
+``scripts/lima_reidentify_probe_converged_state.json``, reached in four resumed stages (each ``--start`` the
+previous stage's best; the first from the earlier probe's best, ``lima_reidentify_probe_state.json``, with its
+stiffness x 0.45)::
+
+    --seconds 10 --step-weight 10 --converge-weight 10 --scale 0.05 --stiffness-max 60 --seed 1   (154 steps)
+    --seconds 10 --step-weight 10 --step-share 0.56 --converge-weight 10 --scale 0.03 --stiffness-max 60 --seed 2
+    --seconds 10 --step-weight 10 --step-share 0.53 --converge-weight 10 --scale 0.03 --stiffness-max 60 --seed 3
+    --seconds 30 --step-weight 10 --step-share 0.53 --converge-weight 10 --scale 0.02 --stiffness-max 60 --seed 4
+
+(the last 56 steps: J = 0.032, x0 stands 30 s at every friction, d = 0.0864 m, 58 / 54 % unloaded).
 
 Resumable: the best so far is written to ``--state`` after every improvement and read back on start.
 
     PYTHONPATH=. python scripts/lima_reidentify_probe.py --steps 100 --seconds 10 --state /tmp/lima_probe.json
     PYTHONPATH=. python scripts/lima_reidentify_probe.py --check --state /tmp/lima_probe.json   # the best, 30 s
+    PYTHONPATH=. python scripts/lima_reidentify_probe.py --write-model models/simtwo_humanoid10_mipsd_1ms.xml \
+        --state scripts/lima_reidentify_probe_converged_state.json                           # ship the best
 """
 
 from __future__ import annotations
@@ -34,9 +49,12 @@ BOUNDS = {**il.BOUNDS, "stiffness": (15.0, 160.0), "interval": (0.3, 0.5)}
 TIMESTEP = 0.001
 #: the share of each sole's forward travel the issue asks to happen unloaded (a step, not a slide)
 STEP_SHARE = 0.5
+#: the relative change of d between 1 ms and 0.5 ms the search aims under (the issue's bound is 2 %)
+CONVERGED_WITHIN = 0.015
 
 
-def objective(g: il.Geometry, seconds: float, step_weight: float = 0.0):
+def objective(g: il.Geometry, seconds: float, step_weight: float = 0.0, converge_weight: float = 0.0,
+              step_share: float = STEP_SHARE):
     m = il.build(g)
     m.opt.timestep = TIMESTEP
     floor = m.geom("floor").id
@@ -53,8 +71,14 @@ def objective(g: il.Geometry, seconds: float, step_weight: float = 0.0):
     info = {"stands": stands, "d": d, "keyframes_ok": int(ok.sum())}
     if step_weight > 0:
         light = unloaded(g, seconds)
-        j += step_weight * float(np.sum(np.clip(STEP_SHARE - np.nan_to_num(light), 0.0, None)))
+        j += step_weight * float(np.sum(np.clip(step_share - np.nan_to_num(light), 0.0, None)))
         info["unloaded"] = [round(float(v), 3) for v in light]
+    if converge_weight > 0:
+        m.opt.timestep = TIMESTEP / 2
+        d_half = il.walk(m, "ankle_first", g.interval, 11 * g.interval)["d_support"]
+        change = abs(d / d_half - 1.0) if d_half > 0 else 1.0
+        j += converge_weight * 100 * max(0.0, change - CONVERGED_WITHIN)
+        info["d_half_step"] = round(float(d_half), 5)
     return float(j), info
 
 
@@ -88,6 +112,24 @@ def candidate_xml(g: il.Geometry, timestep: float) -> str:
     spec.key("home").qpos = list(key_qpos)
     spec.option.timestep = timestep
     return spec.to_xml()
+
+
+def write_model(g: il.Geometry, path: str, state: str) -> None:
+    """The candidate as a model file: :func:`candidate_xml` at :data:`TIMESTEP`, named after the file, with a
+    header saying what it is and where it came from."""
+    name = os.path.splitext(os.path.basename(path))[0]
+    xml = candidate_xml(g, TIMESTEP).replace('<mujoco model="simtwo_humanoid10_mipsd">', f'<mujoco model="{name}">', 1)
+    values = ", ".join(f"{k} {v:.5g}" for k, v in dataclasses.asdict(g).items())
+    header = (f'<mujoco model="{name}">\n'
+              "  <!-- simtwo_humanoid10_mipsd re-identified at 1 ms (issue 39; models/README.md \"lima\"): the MIPSD-like model -->\n"
+              "  <!-- (P servo + series-spring gearbox, no backlash, no omega_ref loop) with the geometry, torso mass, gearbox -->\n"
+              "  <!-- stiffness and keyframe interval of the search scripts/lima_reidentify_probe.py, so that the printed x0 stands -->\n"
+              "  <!-- 30 s at floor friction 0.6-2.0, steps at friction 1.0 (>= half of each sole's forward travel unloaded), walks -->\n"
+              "  <!-- about the paper's 0.089 m and is converged at this model's 1 ms (within 2 % of 0.5 ms). Written by that script's -->\n"
+              f"  <!-- --write-model from {os.path.basename(state)}: {values} -->\n")
+    body = "\n".join(line for line in xml.splitlines()[1:] if "<!--" not in line)  # the source's comments are its own
+    with open(path, "w") as f:
+        f.write(header + body + "\n")
 
 
 def check(g: il.Geometry, seconds: float) -> None:
@@ -130,9 +172,19 @@ def main():
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--step-weight", type=float, default=0.0,
                     help="add W * sum over the soles of max(0, 0.5 - unloaded share at friction 1.0) to J")
+    ap.add_argument("--converge-weight", type=float, default=0.0,
+                    help="add C * each percent d(1 ms) differs from d(0.5 ms) beyond CONVERGED_WITHIN to J")
+    ap.add_argument("--step-share", type=float, default=STEP_SHARE,
+                    help="the unloaded share the --step-weight term aims at (above 0.5: a margin)")
+    ap.add_argument("--stiffness-max", type=float, default=None, help="cap the gearbox stiffness bound, N m/rad")
     ap.add_argument("--start", default=None, help="a state file to start a new search from (its best)")
     ap.add_argument("--check", action="store_true", help="walk the state's best through mjxgait (30 s) and stop")
+    ap.add_argument("--write-model", default=None, help="write the state's best as a model file (at 1 ms) and stop")
     a = ap.parse_args()
+    if a.write_model:
+        with open(a.state) as f:
+            write_model(il.Geometry(**json.load(f)["g"]), a.write_model, a.state)
+        return
     if a.check:
         with open(a.state) as f:
             check(il.Geometry(**json.load(f)["g"]), 30.0)
@@ -147,13 +199,16 @@ def main():
         if a.start:
             with open(a.start) as f:
                 g = il.Geometry(**json.load(f)["g"])
-        best, info = objective(g, a.seconds, a.step_weight)
+        best, info = objective(g, a.seconds, a.step_weight, a.converge_weight, a.step_share)
     print(f"start J = {best:.3f} {info}", flush=True)
+    bounds = dict(BOUNDS)
+    if a.stiffness_max is not None:
+        bounds["stiffness"] = (BOUNDS["stiffness"][0], a.stiffness_max)
     rng = np.random.default_rng([a.seed, done])  # a resumed run draws on from where it stopped
     for i in range(done, a.steps):
         cand = il.Geometry(**{k: float(np.clip(getattr(g, k) + a.scale * (b[1] - b[0]) * rng.normal(), *b))
-                              for k, b in BOUNDS.items()})
-        j, ci = objective(cand, a.seconds, a.step_weight)
+                              for k, b in bounds.items()})
+        j, ci = objective(cand, a.seconds, a.step_weight, a.converge_weight, a.step_share)
         if j < best:
             g, best, info = cand, j, ci
             print(f"{i}: J = {j:.3f} {ci} {g}", flush=True)

@@ -58,9 +58,10 @@ def setting(robot: robots.Robot, integrator: str, dt: float) -> robots.Robot:
                                                        integrator=INTEGRATORS[integrator]))
 
 
-def walk(robot: robots.Robot, xs: np.ndarray, duration: float | None = None):
-    """f and fallen of the (n, 100) gaits xs on ``robot`` (the pipeline's walk, native)."""
-    cfg = lima.LimaConfig(backend="native", **({} if duration is None else {"duration": duration}))
+def walk(robot: robots.Robot, xs: np.ndarray, duration: float | None = None, name: str = lima.config.MIPSD_ROBOT):
+    """f and fallen of the (n, 100) gaits xs on ``robot`` (the pipeline's native walk at the keyframe interval of
+    the lima model ``name`` it was made from)."""
+    cfg = lima.config.robot_config(name, backend="native", **({} if duration is None else {"duration": duration}))
     out = walk_simulator(cfg, robot).rollout(jnp.asarray(xs, jnp.float32))
     return np.asarray(fitness.walk_distance(out)), np.asarray(out.fallen), np.asarray(out.unstable)
 
@@ -125,51 +126,53 @@ def jitter_spread(robot: robots.Robot, xs: np.ndarray) -> np.ndarray:
     return (f.max(axis=1) - f.min(axis=1)) / np.median(f, axis=1)
 
 
-def x0_record(robot: robots.Robot, seconds: float) -> world.WalkRecord:
-    sim = walk_simulator(lima.LimaConfig(backend="native", duration=seconds), robot)
+def x0_record(robot: robots.Robot, seconds: float, name: str) -> world.WalkRecord:
+    sim = walk_simulator(lima.config.robot_config(name, backend="native", duration=seconds), robot)
     return world.walk_record(robot, np.asarray(sim.controls(jnp.asarray(lima.x0()[None], jnp.float32))[0]))
 
 
-def stability(seconds: float) -> None:
-    cfg = lima.LimaConfig()
+def stability(seconds: float, name: str) -> None:
+    cfg = lima.config.robot_config(name)
     print(f"x0 walked up to {seconds:g} s (plain MuJoCo loop); unloaded: the sole's floor contact < "
           f"{100 * world.UNLOADED_SHARE_OF_WEIGHT:g} % of the weight; shares of each sole's forward travel up to the "
           "fall or the end\n")
-    print("| world | floor friction | stands (s) | d(4.4 s) (m) | unloaded L / R | in the air L / R |")
+    print(f"{name}\n")
+    print(f"| world | floor friction | stands (s) | d({cfg.duration:g} s) (m) | unloaded L / R | in the air L / R |")
     print("|---|---|---|---|---|---|")
-    for name in world.WORLDS:
+    for w in world.WORLDS:
         for mu in FRICTIONS:
-            r = world.in_world(robots.with_edits(robots.load(cfg.robot), world.floor_friction_edit(mu)), name)
-            rec = x0_record(r, seconds)
+            r = world.in_world(robots.with_edits(robots.load(name), world.floor_friction_edit(mu)), w)
+            rec = x0_record(r, seconds, name)
             t = world.stand_time(rec, cfg.fall_tilt_deg, FALL_HEIGHT * r.stand_height)
             light, air = world.unloaded_share(rec, t)
             fell = " (falls)" if t < seconds - 1e-9 else ""
-            print(f"| {name} ({1e3 * r.timestep:g} ms) | {mu:g} | {t:.2f}{fell} | "
+            print(f"| {w} ({1e3 * r.timestep:g} ms) | {mu:g} | {t:.2f}{fell} | "
                   f"{world.support_distance(rec, min(t, cfg.duration)):.4f} | "
                   f"{100 * light[0]:.0f} / {100 * light[1]:.0f} % | {100 * air[0]:.0f} / {100 * air[1]:.0f} % |")
 
 
-def stiffness() -> None:
+def stiffness(name: str) -> None:
     x0 = lima.x0()[None]
-    base = robots.load(lima.config.MIPSD_ROBOT)
+    base = robots.load(name)
+    k = float(base.model.jnt_stiffness.max())  # the gearbox springs (the only stiff joints)
     cols = {f"{n} ({1e3 * world.in_world(base, n).timestep:g} ms)": (lambda r, n=n: world.in_world(r, n))
             for n in world.WORLDS}
-    cols["0.5 ms (half the converged)"] = lambda r: setting(r, "implicitfast", world.CONVERGED_TIMESTEP / 2)
-    print("f(x0) with every gearbox spring's stiffness scaled (identified 40 N m/rad, at its search bound); "
-          "implicitfast\n")
+    print(f"f(x0) on {name} with every gearbox spring's stiffness scaled (identified {k:.4g} N m/rad); implicitfast\n")
     print("| stiffness | " + " | ".join(cols) + " |")
     print("|---" * (1 + len(cols)) + "|")
     for s in STIFFNESS_SCALES:
         r0 = base if s == 1.0 else robots.with_edits(base, world.stiffness_edit(s))
         cells = []
         for make in cols.values():
-            f, fell, bad = walk(make(r0), x0)
+            f, fell, bad = walk(make(r0), x0, name=name)
             cells.append(f"{f[0]:.4f}{_mark(fell[0], bad[0])}")
-        print(f"| x{s:g} ({40 * s:g} N m/rad) | " + " | ".join(cells) + " |")
+        print(f"| x{s:g} ({k * s:.4g} N m/rad) | " + " | ".join(cells) + " |")
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--robot", default=lima.config.MIPSD_ROBOT, choices=tuple(lima.config.IDENTIFIED_INTERVAL),
+                    help="the lima model of the stability and stiffness tables")
     sub = ap.add_subparsers(dest="cmd", required=True)
     sub.add_parser("convergence").add_argument("--runs", default="notebooks/lima")
     sub.add_parser("stability").add_argument("--seconds", type=float, default=30.0)
@@ -178,9 +181,9 @@ def main():
     if a.cmd == "convergence":
         convergence(a.runs)
     elif a.cmd == "stability":
-        stability(a.seconds)
+        stability(a.seconds, a.robot)
     else:
-        stiffness()
+        stiffness(a.robot)
 
 
 if __name__ == "__main__":

@@ -12,7 +12,7 @@ import pytest
 
 from mjxgait import robots
 
-HUMANOIDS = ("kondo_khr1", "simtwo_humanoid10", "simtwo_humanoid10_mipsd", "vision4g_throw")
+HUMANOIDS = ("kondo_khr1", "simtwo_humanoid10", "simtwo_humanoid10_mipsd", "simtwo_humanoid10_mipsd_1ms", "vision4g_throw")
 NOT_YET: dict[str, str] = {}  # model -> reason, for a model still without leg-leg contacts (xfail, not strict)
 MAX_PENETRATION_M = 0.004
 """A soft contact lets two geoms overlap by a few mm under servo force; a foot walked through the other

@@ -10,6 +10,7 @@ import pytest
 
 from mjxgait.config import ConfigError
 from mjxgait.papers.lima import analysis, records, study
+from mjxgait.papers.lima import config as lima_config
 from mjxgait.papers.lima.config import LimaConfig
 from mjxgait.papers.lima.experiment import control, ssa
 from mjxgait.study import presets
@@ -33,7 +34,7 @@ def _runs(seeds=3, iterations=4, chains=2, n_solutions=(1, 2, 2), sa=True, f_x0=
     out = {"f_x0": np.float64(f_x0), "x0": X0, "lower": X0 - 2.0, "upper": X0 + 2.0, "seeds": np.int64(seeds),
            "chains": np.int64(chains), "iterations": np.int64(iterations), "steps": np.int64(2),
            "duration": np.float64(0.5), "noise_trials": np.int64(k), "device": np.array("cpu"),
-           "backend": np.array("native"), "robot": np.array("simtwo_humanoid10_mipsd"),
+           "backend": np.array("native"), "robot": np.array("simtwo_humanoid10_mipsd"), "interval": np.float64(0.4),
            "key": np.array([0, 12], np.uint32), "arms": np.array(arms_), "report": np.array(_report()),
            "world": np.array("shipped")}
     for a, top in (("ssa", 0.12), ("sa", 0.10))[: 2 if sa else 1]:
@@ -61,17 +62,25 @@ def _runs(seeds=3, iterations=4, chains=2, n_solutions=(1, 2, 2), sa=True, f_x0=
 
 def test_budget_presets_are_the_notebooks_budgets():
     paper, smoke = study.budget("paper"), study.budget("smoke")
-    assert paper == study.Budget(seeds=32, chains=64, iterations=136, steps=45, duration=4.4, control=True,
-                                 noise_trials=8, world="converged")
+    interval = lima_config.REIDENTIFIED_INTERVAL
+    assert paper == study.Budget(seeds=32, chains=64, iterations=136, steps=45, duration=round(11 * interval, 6),
+                                 control=True, noise_trials=8, world="converged",
+                                 robot=lima_config.REIDENTIFIED_ROBOT, interval=interval)
     assert paper.chains * (paper.steps + 1) == 2944  # the first outer iteration: the paper's 2942 walks (§4)
-    assert smoke == study.Budget(seeds=2, chains=4, iterations=3, steps=2, duration=0.5, control=True, noise_trials=2)
-    assert study.overrides(smoke) == {"chains": 4, "iterations": 3, "steps": 2, "duration": 0.5}
-    assert study.overrides(dataclasses.replace(smoke, world="converged"))["world"] == "converged"
-    assert analysis.budget_line(paper) == ("budget: 32 seeds x 136 iterations x 64 chains, 45 SA steps per outer "
-                                           "iteration, 4.4 s walks, control=True, 8 noisy re-walks")
-    cfg = LimaConfig()
-    assert (cfg.chains, cfg.iterations, cfg.steps, cfg.duration) == (paper.chains, paper.iterations, paper.steps,
-                                                                     paper.duration)
+    assert smoke == study.Budget(seeds=2, chains=4, iterations=3, steps=2, duration=0.5, control=True, noise_trials=2,
+                                 **{k: study.REIDENTIFIED[k] for k in ("robot", "interval", "world")})
+    stored = study.budget("paper6")
+    assert study.overrides(stored) == {"chains": 64, "iterations": 46, "steps": 15, "duration": 4.4}
+    assert study.overrides(dataclasses.replace(stored, world="converged"))["world"] == "converged"
+    # the decisive budgets walk the re-identified robot at its own interval; the stored runs' robot stays the default
+    assert {k: study.overrides(paper)[k] for k in ("robot", "interval", "duration", "world")} == {
+        "robot": lima_config.REIDENTIFIED_ROBOT, "interval": interval, "duration": paper.duration, "world": "converged"}
+    assert analysis.budget_line(paper) == (f"budget: 32 seeds x 136 iterations x 64 chains, 45 SA steps per outer "
+                                           f"iteration, {paper.duration} s walks, control=True, 8 noisy re-walks")
+    cfg = LimaConfig(**study.overrides(paper))
+    assert (cfg.chains, cfg.iterations, cfg.steps, cfg.interval) == (paper.chains, paper.iterations, paper.steps,
+                                                                     interval)
+    assert (LimaConfig().chains, LimaConfig().iterations, LimaConfig().steps) == (64, 136, 45)
     assert 3 * paper.steps == paper.iterations - 1  # three outer iterations: the stopping rule (patience 2) can fire
     with pytest.raises(ConfigError, match="unknown lima budget"):
         study.budget("full")
@@ -86,14 +95,16 @@ def test_every_outer_iteration_is_a_whole_anneal_of_the_papers_size():
     s = ssa(LimaConfig())
     assert s.steps == 45 and s.chains * (s.steps + 1) == 2944 and LimaConfig().iterations == 1 + 3 * s.steps
     assert study.BUDGETS["paper6"] == study.Budget(seeds=6, **study.LEGACY)
-    for name in ("cpu20", "cpu20-shipped", "paper-shipped", "paper-ssa"):
+    for name in ("cpu20", "cpu20-fine", "paper-fine", "paper-ssa"):
         b = study.budget(name)
         assert b.iterations == 1 + study.OUTER * b.steps, name
+        assert b.robot == lima_config.REIDENTIFIED_ROBOT, name
     p2p = study.budget("p2p")
     assert (p2p.chains, p2p.steps, p2p.iterations, p2p.control, p2p.world) == (1, 2942, 2943, False, "converged")
     cpu = study.budget("cpu20")
-    assert cpu.world == "converged" and study.budget("cpu20-shipped").world == "shipped"
-    assert study.STUDY.walks("cpu20") == 2 * 20 * 16 * 109  # 69760 walks: about 1 h 50 min at 0.092 s a walk
+    assert cpu.world == "converged" and study.budget("cpu20-fine").world == "fine"
+    assert study.budget("paper-fine").world == "fine"
+    assert study.STUDY.walks("cpu20") == 2 * 20 * 16 * 100  # 64000 walks of 5 s: about 1 h 51 min on 2 cores
 
 
 def test_ssa_vs_sa_is_an_equivalence_claim_with_a_fixed_margin_and_enough_seeds():
@@ -156,12 +167,15 @@ def test_ssa_state_is_rederived_from_the_recorded_outer_iterations():
 
 @pytest.mark.slow
 def test_the_smoke_study_writes_the_stored_record_and_resumes_without_running_again(tmp_path, monkeypatch):
-    """`mjxgait study lima --budget smoke`: both arms and the after stage into one folder, read back as the
-    same record as the stored one; run again, nothing is simulated."""
+    """`mjxgait study lima --budget smoke` (the re-identified robot at 1 ms): both arms and the after stage into one
+    folder, read back as the stored study's record but for the rigid-joint control (the stored robot's twin alone);
+    run again, nothing is simulated."""
     r = study.STUDY.run("smoke", tmp_path / "s", progress=False)
     assert r.complete and r.ran == ("ssa", "sa") and (tmp_path / "s" / records.REWALKS).exists()
     runs = records.load_runs(tmp_path / "s")
-    assert list(runs) == list(records.load_runs(STORED))  # the same record as the stored study's
+    assert list(runs) == [k for k in records.load_runs(STORED) if not k.startswith("rigid_")]
+    assert (str(runs["robot"]), float(runs["interval"]), str(runs["world"])) == (
+        lima_config.REIDENTIFIED_ROBOT, lima_config.REIDENTIFIED_INTERVAL, "converged")
     assert runs["ssa_best"].shape == runs["sa_best"].shape == (2, 3) and runs["noisy_f"].shape == (2, 5)
     assert (runs["ssa_best_f"] >= float(runs["f_x0"]) - 1e-7).all()  # x0 is evaluated first: never worse
     from mjxgait.papers.lima import rewalks
@@ -272,7 +286,12 @@ def test_a_verdict_that_differs_between_the_timesteps_is_dt_dependent():
     assert analysis.dt_labels({"shipped": [v("1", "holds")], "converged": []}) == {
         "1": "dt-dependent (shipped: holds, converged: not run)"}
     block = analysis.results_block({"shipped": _runs(), "converged": _runs()})
-    assert "**shipped world**" in block and "**converged world**" in block and "dt-dependent" not in block
+    assert "**shipped world, simtwo_humanoid10_mipsd**" in block and "**converged world, simtwo_humanoid10_mipsd**" in block
+    assert "dt-dependent" not in block and block.count("Labels on ") == 1
+    # two robots: each robot's worlds are labelled apart (a verdict is dt-dependent only within one robot)
+    other = {**_runs(), "robot": np.array(lima_config.REIDENTIFIED_ROBOT), "interval": np.float64(0.45)}
+    two = analysis.results_block({"shipped": _runs(), "converged": other})
+    assert two.count("Labels on ") == 2 and two.count("(one world run: no verdict can be called dt-dependent yet)") == 2
 
 
 def test_recount_applies_the_counting_rule_to_the_recorded_results():

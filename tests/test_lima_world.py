@@ -22,10 +22,11 @@ def test_worlds_shipped_is_the_default_and_converged_halves_the_timestep():
     assert c.model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     assert c.substeps == 8 and c.control_period == pytest.approx(r.control_period)
     assert np.array_equal(c.model.jnt_stiffness, r.model.jnt_stiffness)  # only the integration changes
+    assert world.in_world(r, "fine").timestep == pytest.approx(c.timestep / 2)
     with pytest.raises(ValueError, match="unknown lima world"):
-        world.in_world(r, "fine")
+        world.in_world(r, "moon")
     with pytest.raises(ConfigError):
-        make_config(lima.LimaConfig, {"world": "fine"})
+        make_config(lima.LimaConfig, {"world": "moon"})
 
 
 def test_mjx_takes_the_converged_world():
@@ -95,8 +96,9 @@ def test_stand_time_is_the_first_frame_past_the_fall_rule():
     assert world.stand_time(rec, 40.0, 0.25) == pytest.approx(0.0)  # lower than the height limit from the start
 
 
-def _f_x0(robot):
-    out = walk_simulator(lima.LimaConfig(backend="native"), robot).rollout(jnp.asarray(lima.x0()[None], jnp.float32))
+def _f_x0(robot, name=lima.config.MIPSD_ROBOT):
+    cfg = lima.config.robot_config(name, backend="native")
+    out = walk_simulator(cfg, robot).rollout(jnp.asarray(lima.x0()[None], jnp.float32))
     assert not bool(out.fallen[0])
     return float(fitness.walk_distance(out)[0])
 
@@ -133,3 +135,29 @@ def test_walk_record_reproduces_the_pipeline_and_x0_needs_soft_friction():
     assert out[2.0][1] < 2.0
     light, _ = world.unloaded_share(rec, t)
     assert np.all(light < 0.5)  # a slide, not a step: the issue's bar is >= 0.5 per sole
+
+
+@pytest.mark.slow
+def test_the_reidentified_robot_is_converged_and_x0_steps_and_stands_on_every_floor():
+    """Issue 39 items 1-2 on the robot re-identified at 1 ms (``models/simtwo_humanoid10_mipsd_1ms.xml``,
+    ``scripts/lima_reidentify_probe.py``), with the paper's printed x0: f(x0) changes by < 2 % between its own 1 ms
+    and 0.5 ms and lies near the paper's 0.089 m; x0 stands 30 s at floor friction 0.6, 1.0, 1.5 and 2.0; at
+    friction 1.0 at least half of each sole's forward travel is unloaded (a step, not a slide). At 2 ms, the
+    old robot's timestep, it is not converged (f(x0) over 10 % above the 1 ms walk)."""
+    name = lima.config.REIDENTIFIED_ROBOT
+    r = robots.load(name)
+    assert r.timestep == pytest.approx(world.CONVERGED_TIMESTEP) and world.in_world(r, "converged").timestep == r.timestep
+    f1, f_half = _f_x0(r, name), _f_x0(world.in_world(r, "fine"), name)
+    assert abs(f1 / f_half - 1) < 0.02
+    assert f1 == pytest.approx(0.0892, rel=0.25)
+    cfg = lima.config.robot_config(name, backend="native", duration=30.0)
+    controls = np.asarray(walk_simulator(cfg, r).controls(jnp.asarray(lima.x0()[None], jnp.float32))[0])
+    for mu in (0.6, 1.0, 1.5, 2.0):
+        rm = robots.with_edits(r, world.floor_friction_edit(mu))
+        rec = world.walk_record(rm, controls)
+        t = world.stand_time(rec, cfg.fall_tilt_deg, FALL_HEIGHT * rm.stand_height)
+        assert t == pytest.approx(30.0), mu
+        if mu == 1.0:
+            light, _ = world.unloaded_share(rec, t)
+            assert np.all(light >= 0.5), light
+    assert _f_x0(robots.with_edits(r, robots.option_edit("2ms", timestep=0.002)), name) / f1 - 1 > 0.1

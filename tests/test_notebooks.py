@@ -108,7 +108,8 @@ def test_lima_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
     from mjxgait.papers.lima import records
 
     z, paper = records.load_runs(runs), records.load_runs(ROOT / "notebooks" / "lima")
-    assert list(z) == list(paper)  # the same record as the committed study folder
+    # the committed study folder's record, but for the rigid-joint control (its robot's twin alone)
+    assert list(z) == [k for k in paper if not k.startswith("rigid_")]
     assert [str(a) for a in z["arms"]] == ["ssa", "sa"]
     assert z["ssa_best"].shape == z["sa_best"].shape == (2, 3)  # the smoke budget: 2 seeds x 3 iterations x 4 chains
     assert z["ssa_best_x"].shape == (2, 100) and z["ssa_solutions_x"].shape[0] == 2

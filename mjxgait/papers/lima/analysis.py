@@ -35,7 +35,8 @@ def recorded_budget(runs: dict) -> Budget:
     """The budget a record holds (its ``control``: whether the "sa" arm is in it)."""
     return Budget(seeds=int(runs["seeds"]), chains=int(runs["chains"]), iterations=int(runs["iterations"]),
                   steps=int(runs["steps"]), duration=float(runs["duration"]), control="sa" in arms(runs),
-                  noise_trials=int(runs["noise_trials"]), world=str(runs.get("world", "shipped")))
+                  noise_trials=int(runs["noise_trials"]), world=str(runs.get("world", "shipped")),
+                  robot=str(runs["robot"]), interval=float(runs["interval"]))
 
 
 def budget_line(budget_: Budget) -> str:
@@ -340,19 +341,23 @@ def dt_labels(by_world: dict[str, list[Verdict]]) -> dict[str, str]:
 
 def results_block(by_world: dict[str, dict]) -> str:
     """The documentation page's results block (docs/papers/lima.md, between its ``lima-results`` markers) from the
-    study folders' records by world (``{"shipped": runs, "converged": runs}``, those that exist): per world the
-    budget, f(x0), the walks to the best and the noise curve, the verdict table; then the label of every claim
-    over the worlds (:func:`dt_labels`)."""
+    study folders' records by world (``{"shipped": runs, "converged": runs, ...}``, those that exist): per world the
+    robot, budget, f(x0), the walks to the best and the noise curve, the verdict table; then, per robot, the label of
+    every claim over the worlds it ran in (:func:`dt_labels`: a verdict is dt-dependent only between two timesteps of
+    one robot)."""
     parts, judged = [], {}
     for world, runs in by_world.items():
-        b = recorded_budget(runs)
-        judged[world] = verdicts(runs)
-        parts.append(f"**{world} world** ({b.seeds} seeds x {b.iterations} iterations x {b.chains} chains, "
-                     f"{b.steps} SA steps per outer iteration; f(x0) = {float(runs['f_x0']):.4f} m)\n\n"
-                     f"- {walks_to_best_text(runs)}\n- {noise_curve_text(runs)}\n\n{markdown(judged[world])}")
-    labels = dt_labels(judged)
-    parts.append("Labels over the worlds run: " + "; ".join(f"{i}: **{w}**" for i, w in labels.items())
-                 + ("" if len(by_world) > 1 else " (one world run: no verdict can be called dt-dependent yet)"))
+        b, vs = recorded_budget(runs), verdicts(runs)
+        judged.setdefault(b.robot, {})[world] = vs
+        parts.append(f"**{world} world, {b.robot}** ({b.seeds} seeds x {b.iterations} iterations x {b.chains} chains, "
+                     f"{b.steps} SA steps per outer iteration, {b.duration:g} s walks; "
+                     f"f(x0) = {float(runs['f_x0']):.4f} m)\n\n"
+                     f"- {walks_to_best_text(runs)}\n- {noise_curve_text(runs)}\n\n{markdown(vs)}")
+    for robot, worlds in judged.items():
+        labels = dt_labels(worlds)
+        parts.append(f"Labels on {robot} over its worlds ({', '.join(worlds)}): "
+                     + "; ".join(f"{i}: **{w}**" for i, w in labels.items())
+                     + ("" if len(worlds) > 1 else " (one world run: no verdict can be called dt-dependent yet)"))
     return "\n\n".join(parts)
 
 
@@ -377,11 +382,13 @@ def transfer_text(runs: dict) -> str:
     for a in arms(runs):
         d = resim(runs, field, a) - runs[f"{a}_best_f"]
         imp_n = improvement(resim(runs, field, a), resim(runs, field))
-        imp_r = improvement(resim(runs, "rigid_f", a), resim(runs, "rigid_f"))
-        lines.append(f"{a.upper()}: {other} - {runs['backend']} per best median {1000 * np.median(d):+.1f} mm "
-                     f"[{1000 * d.min():+.1f}, {1000 * d.max():+.1f}]; improvement on {other} +{np.median(imp_n):.0f} %; "
-                     f"on the rigid-joint control {np.median(imp_r):+.0f} % (x0 {resim(runs, 'rigid_f'):.3f} m, "
+        line = (f"{a.upper()}: {other} - {runs['backend']} per best median {1000 * np.median(d):+.1f} mm "
+                f"[{1000 * d.min():+.1f}, {1000 * d.max():+.1f}]; improvement on {other} +{np.median(imp_n):.0f} %")
+        if "rigid_f" in runs:  # only a robot with a rigid twin (config.RIGID_TWIN) has the control
+            imp_r = improvement(resim(runs, "rigid_f", a), resim(runs, "rigid_f"))
+            line += (f"; on the rigid-joint control {np.median(imp_r):+.0f} % (x0 {resim(runs, 'rigid_f'):.3f} m, "
                      f"{int(resim(runs, 'rigid_fallen', a).sum())} bests fall)")
+        lines.append(line)
     return "\n".join(lines)
 
 

@@ -30,15 +30,37 @@ def _worlds():
 MIPSD_ROBOT, RIGID_ROBOT = "simtwo_humanoid10_mipsd", "simtwo_humanoid10"
 #: the identified keyframe interval, s (scripts/identify_lima.py; not in the paper)
 INTERVAL = 0.4
+#: the robot re-identified in the converged world (issue 39; ``scripts/lima_reidentify_probe.py``, models/README.md
+#: "lima"): its own timestep is 1 ms, and on it x0 stands 30 s at floor friction 0.6-2.0, steps (at least half of
+#: each sole's forward travel unloaded) and is converged (f(x0) within 2 % of 0.5 ms); the decisive budgets run it
+REIDENTIFIED_ROBOT = "simtwo_humanoid10_mipsd_1ms"
+#: its identified keyframe interval, s (the same search)
+REIDENTIFIED_INTERVAL = 0.4465
+#: the robots with a rigid-joint twin of the same geometry (the re-walks' labelled control)
+RIGID_TWIN = {MIPSD_ROBOT: RIGID_ROBOT}
+#: each lima robot's identified keyframe interval, s
+IDENTIFIED_INTERVAL = {MIPSD_ROBOT: INTERVAL, RIGID_ROBOT: INTERVAL, REIDENTIFIED_ROBOT: REIDENTIFIED_INTERVAL}
+
+
+def robot_config(robot: str = MIPSD_ROBOT, **fields) -> "LimaConfig":
+    """The config of ``robot`` at its identified keyframe interval and the walk it sets (``fields`` on top)."""
+    interval = IDENTIFIED_INTERVAL[robot]
+    return LimaConfig(**{"robot": robot, "interval": interval, "duration": walk_duration(interval), **fields})
+
+
+def walk_duration(interval: float) -> float:
+    """The walk time of one evaluation, s: the start transition + one 10-keyframe cycle (11 intervals)."""
+    return round(11 * interval, 6)
 
 
 @dataclasses.dataclass(frozen=True)
 class LimaConfig(BaseConfig):
     iterations: int = 136  # x0, then 3 outer iterations of ``steps`` (the first with x0: 46 x 64 = 2944 walks)
-    duration: float = round(11 * INTERVAL, 6)  # walk time, s: the start transition + one 10-keyframe cycle
+    duration: float = walk_duration(INTERVAL)  # walk time, s: the start transition + one 10-keyframe cycle
     robot: str = MIPSD_ROBOT
-    # the integration setting (lima.world.WORLDS): "shipped" = the model's 2 ms, where the stored runs were
-    # made (its gearbox springs are not converged); "converged" = 1 ms (issue 39)
+    # the integration setting (lima.world.WORLDS): "shipped" = the model's own timestep (2 ms for MIPSD_ROBOT, where
+    # the stored runs were made, its gearbox springs not converged; 1 ms for REIDENTIFIED_ROBOT); "converged" = 1 ms;
+    # "fine" = 0.5 ms, the convergence check's other timestep (issue 39)
     world: str = param("shipped", choices=_worlds)
     alpha: float = param(2.0, **_POSITIVE)  # bounds x0 +- alpha, degrees (§4)
     interval: float = param(INTERVAL, **_POSITIVE)  # s between keyframes (identified; not in the paper)

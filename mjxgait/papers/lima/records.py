@@ -112,7 +112,7 @@ def load_runs(folder, rewalks: str | None = REWALKS) -> dict:
     if "noise_trials" in extra:
         rec["noise_trials"] = extra.pop("noise_trials")
     rec.update(device=np.array(str(spec.get("study", {}).get("device", ""))), backend=np.array(str(cfg["backend"])),
-               robot=np.array(str(c["robot"])), key=np.asarray(jax.random.PRNGKey(int(cfg["key"]))), arms=np.array(names),
+               robot=np.array(str(c["robot"])), interval=np.float64(c["interval"]), key=np.asarray(jax.random.PRNGKey(int(cfg["key"]))), arms=np.array(names),
                world=np.array(str(c.get("world", "shipped"))))
     for a in names:
         rec.update(parts[a][0])

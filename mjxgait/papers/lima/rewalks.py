@@ -21,7 +21,7 @@ import numpy as np
 
 from mjxgait.experiment import build, gait_report
 from mjxgait.papers.lima import fitness, records
-from mjxgait.papers.lima.config import RIGID_ROBOT
+from mjxgait.papers.lima.config import RIGID_TWIN
 from mjxgait.papers.lima.experiment import ENTRY
 from mjxgait.study.runs_file import other_backend, write_runs
 
@@ -74,7 +74,7 @@ def _report(sim, p_full) -> dict:
 def _experiment_and_gaits(runs: dict, world: str):
     """The run's experiment in ``world`` and its gaits ``[x0, every arm's bests]`` expanded to (n, 100)."""
     ov = dict(chains=int(runs["chains"]), iterations=int(runs["iterations"]), steps=int(runs["steps"]),
-              duration=float(runs["duration"]), world=world)
+              duration=float(runs["duration"]), world=world, robot=str(runs["robot"]), interval=float(runs["interval"]))
     exp = build(ENTRY, **ov, backend=str(runs["backend"]))
     gaits = np.concatenate([np.asarray(runs["x0"])[None]] + [runs[f"{a}_best_x"] for a in runs["arms"]])
     return exp, np.asarray(exp.problem.space.expand(jnp.asarray(gaits)))
@@ -97,7 +97,8 @@ def rewalk(runs: dict, noise_trials: int, world: str = "shipped") -> dict:
     """The re-walks of the arms of ``runs`` (:func:`.records.load_runs` without them): ``noise_trials``,
     ``resim_<field>`` (1 + arms x seeds,) for field in f, fallen, fall_time, support, torso (native),
     ``noisy_f``/``noisy_fallen`` (noise_trials, 1 + arms x seeds), :func:`transfer_walks`' fields,
-    ``rigid_f``/``rigid_fallen`` (1 + arms x seeds,) and ``report`` (the repr of ``{"x0": ..., "best": ...}``,
+    ``rigid_f``/``rigid_fallen`` (1 + arms x seeds,; only for a robot with a rigid twin,
+    :data:`~mjxgait.papers.lima.config.RIGID_TWIN`) and ``report`` (the repr of ``{"x0": ..., "best": ...}``,
     native)."""
     exp, full = _experiment_and_gaits(runs, world)
     n, k, nu = len(full), int(noise_trials), exp.simulator.robot.nu
@@ -110,9 +111,12 @@ def rewalk(runs: dict, noise_trials: int, world: str = "shipped") -> dict:
     out["noisy_f"] = both["f"][n:].reshape(k, n)
     out["noisy_fallen"] = both["fallen"][n:].reshape(k, n)
     out.update(transfer_walks(exp.simulator, full, str(runs["backend"])))
-    rigid = build(ENTRY, robot=RIGID_ROBOT, backend="native", duration=float(runs["duration"]), world=world).simulator
-    rw = _walks(rigid, full)
-    out.update(rigid_f=rw["f"], rigid_fallen=rw["fallen"])
+    twin = RIGID_TWIN.get(str(runs["robot"]))
+    if twin is not None:  # the rigid-joint control exists for the robot it was built beside
+        rigid = build(ENTRY, robot=twin, backend="native", duration=float(runs["duration"]),
+                      interval=float(runs["interval"]), world=world).simulator
+        rw = _walks(rigid, full)
+        out.update(rigid_f=rw["f"], rigid_fallen=rw["fallen"])
     i = int(np.argmax(runs["ssa_best_f"]))  # the best gait of the best seed: does it fall? (native)
     out["report"] = np.array(repr({"x0": _report(native, full[0]), "best": _report(native, full[1 + i])}))
     return out

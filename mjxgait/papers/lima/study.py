@@ -33,12 +33,13 @@ import dataclasses
 
 from mjxgait.config import ConfigError, param
 from mjxgait.papers.lima import rewalks
+from mjxgait.papers.lima.config import INTERVAL, MIPSD_ROBOT, REIDENTIFIED_INTERVAL, REIDENTIFIED_ROBOT, walk_duration
 from mjxgait.papers.lima.experiment import ENTRY
 from mjxgait.papers.lima.rewalks import NOISE_DEG, NOISE_KEY_SEED  # noqa: F401  (the noisy system of the re-walks)
 from mjxgait.study import Arm, Claim, Study, StudyBudget, presets, stats
 from mjxgait.study.runs_file import device, should_run  # noqa: F401  (the notebook's device line and MJXGAIT_RUN)
 
-__all__ = ["BUDGETS", "Budget", "CLAIM1", "CLAIM2", "CLAIMS", "CLAIM_NOISE", "CLAIM_SA", "KEY_SEED", "LEGACY",
+__all__ = ["BUDGETS", "Budget", "CLAIM1", "CLAIM2", "CLAIMS", "CLAIM_NOISE", "CLAIM_SA", "KEY_SEED", "LEGACY", "REIDENTIFIED",
            "MARGIN_M", "NOISE_DEG", "NOISE_KEY_SEED", "OUTER", "P2P", "PAPER_F_X0", "PAPER_WALKS", "SD_GUESS_M", "SEEDS",
            "STUDY", "arms", "budget", "layout", "overrides", "seeds_needed", "tost_power"]
 
@@ -82,6 +83,9 @@ class Budget(StudyBudget):
       control: also run the plain-SA control (same chains, schedule and budget, no stretching).
       noise_trials: noisy re-walks of x0 and of every best (:data:`NOISE_DEG`).
       world: the integration setting (:data:`mjxgait.papers.lima.world.WORLDS`; the stored runs: "shipped").
+      robot: the model (the stored runs: the identified MIPSD-like robot; the decisive budgets: the robot
+        re-identified at 1 ms, :data:`~mjxgait.papers.lima.config.REIDENTIFIED_ROBOT`).
+      interval: the keyframe interval, s (each robot's identified one).
     """
 
     seeds: int = param(32, ge=1)
@@ -92,6 +96,8 @@ class Budget(StudyBudget):
     control: bool = True
     noise_trials: int = param(8, ge=1)
     world: str = param("shipped", choices=_worlds)
+    robot: str = param(MIPSD_ROBOT, choices=(MIPSD_ROBOT, REIDENTIFIED_ROBOT))
+    interval: float = param(INTERVAL, gt=0.0)
 
     def check(self) -> None:
         if self.iterations < 1 + self.steps:
@@ -99,23 +105,26 @@ class Budget(StudyBudget):
                               f"{self.steps} steps (at least {1 + self.steps})")
 
 
-#: "paper": the GPU study at its full seeds, the converged world (1 ms), every outer iteration the paper's 2944
-#: walks (64 chains x 45 steps after x0's walks), 3 per run (8704 walks per seed and arm); "paper-shipped": the same
-#: at the shipped 2 ms (the other timestep of a dt-dependent verdict); "paper-ssa": "paper" without the control;
-#: "cpu20": the CPU study, :data:`SEEDS` seeds per arm at 1 ms, 16 chains x 36 steps per outer iteration (1744 walks
-#: per seed and arm: 20 x 2 x 1744 walks at about 0.092 s each on 2 cores, about 1 h 50 min, resumable; claim 1
-#: there at 1744 walks, fewer than the paper's, which "p2p" and "paper" give it);
-#: "cpu20-shipped": the same at 2 ms (about half that); "p2p": the paper's layout, one chain of 2942 walks, 4
-#: seeds, SSA alone, at 1 ms (2943 walks in sequence, about 20 min); "paper6": the stored runs (the paper's 2944
-#: walks per seed in the :data:`LEGACY` layout, 6 seeds, 2 ms); "smoke": the tests' tiny one
-_CPU = {"seeds": SEEDS, "chains": 16, **layout(36), "noise_trials": 4}
+#: the decisive budgets' world: the robot re-identified at 1 ms, its keyframe interval and walk (issue 39)
+REIDENTIFIED = {"robot": REIDENTIFIED_ROBOT, "interval": REIDENTIFIED_INTERVAL,
+                "duration": walk_duration(REIDENTIFIED_INTERVAL), "world": "converged"}
+#: "paper": the GPU study at its full seeds on the re-identified robot at 1 ms, every outer iteration the paper's
+#: 2944 walks (64 chains x 45 steps after x0's walks), 3 per run (8704 walks per seed and arm); "paper-fine": the
+#: same at 0.5 ms (the other timestep of a dt-dependent verdict); "paper-ssa": "paper" without the control;
+#: "cpu20": the CPU study, :data:`SEEDS` seeds per arm, 16 chains x 33 steps per outer iteration (1600 walks per
+#: seed and arm, 64 000 walks of 5.0 s, sized for about 2 h on 2 cores; resumable; claim 1 there at 1600 walks,
+#: fewer than the paper's, which "p2p" and "paper" give it); "cpu20-fine": the same at 0.5 ms (twice the cost);
+#: "p2p": the paper's layout, one chain of 2942 walks, 4 seeds, SSA alone (2943 walks in sequence); "paper6": the
+#: stored runs (the identified MIPSD-like robot at its 2 ms, the paper's 2944 walks per seed in the :data:`LEGACY`
+#: layout, 6 seeds); "smoke": the tests' tiny one (on the re-identified robot)
+_CPU = {"seeds": SEEDS, "chains": 16, **layout(33), "noise_trials": 4, **REIDENTIFIED}
 BUDGETS = presets(
-    Budget, paper={"world": "converged"}, **{"paper-shipped": {}},
-    **{"paper-ssa": {"world": "converged", "control": False}},
-    cpu20={**_CPU, "world": "converged"}, **{"cpu20-shipped": _CPU},
-    p2p={"seeds": 4, **P2P, "control": False, "noise_trials": 4, "world": "converged"},
+    Budget, paper=REIDENTIFIED, **{"paper-fine": {**REIDENTIFIED, "world": "fine"}},
+    **{"paper-ssa": {**REIDENTIFIED, "control": False}},
+    cpu20=_CPU, **{"cpu20-fine": {**_CPU, "world": "fine"}},
+    p2p={"seeds": 4, **P2P, "control": False, "noise_trials": 4, **REIDENTIFIED},
     paper6={"seeds": 6, **LEGACY},
-    smoke={"seeds": 2, "chains": 4, "iterations": 3, "steps": 2, "duration": 0.5, "noise_trials": 2})
+    smoke={"seeds": 2, "chains": 4, "iterations": 3, "steps": 2, **REIDENTIFIED, "duration": 0.5, "noise_trials": 2})
 
 
 def budget(name: str | None = "paper") -> Budget:
@@ -125,8 +134,10 @@ def budget(name: str | None = "paper") -> Budget:
 
 def overrides(b: Budget) -> dict:
     """The lima experiment's config overrides at ``b`` (``build(ENTRY, **...)``); the world only where it
-    is not the shipped one."""
+    is not the shipped one, the robot and interval only where they are not the stored runs'."""
     out = {"chains": b.chains, "iterations": b.iterations, "steps": b.steps, "duration": b.duration}
+    if b.robot != MIPSD_ROBOT:
+        out.update(robot=b.robot, interval=b.interval)
     return out if b.world == "shipped" else {**out, "world": b.world}
 
 
@@ -201,6 +212,6 @@ STUDY = Study(
                        "the stored runs)",
              "smoke": "106 s wall, 46 s CPU, on a 2-core CPU shared with a long background study (native; the arms "
                       "19 s, the after stage with the noise curve the rest)",
-             "cpu20": "not measured: about 1 h 50 min estimated on 2 idle cores (69,760 walks at the 0.092 s per 1 ms "
-                      "walk that paper6's timings give), plus the after stage"},
+             "cpu20": "not measured: about 1 h 51 min estimated on 2 idle cores (64,000 walks of 5.0 s at 1 ms, at the "
+                      "0.021 s per simulated second that paper6's timings give at 1 ms), plus the after stage"},
     after=_after)

@@ -8,15 +8,22 @@ the paper's gearbox backlash and its speed-reference loop are not modelled.
 
 **Worlds** (:data:`WORLDS`, ``LimaConfig.world``):
 
-* ``"shipped"``: the model as stored, ``implicitfast`` at 2 ms. MuJoCo's implicit integrators treat
-  only velocity derivatives implicitly, so the gearbox springs (joint ``stiffness``) are integrated
-  explicitly, and at 2 ms they are not converged: f(x0) = 0.1148 m, against 0.0818 m at 1 ms and
+* ``"shipped"``: the model as stored. For ``simtwo_humanoid10_mipsd``, ``implicitfast`` at 2 ms: MuJoCo's
+  implicit integrators treat only velocity derivatives implicitly, so the gearbox springs (joint ``stiffness``)
+  are integrated explicitly, and at 2 ms they are not converged: f(x0) = 0.1148 m, against 0.0818 m at 1 ms and
   0.0807 m at 0.5 ms (native MuJoCo). The study's stored runs were made here;
 * ``"converged"``: ``implicitfast`` at 1 ms (8 physics steps per 8 ms control period, twice the
   shipped cost): f(x0) changes by 1.3 % between 1 ms and 0.5 ms (``tests/test_lima_world.py``).
   MJX steps it (Euler, RK4 and implicitfast are MJX's integrators). MuJoCo's ``discrete``
   integrator (implicit stiffness, ``M + hD + h^2 K``) is converged already at 2 ms (f(x0) 0.0814 m)
-  but native only: MJX's ``step`` raises for it, so it is a cross-check, not a world.
+  but native only: MJX's ``step`` raises for it, so it is a cross-check, not a world;
+* ``"fine"``: ``implicitfast`` at 0.5 ms, the convergence check's other timestep (a verdict that differs
+  between it and ``"converged"`` is dt-dependent).
+
+**The re-identified robot** (``simtwo_humanoid10_mipsd_1ms``, :data:`.config.REIDENTIFIED_ROBOT`): the same
+model with the geometry, torso mass, gearbox stiffness and keyframe interval searched at 1 ms
+(``scripts/lima_reidentify_probe.py``), its own timestep 1 ms (so ``"shipped"`` and ``"converged"`` are one
+world for it); the decisive budgets run it.
 
 Plain-MuJoCo checks (:func:`walk_record`, :func:`stand_time`, :func:`unloaded_share`): how long x0
 stands, and how much of each sole's forward travel happens while the sole carries (almost) no
@@ -35,11 +42,14 @@ from mjxgait.terrain import floor_id
 
 #: the converged timestep, s (implicitfast; see the module docstring)
 CONVERGED_TIMESTEP = 0.001
+#: the convergence check's other timestep, s: half the converged one
+FINE_TIMESTEP = CONVERGED_TIMESTEP / 2
 #: a world's name -> the edit that makes it from the stored model (None: the model as stored)
 WORLDS = {
     "shipped": None,
     "converged": robots.option_edit("converged", timestep=CONVERGED_TIMESTEP,
                                     integrator=mujoco.mjtIntegrator.mjINT_IMPLICITFAST),
+    "fine": robots.option_edit("fine", timestep=FINE_TIMESTEP, integrator=mujoco.mjtIntegrator.mjINT_IMPLICITFAST),
 }
 #: a sole is unloaded when its floor contact carries less than this share of the robot's weight
 UNLOADED_SHARE_OF_WEIGHT = 0.05
