@@ -112,7 +112,7 @@ REIDENTIFIED = {"robot": REIDENTIFIED_ROBOT, "interval": REIDENTIFIED_INTERVAL,
 #: 2944 walks (64 chains x 45 steps after x0's walks), 3 per run (8704 walks per seed and arm); "paper-fine": the
 #: same at 0.5 ms (the other timestep of a dt-dependent verdict); "paper-ssa": "paper" without the control;
 #: "cpu20": the CPU study, :data:`SEEDS` seeds per arm, 16 chains x 33 steps per outer iteration (1600 walks per
-#: seed and arm, 64 000 walks of 5.0 s, sized for about 2 h on 2 cores; resumable; claim 1 there at 1600 walks,
+#: seed and arm, 64 000 walks of 4.9 s, sized for about 2 h on 2 cores; resumable; claim 1 there at 1600 walks,
 #: fewer than the paper's, which "p2p" and "paper" give it); "cpu20-fine": the same at 0.5 ms (twice the cost);
 #: "p2p": the paper's layout, one chain of 2942 walks, 4 seeds, SSA alone (2943 walks in sequence); "paper6": the
 #: stored runs (the identified MIPSD-like robot at its 2 ms, the paper's 2944 walks per seed in the :data:`LEGACY`
@@ -210,8 +210,8 @@ STUDY = Study(
     description="stretched SA (and a plain-SA control) on a 10-joint humanoid's keyframe gait, bests re-walked",
     timings={"paper6": "SSA 889 s, SA 741 s on a 2-core CPU (native, compilation included; the earlier code, "
                        "the stored runs)",
-             "smoke": "106 s wall, 46 s CPU, on a 2-core CPU shared with a long background study (native; the arms "
-                      "19 s, the after stage with the noise curve the rest)",
-             "cpu20": "not measured: about 1 h 51 min estimated on 2 idle cores (64,000 walks of 5.0 s at 1 ms, at the "
+             "smoke": "44 s wall, 33 s CPU, on a 2-core CPU shared with a long background study (native; the "
+                      "re-identified robot at 1 ms; the arms 15 s, the after stage with the noise curve the rest)",
+             "cpu20": "not measured: about 1 h 50 min estimated on 2 idle cores (64,000 walks of 4.9 s at 1 ms, at the "
                       "0.021 s per simulated second that paper6's timings give at 1 ms), plus the after stage"},
     after=_after)
