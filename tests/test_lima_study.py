@@ -173,7 +173,10 @@ def test_the_smoke_study_writes_the_stored_record_and_resumes_without_running_ag
     r = study.STUDY.run("smoke", tmp_path / "s", progress=False)
     assert r.complete and r.ran == ("ssa", "sa") and (tmp_path / "s" / records.REWALKS).exists()
     runs = records.load_runs(tmp_path / "s")
-    assert list(runs) == [k for k in records.load_runs(STORED) if not k.startswith("rigid_")]
+    # the stored (2 ms) study's record, less the rigid control (the stored robot's twin alone), plus the walks at
+    # half the timestep (a converged-world run's)
+    stored = {k for k in records.load_runs(STORED) if not k.startswith("rigid_")}
+    assert set(runs) == stored | {"fine_f", "fine_fallen"}
     assert (str(runs["robot"]), float(runs["interval"]), str(runs["world"])) == (
         lima_config.REIDENTIFIED_ROBOT, lima_config.REIDENTIFIED_INTERVAL, "converged")
     assert runs["ssa_best"].shape == runs["sa_best"].shape == (2, 3) and runs["noisy_f"].shape == (2, 5)
@@ -304,6 +307,22 @@ def test_recount_applies_the_counting_rule_to_the_recorded_results():
     assert table[0] == "| ε (deg) | tol 0.0005 m | tol 0.01 m |"
     assert table[2] == "| 2 | 100 % (1) | 0 % (2) |" and table[3] == "| 5 | 100 % (1) | 100 % (1) |"
     np.testing.assert_allclose(analysis.outer_distances(runs), [3.0, 3.0, 3.0])
+
+
+def test_the_bests_at_half_the_timestep_are_counted_within_two_percent():
+    """Issue 39 item 1 on the optimised gaits: a run in the converged world walks x0 and every best again at half
+    the timestep; the text counts the bests whose walk moves by less than 2 %."""
+    runs = _runs()
+    assert analysis.convergence_text(runs) == "" and "half the timestep" not in analysis.transfer_text(runs)
+    fine = runs["resim_f"].copy()
+    fine[1] *= 1.05  # one SSA best moves 5 %, the rest 1 %
+    fine[2:] *= 1.01
+    runs["fine_f"] = fine
+    text = analysis.convergence_text(runs)
+    assert text.startswith("at half the timestep (natively): x0 +0.0 %")
+    assert "SSA bests 2 of 3 within 2 % (median 1.0 %, largest 5.0 %)" in text
+    assert "SA bests 3 of 3 within 2 %" in text and text in analysis.transfer_text(runs)
+    assert text in analysis.results_block({"converged": runs})
 
 
 def test_resim_slices_x0_and_each_arms_bests():

@@ -108,8 +108,9 @@ def test_lima_notebook_executes_at_a_tiny_budget(tmp_path, monkeypatch):
     from mjxgait.papers.lima import records
 
     z, paper = records.load_runs(runs), records.load_runs(ROOT / "notebooks" / "lima")
-    # the committed study folder's record, but for the rigid-joint control (its robot's twin alone)
-    assert list(z) == [k for k in paper if not k.startswith("rigid_")]
+    # the committed study folder's record, less the rigid-joint control (its robot's twin alone), plus the walks
+    # at half the timestep (a converged-world run's)
+    assert set(z) == {k for k in paper if not k.startswith("rigid_")} | {"fine_f", "fine_fallen"}
     assert [str(a) for a in z["arms"]] == ["ssa", "sa"]
     assert z["ssa_best"].shape == z["sa_best"].shape == (2, 3)  # the smoke budget: 2 seeds x 3 iterations x 4 chains
     assert z["ssa_best_x"].shape == (2, 100) and z["ssa_solutions_x"].shape[0] == 2

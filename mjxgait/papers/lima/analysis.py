@@ -352,7 +352,8 @@ def results_block(by_world: dict[str, dict]) -> str:
         parts.append(f"**{world} world, {b.robot}** ({b.seeds} seeds x {b.iterations} iterations x {b.chains} chains, "
                      f"{b.steps} SA steps per outer iteration, {b.duration:g} s walks; "
                      f"f(x0) = {float(runs['f_x0']):.4f} m)\n\n"
-                     f"- {walks_to_best_text(runs)}\n- {noise_curve_text(runs)}\n\n{markdown(vs)}")
+                     f"- {walks_to_best_text(runs)}\n- {noise_curve_text(runs)}\n"
+                     + (f"- {convergence_text(runs)}\n" if "fine_f" in runs else "") + f"\n{markdown(vs)}")
     for robot, worlds in judged.items():
         labels = dt_labels(worlds)
         parts.append(f"Labels on {robot} over its worlds ({', '.join(worlds)}): "
@@ -374,9 +375,30 @@ def falls_text(runs: dict) -> str:
     return "\n".join(lines)
 
 
+#: a best is converged when its walk at half the timestep is within this share of its walk (issue 39 item 1)
+CONVERGED_WITHIN = 0.02
+
+
+def convergence_text(runs: dict) -> str:
+    """x0 and every arm's bests walked natively at half the run's timestep against the native re-walk (a run in
+    the converged world; :func:`.rewalks.rewalk`'s ``fine_f``), or '' where the folder has no such walks."""
+    if "fine_f" not in runs:
+        return ""
+    def move(a):
+        return resim(runs, "fine_f", a) / resim(runs, "resim_f", a) - 1
+
+    parts = [f"x0 {100 * float(move(None)):+.1f} %"]
+    for a in arms(runs):
+        m = np.abs(move(a))
+        parts.append(f"{a.upper()} bests {int(np.sum(m < CONVERGED_WITHIN))} of {m.size} within "
+                     f"{100 * CONVERGED_WITHIN:g} % (median {100 * np.median(m):.1f} %, largest {100 * m.max():.1f} %)")
+    return "at half the timestep (natively): " + "; ".join(parts)
+
+
 def transfer_text(runs: dict) -> str:
     """The bests re-walked on the other backend (:func:`transfer_walks`; files without it: natively)
-    against their scores in the run (the transfer between backends), and on the rigid-joint control model."""
+    against their scores in the run (the transfer between backends), on the rigid-joint control model (a robot
+    with a rigid twin) and at half the timestep (:func:`convergence_text`, a run in the converged world)."""
     lines = []
     field, other = ("transfer_f", str(runs["transfer_backend"])) if "transfer_f" in runs else ("resim_f", "native")
     for a in arms(runs):
@@ -389,6 +411,8 @@ def transfer_text(runs: dict) -> str:
             line += (f"; on the rigid-joint control {np.median(imp_r):+.0f} % (x0 {resim(runs, 'rigid_f'):.3f} m, "
                      f"{int(resim(runs, 'rigid_fallen', a).sum())} bests fall)")
         lines.append(line)
+    if "fine_f" in runs:
+        lines.append(convergence_text(runs))
     return "\n".join(lines)
 
 

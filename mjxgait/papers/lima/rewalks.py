@@ -3,7 +3,7 @@
 The gaits ``[x0, ssa bests, sa bests]`` are re-walked in one batch on the native backend (falls,
 support vs torso distance; against the run's own scores, the transfer between backends), with
 ``noise_trials`` noisy copies each (:data:`NOISE_DEG`), each alone on the backend the run did not
-use, and on the rigid-joint control model; then the best gait of the best seed is reported. Everything
+use, at half the timestep (a run in the converged world), and on the rigid-joint control model; then the best gait of the best seed is reported. Everything
 goes into ``OUT/rewalks.npz`` (:data:`.records.REWALKS`), written last: a study cut short here does it
 again whole. Then the noise curve (:func:`noise_curve`): x0 and every best walked under each servo-offset SD
 of :data:`NOISE_LEVELS_DEG` (ours: the paper names no level), into ``OUT/noise_curve.npz``
@@ -97,6 +97,8 @@ def rewalk(runs: dict, noise_trials: int, world: str = "shipped") -> dict:
     """The re-walks of the arms of ``runs`` (:func:`.records.load_runs` without them): ``noise_trials``,
     ``resim_<field>`` (1 + arms x seeds,) for field in f, fallen, fall_time, support, torso (native),
     ``noisy_f``/``noisy_fallen`` (noise_trials, 1 + arms x seeds), :func:`transfer_walks`' fields,
+    ``fine_f``/``fine_fallen`` (1 + arms x seeds,; natively at half the timestep, only for a run in the
+    ``"converged"`` world: issue 39's check that the bests, not only x0, keep their scores within 2 %),
     ``rigid_f``/``rigid_fallen`` (1 + arms x seeds,; only for a robot with a rigid twin,
     :data:`~mjxgait.papers.lima.config.RIGID_TWIN`) and ``report`` (the repr of ``{"x0": ..., "best": ...}``,
     native)."""
@@ -111,6 +113,10 @@ def rewalk(runs: dict, noise_trials: int, world: str = "shipped") -> dict:
     out["noisy_f"] = both["f"][n:].reshape(k, n)
     out["noisy_fallen"] = both["fallen"][n:].reshape(k, n)
     out.update(transfer_walks(exp.simulator, full, str(runs["backend"])))
+    if world == "converged":  # the convergence check on the optimised gaits: each walked again at half the timestep
+        fine_exp, _ = _experiment_and_gaits(runs, "fine")
+        fw = _walks(dataclasses.replace(fine_exp.simulator, backend="native"), full)
+        out.update(fine_f=fw["f"], fine_fallen=fw["fallen"])
     twin = RIGID_TWIN.get(str(runs["robot"]))
     if twin is not None:  # the rigid-joint control exists for the robot it was built beside
         rigid = build(ENTRY, robot=twin, backend="native", duration=float(runs["duration"]),
