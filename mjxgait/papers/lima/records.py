@@ -4,12 +4,13 @@ The study (:mod:`.study`) writes one standard result folder per arm (``ssa``, wi
 ``sa``) and its ``after`` stage's re-walks (:mod:`.rewalks`, ``OUT/rewalks.npz``). :func:`load_runs`
 joins them into the dict :mod:`.analysis` reads: the budget (``seeds``, ``chains``, ``iterations``,
 ``steps``, ``duration``, ``noise_trials``), ``f_x0``, ``x0``, ``lower``/``upper``, ``device``,
-``backend``, ``robot``, ``key``, ``arms``, ``world``; per arm ``<arm>_best``/``_mean``/``_evaluations``/``_done``
+``backend``, ``robot``, ``interval``, ``key``, ``arms``, ``world``; per arm ``<arm>_best``/``_mean``/``_evaluations``/``_done``
 (seeds, iterations), ``_best_x`` (seeds, 100), ``_best_f`` (seeds,), ``_wall_s``; for SSA the counts
 of its final state (``ssa_n_solutions``, ``ssa_solutions_x``/``_f``, ``ssa_outer``, ``ssa_stopped``),
 re-derived from the outer iterations its history records (``ssa_n_solutions_trace``, ``ssa_outer_end``/
 ``_f``/``_added``/``_x``, masked after the stopping rule fired: the loop repeats the last record once an
-optimizer is done); then the re-walks (``resim_*``, ``noisy_*``, ``transfer_*``, ``rigid_*``, ``report``) and the noise
+optimizer is done); then the re-walks (``resim_*``, ``noisy_*``, ``transfer_*``, ``fine_*`` and ``rigid_*`` where walked,
+``report``) and the noise
 curve (``curve_*``, where the folder holds it).
 """
 
