@@ -838,9 +838,9 @@ def claims_table(exps: dict, runs: dict, t6: "Table6") -> str:
         f"| {a} | {b} | **{c}** |" for a, b, c in rows)
 
 
-def readme_text(runs: dict) -> str:
-    """The hornby2005 results block of its documentation page, generated from the stored runs
-    (tests/test_hornby2005_study.py checks that docs/papers/hornby2005.md holds it): one line per stored
+def readme_text(runs: dict, folder: str = "notebooks/hornby2005-cpu") -> str:
+    """The hornby2005 results block of its documentation page, generated from the study folder ``folder``
+    (tests/test_hornby2005_study.py checks that docs/papers/hornby2005.md holds it): one line per
     experiment's budget, then :func:`claims_table`."""
     exps = experiment_runs(runs)
     t6 = table6_stats(runs, exps["ers110"]["best"].shape[0], exps["ers110-obstructed"]["best"].shape[0])
@@ -856,7 +856,7 @@ def readme_text(runs: dict) -> str:
     if "batch1/rescore" in runs:
         budgets += (f"\n- batch comparison: {runs['batch1/rescore'].shape[0]} seeds × {int(runs['batch1/evaluations_budget'])} evaluations, "
                     f"batch 1 ({float(runs['batch1/wall_s']):.0f} s) vs {int(runs['batchB/batch'])} ({float(runs['batchB/wall_s']):.0f} s)")
-    return (f"Stored runs (`notebooks/hornby2005/`):\n\n{budgets}\n\nEvolution after the fill (§III; the median best's change "
+    return (f"Stored runs (`{folder}/`):\n\n{budgets}\n\nEvolution after the fill (§III; the median best's change "
             f"over the last {CONVERGED_WINDOW} evaluations):\n\n{convergence_text(exps)}\n\n{claims_table(exps, runs, t6)}\n\n"
             f"Every seed's best walked alone on both backends (noiseless speed after the switch):\n\n{transfer_text(exps)}")
 

@@ -241,8 +241,8 @@ STUDY = Study("hornby2005", BUDGETS, steps, claims=CLAIMS,
               description="steady-state EA on the OPEN-R (pace, trot) and the ERS-110 (regular, obstructed, seeded), "
                           "Table VI, batch 1 vs B",
               timings={"paper": "about 1 h 30 min on a 2-core CPU shared with other jobs (native; the stored runs)",
-             "cpu": f"estimated {_hm(_MID)} ({_hm(_LO)} - {_hm(_HI)}) on a 2-core CPU under the stored runs' load (native; "
-                    "an estimate from the stored runs' wall time per walk and the gain dip's cost, not yet run; "
-                    "longer in proportion on a busier machine)",
+             "cpu": "1 h 58 min through mjxgait study (pace 58 min, trot 59 min, falls 56 s; native, compilation "
+                    f"included) on a 2-core CPU shared for about half an hour with other jobs; estimated {_hm(_MID)} "
+                    f"({_hm(_LO)} - {_hm(_HI)}) before the run",
                        "smoke": "62 s on a 2-core CPU shared with other jobs, load average 1-2 (159 s at load 7; "
                                 "native, compile cache warm)"})
