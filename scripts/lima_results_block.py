@@ -1,10 +1,11 @@
 """Regenerate the results block of docs/papers/lima.md from the lima study folders (issue 39).
 
 The block lies between the page's ``lima results`` markers and is :func:`mjxgait.papers.lima.analysis.results_block`
-of the folders by world: ``shipped`` is the stored ``notebooks/lima`` (``paper6``: the identified MIPSD-like robot at
+of the folders by label: ``shipped`` is the stored ``notebooks/lima`` (``paper6``: the identified MIPSD-like robot at
 its 2 ms, another layout, which the block's budget line names); ``converged`` and ``fine`` are the CPU study on the
-robot re-identified at 1 ms, ``notebooks/lima-cpu20`` and ``notebooks/lima-cpu20-fine`` (0.5 ms), where they are complete (their
-after stage's ``rewalks.npz`` written; a study still running is left out). ``tests/test_lima_study.py`` checks that the page holds the block.
+robot re-identified at 1 ms, ``notebooks/lima-cpu20`` and ``notebooks/lima-cpu20-fine`` (0.5 ms); ``p2p`` is the
+paper's layout (one chain of 2942 walks) on that robot at 1 ms, ``notebooks/lima-p2p``; each where it is complete
+(its after stage's ``rewalks.npz`` written; a study still running is left out). ``tests/test_lima_study.py`` checks that the page holds the block.
 
     python scripts/lima_results_block.py            # rewrite the block in place
     python scripts/lima_results_block.py --check    # exit 1 when the page's block is not the generated one
@@ -23,11 +24,11 @@ END = "\n<!-- end lima results -->"
 
 
 def folders(root: pathlib.Path = ROOT / "notebooks") -> dict[str, pathlib.Path]:
-    """The study folders by world (the module docstring)."""
+    """The study folders by label (the module docstring)."""
     out = {"shipped": root / "lima"}
-    for world, name in (("converged", "lima-cpu20"), ("fine", "lima-cpu20-fine")):
+    for label, name in (("converged", "lima-cpu20"), ("fine", "lima-cpu20-fine"), ("p2p", "lima-p2p")):
         if (root / name / "rewalks.npz").exists():  # a complete study: its after stage has run
-            out[world] = root / name
+            out[label] = root / name
     return out
 
 

@@ -288,13 +288,20 @@ def test_a_verdict_that_differs_between_the_timesteps_is_dt_dependent():
     assert labels == {"1": "fails", "2": "dt-dependent (shipped: holds, converged: inconclusive)"}
     assert analysis.dt_labels({"shipped": [v("1", "holds")], "converged": []}) == {
         "1": "dt-dependent (shipped: holds, converged: not run)"}
-    block = analysis.results_block({"shipped": _runs(), "converged": _runs()})
+    converged = {**_runs(), "world": np.array("converged")}
+    block = analysis.results_block({"shipped": _runs(), "converged": converged})
     assert "**shipped world, simtwo_humanoid10_mipsd**" in block and "**converged world, simtwo_humanoid10_mipsd**" in block
     assert "dt-dependent" not in block and block.count("Labels on ") == 1
-    # two robots: each robot's worlds are labelled apart (a verdict is dt-dependent only within one robot)
-    other = {**_runs(), "robot": np.array(lima_config.REIDENTIFIED_ROBOT), "interval": np.float64(0.45)}
+    assert "over its worlds (shipped, converged)" in block
+    # two robots, or one robot in two chain layouts (the p2p folder): each is labelled apart (a verdict is
+    # dt-dependent only between the timesteps of one robot and layout)
+    other = {**converged, "robot": np.array(lima_config.REIDENTIFIED_ROBOT), "interval": np.float64(0.45)}
     two = analysis.results_block({"shipped": _runs(), "converged": other})
     assert two.count("Labels on ") == 2 and two.count("(one world run: no verdict can be called dt-dependent yet)") == 2
+    p2p = {**converged, "chains": np.int64(1), "steps": np.int64(5)}
+    layouts = analysis.results_block({"converged": converged, "p2p": p2p})
+    assert "**p2p: converged world, simtwo_humanoid10_mipsd** (3 seeds" in layouts
+    assert layouts.count("Labels on ") == 2 and "at 1 chains x 5 steps over its worlds (converged)" in layouts
 
 
 def test_recount_applies_the_counting_rule_to_the_recorded_results():

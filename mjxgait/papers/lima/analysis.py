@@ -339,24 +339,26 @@ def dt_labels(by_world: dict[str, list[Verdict]]) -> dict[str, str]:
     return out
 
 
-def results_block(by_world: dict[str, dict]) -> str:
+def results_block(by_label: dict[str, dict]) -> str:
     """The documentation page's results block (docs/papers/lima.md, between its ``lima-results`` markers) from the
-    study folders' records by world (``{"shipped": runs, "converged": runs, ...}``, those that exist): per world the
-    robot, budget, f(x0), the walks to the best and the noise curve, the verdict table; then, per robot, the label of
-    every claim over the worlds it ran in (:func:`dt_labels`: a verdict is dt-dependent only between two timesteps of
-    one robot)."""
+    study folders' records by label (``{"shipped": runs, "converged": runs, "p2p": runs, ...}``, those that exist;
+    a label other than its folder's world is printed beside it): per folder the robot, budget, f(x0), the walks to
+    the best and the noise curve, the verdict table; then, per robot and chain layout, the label of every claim over
+    the worlds it ran in (:func:`dt_labels`: a verdict is dt-dependent only between two timesteps of one robot and
+    one layout)."""
     parts, judged = [], {}
-    for world, runs in by_world.items():
+    for label, runs in by_label.items():
         b, vs = recorded_budget(runs), verdicts(runs)
-        judged.setdefault(b.robot, {})[world] = vs
-        parts.append(f"**{world} world, {b.robot}** ({b.seeds} seeds x {b.iterations} iterations x {b.chains} chains, "
+        judged.setdefault((b.robot, b.chains, b.steps), {})[b.world] = vs
+        name = f"{b.world} world" if label == b.world else f"{label}: {b.world} world"
+        parts.append(f"**{name}, {b.robot}** ({b.seeds} seeds x {b.iterations} iterations x {b.chains} chains, "
                      f"{b.steps} SA steps per outer iteration, {b.duration:g} s walks; "
                      f"f(x0) = {float(runs['f_x0']):.4f} m)\n\n"
                      f"- {walks_to_best_text(runs)}\n- {noise_curve_text(runs)}\n"
                      + (f"- {convergence_text(runs)}\n" if "fine_f" in runs else "") + f"\n{markdown(vs)}")
-    for robot, worlds in judged.items():
+    for (robot, chains, steps), worlds in judged.items():
         labels = dt_labels(worlds)
-        parts.append(f"Labels on {robot} over its worlds ({', '.join(worlds)}): "
+        parts.append(f"Labels on {robot} at {chains} chains x {steps} steps over its worlds ({', '.join(worlds)}): "
                      + "; ".join(f"{i}: **{w}**" for i, w in labels.items())
                      + ("" if len(worlds) > 1 else " (one world run: no verdict can be called dt-dependent yet)"))
     return "\n\n".join(parts)
