@@ -104,7 +104,7 @@ def test_every_outer_iteration_is_a_whole_anneal_of_the_papers_size():
     cpu = study.budget("cpu20")
     assert cpu.world == "converged" and study.budget("cpu20-fine").world == "fine"
     assert study.budget("paper-fine").world == "fine"
-    assert study.STUDY.walks("cpu20") == 2 * 20 * 16 * 100  # 64000 walks of 4.9 s: about 1 h 50 min on 2 cores
+    assert study.STUDY.walks("cpu20") == 2 * 20 * 8 * 100  # 32000 walks of 4.9 s: about 2 h on 2 cores
 
 
 def test_ssa_vs_sa_is_an_equivalence_claim_with_a_fixed_margin_and_enough_seeds():
