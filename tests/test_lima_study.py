@@ -332,6 +332,21 @@ def test_the_bests_at_half_the_timestep_are_counted_within_two_percent():
     assert text in analysis.results_block({"converged": runs})
 
 
+def test_a_verdict_that_moves_when_the_bests_are_walked_at_half_the_timestep_is_dt_dependent():
+    """The converged world's bests walked at half the timestep are judged again (claim 1, SSA vs SA): the control's
+    bests raised to SSA's there turn SSA vs SA from "fails" into "holds", so its label is dt-dependent, while the
+    claims not walked again (2, noise) keep their one verdict."""
+    runs = {**_runs(seeds=10, n_solutions=(1,) * 10), "world": np.array("converged")}
+    fine = runs["resim_f"].copy()
+    fine[11:] = fine[1:11] + np.random.default_rng(0).normal(0, 0.001, 10)
+    runs["fine_f"] = fine
+    assert {v.claim.id: v.verdict for v in analysis.verdicts(runs)}["SSA vs SA"] == "fails"
+    assert [(v.claim.id, v.verdict) for v in analysis.fine_verdicts(runs)] == [("1", "fails"), ("SSA vs SA", "holds")]
+    block = analysis.results_block({"converged": runs})
+    assert "SSA vs SA: **dt-dependent (converged: fails, converged bests at half dt: holds)**" in block
+    assert "1: **fails**" in block and "2: **holds**" in block and "noise (0.5°): **holds**" in block
+
+
 def test_resim_slices_x0_and_each_arms_bests():
     runs = _runs(seeds=3)
     assert analysis.resim(runs, "resim_f") == pytest.approx(0.081)

@@ -326,16 +326,35 @@ def verdicts(runs: dict) -> list[Verdict]:
     return out
 
 
-def dt_labels(by_world: dict[str, list[Verdict]]) -> dict[str, str]:
+def fine_verdicts(runs: dict) -> list[Verdict]:
+    """Claim 1 and SSA vs SA judged again on the same x0 and bests walked natively at half the run's timestep
+    (``fine_f``, a run in the converged world), or [] where the folder has no such walks; claim 1 only where the
+    run's walks per seed are within :data:`PAPER_WALKS` (its final best is then its best within them). The
+    other claims are not walked again there."""
+    if "fine_f" not in runs:
+        return []
+    fine = {a: resim(runs, "fine_f", a) for a in arms(runs)}
+    out = []
+    if int(np.max(runs["ssa_evaluations"][:, -1])) <= PAPER_WALKS:
+        out.append(judge(CLAIM1, improvement(fine["ssa"], float(resim(runs, "fine_f")))))
+    if "sa" in fine:
+        out.append(judge(CLAIM_SA, fine["ssa"], fine["sa"]))
+    return out
+
+
+def dt_labels(by_world: dict[str, list[Verdict]], partial: tuple[str, ...] = ()) -> dict[str, str]:
     """``{claim id: label}`` over the verdicts of one study at several timesteps (``{world: verdicts}``): the
-    verdict where every world gives the same, else "dt-dependent (shipped: …, converged: …)"."""
+    verdict where every world gives the same, else "dt-dependent (shipped: …, converged: …)". A world in
+    ``partial`` (the bests re-walked at half the timestep, :func:`fine_verdicts`) judges only some claims and is
+    left out of the others; any other world without a claim's verdict reads "not run"."""
     ids = list(dict.fromkeys(v.claim.id for vs in by_world.values() for v in vs))
     out = {}
     for i in ids:
         words = {w: v.verdict for w, vs in by_world.items() for v in vs if v.claim.id == i}
-        same = len(set(words.values())) == 1 and len(words) == len(by_world)
+        worlds = [w for w in by_world if w in words or w not in partial]
+        same = len(set(words.values())) == 1 and len(words) == len(worlds)
         out[i] = next(iter(words.values())) if same else "dt-dependent (" + ", ".join(
-            f"{w}: {words.get(w, 'not run')}" for w in by_world) + ")"
+            f"{w}: {words.get(w, 'not run')}" for w in worlds) + ")"
     return out
 
 
@@ -344,20 +363,25 @@ def results_block(by_label: dict[str, dict]) -> str:
     study folders' records by label (``{"shipped": runs, "converged": runs, "p2p": runs, ...}``, those that exist;
     a label other than its folder's world is printed beside it): per folder the robot, budget, f(x0), the walks to
     the best and the noise curve, the verdict table; then, per robot and chain layout, the label of every claim over
-    the worlds it ran in (:func:`dt_labels`: a verdict is dt-dependent only between two timesteps of one robot and
-    one layout)."""
-    parts, judged = [], {}
+    the worlds it ran in, the bests re-walked at half the timestep among them (:func:`fine_verdicts`;
+    :func:`dt_labels`: a verdict is dt-dependent only between two timesteps of one robot and one layout)."""
+    parts, judged, partial = [], {}, []
     for label, runs in by_label.items():
-        b, vs = recorded_budget(runs), verdicts(runs)
-        judged.setdefault((b.robot, b.chains, b.steps), {})[b.world] = vs
+        b, vs, fine = recorded_budget(runs), verdicts(runs), fine_verdicts(runs)
+        worlds = judged.setdefault((b.robot, b.chains, b.steps), {})
+        worlds[b.world] = vs
+        if fine:
+            partial.append(f"{b.world} bests at half dt")
+            worlds[partial[-1]] = fine
         name = f"{b.world} world" if label == b.world else f"{label}: {b.world} world"
         parts.append(f"**{name}, {b.robot}** ({b.seeds} seeds x {b.iterations} iterations x {b.chains} chains, "
                      f"{b.steps} SA steps per outer iteration, {b.duration:g} s walks; "
                      f"f(x0) = {float(runs['f_x0']):.4f} m)\n\n"
                      f"- {walks_to_best_text(runs)}\n- {noise_curve_text(runs)}\n"
-                     + (f"- {convergence_text(runs)}\n" if "fine_f" in runs else "") + f"\n{markdown(vs)}")
+                     + (f"- {convergence_text(runs)}\n" if "fine_f" in runs else "") + f"\n{markdown(vs)}"
+                     + (f"\n\nThe same x0 and bests walked at half the timestep:\n\n{markdown(fine)}" if fine else ""))
     for (robot, chains, steps), worlds in judged.items():
-        labels = dt_labels(worlds)
+        labels = dt_labels(worlds, tuple(partial))
         parts.append(f"Labels on {robot} at {chains} chains x {steps} steps over its worlds ({', '.join(worlds)}): "
                      + "; ".join(f"{i}: **{w}**" for i, w in labels.items())
                      + ("" if len(worlds) > 1 else " (one world run: no verdict can be called dt-dependent yet)"))
