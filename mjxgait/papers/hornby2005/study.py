@@ -123,7 +123,7 @@ CPU_SEEDS = 6
 _CPU = {"seeds": CPU_SEEDS, "openr_gain_dip": True, "openr_post_fill": 600, "falls_draws": 100, "ers_from": STORED,
         "cmp_seeds": 0, "backend": "native"}
 BUDGETS = presets(
-    Budget, paper={}, full={**_GPU, "cmp_seeds": 0}, gpu=_GPU, cpu=_CPU,
+    Budget, paper={}, full={**_GPU, "cmp_seeds": 0}, gpu=_GPU, cpu=_CPU, **{"cpu-long": {**_CPU, "openr_post_fill": 1500}},
     gpu330={**_GPU, "seeds": 50, "openr_evaluations": 330, "openr_post_fill": 0},
     tiny={**_TINY, "cmp_seeds": 2, "cmp_evaluations": 8, "cmp_duration": 0.3, "cmp_switch_s": 0.2, "cmp_trials": 2,
           "cmp_batch": 2},
@@ -136,7 +136,9 @@ job), no batch comparison; ``gpu``: the GPU job (OPEN-R 100 seeds, the paper's, 
 evaluations after the fill, the falls step's 100 draws each; ERS-110 10 x 500, the batch comparison); ``cpu``: the
 OPEN-R study on a 2-core CPU (native) in about 2 hours: pace and trot :data:`CPU_SEEDS` seeds x 600 evaluations after
 the fill with the dip, the falls step, the ERS-110 runs and Table VI copied from the stored folder (nothing of them
-simulated), no batch comparison (an **estimate**, :func:`estimated_cpu_s`: not run yet); ``gpu330``: the 330 s of GPU time issue 24 had (OPEN-R 50 x 330, §III: the pace reached 1020
+simulated), no batch comparison (measured: 1 h 58 min; neither arm converged by its 600th evaluation after the
+fill); ``cpu-long``: ``cpu`` at 1500 evaluations after the fill, for convergence (about 4 h 30 min from the ``cpu``
+run's 58 min per arm, so two or three sessions, resumable); ``gpu330``: the 330 s of GPU time issue 24 had (OPEN-R 50 x 330, §III: the pace reached 1020
 cm/min after 330); ``tiny``: every step at a CPU test budget; ``smoke``: ``tiny`` without the batch comparison."""
 
 
@@ -244,5 +246,7 @@ STUDY = Study("hornby2005", BUDGETS, steps, claims=CLAIMS,
              "cpu": "1 h 58 min through mjxgait study (pace 58 min, trot 59 min, falls 56 s; native, compilation "
                     f"included) on a 2-core CPU shared for about half an hour with other jobs; estimated {_hm(_MID)} "
                     f"({_hm(_LO)} - {_hm(_HI)}) before the run",
+                       "cpu-long": "not run: about 4 h 30 min on a 2-core CPU, from the cpu run's 58 min per arm "
+                                   "(fill and 600 evaluations after it) scaled to 1500 after it",
                        "smoke": "62 s on a 2-core CPU shared with other jobs, load average 1-2 (159 s at load 7; "
                                 "native, compile cache warm)"})
