@@ -112,9 +112,9 @@ REIDENTIFIED = {"robot": REIDENTIFIED_ROBOT, "interval": REIDENTIFIED_INTERVAL,
 #: 2944 walks (64 chains x 45 steps after x0's walks), 3 per run (8704 walks per seed and arm); "paper-fine": the
 #: same at 0.5 ms (the other timestep of a dt-dependent verdict); "paper-ssa": "paper" without the control;
 #: "cpu20": the CPU study, :data:`SEEDS` seeds per arm, 8 chains x 33 steps per outer iteration (800 walks per
-#: seed and arm, 32 000 walks of 4.9 s, sized for about 2 h on 2 cores at the 70 s that one loop iteration of 16
-#: chains took there; resumable; claim 1 there at 800 walks, fewer than the paper's, which "p2p" and "paper" give
-#: it); "cpu20-fine": the same at 0.5 ms (twice the cost);
+#: seed and arm, 32 000 walks of 4.9 s; resumable; claim 1 there at 800 walks, fewer than the paper's, which "p2p"
+#: and "paper" give it); "cpu20-fine": the same at 0.5 ms (twice the cost): the two together are the CPU study of
+#: both timesteps, sized for about 2 h on 2 cores;
 #: "p2p": the paper's layout, one chain of 2942 walks, 4 seeds, SSA alone (2943 walks in sequence); "paper6": the
 #: stored runs (the identified MIPSD-like robot at its 2 ms, the paper's 2944 walks per seed in the :data:`LEGACY`
 #: layout, 6 seeds); "smoke": the tests' tiny one (on the re-identified robot)
@@ -213,7 +213,6 @@ STUDY = Study(
                        "the stored runs)",
              "smoke": "44 s wall, 33 s CPU, on a 2-core CPU shared with a long background study (native; the "
                       "re-identified robot at 1 ms; the arms 15 s, the after stage with the noise curve the rest)",
-             "cpu20": "not measured yet: about 2 h estimated on 2 idle cores (32,000 walks of 4.9 s at 1 ms: 200 loop "
-                      "iterations of 160 walks at the 35 s that half of a measured 70 s iteration of 320 walks gives), "
-                      "plus the after stage"},
+             "cpu20": "not measured yet: about 35 min on 2 cores (200 loop iterations of 160 walks of 4.9 s at 1 ms, "
+                      "about 9 s each), plus the after stage"},
     after=_after)
