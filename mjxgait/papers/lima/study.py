@@ -213,6 +213,6 @@ STUDY = Study(
                        "the stored runs)",
              "smoke": "44 s wall, 33 s CPU, on a 2-core CPU shared with a long background study (native; the "
                       "re-identified robot at 1 ms; the arms 15 s, the after stage with the noise curve the rest)",
-             "cpu20": "not measured yet: about 35 min on 2 cores (200 loop iterations of 160 walks of 4.9 s at 1 ms, "
-                      "about 9 s each), plus the after stage"},
+             "cpu20": "27 min 14 s on a 2-core CPU (native, compilation included): SSA 14 min 49 s with some tests "
+                      "beside it, SA 10 min 41 s quiet, the after stage 1 min 31 s"},
     after=_after)
