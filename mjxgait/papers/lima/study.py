@@ -115,7 +115,8 @@ REIDENTIFIED = {"robot": REIDENTIFIED_ROBOT, "interval": REIDENTIFIED_INTERVAL,
 #: seed and arm, 32 000 walks of 4.9 s; resumable; claim 1 there at 800 walks, fewer than the paper's, which "p2p"
 #: and "paper" give it); "cpu20-fine": the same at 0.5 ms (twice the cost): the two together are the CPU study of
 #: both timesteps, sized for about 2 h on 2 cores;
-#: "p2p": the paper's layout, one chain of 2942 walks, 4 seeds, SSA alone (2943 walks in sequence); "paper6": the
+#: "p2p": the paper's layout, one chain of 2942 walks, 4 seeds, SSA alone (2943 walks in sequence); "p2p20": the
+#: same at :data:`SEEDS` seeds, claim 1's decisive run (the paper's layout and walks); "paper6": the
 #: stored runs (the identified MIPSD-like robot at its 2 ms, the paper's 2944 walks per seed in the :data:`LEGACY`
 #: layout, 6 seeds); "smoke": the tests' tiny one (on the re-identified robot)
 _CPU = {"seeds": SEEDS, "chains": 8, **layout(33), "noise_trials": 4, **REIDENTIFIED}
@@ -124,6 +125,7 @@ BUDGETS = presets(
     **{"paper-ssa": {**REIDENTIFIED, "control": False}},
     cpu20=_CPU, **{"cpu20-fine": {**_CPU, "world": "fine"}},
     p2p={"seeds": 4, **P2P, "control": False, "noise_trials": 4, **REIDENTIFIED},
+    p2p20={"seeds": SEEDS, **P2P, "control": False, "noise_trials": 4, **REIDENTIFIED},
     paper6={"seeds": 6, **LEGACY},
     smoke={"seeds": 2, "chains": 4, "iterations": 3, "steps": 2, **REIDENTIFIED, "duration": 0.5, "noise_trials": 2})
 
