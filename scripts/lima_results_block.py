@@ -4,7 +4,8 @@ The block lies between the page's ``lima results`` markers and is :func:`mjxgait
 of the folders by label: ``shipped`` is the stored ``notebooks/lima`` (``paper6``: the identified MIPSD-like robot at
 its 2 ms, another layout, which the block's budget line names); ``converged`` and ``fine`` are the CPU study on the
 robot re-identified at 1 ms, ``notebooks/lima-cpu20`` and ``notebooks/lima-cpu20-fine`` (0.5 ms); ``p2p`` is the
-paper's layout (one chain of 2942 walks) on that robot at 1 ms, ``notebooks/lima-p2p``; each where it is complete
+paper's layout (one chain of 2942 walks) on that robot at 1 ms, ``notebooks/lima-p2p`` (4 seeds) and
+``notebooks/lima-p2p20`` (20 seeds, claim 1's decisive run); each where it is complete
 (its after stage's ``rewalks.npz`` written; a study still running is left out). ``tests/test_lima_study.py`` checks that the page holds the block.
 
     python scripts/lima_results_block.py            # rewrite the block in place
@@ -26,7 +27,7 @@ END = "\n<!-- end lima results -->"
 def folders(root: pathlib.Path = ROOT / "notebooks") -> dict[str, pathlib.Path]:
     """The study folders by label (the module docstring)."""
     out = {"shipped": root / "lima"}
-    for label, name in (("converged", "lima-cpu20"), ("fine", "lima-cpu20-fine"), ("p2p", "lima-p2p")):
+    for label, name in (("converged", "lima-cpu20"), ("fine", "lima-cpu20-fine"), ("p2p", "lima-p2p"), ("p2p20", "lima-p2p20")):
         if (root / name / "rewalks.npz").exists():  # a complete study: its after stage has run
             out[label] = root / name
     return out

@@ -243,12 +243,26 @@ def test_ssa_vs_sa_verdicts_on_the_layer():
     assert ssa_only.verdict == "not testable"
 
 
+def _at_paper_walks(runs: dict) -> dict:
+    """``runs`` as if each seed made the paper's walks (x0's and 2943 more, as ``paper6``) in outer iterations of one
+    step (so a run holds several)."""
+    for a in analysis.arms(runs):
+        runs[f"{a}_evaluations"] = runs[f"{a}_evaluations"] * (study.PAPER_WALKS // int(runs[f"{a}_evaluations"][0, -1]))
+    runs["steps"] = np.int64(1)
+    return runs
+
+
 def test_paper_claims_are_judged_with_the_four_words():
     runs = _runs(seeds=8, n_solutions=[1] * 7 + [2])
     v = {x.claim.id: x for x in analysis.verdicts(runs)}
+    # 8 walks per seed, in one outer iteration of 2 steps: neither claim is about such a run
+    assert v["1"].verdict == v["2"].verdict == "not testable" and "8 walks per seed" in v["1"].why
+    assert "+50.0 %" in v["1"].why and "one outer iteration" in v["2"].why
+    runs = _at_paper_walks(runs)
+    v = {x.claim.id: x for x in analysis.verdicts(runs)}
     assert v["1"].verdict == "fails" and v["1"].estimate == pytest.approx(50.0)  # +50 % every seed: below +95 %
     assert v["2"].verdict == "inconclusive" and v["2"].estimate == pytest.approx(7 / 8)  # binomial: p = 0.07
-    runs["ssa_best"][:, -1] = runs["ssa_best"][:, 0] * 2.0  # +100 % at the last iteration (8 walks <= 2944)
+    runs["ssa_best"][:, -1] = runs["ssa_best"][:, 0] * 2.0  # +100 % at the last iteration (2944 walks)
     runs["ssa_best"] += _seeds(8, 1e-3)[:, None].astype(np.float32)
     assert {x.claim.id: x for x in analysis.verdicts(runs)}["1"].verdict == "holds"
     runs["ssa_n_solutions"] = np.ones(8, np.int32) * 2
@@ -336,7 +350,7 @@ def test_a_verdict_that_moves_when_the_bests_are_walked_at_half_the_timestep_is_
     """The converged world's bests walked at half the timestep are judged again (claim 1, SSA vs SA): the control's
     bests raised to SSA's there turn SSA vs SA from "fails" into "holds", so its label is dt-dependent, while the
     claims not walked again (2, noise) keep their one verdict."""
-    runs = {**_runs(seeds=10, n_solutions=(1,) * 10), "world": np.array("converged")}
+    runs = _at_paper_walks({**_runs(seeds=10, n_solutions=(1,) * 10), "world": np.array("converged")})
     fine = runs["resim_f"].copy()
     fine[11:] = fine[1:11] + np.random.default_rng(0).normal(0, 0.001, 10)
     runs["fine_f"] = fine
@@ -365,12 +379,13 @@ def test_tables_and_summary_on_hand_made_runs():
     assert speed[1] == "median seed reaches +25 % after 6 evaluations"  # 0.08, 0.093, 0.107, 0.12
     text = analysis.summary(runs)
     assert "**f(x0) = 0.080 m** (paper 0.089 m) on the simtwo_humanoid10_mipsd model in the shipped world, without falling" in text
-    assert "improves x0 by 95 % (2942 iterations): **1: inconclusive** (inconclusive at n = 3: +50 [" in text
+    assert ("improves x0 by 95 % (2942 iterations): **1: not testable** (8 walks per seed, fewer than the claim's "
+            "2942 after x0's (here SSA's median improvement +50.0 %))") in text
     assert "Median SSA improvement +50 % (+50 … +50 %) with 8 walks per seed" in text
     assert "**SSA vs SA (ours): inconclusive** (inconclusive at n = 3: +0.02 [" in text
     assert "SSA − SA per seed median +20.0 mm." in text
     assert "walks to the final best per seed: SSA median 8" in text
-    assert "**2: inconclusive**" in text and "counts [0, 1, 2], stopping rule fired in 1 of 3 runs" in text
+    assert "**2: not testable**" in text and "counts [0, 1, 2], stopping rule fired in 1 of 3 runs" in text
     assert "0.5° **inconclusive** (gain +36.0 mm, p = 0.25, n = 3)" in text  # 0.9 x (0.12 - 0.08)
     assert "share of the noiseless gain kept by the bests' noisy walks over x0's, 0.5° 90 %" in text
     assert "**Falls:** 0 of 3 SSA bests fall" in text and "0.120 m in 0.5 s (24.0 cm/s)" in text

@@ -307,18 +307,34 @@ def noise_curve_text(runs: dict, arm: str = "ssa") -> str:
             "walks over x0's, " + ", ".join(f"{d:g}° {100 * v:.0f} %" for d, v in zip(levels, r)))
 
 
+def claim1_walks(runs: dict) -> int:
+    """The fewest walks a seed of the folder's SSA arm made (x0's included)."""
+    return int(np.min(runs["ssa_evaluations"][:, -1]))
+
+
 def verdicts(runs: dict) -> list[Verdict]:
     """Every claim of :mod:`.study` judged on the folder's record (:func:`mjxgait.study.judge`): claim 1 on the
-    improvement of SSA's best within :data:`PAPER_WALKS` walks, SSA vs SA on the paired final bests (not testable
-    without the control), claim 2 on the seeds with one solution, the noise claim once per level of the curve."""
+    improvement of SSA's best within :data:`PAPER_WALKS` walks (not testable where a seed made fewer than x0's and
+    the paper's 2942: the claim is about that budget), SSA vs SA on the paired final bests (not testable without
+    the control), claim 2 on the seeds with one solution (not testable where a run holds one outer iteration: no
+    second solution can be found), the noise claim once per level of the curve."""
     f_x0 = float(runs["f_x0"])
-    out = [judge(CLAIM1, improvement(best_within(runs["ssa_best"], runs["ssa_evaluations"], PAPER_WALKS), f_x0))]
+    imp = improvement(best_within(runs["ssa_best"], runs["ssa_evaluations"], PAPER_WALKS), f_x0)
+    walks = claim1_walks(runs)
+    if walks < 1 + PAPER_ITERATIONS:
+        out = [not_testable(CLAIM1, f"{walks} walks per seed, fewer than the claim's {PAPER_ITERATIONS} after x0's "
+                                    f"(here SSA's median improvement +{np.median(imp):.1f} %)")]
+    else:
+        out = [judge(CLAIM1, imp)]
     if "sa" in arms(runs):
         out.append(judge(CLAIM_SA, runs["ssa_best_f"], runs["sa_best_f"]))
     else:
         out.append(not_testable(CLAIM_SA, "this folder holds no control arm"))
     ns = np.asarray(runs["ssa_n_solutions"])
-    out.append(judge(CLAIM2, int(np.sum(ns == 1)), len(ns)))
+    if int(runs["iterations"]) < 1 + 2 * int(runs["steps"]):
+        out.append(not_testable(CLAIM2, "a run holds one outer iteration: SSA cannot find a second solution"))
+    else:
+        out.append(judge(CLAIM2, int(np.sum(ns == 1)), len(ns)))
     levels, g = noise_gains(runs)
     out += [judge(dataclasses.replace(CLAIM_NOISE, id=f"noise ({d:g}°)", statistic=f"per seed: the mean of its best's "
                                       f"noisy walks minus x0's at {d:g}° servo offsets, m"), row)
@@ -328,14 +344,14 @@ def verdicts(runs: dict) -> list[Verdict]:
 
 def fine_verdicts(runs: dict) -> list[Verdict]:
     """Claim 1 and SSA vs SA judged again on the same x0 and bests walked natively at half the run's timestep
-    (``fine_f``, a run in the converged world), or [] where the folder has no such walks; claim 1 only where the
-    run's walks per seed are within :data:`PAPER_WALKS` (its final best is then its best within them). The
-    other claims are not walked again there."""
+    (``fine_f``, a run in the converged world), or [] where the folder has no such walks; claim 1 only where
+    :func:`verdicts` judges it and the run's walks per seed are within :data:`PAPER_WALKS` (its final best is then
+    its best within them). The other claims are not walked again there."""
     if "fine_f" not in runs:
         return []
     fine = {a: resim(runs, "fine_f", a) for a in arms(runs)}
     out = []
-    if int(np.max(runs["ssa_evaluations"][:, -1])) <= PAPER_WALKS:
+    if 1 + PAPER_ITERATIONS <= claim1_walks(runs) and int(np.max(runs["ssa_evaluations"][:, -1])) <= PAPER_WALKS:
         out.append(judge(CLAIM1, improvement(fine["ssa"], float(resim(runs, "fine_f")))))
     if "sa" in fine:
         out.append(judge(CLAIM_SA, fine["ssa"], fine["sa"]))

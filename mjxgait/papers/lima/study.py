@@ -40,7 +40,8 @@ from mjxgait.study import Arm, Claim, Study, StudyBudget, presets, stats
 from mjxgait.study.runs_file import device, should_run  # noqa: F401  (the notebook's device line and MJXGAIT_RUN)
 
 __all__ = ["BUDGETS", "Budget", "CLAIM1", "CLAIM2", "CLAIMS", "CLAIM_NOISE", "CLAIM_SA", "KEY_SEED", "LEGACY", "REIDENTIFIED",
-           "MARGIN_M", "NOISE_DEG", "NOISE_KEY_SEED", "OUTER", "P2P", "PAPER_F_X0", "PAPER_WALKS", "SD_GUESS_M", "SEEDS",
+           "MARGIN_M", "NOISE_DEG", "NOISE_KEY_SEED", "OUTER", "P2P", "PAPER_F_X0", "PAPER_WALKS", "SD_CLAIM1_GUESS",
+           "SD_GUESS_M", "SEEDS",
            "STUDY", "arms", "budget", "layout", "overrides", "seeds_needed", "tost_power"]
 
 #: the PRNG key of every arm's runs (the same key for SSA and the control: paired seeds)
@@ -169,9 +170,13 @@ SD_GUESS_M = 0.0042
 """The SD of the paired per-seed difference SSA - SA assumed for the power statement before the run: the stored
 runs' (4.2 mm over 6 seeds, 2 ms, the :data:`LEGACY` layout)."""
 
+SD_CLAIM1_GUESS = 11.0
+"""The SD over seeds of SSA's improvement at the paper's layout assumed for claim 1's power statement, percentage
+points: the ``p2p`` pilot's (4 seeds: +80 ... +102 %, fixed before ``p2p20`` ran)."""
 CLAIM1 = Claim("1", "SSA improves x0 by 95 % in 2942 iterations (§4: 0.089 -> 0.174 m)",
                f"per seed: SSA's best within {PAPER_WALKS} walks / f(x0) - 1, % (Wilcoxon against +95 %)",
-               test="wilcoxon", alternative="greater", margin=PAPER_IMPROVEMENT)
+               test="wilcoxon", alternative="greater", margin=PAPER_IMPROVEMENT, effect=10.0 / SD_CLAIM1_GUESS)
+"""The power statement (ours) is at a true improvement 10 points off the claim's, in :data:`SD_CLAIM1_GUESS`."""
 CLAIM_SA = Claim("SSA vs SA", "SSA and plain SA reach the same best at equal walks (§3 compares them nowhere)",
                  f"per seed: SSA's best minus the control's, m, paired; TOST within ±{1000 * MARGIN_M:.2f} mm, "
                  "Hodges-Lehmann 90 % CI", test="equivalence", alternative="two-sided", margin=MARGIN_M,
