@@ -27,7 +27,8 @@ END = "\n<!-- end lima results -->"
 def folders(root: pathlib.Path = ROOT / "notebooks") -> dict[str, pathlib.Path]:
     """The study folders by label (the module docstring)."""
     out = {"shipped": root / "lima"}
-    for label, name in (("converged", "lima-cpu20"), ("fine", "lima-cpu20-fine"), ("p2p", "lima-p2p"), ("p2p20", "lima-p2p20")):
+    labels = (("converged", "lima-cpu20"), ("fine", "lima-cpu20-fine"), ("p2p", "lima-p2p"), ("p2p20", "lima-p2p20"))
+    for label, name in labels:
         if (root / name / "rewalks.npz").exists():  # a complete study: its after stage has run
             out[label] = root / name
     return out
