@@ -47,7 +47,7 @@ SOURCES = {
     "rong2009": lambda: from_folder("notebooks/rong2009/eq7"),
     "niehaus2007": lambda: from_folder("notebooks/niehaus2007/dir180"),
     "hornby2005": hornby_trot,
-    "lima": lambda: from_folder("notebooks/lima/ssa"),
+    "lima": lambda: from_folder("notebooks/lima-p2p20/ssa"),
     "kawai": kawai_throw,
 }
 

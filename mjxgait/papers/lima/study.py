@@ -221,5 +221,7 @@ STUDY = Study(
              "smoke": "44 s wall, 33 s CPU, on a 2-core CPU shared with a long background study (native; the "
                       "re-identified robot at 1 ms; the arms 15 s, the after stage with the noise curve the rest)",
              "cpu20": "27 min 14 s on a 2-core CPU (native, compilation included): SSA 14 min 49 s with some tests "
-                      "beside it, SA 10 min 41 s quiet, the after stage 1 min 31 s"},
+                      "beside it, SA 10 min 41 s quiet, the after stage 1 min 31 s",
+             "p2p20": "50 min 13 s on a 2-core CPU (native, compilation included; about 10 min of it beside tests): "
+                      "the arm 49 min 12 s, the after stage 1 min 1 s"},
     after=_after)
