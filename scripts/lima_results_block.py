@@ -5,8 +5,9 @@ of the folders by label: ``shipped`` is the stored ``notebooks/lima`` (``paper6`
 its 2 ms, another layout, which the block's budget line names); ``converged`` and ``fine`` are the CPU study on the
 robot re-identified at 1 ms, ``notebooks/lima-cpu20`` and ``notebooks/lima-cpu20-fine`` (0.5 ms); ``p2p`` is the
 paper's layout (one chain of 2942 walks) on that robot at 1 ms, ``notebooks/lima-p2p`` (4 seeds) and
-``notebooks/lima-p2p20`` (20 seeds, claim 1's decisive run); each where it is complete
-(its after stage's ``rewalks.npz`` written; a study still running is left out). ``tests/test_lima_study.py`` checks that the page holds the block.
+``notebooks/lima-p2p20`` (20 seeds, claim 1's decisive run); each where it is complete (its after stage's
+``rewalks.npz`` written; a study still running is left out). ``tests/test_lima_study.py`` checks that the page holds
+the block.
 
     python scripts/lima_results_block.py            # rewrite the block in place
     python scripts/lima_results_block.py --check    # exit 1 when the page's block is not the generated one

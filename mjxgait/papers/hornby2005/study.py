@@ -123,7 +123,8 @@ CPU_SEEDS = 6
 _CPU = {"seeds": CPU_SEEDS, "openr_gain_dip": True, "openr_post_fill": 600, "falls_draws": 100, "ers_from": STORED,
         "cmp_seeds": 0, "backend": "native"}
 BUDGETS = presets(
-    Budget, paper={}, full={**_GPU, "cmp_seeds": 0}, gpu=_GPU, cpu=_CPU, **{"cpu-long": {**_CPU, "openr_post_fill": 1500}},
+    Budget, paper={}, full={**_GPU, "cmp_seeds": 0}, gpu=_GPU, cpu=_CPU,
+    **{"cpu-long": {**_CPU, "openr_post_fill": 1500}},
     gpu330={**_GPU, "seeds": 50, "openr_evaluations": 330, "openr_post_fill": 0},
     tiny={**_TINY, "cmp_seeds": 2, "cmp_evaluations": 8, "cmp_duration": 0.3, "cmp_switch_s": 0.2, "cmp_trials": 2,
           "cmp_batch": 2},

@@ -113,9 +113,9 @@ REIDENTIFIED = {"robot": REIDENTIFIED_ROBOT, "interval": REIDENTIFIED_INTERVAL,
 #: 2944 walks (64 chains x 45 steps after x0's walks), 3 per run (8704 walks per seed and arm); "paper-fine": the
 #: same at 0.5 ms (the other timestep of a dt-dependent verdict); "paper-ssa": "paper" without the control;
 #: "cpu20": the CPU study, :data:`SEEDS` seeds per arm, 8 chains x 33 steps per outer iteration (800 walks per
-#: seed and arm, 32 000 walks of 4.9 s; resumable; claim 1 there at 800 walks, fewer than the paper's, which "p2p"
-#: and "paper" give it); "cpu20-fine": the same at 0.5 ms (twice the cost): the two together are the CPU study of
-#: both timesteps, sized for about 2 h on 2 cores;
+#: seed and arm, 32 000 walks of 4.9 s; resumable; claim 1 is not testable there, at fewer walks than the paper's:
+#: "p2p20" and "paper" judge it); "cpu20-fine": the same at 0.5 ms (twice the cost): the two together are the CPU
+#: study of both timesteps, sized for about 2 h on 2 cores;
 #: "p2p": the paper's layout, one chain of 2942 walks, 4 seeds, SSA alone (2943 walks in sequence); "p2p20": the
 #: same at :data:`SEEDS` seeds, claim 1's decisive run (the paper's layout and walks); "paper6": the
 #: stored runs (the identified MIPSD-like robot at its 2 ms, the paper's 2944 walks per seed in the :data:`LEGACY`
