@@ -240,8 +240,9 @@ def _after(budget, out, log=print) -> None:
 STUDY = Study(
     "niehaus2007", BUDGETS, arms, CLAIMS,
     description="SPSO-2006 on the KHR-1: the 2 x 2 swarm study (claim 1) and five walk directions with re-runs",
-    timings={"cpu10": "24 min 5 s through mjxgait study (the five directions, select 160 s, evaluation 293 s; native, "
-                      "early stop) on a 2-core CPU shared with three helpers' jobs, load average 2-7",
+    timings={"cpu10": "14 min 35 s through mjxgait study on a quiet 2-core CPU (the five directions, select 58 s, "
+                      "evaluation 134 s; native, early stop; the committed numbers reproduced array for array); 24 min "
+                      "5 s shared with three helpers' jobs, load average 2-7",
              "claim1": "1 h 8 min through mjxgait study (full-12 16:25, krandom-12 13:40, full-20 19:36, krandom-20 "
                        "18:44; native, early stop, compilation included) on a 2-core CPU shared with other jobs for its "
                        "first 15 min (load average 2-7), then with one small job (load 2)",
