@@ -503,7 +503,6 @@ def test_copy_step_keeps_a_stored_steps_arrays():
         np.testing.assert_array_equal(got[k], want[k])
 
 
-
 def test_the_cpu_study_evolves_both_openr_arms_past_the_papers_post_fill_budget():
     """Issue 37 on the decisive folder (budget ``cpu``, 6 seeds): both OPEN-R arms evolve at least §III's
     evaluations after the fill (330 pace, 600 trot), the median best's change over the last 100 is reported (neither

@@ -312,6 +312,11 @@ def claim1_walks(runs: dict) -> int:
     return int(np.min(runs["ssa_evaluations"][:, -1]))
 
 
+def claim1_testable(runs: dict) -> bool:
+    """Whether every seed made x0's walks and the paper's 2942 (claim 1 is about that budget)."""
+    return claim1_walks(runs) >= 1 + PAPER_ITERATIONS
+
+
 def verdicts(runs: dict) -> list[Verdict]:
     """Every claim of :mod:`.study` judged on the folder's record (:func:`mjxgait.study.judge`): claim 1 on the
     improvement of SSA's best within :data:`PAPER_WALKS` walks (not testable where a seed made fewer than x0's and
@@ -320,12 +325,11 @@ def verdicts(runs: dict) -> list[Verdict]:
     second solution can be found), the noise claim once per level of the curve."""
     f_x0 = float(runs["f_x0"])
     imp = improvement(best_within(runs["ssa_best"], runs["ssa_evaluations"], PAPER_WALKS), f_x0)
-    walks = claim1_walks(runs)
-    if walks < 1 + PAPER_ITERATIONS:
-        out = [not_testable(CLAIM1, f"{walks} walks per seed, fewer than the claim's {PAPER_ITERATIONS} after x0's "
-                                    f"(here SSA's median improvement +{np.median(imp):.1f} %)")]
-    else:
+    if claim1_testable(runs):
         out = [judge(CLAIM1, imp)]
+    else:
+        out = [not_testable(CLAIM1, f"{claim1_walks(runs)} walks per seed, fewer than the claim's {PAPER_ITERATIONS} "
+                                    f"after x0's (here SSA's median improvement +{np.median(imp):.1f} %)")]
     if "sa" in arms(runs):
         out.append(judge(CLAIM_SA, runs["ssa_best_f"], runs["sa_best_f"]))
     else:
@@ -351,7 +355,7 @@ def fine_verdicts(runs: dict) -> list[Verdict]:
         return []
     fine = {a: resim(runs, "fine_f", a) for a in arms(runs)}
     out = []
-    if 1 + PAPER_ITERATIONS <= claim1_walks(runs) and int(np.max(runs["ssa_evaluations"][:, -1])) <= PAPER_WALKS:
+    if claim1_testable(runs) and int(np.max(runs["ssa_evaluations"][:, -1])) <= PAPER_WALKS:
         out.append(judge(CLAIM1, improvement(fine["ssa"], float(resim(runs, "fine_f")))))
     if "sa" in fine:
         out.append(judge(CLAIM_SA, fine["ssa"], fine["sa"]))

@@ -5,8 +5,9 @@ support vs torso distance; against the run's own scores, the transfer between ba
 ``noise_trials`` noisy copies each (:data:`NOISE_DEG`), each alone on the backend the run did not
 use, at half the timestep (a run in the converged world), and on the rigid-joint control model; then
 the best gait of the best seed is reported. Everything goes into ``OUT/rewalks.npz``
-(:data:`.records.REWALKS`), written last: a study cut short here does it again whole. Then the noise curve (:func:`noise_curve`): x0 and every best walked under each servo-offset SD
-of :data:`NOISE_LEVELS_DEG` (ours: the paper names no level), into ``OUT/noise_curve.npz``
+(:data:`.records.REWALKS`), written last: a study cut short here does it again whole. Then the noise
+curve (:func:`noise_curve`): x0 and every best walked under each servo-offset SD of
+:data:`NOISE_LEVELS_DEG` (ours: the paper names no level), into ``OUT/noise_curve.npz``
 (:data:`.records.CURVE`), done once.
 """
 
