@@ -7,9 +7,17 @@ is about 10x slower than native MuJoCo, so this is the fast path on a CPU.
 
 Commands: joint targets (``mjSTATE_CTRL``), equality switches (``mjSTATE_EQ_ACTIVE``, which
 ``mujoco.rollout``'s ``control_spec`` accepts in MuJoCo 3.17) and servo gains (``Command.gain``).
-A rollout cannot change model fields between its steps, so a controller that commands gains is
-simulated one control period per ``mujoco.rollout`` call: before each call the worker rewrites its
-own model copy's position-servo parameters (``gainprm[:, 0] = kp``, ``biasprm[:, 1] = -kp``,
+A rollout cannot change model fields between its steps, so a controller that commands gains runs
+on a *gain model* (:func:`gain_model`) where the gain is a control: each position servo
+``f = clip(kp (u - q), +-f_max)`` becomes the servo ``f_B = u_B - kv qdot`` plus an added actuator
+of affine gain ``f_A = -q u_A`` on the same joint, driven with ``u_B = kp clip(u, ctrlrange)`` and
+``u_A = kp``, and the force clip moved to the joint (``actuatorfrcrange``, which clips the sum):
+the same force (the same products and one commutative sum: the frames are bit for bit those of a
+rewrite of ``gainprm``/``biasprm`` before every control period), in one ``mujoco.rollout`` call
+per walk or early-stop chunk. A robot whose servos are not of that form (or that cannot be rebuilt
+from its MJCF, or whose variants change actuator fields) is simulated one control period per
+``mujoco.rollout`` call instead: before each call the worker rewrites its own model copy's
+position-servo parameters (``gainprm[:, 0] = kp``, ``biasprm[:, 1] = -kp``,
 :func:`mjxgait.sim.commands.with_gain`, as the MJX backend does for its step's model), and the next
 call continues from the full physics state and ``qacc_warmstart`` of the last, exactly as the
 early-stop chunks below do (the same worker pool, so the threads stay busy). Each worker owns a copy
@@ -104,6 +112,75 @@ def _no_autoreset(model: mujoco.MjModel, cached: bool = True) -> mujoco.MjModel:
         return mi
 
 
+_GAIN: "collections.OrderedDict[mujoco.MjModel, tuple | None]" = collections.OrderedDict()
+_SERVO_SENSORS = (mujoco.mjtSensor.mjSENS_ACTUATORPOS, mujoco.mjtSensor.mjSENS_ACTUATORVEL,
+                  mujoco.mjtSensor.mjSENS_ACTUATORFRC)
+
+
+def _servos_are_plain(m: mujoco.MjModel) -> bool:
+    """Whether every actuator of ``m`` is a position servo on its own hinge or slide joint (gear 1, no
+    dynamics, gain ``kp``, bias ``-kp q - kv qdot``, no actuator damping or armature) and no sensor
+    reads an actuator: the form :func:`gain_model` can rewrite with the same forces."""
+    j = m.actuator_trnid[:, 0]
+    gear = np.zeros_like(m.actuator_gear)
+    gear[:, 0] = 1.0
+    return bool(m.nu and m.na == 0
+                and np.all(m.actuator_trntype == mujoco.mjtTrn.mjTRN_JOINT) and len(set(j.tolist())) == m.nu
+                and np.all(np.isin(m.jnt_type[j], (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)))
+                and not np.any(m.jnt_actfrclimited[j]) and np.array_equal(m.actuator_gear, gear)
+                and np.all(m.actuator_dyntype == mujoco.mjtDyn.mjDYN_NONE)
+                and np.all(m.actuator_gaintype == mujoco.mjtGain.mjGAIN_FIXED)
+                and np.all(m.actuator_biastype == mujoco.mjtBias.mjBIAS_AFFINE)
+                and not np.any(m.actuator_gainprm[:, 1:]) and not np.any(m.actuator_biasprm[:, 0])
+                and np.array_equal(m.actuator_biasprm[:, 1], -m.actuator_gainprm[:, 0])
+                and not np.any(m.actuator_biasprm[:, 3:]) and not np.any(m.actuator_damping)
+                and not np.any(m.actuator_armature) and not np.any(m.actuator_delay)
+                and not np.any(np.isin(m.sensor_type, _SERVO_SENSORS)))
+
+
+def gain_model(robot) -> tuple[mujoco.MjModel, np.ndarray, np.ndarray] | None:
+    """The robot's model with each servo's gain as a control (see the module docstring), auto-reset
+    off, and the original servos' ctrlrange (lower, upper) (nu,) to clip the targets with; None where
+    the servos are not plain (:func:`_servos_are_plain`) or the robot is not
+    :attr:`~mjxgait.robots.Robot.rebuildable`. Actuators ``0..nu-1`` are the servos (control
+    ``kp u``), ``nu..2nu-1`` the added ones (control ``kp``); every other model field is the
+    robot's. Cached per model."""
+    m = robot.model
+    with _DATA_LOCK:
+        if m in _GAIN:
+            _GAIN.move_to_end(m)
+            return _GAIN[m]
+    out = None
+    if robot.rebuildable and _servos_are_plain(m):
+        spec = robot.spec()
+        for i, a in enumerate(list(spec.actuators)):
+            joint = spec.joint(a.target)
+            if m.actuator_forcelimited[i]:
+                joint.actfrclimited = mujoco.mjtLimited.mjLIMITED_TRUE
+                joint.actfrcrange = m.actuator_forcerange[i]
+            a.gainprm[:3], a.biasprm[:3] = [1.0, 0.0, 0.0], [0.0, 0.0, m.actuator_biasprm[i, 2]]  # u_B - kv qdot
+            spec.add_actuator(trntype=mujoco.mjtTrn.mjTRN_JOINT, target=a.target, gaintype=mujoco.mjtGain.mjGAIN_AFFINE,
+                              gainprm=[0.0, -1.0] + [0.0] * 8, biastype=mujoco.mjtBias.mjBIAS_NONE)
+            for a2 in (a, spec.actuators[-1]):
+                a2.ctrllimited = a2.forcelimited = mujoco.mjtLimited.mjLIMITED_FALSE
+                a2.inheritrange = 0.0
+        lo, hi = m.actuator_ctrlrange.T.copy()
+        limited = m.actuator_ctrllimited.astype(bool)
+        lo, hi = np.where(limited, lo, -np.inf), np.where(limited, hi, np.inf)
+        kp = m.actuator_gainprm[:, 0]
+        for k, key in zip(range(m.nkey), spec.keys):
+            key.ctrl = np.concatenate([kp * np.clip(m.key_ctrl[k], lo, hi), kp])
+        g = spec.compile()
+        g.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
+        full = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        out = (g, lo, hi) if mujoco.mj_stateSize(g, full) == mujoco.mj_stateSize(m, full) else None
+    with _DATA_LOCK:
+        _GAIN[m] = out
+        while len(_GAIN) > _DATA_MODELS:
+            _GAIN.popitem(last=False)
+    return out
+
+
 def frames(sim, params: jax.Array, ctrl_offset: jax.Array | None, variants, qvel0: jax.Array,
            layout: Layout) -> jax.Array:
     """Frames (n, steps + 1, layout.width) of n candidates (shapes as in the MJX backend)."""
@@ -155,14 +232,24 @@ def _host_rollout(sim, layout: Layout, variant_names, has_eq: bool, has_gain: bo
     n = ctrl.shape[0]
     nthread = sim.native_threads or os.cpu_count() or 1
     datas = _thread_datas(m, nthread)
-    models = _no_autoreset(m)
-    if variant_names:
-        models = []
+
+    def copies(base):
+        out = []
         for i in range(n):
-            mi = _no_autoreset(m, cached=False)
+            mi = copy.copy(base) if base is not m else _no_autoreset(m, cached=False)
             for name, vals in zip(variant_names, values):
                 getattr(mi, name)[...] = vals[i]
-            models.append(mi)
+            out.append(mi)
+        return out
+
+    models = copies(m) if variant_names else _no_autoreset(m)
+    sim_models, sim_datas = models, datas  # what the rollout steps (frame 0 is read from `models`)
+    gm = None if gain is None or any(k.startswith("actuator_") for k in variant_names) else gain_model(robot)
+    if gm is not None:  # the gain as a control: [kp clip(u), kp] (module docstring)
+        g, lo, hi = gm
+        kp = rows(gain, 2)
+        ctrl, gain = np.concatenate([kp * np.clip(ctrl, lo, hi), kp], axis=-1), None
+        sim_models, sim_datas = (copies(g) if variant_names else g), _thread_datas(g, nthread)
 
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     d = initial_state(robot, m, np.zeros(m.nv), datas[0])
@@ -193,11 +280,11 @@ def _host_rollout(sim, layout: Layout, variant_names, has_eq: bool, has_gain: bo
             fell = functools.partial(_host_fell, layout, sim.fall_height * robot.stand_height,
                                      float(np.deg2rad(sim.fall_tilt_deg)))
             chunk = max(1, round(EARLY_STOP_CHUNK_S / robot.control_period))
-        fr = _rollout_until_fallen(models, datas, initial, warmstart, controls, int(control_spec), robot.substeps,
+        fr = _rollout_until_fallen(sim_models, sim_datas, initial, warmstart, controls, int(control_spec), robot.substeps,
                                    chunk, layout, fell, None if gain is None else rows(gain, 2))
     else:
         # the warm start is given explicitly: otherwise each thread's last rollout would leak into the next
-        state, sensordata = mj_rollout.rollout(models, datas, initial, controls, control_spec=int(control_spec),
+        state, sensordata = mj_rollout.rollout(sim_models, sim_datas, initial, controls, control_spec=int(control_spec),
                                                persistent_pool=True, initial_warmstart=warmstart)
         idx = np.arange(robot.substeps - 1, state.shape[1], robot.substeps)
         fr = layout.gather(state[:, idx, 1: 1 + m.nq], sensordata[:, idx], 1.0)
