@@ -122,5 +122,6 @@ STUDY = Study("kawai", BUDGETS, steps, claims=CLAIMS,
               description="freeze-and-release throw timing: landscapes, Fig. 6 bars offline, live runs (Kawai et al. 2012)",
               timings={"smoke": "49 s on a 2-core CPU shared with other jobs (native, compile cache warm)",
                        "tiny": "181 s on a 2-core CPU shared with other jobs (native, compile cache warm)",
-                       "paper": "about 39 min on a 2-core CPU shared with other jobs (native; the stored runs, made in "
-                                "three parts of 14, 13 and 12 min)"})
+                       "paper": "3 min 10 s on a quiet 2-core CPU through mjxgait study (native, compilation "
+                                "included; its README blocks equal the stored runs', which took about 39 min in three "
+                                "parts with an earlier version, shared with other jobs)"})
