@@ -49,6 +49,13 @@ Backends (every rollout starts from the robot's home keyframe):
                     the batch's simulated time that lies after its falls) and ``scores_identical``:
                     ``exp.problem.evaluate`` of the batch's search vectors gives the same scores bit for
                     bit with and without the early stop;
+* ``native_gain_rewrite`` (an experiment that commands servo gains, hornby2005's OPEN-R gait): the
+                    ``mujoco_native`` row with the gain model off, each candidate simulated one control
+                    period per ``mujoco.rollout`` call after rewriting its servo parameters (the path a
+                    robot whose servos the gain model cannot express takes); the row also times the
+                    gain model's rollout of the same batch in the same process (``gain_model_wall_s``)
+                    and records ``speedup`` = wall_s / gain_model_wall_s and ``frames_identical`` (the
+                    two paths' frames bit for bit);
 * ``warp_raw``, ``warp_rollout``, ``warp_loop``: the same three rows on MuJoCo Warp through MJX
                     (``mjx.put_model(m, impl="warp")``; the simulator's ``backend="warp"``), which
                     runs its kernels batched over all vmapped rollouts (needs ``mjxgait[warp]``);
@@ -100,11 +107,12 @@ import time
 from collections.abc import Callable
 from typing import NamedTuple
 
-ALL_BACKENDS = ("mjx_raw", "mjx_rollout", "loop", "loop_native", "mujoco_native", "native_early_stop", "naive",
+ALL_BACKENDS = ("mjx_raw", "mjx_rollout", "loop", "loop_native", "mujoco_native", "native_early_stop",
+                "native_gain_rewrite", "naive",
                 "warp_raw", "warp_rollout", "warp_loop")
 MJX_BACKENDS = ("mjx_raw", "mjx_rollout", "loop", "loop_native", "warp_raw", "warp_rollout", "warp_loop")  # rows at --batches
 WARP_BACKENDS = ("warp_raw", "warp_rollout", "warp_loop")  # MuJoCo Warp through MJX (impl="warp")
-NATIVE_BACKENDS = ("loop_native", "mujoco_native", "native_early_stop", "naive")  # rows on the native experiment
+NATIVE_BACKENDS = ("loop_native", "mujoco_native", "native_early_stop", "native_gain_rewrite", "naive")  # rows on the native experiment
 NAIVE_MEASURED = 32
 KAWAI_MIN_DURATION = 0.8  # s: KawaiConfig.check (the ball must land)
 HORNBY_SWITCH_S = 1.0  # s: Hornby2005Config.switch_s (§III: one second)
@@ -385,6 +393,22 @@ def measure(robot_name: str, batch: int, backend: str, duration: float, iteratio
         first, warm, out, fields = _early_stop_row(robot_name, exp, batch, repeats)
         total = batch * steps  # the full-length rollout's physics steps: the throughput the early stop buys
         row.update(fields, invalid_fraction=float(jnp.mean(out.unstable)))
+    elif backend == "native_gain_rewrite":
+        if simulator.command_shape(space.full_dim).gain is None:
+            raise Unsupported(f"{exp.name} commands no servo gains (Command.gain): there is no rewrite to time")
+        from mjxgait.sim import native_backend
+
+        x = _candidates(space, batch)
+        _, fast_wall, fast = _timed(simulator.record, x, repeats=repeats)
+        gain_model = native_backend.gain_model
+        native_backend.gain_model = lambda robot: None  # this process only, undone below
+        try:
+            first, warm, slow = _timed(simulator.record, x, repeats=repeats)
+        finally:
+            native_backend.gain_model = gain_model
+        total = batch * steps
+        row.update(gain_model_wall_s=fast_wall, speedup=warm / fast_wall,
+                   frames_identical=bool(jnp.array_equal(fast, slow, equal_nan=True)), invalid_fraction=None)
     elif backend in ("mjx_rollout", "mujoco_native", "warp_rollout"):
         fn = jax.jit(simulator.rollout)
         first, warm, out = _timed(fn, _candidates(space, batch), repeats=repeats)
@@ -410,7 +434,7 @@ def measure(robot_name: str, batch: int, backend: str, duration: float, iteratio
 
     if backend != "naive":
         compile_s = max(first - warm, 0.0)
-    if backend in ("mujoco_native", "native_early_stop", "loop_native"):
+    if backend in ("mujoco_native", "native_early_stop", "native_gain_rewrite", "loop_native"):
         device = cpu if dev.platform == "cpu" else f"{cpu} + {dev.device_kind}"
     stats = dev.memory_stats() if dev.platform != "cpu" else None
     if stats and "peak_bytes_in_use" in stats:
@@ -553,7 +577,7 @@ def print_table(rows: list[dict]) -> None:
     ratios = [("mjx_rollout", "mjx_raw", False), ("loop", "mjx_raw", False), ("loop", "mjx_rollout", False),
               ("mujoco_native", "mjx_rollout", True), ("loop_native", "loop", True),
               ("mujoco_native", "naive", False), ("native_early_stop", "mujoco_native", False),
-              ("warp_raw", "mjx_raw", False),
+              ("mujoco_native", "native_gain_rewrite", False), ("warp_raw", "mjx_raw", False),
               ("warp_rollout", "mjx_rollout", False), ("warp_loop", "loop", False)]
     lines = []
     for robot, batch in sorted({(r, b) for r, b, _ in speed}):

@@ -120,3 +120,14 @@ def test_native_early_stop_row_times_the_walking_batch_and_checks_the_scores(ben
     assert row["cpu_cost_vs_walking"] == pytest.approx(row["cpu_s"] / row["walking_cpu_s"])
     assert row["physics_steps"] == 8 * row["physics_steps_per_rollout"]  # counted at full length
     assert row["device"].startswith("cpu (")
+
+
+def test_native_gain_rewrite_row_times_both_paths_and_checks_the_frames(bench):
+    """The servo-gain row (hornby2005's OPEN-R trot, gain dip every control period): the per-period
+    rewrite and the gain model timed in one process with the same frames bit for bit; an experiment
+    that commands no gains is refused, naming why."""
+    row = bench.measure("sony_openr", 4, "native_gain_rewrite", 0.6, 1, 1)
+    assert row["frames_identical"] is True
+    assert row["speedup"] == pytest.approx(row["wall_s"] / row["gain_model_wall_s"])
+    with pytest.raises(bench.Unsupported, match="no servo gains"):
+        bench.measure("aibo_ers7", 4, "native_gain_rewrite", 0.4, 1, 1)

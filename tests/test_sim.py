@@ -350,8 +350,8 @@ def test_native_gain_commands_follow_each_step_and_keep_threads_apart(aibo, monk
     """Native gain commands: kp changing mid-walk (limp for the first 0.25 s, stiff after) differs
     from both constant gains; the result does not depend on the thread count or the batch, nor on
     early stop; the gain model (the gain as a control, one rollout call per walk) gives the frames
-    of the per-period rewrite of the servo parameters bit for bit, with early stop and with a
-    variant; a non-finite gain falls back to the model's kp and flags the walk unstable."""
+    of the per-period rewrite of the servo parameters bit for bit, with early stop and with
+    variants (floor friction, targets offset beyond the joint range); a non-finite gain falls back to the model's kp and flags the walk unstable."""
     kp = jnp.asarray(aibo.model.actuator_gainprm[:, 0], jnp.float32)
     pose = jnp.asarray(aibo.default_pose, jnp.float32)
     ctrl = lambda p, t: sim.Command(ctrl=pose, gain=jnp.where(t < p[0], p[1], 1.0) * kp)  # noqa: E731
@@ -367,15 +367,18 @@ def test_native_gain_commands_follow_each_step_and_keep_threads_apart(aibo, monk
     np.testing.assert_array_equal(np.asarray(stop.rollout(x).min_height), h)
     assert bool(S.rollout(jnp.array([[0.25, jnp.nan]])).unstable[0])  # a NaN gain: flagged, not simulated
     floor = aibo.model.geom("floor").id
-    fr = np.repeat(aibo.model.geom_friction[None], 4, axis=0)
-    fr[:, floor, 0] = [0.4, 0.7, 1.0, 1.3]
-    variant = {"geom_friction": jnp.asarray(fr, jnp.float32)}
-    runs = [(S, None), (stop, None), (stop, variant)]
-    fast = [np.asarray(s.record(x, variants=v)) for s, v in runs]
+    fr = np.repeat(aibo.model.geom_friction[None], 5, axis=0)
+    fr[:, floor, 0] = [0.4, 0.7, 1.0, 1.3, 1.0]
+    off = np.zeros((5, aibo.nu), np.float32)
+    off[4] = 3.0  # targets beyond every joint's range at 5 % of kp (no force clip): the ctrlrange clips them
+    variant = {"geom_friction": jnp.asarray(fr, jnp.float32), "ctrl_offset": jnp.asarray(off)}
+    x5 = jnp.concatenate([x, jnp.array([[1.0, 0.05]])])
+    runs = [(S, x, None), (stop, x, None), (stop, x5, variant)]
+    fast = [np.asarray(s.record(xs, variants=v)) for s, xs, v in runs]
     assert native_backend.gain_model(aibo) is not None
     monkeypatch.setattr(native_backend, "gain_model", lambda robot: None)  # the per-period rewrite
-    for (s, v), f in zip(runs, fast):
-        np.testing.assert_array_equal(np.asarray(s.record(x, variants=v)), f)
+    for (s, xs, v), f in zip(runs, fast):
+        np.testing.assert_array_equal(np.asarray(s.record(xs, variants=v)), f)
 
 
 # --- foot contact agrees with MuJoCo's own contact list ---------------------------------------------

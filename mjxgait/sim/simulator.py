@@ -13,8 +13,8 @@ Two backends produce frames of the same layout, from the same initial state
 
 * ``"mjx"`` (:mod:`mjxgait.sim.mjx_backend`) — MuJoCo MJX, pure JAX, traced into the caller's jit;
 * ``"native"`` (:mod:`mjxgait.sim.native_backend`) — multithreaded native MuJoCo through a
-  ``jax.pure_callback``, for open-loop controllers (servo gain commands are simulated one control
-  period per ``mujoco.rollout`` call).
+  ``jax.pure_callback``, for open-loop controllers (servo gain commands become controls of a
+  rebuilt model, :func:`mjxgait.sim.native_backend.gain_model`).
 
 ``backend="auto"`` (:meth:`Simulator.resolve_backend`) picks native MuJoCo on a CPU and MuJoCo Warp
 (``"warp"``) on one GPU, and MJX-JAX (``"mjx"``) wherever the rollout needs what the chosen one cannot
