@@ -465,8 +465,9 @@ def test_stored_verdicts_on_rewalked_speed():
 
 def test_cpu_and_gpu_presets_count_the_budget_after_the_fill_and_fit_the_estimate():
     """``cpu``: both OPEN-R arms 600 evaluations after the fill with the dip, the falls step, the ERS-110 runs and
-    Table VI copied from the stored folder, no batch comparison; its seeds are the most whose estimated wall time
-    (middle) fits 2 h, at least claim 1's power-calculated seeds. ``gpu``: the paper's 100 seeds, the same evolution."""
+    Table VI copied from the stored folder, no batch comparison; its seeds are at least claim 1's power-calculated
+    seeds, and the decisive ``cpu4000`` (the same at 4000 after the fill) is estimated within 2 h, at twice the
+    evaluations not. ``gpu``: the paper's 100 seeds, the same evolution."""
     import dataclasses as dc
 
     cpu, gpu = study.budget("cpu"), study.budget("gpu")
@@ -478,10 +479,10 @@ def test_cpu_and_gpu_presets_count_the_budget_after_the_fill_and_fit_the_estimat
             by["openr-pace"].params["gain_dip"], by["openr-pace"].params["backend"]) == (600, 320, 120, True, "native")
     assert all(by[n].fn is steps.copy_step and by[n].walks == 0 for n in ("ers110", "ers110-seeded", "table6"))
     assert by["openr-pace"].walks == cpu.seeds * (80 * 16 * 3 + 3) and by["falls"].params["draws"] == 100
-    hours = lambda b: study.estimated_cpu_s(b)[1] / 3600
-    assert hours(cpu) <= study.CPU_HOURS < hours(dc.replace(cpu, seeds=cpu.seeds + 1))
-    low, mid, high = study.estimated_cpu_s(cpu)
-    assert low < mid < high and study.estimated_cpu_s(dc.replace(cpu, openr_gain_dip=False))[2] < low
+    hours = lambda b: study.estimated_cpu_s(b) / 3600  # noqa: E731
+    decisive = study.budget("cpu4000")
+    assert dc.replace(decisive, openr_post_fill=600) == cpu and hours(cpu) < hours(decisive)
+    assert hours(decisive) <= study.CPU_HOURS < hours(dc.replace(decisive, openr_post_fill=8000))
     need = study.seeds_for_claims()
     assert need["1"] <= cpu.seeds and need["4"] > 100  # claim 4's 0.2 SD needs some 200 seeds
     assert study.power_at(cpu.seeds)["1"] > 0.9 and study.power_at(cpu.seeds)["4"] < 0.1
@@ -489,7 +490,7 @@ def test_cpu_and_gpu_presets_count_the_budget_after_the_fill_and_fit_the_estimat
     ov = steps.overrides(7.0, 1.0, 3, 30, 10, 200, True, 600, 320)
     assert ov["iterations"] == 80 and ov["post_fill"] == 600
     assert "post_fill" not in steps.overrides(7.0, 1.0, 3, 30, 10, 200)
-    assert "estimated" in study.STUDY.timings["cpu"]
+    assert "estimated" in study.STUDY.timings["cpu"] and "quiet" in study.STUDY.timings["cpu-long"]
 
 
 def test_copy_step_keeps_a_stored_steps_arrays():

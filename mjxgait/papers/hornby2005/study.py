@@ -117,14 +117,15 @@ _TINY = {"seeds": 2, "openr_evaluations": 8, "openr_duration": 0.3, "openr_switc
          "ers_duration": 0.3, "ers_switch_s": 0.2, "ers_trials": 1, "ers_population": 6, "ers_batch": 2,
          "openr_post_fill": 4, "pace_fill_draws": 12, "trot_fill_draws": 6, "falls_draws": 2}
 CPU_SEEDS = 6
-"""The cpu preset's OPEN-R seeds per arm: the most whose :func:`estimated_cpu_s` (middle) fits :data:`CPU_HOURS`
-(tests/test_hornby2005_study.py checks it); claim 1's power calculation asks for 4 (:func:`seeds_for_claims`), and
-6 is the fewest at which a two-sided Wilcoxon test (claims 4, 5) can reach p < 0.05."""
+"""The CPU presets' OPEN-R seeds per arm, from the power calculation: claim 1 asks for 4 (:func:`seeds_for_claims`),
+and 6 is the fewest at which a two-sided Wilcoxon test (claims 4, 5, 9) can reach p < 0.05; the decisive
+``cpu4000`` study fits :data:`CPU_HOURS` at them (:func:`estimated_cpu_s`; tests/test_hornby2005_study.py checks
+both)."""
 _CPU = {"seeds": CPU_SEEDS, "openr_gain_dip": True, "openr_post_fill": 600, "falls_draws": 100, "ers_from": STORED,
         "cmp_seeds": 0, "backend": "native"}
 BUDGETS = presets(
     Budget, paper={}, full={**_GPU, "cmp_seeds": 0}, gpu=_GPU, cpu=_CPU,
-    **{"cpu-long": {**_CPU, "openr_post_fill": 1500}},
+    **{"cpu-long": {**_CPU, "openr_post_fill": 1500}}, cpu4000={**_CPU, "openr_post_fill": 4000},
     gpu330={**_GPU, "seeds": 50, "openr_evaluations": 330, "openr_post_fill": 0},
     tiny={**_TINY, "cmp_seeds": 2, "cmp_evaluations": 8, "cmp_duration": 0.3, "cmp_switch_s": 0.2, "cmp_trials": 2,
           "cmp_batch": 2},
@@ -137,9 +138,10 @@ job), no batch comparison; ``gpu``: the GPU job (OPEN-R 100 seeds, the paper's, 
 evaluations after the fill, the falls step's 100 draws each; ERS-110 10 x 500, the batch comparison); ``cpu``: the
 OPEN-R study on a 2-core CPU (native) in about 2 hours: pace and trot :data:`CPU_SEEDS` seeds x 600 evaluations after
 the fill with the dip, the falls step, the ERS-110 runs and Table VI copied from the stored folder (nothing of them
-simulated), no batch comparison (measured: 1 h 58 min; neither arm converged by its 600th evaluation after the
-fill); ``cpu-long``: ``cpu`` at 1500 evaluations after the fill, for convergence (about 4 h 30 min from the ``cpu``
-run's 58 min per arm, so two or three sessions, resumable); ``gpu330``: the 330 s of GPU time issue 24 had (OPEN-R 50 x 330, §III: the pace reached 1020
+simulated), no batch comparison (measured: 1 h 58 min with the per-period gain rewrite, before the native gain
+model; neither arm converged by its 600th evaluation after the fill); ``cpu-long``: ``cpu`` at 1500 evaluations
+after the fill (25 min; not converged either); ``cpu4000``: ``cpu`` at 4000 after the fill, the decisive OPEN-R
+study (the same seeds and keys, so its first 1500 evaluations are ``cpu-long``'s); ``gpu330``: the 330 s of GPU time issue 24 had (OPEN-R 50 x 330, §III: the pace reached 1020
 cm/min after 330); ``tiny``: every step at a CPU test budget; ``smoke``: ``tiny`` without the batch comparison."""
 
 
@@ -186,31 +188,18 @@ def steps(b: Budget) -> list[Step]:
     return out
 
 
-# --- the seeds (power at each claim's effect, ``../shared/STUDY_RULES.md`` rule 4) and the cpu preset's cost ---------
+# --- the seeds (power at each claim's effect, ``../shared/STUDY_RULES.md`` rule 4) and the CPU presets' cost -----
 CPU_HOURS = 2.0
-STORED_S_PER_WALK = (617.0 + 653.0) / (2 * 20 * (17 * 16 * 3 + 3))
-"""Wall s per simulated OPEN-R walk of the stored runs (pace 617 s + trot 653 s, 20 seeds x 17 iterations x 16 asked x
-3 trials + 3 re-walks each; a 2-core CPU shared with other jobs, native, no gain dip, compilation included)."""
-DIP_RATIO_WALL = 0.255 / 0.114
-"""Wall time of an OPEN-R walk with eq. 1's gain dip over one without, in the whole evaluation (trial scoring
-included): 96 trot walks each way after compilation, native, the same 2-core CPU under the same load (load average
-6, issue 37's session): 24.5 s vs 10.9 s."""
-DIP_RATIO_SIM = 0.11 / 0.02
-"""The same ratio of the simulation alone, CPU s per 8 s walk, one thread (docs/performance.md): the upper bound."""
-OVERHEAD_S = 300.0
-"""Compilations and the bests' walks on MJX (the transfer), a guess from the stored steps' logs."""
+S_PER_WALK = (753.5 + 707.9) / (48978 + 45522)
+"""Wall s per simulated OPEN-R walk (1 s + 7 s with eq. 1's gain dip, trial scoring and compilation included):
+the ``cpu-long`` run, pace 753.5 s for 48 978 walks and trot 707.9 s for 45 522, native MuJoCo on a 2-core CPU
+(quiet but for a one-minute benchmark and a few niced tests)."""
 
 
-def estimated_cpu_s(b: Budget) -> tuple[float, float, float]:
-    """An **estimate**, not a measurement, of the wall s ``b``'s OPEN-R steps and falls step take on a 2-core CPU
-    under the load the stored runs had (native): (low, middle, high). Per walk the stored runs'
-    :data:`STORED_S_PER_WALK`, times the dip's cost where ``b`` sends it (low: :data:`DIP_RATIO_WALL`, high:
-    :data:`DIP_RATIO_SIM`, middle: their mean), plus :data:`OVERHEAD_S`; copied steps cost nothing. A busier
-    machine takes longer in proportion (the dip ratio was measured at about 3x the stored runs' per-walk time)."""
-    walks = sum(openr_walks(b, e) for e in EXPS[:2]) + 2 * b.falls_draws
-    lo_r, hi_r = (DIP_RATIO_WALL, DIP_RATIO_SIM) if b.openr_gain_dip else (1.0, 1.0)
-    lo, hi = walks * STORED_S_PER_WALK * lo_r + OVERHEAD_S, walks * STORED_S_PER_WALK * hi_r + OVERHEAD_S
-    return lo, 0.5 * (lo + hi), hi
+def estimated_cpu_s(b: Budget) -> float:
+    """An **estimate** of the wall s ``b``'s OPEN-R steps and falls step take on a 2-core CPU (native): their walks
+    times :data:`S_PER_WALK`; copied steps cost nothing."""
+    return (sum(openr_walks(b, e) for e in EXPS[:2]) + 2 * b.falls_draws) * S_PER_WALK
 
 
 def seeds_for_claims(power: float = 0.8, max_n: int = 500) -> dict[str, int | None]:
@@ -234,20 +223,19 @@ def power_at(n: int) -> dict[str, float]:
 
 
 def _hm(s: float) -> str:
-    return f"{int(s // 3600)} h {int(round(s % 3600 / 60)):02d} min"
-
-
-_LO, _MID, _HI = estimated_cpu_s(BUDGETS["cpu"])
+    return f"{int(s // 3600)} h {int(round(s % 3600 / 60)):02d} min" if s >= 3600 else f"{int(round(s / 60))} min"
 
 
 STUDY = Study("hornby2005", BUDGETS, steps, claims=CLAIMS,
               description="steady-state EA on the OPEN-R (pace, trot) and the ERS-110 (regular, obstructed, seeded), "
                           "Table VI, batch 1 vs B",
               timings={"paper": "about 1 h 30 min on a 2-core CPU shared with other jobs (native; the stored runs)",
-             "cpu": "1 h 58 min through mjxgait study (pace 58 min, trot 59 min, falls 56 s; native, compilation "
-                    f"included) on a 2-core CPU shared for about half an hour with other jobs; estimated {_hm(_MID)} "
-                    f"({_hm(_LO)} - {_hm(_HI)}) before the run",
-                       "cpu-long": "not run: about 4 h 30 min on a 2-core CPU, from the cpu run's 58 min per arm "
-                                   "(fill and 600 evaluations after it) scaled to 1500 after it",
+                       "cpu": "1 h 58 min through mjxgait study on a 2-core CPU shared for about half an hour with "
+                              "other jobs (pace 58 min, trot 59 min, falls 56 s; native, compilation included), with "
+                              "the per-period gain rewrite; estimated "
+                              f"{_hm(estimated_cpu_s(BUDGETS['cpu']))} with the gain model",
+                       "cpu-long": "25 min 2 s through mjxgait study on a 2-core CPU, quiet but for a one-minute "
+                                   "benchmark and a few niced tests (pace 12 min 47 s, trot 11 min 59 s, falls 10 s; "
+                                   "native, compilation included)",
                        "smoke": "62 s on a 2-core CPU shared with other jobs, load average 1-2 (159 s at load 7; "
                                 "native, compile cache warm)"})
