@@ -12,9 +12,10 @@ on a *gain model* (:func:`gain_model`) where the gain is a control: each positio
 ``f = clip(kp (u - q), +-f_max)`` becomes the servo ``f_B = u_B - kv qdot`` plus an added actuator
 of affine gain ``f_A = -q u_A`` on the same joint, driven with ``u_B = kp clip(u, ctrlrange)`` and
 ``u_A = kp``, and the force clip moved to the joint (``actuatorfrcrange``, which clips the sum):
-the same force (the same products and one commutative sum: the frames are bit for bit those of a
-rewrite of ``gainprm``/``biasprm`` before every control period), in one ``mujoco.rollout`` call
-per walk or early-stop chunk. A robot whose servos are not of that form (or that cannot be rebuilt
+the same force (for a servo without kv, as every shipped model's, the same products and one
+commutative sum: the frames are bit for bit those of a rewrite of ``gainprm``/``biasprm`` before
+every control period; with kv the sum is taken in another order, equal to rounding), in one
+``mujoco.rollout`` call per walk or early-stop chunk. A robot whose servos are not of that form (or that cannot be rebuilt
 from its MJCF, or whose variants change actuator fields) is simulated one control period per
 ``mujoco.rollout`` call instead: before each call the worker rewrites its own model copy's
 position-servo parameters (``gainprm[:, 0] = kp``, ``biasprm[:, 1] = -kp``,
