@@ -165,7 +165,7 @@ def test_the_hornby2005_page_has_its_claims_table_and_a_figure(site):
     assert len(claims) == 1, [t[0] for t in page.tables]
     rows = claims[0][1:]
     assert len(rows) == 10 and [r[0].split(")")[0] for r in rows] == [f"({i}" for i in range(1, 11)]
-    block = analysis.readme_text(records.load_runs(ROOT / "notebooks" / "hornby2005-cpu"))
+    block = analysis.readme_text(records.load_runs(ROOT / analysis.DECISIVE))
     stored = [line.rstrip(" |").split("|")[-1].strip().strip("*") for line in block.splitlines() if line.startswith("| (")]
     assert [r[-1] for r in rows] == stored  # the verdicts the stored runs give, as rendered
     figures = [i for i in page.images if "_images/hornby2005-" in i.get("src", "")]

@@ -17,7 +17,7 @@ from mjxgait.study import arms as arms_
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 STORED = ROOT / "notebooks" / "hornby2005"
 #: the decisive study folder (the ``cpu`` budget), which the page's block and the notebook are made from
-DECISIVE = ROOT / "notebooks" / "hornby2005-cpu"
+DECISIVE = ROOT / A.DECISIVE
 NOTEBOOK = ROOT / "notebooks" / "hornby2005.ipynb"
 
 
@@ -184,7 +184,7 @@ def _markdown_outputs(path) -> list[str]:
 
 def test_stored_runs_give_the_committed_notebooks_tables_and_verdicts():
     """Every table, claim section and the summary of the committed notebook, recomputed from its
-    study folder (the ``cpu`` study) by the study's functions (the notebook's own cells are thin calls of them)."""
+    study folder (the ``cpu4000`` study) by the study's functions (the notebook's own cells are thin calls of them)."""
     runs = records.load_runs(DECISIVE)
     exps = A.experiment_runs(runs)
     t6 = A.table6_stats(runs, exps["ers110"]["best"].shape[0], exps["ers110-obstructed"]["best"].shape[0])
@@ -349,7 +349,7 @@ def test_smoke_study_runs_every_step_into_a_folder_the_analysis_reads(tmp_path):
 
 def test_readme_section_holds_the_stored_runs_results():
     """The hornby2005 page (docs/papers/hornby2005.md) carries the claims table generated from the stored runs
-    (:func:`A.readme_text`), so its numbers and verdicts are those of the decisive study folder notebooks/hornby2005-cpu/."""
+    (:func:`A.readme_text`), so its numbers and verdicts are those of the decisive study folder (:data:`A.DECISIVE`)."""
     from docs_text import page
     section = page("papers/hornby2005")
     block = A.readme_text(records.load_runs(DECISIVE))
@@ -504,17 +504,17 @@ def test_copy_step_keeps_a_stored_steps_arrays():
         np.testing.assert_array_equal(got[k], want[k])
 
 
-def test_the_cpu_study_evolves_both_openr_arms_past_the_papers_post_fill_budget():
-    """Issue 37 on the decisive folder (budget ``cpu``, 6 seeds): both OPEN-R arms evolve at least §III's
-    evaluations after the fill (330 pace, 600 trot), the median best's change over the last 100 is reported (neither
-    arm is under the 10 cm/min bar at 600), claim 6 counts torso falls of the draws, and claim 1 stays not testable
-    on the pace's world check."""
+def test_the_decisive_study_evolves_both_openr_arms_past_the_papers_post_fill_budget():
+    """Issue 37 on the decisive folder (budget ``cpu4000``, 6 seeds): both OPEN-R arms evolve at least §III's
+    evaluations after the fill (330 pace, 600 trot); the median best's change over the last 100 is under the 10 cm/min
+    bar for the pace and not for the trot; claim 6 counts torso falls of the draws, and claim 1 stays not testable on
+    the pace's world check."""
     runs = records.load_runs(DECISIVE)
     exps = A.experiment_runs(runs)
-    for arm, paper in (("openr-pace", 330), ("openr-trot", 600)):
-        assert A.fill_counts(exps[arm])[1].min() >= paper, arm
+    for arm, paper, converged in (("openr-pace", 330, True), ("openr-trot", 600, False)):
+        assert A.fill_counts(exps[arm])[1].min() >= max(paper, 4000), arm
         c = A.convergence(exps[arm])
-        assert not c.converged and c.change > 10.0, arm
+        assert c.converged is converged and (c.change < 10.0) is converged, arm
     v6 = A.verdict_6(exps, runs)
     assert v6.verdict == "holds" and v6.n == 100
     assert A.verdict_1(exps).verdict == "not testable" and A.verdict_4(exps).verdict == "not testable"

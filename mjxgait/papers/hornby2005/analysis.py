@@ -35,6 +35,9 @@ EXPS = ("hornby2005-openr-pace", "hornby2005-openr-trot", "hornby2005-ers110", "
         "hornby2005-ers110-seeded")
 #: the short names: the study's step names and the record's key prefixes
 SHORT = {e: e.split("-", 1)[1] for e in EXPS}
+DECISIVE = "notebooks/hornby2005-cpu4000"
+"""The decisive study folder (budget ``cpu4000``), relative to the repository root: the page's results block, the
+notebook's default and the tests read it."""
 #: bootstrap resamples of the difference of medians; the significance level of the verdicts
 BOOT, ALPHA = 10_000, 0.05
 
@@ -838,7 +841,7 @@ def claims_table(exps: dict, runs: dict, t6: "Table6") -> str:
         f"| {a} | {b} | **{c}** |" for a, b, c in rows)
 
 
-def readme_text(runs: dict, folder: str = "notebooks/hornby2005-cpu") -> str:
+def readme_text(runs: dict, folder: str = DECISIVE) -> str:
     """The hornby2005 results block of its documentation page, generated from the study folder ``folder``
     (tests/test_hornby2005_study.py checks that docs/papers/hornby2005.md holds it): one line per
     experiment's budget, then :func:`claims_table`."""

@@ -237,5 +237,7 @@ STUDY = Study("hornby2005", BUDGETS, steps, claims=CLAIMS,
                        "cpu-long": "25 min 2 s through mjxgait study on a 2-core CPU, quiet but for a one-minute "
                                    "benchmark and a few niced tests (pace 12 min 47 s, trot 11 min 59 s, falls 10 s; "
                                    "native, compilation included)",
+                       "cpu4000": "56 min 48 s through mjxgait study on a quiet 2-core CPU (pace 30 min 21 s, trot 26 min "
+                                  "15 s, falls 7 s; native, compilation included)",
                        "smoke": "62 s on a 2-core CPU shared with other jobs, load average 1-2 (159 s at load 7; "
                                 "native, compile cache warm)"})
