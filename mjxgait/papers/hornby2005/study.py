@@ -136,7 +136,7 @@ the batch comparison 20 seeds x 150 evaluations of 1 s + 4 s walks -- the 2-core
 MuJoCo, about 1 h 30 min on 2 shared cores); ``full``: the paper's numbers everywhere, OPEN-R 100 seeds (a GPU
 job), no batch comparison; ``gpu``: the GPU job (OPEN-R 100 seeds, the paper's, with the dip, both arms 600
 evaluations after the fill, the falls step's 100 draws each; ERS-110 10 x 500, the batch comparison); ``cpu``: the
-OPEN-R study on a 2-core CPU (native) in about 2 hours: pace and trot :data:`CPU_SEEDS` seeds x 600 evaluations after
+OPEN-R study on a 2-core CPU (native): pace and trot :data:`CPU_SEEDS` seeds x 600 evaluations after
 the fill with the dip, the falls step, the ERS-110 runs and Table VI copied from the stored folder (nothing of them
 simulated), no batch comparison (measured: 1 h 58 min with the per-period gain rewrite, before the native gain
 model; neither arm converged by its 600th evaluation after the fill); ``cpu-long``: ``cpu`` at 1500 evaluations
