@@ -96,20 +96,19 @@ def _thread_datas(model: mujoco.MjModel, nthread: int) -> list[mujoco.MjData]:
 _NO_RESET: "collections.OrderedDict[mujoco.MjModel, mujoco.MjModel]" = collections.OrderedDict()
 
 
-def _no_autoreset(model: mujoco.MjModel, cached: bool = True) -> mujoco.MjModel:
+def _no_autoreset(model: mujoco.MjModel) -> mujoco.MjModel:
     """A copy of ``model`` with MuJoCo's auto-reset disabled (``mjDSBL_AUTORESET``): a diverging
     simulation then keeps its NaN/huge state, which :meth:`Simulator.summarize` flags unstable,
     instead of being silently reset to the start pose and looking like a robot that stood still
     (MJX never resets, so both backends now agree). Cached per model like the thread data."""
     with _DATA_LOCK:
-        mi = _NO_RESET.pop(model, None) if cached else None
+        mi = _NO_RESET.pop(model, None)
         if mi is None:
             mi = copy.copy(model)
             mi.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
-        if cached:
-            _NO_RESET[model] = mi
-            while len(_NO_RESET) > _DATA_MODELS:
-                _NO_RESET.popitem(last=False)
+        _NO_RESET[model] = mi
+        while len(_NO_RESET) > _DATA_MODELS:
+            _NO_RESET.popitem(last=False)
         return mi
 
 
@@ -234,16 +233,16 @@ def _host_rollout(sim, layout: Layout, variant_names, has_eq: bool, has_gain: bo
     nthread = sim.native_threads or os.cpu_count() or 1
     datas = _thread_datas(m, nthread)
 
-    def copies(base):
+    def copies(base):  # each candidate's own copy of ``base`` with its variant fields
         out = []
         for i in range(n):
-            mi = copy.copy(base) if base is not m else _no_autoreset(m, cached=False)
+            mi = copy.copy(base)
             for name, vals in zip(variant_names, values):
                 getattr(mi, name)[...] = vals[i]
             out.append(mi)
         return out
 
-    models = copies(m) if variant_names else _no_autoreset(m)
+    models = copies(_no_autoreset(m)) if variant_names else _no_autoreset(m)
     sim_models, sim_datas = models, datas  # what the rollout steps (frame 0 is read from `models`)
     gm = None if gain is None or any(k.startswith("actuator_") for k in variant_names) else gain_model(robot)
     if gm is not None:  # the gain as a control: [kp clip(u), kp] (module docstring)
