@@ -126,6 +126,7 @@ _CPU = {"seeds": CPU_SEEDS, "openr_gain_dip": True, "openr_post_fill": 600, "fal
 BUDGETS = presets(
     Budget, paper={}, full={**_GPU, "cmp_seeds": 0}, gpu=_GPU, cpu=_CPU,
     **{"cpu-long": {**_CPU, "openr_post_fill": 1500}}, cpu4000={**_CPU, "openr_post_fill": 4000},
+    cpu8000={**_CPU, "openr_post_fill": 8000},
     gpu330={**_GPU, "seeds": 50, "openr_evaluations": 330, "openr_post_fill": 0},
     tiny={**_TINY, "cmp_seeds": 2, "cmp_evaluations": 8, "cmp_duration": 0.3, "cmp_switch_s": 0.2, "cmp_trials": 2,
           "cmp_batch": 2},
@@ -141,7 +142,8 @@ the fill with the dip, the falls step, the ERS-110 runs and Table VI copied from
 simulated), no batch comparison (measured: 1 h 58 min with the per-period gain rewrite, before the native gain
 model; neither arm converged by its 600th evaluation after the fill); ``cpu-long``: ``cpu`` at 1500 evaluations
 after the fill (25 min; not converged either); ``cpu4000``: ``cpu`` at 4000 after the fill, the decisive OPEN-R
-study (the same seeds and keys, so its first 1500 evaluations are ``cpu-long``'s); ``gpu330``: the 330 s of GPU time issue 24 had (OPEN-R 50 x 330, §III: the pace reached 1020
+study (the same seeds and keys, so its first 1500 evaluations are ``cpu-long``'s; the trot not converged);
+``cpu8000``: ``cpu`` at 8000 after the fill, whose first 4000 are ``cpu4000``'s; ``gpu330``: the 330 s of GPU time issue 24 had (OPEN-R 50 x 330, §III: the pace reached 1020
 cm/min after 330); ``tiny``: every step at a CPU test budget; ``smoke``: ``tiny`` without the batch comparison."""
 
 
