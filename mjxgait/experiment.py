@@ -136,12 +136,13 @@ class Experiment:
     x0: np.ndarray | None = None
 
     def run(self, seeds: int | jax.Array = 1, *, key: jax.Array | None = None, params=None, x0=None,
-            progress: bool = False, checkpoint=None, checkpoint_every: int | None = None) -> loop.Result:
+            progress: bool = False, checkpoint=None, checkpoint_every: int | None = None,
+            deadline: float | None = None) -> loop.Result:
         """Run the experiment; ``seeds`` independent runs at once (a leading seed axis). The other
         arguments are those of :func:`mjxgait.run_seeds`."""
         return loop.run_seeds(self.problem, self.optimizer, seeds=seeds, iterations=self.iterations,
                               key=key, params=params, x0=self.x0 if x0 is None else x0, progress=progress,
-                              checkpoint=checkpoint, checkpoint_every=checkpoint_every)
+                              checkpoint=checkpoint, checkpoint_every=checkpoint_every, deadline=deadline)
 
 
     def rescore_alone(self, x: jax.Array, key: jax.Array | None = None) -> np.ndarray:

@@ -150,6 +150,25 @@ def test_steps_store_their_arrays_in_order_read_earlier_steps_and_are_not_redone
     assert study.walks("paper") == 4 + 3 * 8 * 4  # the step's own count, then seeds x iterations x particles
 
 
+def _evolve_step(inputs, *, seeds, key, checkpoint=None, checkpoint_every=None, deadline=None):
+    """A checkpointed step: the fixture's "long" arm run inside a step."""
+    r = experiments.build(SPHERE, iterations=8).run(seeds, key=jax.random.PRNGKey(key), checkpoint=checkpoint,
+                                                    checkpoint_every=checkpoint_every, deadline=deadline)
+    return {"best": np.asarray(r.history.best)}
+
+
+def test_a_checkpointed_step_cut_by_the_time_budget_goes_on_with_the_same_numbers(tmp_path, study_folder):
+    out, _ = study_folder
+    step = [arms_.Step("evolve", _evolve_step, {"seeds": 3, "key": 5}, checkpointed=True)]
+    r = arms_.run(step, tmp_path / "s", time_budget_s=1e-9, checkpoint_every=2, progress=False, log=lambda s: None)
+    assert not r.complete and r.left == ("evolve",) and not results.is_complete(tmp_path / "s" / "evolve")
+    assert len(list((tmp_path / "s").glob(".checkpoint-step-evolve-*.npz"))) == 1
+    r = arms_.run(step, tmp_path / "s", checkpoint_every=2, progress=False, log=lambda s: None)
+    assert r.complete and r.ran == ("evolve",) and not list((tmp_path / "s").glob(".checkpoint-*"))
+    np.testing.assert_array_equal(arms_.load(tmp_path / "s")["evolve"].arrays["best"],
+                                  results.load_history(out / "long")["best"])
+
+
 def test_another_closure_of_the_same_factory_is_refused(tmp_path):
     ck = tmp_path / "run.npz"
     opt = mg.optim.PSO(swarm_size=4)

@@ -14,7 +14,9 @@ checkpoint or finished arm when it is run again, with the same numbers as one un
 A :class:`Step` is the part of a study that is not an optimizer run — an exhaustive landscape, a batched
 model-variant rollout, optimizers run offline on recorded tables in one compilation: a module-level
 function of plain parameters and of earlier steps' arrays, whose arrays :func:`run` stores in
-``OUT/STEP/arrays.npz`` (``summary.json`` last). A step is redone whole after a cut.
+``OUT/STEP/arrays.npz`` (``summary.json`` last). A step is redone whole after a cut, unless it is
+:attr:`Step.checkpointed`: then its one optimizer run is checkpointed (``OUT/.checkpoint-step-STEP-HASH.npz``)
+like an arm's and goes on from there.
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjxgait import cache, experiments, results
-from mjxgait.checkpoint import TimeBudgetReached
+from mjxgait.checkpoint import CheckpointError, TimeBudgetReached
 from mjxgait.config import ConfigError
 from mjxgait.runs import FolderLock, run_group
 from mjxgait.study.runs_file import device, read_runs, write_runs
@@ -131,6 +133,11 @@ class Step:
       inputs: earlier steps whose arrays ``fn`` reads.
       walks: rollouts the step simulates (``mjxgait study --list``).
       label: how tables name it (default: ``name``).
+      checkpointed: ``fn`` also takes ``checkpoint`` (a file path), ``checkpoint_every`` and ``deadline`` and
+        hands them to its one :func:`mjxgait.run_seeds` (which raises
+        :class:`~mjxgait.checkpoint.TimeBudgetReached` at the deadline): a long step cut by a kill or the
+        study's time budget goes on from its last chunk, with the numbers of one uninterrupted call. How a
+        step runs, not what it computes: ``study.toml`` does not record it.
     """
 
     name: str
@@ -139,6 +146,7 @@ class Step:
     inputs: tuple[str, ...] = ()
     walks: int = 0
     label: str = ""
+    checkpointed: bool = False
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not _NAME.fullmatch(self.name):
@@ -189,12 +197,19 @@ def _read_step(folder: pathlib.Path, name: str, spec: dict) -> StepRun:
     return StepRun(name=name, label=spec.get("label", name), spec=spec, folder=folder, arrays=arrays, summary=summary)
 
 
-def _run_step(step: Step, out: pathlib.Path, log) -> None:
+def _run_step(step: Step, out: pathlib.Path, log, checkpoint_every: int, deadline: float | None) -> None:
+    """Run ``step`` into ``out/STEP/``; a :attr:`Step.checkpointed` one through its checkpoint file (raises
+    :class:`TimeBudgetReached` at ``deadline``, the file kept; removed once the folder is written)."""
     folder = out / step.name
     inputs = {n: _read_step(out / n, n, {}).arrays for n in step.inputs}
     log(f"{step.name}: step {step.spec()['step']}")
+    ckpt = _checkpoint_path(out, [step], f"step-{step.name}-") if step.checkpointed else None
+    kw = dict(checkpoint=ckpt, checkpoint_every=checkpoint_every, deadline=deadline) if ckpt else {}
     t0 = time.perf_counter()
-    arrays = step.fn(inputs, **dict(step.params))
+    try:
+        arrays = step.fn(inputs, **dict(step.params), **kw)
+    except CheckpointError as e:
+        raise ConfigError(str(e)) from None
     wall = time.perf_counter() - t0
     folder.mkdir(parents=True, exist_ok=True)
     write_runs(folder / "arrays.npz", arrays)
@@ -202,11 +217,13 @@ def _run_step(step: Step, out: pathlib.Path, log) -> None:
     results.atomic_write(folder / "summary.json", json.dumps({"step": step.spec()["step"], "wall_s": wall,
                                                                "keys": len(arrays), "device": device()}, indent=2))
     log(f"  {step.name}: {len(arrays)} arrays in {wall:.1f} s -> {folder}")
+    if ckpt is not None:
+        ckpt.unlink(missing_ok=True)
 
 
-def _checkpoint_path(out: pathlib.Path, group: Sequence[Arm]) -> pathlib.Path:
+def _checkpoint_path(out: pathlib.Path, group: Sequence[Arm | Step], prefix: str = "") -> pathlib.Path:
     digest = hashlib.sha1(json.dumps([[a.name, a.spec()] for a in group], sort_keys=True).encode()).hexdigest()
-    return out / f".checkpoint-{digest[:12]}.npz"
+    return out / f".checkpoint-{prefix}{digest[:12]}.npz"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -298,7 +315,12 @@ def run(arms: Sequence[Arm], out, *, resume: bool = True, time_budget_s: float |
                 elif deadline is not None and time.monotonic() >= deadline and (ran or left):
                     left.append(group.name)
                 else:
-                    _run_step(group, out, log)
+                    try:
+                        _run_step(group, out, log, checkpoint_every, deadline)
+                    except TimeBudgetReached as e:
+                        log(f"{group.name}: {e}")
+                        left.append(group.name)
+                        continue
                     ran.append(group.name)
                 continue
             folders = [out / a.name for a in group]

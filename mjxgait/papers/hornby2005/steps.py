@@ -88,10 +88,12 @@ def record_budget(inputs: dict, *, key_seed: int, seeds: int, ers_seeds: int, op
                 batch=np.int64(ers_batch), key=np.asarray(jax.random.PRNGKey(key_seed)), experiments=np.array(EXPS))
 
 
-def run_experiment(name: str, part: dict, key: jax.Array, rescore_key: jax.Array, backend: str = "auto") -> tuple[dict, str]:
+def run_experiment(name: str, part: dict, key: jax.Array, rescore_key: jax.Array, backend: str = "auto",
+                   **checkpointing) -> tuple[dict, str]:
     """One experiment of :data:`EXPS` at its ``part`` of a budget (seeds, evaluations, duration, switch_s,
-    trials, population, batch, gain_dip): ONE ``run_seeds`` call; an OPEN-R run's every seed's best is
-    re-simulated on the flat carpet (``rescore_key``: its trial noise).
+    trials, population, batch, gain_dip): ONE ``run_seeds`` call (``checkpointing``: its ``checkpoint``,
+    ``checkpoint_every`` and ``deadline``); an OPEN-R run's every seed's best is re-simulated on the flat
+    carpet (``rescore_key``: its trial noise).
 
     Returns ``({field: array}, printed line)``: the record's fields of the experiment (without the
     ``<short name>/`` prefix), the per-iteration history ``(seeds, iterations)`` -- "best" (best so
@@ -104,7 +106,7 @@ def run_experiment(name: str, part: dict, key: jax.Array, rescore_key: jax.Array
                                                           p.get("post_fill", 0), p.get("fill_draws", 0)))
     dev = device()
     t0 = time.perf_counter()
-    res = exp.run(seeds=p["seeds"], key=key)  # ONE run_seeds call
+    res = exp.run(seeds=p["seeds"], key=key, **checkpointing)  # ONE run_seeds call
     jax.block_until_ready(res.best_f)
     wall = time.perf_counter() - t0
     h, m = res.history, res.history.metrics
@@ -227,16 +229,18 @@ def draw_falls(experiment: str, n: int, key: jax.Array, **overrides) -> np.ndarr
 
 def record_experiment(inputs: dict, *, name: str, index: int, key_seed: int, seeds: int, evaluations: int,
                       duration: float, switch_s: float, trials: int, population: int, batch: int, gain_dip: bool = True,
-                      backend: str = "auto", post_fill: int = 0, fill_draws: int = 0) -> dict:
+                      backend: str = "auto", post_fill: int = 0, fill_draws: int = 0, **checkpointing) -> dict:
     """The step of experiment ``name`` (:data:`EXPS`, its ``index`` there): :func:`run_experiment` on the
     earlier code's keys (``fold_in(PRNGKey(key_seed), index)``, re-walks ``fold_in(..., 100 + index)``);
-    ``post_fill`` > 0: the budget counted after the fill (:func:`overrides`)."""
+    ``post_fill`` > 0: the budget counted after the fill (:func:`overrides`). A checkpointed step
+    (:attr:`mjxgait.study.Step.checkpointed`): ``checkpointing`` is its run's checkpoint."""
     if name not in EXPS:
         raise ValueError(f"unknown hornby2005 experiment {name!r}; choose one of {list(EXPS)}")
     key = jax.random.PRNGKey(key_seed)
     part = dict(seeds=seeds, evaluations=evaluations, duration=duration, switch_s=switch_s, trials=trials,
                 population=population, batch=batch, gain_dip=gain_dip, post_fill=post_fill, fill_draws=fill_draws)
-    rec, line = run_experiment(name, part, jax.random.fold_in(key, index), jax.random.fold_in(key, 100 + index), backend)
+    rec, line = run_experiment(name, part, jax.random.fold_in(key, index), jax.random.fold_in(key, 100 + index), backend,
+                               **checkpointing)
     print(line, flush=True)
     return rec
 

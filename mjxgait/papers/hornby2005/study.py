@@ -171,7 +171,8 @@ def steps(b: Budget) -> list[Step]:
         walks = (openr_walks(b, e) if "openr" in e and b.openr_post_fill
                  else p["seeds"] * (p["evaluations"] * p["trials"] + 3))
         out.append(Step(SHORT[e], steps_.record_experiment, {"name": e, "index": i, "key_seed": KEY, **p,
-                                                             "gain_dip": dip, "backend": b.backend}, walks=walks))
+                                                             "gain_dip": dip, "backend": b.backend}, walks=walks,
+                        checkpointed=True))
     if b.falls_draws:
         out.append(Step("falls", steps_.record_falls, {"draws": b.falls_draws, "key_seed": KEY, "duration": b.openr_duration,
                                                        "switch_s": b.openr_switch_s, "gain_dip": b.openr_gain_dip,
