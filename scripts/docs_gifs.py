@@ -16,7 +16,7 @@ import numpy as np
 
 from mjxgait import experiments, viz
 from mjxgait.runs import read_config
-from mjxgait.papers.hornby2005 import records
+from mjxgait.papers.hornby2005 import analysis, records
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "_static" / "gifs"
@@ -32,9 +32,9 @@ def from_folder(folder: str):
 
 
 def hornby_trot():
-    """The best evolved OPEN-R trot of the stored hornby2005 runs."""
-    runs = records.load_runs(ROOT / "notebooks" / "hornby2005")
-    i = int(np.argmax(runs["openr-trot/best_f"]))
+    """The fastest evolved OPEN-R trot of the decisive hornby2005 study, by its re-walked speed."""
+    runs = records.load_runs(ROOT / analysis.DECISIVE)
+    i = int(np.argmax(analysis.rewalked(analysis.experiment_runs(runs)["openr-trot"])))
     return experiments.get("hornby2005-openr-trot"), np.asarray(runs["openr-trot/best_x"][i], np.float32)
 
 
