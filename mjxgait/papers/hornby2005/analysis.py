@@ -136,6 +136,9 @@ def best_after(d: dict, post_fill: int) -> np.ndarray:
 
 #: converged: the median best rose less than this over the last :data:`CONVERGED_WINDOW` evaluations
 CONVERGED_CM_MIN, CONVERGED_WINDOW = 10.0, 100
+#: the longer window reported beside the rule's: the median best moves in rare steps, so a quiet last 100
+#: evaluations can sit inside a climb (``cpu4000``'s pace: +1 over its last 100, then +155 by 8000)
+LONG_WINDOW = 1000
 
 
 @dataclasses.dataclass(frozen=True)
@@ -170,11 +173,13 @@ def convergence_text(exps: dict) -> str:
     for name in ("openr-pace", "openr-trot"):
         d = exps[name]
         fill, post = fill_counts(d)
-        c = convergence(d)
+        c, long = convergence(d), convergence(d, LONG_WINDOW)
         lines.append(f"- `{name}`: fill median {np.median(fill):.0f} evaluations ({np.median(d['draws']):.0f} draws), after "
                      f"it median {np.median(post):.0f} (fewest {c.e_end}; §III: {C.PAPER_POST_FILL[name]}); median best "
                      + (f"{c.median_then:.0f} -> {c.median_end:.0f} cm/min over the last {c.window} ({c.change:+.0f}): "
-                        f"{'converged' if c.converged else 'not converged'} (converged: < {c.tol:g})" if np.isfinite(c.change)
+                        f"{'converged' if c.converged else 'not converged'} (converged: < {c.tol:g})"
+                        + (f"; over the last {long.window}: {long.change:+.0f}" if np.isfinite(long.change) else "")
+                        if np.isfinite(c.change)
                         else f"{c.median_end:.0f} cm/min; fewer than {c.window} evaluations after the fill: not converged"))
     return "\n".join(lines)
 
