@@ -368,7 +368,10 @@ def run(problem: Problem, opt, *, key: jax.Array | None = None, iterations: int 
       progress: show a progress bar with the best so far (the scan then runs in about ten chunks).
       checkpoint: a file path (``.npz``): the run is saved there every ``checkpoint_every``
         iterations (default 10) and, if the file already holds this run, resumed from it
-        (:mod:`mjxgait.checkpoint`); the result is the same as an uninterrupted run's.
+        (:mod:`mjxgait.checkpoint`); the result is the same as an uninterrupted checkpointed run's (the
+        same chunk programs). Against one unchunked call it is the same unless the fitness's own reductions
+        round differently in the chunk's compiled program (the last float bit), which an optimizer that
+        compares scores can carry into another path.
 
     Returns a :class:`Result` whose history has shape (iterations,).
     """

@@ -184,7 +184,7 @@ def _markdown_outputs(path) -> list[str]:
 
 def test_stored_runs_give_the_committed_notebooks_tables_and_verdicts():
     """Every table, claim section and the summary of the committed notebook, recomputed from its
-    study folder (the ``cpu4000`` study) by the study's functions (the notebook's own cells are thin calls of them)."""
+    study folder (the ``cpu8000`` study) by the study's functions (the notebook's own cells are thin calls of them)."""
     runs = records.load_runs(DECISIVE)
     exps = A.experiment_runs(runs)
     t6 = A.table6_stats(runs, exps["ers110"]["best"].shape[0], exps["ers110-obstructed"]["best"].shape[0])
@@ -466,8 +466,8 @@ def test_stored_verdicts_on_rewalked_speed():
 def test_cpu_and_gpu_presets_count_the_budget_after_the_fill_and_fit_the_estimate():
     """``cpu``: both OPEN-R arms 600 evaluations after the fill with the dip, the falls step, the ERS-110 runs and
     Table VI copied from the stored folder, no batch comparison; its seeds are at least claim 1's power-calculated
-    seeds, and the decisive ``cpu4000`` (the same at 4000 after the fill) is estimated within 2 h, at twice the
-    evaluations not. ``gpu``: the paper's 100 seeds, the same evolution."""
+    seeds; ``cpu4000`` (the same at 4000 after the fill) is estimated within 2 h, the decisive ``cpu8000`` (8000) not,
+    and its measured time says so. ``gpu``: the paper's 100 seeds, the same evolution."""
     import dataclasses as dc
 
     cpu, gpu = study.budget("cpu"), study.budget("gpu")
@@ -480,9 +480,9 @@ def test_cpu_and_gpu_presets_count_the_budget_after_the_fill_and_fit_the_estimat
     assert all(by[n].fn is steps.copy_step and by[n].walks == 0 for n in ("ers110", "ers110-seeded", "table6"))
     assert by["openr-pace"].walks == cpu.seeds * (80 * 16 * 3 + 3) and by["falls"].params["draws"] == 100
     hours = lambda b: study.estimated_cpu_s(b) / 3600  # noqa: E731
-    decisive = study.budget("cpu4000")
-    assert dc.replace(decisive, openr_post_fill=600) == cpu and hours(cpu) < hours(decisive)
-    assert hours(decisive) <= study.CPU_HOURS < hours(dc.replace(decisive, openr_post_fill=8000))
+    fits, decisive = study.budget("cpu4000"), study.budget("cpu8000")
+    assert dc.replace(decisive, openr_post_fill=600) == cpu and hours(cpu) < hours(fits)
+    assert hours(fits) <= study.CPU_HOURS < hours(decisive) and "over" in study.STUDY.timings["cpu8000"]
     need = study.seeds_for_claims()
     assert need["1"] <= cpu.seeds and need["4"] > 100  # claim 4's 0.2 SD needs some 200 seeds
     assert study.power_at(cpu.seeds)["1"] > 0.9 and study.power_at(cpu.seeds)["4"] < 0.1
@@ -505,16 +505,17 @@ def test_copy_step_keeps_a_stored_steps_arrays():
 
 
 def test_the_decisive_study_evolves_both_openr_arms_past_the_papers_post_fill_budget():
-    """Issue 37 on the decisive folder (budget ``cpu4000``, 6 seeds): both OPEN-R arms evolve at least §III's
-    evaluations after the fill (330 pace, 600 trot); the median best's change over the last 100 is under the 10 cm/min
-    bar for the pace and not for the trot; claim 6 counts torso falls of the draws, and claim 1 stays not testable on
+    """Issue 37 on the decisive folder (budget ``cpu8000``, 6 seeds): both OPEN-R arms evolve at least §III's
+    evaluations after the fill (330 pace, 600 trot); the median best's change over the last 100 and over the last 1000
+    is under the 10 cm/min bar for both; claim 6 counts torso falls of the draws, and claim 1 stays not testable on
     the pace's world check."""
     runs = records.load_runs(DECISIVE)
     exps = A.experiment_runs(runs)
-    for arm, paper, converged in (("openr-pace", 330, True), ("openr-trot", 600, False)):
-        assert A.fill_counts(exps[arm])[1].min() >= max(paper, 4000), arm
-        c = A.convergence(exps[arm])
-        assert c.converged is converged and (c.change < 10.0) is converged, arm
+    for arm, paper in (("openr-pace", 330), ("openr-trot", 600)):
+        assert A.fill_counts(exps[arm])[1].min() >= max(paper, 8000), arm
+        for window in (A.CONVERGED_WINDOW, A.LONG_WINDOW):
+            c = A.convergence(exps[arm], window)
+            assert c.converged and 0.0 <= c.change < 10.0 and c.window == window, (arm, window)
     v6 = A.verdict_6(exps, runs)
     assert v6.verdict == "holds" and v6.n == 100
     assert A.verdict_1(exps).verdict == "not testable" and A.verdict_4(exps).verdict == "not testable"

@@ -136,9 +136,11 @@ class Step:
       checkpointed: ``fn`` also takes ``checkpoint`` (a file path), ``checkpoint_every`` and ``deadline`` and
         hands them to its one :func:`mjxgait.run_seeds` (which raises
         :class:`~mjxgait.checkpoint.TimeBudgetReached` at the deadline): a long step cut by a kill or the
-        study's time budget goes on from its last chunk, with the numbers of one uninterrupted call (its wall
-        time in ``summary.json`` is then the last call's). How a step runs, not what it computes:
-        ``study.toml`` does not record it.
+        study's time budget goes on from its last chunk, with the numbers of the same checkpointed run uncut
+        (its wall time in ``summary.json`` is then the last call's). Against the unchunked call a fitness
+        that sums can round differently in the last float bit (each chunk is another compiled program), and an
+        optimizer that compares scores can then take another path (hornby2005 ``cpu8000``'s trot). How a step
+        runs, not what it computes: ``study.toml`` does not record it.
     """
 
     name: str

@@ -35,8 +35,8 @@ EXPS = ("hornby2005-openr-pace", "hornby2005-openr-trot", "hornby2005-ers110", "
         "hornby2005-ers110-seeded")
 #: the short names: the study's step names and the record's key prefixes
 SHORT = {e: e.split("-", 1)[1] for e in EXPS}
-DECISIVE = "notebooks/hornby2005-cpu4000"
-"""The decisive study folder (budget ``cpu4000``), relative to the repository root: the page's results block, the
+DECISIVE = "notebooks/hornby2005-cpu8000"
+"""The decisive study folder (budget ``cpu8000``: both OPEN-R arms converged), relative to the repository root: the page's results block, the
 notebook's default and the tests read it."""
 #: bootstrap resamples of the difference of medians; the significance level of the verdicts
 BOOT, ALPHA = 10_000, 0.05
@@ -137,7 +137,7 @@ def best_after(d: dict, post_fill: int) -> np.ndarray:
 #: converged: the median best rose less than this over the last :data:`CONVERGED_WINDOW` evaluations
 CONVERGED_CM_MIN, CONVERGED_WINDOW = 10.0, 100
 #: the longer window reported beside the rule's: the median best moves in rare steps, so a quiet last 100
-#: evaluations can sit inside a climb (``cpu4000``'s pace: +1 over its last 100, then +155 by 8000)
+#: evaluations can sit inside a climb (``cpu4000``'s pace: +1 over its last 100, then +155 by 8000 in ``cpu8000``)
 LONG_WINDOW = 1000
 
 

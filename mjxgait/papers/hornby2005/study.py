@@ -118,9 +118,9 @@ _TINY = {"seeds": 2, "openr_evaluations": 8, "openr_duration": 0.3, "openr_switc
          "openr_post_fill": 4, "pace_fill_draws": 12, "trot_fill_draws": 6, "falls_draws": 2}
 CPU_SEEDS = 6
 """The CPU presets' OPEN-R seeds per arm, from the power calculation: claim 1 asks for 4 (:func:`seeds_for_claims`),
-and 6 is the fewest at which a two-sided Wilcoxon test (claims 4, 5, 9) can reach p < 0.05; the decisive
-``cpu4000`` study fits :data:`CPU_HOURS` at them (:func:`estimated_cpu_s`; tests/test_hornby2005_study.py checks
-both)."""
+and 6 is the fewest at which a two-sided Wilcoxon test (claims 4, 5, 9) can reach p < 0.05; ``cpu4000`` fits
+:data:`CPU_HOURS` at them, the decisive ``cpu8000`` (both arms converged) takes 2 h 17 min (:func:`estimated_cpu_s`;
+tests/test_hornby2005_study.py checks both)."""
 _CPU = {"seeds": CPU_SEEDS, "openr_gain_dip": True, "openr_post_fill": 600, "falls_draws": 100, "ers_from": STORED,
         "cmp_seeds": 0, "backend": "native"}
 BUDGETS = presets(
@@ -141,9 +141,11 @@ OPEN-R study on a 2-core CPU (native): pace and trot :data:`CPU_SEEDS` seeds x 6
 the fill with the dip, the falls step, the ERS-110 runs and Table VI copied from the stored folder (nothing of them
 simulated), no batch comparison (measured: 1 h 58 min with the per-period gain rewrite, before the native gain
 model; neither arm converged by its 600th evaluation after the fill); ``cpu-long``: ``cpu`` at 1500 evaluations
-after the fill (25 min; not converged either); ``cpu4000``: ``cpu`` at 4000 after the fill, the decisive OPEN-R
-study (the same seeds and keys, so its first 1500 evaluations are ``cpu-long``'s; the trot not converged);
-``cpu8000``: ``cpu`` at 8000 after the fill, whose first 4000 are ``cpu4000``'s; ``gpu330``: the 330 s of GPU time issue 24 had (OPEN-R 50 x 330, §III: the pace reached 1020
+after the fill (25 min; not converged either); ``cpu4000``: ``cpu`` at 4000 after the fill (the same seeds and
+keys, so its first 1500 evaluations are ``cpu-long``'s; the pace converged, the trot not); ``cpu8000``: ``cpu`` at
+8000 after the fill, the decisive OPEN-R study (both arms converged; its pace's first 4000 evaluations are
+``cpu4000``'s, its checkpointed trot parts from ``cpu4000``'s in the last float bit, :class:`mjxgait.study.Step`);
+``gpu330``: the 330 s of GPU time issue 24 had (OPEN-R 50 x 330, §III: the pace reached 1020
 cm/min after 330); ``tiny``: every step at a CPU test budget; ``smoke``: ``tiny`` without the batch comparison."""
 
 
@@ -193,10 +195,11 @@ def steps(b: Budget) -> list[Step]:
 
 # --- the seeds (power at each claim's effect, ``../shared/STUDY_RULES.md`` rule 4) and the CPU presets' cost -----
 CPU_HOURS = 2.0
-S_PER_WALK = (753.5 + 707.9) / (48978 + 45522)
+S_PER_WALK = (4079.6 + 4157.3) / (236178 + 232722)
 """Wall s per simulated OPEN-R walk (1 s + 7 s with eq. 1's gain dip, trial scoring and compilation included):
-the ``cpu-long`` run, pace 753.5 s for 48 978 walks and trot 707.9 s for 45 522, native MuJoCo on a 2-core CPU
-(quiet but for a one-minute benchmark and a few niced tests)."""
+the ``cpu8000`` run, pace 4079.6 s for 236 178 walks and trot 4157.3 s for 232 722, native MuJoCo on a quiet 2-core
+CPU, the longest quiet run and the dearest walk: ``cpu4000`` took 0.0141 s a walk, ``cpu-long`` 0.0155 s (not
+quite quiet)."""
 
 
 def estimated_cpu_s(b: Budget) -> float:
@@ -242,5 +245,8 @@ STUDY = Study("hornby2005", BUDGETS, steps, claims=CLAIMS,
                                    "native, compilation included)",
                        "cpu4000": "56 min 48 s through mjxgait study on a quiet 2-core CPU (pace 30 min 21 s, trot 26 min "
                                   "15 s, falls 7 s; native, compilation included)",
+                       "cpu8000": "2 h 17 min through mjxgait study on a quiet 2-core CPU, over the study rules' "
+                                  "2 h (cpu4000 fits): pace 1 h 8 min in one session, trot 1 h 9 min resumed in the "
+                                  "next, falls 13 s; native, compilation included",
                        "smoke": "62 s on a 2-core CPU shared with other jobs, load average 1-2 (159 s at load 7; "
                                 "native, compile cache warm)"})
