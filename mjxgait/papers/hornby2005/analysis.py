@@ -36,8 +36,8 @@ EXPS = ("hornby2005-openr-pace", "hornby2005-openr-trot", "hornby2005-ers110", "
 #: the short names: the study's step names and the record's key prefixes
 SHORT = {e: e.split("-", 1)[1] for e in EXPS}
 DECISIVE = "notebooks/hornby2005-cpu8000"
-"""The decisive study folder (budget ``cpu8000``: both OPEN-R arms converged), relative to the repository root: the page's results block, the
-notebook's default and the tests read it."""
+"""The decisive study folder (budget ``cpu8000``: both OPEN-R arms converged), relative to the repository root:
+the page's results block, the notebook's default and the tests read it."""
 #: bootstrap resamples of the difference of medians; the significance level of the verdicts
 BOOT, ALPHA = 10_000, 0.05
 

@@ -144,7 +144,8 @@ model; neither arm converged by its 600th evaluation after the fill); ``cpu-long
 after the fill (25 min; not converged either); ``cpu4000``: ``cpu`` at 4000 after the fill (the same seeds and
 keys, so its first 1500 evaluations are ``cpu-long``'s; the pace converged, the trot not); ``cpu8000``: ``cpu`` at
 8000 after the fill, the decisive OPEN-R study (both arms converged; its pace's first 4000 evaluations are
-``cpu4000``'s, its checkpointed trot parts from ``cpu4000``'s in the last float bit, :class:`mjxgait.study.Step`);
+``cpu4000``'s; its trot, a checkpointed step, parts from ``cpu4000``'s at the last float bit,
+:class:`mjxgait.study.Step`);
 ``gpu330``: the 330 s of GPU time issue 24 had (OPEN-R 50 x 330, §III: the pace reached 1020
 cm/min after 330); ``tiny``: every step at a CPU test budget; ``smoke``: ``tiny`` without the batch comparison."""
 
