@@ -245,6 +245,7 @@ STUDY = Study(
                       "5 s shared with three helpers' jobs, load average 2-7",
              "claim1": "1 h 8 min through mjxgait study (full-12 16:25, krandom-12 13:40, full-20 19:36, krandom-20 "
                        "18:44; native, early stop, compilation included) on a 2-core CPU shared with other jobs for its "
-                       "first 15 min (load average 2-7), then with one small job (load 2)",
+                       "first 15 min (load average 2-7), then with one small job (load 2); re-timed quietly in part "
+                       "on a slower 2-core CPU: full-12 16:53, krandom-12 18:41, the same arrays",
              "smoke": "151 s on a 2-core CPU shared with other jobs, load average 10 (native, compilation included)"},
     after=_after)
