@@ -301,11 +301,26 @@ def _concat(histories):
     return jax.tree.map(lambda *a: np.concatenate(a, axis=1), *histories)
 
 
+def _all_done(history) -> bool:
+    """Every run (device padding included) was done before its last recorded iteration, and that was not the
+    first: from there on its state, best and counts are frozen and each record repeats that one (``_batched_scan``)."""
+    d = np.asarray(history.done)
+    return d.shape[1] > 1 and bool(d[:, -1].all())
+
+
+def _repeat_last(history, iterations: int):
+    """``history`` (runs, c, ...) completed to ``iterations`` by repeating its last record."""
+    return jax.tree.map(lambda a: np.concatenate([a, np.repeat(a[:, -1:], iterations - a.shape[1], axis=1)], axis=1),
+                        history)
+
+
 def _execute(problem, opt, iterations, keys, params, x0, progress, checkpoint=None, checkpoint_every=None,
              deadline=None):
     """Run a batch: one compiled call, or (with a progress bar or a checkpoint file) chunks of
     ``checkpoint_every`` iterations, one compiled scan each, the state carried on the device from
-    one to the next (the same random numbers and results as one call)."""
+    one to the next (the same random numbers and results as one call). Chunks stop once every run is
+    done (:meth:`~mjxgait.optim.Strategy.done`), the rest of the history its last record repeated: what
+    the remaining iterations would have recorded, without simulating them."""
     n = keys.shape[0]
     args = (keys, params) if x0 is None else (keys, params, x0)
     args = devices.shard(devices.pad(args, n))
@@ -341,19 +356,27 @@ def _execute_padded(problem, opt, iterations, args, n, has_x0, progress, checkpo
         bar = tqdm(total=iterations, initial=min(done * chunk, iterations), desc=problem.name, unit="it")
     try:
         for c in range(done, n_chunks):
+            if chunks and _all_done(chunks[0]):
+                break
             carry, last, hist = scan(carry, last, index[c], step_keys[c], args[1])  # params, padded like carry
             chunks = [_concat(chunks + [jax.device_get(hist)])]
             if ck is not None:
                 ck.save((carry, last), chunks[0], c + 1)
-                if deadline is not None and c + 1 < n_chunks and time.monotonic() >= deadline:
+                if (deadline is not None and c + 1 < n_chunks and not _all_done(chunks[0])
+                        and time.monotonic() >= deadline):
                     raise _checkpoint.TimeBudgetReached(ck.path, c + 1, n_chunks)
             if bar is not None:
                 bar.update(min((c + 1) * chunk, iterations) - bar.n)
                 bar.set_postfix(best=f"{float(jnp.max(carry.best_f)):.4g}")
+        if bar is not None:
+            bar.update(iterations - bar.n)
     finally:
         if bar is not None:
             bar.close()
-    history = jax.tree.map(lambda a: jnp.asarray(a[:, :iterations]), chunks[0])
+    history = chunks[0]
+    if history.done.shape[1] < iterations:  # every run done: the iterations left would repeat the last record
+        history = _repeat_last(history, iterations)
+    history = jax.tree.map(lambda a: jnp.asarray(a[:, :iterations]), history)
     return devices.unpad(_result(carry, history), n)
 
 
@@ -371,7 +394,8 @@ def run(problem: Problem, opt, *, key: jax.Array | None = None, iterations: int 
         (:mod:`mjxgait.checkpoint`); the result is the same as an uninterrupted checkpointed run's (the
         same chunk programs). Against one unchunked call it is the same unless the fitness's own reductions
         round differently in the chunk's compiled program (the last float bit), which an optimizer that
-        compares scores can carry into another path.
+        compares scores can carry into another path. Chunks stop once every run is done
+        (``opt.done``), the history completed with what the idle iterations would have recorded.
 
     Returns a :class:`Result` whose history has shape (iterations,).
     """

@@ -216,6 +216,22 @@ def test_restarts_start_the_inner_optimizer_afresh_until_the_budget_is_used():
     assert int(r.state.inner.inner.iteration) == 3  # the last inner run started from scratch
 
 
+def test_a_chunked_run_stops_once_every_run_is_done_with_the_one_call_result(tmp_path):
+    """Flat landscape, patience 3: both runs done from iteration 4 on. In checkpointed chunks of 2 the loop
+    stops after the third chunk (iteration 5 records every run done) and fills the 34 iterations left with
+    the last record: history, best, counts and state equal the one compiled call's bit for bit."""
+    problem = mg.Problem(mg.benchmarks.sphere(2).space, lambda k, x: jnp.zeros(x.shape[0]))
+    opt = with_patience(PSO(swarm_size=4), 3)
+    whole = mg.run_seeds(problem, opt, seeds=2, iterations=40)
+    ck = tmp_path / "run.npz"
+    chunked = mg.run_seeds(problem, opt, seeds=2, iterations=40, checkpoint=ck, checkpoint_every=2)
+    with np.load(ck) as z:
+        assert int(z["done"]) == 3
+    assert np.asarray(whole.history.done)[:, 4:].all() and not np.asarray(whole.history.done)[:, :4].any()
+    for (path, a), b in zip(jax.tree_util.tree_leaves_with_path(whole), jax.tree.leaves(chunked), strict=True):
+        np.testing.assert_array_equal(a, b, err_msg=jax.tree_util.keystr(path))
+
+
 @pytest.mark.parametrize("n", [8, 11, 70])  # 70: past the pairwise-rank size, the sort path
 def test_population_metrics_better_half_of_the_counted_finite_entries(n):
     """mean and better-half mean count only masked-in finite entries; ties, NaN and -inf handled."""

@@ -56,7 +56,8 @@ def iterations_post_fill(post_fill: int, fill_draws: int, population: int, batch
     the pace's 330 after its 84 draws), if its fill took at most ``fill_draws`` draws: the initial phase walks
     the EA's ``population_size`` draws an iteration (§II-D: fallers replaced), each later iteration counts at
     least ``batch`` evaluations (its children; re-evaluations add about 30 %: ``cpu8000`` counted about 13, so
-    every seed was done with a quarter of its loop left). The EA is done at ``post_fill``
+    every seed was done with a quarter of its loop left, which a checkpointed run no longer simulates:
+    :func:`mjxgait.run_seeds` stops once every run is done). The EA is done at ``post_fill``
     (:class:`mjxgait.optim.SteadyStateEA` ``post_fill_budget``), so a seed that filled sooner idles: the
     record's ``post_fill_evaluations`` says what each seed evolved."""
     per_draw_iteration = optimizer(Hornby2005Config(population=population, batch=batch)).population_size
