@@ -139,7 +139,7 @@ class Step:
         study's time budget goes on from its last chunk, with the numbers of the same checkpointed run uncut
         (its wall time in ``summary.json`` is then the last call's). Against the unchunked call a fitness
         that sums can round differently in the last float bit (each chunk is another compiled program), and an
-        optimizer that compares scores can then take another path (hornby2005 ``cpu8000``'s trot). How a step
+        optimizer that compares scores can then take another path (docs/command-line.md has a case). How a step
         runs, not what it computes: ``study.toml`` does not record it.
     """
 
