@@ -1,4 +1,5 @@
-"""The rong2009 page's figures (docs/papers/rong2009.md) are the committed notebook's: recomputed from the stored runs."""
+"""The README quotes its sources: the rong2009 page's figures are the committed notebook's, recomputed from the stored
+runs; the decisive-preset table is the studies' own walks and measured times."""
 
 import pathlib
 
@@ -31,3 +32,33 @@ def test_readme_rong2009_verdicts_are_the_studys():
     readme = page("papers/rong2009")
     for v in study.verdicts(study.load_runs(ROOT / "notebooks" / "rong2009")):
         assert f"({v.claim.id}) {v.claim.paper_text}: {v.verdict}" in " ".join(readme.split()), v.claim.id
+
+
+def _durations_s(text: str) -> list[float]:
+    """Every wall time written in ``text`` ("2 h 17 min", "56 min 48 s", "1299 s"), in seconds."""
+    import re
+
+    out = []
+    for h, hm, m, ms, s in re.findall(r"(\d+) h(?: (\d+) min)?|(\d+) min(?: (\d+) s)?|(\d+(?:\.\d+)?) s\b", text):
+        out.append(3600 * int(h) + 60 * int(hm or 0) if h else 60 * int(m) + int(ms or 0) if m else float(s))
+    return out
+
+
+def test_readme_names_each_papers_decisive_preset_with_its_measured_time():
+    """Issue 36's table: one row per study, its presets' walks as the study counts them, and each preset's time is
+    one its ``timings`` record (to the minute); a time over the study rules' two hours says so."""
+    from mjxgait.study import paper
+
+    readme = (ROOT / "README.md").read_text()
+    table = readme.split("**Each paper's decisive CPU preset**")[1].split("\n\n")[1]
+    rows = {r.split("|")[1].strip(): r.split("|")[2:5] for r in table.splitlines()[2:]}
+    studies = paper.studies()
+    assert sorted(rows) == sorted(studies)
+    for name, (presets, walks, time) in rows.items():
+        budgets = presets.split("`")[1::2]
+        assert [f"{studies[name].walks(b):,}".replace(",", " ") for b in budgets] == walks.strip().split(", "), name
+        readme_s = _durations_s(time)
+        for b in budgets:
+            record = _durations_s(studies[name].timings[b])
+            assert any(abs(r - t) < 60 for r in record for t in readme_s), (name, b)
+        assert max(readme_s) <= 2 * 3600 or "over" in time, name

@@ -102,7 +102,8 @@ class Budget(StudyBudget):
 
 def openr_walks(b: Budget, experiment: str) -> int:
     """Walks one OPEN-R step of ``b`` simulates: every iteration walks the EA's whole ask (masked slots and a done
-    seed's included: static shapes) x trials, then each best's three re-walks."""
+    seed's included: static shapes) x trials, then each best's three re-walks. An upper bound: a checkpointed step
+    stops after the chunk in which every seed is done (:func:`mjxgait.loop.run`)."""
     p = b.part(experiment)
     o = steps_.overrides(p["duration"], p["switch_s"], p["trials"], p["population"], p["batch"], p["evaluations"],
                          True, p.get("post_fill", 0), p.get("fill_draws", 0))
@@ -205,7 +206,7 @@ quite quiet)."""
 
 def estimated_cpu_s(b: Budget) -> float:
     """An **estimate** of the wall s ``b``'s OPEN-R steps and falls step take on a 2-core CPU (native): their walks
-    times :data:`S_PER_WALK`; copied steps cost nothing."""
+    times :data:`S_PER_WALK`; copied steps cost nothing. An upper bound, as :func:`openr_walks` is."""
     return (sum(openr_walks(b, e) for e in EXPS[:2]) + 2 * b.falls_draws) * S_PER_WALK
 
 
