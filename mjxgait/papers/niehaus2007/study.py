@@ -242,10 +242,10 @@ STUDY = Study(
     description="SPSO-2006 on the KHR-1: the 2 x 2 swarm study (claim 1) and five walk directions with re-runs",
     timings={"cpu10": "14 min 35 s through mjxgait study on a quiet 2-core CPU (the five directions, select 58 s, "
                       "evaluation 134 s; native, early stop; the committed numbers reproduced array for array); 24 min "
-                      "5 s shared with three helpers' jobs, load average 2-7",
-             "claim1": "1 h 8 min through mjxgait study (full-12 16:25, krandom-12 13:40, full-20 19:36, krandom-20 "
-                       "18:44; native, early stop, compilation included) on a 2-core CPU shared with other jobs for its "
-                       "first 15 min (load average 2-7), then with one small job (load 2); re-timed quietly in part "
-                       "on a slower 2-core CPU: full-12 16:53, krandom-12 18:41, the same arrays",
+                      "5 s shared with three other jobs, load average 2-7",
+             "claim1": "1 h 32 min through mjxgait study on a quiet 2-core CPU (full-12 16:16, krandom-12 17:34, "
+                       "full-20 29:48, krandom-20 28:04; native, early stop, compilation included; the committed "
+                       "arrays reproduced); the committed run took 1 h 8 min on a faster 2-core CPU shared with other "
+                       "jobs for its first 15 min",
              "smoke": "151 s on a 2-core CPU shared with other jobs, load average 10 (native, compilation included)"},
     after=_after)
