@@ -2,6 +2,7 @@
 runs; the decisive-preset table is the studies' own walks and measured times."""
 
 import pathlib
+import re
 
 import numpy as np
 from docs_text import page
@@ -36,17 +37,15 @@ def test_readme_rong2009_verdicts_are_the_studys():
 
 def _durations_s(text: str) -> list[float]:
     """Every wall time written in ``text`` ("2 h 17 min", "56 min 48 s", "1299 s"), in seconds."""
-    import re
-
-    out = []
-    for h, hm, m, ms, s in re.findall(r"(\d+) h(?: (\d+) min)?|(\d+) min(?: (\d+) s)?|(\d+(?:\.\d+)?) s\b", text):
-        out.append(3600 * int(h) + 60 * int(hm or 0) if h else 60 * int(m) + int(ms or 0) if m else float(s))
-    return out
+    pattern = r"(\d+) h(?: (\d+) min)?|(\d+) min(?: (\d+) s)?|(\d+(?:\.\d+)?) s\b"
+    return [3600 * float(h or 0) + 60 * float(hm or m or 0) + float(ms or s or 0)
+            for h, hm, m, ms, s in re.findall(pattern, text)]
 
 
 def test_readme_names_each_papers_decisive_preset_with_its_measured_time():
-    """Issue 36's table: one row per study, its presets' walks as the study counts them, and each preset's time is
-    one its ``timings`` record (to the minute); a time over the study rules' two hours says so."""
+    """The README's decisive-preset table: one row per study, its presets' walks as the study counts them, and each
+    preset's time one of those in its ``timings`` record (to the minute); a time over the study rules' two hours
+    says so."""
     from mjxgait.study import paper
 
     readme = (ROOT / "README.md").read_text()
